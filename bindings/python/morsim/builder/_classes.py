@@ -1,0 +1,17 @@
+"""The catalogue classes, created once (see morsim.catalogue)."""
+
+from .. import catalogue
+from ._core import MESH_HELPERS, _mesh_class, build_catalogue
+
+CLASSES = build_catalogue()
+MESHES = {name: _mesh_class(name) for name in MESH_HELPERS}
+
+
+def export(namespace, names):
+    for n in names:
+        namespace[n] = CLASSES[n] if n in CLASSES else MESHES[n]
+
+
+ROBOT_NAMES = list(catalogue.ROBOTS)
+SENSOR_NAMES = list(catalogue.SENSORS)
+ACTUATOR_NAMES = list(catalogue.ACTUATORS)

@@ -1,0 +1,654 @@
+"""The component model behind ``morsim.builder`` (MORSE reference §5.2, §5.3).
+
+Nothing here talks to the library except the support check at construction
+(``morsim.catalogue.require_supported``). Components are collected in a
+module-level list, as MORSE's ``AbstractComponent.components`` is, and the
+:class:`~morsim.builder.environment.Environment` turns them into one scene
+document (doc/scene-format.md).
+"""
+
+import logging
+import math
+import os
+import sys
+
+from .. import catalogue
+from ..errors import MorseBuilderError, MorseBuilderUnexportableError, NotSupportedError
+
+logger = logging.getLogger("morsim.builder")
+
+_PKG_DIR = os.path.dirname(os.path.abspath(__file__))
+
+
+class _State:
+    def __init__(self):
+        self.components = []  # every component created, in creation order
+        self.others = []  # passive objects, zones, meshes (not simulated yet)
+        self.environment = None
+        self.raw_names = {}  # class name -> count, for Blender-like raw names
+        self.logged = set()  # one log line per ignored option
+
+
+_state = _State()
+
+
+def reset_scene():
+    """Forget every component and the environment (a fresh builder script).
+    Not part of MORSE's API; used by ``morsim run`` and tests."""
+    global _state
+    _state = _State()
+
+
+def current_environment():
+    """The last Environment constructed since the last reset, or None."""
+    return _state.environment
+
+
+def _log_once(key, msg, *args):
+    if key not in _state.logged:
+        _state.logged.add(key)
+        logger.info(msg, *args)
+
+
+def _raw_name(base):
+    n = _state.raw_names.get(base, 0)
+    _state.raw_names[base] = n + 1
+    return base if n == 0 else "%s.%03d" % (base, n)
+
+
+def _check_name(value):
+    if not isinstance(value, str):
+        raise TypeError("component name must be a string, not %r" % (value,))
+    if "." in value:
+        raise SyntaxError("Invalid component name: <%s>. Dots are not allowed." % value)
+
+
+def _in_builder(frame):
+    return os.path.abspath(frame.f_code.co_filename).startswith(_PKG_DIR + os.sep)
+
+
+def _frame_namespace(frame):
+    """The caller's locals, plus ``self.__dict__`` when the caller is a method
+    (MORSE: "some silly guy decided to write a class to describe a robot")."""
+    names = dict(frame.f_locals)
+    me = names.get("self")
+    if me is not None and hasattr(me, "__dict__"):
+        merged = dict(vars(me))
+        merged.update(names)
+        names = merged
+    return names
+
+
+def _name_from(namespace, only=None):
+    """Give every unnamed component bound in ``namespace`` its variable name."""
+    for var, value in namespace.items():
+        if isinstance(value, AbstractComponent) and not value.basename:
+            if only is not None and value is not only:
+                continue
+            if var.startswith("__") or "." in var:
+                continue
+            value.basename = var
+
+
+# ------------------------------------------------------------------ poses
+
+def euler_to_matrix(rx, ry, rz):
+    """R = Rz * Ry * Rx (Blender's XYZ Euler order)."""
+    cx, sx = math.cos(rx), math.sin(rx)
+    cy, sy = math.cos(ry), math.sin(ry)
+    cz, sz = math.cos(rz), math.sin(rz)
+    return [
+        [cz * cy, cz * sy * sx - sz * cx, cz * sy * cx + sz * sx],
+        [sz * cy, sz * sy * sx + cz * cx, sz * sy * cx - cz * sx],
+        [-sy, cy * sx, cy * cx],
+    ]
+
+
+def matrix_to_euler(m):
+    """Inverse of euler_to_matrix (XYZ order), angles in radians."""
+    sy = -m[2][0]
+    sy = max(-1.0, min(1.0, sy))
+    ry = math.asin(sy)
+    if abs(sy) < 1.0 - 1e-12:
+        rx = math.atan2(m[2][1], m[2][2])
+        rz = math.atan2(m[1][0], m[0][0])
+    else:  # gimbal lock: put everything on z
+        rx = 0.0
+        rz = math.atan2(-m[0][1], m[1][1])
+    return [rx, ry, rz]
+
+
+def _matmul(a, b):
+    return [[sum(a[i][k] * b[k][j] for k in range(3)) for j in range(3)] for i in range(3)]
+
+
+def _matvec(a, v):
+    return [sum(a[i][k] * v[k] for k in range(3)) for i in range(3)]
+
+
+def _clean(v):
+    return [0.0 if abs(x) < 1e-15 else float(x) for x in v]
+
+
+# -------------------------------------------------------------- components
+
+class AbstractComponent:
+    """What every builder object shares: a name, a place in the tree, a pose
+    relative to its parent, Blender-style game properties and middleware
+    configuration."""
+
+    _kind = None  # catalogue.ROBOT / SENSOR / ACTUATOR; None: not simulated
+    _morsim_type = None  # the library's type name
+    _exportable = True
+
+    # MORSE's class attribute, kept for scripts that look at it.
+    @classmethod
+    def _all(cls):
+        return list(_state.components)
+
+    def __init__(self, name=None, raw_name=None):
+        self.basename = None
+        self.parent = None
+        self.children = []
+        self._name = _raw_name(raw_name or type(self).__name__)
+        self._location = [0.0, 0.0, 0.0]
+        self._rotation = [0.0, 0.0, 0.0]
+        self._scale = [1.0, 1.0, 1.0]
+        self._properties = {}
+        self._frequency = None
+        self._level = None
+        self._stream = None
+        self._services = False
+        if self._kind is not None:
+            _state.components.append(self)
+        else:
+            _state.others.append(self)
+        if name:
+            self.name = name
+
+    # -- names -----------------------------------------------------------
+    @property
+    def name(self):
+        return self._name
+
+    @name.setter
+    def name(self, value):
+        if value:
+            _check_name(value)
+            self.basename = value
+            self._name = value
+
+    def __str__(self):
+        return self._name
+
+    def __repr__(self):
+        return "<%s %s>" % (type(self).__name__, self._name)
+
+    @staticmethod
+    def close_context(level=1):
+        """Name every unnamed component bound to a local variable of the
+        frame ``level`` levels up (1: the caller) after that variable."""
+        frame = sys._getframe(level)
+        try:
+            _name_from(_frame_namespace(frame))
+        finally:
+            del frame
+
+    # -- tree --------------------------------------------------------------
+    def append(self, obj, child=None, level=1):
+        """Make ``obj`` a child of this component. If the caller (``level``
+        frames up) has a variable bound to ``obj`` and ``obj`` has no name yet,
+        the variable name becomes its name."""
+        if not isinstance(obj, AbstractComponent):
+            raise TypeError("append() expects a builder component, not %r" % (obj,))
+        if obj is self:
+            raise MorseBuilderError("cannot append %s to itself" % self._name)
+        if child is not None:
+            logger.warning("%s.append(%s, child=%r): morsim models have no sub-objects; "
+                           "appended to %s itself", self._name, obj._name, child, self._name)
+        if obj.parent is not None and obj in obj.parent.children:
+            obj.parent.children.remove(obj)
+        obj.parent = self
+        self.children.append(obj)
+        frame = sys._getframe(level)
+        try:
+            _name_from(_frame_namespace(frame), only=obj)
+        finally:
+            del frame
+
+    def get_child(self, name, *args, **kwargs):
+        for c in self.children:
+            if c.name == name or c.basename == name:
+                return c
+        return None
+
+    def _descendants(self):
+        for c in self.children:
+            yield c
+            yield from c._descendants()
+
+    def robot_parent(self):
+        p = self.parent
+        while p is not None and not isinstance(p, Robot):
+            p = p.parent
+        return p
+
+    # -- pose --------------------------------------------------------------
+    @property
+    def location(self):
+        return list(self._location)
+
+    @location.setter
+    def location(self, xyz):
+        self._location = [float(v) for v in xyz]
+
+    @property
+    def rotation_euler(self):
+        return list(self._rotation)
+
+    @rotation_euler.setter
+    def rotation_euler(self, xyz):
+        self._rotation = [float(v) for v in xyz]
+
+    @property
+    def scale(self):
+        return list(self._scale)
+
+    @scale.setter
+    def scale(self, xyz):
+        self._scale = [float(v) for v in xyz]
+
+    def translate(self, x=0.0, y=0.0, z=0.0):
+        """Add (x, y, z) metres to the location, in the parent frame."""
+        self._location = [self._location[0] + x, self._location[1] + y, self._location[2] + z]
+
+    def rotate(self, x=0.0, y=0.0, z=0.0):
+        """Add (x, y, z) radians to the Euler (XYZ) rotation."""
+        self._rotation = [self._rotation[0] + x, self._rotation[1] + y, self._rotation[2] + z]
+
+    # -- properties --------------------------------------------------------
+    def properties(self, **kwargs):
+        """Create or set game properties (by their Blender names, e.g.
+        ``ControlType='Position'``)."""
+        for k, v in kwargs.items():
+            if not isinstance(v, (bool, int, float, str)) and v is not None:
+                if isinstance(v, (list, tuple, dict)):
+                    pass  # JSON-representable; the library decides
+                else:
+                    raise TypeError("property %s=%r: only bool, int, float, str (or JSON "
+                                    "lists/objects) can be stored" % (k, v))
+            self._properties[k] = v
+
+    def property_value(self, name):
+        return self._properties.get(name)
+
+    def frequency(self, frequency=None, delay=0):
+        """Run the component at ``frequency`` Hz."""
+        if frequency:
+            if frequency <= 0:
+                raise ValueError("frequency must be positive")
+            self._frequency = float(frequency) if not float(frequency).is_integer() else int(frequency)
+
+    def level(self, level):
+        """Set the abstraction level (e.g. ``'integrated'``)."""
+        self._level = str(level)
+
+    # -- middleware ----------------------------------------------------------
+    def add_stream(self, datastream, method=None, path=None, classpath=None, direction=None,
+                   **kwargs):
+        """``add_stream('socket', port=N)``: a socket stream; ``port`` is a
+        hint (the next free port above it is used if it is taken)."""
+        if datastream != "socket":
+            logger.warning("%s: '%s' streams are not supported by morsim (socket only); "
+                           "stream ignored", self._name, datastream)
+            return
+        if not self._exportable:
+            raise MorseBuilderUnexportableError(
+                "%s (%s) cannot be exported through a datastream" % (self._name, type(self).__name__))
+        if self._kind not in (catalogue.SENSOR, catalogue.ACTUATOR):
+            raise MorseBuilderError("%s: only sensors and actuators have streams" % self._name)
+        if method or path or classpath:
+            logger.warning("%s: add_stream(method=..., path=..., classpath=...) is ignored; "
+                           "morsim uses the component's own serialiser", self._name)
+        port = kwargs.pop("port", None)
+        if kwargs:
+            logger.debug("%s: add_stream options ignored by the socket middleware: %s",
+                         self._name, ", ".join(sorted(kwargs)))
+        if port is not None:
+            port = int(port)
+            if not 0 <= port <= 65535:
+                raise ValueError("%s: stream port %d out of range" % (self._name, port))
+        self._stream = {"port": port or 0}
+
+    def configure_mw(self, datastream, method=None, path=None, component=None):
+        return self.add_stream(datastream, method, path)
+
+    def add_service(self, interface, component=None, config=None):
+        """``add_service('socket')``: expose the component's services."""
+        target = component if isinstance(component, AbstractComponent) else self
+        if interface != "socket":
+            logger.warning("%s: '%s' services are not supported by morsim (socket only); "
+                           "ignored", target._name, interface)
+            return
+        target._services = True
+
+    configure_service = add_service
+
+    def add_interface(self, interface, **kwargs):
+        """add_service() plus add_stream() (the stream only if exportable)."""
+        self.add_service(interface)
+        if self._exportable and self._kind in (catalogue.SENSOR, catalogue.ACTUATOR):
+            self.add_stream(interface, **kwargs)
+
+    def alter(self, modifier_name=None, classpath=None, direction=None, **kwargs):
+        raise NotSupportedError(
+            "%s.alter(%r): modifiers are not supported yet by morsim"
+            % (type(self).__name__, modifier_name or classpath))
+
+    configure_modifier = alter
+
+    def add_overlay(self, datastream, overlay, config=None, **kwargs):
+        raise NotSupportedError("%s.add_overlay(): service overlays are not supported yet by morsim"
+                                % type(self).__name__)
+
+    # -- accepted, no effect (no renderer, no Blender) -----------------------
+    def _ignored(self, what):
+        _log_once(what, "%s is a Blender/viewer option: accepted, no effect in morsim", what)
+
+    def set_color(self, r=0.1, g=0.1, b=0.1):
+        self._ignored("set_color()")
+
+    def profile(self):
+        self._ignored("profile()")
+
+    def morseable(self, calling_module=None):
+        pass
+
+    def is_morseable(self):
+        return self._kind in (catalogue.SENSOR, catalogue.ACTUATOR)
+
+    def select(self):
+        pass
+
+    def append_meshes(self, *args, **kwargs):
+        self._ignored("append_meshes()")
+        return []
+
+    def append_collada(self, *args, **kwargs):
+        self._ignored("append_collada()")
+        return []
+
+    # -- scene document ------------------------------------------------------
+    def _pose_in_robot(self):
+        """(translate, rotate) of this component relative to its robot,
+        composing the poses of intermediate components."""
+        chain = []
+        c = self
+        while c is not None and not isinstance(c, Robot):
+            chain.append(c)
+            c = c.parent
+        if len(chain) == 1:
+            return _clean(self._location), _clean(self._rotation)
+        rot = euler_to_matrix(0.0, 0.0, 0.0)
+        pos = [0.0, 0.0, 0.0]
+        for node in reversed(chain):  # from the robot's child down to self
+            r = euler_to_matrix(*node._rotation)
+            t = _matvec(rot, node._location)
+            pos = [pos[i] + t[i] for i in range(3)]
+            rot = _matmul(rot, r)
+        return _clean(pos), _clean(matrix_to_euler(rot))
+
+    def _component_entry(self):
+        t, r = self._pose_in_robot()
+        entry = {"name": self._name, "type": self._morsim_type, "translate": t, "rotate": r}
+        if self._frequency is not None:
+            entry["frequency"] = self._frequency
+        if self._level is not None:
+            entry["level"] = self._level
+        if self._properties:
+            entry["properties"] = dict(self._properties)
+        if self._stream is not None:
+            entry["stream"] = dict(self._stream)
+        entry["services"] = bool(self._services)
+        return entry
+
+
+class _Catalogued(AbstractComponent):
+    """A class of MORSE's catalogue: checked against the library's registry
+    when constructed."""
+
+    def __init__(self, name=None, *args, **kwargs):
+        cls = type(self)
+        catalogue.require_supported(cls._catalogue_name, cls._morsim_type, cls._kind)
+        if args or kwargs:
+            logger.debug("%s(%s): extra constructor arguments ignored", cls.__name__,
+                         ", ".join([repr(a) for a in args] + sorted(kwargs)))
+        AbstractComponent.__init__(self, name, raw_name=cls._catalogue_name)
+
+
+class Robot(AbstractComponent):
+    """A robot (MORSE's ``Robot(filename, name=None, blender_object_name=None)``).
+    Use the catalogue classes (``ATRV()``...); a bare ``Robot('model.blend')``
+    has no morsim type."""
+
+    _kind = catalogue.ROBOT
+
+    def __init__(self, filename=None, name=None, blender_object_name=None):
+        if type(self)._morsim_type is None:
+            raise NotSupportedError(
+                "Robot(%r): morsim has no Blender models; use a catalogue robot class "
+                "such as ATRV()" % (filename,))
+        AbstractComponent.__init__(self, name)
+        self.default_interface = None
+
+    def add_default_interface(self, stream):
+        """Every sensor and actuator of this robot gets ``stream`` streams and
+        services when the Environment is constructed (unless configured)."""
+        self.default_interface = stream
+
+    def set_friction(self, friction):
+        self._properties["friction"] = float(friction)
+
+    def set_mass(self, mass):
+        self._properties["mass"] = float(mass)
+
+    def _physics_hint(self, what):
+        _log_once(what, "%s: physics hint accepted, no effect in morsim", what)
+
+    def make_ghost(self, alpha=0.3):
+        self._physics_hint("make_ghost()")
+
+    def set_rigid_body(self):
+        self._physics_hint("set_rigid_body()")
+
+    def set_dynamic(self):
+        self._physics_hint("set_dynamic()")
+
+    def set_no_collision(self):
+        self._physics_hint("set_no_collision()")
+
+    def set_static(self):
+        self._physics_hint("set_static()")
+
+    def set_physics_type(self, physics_type="RIGID_BODY"):
+        self._physics_hint("set_physics_type()")
+
+    def set_collision_bounds(self):
+        self._physics_hint("set_collision_bounds()")
+
+    def set_use_record_animation(self):
+        self._physics_hint("set_use_record_animation()")
+
+    def make_grasper(self, obj_name):
+        raise NotSupportedError("Robot.make_grasper(): grasping is not supported yet by morsim")
+
+    def make_external(self):
+        raise NotSupportedError("Robot.make_external(): multi-node simulation is not supported "
+                                "by morsim")
+
+    def _robot_entry(self):
+        entry = {
+            "name": self._name,
+            "type": self._morsim_type,
+            "translate": _clean(self._location),
+            "rotate": _clean(self._rotation),
+        }
+        if self._properties:
+            entry["properties"] = dict(self._properties)
+        entry["services"] = bool(self._services)
+        comps = []
+        for c in self._descendants():
+            if c._kind in (catalogue.SENSOR, catalogue.ACTUATOR):
+                comps.append(c._component_entry())
+            else:
+                logger.warning("%s: %s under robot %s is not simulated (only sensors and "
+                               "actuators can be children of a robot)", c._name,
+                               type(c).__name__, self._name)
+        entry["components"] = comps
+        return entry
+
+
+class GroundRobot(Robot):
+    """A robot that stays on the ground (MORSE sets ``GroundRobot=True``; the
+    library's robot type carries that itself)."""
+
+
+class WheeledRobot(GroundRobot):
+    """A robot with physical wheels (Pioneer3DX, SegwayRMP400)."""
+
+
+class SensorCreator(AbstractComponent):
+    _kind = catalogue.SENSOR
+
+    def __init__(self, name=None, *args, **kwargs):
+        if type(self)._morsim_type is None:
+            raise NotSupportedError("%s: custom sensor classes are not supported by morsim"
+                                    % type(self).__name__)
+        AbstractComponent.__init__(self, name)
+
+
+class ActuatorCreator(AbstractComponent):
+    _kind = catalogue.ACTUATOR
+
+    def __init__(self, name=None, *args, **kwargs):
+        if type(self)._morsim_type is None:
+            raise NotSupportedError("%s: custom actuator classes are not supported by morsim"
+                                    % type(self).__name__)
+        AbstractComponent.__init__(self, name)
+
+
+class _CameraRotate:
+    def rotate(self, x=0.0, y=0.0, z=0.0):
+        """MORSE's cameras permute rotate(): x -> z, y -> x, z -> y."""
+        AbstractComponent.rotate(self, y, z, x)
+
+
+def _make_class(name, base_cls, kind, doc, extra_bases=()):
+    type_name = catalogue.ALIASES.get(name, name)
+    attrs = {
+        "__doc__": doc,
+        "__module__": "morsim.builder",
+        "_catalogue_name": name,
+        "_morsim_type": type_name,
+        "_kind": kind,
+        "_exportable": name not in catalogue.UNEXPORTABLE,
+    }
+    bases = tuple(extra_bases) + (_Catalogued, base_cls)
+    return type(name, bases, attrs)
+
+
+def _robot_class(name, base):
+    base_cls = {"ground": GroundRobot, "wheeled": WheeledRobot}.get(base, Robot)
+    cls = _make_class(name, base_cls, catalogue.ROBOT, "MORSE's %s robot." % name)
+
+    def __init__(self, name=None, *args, **kwargs):
+        _Catalogued.__init__(self, name, *args, **kwargs)
+        self.default_interface = None
+
+    cls.__init__ = __init__
+    return cls
+
+
+def build_catalogue():
+    """{name: class} for every class of MORSE's catalogue."""
+    out = {}
+    for name, base in catalogue.ROBOTS.items():
+        out[name] = _robot_class(name, base)
+    for name in catalogue.SENSORS:
+        extra = (_CameraRotate,) if name in catalogue.CAMERAS else ()
+        out[name] = _make_class(name, SensorCreator, catalogue.SENSOR,
+                                "MORSE's %s sensor." % name, extra)
+    for name in catalogue.ACTUATORS:
+        out[name] = _make_class(name, ActuatorCreator, catalogue.ACTUATOR,
+                                "MORSE's %s actuator." % name)
+    return out
+
+
+# ------------------------------------------------------- not simulated yet
+
+class _NotSimulated(AbstractComponent):
+    """Scene objects the scene format has no place for yet: accepted (so a
+    script runs), logged, and left out of the scene."""
+
+    def __init__(self, name=None):
+        AbstractComponent.__init__(self, name)
+        _log_once(type(self).__name__,
+                  "%s objects are not simulated yet by morsim: accepted and left out "
+                  "of the scene", type(self).__name__)
+
+
+class Component(_NotSimulated):
+    """MORSE's generic ``Component(category, filename)``."""
+
+    def __init__(self, category="", filename="", *args, **kwargs):
+        _NotSimulated.__init__(self)
+        self.category = category
+        self.filename = filename
+
+
+class PassiveObject(_NotSimulated):
+    """``PassiveObject(filename="props/objects", prefix=None, keep_pose=False)``."""
+
+    def __init__(self, filename="props/objects", prefix=None, keep_pose=False):
+        _NotSimulated.__init__(self)
+        self.filename = filename
+        self.prefix = prefix
+        if prefix:
+            self._name = _raw_name(prefix)
+
+    def setgraspable(self):
+        self._properties["Graspable"] = True
+        self._properties["Label"] = self._name
+
+
+class Zone(_NotSimulated):
+    """``Zone(type)``: a 2 m cube with a ``Type`` property; ``size`` is its
+    scale."""
+
+    def __init__(self, type="Charging"):
+        _NotSimulated.__init__(self)
+        self._properties["Type"] = type
+        self._properties["Zone_Tag"] = True
+
+    @property
+    def size(self):
+        return self.scale
+
+    @size.setter
+    def size(self, xyz):
+        self.scale = xyz
+
+    def rotate(self, x=0.0, y=0.0, z=0.0):
+        logger.warning("Zone: rotation is not supported (as in MORSE)")
+
+
+def _mesh_class(name):
+    def __init__(self, name=None, *args, **kwargs):
+        _NotSimulated.__init__(self, name)
+
+    return type(name, (_NotSimulated,), {"__init__": __init__, "__module__": "morsim.builder",
+                                          "__doc__": "Blender mesh helper %s." % name})
+
+
+MESH_HELPERS = ["Cube", "Sphere", "Cylinder", "Plane", "Cone", "Torus", "IcoSphere", "Empty",
+                "Camera", "Spot", "Coordsys"]

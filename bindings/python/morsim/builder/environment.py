@@ -1,0 +1,312 @@
+"""MORSE's ``Environment`` (reference §5.4) for morsim: the object that names
+the components (§5.3) and turns the script into one scene document
+(doc/scene-format.md) that ``morsim_world_load_scene`` loads."""
+
+import enum
+import json
+import logging
+import sys
+
+from ..errors import MorseBuilderError
+from . import _core
+from ._core import AbstractComponent, Robot, _frame_namespace, _in_builder, _log_once, _name_from
+
+logger = logging.getLogger("morsim.builder")
+
+SCENE_VERSION = 1
+
+
+class TimeStrategies(enum.IntEnum):
+    """MORSE's time strategies (the value is MORSE's ``time_management``)."""
+
+    BestEffort = 0
+    FixedSimulationStep = 1
+
+
+_STRATEGY_NAMES = {TimeStrategies.BestEffort: "realtime",
+                   TimeStrategies.FixedSimulationStep: "fast"}
+
+
+class Environment:
+    """``Environment(filename, main_scene=None, fastmode=False,
+    component_renaming=True, auto_tune_time=True)``.
+
+    Constructing it names every component after its variable and builds the
+    fully qualified names (``robot.pose``), exactly once, as MORSE does: so
+    build the robots first, then the Environment.
+    """
+
+    def __init__(self, filename="empty", main_scene=None, fastmode=False,
+                 component_renaming=True, auto_tune_time=True):
+        if _core._state.environment is not None:
+            logger.warning("a second Environment replaces the first one")
+        _core._state.environment = self
+        self._filename = str(filename)
+        self.fastmode = bool(fastmode)
+        self._auto_tune_time = bool(auto_tune_time)
+        self._component_renaming = bool(component_renaming)
+        self._created = False
+        self._env = {}  # scene "environment" keys explicitly set
+        self._properties = {}
+        if main_scene is not None:
+            _log_once("main_scene", "Environment(main_scene=...) accepted, no effect in morsim")
+
+        self._handle_default_interface()
+        if component_renaming:
+            frame = sys._getframe(1)
+            while frame is not None and _in_builder(frame):
+                frame = frame.f_back
+            try:
+                if frame is not None:
+                    _name_from(_frame_namespace(frame))
+            finally:
+                del frame
+            self._rename_components()
+
+    # ---------------------------------------------------------------- naming
+    @staticmethod
+    def _handle_default_interface():
+        for robot in list(_core._state.components):
+            if isinstance(robot, Robot) and getattr(robot, "default_interface", None):
+                iface = robot.default_interface
+                for child in robot._descendants():
+                    if not child.is_morseable():
+                        continue
+                    if child._exportable and child._stream is None:
+                        child.add_stream(iface)
+                    if not child._services:
+                        child.add_service(iface)
+
+    @staticmethod
+    def _rename_components():
+        """robot.child.grandchild names from the basenames; a clash with any
+        other component's current name gets ``_001``, ``_002``... on its last
+        segment. A subtree without basename keeps its raw names."""
+        comps = _core._state.components
+
+        def rename(cmpt, prefix):
+            if not cmpt.basename:
+                return
+            taken = {c._name for c in comps if c is not cmpt}
+            fqn = prefix + [cmpt.basename]
+            new = ".".join(fqn)
+            i = 1
+            while new in taken:
+                fqn[-1] = "%s_%03d" % (cmpt.basename, i)
+                new = ".".join(fqn)
+                i += 1
+            cmpt._name = new
+            for child in cmpt.children:
+                rename(child, fqn)
+
+        for c in comps:
+            if isinstance(c, Robot):
+                rename(c, [])
+
+    def name_from_namespace(self, namespace):
+        """Name unnamed components bound in ``namespace`` (e.g. a script's
+        globals) and rebuild the names. ``morsim run`` calls it with the
+        script's globals, for components created after the Environment."""
+        _name_from(namespace)
+        if self._component_renaming:
+            self._rename_components()
+
+    # -------------------------------------------------------------- creation
+    def create(self, name=None):
+        """Finish the scene (MORSE calls it at the end of the script). Safe to
+        call more than once."""
+        for c in _core._state.components:
+            hook = getattr(c, "after_renaming", None)
+            if callable(hook):
+                hook()
+        if self._component_renaming:
+            self._rename_components()
+        self._created = True
+
+    def scene(self):
+        """The scene document (a dict, doc/scene-format.md)."""
+        if not self._created:
+            self.create()
+        robots = []
+        names = {}
+        for c in _core._state.components:
+            if c.name in names and names[c.name] is not c:
+                raise MorseBuilderError("two components are both named %r" % c.name)
+            names[c.name] = c
+        for c in _core._state.components:
+            if isinstance(c, Robot):
+                if not c.basename:
+                    raise MorseBuilderError(
+                        "the %s robot %r has no name: assign it to a variable before the "
+                        "Environment is created, or give it one (%s('name'))"
+                        % (type(c).__name__, c.name, type(c).__name__))
+                robots.append(c._robot_entry())
+            elif c.robot_parent() is None:
+                raise MorseBuilderError(
+                    "%s %r is not attached to any robot: append it to one"
+                    % (type(c).__name__, c.name))
+            elif not c.basename or c.name.count(".") < 1 or not _named_path(c):
+                raise MorseBuilderError(
+                    "%s %r of robot %r has no name: assign it to a variable before "
+                    "appending it, or give it one (%s('name'))"
+                    % (type(c).__name__, c.name, c.robot_parent().name, type(c).__name__))
+        for other in _core._state.others:
+            _log_once(("dropped", id(other)), "%s %s is not simulated yet: left out of the scene",
+                      type(other).__name__, other.name)
+        env = {"name": self._filename}
+        env.update(self._env)
+        if self._auto_tune_time and "tick_rate" not in env:
+            freqs = [c._frequency for c in _core._state.components if c._frequency]
+            if freqs and max(freqs) > 60:
+                env["tick_rate"] = max(freqs)
+        if self._properties:
+            env["properties"] = dict(self._properties)
+        return {"morsim_scene": SCENE_VERSION, "environment": env, "robots": robots}
+
+    def to_json(self, indent=2):
+        return json.dumps(self.scene(), indent=indent)
+
+    def save_scene(self, path):
+        """Write the scene document to ``path`` (``morsim run path`` runs it)."""
+        with open(path, "w", encoding="utf-8") as f:
+            f.write(self.to_json())
+            f.write("\n")
+
+    def save(self, save_path=None):
+        """MORSE saves a .blend; morsim writes the scene document instead."""
+        if save_path:
+            self.save_scene(save_path)
+        else:
+            _log_once("save", "Environment.save() without a path: nothing to write")
+
+    # ------------------------------------------------------------------ time
+    def set_time_strategy(self, strategy):
+        try:
+            strategy = TimeStrategies(strategy)
+        except ValueError:
+            raise ValueError("unknown time strategy %r (use TimeStrategies.BestEffort or "
+                             "TimeStrategies.FixedSimulationStep)" % (strategy,)) from None
+        self._env["time_strategy"] = _STRATEGY_NAMES[strategy]
+        if strategy == TimeStrategies.FixedSimulationStep:
+            self._auto_tune_time = False
+
+    def simulator_frequency(self, base_frequency=60, logic_step_max=20, physics_step_max=20):
+        if base_frequency <= 0:
+            raise ValueError("base_frequency must be positive")
+        self._env["tick_rate"] = base_frequency
+        self._auto_tune_time = False
+
+    def set_time_scale(self, slowdown_by=None, accelerate_by=None):
+        if (slowdown_by is None) == (accelerate_by is None):
+            raise ValueError("set_time_scale: give exactly one of slowdown_by, accelerate_by")
+        scale = 1.0 / float(slowdown_by) if slowdown_by is not None else float(accelerate_by)
+        if scale <= 0:
+            raise ValueError("set_time_scale: the factor must be positive")
+        self._env["time_scale"] = scale
+
+    def use_relative_time(self, relative_time=True):
+        self._env["relative_time"] = bool(relative_time)
+
+    def use_internal_syncer(self):
+        _log_once("use_internal_syncer", "use_internal_syncer(): morsim paces ticks itself; "
+                  "no external syncer is started")
+
+    def use_vsync(self, vsync="OFF"):
+        _log_once("use_vsync", "use_vsync() accepted, no effect in morsim")
+
+    def set_physics_step_sub(self, step_sub=2):
+        _log_once("set_physics_step_sub", "set_physics_step_sub() accepted, no effect in morsim")
+
+    # ------------------------------------------------------------ middleware
+    def configure_stream_manager(self, datastream, **kwargs):
+        if datastream != "socket":
+            logger.warning("configure_stream_manager(%r): only 'socket' is supported; ignored",
+                           datastream)
+            return
+        if "time_sync" in kwargs:
+            self._env["time_sync"] = bool(kwargs.pop("time_sync"))
+        if "sync_port" in kwargs:
+            self._env["sync_port"] = int(kwargs.pop("sync_port"))
+        if kwargs:
+            logger.warning("configure_stream_manager: options ignored: %s",
+                           ", ".join(sorted(kwargs)))
+
+    def add_service(self, interface, *args, **kwargs):
+        if interface != "socket":
+            logger.warning("Environment.add_service(%r): only 'socket' is supported; ignored",
+                           interface)
+        # The socket service manager is always attached.
+
+    configure_service = add_service
+
+    def configure_multinode(self, *args, **kwargs):
+        logger.warning("configure_multinode(): multi-node simulation is not supported by "
+                       "morsim; ignored")
+
+    # ----------------------------------------------------------- environment
+    def properties(self, **kwargs):
+        """Environment properties (``longitude``, ``latitude``, ``altitude``,
+        ``angle_against_north``, ``UTMXOffset``...)."""
+        self._properties.update(kwargs)
+
+    def property_value(self, name):
+        return self._properties.get(name)
+
+    def set_gravity(self, gravity=9.81):
+        if isinstance(gravity, bool) or not isinstance(gravity, (int, float)):
+            raise TypeError("set_gravity expects a number, got %r" % (gravity,))
+        self._env["gravity"] = float(gravity)
+
+    def set_log_level(self, component, level):
+        logging.getLogger("morsim.builder").debug("set_log_level(%r, %r) ignored", component, level)
+        _log_once("set_log_level", "Environment.set_log_level() accepted, no effect (use "
+                  "morsim run --log-level)")
+
+    # Viewer and Blender options: accepted, one log line each, no effect.
+    def _viewer(self, name):
+        _log_once(name, "%s() is a viewer option: accepted, no effect (morsim is headless)", name)
+
+
+_VIEWER_OPTIONS = [
+    "set_camera_location", "set_camera_rotation", "set_camera_clip", "set_camera_speed",
+    "set_camera_focal_length", "place_camera", "aim_camera", "show_framerate", "show_physics",
+    "show_debug_properties", "set_horizon_color", "set_ambient_color", "enable_mist",
+    "set_mist_settings", "set_material_mode", "set_viewport", "fullscreen", "set_stereo",
+    "set_animation_record", "select_display_camera", "set_background_scene", "set_auto_start",
+    "set_debug", "set_viewport_shading", "set_rendering_resolution",
+]
+
+
+def _viewer_method(name):
+    def method(self, *args, **kwargs):
+        self._viewer(name)
+
+    method.__name__ = name
+    method.__doc__ = "Viewer option: accepted, no effect in morsim."
+    return method
+
+
+for _n in _VIEWER_OPTIONS:
+    setattr(Environment, _n, _viewer_method(_n))
+del _n
+
+
+def _named_path(c):
+    """True if every component from ``c`` up to its robot has a basename
+    (otherwise the name was not rebuilt)."""
+    while c is not None:
+        if not c.basename:
+            return False
+        if isinstance(c, Robot):
+            return True
+        c = c.parent
+    return False
+
+
+def load_scene_file(path):
+    """Read a scene document written by save_scene()."""
+    with open(path, encoding="utf-8") as f:
+        scene = json.load(f)
+    if not isinstance(scene, dict) or "morsim_scene" not in scene:
+        raise MorseBuilderError("%s is not a morsim scene document" % path)
+    return scene
