@@ -102,6 +102,7 @@ class Runner:
         self.error = None
         self.stop_requested = False
         self.signals = 0
+        self.ports = {}
         self._lock = threading.Lock()
 
     def _configure(self, world):
@@ -126,6 +127,11 @@ class Runner:
             world = World()
             self._configure(world)
             world.start()
+            self.ports = {"service": world.service_port}
+            try:
+                self.ports["sync"] = world.sync_port
+            except Exception:  # time-sync off
+                pass
             with self._lock:
                 self.world = world
                 stop = self.stop_requested
@@ -165,6 +171,7 @@ class Runner:
         if not t.is_alive() and self.error is None and self.stop_requested:
             _say("EXITING SIMULATION")
             return 0
+        _say("PORTS: " + " ".join("%s=%d" % kv for kv in sorted(self.ports.items())))
         _say("SCENE INITIALIZED")
         while t.is_alive():
             t.join(0.2)
@@ -252,8 +259,6 @@ def make_parser():
                        description="Run a MORSE-style builder script (or a scene .json) and "
                                    "serve it until `simulation quit`, SIGINT or SIGTERM.")
     r.add_argument("scene", help="builder script (.py) or scene document (.json)")
-    r.add_argument("script_args", nargs=argparse.REMAINDER,
-                   help="arguments passed to the script as sys.argv[1:] (after --)")
     r.add_argument("--fast", action="store_true",
                    help="run ticks as fast as possible (MORSE's FixedSimulationStep)")
     r.add_argument("--time-scale", type=_positive, metavar="X",
@@ -268,7 +273,6 @@ def make_parser():
 
     e = sub.add_parser("export", help="write the scene document of a builder script")
     e.add_argument("scene")
-    e.add_argument("script_args", nargs=argparse.REMAINDER)
     e.add_argument("-o", "--output", help="output file (default stdout)")
     e.add_argument("--log-level", choices=LOG_LEVELS)
     e.set_defaults(func=cmd_export)
@@ -279,9 +283,14 @@ def make_parser():
 
 
 def main(argv=None):
+    """``morsim <command> [options] SCENE [-- script arguments]``."""
+    argv = list(sys.argv[1:] if argv is None else argv)
+    script_args = []
+    if "--" in argv:
+        i = argv.index("--")
+        argv, script_args = argv[:i], argv[i + 1:]
     args = make_parser().parse_args(argv)
-    if getattr(args, "script_args", None) and args.script_args[:1] == ["--"]:
-        args.script_args = args.script_args[1:]
+    args.script_args = script_args
     return args.func(args)
 
 

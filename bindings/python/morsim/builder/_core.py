@@ -176,7 +176,13 @@ class AbstractComponent:
         if value:
             _check_name(value)
             self.basename = value
-            self._name = value
+            # Blender keeps object names unique: a taken name gets ".001".
+            taken = {c._name for c in _state.components + _state.others if c is not self}
+            name, i = value, 1
+            while name in taken:
+                name = "%s.%03d" % (value, i)
+                i += 1
+            self._name = name
 
     def __str__(self):
         return self._name
