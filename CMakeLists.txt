@@ -1,0 +1,57 @@
+cmake_minimum_required(VERSION 3.25)
+project(morsim VERSION 0.1.0 LANGUAGES C CXX
+        DESCRIPTION "Headless, embeddable re-implementation of the MORSE simulator's socket middleware")
+
+# The library's ABI version: bump when a public signature or struct changes.
+set(MORSIM_SOVERSION 0)
+
+set(CMAKE_C_STANDARD 11)
+set(CMAKE_C_STANDARD_REQUIRED ON)
+set(CMAKE_C_EXTENSIONS OFF)
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_C_VISIBILITY_PRESET hidden)
+set(CMAKE_CXX_VISIBILITY_PRESET hidden)
+set(CMAKE_VISIBILITY_INLINES_HIDDEN ON)
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE RelWithDebInfo CACHE STRING "Build type" FORCE)
+endif()
+
+include(GNUInstallDirs)
+include(CTest)
+
+option(MORSIM_WERROR "Treat warnings as errors" ON)
+option(MORSIM_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(MORSIM_FUZZ "Build the libFuzzer targets (needs clang)" OFF)
+option(MORSIM_BUILD_TESTS "Build the test suite" ON)
+option(MORSIM_BUILD_BENCH "Build the benchmarks" ON)
+
+set(MORSIM_WARNINGS -Wall -Wextra -Wshadow -Wno-unused-parameter)
+if(MORSIM_WERROR)
+  list(APPEND MORSIM_WARNINGS -Werror)
+endif()
+if(MORSIM_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(LIBUV REQUIRED IMPORTED_TARGET libuv>=1.44)
+pkg_check_modules(ODE REQUIRED IMPORTED_TARGET ode>=0.16)
+pkg_check_modules(CJSON REQUIRED IMPORTED_TARGET libcjson>=1.7.15)
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(double-conversion REQUIRED)
+
+add_subdirectory(lib)
+add_subdirectory(tools)
+if(MORSIM_BUILD_TESTS AND BUILD_TESTING)
+  pkg_check_modules(CHECK REQUIRED IMPORTED_TARGET check>=0.15)
+  add_subdirectory(tests)
+endif()
+if(MORSIM_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()
+
+include(cmake/install.cmake)

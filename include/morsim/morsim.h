@@ -1,0 +1,298 @@
+/*
+ * morsim: a headless, embeddable re-implementation of the MORSE robotics
+ * simulator's socket middleware.
+ *
+ * This header is the contract. A world is an opaque handle that owns a
+ * physics scene (ODE), its robots and components, and the sockets that speak
+ * MORSE's wire protocol: the service port (default 4000), one stream socket
+ * per streamed component (from 60000) and, optionally, the time-sync port.
+ *
+ * Life cycle:
+ *
+ *     morsim_world *w;
+ *     morsim_world_new(&w);                      // configure ...
+ *     morsim_robot_add(w, "ATRV", "robot");
+ *     morsim_component_add(w, "Pose", "robot.pose");
+ *     morsim_component_add_stream(w, "robot.pose", 0);
+ *     morsim_world_start(w);                     // physics built, ports bound
+ *     morsim_world_run(w);                       // until `simulation quit`
+ *     morsim_world_free(w);
+ *
+ * Three ways to run, on one design (pick one per world):
+ *   1. morsim_world_run(): the library runs its own libuv loop;
+ *   2. morsim_world_attach() (in <morsim/uv.h>): a guest on the host's loop;
+ *   3. morsim_world_step() + morsim_world_poll(): the host steps physics by
+ *      hand and services the sockets without blocking.
+ *
+ * Conventions: 0 is success and a negative value an error (libuv/OS codes
+ * pass through unchanged; morsim's own are MORSIM_E*). A detailed message is
+ * kept on the world (morsim_world_errmsg). Strings passed in are copied.
+ * Nothing here aborts on bad input. A world belongs to the thread that runs
+ * it; only morsim_world_stop_async() may be called from another thread.
+ */
+#ifndef MORSIM_MORSIM_H
+#define MORSIM_MORSIM_H
+
+#include <stddef.h>
+#include <stdint.h>
+
+#include "morsim/export.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+#define MORSIM_VERSION_MAJOR 0
+#define MORSIM_VERSION_MINOR 1
+#define MORSIM_VERSION_PATCH 0
+#define MORSIM_VERSION_HEX \
+  ((MORSIM_VERSION_MAJOR << 16) | (MORSIM_VERSION_MINOR << 8) | MORSIM_VERSION_PATCH)
+
+/* The version the library was built as (MORSIM_VERSION_HEX of its build);
+ * compare it with the header's to detect a mismatched library. */
+MORSIM_EXTERN unsigned morsim_version(void);
+/* "MAJOR.MINOR.PATCH". Static storage. */
+MORSIM_EXTERN const char *morsim_version_string(void);
+
+/* ---------------------------------------------------------------- errors */
+
+/* morsim's own error codes, far from the errno range that libuv uses. */
+#define MORSIM_ERRNO_MAP(XX)                                              \
+  XX(EINVAL, -40001, "invalid argument")                                  \
+  XX(ENOMEM, -40002, "out of memory")                                     \
+  XX(ENOENT, -40003, "no such robot, component or object")                \
+  XX(EEXIST, -40004, "name already in use")                               \
+  XX(ETYPE, -40005, "unknown component type")                             \
+  XX(ENAME, -40006, "invalid name")                                       \
+  XX(ESTATE, -40007, "not allowed in the world's current state")          \
+  XX(EPORT, -40008, "no free port in the allowed range")                  \
+  XX(EPARSE, -40009, "malformed input")                                   \
+  XX(ERANGE, -40010, "value out of range")                                \
+  XX(ENOPROP, -40011, "no such property")                                 \
+  XX(ELIMIT, -40012, "limit reached")                                     \
+  XX(ESHORT, -40013, "output buffer too small")
+
+typedef enum {
+#define MORSIM_ERR_ENUM_(name, code, text) MORSIM_##name = (code),
+  MORSIM_ERRNO_MAP(MORSIM_ERR_ENUM_)
+#undef MORSIM_ERR_ENUM_
+  MORSIM_ERR_MAX_ = -40000
+} morsim_error;
+
+/* A short description of `err` (morsim's codes and libuv/OS codes alike).
+ * Never NULL; static storage. */
+MORSIM_EXTERN const char *morsim_strerror(int err);
+/* The symbolic name, e.g. "MORSIM_ENOENT" or "EADDRINUSE". Never NULL. */
+MORSIM_EXTERN const char *morsim_err_name(int err);
+
+/* ------------------------------------------------------------------ types */
+
+typedef struct morsim_world morsim_world;
+
+/* World-frame pose: position in metres, Euler angles in radians, MORSE's
+ * convention (roll about X, pitch about Y, yaw about Z, R = Rz*Ry*Rx). */
+typedef struct morsim_pose {
+  double x, y, z;
+  double roll, pitch, yaw;
+} morsim_pose;
+
+/* How simulated time relates to wall-clock time (MORSE reference §3.4).
+ * Every tick advances simulated time by exactly 1/tick_rate; the strategy
+ * only decides how ticks are paced. */
+typedef enum {
+  /* Ticks paced to real time (times the time scale). MORSE's "Best Effort",
+   * the default. */
+  MORSIM_TIME_REALTIME = 0,
+  /* Ticks as fast as possible ("fast mode"). MORSE's "Fixed Simulation
+   * Step". */
+  MORSIM_TIME_FAST = 1
+} morsim_time_strategy;
+
+typedef enum {
+  MORSIM_LOG_ERROR = 0,
+  MORSIM_LOG_WARNING = 1,
+  MORSIM_LOG_INFO = 2,
+  MORSIM_LOG_DEBUG = 3
+} morsim_log_level;
+
+/* Receives every log line at or above the world's level. `msg` is valid only
+ * during the call and has no trailing newline. */
+typedef void (*morsim_log_fn)(void *userdata, int level, const char *msg);
+
+/* ------------------------------------------------------------------ world */
+
+/* Creates a world with MORSE's defaults: 60 Hz, real-time pacing, bind
+ * 127.0.0.1, service port 4000, environment "empty", time-sync off.
+ * On success *out owns a new world (free it with morsim_world_free). */
+MORSIM_EXTERN int morsim_world_new(morsim_world **out);
+
+/* Frees the world, closes every socket it owns, and releases its memory.
+ * NULL is a harmless no-op. For an attached world, call morsim_world_detach
+ * first and let the host loop run until its close callbacks have fired. */
+MORSIM_EXTERN void morsim_world_free(morsim_world *w);
+
+/* The message of the last failed call on `w` (a world-specific detail such
+ * as "port 4000-4010 busy"). Never NULL; valid until the next call on `w`. */
+MORSIM_EXTERN const char *morsim_world_errmsg(const morsim_world *w);
+
+/* Configuration; allowed before morsim_world_start() unless noted. */
+
+/* Ticks per simulated second, (0, 10000]. Default 60. */
+MORSIM_EXTERN int morsim_world_set_tick_rate(morsim_world *w, double hz);
+/* A morsim_time_strategy. Allowed at any time. */
+MORSIM_EXTERN int morsim_world_set_time_strategy(morsim_world *w, int strategy);
+/* Simulated seconds per real second when pacing to real time, (0, 1000].
+ * Allowed at any time (the `time set_time_scale` service calls it). */
+MORSIM_EXTERN int morsim_world_set_time_scale(morsim_world *w, double scale);
+/* The address every port binds to. Default "127.0.0.1"; any other address
+ * is logged as a warning, since the protocol has no authentication. */
+MORSIM_EXTERN int morsim_world_set_bind_address(morsim_world *w, const char *address);
+/* The first service port tried; if busy, up to ten more are tried.
+ * Default 4000. 0 asks the OS for any free port. */
+MORSIM_EXTERN int morsim_world_set_service_port(morsim_world *w, int port);
+/* MORSE's configure_stream_manager('socket', time_sync=..., sync_port=...).
+ * Off by default; the default port is 6000 (pass 0 to keep it). */
+MORSIM_EXTERN int morsim_world_set_time_sync(morsim_world *w, int enabled, int port);
+/* Non-zero: `time now` starts at 0.0; zero (the default): at the Unix time
+ * of morsim_world_start(), as in MORSE. */
+MORSIM_EXTERN int morsim_world_set_relative_time(morsim_world *w, int relative);
+/* The environment name reported by `simulation details` (e.g. "empty").
+ * Only "empty" (a 40 x 40 m ground, top at z = 0) has geometry for now;
+ * other names are accepted with a warning and get the same ground. */
+MORSIM_EXTERN int morsim_world_set_environment(morsim_world *w, const char *name);
+/* Gravity along -z in m/s^2. Default 9.81. */
+MORSIM_EXTERN int morsim_world_set_gravity(morsim_world *w, double g);
+/* The most connections the world accepts across all its ports at once
+ * (further ones are refused with a log line). Default 4096. */
+MORSIM_EXTERN int morsim_world_set_max_connections(morsim_world *w, int max);
+
+/* Log level (morsim_log_level) and sink. The default sink writes
+ * "[morsim][LEVEL] message" lines to stderr. fn == NULL restores it. */
+MORSIM_EXTERN int morsim_world_set_log_level(morsim_world *w, int level);
+MORSIM_EXTERN int morsim_world_set_log_callback(morsim_world *w, morsim_log_fn fn,
+                                                void *userdata);
+
+/* -------------------------------------------------------- robots, comps */
+
+/* Adds a robot of a registered robot type (e.g. "ATRV") named `name`
+ * (no dots, unique). It starts at the type's rest pose (for ATRV z = 0.10). */
+MORSIM_EXTERN int morsim_robot_add(morsim_world *w, const char *type, const char *name);
+
+/* Adds a sensor or actuator of a registered type (e.g. "Pose", "MotionVW")
+ * under its robot. `name` is the fully qualified name, "<robot>.<child>"
+ * (for example "robot.pose"); the robot is the first segment and must exist. */
+MORSIM_EXTERN int morsim_component_add(morsim_world *w, const char *type, const char *name);
+
+/* Sets the pose of a robot (world frame) or of a component (relative to its
+ * robot), as the builder's translate()/rotate() end up. Before start. */
+MORSIM_EXTERN int morsim_object_set_pose(morsim_world *w, const char *name,
+                                         const morsim_pose *pose);
+
+/* Sets a property (a MORSE builder `properties(**kw)` entry, by its Blender
+ * name, e.g. "ControlType") from JSON text (`1.5`, `true`, `"Position"`).
+ * Robots also take "mass" and "friction". An unknown name gives
+ * MORSIM_ENOPROP, a value of the wrong type MORSIM_EINVAL. Before start. */
+MORSIM_EXTERN int morsim_object_set_property(morsim_world *w, const char *name,
+                                             const char *prop, const char *json_value);
+
+/* The component's frequency in Hz (sensors and actuators; default 60 or the
+ * type's own). Before start. */
+MORSIM_EXTERN int morsim_component_set_frequency(morsim_world *w, const char *name, double hz);
+/* The abstraction level (e.g. "integrated"); unknown levels are an error. */
+MORSIM_EXTERN int morsim_component_set_level(morsim_world *w, const char *name,
+                                             const char *level);
+/* Gives the component a socket stream. `port_hint` 0 assigns the next free
+ * port from 60000 in sorted-name order; a hint is used if free, otherwise
+ * the next free port above it (logged). Before start. */
+MORSIM_EXTERN int morsim_component_add_stream(morsim_world *w, const char *name, int port_hint);
+/* Exposes the component's services on the service port (MORSE's
+ * add_service('socket')). Robots take it too. Before start. */
+MORSIM_EXTERN int morsim_component_add_service(morsim_world *w, const char *name);
+
+/* Loads a whole scene from JSON text (the format `morsim.builder` writes and
+ * doc/scene-format.md describes) into a world that has not started. On
+ * error nothing is kept half-built only if the world had no robots before;
+ * the message names the offending key. */
+MORSIM_EXTERN int morsim_world_load_scene(morsim_world *w, const char *json, size_t len);
+
+/* ----------------------------------------------------------------- run */
+
+/* Builds the physics scene and binds every port (service, streams, sync).
+ * After this the configuration is frozen. Fails with MORSIM_EPORT (and a
+ * message naming the ports) when no port in the allowed range is free. */
+MORSIM_EXTERN int morsim_world_start(morsim_world *w);
+
+/* Runs the world on its own loop until `simulation quit`, morsim_world_stop
+ * or morsim_world_stop_async. Starts the world first if needed. Returns 0
+ * after a normal quit. */
+MORSIM_EXTERN int morsim_world_run(morsim_world *w);
+
+/* Advances the simulation by exactly `n` ticks with no socket I/O (the
+ * host drives time). Stream data and async completions produced meanwhile
+ * are queued and go out on the next poll. */
+MORSIM_EXTERN int morsim_world_step(morsim_world *w, int n);
+
+/* Services every socket without blocking and without ticking (the host
+ * drives time with morsim_world_step): sends what the steps queued, accepts,
+ * reads and answers. Returns 0, or a negative error (MORSIM_ESTATE when the
+ * world runs on a loop of its own or a host's). */
+MORSIM_EXTERN int morsim_world_poll(morsim_world *w);
+
+/* Asks a running world to stop at the end of the current loop iteration.
+ * Loop thread only. */
+MORSIM_EXTERN int morsim_world_stop(morsim_world *w);
+/* The same, safe from any thread and from signal handlers' helper threads. */
+MORSIM_EXTERN int morsim_world_stop_async(morsim_world *w);
+
+/* Non-zero once a client asked `simulation quit` (or terminate). */
+MORSIM_EXTERN int morsim_world_quit_requested(const morsim_world *w);
+
+/* --------------------------------------------------------------- queries */
+
+/* Simulated seconds since start (relative, whatever `time now` reports). */
+MORSIM_EXTERN double morsim_world_time(const morsim_world *w);
+/* Ticks run since start. */
+MORSIM_EXTERN uint64_t morsim_world_tick_count(const morsim_world *w);
+/* The bound service port, or a negative error before start. */
+MORSIM_EXTERN int morsim_world_service_port(const morsim_world *w);
+/* The bound sync port, or a negative error if time-sync is off. */
+MORSIM_EXTERN int morsim_world_sync_port(const morsim_world *w);
+/* The bound stream port of a component, or a negative error. */
+MORSIM_EXTERN int morsim_world_stream_port(const morsim_world *w, const char *name);
+
+/* The world pose of a robot or component. */
+MORSIM_EXTERN int morsim_object_get_pose(morsim_world *w, const char *name, morsim_pose *out);
+
+/* Handles one service request line in process, exactly as if it had come
+ * from a socket client, and writes the answer line (with its '\n') to
+ * `buf`. Only synchronous services answer here; an async request is
+ * refused with a FAILED answer. Returns the answer's length (the answer is
+ * NUL-terminated), or MORSIM_ESHORT if it did not fit in `len` bytes (the
+ * request has run all the same). */
+MORSIM_EXTERN int morsim_world_request(morsim_world *w, const char *line, size_t line_len,
+                                       char *buf, size_t len);
+
+/* The component's current record (`get_local_data`) as one JSON line in
+ * MORSE's encoding, without the newline. Returns its length or an error. */
+MORSIM_EXTERN int morsim_component_get_data(morsim_world *w, const char *name, char *buf,
+                                            size_t len);
+
+/* ------------------------------------------------------------ catalogue */
+
+typedef enum {
+  MORSIM_KIND_ROBOT = 0,
+  MORSIM_KIND_SENSOR = 1,
+  MORSIM_KIND_ACTUATOR = 2
+} morsim_kind;
+
+/* The registered component types: count, then name and kind by index
+ * (names have static storage; NULL / negative past the end). */
+MORSIM_EXTERN int morsim_type_count(void);
+MORSIM_EXTERN const char *morsim_type_name(int index);
+MORSIM_EXTERN int morsim_type_kind(int index);
+
+#ifdef __cplusplus
+}
+#endif
+
+#endif /* MORSIM_MORSIM_H */

@@ -1,0 +1,475 @@
+/* The public world API: creation, configuration, the scene, start, manual
+ * stepping and queries. Running on a loop is in net/loop.c. */
+#include <cjson/cJSON.h>
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/time.h>
+
+#include "morsim/morsim.h"
+#include "net/net.h"
+#include "proto/request.h"
+#include "services/services.h"
+#include "world/world.h"
+
+#define CHECK_WORLD(w) \
+  if (!(w)) return MORSIM_EINVAL
+#define CHECK_CONFIG(w)                                                                 \
+  do {                                                                                  \
+    CHECK_WORLD(w);                                                                     \
+    if ((w)->started)                                                                   \
+      return morsim__world_fail((w), MORSIM_ESTATE, "the world has started: %s is for " \
+                                                    "configuration", __func__);         \
+  } while (0)
+
+int morsim_world_new(morsim_world **out) {
+  if (!out) return MORSIM_EINVAL;
+  morsim_world *w = calloc(1, sizeof *w);
+  if (!w) return MORSIM_ENOMEM;
+  w->tick_rate = 60.0;
+  w->time_strategy = MORSIM_TIME_REALTIME;
+  w->time_scale = 1.0;
+  strcpy(w->bind_address, "127.0.0.1");
+  w->service_port_cfg = 4000;
+  w->sync_port_cfg = 6000;
+  strcpy(w->environment, "empty");
+  w->gravity = 9.81;
+  w->max_connections = 4096;
+  w->log_level = MORSIM_LOG_INFO;
+  *out = w;
+  return 0;
+}
+
+static void object_free(morsim__object *o) {
+  if (!o) return;
+  free(o->name);
+  free(o->state);
+  morsim__buf_free(&o->command);
+  free(o);
+}
+
+void morsim_world_free(morsim_world *w) {
+  if (!w) return;
+  morsim__net_free(w->net);
+  w->net = NULL;
+  morsim__services_free(w);
+  for (int i = 0; i < w->nobjects; i++) object_free(w->objects[i]);
+  free(w->objects);
+  morsim__physics_free(w->physics);
+  morsim__buf_free(&w->scratch);
+  morsim__buf_free(&w->errmsg);
+  free(w);
+}
+
+const char *morsim_world_errmsg(const morsim_world *w) {
+  if (!w) return "no world";
+  return w->errmsg.data ? w->errmsg.data : "";
+}
+
+int morsim_world_set_tick_rate(morsim_world *w, double hz) {
+  CHECK_CONFIG(w);
+  if (!(hz > 0 && hz <= 10000))
+    return morsim__world_fail(w, MORSIM_ERANGE, "tick rate must be in (0, 10000] Hz, not %g", hz);
+  w->tick_rate = hz;
+  return 0;
+}
+
+int morsim_world_set_time_strategy(morsim_world *w, int strategy) {
+  CHECK_WORLD(w);
+  if (strategy != MORSIM_TIME_REALTIME && strategy != MORSIM_TIME_FAST)
+    return morsim__world_fail(w, MORSIM_EINVAL, "unknown time strategy %d", strategy);
+  w->time_strategy = strategy;
+  if (w->net) morsim__net_reschedule(w->net);
+  return 0;
+}
+
+int morsim_world_set_time_scale(morsim_world *w, double scale) {
+  CHECK_WORLD(w);
+  if (!(scale > 0 && scale <= 1000))
+    return morsim__world_fail(w, MORSIM_ERANGE, "time scale must be in (0, 1000], not %g", scale);
+  w->time_scale = scale;
+  if (w->net) morsim__net_reschedule(w->net);
+  return 0;
+}
+
+int morsim_world_set_bind_address(morsim_world *w, const char *address) {
+  CHECK_CONFIG(w);
+  if (!address || !*address || strlen(address) >= sizeof w->bind_address)
+    return morsim__world_fail(w, MORSIM_EINVAL, "invalid bind address");
+  strcpy(w->bind_address, address);
+  return 0;
+}
+
+int morsim_world_set_service_port(morsim_world *w, int port) {
+  CHECK_CONFIG(w);
+  if (port < 0 || port > 65535) return morsim__world_fail(w, MORSIM_ERANGE, "port %d out of range", port);
+  w->service_port_cfg = port;
+  return 0;
+}
+
+int morsim_world_set_time_sync(morsim_world *w, int enabled, int port) {
+  CHECK_CONFIG(w);
+  if (port < 0 || port > 65535) return morsim__world_fail(w, MORSIM_ERANGE, "port %d out of range", port);
+  w->time_sync = enabled != 0;
+  if (port) w->sync_port_cfg = port;
+  return 0;
+}
+
+int morsim_world_set_relative_time(morsim_world *w, int relative) {
+  CHECK_CONFIG(w);
+  w->relative_time = relative != 0;
+  return 0;
+}
+
+int morsim_world_set_environment(morsim_world *w, const char *name) {
+  CHECK_CONFIG(w);
+  if (!name || strlen(name) >= sizeof w->environment)
+    return morsim__world_fail(w, MORSIM_EINVAL, "invalid environment name");
+  strcpy(w->environment, name);
+  if (strcmp(name, "empty") != 0)
+    morsim__log(w, MORSIM_LOG_WARNING,
+                "environment '%s' has no geometry in morsim yet: using the 'empty' ground", name);
+  return 0;
+}
+
+int morsim_world_set_gravity(morsim_world *w, double g) {
+  CHECK_CONFIG(w);
+  if (!isfinite(g) || fabs(g) > 1000) return morsim__world_fail(w, MORSIM_ERANGE, "gravity %g out of range", g);
+  w->gravity = g;
+  return 0;
+}
+
+int morsim_world_set_max_connections(morsim_world *w, int max) {
+  CHECK_WORLD(w);
+  if (max < 1) return morsim__world_fail(w, MORSIM_ERANGE, "connection limit must be positive");
+  w->max_connections = max;
+  return 0;
+}
+
+int morsim_world_set_log_level(morsim_world *w, int level) {
+  CHECK_WORLD(w);
+  if (level < MORSIM_LOG_ERROR || level > MORSIM_LOG_DEBUG)
+    return morsim__world_fail(w, MORSIM_EINVAL, "unknown log level %d", level);
+  w->log_level = level;
+  return 0;
+}
+
+int morsim_world_set_log_callback(morsim_world *w, morsim_log_fn fn, void *userdata) {
+  CHECK_WORLD(w);
+  w->log_fn = fn;
+  w->log_ud = userdata;
+  return 0;
+}
+
+/* -------------------------------------------------------------- scene */
+
+static int valid_segment(const char *s, size_t len) {
+  if (len == 0) return 0;
+  for (size_t i = 0; i < len; i++) {
+    unsigned char c = (unsigned char)s[i];
+    if (c <= ' ' || c == 0x7f) return 0;
+  }
+  return 1;
+}
+
+static int add_object(morsim_world *w, const morsim__type *type, const char *name, morsim__object *robot) {
+  if (w->nobjects == w->cap_objects) {
+    int cap = w->cap_objects ? w->cap_objects * 2 : 16;
+    morsim__object **objs = realloc(w->objects, sizeof *objs * (size_t)cap);
+    if (!objs) return MORSIM_ENOMEM;
+    w->objects = objs;
+    w->cap_objects = cap;
+  }
+  morsim__object *o = calloc(1, sizeof *o);
+  if (!o) return MORSIM_ENOMEM;
+  o->name = strdup(name);
+  o->state = type->state_size ? calloc(1, type->state_size) : NULL;
+  if (!o->name || (type->state_size && !o->state)) {
+    object_free(o);
+    return MORSIM_ENOMEM;
+  }
+  o->type = type;
+  o->robot = robot;
+  o->active = 1;
+  o->frequency = type->frequency;
+  o->level = type->levels ? type->levels[0] : NULL;
+  o->index = w->nobjects;
+  o->body_mass = o->body_friction = -1;
+  morsim__xform_identity(&o->local);
+  if (type->kind == MORSIM_KIND_ROBOT) o->local.p[2] = type->robot->rest_z;
+  morsim__object_apply_defaults(o);
+  w->objects[w->nobjects++] = o;
+  return 0;
+}
+
+int morsim_robot_add(morsim_world *w, const char *type, const char *name) {
+  CHECK_CONFIG(w);
+  if (!type || !name) return MORSIM_EINVAL;
+  const morsim__type *t = morsim__type_find(type);
+  if (!t) return morsim__world_fail(w, MORSIM_ETYPE, "unknown robot type '%s'", type);
+  if (t->kind != MORSIM_KIND_ROBOT)
+    return morsim__world_fail(w, MORSIM_ETYPE, "'%s' is not a robot type", type);
+  if (!valid_segment(name, strlen(name)) || strchr(name, '.'))
+    return morsim__world_fail(w, MORSIM_ENAME, "Invalid robot name: '%s'. Dots and spaces are not allowed.", name);
+  if (morsim__world_find(w, name) || !strcmp(name, "simulation") || !strcmp(name, "time") ||
+      !strcmp(name, "communication"))
+    return morsim__world_fail(w, MORSIM_EEXIST, "the name '%s' is already in use", name);
+  int rc = add_object(w, t, name, NULL);
+  return rc ? morsim__world_fail(w, rc, "out of memory") : 0;
+}
+
+int morsim_component_add(morsim_world *w, const char *type, const char *name) {
+  CHECK_CONFIG(w);
+  if (!type || !name) return MORSIM_EINVAL;
+  const morsim__type *t = morsim__type_find(type);
+  if (!t) return morsim__world_fail(w, MORSIM_ETYPE, "unknown component type '%s'", type);
+  if (t->kind == MORSIM_KIND_ROBOT)
+    return morsim__world_fail(w, MORSIM_ETYPE, "'%s' is a robot type: use morsim_robot_add", type);
+  const char *dot = strchr(name, '.');
+  if (!dot || !valid_segment(name, strlen(name)) || dot == name || dot[1] == '\0' ||
+      name[strlen(name) - 1] == '.' || strstr(name, ".."))
+    return morsim__world_fail(w, MORSIM_ENAME,
+                              "Invalid component name: '%s'. Expected '<robot>.<name>'.", name);
+  morsim__object *robot = morsim__world_findn(w, name, (size_t)(dot - name));
+  if (!robot || robot->type->kind != MORSIM_KIND_ROBOT)
+    return morsim__world_fail(w, MORSIM_ENOENT, "no robot '%.*s' for component '%s'",
+                              (int)(dot - name), name, name);
+  if (morsim__world_find(w, name))
+    return morsim__world_fail(w, MORSIM_EEXIST, "the name '%s' is already in use", name);
+  int rc = add_object(w, t, name, robot);
+  return rc ? morsim__world_fail(w, rc, "out of memory") : 0;
+}
+
+static morsim__object *need_object(morsim_world *w, const char *name) {
+  morsim__object *o = name ? morsim__world_find(w, name) : NULL;
+  if (!o) morsim__world_fail(w, MORSIM_ENOENT, "no robot or component named '%s'", name ? name : "(null)");
+  return o;
+}
+
+static int finite_pose(const morsim_pose *p) {
+  return isfinite(p->x) && isfinite(p->y) && isfinite(p->z) && isfinite(p->roll) &&
+         isfinite(p->pitch) && isfinite(p->yaw);
+}
+
+int morsim_object_set_pose(morsim_world *w, const char *name, const morsim_pose *pose) {
+  CHECK_CONFIG(w);
+  morsim__object *o = need_object(w, name);
+  if (!o) return MORSIM_ENOENT;
+  if (!pose || !finite_pose(pose)) return morsim__world_fail(w, MORSIM_EINVAL, "pose must be finite");
+  double p[3] = {pose->x, pose->y, pose->z};
+  morsim__xform_from_euler(&o->local, p, pose->roll, pose->pitch, pose->yaw);
+  return 0;
+}
+
+int morsim__robot_set_property(morsim_world *w, morsim__object *o, const char *prop, const cJSON *v);
+
+int morsim_object_set_property(morsim_world *w, const char *name, const char *prop,
+                               const char *json_value) {
+  CHECK_CONFIG(w);
+  morsim__object *o = need_object(w, name);
+  if (!o) return MORSIM_ENOENT;
+  if (!prop || !json_value) return MORSIM_EINVAL;
+  cJSON *v = cJSON_Parse(json_value);
+  if (!v) return morsim__world_fail(w, MORSIM_EPARSE, "property %s: '%s' is not JSON", prop, json_value);
+  int rc;
+  if (o->type->kind == MORSIM_KIND_ROBOT) {
+    rc = morsim__robot_set_property(w, o, prop, v);
+  } else {
+    morsim__buf err = MORSIM__BUF_INIT;
+    rc = morsim__object_set_property(o, prop, v, &err);
+    if (rc) morsim__world_fail(w, rc, "%s", err.data ? err.data : "");
+    morsim__buf_free(&err);
+  }
+  cJSON_Delete(v);
+  return rc;
+}
+
+/* Robots keep their body settings until start builds the body. */
+int morsim__robot_set_property(morsim_world *w, morsim__object *o, const char *prop, const cJSON *v) {
+  if (strcmp(prop, "mass") == 0 || strcmp(prop, "friction") == 0) {
+    if (!cJSON_IsNumber(v) || !(v->valuedouble >= 0) || !isfinite(v->valuedouble) ||
+        (prop[0] == 'm' && v->valuedouble == 0))
+      return morsim__world_fail(w, MORSIM_EINVAL, "%s of %s must be a %s number", prop, o->name,
+                                prop[0] == 'm' ? "positive" : "non-negative");
+    if (prop[0] == 'm') o->body_mass = v->valuedouble;
+    else o->body_friction = v->valuedouble;
+    return 0;
+  }
+  return morsim__world_fail(w, MORSIM_ENOPROP, "Property %s does not exist for object %s", prop, o->name);
+}
+
+int morsim_component_set_frequency(morsim_world *w, const char *name, double hz) {
+  CHECK_CONFIG(w);
+  morsim__object *o = need_object(w, name);
+  if (!o) return MORSIM_ENOENT;
+  if (!(hz > 0 && hz <= 1e6)) return morsim__world_fail(w, MORSIM_ERANGE, "frequency %g out of range", hz);
+  o->frequency = hz;
+  return 0;
+}
+
+int morsim_component_set_level(morsim_world *w, const char *name, const char *level) {
+  CHECK_CONFIG(w);
+  morsim__object *o = need_object(w, name);
+  if (!o) return MORSIM_ENOENT;
+  if (!level) return MORSIM_EINVAL;
+  for (const char *const *l = o->type->levels; l && *l; l++) {
+    if (strcmp(*l, level) == 0) {
+      o->level = *l;
+      return 0;
+    }
+  }
+  return morsim__world_fail(w, MORSIM_EINVAL, "%s (%s) has no abstraction level '%s'", name,
+                            o->type->name, level);
+}
+
+int morsim_component_add_stream(morsim_world *w, const char *name, int port_hint) {
+  CHECK_CONFIG(w);
+  morsim__object *o = need_object(w, name);
+  if (!o) return MORSIM_ENOENT;
+  if (o->type->kind == MORSIM_KIND_ROBOT)
+    return morsim__world_fail(w, MORSIM_EINVAL, "robots have no data stream ('%s')", name);
+  if (port_hint < 0 || port_hint > 65535)
+    return morsim__world_fail(w, MORSIM_ERANGE, "port %d out of range", port_hint);
+  o->stream = 1;
+  o->stream_port_hint = port_hint;
+  return 0;
+}
+
+int morsim_component_add_service(morsim_world *w, const char *name) {
+  CHECK_CONFIG(w);
+  morsim__object *o = need_object(w, name);
+  if (!o) return MORSIM_ENOENT;
+  o->services = 1;
+  return 0;
+}
+
+/* ---------------------------------------------------------------- run */
+
+int morsim_world_start(morsim_world *w) {
+  CHECK_WORLD(w);
+  if (w->started) return 0;
+  if (!w->relative_time) {
+    struct timeval tv;
+    gettimeofday(&tv, NULL);
+    w->epoch = (double)tv.tv_sec + tv.tv_usec * 1e-6;
+  }
+  int rc = morsim__world_build(w);
+  if (rc) return rc;
+  rc = morsim__net_start(w, w->attach_loop);
+  if (rc) {
+    /* Leave nothing bound behind a failed start. */
+    morsim__net_free(w->net);
+    w->net = NULL;
+    return rc;
+  }
+  w->started = 1;
+  return 0;
+}
+
+int morsim_world_step(morsim_world *w, int n) {
+  CHECK_WORLD(w);
+  if (n < 0) return morsim__world_fail(w, MORSIM_EINVAL, "negative step count");
+  if (!w->started) {
+    int rc = morsim_world_start(w);
+    if (rc) return rc;
+  }
+  if (w->net && (w->net->running || w->net->driving))
+    return morsim__world_fail(w, MORSIM_ESTATE, "the world's loop drives time already");
+  w->in_manual_step = 1;
+  for (int i = 0; i < n; i++) morsim__services_tick(w);
+  w->in_manual_step = 0;
+  return 0;
+}
+
+int morsim_world_quit_requested(const morsim_world *w) { return w ? w->quit_requested : 0; }
+
+double morsim_world_time(const morsim_world *w) { return w ? morsim__world_time(w) : 0.0; }
+
+uint64_t morsim_world_tick_count(const morsim_world *w) { return w ? w->ticks : 0; }
+
+int morsim_world_service_port(const morsim_world *w) {
+  return w && w->net && w->net->service ? w->net->service_port : MORSIM_ESTATE;
+}
+
+int morsim_world_sync_port(const morsim_world *w) {
+  return w && w->net && w->net->sync ? w->net->sync_port : MORSIM_ESTATE;
+}
+
+int morsim_world_stream_port(const morsim_world *w, const char *name) {
+  if (!w || !name) return MORSIM_EINVAL;
+  morsim__object *o = morsim__world_find(w, name);
+  if (!o) return MORSIM_ENOENT;
+  return o->stream_port > 0 ? o->stream_port : MORSIM_ESTATE;
+}
+
+int morsim_object_get_pose(morsim_world *w, const char *name, morsim_pose *out) {
+  CHECK_WORLD(w);
+  morsim__object *o = need_object(w, name);
+  if (!o) return MORSIM_ENOENT;
+  if (!out) return MORSIM_EINVAL;
+  morsim__xform t;
+  if (o->body || (o->robot && o->robot->body)) {
+    morsim__object_world_xform(o, &t);
+  } else if (o->robot) {
+    morsim__xform_compose(&o->robot->local, &o->local, &t);
+  } else {
+    t = o->local;
+  }
+  out->x = t.p[0];
+  out->y = t.p[1];
+  out->z = t.p[2];
+  morsim__xform_to_euler(&t, &out->roll, &out->pitch, &out->yaw);
+  return 0;
+}
+
+int morsim_world_request(morsim_world *w, const char *line, size_t line_len, char *buf, size_t len) {
+  CHECK_WORLD(w);
+  if (!line || (!buf && len)) return MORSIM_EINVAL;
+  if (!w->started) return morsim__world_fail(w, MORSIM_ESTATE, "start the world first");
+  if (len < 2) return MORSIM_ESHORT;
+  morsim__request req;
+  /* One line only: anything after a newline is ignored. */
+  const char *nl = memchr(line, '\n', line_len);
+  size_t n = nl ? (size_t)(nl - line) : line_len;
+  if (n > MORSIM__REQ_MAX_LINE) {
+    morsim__request_parse_line(line, 256, &req);
+    req.kind = MORSIM__REQ_TOO_LONG;
+    req.error = "Malformed request! line longer than 65536 bytes";
+  } else {
+    morsim__request_parse_line(line, n, &req);
+  }
+  morsim__buf out = MORSIM__BUF_INIT;
+  morsim__dispatch(w, 0, &req, &out);
+  if (out.oom) {
+    morsim__buf_free(&out);
+    return MORSIM_ENOMEM;
+  }
+  if (out.len + 1 > len || out.len > (size_t)0x7fffffff) {
+    morsim__buf_free(&out);
+    return MORSIM_ESHORT;
+  }
+  memcpy(buf, out.data ? out.data : "", out.len);
+  buf[out.len] = '\0';
+  int rc = (int)out.len;
+  morsim__buf_free(&out);
+  return rc;
+}
+
+int morsim_component_get_data(morsim_world *w, const char *name, char *buf, size_t len) {
+  CHECK_WORLD(w);
+  morsim__object *o = need_object(w, name);
+  if (!o) return MORSIM_ENOENT;
+  morsim__buf out = MORSIM__BUF_INIT;
+  morsim__jw jw;
+  morsim__jw_init(&jw, &out);
+  morsim__object_encode(o, &jw);
+  int rc;
+  if (out.oom) rc = MORSIM_ENOMEM;
+  else if (!buf || out.len + 1 > len) rc = MORSIM_ESHORT;
+  else {
+    memcpy(buf, out.data, out.len + 1);
+    rc = (int)out.len;
+  }
+  morsim__buf_free(&out);
+  return rc;
+}

@@ -1,0 +1,213 @@
+/*
+ * The component framework. A robot, sensor or actuator type is one file
+ * that fills one `const morsim__type` table: its data fields (MORSE's
+ * `local_data`, with types and defaults), its properties (builder
+ * `properties(**kw)`), its services, and its per-tick function. The
+ * framework does the rest generically: defaults, encoding, merging stream
+ * commands, get_properties/set_property/get_local_data, scheduling.
+ *
+ * Adding a type means adding a file here and a line in registry.c.
+ */
+#ifndef MORSIM_COMPONENTS_COMPONENT_H
+#define MORSIM_COMPONENTS_COMPONENT_H
+
+#include <stddef.h>
+#include <stdint.h>
+
+#include "core/buf.h"
+#include "cxx/geom.h"
+#include "morsim/morsim.h"
+#include "physics/physics.h"
+#include "proto/jsonw.h"
+#include "proto/params.h"
+
+struct morsim_world;
+struct morsim__object;
+struct morsim__call;
+struct cJSON;
+
+/* ------------------------------------------------------------- fields */
+
+typedef enum {
+  MORSIM__F_DOUBLE = 0, /* double */
+  MORSIM__F_INT,        /* long long */
+  MORSIM__F_BOOL,       /* int (0/1), JSON true/false */
+  MORSIM__F_STRING,     /* char[size], NUL-terminated */
+  MORSIM__F_VEC3,       /* double[3], JSON [a, b, c] */
+  MORSIM__F_EULER,      /* double[3] roll, pitch, yaw; JSON {"yaw","pitch","roll"} */
+  MORSIM__F_QUAT        /* double[4] x, y, z, w; JSON {"x","y","z","w"} */
+} morsim__ftype;
+
+/* One entry of a record or of the property list, stored in the type's
+ * state struct at `offset`. */
+typedef struct morsim__field {
+  const char *name;     /* JSON key (record) or Blender name (property) */
+  morsim__ftype type;
+  size_t offset;
+  size_t size;          /* STRING: buffer size; otherwise unused */
+  double def;           /* numeric / bool default */
+  const char *def_str;  /* STRING default */
+  const char *doc;
+  const char *level;    /* record fields: the abstraction level, NULL = all */
+  const char *attr;     /* properties: MORSE's Python attribute name */
+} morsim__field;
+
+#define MORSIM__FIELD(st, member, t, dflt, docstr) \
+  {#member, t, offsetof(st, member), 0, dflt, NULL, docstr, NULL, NULL}
+
+/* ----------------------------------------------------------- services */
+
+typedef enum {
+  MORSIM__POLICY_NONE = 0,      /* a second request fails ("I do not know what to do") */
+  MORSIM__POLICY_INTERRUPTIBLE, /* a second request preempts the running one */
+  MORSIM__POLICY_NONINTERRUPTIBLE
+} morsim__policy;
+
+/* What a service function returns. */
+typedef enum {
+  MORSIM__CALL_DONE = 0,    /* answered SUCCESS with whatever it wrote to call->result */
+  MORSIM__CALL_FAILED = 1,  /* answered FAILED with call->error as its text */
+  MORSIM__CALL_PENDING = 2  /* async: completes later via morsim__object_complete */
+} morsim__call_status;
+
+typedef morsim__call_status (*morsim__service_fn)(struct morsim__call *call,
+                                                  struct morsim__object *self,
+                                                  const morsim__arg *args);
+
+typedef struct morsim__service {
+  const char *name;
+  morsim__service_fn fn;
+  const morsim__param *params;
+  int nparams;
+  int async;
+  morsim__policy policy; /* async only */
+} morsim__service;
+
+/* MORSE's status words (src/morse/core/status.py). */
+enum { MORSIM__STATUS_SUCCESS = 0, MORSIM__STATUS_FAILED = 1, MORSIM__STATUS_PREEMPTED = 2 };
+
+/* A service call in progress: where its result and error text go. */
+typedef struct morsim__call {
+  struct morsim_world *world;
+  uint64_t conn;                   /* the requesting connection (0: in process) */
+  struct morsim__pending *pending; /* async services: this request */
+  morsim__jw result;   /* write the SUCCESS payload here (nothing: bare SUCCESS) */
+  morsim__buf *error;  /* FAILED text (plain, the dispatcher JSON-encodes it) */
+} morsim__call;
+
+/* -------------------------------------------------------------- types */
+
+/* The rigid body of a robot type. */
+typedef struct morsim__robot_model {
+  morsim__body_desc body;
+  double rest_z;     /* where the origin rests on the ground (Pose reads this) */
+  int ground_robot;  /* MORSE's GroundRobot: keeps its vertical speed under apply_speed */
+} morsim__robot_model;
+
+typedef struct morsim__ctx {
+  struct morsim_world *world;
+  double now;    /* the robot time written to `timestamp` */
+  double dt;     /* one tick, seconds */
+  uint64_t tick; /* ticks run so far */
+} morsim__ctx;
+
+typedef struct morsim__type {
+  const char *name;        /* MORSE class name, reported by `details` */
+  morsim_kind kind;
+  size_t state_size;       /* the type's state struct */
+  const morsim__field *fields;
+  int nfields;
+  const morsim__field *props;
+  int nprops;
+  const morsim__service *services;
+  int nservices;
+  double frequency;                 /* default Hz (sensors/actuators) */
+  const char *const *levels;        /* NULL-terminated, first = default; or NULL */
+  const morsim__robot_model *robot; /* robots only */
+  /* After defaults and properties are applied, before the first tick. */
+  int (*init)(struct morsim__object *self, morsim__ctx *ctx);
+  /* Once per due tick. Sensors fill their record; actuators act. */
+  void (*tick)(struct morsim__object *self, morsim__ctx *ctx);
+  /* Preempt or cancel: stop what the running async service was doing.
+   * The framework then answers the request PREEMPTED. */
+  void (*interrupt)(struct morsim__object *self, morsim__ctx *ctx);
+} morsim__type;
+
+/* ------------------------------------------------------------ objects */
+
+struct morsim__pending;
+
+/* A robot or component instance inside a world. */
+typedef struct morsim__object {
+  char *name;                      /* fully qualified */
+  const morsim__type *type;
+  struct morsim__object *robot;    /* owning robot; NULL for robots */
+  int index;                       /* in world->objects */
+  morsim__xform local;             /* robots: start pose; components: pose in the robot */
+  morsim__body *body;              /* robots */
+  double body_mass, body_friction; /* robots: overrides of the type's model, < 0 = none */
+  void *state;                     /* the type's state struct */
+  double frequency;
+  const char *level;               /* one of type->levels, or NULL */
+  int services;                    /* add_service('socket') */
+  int active;                      /* simulation activate/deactivate */
+  int stream;                      /* has a socket stream */
+  int stream_port_hint;
+  int stream_port;                 /* bound port, set by net/ at start */
+  double timestamp;                /* sensors: the record's first field */
+  uint64_t first_tick;
+  int has_run;
+  struct morsim__pending *running; /* the one async request of MORSE's model */
+  /* Actuator input: the newest complete line from the stream (latest wins). */
+  morsim__buf command;
+  int command_new;
+  void *stream_handle;             /* owned by net/ */
+} morsim__object;
+
+#define MORSIM__STATE(obj, T) ((T *)(obj)->state)
+
+/* --------------------------------------------------------- framework */
+
+/* The registry (registry.c). NULL when unknown. */
+const morsim__type *morsim__type_find(const char *name);
+int morsim__type_count(void);
+const morsim__type *morsim__type_at(int i);
+
+/* Applies field and property defaults into a fresh state. */
+void morsim__object_apply_defaults(morsim__object *o);
+/* Sets a property by Blender name from a JSON value; errors go to `err`. */
+int morsim__object_set_property(morsim__object *o, const char *prop, const struct cJSON *value,
+                                morsim__buf *err);
+const morsim__field *morsim__object_find_property(const morsim__object *o, const char *name);
+/* Writes a field's or property's value as JSON. */
+void morsim__field_write(morsim__jw *jw, const morsim__field *f, const void *state);
+
+/* The record (`local_data`) in MORSE's order: timestamp first for sensors. */
+void morsim__object_encode(const morsim__object *o, morsim__jw *jw);
+/* Merges one JSON line into an actuator's record: known keys of the right
+ * type are taken, unknown keys ignored. Returns the number of keys taken,
+ * or -1 when the line is not a JSON object (`err` says why). */
+int morsim__object_merge(morsim__object *o, const char *line, size_t len, morsim__buf *err);
+
+/* Is the component due on tick `tick` (its frequency against the world's
+ * tick rate, drift-free)? */
+int morsim__object_due(morsim__object *o, uint64_t tick, double tick_rate);
+
+/* World pose of a robot (its body) or of a component (robot * local). */
+void morsim__object_world_xform(const morsim__object *o, morsim__xform *out);
+
+/* MORSE's apply_speed in Velocity mode: the robot's velocity set in its own
+ * frame; a ground robot keeps the vertical speed physics gave it. */
+void morsim__robot_apply_speed(morsim__object *robot, const double lin[3], const double ang[3]);
+
+/* Completes the object's running async request (if any) with `status`
+ * (MORSIM__STATUS_*) and an optional JSON result text. Implemented by
+ * services/, which owns pending requests. */
+void morsim__object_complete(struct morsim_world *w, morsim__object *o, int status,
+                             const char *json_result);
+
+/* Logging for components (implemented by world/). */
+void morsim__log(struct morsim_world *w, int level, const char *fmt, ...)
+    __attribute__((format(printf, 3, 4)));
+
+#endif

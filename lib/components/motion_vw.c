@@ -1,0 +1,78 @@
+/* MotionVW: linear speed v along the robot's X and angular speed w about
+ * its Z, re-applied every tick until replaced (reference §4.2). */
+#include <string.h>
+
+#include "components/component.h"
+
+typedef struct motion_vw_state {
+  double v, w;
+  char control_type[16];
+} motion_vw_state;
+
+static const morsim__field motion_vw_fields[] = {
+    MORSIM__FIELD(motion_vw_state, v, MORSIM__F_DOUBLE, 0.0, "linear velocity in x direction (forward movement) (m/s)"),
+    MORSIM__FIELD(motion_vw_state, w, MORSIM__F_DOUBLE, 0.0, "angular velocity (rad/s)"),
+};
+
+static const morsim__field motion_vw_props[] = {
+    {"ControlType", MORSIM__F_STRING, offsetof(motion_vw_state, control_type),
+     sizeof(((motion_vw_state *)0)->control_type), 0, "Velocity",
+     "Kind of control, can be one of ['Velocity', 'Position']", NULL, "_type"},
+};
+
+static const morsim__param set_speed_params[] = {
+    {"v", MORSIM__P_NUMBER, NULL},
+    {"w", MORSIM__P_NUMBER, NULL},
+};
+
+static morsim__call_status set_speed(morsim__call *call, morsim__object *self,
+                                     const morsim__arg *args) {
+  motion_vw_state *s = MORSIM__STATE(self, motion_vw_state);
+  s->v = args[0].num;
+  s->w = args[1].num;
+  return MORSIM__CALL_DONE;
+}
+
+static morsim__call_status stop(morsim__call *call, morsim__object *self, const morsim__arg *args) {
+  motion_vw_state *s = MORSIM__STATE(self, motion_vw_state);
+  s->v = s->w = 0.0;
+  return MORSIM__CALL_DONE;
+}
+
+static const morsim__service motion_vw_services[] = {
+    {"set_speed", set_speed, set_speed_params, 2, 0, MORSIM__POLICY_NONE},
+    {"stop", stop, NULL, 0, 0, MORSIM__POLICY_NONE},
+};
+
+static void motion_vw_tick(morsim__object *self, morsim__ctx *ctx) {
+  motion_vw_state *s = MORSIM__STATE(self, motion_vw_state);
+  morsim__object *robot = self->robot;
+  if (!robot || !robot->body) return;
+  if (strcmp(s->control_type, "Position") == 0) {
+    /* Position control moves the robot by v/f and w/f each call. */
+    double f = self->frequency > 0 ? self->frequency : 1.0 / ctx->dt;
+    morsim__xform t, step, out;
+    morsim__body_get_xform(robot->body, &t);
+    double d[3] = {s->v / f, 0, 0};
+    morsim__xform_from_euler(&step, d, 0, 0, s->w / f);
+    morsim__xform_compose(&t, &step, &out);
+    morsim__body_set_xform(robot->body, &out);
+    return;
+  }
+  double lin[3] = {s->v, 0, 0}, ang[3] = {0, 0, s->w};
+  morsim__robot_apply_speed(robot, lin, ang);
+}
+
+const morsim__type morsim__type_motion_vw = {
+    .name = "MotionVW",
+    .kind = MORSIM_KIND_ACTUATOR,
+    .state_size = sizeof(motion_vw_state),
+    .fields = motion_vw_fields,
+    .nfields = sizeof motion_vw_fields / sizeof motion_vw_fields[0],
+    .props = motion_vw_props,
+    .nprops = sizeof motion_vw_props / sizeof motion_vw_props[0],
+    .services = motion_vw_services,
+    .nservices = sizeof motion_vw_services / sizeof motion_vw_services[0],
+    .frequency = 60.0,
+    .tick = motion_vw_tick,
+};

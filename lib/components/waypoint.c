@@ -1,0 +1,209 @@
+/* Waypoint: drives a ground robot to a goal, turning on the spot when the
+ * goal is far off its heading (MORSE actuators/waypoint.py, reference §4.2).
+ * Obstacle avoidance needs scene objects and comes with them. */
+#include <math.h>
+#include <stdio.h>
+#include <string.h>
+
+#include "components/component.h"
+
+typedef struct waypoint_state {
+  double x, y, z, tolerance, speed;
+  /* properties */
+  int obstacle_avoidance, free_z, remain_at_destination;
+  double angle_tolerance, speed_default;
+  char target[64], ignore[128], control_type[16];
+  /* internal */
+  char status[16];
+  double saved_speed;
+  double last_goal[3];
+} waypoint_state;
+
+static const morsim__field waypoint_fields[] = {
+    MORSIM__FIELD(waypoint_state, x, MORSIM__F_DOUBLE, 0.0, "X coordinate of the destination, in world frame, in meter"),
+    MORSIM__FIELD(waypoint_state, y, MORSIM__F_DOUBLE, 0.0, "Y coordinate of the destination, in world frame, in meter"),
+    MORSIM__FIELD(waypoint_state, z, MORSIM__F_DOUBLE, 0.0, "Z coordinate of the destination, in world frame, in meter"),
+    MORSIM__FIELD(waypoint_state, tolerance, MORSIM__F_DOUBLE, 0.5, "Tolerance, in meter, to consider the destination as reached."),
+    MORSIM__FIELD(waypoint_state, speed, MORSIM__F_DOUBLE, 1.0, "If the robot is far from the destination, it will move at this speed (m/s)"),
+};
+
+#define PROP(bname, t, member, dflt, dstr, docstr, attr) \
+  {bname, t, offsetof(waypoint_state, member), sizeof(((waypoint_state *)0)->member), dflt, dstr, docstr, NULL, attr}
+
+static const morsim__field waypoint_props[] = {
+    PROP("ObstacleAvoidance", MORSIM__F_BOOL, obstacle_avoidance, 1, NULL, "if true (and if suitable radar sensors are available), the waypoint actuator performs obstacle avoidance", "_obstacle_avoidance"),
+    PROP("FreeZ", MORSIM__F_BOOL, free_z, 0, NULL, "if false, the robot is only controlled on 'X' and heading; if true, 'Z' is also controlled (for aerial or submarine robots)", "_free_z"),
+    PROP("AngleTolerance", MORSIM__F_DOUBLE, angle_tolerance, 10.0 * M_PI / 180.0, NULL, "tolerance in radian regarding the final heading of the robot", "_angle_tolerance"),
+    PROP("Speed", MORSIM__F_DOUBLE, speed_default, 1.0, NULL, "movement speed for the robot, in m/s", "_speed"),
+    PROP("Target", MORSIM__F_STRING, target, 0, "", "name of a blender object in the scene. When specified, this object will be placed at the coordinates given to the actuator, to indicate the expected destination of the robot", "_target"),
+    PROP("Ignore", MORSIM__F_STRING, ignore, 0, "", "List of property names. If the object detected by the radars has any of these properties defined, it will be ignored by the obstacle avoidance", "_ignore"),
+    PROP("ControlType", MORSIM__F_STRING, control_type, 0, "Velocity", "Kind of control to move the parent robot", "_type"),
+    PROP("RemainAtDestination", MORSIM__F_BOOL, remain_at_destination, 0, NULL, "If true (default: false), the robot actively attempts to remain in place while not moving to a new destination", "_remain_at_destination"),
+};
+
+static void set_status(waypoint_state *s, const char *status) {
+  snprintf(s->status, sizeof s->status, "%s", status);
+}
+
+static int waypoint_init(morsim__object *self, morsim__ctx *ctx) {
+  waypoint_state *s = MORSIM__STATE(self, waypoint_state);
+  morsim__xform t;
+  morsim__object_world_xform(self, &t);
+  s->x = t.p[0];
+  s->y = t.p[1];
+  s->z = t.p[2];
+  s->speed = s->speed_default;
+  s->last_goal[0] = s->x;
+  s->last_goal[1] = s->y;
+  s->last_goal[2] = s->z;
+  set_status(s, "Arrived");
+  return 0;
+}
+
+static double distance_to(const morsim__object *self, const waypoint_state *s, int three_d) {
+  morsim__xform t;
+  morsim__object_world_xform(self, &t);
+  double dx = s->x - t.p[0], dy = s->y - t.p[1], dz = three_d ? s->z - t.p[2] : 0;
+  return sqrt(dx * dx + dy * dy + dz * dz);
+}
+
+static void waypoint_tick(morsim__object *self, morsim__ctx *ctx) {
+  waypoint_state *s = MORSIM__STATE(self, waypoint_state);
+  morsim__object *robot = self->robot;
+  if (!robot || !robot->body) return;
+  int changed = s->x != s->last_goal[0] || s->y != s->last_goal[1] || s->z != s->last_goal[2];
+  s->last_goal[0] = s->x;
+  s->last_goal[1] = s->y;
+  s->last_goal[2] = s->z;
+  if (!s->remain_at_destination && strcmp(s->status, "Arrived") == 0 && !changed) return;
+
+  double dist = distance_to(self, s, s->free_z);
+  static const double zero[3] = {0, 0, 0};
+  if (dist - s->tolerance <= 0) {
+    morsim__robot_apply_speed(robot, zero, zero);
+    set_status(s, "Arrived");
+    if (self->running) morsim__object_complete(ctx->world, self, MORSIM__STATUS_SUCCESS, "\"Arrived\"");
+    return;
+  }
+  if (s->speed == 0) return; /* how stop() holds the robot */
+  if (strcmp(s->status, "Stop") != 0) set_status(s, "Transit");
+
+  morsim__xform t;
+  morsim__object_world_xform(self, &t);
+  double goal[3] = {s->x - t.p[0], s->y - t.p[1], s->z - t.p[2]}, local[3];
+  morsim__rotate_inv(t.R, goal, local);
+  double angle = atan2(local[1], local[0]); /* heading error, the short way */
+  double dt = self->frequency > 0 ? 1.0 / self->frequency : ctx->dt;
+
+  double v = s->speed;
+  if (dist < s->speed * dt) v = dist / dt;
+  double w = 0.0;
+  if (fabs(angle) >= s->angle_tolerance) {
+    double rate = s->speed / 2.0;
+    w = fabs(angle) / dt / 2.0 < rate ? angle / dt / 2.0 : copysign(rate, angle);
+  }
+  if (fabs(angle) >= 60.0 * M_PI / 180.0) v = 0.0; /* turn on the spot */
+
+  double lin[3] = {v, 0, 0}, ang[3] = {0, 0, w};
+  if (s->free_z) {
+    double n = sqrt(local[0] * local[0] + local[1] * local[1] + local[2] * local[2]);
+    if (n > 0) {
+      lin[0] = fabs(v * local[0] / n);
+      lin[2] = v * local[2] / n;
+    }
+  }
+  morsim__robot_apply_speed(robot, lin, ang);
+}
+
+static void waypoint_interrupt(morsim__object *self, morsim__ctx *ctx) {
+  waypoint_state *s = MORSIM__STATE(self, waypoint_state);
+  morsim__xform t;
+  morsim__object_world_xform(self, &t);
+  s->x = t.p[0];
+  s->y = t.p[1];
+  s->z = t.p[2];
+  s->speed = 0.0;
+}
+
+static const morsim__param dest_params[] = {
+    {"x", MORSIM__P_NUMBER, NULL},
+    {"y", MORSIM__P_NUMBER, NULL},
+    {"z", MORSIM__P_NUMBER, NULL},
+    {"tolerance", MORSIM__P_NUMBER, "0.5"},
+    {"speed", MORSIM__P_NUMBER, "1.0"},
+};
+
+static void set_goal(waypoint_state *s, const morsim__arg *a) {
+  s->x = a[0].num;
+  s->y = a[1].num;
+  s->z = a[2].num;
+  s->tolerance = a[3].num;
+  s->speed = a[4].num;
+  set_status(s, "Transit");
+}
+
+static morsim__call_status setdest(morsim__call *call, morsim__object *self, const morsim__arg *a) {
+  waypoint_state *s = MORSIM__STATE(self, waypoint_state);
+  morsim__xform t;
+  morsim__object_world_xform(self, &t);
+  double dx = a[0].num - t.p[0], dy = a[1].num - t.p[1], dz = a[2].num - t.p[2];
+  if (sqrt(dx * dx + dy * dy + dz * dz) - a[3].num <= 0) {
+    morsim__jw_bool(&call->result, false);
+    return MORSIM__CALL_DONE;
+  }
+  set_goal(s, a);
+  morsim__jw_bool(&call->result, true);
+  return MORSIM__CALL_DONE;
+}
+
+static morsim__call_status go_to(morsim__call *call, morsim__object *self, const morsim__arg *a) {
+  set_goal(MORSIM__STATE(self, waypoint_state), a);
+  return MORSIM__CALL_PENDING;
+}
+
+static morsim__call_status stop(morsim__call *call, morsim__object *self, const morsim__arg *a) {
+  waypoint_state *s = MORSIM__STATE(self, waypoint_state);
+  if (s->speed != 0) s->saved_speed = s->speed;
+  s->speed = 0.0;
+  set_status(s, "Stop");
+  morsim__jw_string(&call->result, s->status);
+  return MORSIM__CALL_DONE;
+}
+
+static morsim__call_status resume(morsim__call *call, morsim__object *self, const morsim__arg *a) {
+  waypoint_state *s = MORSIM__STATE(self, waypoint_state);
+  if (s->saved_speed != 0) s->speed = s->saved_speed;
+  set_status(s, "Transit");
+  morsim__jw_string(&call->result, s->status);
+  return MORSIM__CALL_DONE;
+}
+
+static morsim__call_status get_status(morsim__call *call, morsim__object *self,
+                                      const morsim__arg *a) {
+  morsim__jw_string(&call->result, MORSIM__STATE(self, waypoint_state)->status);
+  return MORSIM__CALL_DONE;
+}
+
+static const morsim__service waypoint_services[] = {
+    {"setdest", setdest, dest_params, 5, 0, MORSIM__POLICY_NONE},
+    {"goto", go_to, dest_params, 5, 1, MORSIM__POLICY_INTERRUPTIBLE},
+    {"stop", stop, NULL, 0, 0, MORSIM__POLICY_NONE},
+    {"resume", resume, NULL, 0, 0, MORSIM__POLICY_NONE},
+    {"get_status", get_status, NULL, 0, 0, MORSIM__POLICY_NONE},
+};
+
+const morsim__type morsim__type_waypoint = {
+    .name = "Waypoint",
+    .kind = MORSIM_KIND_ACTUATOR,
+    .state_size = sizeof(waypoint_state),
+    .fields = waypoint_fields,
+    .nfields = sizeof waypoint_fields / sizeof waypoint_fields[0],
+    .props = waypoint_props,
+    .nprops = sizeof waypoint_props / sizeof waypoint_props[0],
+    .services = waypoint_services,
+    .nservices = sizeof waypoint_services / sizeof waypoint_services[0],
+    .frequency = 60.0,
+    .init = waypoint_init,
+    .tick = waypoint_tick,
+    .interrupt = waypoint_interrupt,
+};

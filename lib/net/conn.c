@@ -1,0 +1,299 @@
+/* Connections: the id table, reads into each connection's own buffer,
+ * bounded writes, and closing. */
+#include <stdlib.h>
+#include <string.h>
+
+#include "net/net.h"
+#include "services/services.h"
+
+static void on_read(uv_stream_t *s, ssize_t nread, const uv_buf_t *buf);
+
+static int take_slot(morsim__net *n, morsim__conn *c) {
+  if (n->nfree) {
+    int s = n->free_slots[--n->nfree];
+    n->slots[s] = c;
+    return s;
+  }
+  if (n->nslots == n->capslots) {
+    int cap = n->capslots ? n->capslots * 2 : 64;
+    morsim__conn **slots = realloc(n->slots, sizeof *slots * (size_t)cap);
+    if (!slots) return -1;
+    n->slots = slots;
+    uint32_t *gens = realloc(n->gens, sizeof *gens * (size_t)cap);
+    if (!gens) return -1;
+    n->gens = gens;
+    int *fr = realloc(n->free_slots, sizeof *fr * (size_t)cap);
+    if (!fr) return -1;
+    n->free_slots = fr;
+    for (int i = n->capslots; i < cap; i++) n->gens[i] = 1;
+    n->capslots = cap;
+  }
+  n->slots[n->nslots] = c;
+  return n->nslots++;
+}
+
+morsim__conn *morsim__conn_get(morsim__net *n, uint64_t id) {
+  uint32_t slot = (uint32_t)(id & 0xffffffffu), gen = (uint32_t)(id >> 32);
+  if (!n || slot >= (uint32_t)n->nslots || n->gens[slot] != gen) return NULL;
+  morsim__conn *c = n->slots[slot];
+  return c && !c->closing ? c : NULL;
+}
+
+morsim__conn *morsim__conn_new(morsim__net *n, morsim__conn_kind kind, uv_stream_t *server) {
+  morsim_world *w = n->w;
+  morsim__conn *c = calloc(1, sizeof *c);
+  if (!c) return NULL;
+  c->net = n;
+  c->kind = kind;
+  morsim__reqparser_init(&c->in, kind == CONN_STREAM ? MORSIM__MAX_STREAM_LINE : MORSIM__REQ_MAX_LINE);
+  uv_tcp_init(n->loop, &c->tcp);
+  c->tcp.data = c;
+  n->open_handles++;
+  if (uv_accept(server, (uv_stream_t *)&c->tcp) != 0) {
+    c->closing = 1;
+    uv_close((uv_handle_t *)&c->tcp, morsim__net_handle_closed);
+    return NULL;
+  }
+  int slot = take_slot(n, c);
+  if (slot < 0 || n->nconns >= w->max_connections) {
+    if (slot >= 0) {
+      n->slots[slot] = NULL;
+      n->free_slots[n->nfree++] = slot;
+    }
+    morsim__log(w, MORSIM_LOG_WARNING, "refusing a connection: the limit of %d connections is reached",
+                w->max_connections);
+    if (kind == CONN_SERVICE) {
+      static const char msg[] =
+          " FAILED \"Connection refused: the simulator's connection limit is reached\"\n";
+      uv_buf_t b = uv_buf_init((char *)msg, sizeof msg - 1);
+      uv_try_write((uv_stream_t *)&c->tcp, &b, 1);
+    }
+    c->closing = 1;
+    uv_close((uv_handle_t *)&c->tcp, morsim__net_handle_closed);
+    return NULL;
+  }
+  c->id = ((uint64_t)n->gens[slot] << 32) | (uint32_t)slot;
+  n->nconns++;
+  uv_tcp_nodelay(&c->tcp, 1);
+  uv_read_start((uv_stream_t *)&c->tcp, morsim__net_alloc_cb, on_read);
+  return c;
+}
+
+void morsim__net_alloc_cb(uv_handle_t *h, size_t suggested, uv_buf_t *buf) {
+  morsim__conn *c = h->data;
+  char *p = NULL;
+  /* Reads land in the connection's own buffer: no copy before parsing. */
+  size_t want = c->kind == CONN_SERVICE ? 16384 : 65536;
+  size_t room = morsim__reqparser_space(&c->in, want, &p);
+  *buf = uv_buf_init(p, (unsigned)(room > 65536 ? 65536 : room));
+}
+
+static void on_read(uv_stream_t *s, ssize_t nread, const uv_buf_t *buf) {
+  morsim__conn *c = s->data;
+  if (nread == 0) return; /* EAGAIN */
+  if (nread < 0) {
+    /* EOF or error: a half-closed client still gets what it is owed. */
+    if (nread == UV_EOF && (c->out.len || uv_stream_get_write_queue_size(s))) {
+      uv_read_stop(s);
+      c->close_after_flush = 1;
+      morsim__conn_flush(c);
+      return;
+    }
+    morsim__conn_close(c);
+    return;
+  }
+  if (c->closing) return;
+  morsim__reqparser_commit(&c->in, (size_t)nread);
+  switch (c->kind) {
+    case CONN_SERVICE:
+      morsim__service_on_read(c, nread);
+      break;
+    case CONN_STREAM:
+      morsim__stream_on_read(c, nread);
+      break;
+    case CONN_SYNC:
+      morsim__sync_on_read(c, nread);
+      break;
+  }
+}
+
+typedef struct write_req {
+  uv_write_t req;
+  morsim__conn *conn;
+  char *data;          /* owned answer bytes, or NULL */
+  morsim__line *line;  /* a shared stream line, or NULL */
+} write_req;
+
+static void kick_stream(morsim__conn *c);
+
+static void on_write(uv_write_t *req, int status) {
+  write_req *wr = (write_req *)req;
+  morsim__conn *c = wr->conn;
+  free(wr->data);
+  if (wr->line) {
+    if (c->inflight == wr->line) c->inflight = NULL;
+    morsim__line_unref(wr->line);
+  }
+  free(wr);
+  if (status < 0) {
+    morsim__conn_close(c);
+    return;
+  }
+  if (c->closing) return;
+  if (c->kind == CONN_STREAM) kick_stream(c);
+  if (c->close_after_flush && !c->out.len && !uv_stream_get_write_queue_size((uv_stream_t *)&c->tcp))
+    morsim__conn_close(c);
+}
+
+void morsim__conn_flush(morsim__conn *c) {
+  if (c->closing) return;
+  if (c->out.len == 0) {
+    if (c->close_after_flush && !uv_stream_get_write_queue_size((uv_stream_t *)&c->tcp))
+      morsim__conn_close(c);
+    return;
+  }
+  uv_stream_t *s = (uv_stream_t *)&c->tcp;
+  if (uv_stream_get_write_queue_size(s) + c->out.len > MORSIM__MAX_OUTPUT) {
+    morsim__log(c->net->w, MORSIM_LOG_WARNING,
+                "dropping service client %llu: over %u bytes of answers it does not read",
+                (unsigned long long)(c->id & 0xffffffffu), MORSIM__MAX_OUTPUT);
+    morsim__conn_close(c);
+    return;
+  }
+  uv_buf_t b = uv_buf_init(c->out.data, (unsigned)c->out.len);
+  int n = uv_try_write(s, &b, 1);
+  if (n == (int)c->out.len) {
+    morsim__buf_clear(&c->out);
+  } else {
+    write_req *wr = calloc(1, sizeof *wr);
+    if (!wr) {
+      morsim__conn_close(c);
+      return;
+    }
+    size_t done = n > 0 ? (size_t)n : 0;
+    /* Hand the buffer over instead of copying it. */
+    if (done) morsim__buf_consume(&c->out, done);
+    wr->conn = c;
+    wr->data = c->out.data;
+    b = uv_buf_init(c->out.data, (unsigned)c->out.len);
+    c->out.data = NULL;
+    c->out.len = c->out.cap = 0;
+    if (uv_write(&wr->req, s, &b, 1, on_write) != 0) {
+      free(wr->data);
+      free(wr);
+      morsim__conn_close(c);
+      return;
+    }
+  }
+  if (c->close_after_flush && !uv_stream_get_write_queue_size(s)) morsim__conn_close(c);
+}
+
+void morsim__line_unref(morsim__line *l) {
+  if (l && --l->refs == 0) free(l);
+}
+
+static void start_line(morsim__conn *c, morsim__line *line) {
+  write_req *wr = calloc(1, sizeof *wr);
+  if (!wr) {
+    morsim__line_unref(line);
+    return;
+  }
+  wr->conn = c;
+  wr->line = line; /* the reference moves to the request */
+  c->inflight = line;
+  uv_buf_t b = uv_buf_init(line->data, (unsigned)line->len);
+  if (uv_write(&wr->req, (uv_stream_t *)&c->tcp, &b, 1, on_write) != 0) {
+    c->inflight = NULL;
+    morsim__line_unref(line);
+    free(wr);
+    morsim__conn_close(c);
+  }
+}
+
+/* A reader gets whole lines only, at most one in flight and the newest one
+ * waiting: a slow reader loses old lines, never the loop's time. */
+static void kick_stream(morsim__conn *c) {
+  if (c->closing || c->inflight || !c->pending || c->net->w->in_manual_step) return;
+  morsim__line *l = c->pending;
+  c->pending = NULL;
+  start_line(c, l);
+}
+
+void morsim__conn_write_line(morsim__conn *c, morsim__line *line) {
+  if (c->closing) return;
+  line->refs++;
+  if (c->pending) {
+    morsim__line_unref(c->pending);
+    c->dropped++;
+  }
+  c->pending = line;
+  kick_stream(c);
+}
+
+void morsim__conn_close(morsim__conn *c) {
+  if (c->closing) return;
+  morsim__net *n = c->net;
+  c->closing = 1;
+  uint32_t slot = (uint32_t)(c->id & 0xffffffffu);
+  if (c->id && slot < (uint32_t)n->nslots && n->slots[slot] == c) {
+    n->slots[slot] = NULL;
+    n->gens[slot]++;
+    n->free_slots[n->nfree++] = (int)slot;
+    n->nconns--;
+  }
+  switch (c->kind) {
+    case CONN_SERVICE:
+      morsim__services_conn_closed(n->w, c->id);
+      break;
+    case CONN_STREAM:
+      morsim__stream_detach(c);
+      break;
+    case CONN_SYNC:
+      morsim__sync_detach(c);
+      break;
+  }
+  uv_close((uv_handle_t *)&c->tcp, morsim__net_handle_closed);
+}
+
+static void listener_closed(uv_handle_t *h) { free(h); }
+
+void morsim__net_close_listener(morsim__net *n, uv_tcp_t *tcp) {
+  if (!tcp) return;
+  n->open_handles--; /* counted as closed now: its memory is freed by libuv's callback */
+  uv_close((uv_handle_t *)tcp, listener_closed);
+}
+
+int morsim__net_listen(morsim__net *n, int first, int tries, uv_connection_cb cb, void *data,
+                       uv_tcp_t **out, int *bound) {
+  int err = 0;
+  *out = NULL;
+  for (int i = 0; i < tries; i++) {
+    int port = first ? first + i : 0;
+    if (port > 65535) break;
+    struct sockaddr_storage addr;
+    memset(&addr, 0, sizeof addr);
+    err = uv_ip4_addr(n->w->bind_address, port, (struct sockaddr_in *)&addr);
+    if (err) err = uv_ip6_addr(n->w->bind_address, port, (struct sockaddr_in6 *)&addr);
+    if (err) return err;
+    uv_tcp_t *tcp = malloc(sizeof *tcp);
+    if (!tcp) return UV_ENOMEM;
+    uv_tcp_init(n->loop, tcp);
+    tcp->data = data;
+    err = uv_tcp_bind(tcp, (const struct sockaddr *)&addr, 0);
+    if (!err) err = uv_listen((uv_stream_t *)tcp, 511, cb);
+    if (!err) {
+      struct sockaddr_storage got;
+      int len = sizeof got;
+      uv_tcp_getsockname(tcp, (struct sockaddr *)&got, &len);
+      *bound = got.ss_family == AF_INET6 ? ntohs(((struct sockaddr_in6 *)&got)->sin6_port)
+                                         : ntohs(((struct sockaddr_in *)&got)->sin_port);
+      n->open_handles++;
+      *out = tcp;
+      return 0;
+    }
+    /* Closing is asynchronous: the handle frees itself when it is done. */
+    uv_close((uv_handle_t *)tcp, listener_closed);
+    if (err != UV_EADDRINUSE && err != UV_EACCES) return err;
+  }
+  return err ? err : UV_EADDRINUSE;
+}

@@ -1,0 +1,155 @@
+/*
+ * The network layer: the only user of libuv. It owns every socket of a
+ * world (service port, one listener per streamed component, the sync port),
+ * the tick driver that paces the world, and the connection table.
+ *
+ * Connections are addressed by a 64-bit id (slot | generation << 32), so a
+ * late answer for a closed connection finds nothing instead of a freed
+ * handle.
+ */
+#ifndef MORSIM_NET_NET_H
+#define MORSIM_NET_NET_H
+
+#include <stdint.h>
+#include <uv.h>
+
+#include "core/buf.h"
+#include "proto/request.h"
+#include "world/world.h"
+
+/* A service client may have this much unsent output before it is dropped. */
+#define MORSIM__MAX_OUTPUT (8u << 20)
+/* Stream command lines longer than this close the writer's connection. */
+#define MORSIM__MAX_STREAM_LINE (1u << 20)
+
+typedef enum { CONN_SERVICE = 0, CONN_STREAM, CONN_SYNC } morsim__conn_kind;
+
+/* A refcounted encoded stream line shared by every reader of a stream. */
+typedef struct morsim__line {
+  int refs;
+  size_t len;
+  char data[];
+} morsim__line;
+
+struct morsim__stream;
+
+typedef struct morsim__conn {
+  uv_tcp_t tcp; /* first: handles cast back to their connection */
+  struct morsim__net *net;
+  morsim__conn_kind kind;
+  uint64_t id;
+  int closing;
+  int close_after_flush;
+  morsim__reqparser in;
+  morsim__buf out;                /* service answers not yet handed to libuv */
+  struct morsim__stream *stream;  /* CONN_STREAM */
+  morsim__line *inflight;         /* stream line being written */
+  morsim__line *pending;          /* newest line waiting (latest wins) */
+  uint64_t dropped;               /* stream lines replaced before they went out */
+  /* CONN_SYNC */
+  int lockstep;
+  uint64_t credit;                /* ticks this client has released */
+  uint64_t *batches;              /* lockstep: ticks left per acknowledged line */
+  size_t nbatches, capbatches;
+  size_t seen;                    /* bytes seen, for the handshake check */
+  struct morsim__conn *next_in_stream;
+} morsim__conn;
+
+typedef struct morsim__stream {
+  uv_tcp_t *server;
+  struct morsim__net *net;
+  morsim__object *obj;
+  int port;
+  morsim__conn *clients;
+  int nclients;
+} morsim__stream;
+
+typedef struct morsim__net {
+  morsim_world *w;
+  uv_loop_t own_loop;
+  uv_loop_t *loop;
+  int own_loop_init;
+  int attached;      /* guest on a host loop */
+  int driving;       /* the tick driver runs (run or attach) */
+  int running;       /* inside morsim_world_run */
+  int shutting_down;
+  int open_handles;  /* handles of ours not yet closed */
+
+  uv_tcp_t *service;
+  int service_port;
+  uv_tcp_t *sync;
+  int sync_port;
+
+  uv_timer_t timer;  /* real-time pacing, and the quit drain */
+  uv_idle_t idle;    /* fast mode and lockstep bursts */
+  uv_async_t wake;   /* morsim_world_stop_async */
+  int stop_flag;     /* set by stop requests, read on the loop thread */
+  volatile int async_stop;
+
+  uint64_t pace_base_ns;    /* real time of tick `pace_base_tick` */
+  uint64_t pace_base_tick;
+  double pace_scale;
+
+  morsim__conn **slots;
+  uint32_t *gens;
+  int nslots, capslots;
+  int *free_slots;
+  int nfree;
+  int nconns;
+
+  morsim__stream *streams;
+  int nstreams;
+  morsim__conn *sync_clients;
+  int nsync;
+} morsim__net;
+
+/* Binds every port on `loop` (NULL: the world's own loop) and installs the
+ * world's io hooks. The tick driver is started separately. */
+int morsim__net_start(morsim_world *w, uv_loop_t *loop);
+/* Starts pacing ticks (run or attach). */
+void morsim__net_drive(morsim__net *n);
+/* Closes every handle; returns once they are all closed if the loop is
+ * ours (host loops finish closing on their own next iterations). */
+void morsim__net_close(morsim__net *n);
+void morsim__net_free(morsim__net *n);
+
+/* conn.c */
+morsim__conn *morsim__conn_new(morsim__net *n, morsim__conn_kind kind, uv_stream_t *server);
+morsim__conn *morsim__conn_get(morsim__net *n, uint64_t id);
+void morsim__conn_close(morsim__conn *c);
+/* Hands buffered answers to libuv; drops the client if it lags too far. */
+void morsim__conn_flush(morsim__conn *c);
+void morsim__conn_write_line(morsim__conn *c, morsim__line *line);
+void morsim__line_unref(morsim__line *l);
+void morsim__net_alloc_cb(uv_handle_t *h, size_t suggested, uv_buf_t *buf);
+/* Binds and listens on the first free port of [first, first + tries)
+ * (first == 0: any port). *out is a heap handle with `data` set. */
+int morsim__net_listen(morsim__net *n, int first, int tries, uv_connection_cb cb, void *data,
+                       uv_tcp_t **out, int *bound);
+void morsim__net_close_listener(morsim__net *n, uv_tcp_t *tcp);
+
+/* service.c, stream.c, sync.c */
+void morsim__service_on_connection(uv_stream_t *server, int status);
+void morsim__service_on_read(morsim__conn *c, ssize_t nread);
+int morsim__streams_start(morsim__net *n);
+void morsim__stream_on_read(morsim__conn *c, ssize_t nread);
+void morsim__streams_flush(morsim__net *n);
+void morsim__stream_detach(morsim__conn *c);
+void morsim__sync_on_connection(uv_stream_t *server, int status);
+void morsim__sync_on_read(morsim__conn *c, ssize_t nread);
+void morsim__sync_detach(morsim__conn *c);
+/* 1 when a tick may run now (no sync client, or all have released one). */
+int morsim__sync_ready(morsim__net *n);
+/* Consumes one tick of credit from every sync client; acknowledges
+ * lockstep lines whose ticks have all run. */
+void morsim__sync_after_tick(morsim__net *n);
+
+/* loop.c */
+/* Runs one tick with its service side and flushes what it produced. */
+void morsim__net_tick(morsim__net *n);
+/* Re-evaluates whether ticks may run (a sync trigger arrived, a sync client
+ * left, the strategy changed). */
+void morsim__net_reschedule(morsim__net *n);
+void morsim__net_handle_closed(uv_handle_t *h);
+
+#endif

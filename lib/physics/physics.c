@@ -1,0 +1,250 @@
+#include "physics/physics.h"
+
+#include <math.h>
+#include <ode/ode.h>
+#include <pthread.h>
+#include <stdlib.h>
+#include <string.h>
+
+#define GROUND_FRICTION 0.5
+#define MAX_CONTACTS 8
+/* Speeds beyond this are not a robot any more; clamping keeps ODE finite. */
+#define MAX_SPEED 1.0e4
+
+struct morsim__body {
+  morsim__physics *owner;
+  dBodyID body;
+  dGeomID geom;
+  double friction;
+  double lin_damping, ang_damping;
+  int no_gravity;
+  int dynamics;  /* per-body switch */
+  morsim__xform start;
+  morsim__body *next;
+};
+
+struct morsim__physics {
+  dWorldID world;
+  dSpaceID space;
+  dGeomID ground;
+  dJointGroupID contacts;
+  double gravity;
+  int suspended;
+  morsim__body *bodies;
+};
+
+static pthread_once_t ode_once = PTHREAD_ONCE_INIT;
+static void ode_init(void) { dInitODE2(0); }
+
+morsim__physics *morsim__physics_new(double gravity) {
+  pthread_once(&ode_once, ode_init);
+  /* Collision needs per-thread data; harmless if already allocated. */
+  dAllocateODEDataForThread(dAllocateMaskAll);
+  morsim__physics *p = calloc(1, sizeof *p);
+  if (!p) return NULL;
+  p->gravity = gravity;
+  p->world = dWorldCreate();
+  p->space = dHashSpaceCreate(0);
+  p->contacts = dJointGroupCreate(0);
+  dWorldSetGravity(p->world, 0, 0, -gravity);
+  dWorldSetERP(p->world, 0.8);
+  dWorldSetCFM(p->world, 1e-6);
+  dWorldSetContactSurfaceLayer(p->world, 0.0005);
+  dWorldSetQuickStepNumIterations(p->world, 30);
+  dWorldSetAutoDisableFlag(p->world, 1);
+  dWorldSetAutoDisableLinearThreshold(p->world, 0.002);
+  dWorldSetAutoDisableAngularThreshold(p->world, 0.002);
+  dWorldSetAutoDisableSteps(p->world, 30);
+  /* 40 x 40 m, 1 m thick, top face at z = 0. */
+  p->ground = dCreateBox(p->space, 40.0, 40.0, 1.0);
+  dGeomSetPosition(p->ground, 0, 0, -0.5);
+  return p;
+}
+
+void morsim__physics_free(morsim__physics *p) {
+  if (!p) return;
+  morsim__body *b = p->bodies;
+  while (b) {
+    morsim__body *next = b->next;
+    free(b);
+    b = next;
+  }
+  dJointGroupDestroy(p->contacts);
+  dSpaceDestroy(p->space); /* destroys its geoms */
+  dWorldDestroy(p->world);
+  free(p);
+}
+
+static void set_ode_pose(dBodyID body, const morsim__xform *t) {
+  dMatrix3 R;
+  for (int i = 0; i < 3; i++)
+    for (int j = 0; j < 3; j++) R[i * 4 + j] = t->R[i * 3 + j];
+  R[3] = R[7] = R[11] = 0;
+  dBodySetPosition(body, t->p[0], t->p[1], t->p[2]);
+  dBodySetRotation(body, R);
+}
+
+morsim__body *morsim__physics_add_body(morsim__physics *p, const morsim__body_desc *d,
+                                       const morsim__xform *pose) {
+  morsim__body *b = calloc(1, sizeof *b);
+  if (!b) return NULL;
+  b->owner = p;
+  b->body = dBodyCreate(p->world);
+  b->geom = dCreateBox(p->space, d->size[0], d->size[1], d->size[2]);
+  dGeomSetBody(b->geom, b->body);
+  dGeomSetOffsetPosition(b->geom, d->box_offset[0], d->box_offset[1], d->box_offset[2]);
+  dGeomSetData(b->geom, b);
+  b->friction = d->friction;
+  b->lin_damping = d->lin_damping;
+  b->ang_damping = d->ang_damping;
+  b->no_gravity = d->no_gravity;
+  b->dynamics = 1;
+  b->start = *pose;
+  morsim__body_set_mass(b, d->mass);
+  if (d->no_gravity) dBodySetGravityMode(b->body, 0);
+  set_ode_pose(b->body, pose);
+  b->next = p->bodies;
+  p->bodies = b;
+  return b;
+}
+
+void morsim__body_set_mass(morsim__body *b, double mass) {
+  if (!(mass > 0) || !isfinite(mass)) return;
+  dMass m;
+  /* The box's inertia about the body origin; the box offset only shifts
+   * where contacts happen, the centre of mass stays at the origin. */
+  dReal lx, ly, lz;
+  dVector3 len;
+  dGeomBoxGetLengths(b->geom, len);
+  lx = len[0];
+  ly = len[1];
+  lz = len[2];
+  dMassSetBoxTotal(&m, mass, lx, ly, lz);
+  dBodySetMass(b->body, &m);
+}
+
+double morsim__body_mass(const morsim__body *b) {
+  dMass m;
+  dBodyGetMass(b->body, &m);
+  return m.mass;
+}
+
+void morsim__body_set_friction(morsim__body *b, double friction) {
+  if (friction >= 0 && isfinite(friction)) b->friction = friction;
+}
+
+static void near_cb(void *data, dGeomID g1, dGeomID g2) {
+  morsim__physics *p = data;
+  dBodyID b1 = dGeomGetBody(g1), b2 = dGeomGetBody(g2);
+  if (b1 && b2 && dAreConnectedExcluding(b1, b2, dJointTypeContact)) return;
+  morsim__body *m1 = dGeomGetData(g1), *m2 = dGeomGetData(g2);
+  double f1 = m1 ? m1->friction : GROUND_FRICTION;
+  double f2 = m2 ? m2->friction : GROUND_FRICTION;
+  dContact c[MAX_CONTACTS];
+  int n = dCollide(g1, g2, MAX_CONTACTS, &c[0].geom, sizeof(dContact));
+  for (int i = 0; i < n; i++) {
+    /* Approx1: mu is a coefficient scaling the normal force (Bullet's
+     * friction combine rule is the product of the two materials). */
+    c[i].surface.mode = dContactApprox1 | dContactSoftERP | dContactSoftCFM;
+    c[i].surface.mu = f1 * f2;
+    c[i].surface.soft_erp = 0.8;
+    c[i].surface.soft_cfm = 1e-5;
+    dJointID j = dJointCreateContact(p->world, p->contacts, &c[i]);
+    dJointAttach(j, b1, b2);
+  }
+}
+
+static int finite3(const dReal *v) { return isfinite(v[0]) && isfinite(v[1]) && isfinite(v[2]); }
+
+int morsim__physics_step(morsim__physics *p, double dt) {
+  if (p->suspended) return 0;
+  for (morsim__body *b = p->bodies; b; b = b->next) {
+    if (!b->dynamics || !dBodyIsEnabled(b->body)) continue;
+    const dReal *v = dBodyGetLinearVel(b->body), *w = dBodyGetAngularVel(b->body);
+    double kl = pow(1.0 - b->lin_damping, dt), ka = pow(1.0 - b->ang_damping, dt);
+    dBodySetLinearVel(b->body, v[0] * kl, v[1] * kl, v[2] * kl);
+    dBodySetAngularVel(b->body, w[0] * ka, w[1] * ka, w[2] * ka);
+  }
+  dSpaceCollide(p->space, p, near_cb);
+  dWorldQuickStep(p->world, dt);
+  dJointGroupEmpty(p->contacts);
+  int reset = 0;
+  for (morsim__body *b = p->bodies; b; b = b->next) {
+    if (!finite3(dBodyGetPosition(b->body)) || !finite3(dBodyGetLinearVel(b->body)) ||
+        !finite3(dBodyGetAngularVel(b->body))) {
+      morsim__body_reset(b);
+      reset++;
+    }
+  }
+  return reset;
+}
+
+void morsim__physics_set_suspended(morsim__physics *p, int suspended) {
+  p->suspended = suspended != 0;
+}
+
+int morsim__physics_suspended(const morsim__physics *p) { return p->suspended; }
+
+void morsim__body_get_xform(const morsim__body *b, morsim__xform *out) {
+  const dReal *pos = dBodyGetPosition(b->body);
+  const dReal *R = dBodyGetRotation(b->body);
+  for (int i = 0; i < 3; i++) {
+    out->p[i] = pos[i];
+    for (int j = 0; j < 3; j++) out->R[i * 3 + j] = R[i * 4 + j];
+  }
+}
+
+void morsim__body_set_xform(morsim__body *b, const morsim__xform *pose) {
+  set_ode_pose(b->body, pose);
+  dBodyEnable(b->body);
+}
+
+void morsim__body_get_velocity(const morsim__body *b, double lin[3], double ang[3]) {
+  const dReal *v = dBodyGetLinearVel(b->body), *w = dBodyGetAngularVel(b->body);
+  for (int i = 0; i < 3; i++) {
+    if (lin) lin[i] = v[i];
+    if (ang) ang[i] = w[i];
+  }
+}
+
+static double clamp_speed(double v) {
+  if (!isfinite(v)) return 0.0;
+  return v > MAX_SPEED ? MAX_SPEED : (v < -MAX_SPEED ? -MAX_SPEED : v);
+}
+
+void morsim__body_set_velocity(morsim__body *b, const double lin[3], const double ang[3]) {
+  if (!b->dynamics || b->owner->suspended) return;
+  if (lin) dBodySetLinearVel(b->body, clamp_speed(lin[0]), clamp_speed(lin[1]), clamp_speed(lin[2]));
+  if (ang) dBodySetAngularVel(b->body, clamp_speed(ang[0]), clamp_speed(ang[1]), clamp_speed(ang[2]));
+  dBodyEnable(b->body);
+}
+
+void morsim__body_add_force(morsim__body *b, const double f[3], const double t[3]) {
+  if (!b->dynamics || b->owner->suspended) return;
+  if (f && isfinite(f[0]) && isfinite(f[1]) && isfinite(f[2]))
+    dBodyAddForce(b->body, f[0], f[1], f[2]);
+  if (t && isfinite(t[0]) && isfinite(t[1]) && isfinite(t[2]))
+    dBodyAddTorque(b->body, t[0], t[1], t[2]);
+  dBodyEnable(b->body);
+}
+
+void morsim__body_reset(morsim__body *b) {
+  set_ode_pose(b->body, &b->start);
+  dBodySetLinearVel(b->body, 0, 0, 0);
+  dBodySetAngularVel(b->body, 0, 0, 0);
+  dBodySetForce(b->body, 0, 0, 0);
+  dBodySetTorque(b->body, 0, 0, 0);
+  dBodyEnable(b->body);
+}
+
+void morsim__body_set_dynamics(morsim__body *b, int enabled) {
+  b->dynamics = enabled != 0;
+  if (b->dynamics) {
+    dBodySetDynamic(b->body);
+    dBodyEnable(b->body);
+  } else {
+    dBodySetLinearVel(b->body, 0, 0, 0);
+    dBodySetAngularVel(b->body, 0, 0, 0);
+    dBodySetKinematic(b->body);
+  }
+}

@@ -1,0 +1,56 @@
+/*
+ * The physics scene: the only user of ODE. A static ground (MORSE's `empty`
+ * environment: 40 x 40 m, top at z = 0) and rigid bodies on it, stepped at
+ * a fixed dt that the caller owns. Physics never reads the wall clock.
+ * All calls stay on the world's thread.
+ */
+#ifndef MORSIM_PHYSICS_PHYSICS_H
+#define MORSIM_PHYSICS_PHYSICS_H
+
+#include "cxx/geom.h"
+
+typedef struct morsim__physics morsim__physics;
+typedef struct morsim__body morsim__body;
+
+typedef struct morsim__body_desc {
+  double mass;            /* kg, > 0 */
+  double size[3];         /* collision box extents, m */
+  double box_offset[3];   /* box centre relative to the body origin */
+  double friction;        /* material friction; contact mu = product with the ground's */
+  double lin_damping;     /* Bullet-style: v *= (1 - d)^dt each step */
+  double ang_damping;
+  int no_gravity;         /* compensate gravity (MORSE's NoGravity) */
+} morsim__body_desc;
+
+/* NULL when out of memory. `gravity` is along -z, m/s^2. */
+morsim__physics *morsim__physics_new(double gravity);
+void morsim__physics_free(morsim__physics *p);
+
+/* Adds a dynamic body whose origin starts at `pose`. */
+morsim__body *morsim__physics_add_body(morsim__physics *p, const morsim__body_desc *desc,
+                                       const morsim__xform *pose);
+
+/* One fixed step of `dt` seconds. Returns the number of bodies that had to
+ * be reset because their state stopped being finite (0 normally). */
+int morsim__physics_step(morsim__physics *p, double dt);
+
+/* All bodies freeze (suspend_dynamics) or move again (restore_dynamics). */
+void morsim__physics_set_suspended(morsim__physics *p, int suspended);
+int morsim__physics_suspended(const morsim__physics *p);
+
+void morsim__body_get_xform(const morsim__body *b, morsim__xform *out);
+void morsim__body_set_xform(morsim__body *b, const morsim__xform *pose);
+/* World-frame linear and angular velocity. */
+void morsim__body_get_velocity(const morsim__body *b, double lin[3], double ang[3]);
+void morsim__body_set_velocity(morsim__body *b, const double lin[3], const double ang[3]);
+/* World-frame force (N) and torque (N m) for the next step only. */
+void morsim__body_add_force(morsim__body *b, const double force[3], const double torque[3]);
+/* Back to the start pose at rest (reset_objects). */
+void morsim__body_reset(morsim__body *b);
+/* Per-body dynamics on/off (set_object_dynamics). */
+void morsim__body_set_dynamics(morsim__body *b, int enabled);
+void morsim__body_set_mass(morsim__body *b, double mass);
+void morsim__body_set_friction(morsim__body *b, double friction);
+double morsim__body_mass(const morsim__body *b);
+
+#endif

@@ -1,0 +1,331 @@
+/* The `simulation` pseudo-component (MORSE reference §2.7, §3.1, §3.2). */
+#include <cjson/cJSON.h>
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "services/services.h"
+
+#define REQUEST_MANAGER "morse.middleware.socket_request_manager.SocketRequestManager"
+#define DATASTREAM_MANAGER "morse.middleware.socket_datastream.SocketDatastreamManager"
+#define MAX_SERVICES 64
+
+static morsim__call_status list_robots(morsim__call *c, morsim__object *self, const morsim__arg *a) {
+  morsim_world *w = c->world;
+  morsim__jw_array_begin(&c->result);
+  for (int i = 0; i < w->nobjects; i++)
+    if (w->objects[i]->type->kind == MORSIM_KIND_ROBOT) morsim__jw_string(&c->result, w->objects[i]->name);
+  morsim__jw_array_end(&c->result);
+  return MORSIM__CALL_DONE;
+}
+
+static void service_keys(morsim__jw *jw, const morsim__object *o, const char *list_key,
+                         const char *iface_key) {
+  if (!o->services) return;
+  const char *names[MAX_SERVICES];
+  int n = morsim__services_list(o, names, MAX_SERVICES);
+  morsim__jw_key(jw, list_key);
+  morsim__jw_array_begin(jw);
+  for (int i = 0; i < n; i++) morsim__jw_string(jw, names[i]);
+  morsim__jw_array_end(jw);
+  morsim__jw_key(jw, iface_key);
+  morsim__jw_array_begin(jw);
+  morsim__jw_string(jw, REQUEST_MANAGER);
+  morsim__jw_array_end(jw);
+}
+
+static morsim__call_status details(morsim__call *c, morsim__object *self, const morsim__arg *a) {
+  morsim_world *w = c->world;
+  morsim__jw *jw = &c->result;
+  morsim__jw_object_begin(jw);
+  morsim__jw_key(jw, "robots");
+  morsim__jw_array_begin(jw);
+  for (int i = 0; i < w->nobjects; i++) {
+    morsim__object *r = w->objects[i];
+    if (r->type->kind != MORSIM_KIND_ROBOT) continue;
+    morsim__jw_object_begin(jw);
+    morsim__jw_key(jw, "name");
+    morsim__jw_string(jw, r->name);
+    morsim__jw_key(jw, "type");
+    morsim__jw_string(jw, r->type->name);
+    morsim__jw_key(jw, "components");
+    morsim__jw_object_begin(jw);
+    for (int j = 0; j < w->nobjects; j++) {
+      morsim__object *o = w->objects[j];
+      if (o->robot != r) continue;
+      morsim__jw_key(jw, o->name);
+      morsim__jw_object_begin(jw);
+      morsim__jw_key(jw, "type");
+      morsim__jw_string(jw, o->type->name);
+      /* note the spelling: `service_interfaces` for components */
+      service_keys(jw, o, "services", "service_interfaces");
+      if (o->stream) {
+        morsim__jw_key(jw, "stream_interfaces");
+        morsim__jw_array_begin(jw);
+        morsim__jw_array_begin(jw);
+        morsim__jw_string(jw, DATASTREAM_MANAGER);
+        morsim__jw_string(jw, o->type->kind == MORSIM_KIND_SENSOR ? "OUT" : "IN");
+        morsim__jw_array_end(jw);
+        morsim__jw_array_end(jw);
+      }
+      morsim__jw_object_end(jw);
+    }
+    morsim__jw_object_end(jw);
+    /* and `services_interfaces` for robots */
+    service_keys(jw, r, "services", "services_interfaces");
+    morsim__jw_object_end(jw);
+  }
+  morsim__jw_array_end(jw);
+  morsim__jw_key(jw, "environment");
+  morsim__jw_string(jw, w->environment);
+  morsim__jw_object_end(jw);
+  return MORSIM__CALL_DONE;
+}
+
+static morsim__call_status reset_objects(morsim__call *c, morsim__object *self, const morsim__arg *a) {
+  morsim_world *w = c->world;
+  for (int i = 0; i < w->nobjects; i++)
+    if (w->objects[i]->body) morsim__body_reset(w->objects[i]->body);
+  morsim__jw_string(&c->result, "Objects restored to initial position");
+  return MORSIM__CALL_DONE;
+}
+
+static morsim__call_status quit(morsim__call *c, morsim__object *self, const morsim__arg *a) {
+  /* The answer still goes out: the loop stops after flushing it. */
+  c->world->quit_requested = 1;
+  return MORSIM__CALL_DONE;
+}
+
+static morsim__object *find_named(morsim__call *c, const char *name, const char *fmt) {
+  morsim__object *o = morsim__world_find(c->world, name);
+  if (!o) morsim__buf_printf(c->error, fmt, name);
+  return o;
+}
+
+static morsim__call_status set_active(morsim__call *c, const char *name, int active) {
+  morsim__object *o = morsim__world_find(c->world, name);
+  if (!o || o->type->kind == MORSIM_KIND_ROBOT) {
+    morsim__buf_printf(c->error, "Component '%s' not found. Can't %s", name,
+                       active ? "activate" : "deactivate");
+    return MORSIM__CALL_FAILED;
+  }
+  o->active = active;
+  return MORSIM__CALL_DONE;
+}
+
+static morsim__call_status activate(morsim__call *c, morsim__object *self, const morsim__arg *a) {
+  return set_active(c, a[0].str, 1);
+}
+
+static morsim__call_status deactivate(morsim__call *c, morsim__object *self, const morsim__arg *a) {
+  return set_active(c, a[0].str, 0);
+}
+
+static morsim__call_status suspend_dynamics(morsim__call *c, morsim__object *self,
+                                            const morsim__arg *a) {
+  morsim__physics_set_suspended(c->world->physics, 1);
+  morsim__jw_string(&c->result, "Physics is suspended");
+  return MORSIM__CALL_DONE;
+}
+
+static morsim__call_status restore_dynamics(morsim__call *c, morsim__object *self,
+                                            const morsim__arg *a) {
+  morsim__physics_set_suspended(c->world->physics, 0);
+  morsim__jw_string(&c->result, "Physics is resumed");
+  return MORSIM__CALL_DONE;
+}
+
+static void scene_entry(morsim__jw *jw, morsim_world *w, const morsim__object *o) {
+  morsim__jw_key(jw, o->name);
+  morsim__jw_array_begin(jw);
+  morsim__jw_object_begin(jw);
+  for (int i = 0; i < w->nobjects; i++)
+    if (w->objects[i]->robot == o) scene_entry(jw, w, w->objects[i]);
+  morsim__jw_object_end(jw);
+  morsim__xform t;
+  morsim__object_world_xform(o, &t);
+  double q[4];
+  morsim__quat_from_rot(t.R, q);
+  morsim__jw_vec(jw, t.p, 3);
+  morsim__jw_vec(jw, q, 4); /* an array here, not an object (MORSE) */
+  morsim__jw_array_end(jw);
+}
+
+static morsim__call_status get_scene_objects(morsim__call *c, morsim__object *self,
+                                             const morsim__arg *a) {
+  morsim_world *w = c->world;
+  morsim__jw_object_begin(&c->result);
+  for (int i = 0; i < w->nobjects; i++)
+    if (!w->objects[i]->robot) scene_entry(&c->result, w, w->objects[i]);
+  morsim__jw_object_end(&c->result);
+  return MORSIM__CALL_DONE;
+}
+
+static const char NOT_IN_SCENE[] = "Object '%s' does not appear in the scene.";
+
+static morsim__call_status set_object_position(morsim__call *c, morsim__object *self,
+                                               const morsim__arg *a) {
+  morsim__object *o = find_named(c, a[0].str, NOT_IN_SCENE);
+  if (!o) return MORSIM__CALL_FAILED;
+  morsim__object *robot = o->robot ? o->robot : o;
+  if (!robot->body) {
+    morsim__buf_printf(c->error, "Object '%s' has no body to move.", a[0].str);
+    return MORSIM__CALL_FAILED;
+  }
+  morsim__xform t;
+  morsim__body_get_xform(robot->body, &t);
+  memcpy(t.p, a[1].vec, sizeof t.p);
+  const cJSON *orient = a[2].json;
+  if (orient && !cJSON_IsNull(orient)) {
+    double e[3];
+    int i = 0;
+    if (!cJSON_IsArray(orient) || cJSON_GetArraySize(orient) != 3) goto bad;
+    for (const cJSON *v = orient->child; v; v = v->next, i++) {
+      if (!cJSON_IsNumber(v) || !isfinite(v->valuedouble)) goto bad;
+      e[i] = v->valuedouble;
+    }
+    double p[3];
+    memcpy(p, t.p, sizeof p);
+    morsim__xform_from_euler(&t, p, e[0], e[1], e[2]);
+  }
+  morsim__body_set_xform(robot->body, &t);
+  return MORSIM__CALL_DONE;
+bad:
+  morsim__buf_puts(c->error, "Socket service manager: wrong parameter type for service "
+                             "set_object_position. orientation must be null or [roll, pitch, yaw]");
+  return MORSIM__CALL_FAILED;
+}
+
+static morsim__call_status set_object_dynamics(morsim__call *c, morsim__object *self,
+                                               const morsim__arg *a) {
+  morsim__object *o = find_named(c, a[0].str, NOT_IN_SCENE);
+  if (!o) return MORSIM__CALL_FAILED;
+  morsim__object *robot = o->robot ? o->robot : o;
+  if (robot->body) morsim__body_set_dynamics(robot->body, a[1].num != 0);
+  morsim__jw_bool(&c->result, a[1].num != 0);
+  return MORSIM__CALL_DONE;
+}
+
+static morsim__call_status set_object_visibility(morsim__call *c, morsim__object *self,
+                                                 const morsim__arg *a) {
+  /* Headless: nothing is drawn, but the object must exist. */
+  if (!find_named(c, a[0].str, NOT_IN_SCENE)) return MORSIM__CALL_FAILED;
+  morsim__jw_bool(&c->result, a[1].num != 0);
+  return MORSIM__CALL_DONE;
+}
+
+static morsim__call_status set_log_level(morsim__call *c, morsim__object *self, const morsim__arg *a) {
+  static const char *const names[] = {"ERROR", "WARNING", "INFO", "DEBUG"};
+  const char *lvl = a[1].str;
+  int level = -1;
+  for (int i = 0; i < 4; i++)
+    if (strcasecmp(lvl, names[i]) == 0) level = i;
+  if (strcasecmp(lvl, "CRITICAL") == 0) level = MORSIM_LOG_ERROR;
+  if (level < 0) {
+    morsim__buf_printf(c->error, "Unknown level: '%s'", lvl);
+    return MORSIM__CALL_FAILED;
+  }
+  /* One logger per world: the level applies to every component. */
+  morsim_world_set_log_level(c->world, level);
+  return MORSIM__CALL_DONE;
+}
+
+/* Streamed components in name order: the same on every run. */
+static int streamed(morsim_world *w, morsim__object **out, int max) {
+  int n = 0;
+  for (int i = 0; i < w->nobjects && n < max; i++)
+    if (w->objects[i]->stream) out[n++] = w->objects[i];
+  for (int i = 1; i < n; i++)
+    for (int j = i; j > 0 && strcmp(out[j - 1]->name, out[j]->name) > 0; j--) {
+      morsim__object *t = out[j];
+      out[j] = out[j - 1];
+      out[j - 1] = t;
+    }
+  return n;
+}
+
+static morsim__call_status list_streams(morsim__call *c, morsim__object *self, const morsim__arg *a) {
+  morsim_world *w = c->world;
+  morsim__object **s = malloc(sizeof *s * (size_t)(w->nobjects + 1));
+  if (!s) return MORSIM__CALL_FAILED;
+  int n = streamed(w, s, w->nobjects);
+  morsim__jw_array_begin(&c->result);
+  for (int i = 0; i < n; i++) morsim__jw_string(&c->result, s[i]->name);
+  morsim__jw_array_end(&c->result);
+  free(s);
+  return MORSIM__CALL_DONE;
+}
+
+static morsim__call_status get_stream_port(morsim__call *c, morsim__object *self,
+                                           const morsim__arg *a) {
+  morsim__object *o = morsim__world_find(c->world, a[0].str);
+  if (!o || !o->stream || o->stream_port <= 0) {
+    morsim__buf_printf(c->error, "Stream unavailable for component %s", a[0].str);
+    return MORSIM__CALL_FAILED;
+  }
+  morsim__jw_int(&c->result, o->stream_port);
+  return MORSIM__CALL_DONE;
+}
+
+static morsim__call_status get_all_stream_ports(morsim__call *c, morsim__object *self,
+                                                const morsim__arg *a) {
+  morsim_world *w = c->world;
+  morsim__object **s = malloc(sizeof *s * (size_t)(w->nobjects + 1));
+  if (!s) return MORSIM__CALL_FAILED;
+  int n = streamed(w, s, w->nobjects);
+  morsim__jw_object_begin(&c->result);
+  for (int i = 0; i < n; i++) {
+    if (s[i]->stream_port <= 0) continue;
+    morsim__jw_key(&c->result, s[i]->name);
+    morsim__jw_int(&c->result, s[i]->stream_port);
+  }
+  morsim__jw_object_end(&c->result);
+  free(s);
+  return MORSIM__CALL_DONE;
+}
+
+static const morsim__param name_param[] = {{"component_name", MORSIM__P_STRING, NULL}};
+static const morsim__param stream_param[] = {{"name", MORSIM__P_STRING, NULL}};
+static const morsim__param position_params[] = {
+    {"object_name", MORSIM__P_STRING, NULL},
+    {"position", MORSIM__P_VEC3, NULL},
+    {"orientation", MORSIM__P_ANY, "null"},
+};
+static const morsim__param dynamics_params[] = {
+    {"object_name", MORSIM__P_STRING, NULL},
+    {"state", MORSIM__P_BOOL, NULL},
+};
+static const morsim__param visibility_params[] = {
+    {"object_name", MORSIM__P_STRING, NULL},
+    {"visible", MORSIM__P_BOOL, NULL},
+    {"do_children", MORSIM__P_BOOL, NULL},
+};
+static const morsim__param log_params[] = {
+    {"component", MORSIM__P_STRING, NULL},
+    {"level", MORSIM__P_STRING, NULL},
+};
+
+#define SYNC(name, fn, params, n) {name, fn, params, n, 0, MORSIM__POLICY_NONE}
+
+static const morsim__service simulation_services[] = {
+    SYNC("activate", activate, name_param, 1),
+    SYNC("deactivate", deactivate, name_param, 1),
+    SYNC("details", details, NULL, 0),
+    SYNC("get_all_stream_ports", get_all_stream_ports, NULL, 0),
+    SYNC("get_scene_objects", get_scene_objects, NULL, 0),
+    SYNC("get_stream_port", get_stream_port, stream_param, 1),
+    SYNC("list_robots", list_robots, NULL, 0),
+    SYNC("list_streams", list_streams, NULL, 0),
+    SYNC("quit", quit, NULL, 0),
+    SYNC("reset_objects", reset_objects, NULL, 0),
+    SYNC("restore_dynamics", restore_dynamics, NULL, 0),
+    SYNC("set_log_level", set_log_level, log_params, 2),
+    SYNC("set_object_dynamics", set_object_dynamics, dynamics_params, 2),
+    SYNC("set_object_position", set_object_position, position_params, 3),
+    SYNC("set_object_visibility", set_object_visibility, visibility_params, 3),
+    SYNC("suspend_dynamics", suspend_dynamics, NULL, 0),
+    SYNC("terminate", quit, NULL, 0),
+};
+
+const morsim__builtin morsim__svc_simulation = {
+    "simulation", simulation_services, sizeof simulation_services / sizeof simulation_services[0]};

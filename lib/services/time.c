@@ -1,0 +1,75 @@
+/* The `time` pseudo-component (MORSE reference §3.4). */
+#include <math.h>
+
+#include "services/services.h"
+
+static morsim__call_status now(morsim__call *c, morsim__object *self, const morsim__arg *a) {
+  morsim__jw_double(&c->result, morsim__world_now(c->world));
+  return MORSIM__CALL_DONE;
+}
+
+static morsim__call_status sleep_(morsim__call *c, morsim__object *self, const morsim__arg *a) {
+  /* Per connection and cancellable, unlike MORSE (reference §8 item 9). */
+  c->pending->alarm = morsim__world_now(c->world) + a[0].num;
+  return MORSIM__CALL_PENDING;
+}
+
+static morsim__call_status mode(morsim__call *c, morsim__object *self, const morsim__arg *a) {
+  morsim__jw_string(&c->result, c->world->time_strategy == MORSIM_TIME_FAST ? "Fixed Simulation Step"
+                                                                            : "Best Effort");
+  return MORSIM__CALL_DONE;
+}
+
+static morsim__call_status statistics(morsim__call *c, morsim__object *self, const morsim__arg *a) {
+  morsim_world *w = c->world;
+  double mean, var;
+  morsim__world_tick_stats(w, &mean, &var);
+  morsim__jw *jw = &c->result;
+  morsim__jw_object_begin(jw);
+  if (w->time_strategy == MORSIM_TIME_FAST) {
+    morsim__jw_key(jw, "mean_time");
+    morsim__jw_double(jw, mean);
+    morsim__jw_key(jw, "variance_time");
+    morsim__jw_double(jw, var);
+    /* MORSE: sim time minus wall-clock time; here relative to the start. */
+    morsim__jw_key(jw, "diff_real_time");
+    morsim__jw_double(jw, morsim__world_time(w) - (double)w->stats.n * mean);
+  } else {
+    /* Simulated increments are exactly one tick each. */
+    double dt = 1.0 / w->tick_rate;
+    morsim__jw_key(jw, "mean_time");
+    morsim__jw_double(jw, dt);
+    morsim__jw_key(jw, "variance_time");
+    morsim__jw_double(jw, 0.0);
+    morsim__jw_key(jw, "mean_frame_by_sec");
+    morsim__jw_double(jw, mean > 0 ? 1.0 / mean : 0.0);
+    morsim__jw_key(jw, "variance_frame_by_sec");
+    morsim__jw_double(jw, mean > 0 ? var / pow(mean, 4) : 0.0);
+  }
+  morsim__jw_object_end(jw);
+  return MORSIM__CALL_DONE;
+}
+
+static morsim__call_status set_time_scale(morsim__call *c, morsim__object *self,
+                                          const morsim__arg *a) {
+  if (morsim_world_set_time_scale(c->world, a[0].num) < 0) {
+    morsim__buf_printf(c->error, "time scale must be in (0, 1000], not %g", a[0].num);
+    return MORSIM__CALL_FAILED;
+  }
+  morsim__jw_bool(&c->result, true);
+  return MORSIM__CALL_DONE;
+}
+
+static const morsim__param sleep_params[] = {{"t", MORSIM__P_NUMBER, NULL}};
+static const morsim__param scale_params[] = {{"value", MORSIM__P_NUMBER, NULL}};
+
+static const morsim__service time_services[] = {
+    {"mode", mode, NULL, 0, 0, MORSIM__POLICY_NONE},
+    {"now", now, NULL, 0, 0, MORSIM__POLICY_NONE},
+    {"set_time_scale", set_time_scale, scale_params, 1, 0, MORSIM__POLICY_NONE},
+    {"sleep", sleep_, sleep_params, 1, 1, MORSIM__POLICY_NONE},
+    {"statistics", statistics, NULL, 0, 0, MORSIM__POLICY_NONE},
+};
+
+const morsim__builtin morsim__svc_time = {"time", time_services,
+                                          sizeof time_services / sizeof time_services[0]};

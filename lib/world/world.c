@@ -1,0 +1,146 @@
+#include "world/world.h"
+
+#include <math.h>
+#include <stdarg.h>
+#include <stdio.h>
+#include <string.h>
+#include <time.h>
+
+
+static const char *level_names[] = {"ERROR", "WARNING", "INFO", "DEBUG"};
+
+void morsim__log(morsim_world *w, int level, const char *fmt, ...) {
+  if (!w || level > w->log_level) return;
+  char msg[1024];
+  va_list ap;
+  va_start(ap, fmt);
+  vsnprintf(msg, sizeof msg, fmt, ap);
+  va_end(ap);
+  if (w->log_fn) {
+    w->log_fn(w->log_ud, level, msg);
+  } else {
+    fprintf(stderr, "[morsim][%s] %s\n", level_names[level < 0 ? 0 : (level > 3 ? 3 : level)], msg);
+  }
+}
+
+int morsim__world_fail(morsim_world *w, int err, const char *fmt, ...) {
+  morsim__buf_clear(&w->errmsg);
+  va_list ap;
+  va_start(ap, fmt);
+  morsim__buf_vprintf(&w->errmsg, fmt, ap);
+  va_end(ap);
+  return err;
+}
+
+morsim__object *morsim__world_findn(const morsim_world *w, const char *name, size_t len) {
+  for (int i = 0; i < w->nobjects; i++) {
+    morsim__object *o = w->objects[i];
+    if (strncmp(o->name, name, len) == 0 && o->name[len] == '\0') return o;
+  }
+  return NULL;
+}
+
+morsim__object *morsim__world_find(const morsim_world *w, const char *name) {
+  return morsim__world_findn(w, name, strlen(name));
+}
+
+int morsim__world_build(morsim_world *w) {
+  w->physics = morsim__physics_new(w->gravity);
+  if (!w->physics) return morsim__world_fail(w, MORSIM_ENOMEM, "cannot create the physics scene");
+  for (int i = 0; i < w->nobjects; i++) {
+    morsim__object *o = w->objects[i];
+    if (o->type->kind != MORSIM_KIND_ROBOT) continue;
+    morsim__body_desc desc = o->type->robot->body;
+    if (o->body_mass > 0) desc.mass = o->body_mass;
+    if (o->body_friction >= 0) desc.friction = o->body_friction;
+    o->body = morsim__physics_add_body(w->physics, &desc, &o->local);
+    if (!o->body) return morsim__world_fail(w, MORSIM_ENOMEM, "cannot create body for %s", o->name);
+  }
+  morsim__ctx ctx = {w, morsim__world_now(w), 1.0 / w->tick_rate, w->ticks};
+  for (int i = 0; i < w->nobjects; i++) {
+    morsim__object *o = w->objects[i];
+    if (o->type->init) {
+      int rc = o->type->init(o, &ctx);
+      if (rc < 0) return morsim__world_fail(w, rc, "component %s failed to initialise", o->name);
+    }
+  }
+  return 0;
+}
+
+static double monotonic_seconds(void) {
+  struct timespec ts;
+  clock_gettime(CLOCK_MONOTONIC, &ts);
+  return (double)ts.tv_sec + ts.tv_nsec * 1e-9;
+}
+
+static void record_stats(morsim__stats *s) {
+  double now = monotonic_seconds();
+  if (s->last_wall > 0) {
+    double dt = now - s->last_wall;
+    s->n++;
+    double d = dt - s->mean;
+    s->mean += d / (double)s->n;
+    s->m2 += d * (dt - s->mean);
+  }
+  s->last_wall = now;
+}
+
+static void run_actuator(morsim_world *w, morsim__object *o, morsim__ctx *ctx) {
+  if (o->command_new) {
+    o->command_new = 0;
+    morsim__buf err = MORSIM__BUF_INIT;
+    int taken = morsim__object_merge(o, o->command.data, o->command.len, &err);
+    if (taken < 0)
+      morsim__log(w, MORSIM_LOG_WARNING, "%s: stream message dropped: %s", o->name, err.data);
+    else if (err.len)
+      morsim__log(w, MORSIM_LOG_WARNING, "%s: stream message: %s", o->name, err.data);
+    morsim__buf_free(&err);
+  }
+  if (o->type->tick) o->type->tick(o, ctx);
+}
+
+static void run_sensor(morsim_world *w, morsim__object *o, morsim__ctx *ctx) {
+  o->timestamp = ctx->now;
+  if (o->type->tick) o->type->tick(o, ctx);
+  if (o->stream && w->io.stream_wanted && w->io.stream_wanted(w->io.ctx, o)) {
+    /* Encoded once, whatever the number of readers. */
+    morsim__buf_clear(&w->scratch);
+    morsim__jw jw;
+    morsim__jw_init(&jw, &w->scratch);
+    morsim__object_encode(o, &jw);
+    morsim__buf_putc(&w->scratch, '\n');
+    if (!w->scratch.oom) w->io.publish(w->io.ctx, o, w->scratch.data, w->scratch.len);
+  }
+}
+
+void morsim__world_tick(morsim_world *w) {
+  double dt = 1.0 / w->tick_rate;
+  morsim__ctx ctx = {w, morsim__world_now(w), dt, w->ticks};
+
+  for (int i = 0; i < w->nobjects; i++) {
+    morsim__object *o = w->objects[i];
+    if (o->type->kind == MORSIM_KIND_ACTUATOR && o->active && morsim__object_due(o, w->ticks, w->tick_rate))
+      run_actuator(w, o, &ctx);
+  }
+
+  int reset = morsim__physics_step(w->physics, dt);
+  if (reset)
+    morsim__log(w, MORSIM_LOG_WARNING, "physics: %d body(ies) went non-finite and were reset", reset);
+  w->ticks++;
+
+  ctx.now = morsim__world_now(w);
+  ctx.tick = w->ticks;
+  for (int i = 0; i < w->nobjects; i++) {
+    morsim__object *o = w->objects[i];
+    if (o->type->kind == MORSIM_KIND_SENSOR && o->active && morsim__object_due(o, w->ticks, w->tick_rate))
+      run_sensor(w, o, &ctx);
+  }
+
+  record_stats(&w->stats);
+}
+
+/* Mean and variance of the real time between ticks. */
+void morsim__world_tick_stats(const morsim_world *w, double *mean, double *variance) {
+  *mean = w->stats.n ? w->stats.mean : 0.0;
+  *variance = w->stats.n > 1 ? w->stats.m2 / (double)(w->stats.n - 1) : 0.0;
+}

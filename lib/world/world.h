@@ -1,0 +1,103 @@
+/*
+ * The world: configuration, the objects (robots and components), the
+ * physics scene, simulated time and the tick. It does no I/O itself; the
+ * net layer installs `io` hooks to carry answers and stream lines, and the
+ * services layer keeps pending async requests on it.
+ */
+#ifndef MORSIM_WORLD_WORLD_H
+#define MORSIM_WORLD_WORLD_H
+
+#include <stdint.h>
+
+#include "components/component.h"
+#include "core/buf.h"
+#include "morsim/morsim.h"
+#include "physics/physics.h"
+
+struct morsim__net;
+struct morsim__pending;
+
+/* What the world needs from whoever carries its bytes (net/). */
+typedef struct morsim__io {
+  void *ctx;
+  /* One complete answer line for connection `conn` (dropped if gone). */
+  void (*reply)(void *ctx, uint64_t conn, const char *line, size_t len);
+  /* Does the component's stream have readers worth encoding for? */
+  int (*stream_wanted)(void *ctx, morsim__object *o);
+  /* One encoded stream line (with '\n') for every reader of `o`. */
+  void (*publish)(void *ctx, morsim__object *o, const char *line, size_t len);
+} morsim__io;
+
+/* Tick statistics for `time statistics`. */
+typedef struct morsim__stats {
+  uint64_t n;
+  double mean, m2;       /* real seconds between ticks (Welford) */
+  double last_wall;      /* monotonic seconds of the previous tick */
+} morsim__stats;
+
+struct morsim_world {
+  /* configuration */
+  double tick_rate;
+  int time_strategy;
+  double time_scale;
+  char bind_address[64];
+  int service_port_cfg;
+  int time_sync;
+  int sync_port_cfg;
+  int relative_time;
+  char environment[128];
+  double gravity;
+  int max_connections;
+  int log_level;
+  morsim_log_fn log_fn;
+  void *log_ud;
+
+  /* objects, in creation order; robots before their components */
+  morsim__object **objects;
+  int nobjects, cap_objects;
+
+  /* state */
+  int started;
+  int quit_requested;
+  int in_manual_step;    /* morsim_world_step: no I/O */
+  double epoch;          /* Unix time at start, 0 with relative time */
+  uint64_t ticks;
+  morsim__physics *physics;
+  morsim__stats stats;
+  struct morsim__pending *pending; /* services/: async requests in flight */
+  morsim__buf scratch;   /* per-tick encode buffer */
+  morsim__buf errmsg;
+  morsim__io io;
+  struct morsim__net *net;
+  void *attach_loop;     /* the host's uv_loop_t while morsim_world_attach starts */
+};
+
+typedef struct morsim_world morsim_world;
+
+/* Simulated seconds since start; `time now` adds the epoch. */
+static inline double morsim__world_time(const morsim_world *w) {
+  return (double)w->ticks / w->tick_rate;
+}
+static inline double morsim__world_now(const morsim_world *w) {
+  return w->epoch + morsim__world_time(w);
+}
+
+/* Sets the world's error message; returns `err` for tail calls. */
+int morsim__world_fail(morsim_world *w, int err, const char *fmt, ...)
+    __attribute__((format(printf, 3, 4)));
+
+morsim__object *morsim__world_find(const morsim_world *w, const char *name);
+morsim__object *morsim__world_findn(const morsim_world *w, const char *name, size_t len);
+
+/* Builds physics bodies and runs component init (morsim_world_start's
+ * simulation half; net binds the ports). */
+int morsim__world_build(morsim_world *w);
+
+/* One tick: actuators, physics, clock, sensors, alarms. No I/O beyond the
+ * io hooks. */
+void morsim__world_tick(morsim_world *w);
+
+/* Mean and variance of the real seconds between recent ticks. */
+void morsim__world_tick_stats(const morsim_world *w, double *mean, double *variance);
+
+#endif

@@ -1,0 +1,43 @@
+# Unit tests: tests/unit/test_<module>.c, one Check executable each, linked
+# against the static archive so that internal functions can be tested.
+file(GLOB unit_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/unit/test_*.c)
+foreach(src IN LISTS unit_sources)
+  get_filename_component(name ${src} NAME_WE)
+  add_executable(${name} ${src})
+  target_compile_options(${name} PRIVATE ${MORSIM_WARNINGS})
+  target_compile_definitions(${name} PRIVATE _GNU_SOURCE)
+  target_link_libraries(${name} PRIVATE morsim_static PkgConfig::CHECK)
+  add_test(NAME unit.${name} COMMAND ${name})
+  set_tests_properties(unit.${name} PROPERTIES ENVIRONMENT "CK_FORK=no" TIMEOUT 120)
+endforeach()
+
+# Every public header compiles on its own, in C and in C++.
+file(GLOB public_headers CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/include/morsim/*.h)
+set(header_check_sources "")
+foreach(hdr IN LISTS public_headers)
+  get_filename_component(hname ${hdr} NAME_WE)
+  foreach(lang c cc)
+    set(out ${CMAKE_CURRENT_BINARY_DIR}/header_check/${hname}_alone.${lang})
+    file(WRITE ${out} "#include <morsim/${hname}.h>\n#include <morsim/${hname}.h>\nint morsim_header_check_${hname}_${lang}(void);\nint morsim_header_check_${hname}_${lang}(void) { return 0; }\n")
+    list(APPEND header_check_sources ${out})
+  endforeach()
+endforeach()
+add_library(morsim_header_check STATIC ${header_check_sources})
+target_include_directories(morsim_header_check PRIVATE ${PROJECT_SOURCE_DIR}/include)
+target_link_libraries(morsim_header_check PRIVATE PkgConfig::LIBUV)
+target_compile_options(morsim_header_check PRIVATE ${MORSIM_WARNINGS} $<$<COMPILE_LANGUAGE:C>:-Wpedantic>)
+
+# Integration tests: pytest files that start the real morsim-server and talk
+# to it over real sockets. Each file is one ctest test.
+find_package(Python3 COMPONENTS Interpreter)
+if(Python3_FOUND)
+  file(GLOB integ_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/integration/test_*.py)
+  foreach(src IN LISTS integ_sources)
+    get_filename_component(name ${src} NAME_WE)
+    add_test(NAME integration.${name}
+             COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider ${src})
+    set_tests_properties(integration.${name} PROPERTIES
+      TIMEOUT 600
+      ENVIRONMENT "MORSIM_SERVER=$<TARGET_FILE:morsim-server>;MORSIM_LIBRARY=$<TARGET_FILE:morsim>;MORSIM_BUILD_DIR=${PROJECT_BINARY_DIR}")
+  endforeach()
+endif()

@@ -1,0 +1,207 @@
+/* morsim-server: serve a scene over MORSE's socket protocol.
+ *
+ * With no --scene it serves the default scene: robot `robot` (ATRV) at the
+ * origin with `robot.pose` (Pose) and `robot.motion` (MotionVW), both with
+ * a socket stream and services, in the `empty` environment. */
+#include <errno.h>
+#include <getopt.h>
+#include <signal.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "morsim/morsim.h"
+
+static morsim_world *g_world;
+
+static void on_signal(int sig) {
+  (void)sig;
+  /* uv_async_send underneath: safe in a signal handler. */
+  if (g_world) morsim_world_stop_async(g_world);
+}
+
+static void usage(FILE *f) {
+  fprintf(f,
+          "usage: morsim-server [options]\n"
+          "Serve a simulated scene over MORSE's socket protocol (service port 4000,\n"
+          "streams from 60000).\n\n"
+          "  --scene FILE        load a scene file (doc/scene-format.md); default: one ATRV\n"
+          "                      `robot` with `robot.pose` and `robot.motion`\n"
+          "  --port N            first service port to try (default 4000; 0: any)\n"
+          "  --bind ADDR         address to bind every port to (default 127.0.0.1)\n"
+          "  --fast              tick as fast as possible (MORSE's Fixed Simulation Step)\n"
+          "  --time-scale S      simulated seconds per real second (default 1)\n"
+          "  --tick-rate HZ      ticks per simulated second (default 60)\n"
+          "  --time-sync[=PORT]  enable the time-sync port (default 6000)\n"
+          "  --relative-time     `time now` starts at 0 instead of the Unix time\n"
+          "  --log-level LEVEL   error, warning, info (default) or debug\n"
+          "  --help              show this help\n"
+          "  --version           show the version\n");
+}
+
+static int fail(morsim_world *w, int rc, const char *what) {
+  fprintf(stderr, "morsim-server: %s: %s (%s)\n", what, w ? morsim_world_errmsg(w) : "",
+          morsim_strerror(rc));
+  return 1;
+}
+
+static int parse_double(const char *s, double *out) {
+  char *end;
+  errno = 0;
+  *out = strtod(s, &end);
+  return errno == 0 && end != s && *end == '\0';
+}
+
+static int load_scene_file(morsim_world *w, const char *path) {
+  FILE *f = fopen(path, "rb");
+  if (!f) {
+    fprintf(stderr, "morsim-server: cannot open %s: %s\n", path, strerror(errno));
+    return -1;
+  }
+  char *data = NULL;
+  size_t len = 0, cap = 0;
+  for (;;) {
+    if (len == cap) {
+      cap = cap ? cap * 2 : 65536;
+      if (cap > (64u << 20)) {
+        fprintf(stderr, "morsim-server: %s is larger than 64 MiB\n", path);
+        free(data);
+        fclose(f);
+        return -1;
+      }
+      char *d = realloc(data, cap);
+      if (!d) {
+        free(data);
+        fclose(f);
+        return -1;
+      }
+      data = d;
+    }
+    size_t n = fread(data + len, 1, cap - len, f);
+    len += n;
+    if (n == 0) break;
+  }
+  fclose(f);
+  int rc = morsim_world_load_scene(w, data, len);
+  free(data);
+  if (rc < 0) return fail(w, rc, path), -1;
+  return 0;
+}
+
+static int default_scene(morsim_world *w) {
+  int rc;
+  if ((rc = morsim_robot_add(w, "ATRV", "robot")) < 0 ||
+      (rc = morsim_component_add(w, "Pose", "robot.pose")) < 0 ||
+      (rc = morsim_component_add(w, "MotionVW", "robot.motion")) < 0 ||
+      (rc = morsim_component_add_stream(w, "robot.pose", 0)) < 0 ||
+      (rc = morsim_component_add_stream(w, "robot.motion", 0)) < 0 ||
+      (rc = morsim_component_add_service(w, "robot.pose")) < 0 ||
+      (rc = morsim_component_add_service(w, "robot.motion")) < 0)
+    return fail(w, rc, "default scene"), -1;
+  return 0;
+}
+
+int main(int argc, char **argv) {
+  enum { O_PORT = 1000, O_BIND, O_FAST, O_SCALE, O_RATE, O_SYNC, O_REL, O_LOG, O_SCENE, O_HELP, O_VERSION };
+  static const struct option opts[] = {
+      {"port", required_argument, 0, O_PORT},        {"bind", required_argument, 0, O_BIND},
+      {"fast", no_argument, 0, O_FAST},              {"time-scale", required_argument, 0, O_SCALE},
+      {"tick-rate", required_argument, 0, O_RATE},   {"time-sync", optional_argument, 0, O_SYNC},
+      {"relative-time", no_argument, 0, O_REL},      {"log-level", required_argument, 0, O_LOG},
+      {"scene", required_argument, 0, O_SCENE},      {"help", no_argument, 0, O_HELP},
+      {"version", no_argument, 0, O_VERSION},        {0, 0, 0, 0}};
+  morsim_world *w = NULL;
+  int rc = morsim_world_new(&w);
+  if (rc < 0) return fail(NULL, rc, "cannot create a world");
+  const char *scene = NULL;
+  int opt;
+  double v;
+  while ((opt = getopt_long(argc, argv, "h", opts, NULL)) != -1) {
+    switch (opt) {
+      case O_PORT:
+        if (!parse_double(optarg, &v) || (rc = morsim_world_set_service_port(w, (int)v)) < 0)
+          return fail(w, rc ? rc : MORSIM_EINVAL, "--port");
+        break;
+      case O_BIND:
+        if ((rc = morsim_world_set_bind_address(w, optarg)) < 0) return fail(w, rc, "--bind");
+        break;
+      case O_FAST:
+        morsim_world_set_time_strategy(w, MORSIM_TIME_FAST);
+        break;
+      case O_SCALE:
+        if (!parse_double(optarg, &v) || (rc = morsim_world_set_time_scale(w, v)) < 0)
+          return fail(w, rc ? rc : MORSIM_EINVAL, "--time-scale");
+        break;
+      case O_RATE:
+        if (!parse_double(optarg, &v) || (rc = morsim_world_set_tick_rate(w, v)) < 0)
+          return fail(w, rc ? rc : MORSIM_EINVAL, "--tick-rate");
+        break;
+      case O_SYNC:
+        v = 0;
+        if (optarg && !parse_double(optarg, &v)) return fail(w, MORSIM_EINVAL, "--time-sync");
+        if ((rc = morsim_world_set_time_sync(w, 1, (int)v)) < 0) return fail(w, rc, "--time-sync");
+        break;
+      case O_REL:
+        morsim_world_set_relative_time(w, 1);
+        break;
+      case O_LOG: {
+        static const char *const names[] = {"error", "warning", "info", "debug"};
+        int level = -1;
+        for (int i = 0; i < 4; i++)
+          if (strcmp(optarg, names[i]) == 0) level = i;
+        if (level < 0) {
+          fprintf(stderr, "morsim-server: unknown log level '%s'\n", optarg);
+          return 2;
+        }
+        morsim_world_set_log_level(w, level);
+        break;
+      }
+      case O_SCENE:
+        scene = optarg;
+        break;
+      case O_HELP:
+      case 'h':
+        usage(stdout);
+        morsim_world_free(w);
+        return 0;
+      case O_VERSION:
+        printf("morsim-server %s\n", morsim_version_string());
+        morsim_world_free(w);
+        return 0;
+      default:
+        usage(stderr);
+        morsim_world_free(w);
+        return 2;
+    }
+  }
+  if (optind < argc) {
+    fprintf(stderr, "morsim-server: unexpected argument '%s'\n", argv[optind]);
+    usage(stderr);
+    return 2;
+  }
+  if ((scene ? load_scene_file(w, scene) : default_scene(w)) < 0) {
+    morsim_world_free(w);
+    return 1;
+  }
+  if ((rc = morsim_world_start(w)) < 0) {
+    fail(w, rc, "cannot start");
+    morsim_world_free(w);
+    return 1;
+  }
+  g_world = w;
+  struct sigaction sa;
+  memset(&sa, 0, sizeof sa);
+  sa.sa_handler = on_signal;
+  sigemptyset(&sa.sa_mask);
+  sigaction(SIGINT, &sa, NULL);
+  sigaction(SIGTERM, &sa, NULL);
+  signal(SIGPIPE, SIG_IGN);
+  rc = morsim_world_run(w);
+  g_world = NULL;
+  int quit = morsim_world_quit_requested(w);
+  fprintf(stderr, "[morsim][INFO] %s after %llu ticks (%.3f s simulated)\n",
+          quit ? "quit requested" : "stopped by signal",
+          (unsigned long long)morsim_world_tick_count(w), morsim_world_time(w));
+  morsim_world_free(w);
+  return rc < 0 ? 1 : 0;
+}
