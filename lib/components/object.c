@@ -281,5 +281,5 @@ void morsim__robot_apply_speed(morsim__object *robot, const double lin[3], const
     morsim__body_get_velocity(robot->body, cur, NULL);
     wl[2] = cur[2];
   }
-  morsim__body_set_velocity(robot->body, wl, wa);
+  morsim__body_drive(robot->body, wl, wa);
 }

@@ -19,6 +19,11 @@ struct morsim__body {
   double lin_damping, ang_damping;
   int no_gravity;
   int dynamics;  /* per-body switch */
+  /* Driven this step (a motion actuator commanded it): ground contacts
+   * then carry the commanded velocity, as wheels with traction would, so
+   * friction limits the drive instead of braking it every tick. */
+  int driven;
+  double drive_lin[3], drive_ang[3];
   morsim__xform start;
   morsim__body *next;
 };
@@ -133,6 +138,34 @@ void morsim__body_set_friction(morsim__body *b, double friction) {
   if (friction >= 0 && isfinite(friction)) b->friction = friction;
 }
 
+/* Contact friction directions chosen so that the driven body's surface
+ * velocity at the contact equals its commanded one (ODE's motion1/2: the
+ * velocity of body1 relative to body2 along fdir1/fdir2). */
+static void set_drive(dContact *c, const morsim__body *b, double sign) {
+  const dReal *n = c->geom.normal, *pos = c->geom.pos, *o = dBodyGetPosition(b->body);
+  double r[3] = {pos[0] - o[0], pos[1] - o[1], pos[2] - o[2]};
+  const double *v = b->drive_lin, *w = b->drive_ang;
+  double vd[3] = {v[0] + w[1] * r[2] - w[2] * r[1], v[1] + w[2] * r[0] - w[0] * r[2],
+                  v[2] + w[0] * r[1] - w[1] * r[0]};
+  double t1[3] = {1 - n[0] * n[0], -n[0] * n[1], -n[0] * n[2]};
+  double len = sqrt(t1[0] * t1[0] + t1[1] * t1[1] + t1[2] * t1[2]);
+  if (len < 1e-6) {
+    t1[0] = -n[1] * n[0];
+    t1[1] = 1 - n[1] * n[1];
+    t1[2] = -n[1] * n[2];
+    len = sqrt(t1[0] * t1[0] + t1[1] * t1[1] + t1[2] * t1[2]);
+  }
+  for (int k = 0; k < 3; k++) t1[k] /= len;
+  double t2[3] = {n[1] * t1[2] - n[2] * t1[1], n[2] * t1[0] - n[0] * t1[2],
+                  n[0] * t1[1] - n[1] * t1[0]};
+  c->surface.mode |= dContactFDir1 | dContactMotion1 | dContactMotion2;
+  c->fdir1[0] = t1[0];
+  c->fdir1[1] = t1[1];
+  c->fdir1[2] = t1[2];
+  c->surface.motion1 = sign * (vd[0] * t1[0] + vd[1] * t1[1] + vd[2] * t1[2]);
+  c->surface.motion2 = sign * (vd[0] * t2[0] + vd[1] * t2[1] + vd[2] * t2[2]);
+}
+
 static void near_cb(void *data, dGeomID g1, dGeomID g2) {
   morsim__physics *p = data;
   dBodyID b1 = dGeomGetBody(g1), b2 = dGeomGetBody(g2);
@@ -142,6 +175,14 @@ static void near_cb(void *data, dGeomID g1, dGeomID g2) {
   double f2 = m2 ? m2->friction : GROUND_FRICTION;
   dContact c[MAX_CONTACTS];
   int n = dCollide(g1, g2, MAX_CONTACTS, &c[0].geom, sizeof(dContact));
+  /* Exactly one driven side: its contacts move with the commanded speed. */
+  morsim__body *drv = NULL;
+  double sign = 1.0;
+  if (m1 && m1->driven && !(m2 && m2->driven)) drv = m1;
+  if (m2 && m2->driven && !(m1 && m1->driven)) {
+    drv = m2;
+    sign = -1.0;
+  }
   for (int i = 0; i < n; i++) {
     /* Approx1: mu is a coefficient scaling the normal force (Bullet's
      * friction combine rule is the product of the two materials). */
@@ -149,6 +190,7 @@ static void near_cb(void *data, dGeomID g1, dGeomID g2) {
     c[i].surface.mu = f1 * f2;
     c[i].surface.soft_erp = 0.8;
     c[i].surface.soft_cfm = 1e-5;
+    if (drv) set_drive(&c[i], drv, sign);
     dJointID j = dJointCreateContact(p->world, p->contacts, &c[i]);
     dJointAttach(j, b1, b2);
   }
@@ -156,8 +198,11 @@ static void near_cb(void *data, dGeomID g1, dGeomID g2) {
 
 static int finite3(const dReal *v) { return isfinite(v[0]) && isfinite(v[1]) && isfinite(v[2]); }
 
-int morsim__physics_step(morsim__physics *p, double dt) {
-  if (p->suspended) return 0;
+/* The solver stays stable and contacts stay soft-but-firm up to this step;
+ * slower tick rates substep. */
+#define MAX_SUBSTEP (1.0 / 60.0)
+
+static void substep(morsim__physics *p, double dt) {
   for (morsim__body *b = p->bodies; b; b = b->next) {
     if (!b->dynamics || !dBodyIsEnabled(b->body)) continue;
     const dReal *v = dBodyGetLinearVel(b->body), *w = dBodyGetAngularVel(b->body);
@@ -168,8 +213,16 @@ int morsim__physics_step(morsim__physics *p, double dt) {
   dSpaceCollide(p->space, p, near_cb);
   dWorldQuickStep(p->world, dt);
   dJointGroupEmpty(p->contacts);
+}
+
+int morsim__physics_step(morsim__physics *p, double dt) {
+  if (p->suspended) return 0;
+  int n = (int)ceil(dt / MAX_SUBSTEP - 1e-9);
+  if (n < 1) n = 1;
+  for (int i = 0; i < n; i++) substep(p, dt / n);
   int reset = 0;
   for (morsim__body *b = p->bodies; b; b = b->next) {
+    b->driven = 0;
     if (!finite3(dBodyGetPosition(b->body)) || !finite3(dBodyGetLinearVel(b->body)) ||
         !finite3(dBodyGetAngularVel(b->body))) {
       morsim__body_reset(b);
@@ -217,6 +270,17 @@ void morsim__body_set_velocity(morsim__body *b, const double lin[3], const doubl
   if (lin) dBodySetLinearVel(b->body, clamp_speed(lin[0]), clamp_speed(lin[1]), clamp_speed(lin[2]));
   if (ang) dBodySetAngularVel(b->body, clamp_speed(ang[0]), clamp_speed(ang[1]), clamp_speed(ang[2]));
   dBodyEnable(b->body);
+}
+
+void morsim__body_drive(morsim__body *b, const double lin[3], const double ang[3]) {
+  if (!b->dynamics || b->owner->suspended) return;
+  morsim__body_set_velocity(b, lin, ang);
+  const dReal *v = dBodyGetLinearVel(b->body), *w = dBodyGetAngularVel(b->body);
+  for (int i = 0; i < 3; i++) {
+    b->drive_lin[i] = v[i];
+    b->drive_ang[i] = w[i];
+  }
+  b->driven = 1;
 }
 
 void morsim__body_add_force(morsim__body *b, const double f[3], const double t[3]) {

@@ -43,6 +43,10 @@ void morsim__body_set_xform(morsim__body *b, const morsim__xform *pose);
 /* World-frame linear and angular velocity. */
 void morsim__body_get_velocity(const morsim__body *b, double lin[3], double ang[3]);
 void morsim__body_set_velocity(morsim__body *b, const double lin[3], const double ang[3]);
+/* Like set_velocity, and for the next step the body's ground contacts
+ * carry that velocity (a wheeled drive with traction, limited by friction)
+ * instead of braking it. Motion actuators use this. */
+void morsim__body_drive(morsim__body *b, const double lin[3], const double ang[3]);
 /* World-frame force (N) and torque (N m) for the next step only. */
 void morsim__body_add_force(morsim__body *b, const double force[3], const double torque[3]);
 /* Back to the start pose at rest (reset_objects). */
