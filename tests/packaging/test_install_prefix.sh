@@ -171,7 +171,7 @@ for req in "$major.$minor:yes" "$major.$minor.0:yes" "$major.$((minor + 1)):no" 
   want=${req#*:}; v=${req%%:*}
   cat >"$probe/CMakeLists.txt" <<CM
 cmake_minimum_required(VERSION 3.16)
-project(probe LANGUAGES NONE)
+project(probe LANGUAGES C)
 find_package(morsim $v)
 if(NOT morsim_FOUND)
   message(FATAL_ERROR "not found")
