@@ -1,0 +1,47 @@
+#!/bin/sh
+# The whole test suite, as CI runs it on a fresh Debian 12 machine:
+#   1. dependencies (only what is missing is installed);
+#   2. the normal build with warnings as errors, and every ctest test
+#      (Check unit tests, integration tests over real sockets, the Python
+#      bindings with pymorse 1.4 and morsim.client, fuzz corpus replays);
+#   3. the same suite under AddressSanitizer + UndefinedBehaviorSanitizer;
+#   4. each libFuzzer target for a short bounded time;
+#   5. the Debian packages: build, lintian, install, autopkgtests, remove.
+# Set MORSIM_SKIP="asan fuzz debs" to skip stages while developing.
+set -eu
+cd "$(dirname "$0")/.."
+ROOT=$(pwd)
+SKIP=${MORSIM_SKIP:-}
+JOBS=$(nproc)
+stage() { echo; echo "=== $* ==="; }
+skipped() { case " $SKIP " in *" $1 "*) echo "(skipped: $1)"; return 0;; esac; return 1; }
+
+stage "dependencies"
+sh scripts/install-deps.sh
+
+stage "build and test"
+cmake -S . -B build -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DMORSIM_WERROR=ON
+cmake --build build -j "$JOBS"
+(cd build && ctest --output-on-failure -j 2 --timeout 900)
+
+if ! skipped asan; then
+  stage "AddressSanitizer + UndefinedBehaviorSanitizer"
+  cmake -S . -B build-asan -G Ninja -DCMAKE_BUILD_TYPE=Debug -DMORSIM_SANITIZE=ON \
+    -DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER=clang++
+  cmake --build build-asan -j "$JOBS"
+  (cd build-asan && ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 \
+     UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
+     ctest --output-on-failure -j 2 --timeout 1200)
+fi
+
+if ! skipped fuzz && [ -x tests/fuzz/run_fuzzers.sh ]; then
+  stage "fuzzing (short bounded runs)"
+  tests/fuzz/run_fuzzers.sh "${MORSIM_FUZZ_SECONDS:-30}"
+fi
+
+if ! skipped debs && [ -x tests/packaging/build_debs.sh ]; then
+  stage "Debian packages"
+  tests/packaging/build_debs.sh
+fi
+
+stage "all tests passed"
