@@ -25,6 +25,8 @@ endforeach()
 add_library(morsim_header_check STATIC ${header_check_sources})
 target_include_directories(morsim_header_check PRIVATE ${PROJECT_SOURCE_DIR}/include)
 target_link_libraries(morsim_header_check PRIVATE PkgConfig::LIBUV)
+# <uv.h> itself needs POSIX types that strict C11 hides.
+target_compile_definitions(morsim_header_check PRIVATE _POSIX_C_SOURCE=200809L)
 target_compile_options(morsim_header_check PRIVATE ${MORSIM_WARNINGS} $<$<COMPILE_LANGUAGE:C>:-Wpedantic>)
 
 # Integration tests: pytest files that start the real morsim-server and talk
@@ -41,3 +43,10 @@ if(Python3_FOUND)
       ENVIRONMENT "MORSIM_SERVER=$<TARGET_FILE:morsim-server>;MORSIM_LIBRARY=$<TARGET_FILE:morsim>;MORSIM_BUILD_DIR=${PROJECT_BINARY_DIR}")
   endforeach()
 endif()
+
+# numfmt filter for test_numfmt_repr.py: a line filter that runs the number
+# formatter and the JSON writer on requests from Python (see the source).
+add_executable(numfmt_filter ${CMAKE_CURRENT_SOURCE_DIR}/tools/numfmt_filter.c)
+target_compile_options(numfmt_filter PRIVATE ${MORSIM_WARNINGS})
+target_compile_definitions(numfmt_filter PRIVATE _GNU_SOURCE)
+target_link_libraries(numfmt_filter PRIVATE morsim_static)

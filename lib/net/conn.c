@@ -92,11 +92,12 @@ static void on_read(uv_stream_t *s, ssize_t nread, const uv_buf_t *buf) {
   morsim__conn *c = s->data;
   if (nread == 0) return; /* EAGAIN */
   if (nread < 0) {
-    /* EOF or error: a half-closed client still gets what it is owed. */
-    if (nread == UV_EOF && (c->out.len || uv_stream_get_write_queue_size(s))) {
+    /* A half-closed service client still gets every answer it is owed,
+     * async ones included; anything else closes at once. */
+    if (nread == UV_EOF && c->kind == CONN_SERVICE) {
       uv_read_stop(s);
-      c->close_after_flush = 1;
-      morsim__conn_flush(c);
+      c->eof = 1;
+      morsim__conn_close_if_done(c);
       return;
     }
     morsim__conn_close(c);
@@ -143,6 +144,13 @@ static void on_write(uv_write_t *req, int status) {
   if (c->kind == CONN_STREAM) kick_stream(c);
   if (c->close_after_flush && !c->out.len && !uv_stream_get_write_queue_size((uv_stream_t *)&c->tcp))
     morsim__conn_close(c);
+}
+
+void morsim__conn_close_if_done(morsim__conn *c) {
+  if (c->closing || !c->eof) return;
+  if (morsim__services_pending(c->net->w, c->id)) return;
+  c->close_after_flush = 1;
+  morsim__conn_flush(c);
 }
 
 void morsim__conn_flush(morsim__conn *c) {

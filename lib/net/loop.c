@@ -34,7 +34,9 @@ static void io_reply(void *ctx, uint64_t conn, const char *line, size_t len) {
   morsim__conn *c = morsim__conn_get(n, conn);
   if (!c) return; /* gone: the answer has nobody to go to */
   morsim__buf_append(&c->out, line, len);
-  if (!n->w->in_manual_step) morsim__conn_flush(c);
+  if (n->w->in_manual_step) return;
+  morsim__conn_flush(c);
+  if (c->eof) morsim__conn_close_if_done(c);
 }
 
 static int io_stream_wanted(void *ctx, morsim__object *o) {

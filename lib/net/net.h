@@ -40,6 +40,7 @@ typedef struct morsim__conn {
   uint64_t id;
   int closing;
   int close_after_flush;
+  int eof;                        /* the peer half-closed: answer what is owed, then close */
   morsim__reqparser in;
   morsim__buf out;                /* service answers not yet handed to libuv */
   struct morsim__stream *stream;  /* CONN_STREAM */
@@ -117,6 +118,8 @@ void morsim__net_free(morsim__net *n);
 morsim__conn *morsim__conn_new(morsim__net *n, morsim__conn_kind kind, uv_stream_t *server);
 morsim__conn *morsim__conn_get(morsim__net *n, uint64_t id);
 void morsim__conn_close(morsim__conn *c);
+/* Closes a half-closed service connection once nothing is owed to it. */
+void morsim__conn_close_if_done(morsim__conn *c);
 /* Hands buffered answers to libuv; drops the client if it lags too far. */
 void morsim__conn_flush(morsim__conn *c);
 void morsim__conn_write_line(morsim__conn *c, morsim__line *line);

@@ -113,6 +113,12 @@ void morsim__services_conn_closed(morsim_world *w, uint64_t conn) {
   }
 }
 
+int morsim__services_pending(const morsim_world *w, uint64_t conn) {
+  int n = 0;
+  for (const morsim__pending *p = w->pending; p; p = p->next) n += p->conn == conn && !p->orphan;
+  return n;
+}
+
 void morsim__services_free(morsim_world *w) {
   while (w->pending) {
     morsim__pending *p = w->pending;

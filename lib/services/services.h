@@ -48,6 +48,9 @@ void morsim__services_tick(morsim_world *w);
  * but their answers are dropped. */
 void morsim__services_conn_closed(morsim_world *w, uint64_t conn);
 
+/* How many async requests of connection `conn` are still running. */
+int morsim__services_pending(const morsim_world *w, uint64_t conn);
+
 /* Frees every pending request (world teardown). */
 void morsim__services_free(morsim_world *w);
 
