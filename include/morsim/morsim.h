@@ -210,9 +210,9 @@ MORSIM_EXTERN int morsim_component_add_stream(morsim_world *w, const char *name,
 MORSIM_EXTERN int morsim_component_add_service(morsim_world *w, const char *name);
 
 /* Loads a whole scene from JSON text (the format `morsim.builder` writes and
- * doc/scene-format.md describes) into a world that has not started. On
- * error nothing is kept half-built only if the world had no robots before;
- * the message names the offending key. */
+ * doc/scene-format.md describes) into a world that has not started. Unknown
+ * keys are errors. On error the message names the offending object and key,
+ * and the world keeps what was loaded before it: free it and start over. */
 MORSIM_EXTERN int morsim_world_load_scene(morsim_world *w, const char *json, size_t len);
 
 /* ----------------------------------------------------------------- run */
