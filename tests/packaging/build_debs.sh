@@ -32,6 +32,16 @@ if [[ $(id -u) -ne 0 ]]; then
 fi
 step() { printf '\n==== %s\n' "$*"; }
 
+# The packaging tools themselves (scripts/install-deps.sh installs them too).
+need=()
+for t in dpkg-dev debhelper lintian fakeroot; do
+  dpkg-query -W -f='${Status}' "$t" 2>/dev/null | grep -q 'ok installed' || need+=("$t")
+done
+if [[ ${#need[@]} -gt 0 ]]; then
+  step "installing ${need[*]}"
+  apt-get update -qq && apt-get install -y -qq --no-install-recommends "${need[@]}"
+fi
+
 # ------------------------------------------------------- a clean copy
 version=$(cd "$src" && dpkg-parsechangelog -SVersion)
 work=$(mktemp -d "${TMPDIR:-/tmp}/morsim-deb.XXXXXX")
@@ -67,11 +77,17 @@ trap cleanup EXIT
 # ------------------------------------------------------------- build
 if [[ -z ${MORSIM_DEB_NO_BUILD_DEP:-} ]]; then
   step "installing the Build-Depends"
-  apt-get build-dep -y "$tree" >"$out/build-dep.log" 2>&1 || {
-    cat "$out/build-dep.log" >&2; exit 1; }
+  # On a fresh machine the package lists may be missing or stale: update
+  # them once and retry.
+  if ! apt-get build-dep -y "$tree" >"$out/build-dep.log" 2>&1; then
+    apt-get update -qq >>"$out/build-dep.log" 2>&1
+    apt-get build-dep -y "$tree" >>"$out/build-dep.log" 2>&1 || {
+      cat "$out/build-dep.log" >&2; exit 1; }
+  fi
 fi
 step "dpkg-buildpackage -us -uc -b"
-if ! (cd "$tree" && dpkg-buildpackage -us -uc -b) >"$out/dpkg-buildpackage.log" 2>&1; then
+# -Jauto: parallel=<cores> unless DEB_BUILD_OPTIONS already says otherwise.
+if ! (cd "$tree" && dpkg-buildpackage -us -uc -b -Jauto) >"$out/dpkg-buildpackage.log" 2>&1; then
   tail -n 80 "$out/dpkg-buildpackage.log" >&2
   echo "build_debs.sh: dpkg-buildpackage failed (log: $out/dpkg-buildpackage.log)" >&2
   exit 1
