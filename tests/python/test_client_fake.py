@@ -10,7 +10,7 @@ import time
 
 import pytest
 
-from conftest import BINDINGS, HERE, REQUIRED_VERSIONS, pymorse_python, pyenv_pythons
+from morsim_testlib import BINDINGS, HERE, REQUIRED_VERSIONS, pymorse_python, pyenv_pythons
 from fake_morse import FakeMorse
 from morsim import client as mc
 

@@ -13,7 +13,7 @@ import time
 
 import pytest
 
-from conftest import (BINDINGS, EXAMPLES, HERE, REQUIRED_VERSIONS, pymorse_python,
+from morsim_testlib import (BINDINGS, EXAMPLES, HERE, REQUIRED_VERSIONS, pymorse_python,
                       pyenv_pythons, server_path)
 
 SCENE = os.path.join(EXAMPLES, "scene_atrv.py")
@@ -278,4 +278,42 @@ def test_scenario_pymorse(morsim_run, ports, version):
     p, _ = start_scene(morsim_run, ports)
     r = run_scenario(pm, "pymorse", ports)
     assert r.returncode == 0 and "SCENARIO OK" in r.stdout, r.stdout + r.stderr
+    assert_clean_exit(p)
+
+
+def test_morse_test_harness_style_script(morsim_run, ports, tmp_path):
+    """The script shape MORSE's testing.py generates (reference §6.1): the
+    four builder imports, setUpEnv as a method with a local ``env``, the
+    appended set_time_strategy line, then ``MyEnv().setUpEnv()``."""
+    script = tmp_path / "harness_scene.py"
+    script.write_text(
+        "from morsim.builder import *\n"
+        "from morsim.builder.actuators import *\n"
+        "from morsim.builder.sensors import *\n"
+        "from morsim.builder.blenderobjects import *\n"
+        "class MyEnv():\n"
+        "    def setUpEnv(self):\n"
+        "        robot = ATRV()\n"
+        "        robot.translate(z=-0.10 + 0.10)\n"
+        "        pose = Pose()\n"
+        "        pose.add_stream('socket', port=%d)\n"
+        "        robot.append(pose)\n"
+        "        robot.add_default_interface('socket')\n"
+        "        motion = MotionVW()\n"
+        "        robot.append(motion)\n"
+        "        env = Environment('empty', fastmode = True)\n"
+        "        env.set_camera_rotation([math.pi / 3, 0, -math.pi / 4])\n"
+        "        env.set_time_strategy(TimeStrategies.FixedSimulationStep)\n"
+        "MyEnv().setUpEnv()\n" % (ports + 1))
+    p = morsim_run(str(script), ["--port", str(ports)])
+    p.started(timeout=60)
+    details = json.loads(rpc(ports, "1 simulation details").split(" ", 2)[2])
+    comps = details["robots"][0]["components"]
+    assert details["robots"][0]["name"] == "robot"
+    assert set(comps) == {"robot.pose", "robot.motion"}
+    assert "services" in comps["robot.motion"] and "stream_interfaces" in comps["robot.motion"]
+    assert rpc(ports, '2 simulation get_stream_port ["robot.pose"]') == "2 SUCCESS %d\n" % (
+        ports + 1)
+    assert rpc(ports, "3 time mode") == '3 SUCCESS "Fixed Simulation Step"\n'
+    assert rpc(ports, "id1 simulation quit") == "id1 SUCCESS\n"  # the harness's stopmorse()
     assert_clean_exit(p)

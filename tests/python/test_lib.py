@@ -8,7 +8,7 @@ import socket
 
 import pytest
 
-from conftest import REPO
+from morsim_testlib import REPO
 from morsim import _lib, catalogue, errors
 
 HEADER = os.path.join(REPO, "include", "morsim", "morsim.h")

@@ -4,6 +4,8 @@
 waits for (reference §6.1):
 
 * ``PID: <pid>`` first;
+* ``PORTS: service=<port>[ sync=<port>]``, the ports actually bound (a
+  morsim addition: a busy port moves to the next free one);
 * ``SCENE INITIALIZED`` once the world has started and every port listens;
 * ``EXITING SIMULATION`` when the world has stopped (``simulation quit``,
   SIGINT or SIGTERM);
@@ -256,8 +258,11 @@ def make_parser():
     sub = p.add_subparsers(dest="command", required=True)
 
     r = sub.add_parser("run", help="run a builder script (or a .json scene) and serve it",
+                       usage="morsim run [options] SCENE [-- SCRIPT_ARGS...]",
                        description="Run a MORSE-style builder script (or a scene .json) and "
-                                   "serve it until `simulation quit`, SIGINT or SIGTERM.")
+                                   "serve it until `simulation quit`, SIGINT or SIGTERM. "
+                                   "Arguments after `--` become the script's sys.argv[1:]. "
+                                   "Options override what the script configured.")
     r.add_argument("scene", help="builder script (.py) or scene document (.json)")
     r.add_argument("--fast", action="store_true",
                    help="run ticks as fast as possible (MORSE's FixedSimulationStep)")
