@@ -4,7 +4,6 @@ client's expectations) match the real MORSE client."""
 
 import os
 import subprocess
-import sys
 import threading
 import time
 

@@ -9,7 +9,7 @@ import sys
 
 from ..errors import MorseBuilderError
 from . import _core
-from ._core import AbstractComponent, Robot, _frame_namespace, _in_builder, _log_once, _name_from
+from ._core import Robot, _frame_namespace, _in_builder, _log_once, _name_from
 
 logger = logging.getLogger("morsim.builder")
 

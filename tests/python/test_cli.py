@@ -1,0 +1,62 @@
+"""`morsim` command-line behaviour that needs no library."""
+
+import os
+import subprocess
+import sys
+
+from morsim_testlib import BINDINGS, EXAMPLES
+from morsim import cli
+
+
+def run(args, env_extra, timeout=60):
+    env = dict(os.environ, PYTHONPATH=BINDINGS)
+    env.update(env_extra)
+    return subprocess.run([sys.executable, "-m", "morsim"] + args, env=env,
+                          capture_output=True, text=True, timeout=timeout)
+
+
+def test_missing_library_is_a_fatal_error_line(tmp_path):
+    r = run(["run", os.path.join(EXAMPLES, "scene_atrv.py"), "--port", "0"],
+            {"MORSIM_LIBRARY": str(tmp_path / "missing.so")})
+    lines = r.stdout.splitlines()
+    assert r.returncode == 1
+    assert lines[0].startswith("PID: ")
+    assert lines[1].startswith("[ERROR][MORSE] ") and "missing.so" in lines[1]
+    assert "SCENE INITIALIZED" not in r.stdout
+
+
+def test_option_parsing_and_script_arguments():
+    p = cli.make_parser()
+    a = p.parse_args(["run", "s.py", "--fast", "--time-scale", "2", "--port", "0",
+                      "--bind", "127.0.0.1", "--log-level", "debug", "--seed", "5"])
+    assert (a.fast, a.time_scale, a.port, a.bind, a.log_level, a.seed) == (
+        True, 2.0, 0, "127.0.0.1", "debug", 5)
+    for bad in (["run", "s.py", "--port", "70000"], ["run", "s.py", "--time-scale", "0"],
+                ["run", "s.py", "--log-level", "loud"]):
+        try:
+            p.parse_args(bad)
+        except SystemExit as e:
+            assert e.code == 2
+        else:
+            raise AssertionError(bad)
+
+
+def test_script_receives_arguments_after_double_dash(tmp_path):
+    script = tmp_path / "args.py"
+    script.write_text(
+        "import sys\n"
+        "from morsim.builder import *\n"
+        "use_type_registry({'ATRV': 'robot'})\n"
+        "robot = ATRV(sys.argv[1])\n"
+        "env = Environment('empty')\n")
+    out = tmp_path / "s.json"
+    r = run(["export", str(script), "-o", str(out), "--", "fromargv"], {})
+    assert r.returncode == 0, r.stderr
+    assert '"name": "fromargv"' in out.read_text()
+
+
+def test_export_of_a_broken_script_fails(tmp_path):
+    script = tmp_path / "bad.py"
+    script.write_text("raise RuntimeError('nope')\n")
+    r = run(["export", str(script)], {})
+    assert r.returncode == 1 and "[ERROR][MORSE]" in r.stderr and "nope" in r.stderr
