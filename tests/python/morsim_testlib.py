@@ -227,6 +227,7 @@ def pymorse_python(python=None):
             if r.returncode != 0:
                 pytest.skip("cannot create a venv for pymorse: %s" % r.stderr[-500:])
             r = subprocess.run([exe, "-m", "pip", "install", "-q", "--disable-pip-version-check",
+                                "--retries", "1", "--timeout", "20",
                                 "-r", req], capture_output=True, text=True, timeout=600)
             if r.returncode != 0:
                 pytest.skip("cannot install pymorse 1.4 from PyPI: %s" % r.stderr[-800:])

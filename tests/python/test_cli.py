@@ -60,3 +60,39 @@ def test_export_of_a_broken_script_fails(tmp_path):
     script.write_text("raise RuntimeError('nope')\n")
     r = run(["export", str(script)], {})
     assert r.returncode == 1 and "[ERROR][MORSE]" in r.stderr and "nope" in r.stderr
+
+
+def test_pip_install_gives_the_morsim_command(tmp_path):
+    """`pip install ./bindings/python` (from a copy, so the source tree stays
+    clean) installs the package and the `morsim` entry point."""
+    import shutil
+
+    import pytest
+
+    src = tmp_path / "src"
+    shutil.copytree(BINDINGS, src, ignore=shutil.ignore_patterns("__pycache__", "build",
+                                                                 "*.egg-info"))
+    venv = tmp_path / "venv"
+    r = subprocess.run([sys.executable, "-m", "venv", str(venv)], capture_output=True, text=True,
+                       timeout=300)
+    assert r.returncode == 0, r.stderr
+    py = str(venv / "bin" / "python")
+    has_setuptools = subprocess.run([py, "-c", "import setuptools"],
+                                    capture_output=True).returncode == 0
+    cmd = [py, "-m", "pip", "install", "-q", "--disable-pip-version-check", "--no-deps"]
+    if has_setuptools:
+        cmd.append("--no-build-isolation")  # offline: use the venv's setuptools
+    else:
+        cmd += ["--retries", "1", "--timeout", "20"]
+    r = subprocess.run(cmd + [str(src)], capture_output=True, text=True, timeout=600)
+    if r.returncode != 0 and not has_setuptools:
+        pytest.skip("cannot fetch setuptools to build the package: %s" % r.stderr[-300:])
+    assert r.returncode == 0, r.stderr
+    env = {k: v for k, v in os.environ.items() if k != "PYTHONPATH"}
+    r = subprocess.run([str(venv / "bin" / "morsim"), "--version"], capture_output=True,
+                       text=True, timeout=60, env=env)
+    assert r.returncode == 0 and r.stdout.startswith("morsim "), r.stdout + r.stderr
+    r = subprocess.run([py, "-c", "import morsim.builder, morsim.client, morsim.world, sys; "
+                        "print(morsim.__file__)"], capture_output=True, text=True, timeout=60,
+                       env=env, cwd=str(tmp_path))
+    assert r.returncode == 0 and str(venv) in r.stdout, r.stdout + r.stderr
