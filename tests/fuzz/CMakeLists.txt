@@ -1,0 +1,48 @@
+# Fuzz targets (tests/fuzz/README in tests/README.md):
+#
+#   fuzz_request  the service tokenizer in arbitrary chunks + dispatch
+#   fuzz_params   the parameter decoder and binder, real signatures
+#   fuzz_stream   stream line framing + the actuator merge and tick
+#   fuzz_scene    the scene loader, start and a few ticks
+#
+# replay_<target> (always built) runs a corpus through the target without
+# libFuzzer; ctest runs each seed corpus that way (fuzz.replay.<target>).
+# With MORSIM_FUZZ=ON (clang only) fuzz_<target> are libFuzzer binaries and
+# the library is compiled with coverage instrumentation; combine with
+# MORSIM_SANITIZE=ON for ASan+UBSan (tests/fuzz/run_fuzzers.sh does both).
+
+set(MORSIM_FUZZ_TARGETS request params stream scene)
+set(MORSIM_FUZZ_CORPUS ${CMAKE_CURRENT_SOURCE_DIR}/corpus)
+
+if(MORSIM_FUZZ)
+  if(NOT CMAKE_C_COMPILER_ID MATCHES "Clang")
+    message(FATAL_ERROR "MORSIM_FUZZ=ON needs clang (libFuzzer): configure with -DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER=clang++")
+  endif()
+  # Coverage feedback for libFuzzer in the library itself, not only in the
+  # harness.
+  target_compile_options(morsim_objects PRIVATE -fsanitize=fuzzer-no-link)
+endif()
+
+foreach(t IN LISTS MORSIM_FUZZ_TARGETS)
+  set(src ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_${t}.c)
+
+  add_executable(replay_${t} ${CMAKE_CURRENT_SOURCE_DIR}/replay.c ${src})
+  target_compile_options(replay_${t} PRIVATE ${MORSIM_WARNINGS})
+  target_compile_definitions(replay_${t} PRIVATE _GNU_SOURCE)
+  target_link_libraries(replay_${t} PRIVATE morsim_static PkgConfig::CJSON)
+  if(MORSIM_FUZZ)
+    # The instrumented library needs the coverage hooks' default bodies.
+    target_compile_options(replay_${t} PRIVATE -fsanitize=fuzzer-no-link)
+    target_link_options(replay_${t} PRIVATE -fsanitize=fuzzer-no-link)
+  endif()
+  add_test(NAME fuzz.replay.${t} COMMAND replay_${t} ${MORSIM_FUZZ_CORPUS}/${t})
+  set_tests_properties(fuzz.replay.${t} PROPERTIES TIMEOUT 300 ENVIRONMENT "CK_FORK=no")
+
+  if(MORSIM_FUZZ)
+    add_executable(fuzz_${t} ${src})
+    target_compile_options(fuzz_${t} PRIVATE ${MORSIM_WARNINGS} -fsanitize=fuzzer)
+    target_compile_definitions(fuzz_${t} PRIVATE _GNU_SOURCE)
+    target_link_options(fuzz_${t} PRIVATE -fsanitize=fuzzer)
+    target_link_libraries(fuzz_${t} PRIVATE morsim_static PkgConfig::CJSON)
+  endif()
+endforeach()

@@ -1,0 +1,191 @@
+#!/usr/bin/env python3
+"""Writes the seed corpora under tests/fuzz/corpus/ from the examples of the
+MORSE socket reference (§1.2-1.6 request lines and answers, §2.3 stream
+lines, §7.2 pymorse's bytes) and doc/scene-format.md.
+
+Run it again after changing it; it rewrites only the seed-*.bin files it
+owns (crash reproducers saved next to them are kept).
+
+Request and stream seeds start with the chunking header of fuzz_common.h:
+byte 0 = (limit << 4) | (space << 3) | nsizes, then nsizes chunk-size
+bytes (size - 1), then the payload.
+"""
+import json
+import os
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+CORPUS = os.path.join(HERE, "corpus")
+
+
+def hdr(sizes=(), space=0, limit=15):
+    return bytes([(limit << 4) | (space << 3) | len(sizes)] + [s - 1 for s in sizes])
+
+
+def write(target, items):
+    d = os.path.join(CORPUS, target)
+    os.makedirs(d, exist_ok=True)
+    for f in os.listdir(d):
+        if f.startswith("seed-"):
+            os.remove(os.path.join(d, f))
+    for i, data in enumerate(items):
+        with open(os.path.join(d, "seed-%03d.bin" % i), "wb") as f:
+            f.write(data)
+
+
+# The chunkings each payload is tried with: whole; one byte a read; odd
+# sizes through space()/commit(); a 256-byte limit that long lines cross.
+CHUNKINGS = [hdr(), hdr((1,)), hdr((3, 7, 2), space=1), hdr((16, 255), limit=0), hdr((64,), space=1, limit=2)]
+
+REQUESTS = [
+    # reference §1.6 and §1.2
+    b"1 robot.motion get_status\n",
+    b"2 robot.motion set_speed [1.0, 0.5]\n",
+    b"7 robot.motion nosuch []\n",
+    b"   id1 \t robi.wp \t get_status  \n",
+    b"15 robi.wp setdest [1, 2, 0]\r\n",
+    b"lonely\n",
+    b"\n",
+    b"a4 cancel\n",
+    b"id cancel extra\n",
+    b"9 robot.motion set_speed (1, 2)\n",
+    b"10 robot.motion set_speed [1, 2] x\n",
+    b"id simulation\n",
+    b'11 robot.motion set_speed {"v":1,"w":2}\n',
+    b'12 robot.motion set_speed "ab"\n',
+    b"13 robot.motion set_speed 5\n",
+    b"14 robot.motion set_speed true\n",
+    b"15 robot.motion set_speed null\n",
+    b"16 robot.motion set_speed []\n17 robot.motion set_speed [0, 0]\n",
+    b"18 robi.wp setdest [1, 2]\n",
+    b"19 robi.wp goto [1, 2, 3, 4, 5, 6]\n",
+    # pymorse's connect and later requests (§7.2)
+    b'0 simulation details []\n1 simulation get_stream_port ["robot.motion"]\n'
+    b'2 simulation get_stream_port ["robot.pose"]\n',
+    b"3 time now []\n4 time sleep [0.01]\n5 robi.wp goto [1.0, 2.0, 0.0]\n5 cancel\n",
+    # async conflicts (§1.5)
+    b"t1 time sleep [0.01]\nt2 time sleep [0.01]\nt1 cancel\n",
+    b"a2 robi.wp goto [5, 0, 0]\na3 robi.wp goto [1, 0, 0]\na3 cancel\na3 cancel\n",
+    # every simulation and time service, right and wrong arities
+    b"1 simulation list_robots\n2 simulation list_streams []\n3 simulation get_all_stream_ports\n"
+    b"4 simulation get_scene_objects\n5 simulation reset_objects\n6 simulation suspend_dynamics\n"
+    b"7 simulation restore_dynamics\n",
+    b'1 simulation activate ["robot.motion"]\n2 simulation deactivate ["robot.motion"]\n'
+    b'3 simulation activate ["nope"]\n4 simulation activate\n5 simulation activate [1, 2]\n',
+    b'1 simulation set_object_position ["robot", [1, 2, 0.1]]\n'
+    b'2 simulation set_object_position ["robot", [1, 2, 0.1], [0, 0, 1.57]]\n'
+    b'3 simulation set_object_position ["robot", [1e308, 1e308, 1e308]]\n',
+    b'1 simulation set_object_dynamics ["robot", false]\n2 simulation set_object_visibility ["robot", true, false]\n'
+    b'3 simulation set_log_level ["robot", "X"]\n4 simulation set_log_level ["robot", "debug"]\n',
+    b"1 time mode\n2 time statistics\n3 time set_time_scale [2]\n4 time set_time_scale [0]\n5 time sleep\n",
+    b'1 robot.pose get_local_data\n2 robot.motion get_properties\n3 robot.motion get_configurations\n'
+    b'4 robot.motion set_property ["ControlType", "Position"]\n5 robot.motion set_property ["Nope", 1]\n'
+    b"6 robi get_configurations\n7 robi.wp stop\n8 robi.wp resume\n",
+    b"1 simulation quit\n2 time now\n",
+    # hostile bytes (§8)
+    b"x\xff simulation details\n",
+    b"1 simulation \xc0\xaf\n",
+    b"1\x00 simulation details\n",
+    b"1 robot.motion set_speed [1e999, -1e999]\n",
+    b"1 robot.motion set_speed " + b"[" * 2000 + b"]" * 2000 + b"\n",
+    b"1 robot.motion set_speed [\"\\ud800\", \"\\u0000\"]\n",
+    b"partial robot.motion set_speed [1,",
+    b"big " + b"x" * 3000 + b"\n",
+]
+
+STREAM_LINES = [
+    b'{"v": 1.0, "w": 0.5}\n',
+    b'{"v": 3}\n',
+    b'{"x": 1.0, "y": 2.0, "z": 0.0, "tolerance": 0.5, "speed": 1.0}\n',
+    b'{"v": 1}\n{"v": 2}\n{"w": 0.1}\n',
+    b'{"v": 1, "w"',
+    b': 2}\n',
+    b"[1, 2]\n",
+    b"5\n",
+    b"null\n",
+    b'{"v": "fast", "w": null, "x": [1, 2, 3]}\n',
+    b'{"v": 1e999, "w": -1e999}\n',
+    b'{"x": 1e308, "y": -1e308, "speed": 1e308}\n',
+    b'{"v": NaN}\n{"v": Infinity}\n',
+    b"not json\n",
+    b'{"v": 1.0}\r\n\r\n\n',
+    b'{"v": 1}' + b" " * 600 + b"\n",
+    b"{" * 2000 + b"}" * 2000 + b"\n",
+    b'{"\xff": 1, "v": "\xc3\x28"}\n',
+    b'{"v": 1, "v": 2, "v": "x"}\n',
+    b'{"timestamp": 0.0, "x": 1.5, "y": 1e-07, "z": 0, "big": 123456789.0, "i": 100, "b": true, "n": null, "lst": [0.1, 2]}\n',
+]
+
+PARAM_TEXTS = [b"", b"[]", b"null", b"0", b'""', b"false", b"[1.0, 0.5]", b"[1, 2, 3]",
+               b'["robot.motion"]', b'["robot", [1, 2, 3]]', b'["robot", [1, 2, 3], [0, 0, 1]]',
+               b'["robot", true, false]', b'["robot", "debug"]', b'["ControlType", "Position"]',
+               b"[1, 2, 3, 0.5, 1.0]", b"[1, 2, 3, 4, 5, 6]", b'{"v": 1, "w": 2}', b'"ab"', b"5",
+               b"true", b"(1, 2)", b"[1, 2] x", b"[1e999]", b"[NaN]", b"[9007199254740993]",
+               b"[[1, 2]]", b"[" * 300 + b"]" * 300, b'["\\u00e9", "\\ud83d\\ude00"]']
+
+SCENE_DOC = {
+    "morsim_scene": 1,
+    "environment": {"name": "empty", "time_strategy": "realtime", "tick_rate": 60,
+                    "time_scale": 1.0, "relative_time": False, "gravity": 9.81,
+                    "time_sync": False, "sync_port": 6000,
+                    "properties": {"longitude": 43.6, "latitude": 1.43, "altitude": 135.0}},
+    "robots": [{
+        "name": "robot", "type": "ATRV", "translate": [0.0, 0.0, 0.0], "rotate": [0.0, 0.0, 0.0],
+        "properties": {"mass": 20.0}, "services": False,
+        "components": [{"name": "robot.pose", "type": "Pose", "pose": [0.0] * 6,
+                        "frequency": 60, "level": None, "properties": {},
+                        "stream": {"port": 0}, "services": True}]}],
+}
+SCENE_DEFAULT = {
+    "morsim_scene": 1,
+    "robots": [{"name": "robot", "type": "ATRV", "components": [
+        {"name": "robot.pose", "type": "Pose", "stream": {"port": 0}, "services": True},
+        {"name": "robot.motion", "type": "MotionVW", "stream": {"port": 0}, "services": True,
+         "properties": {"ControlType": "Position"}}]},
+        {"name": "robi", "type": "ATRV", "pose": [3, 4, 0.1, 0, 0, 1.5], "services": True,
+         "properties": {"friction": 0.2},
+         "components": [{"name": "robi.wp", "type": "Waypoint", "frequency": 10,
+                         "properties": {"Speed": 2.0, "FreeZ": True}, "services": True}]}],
+    "environment": {"time_strategy": "fast", "tick_rate": 100, "relative_time": True},
+}
+
+
+def scenes():
+    out = [json.dumps(SCENE_DOC, indent=2).encode(), json.dumps(SCENE_DEFAULT).encode()]
+    bad = [
+        b"", b"{}", b"[]", b'{"morsim_scene": 2}', b'{"morsim_scene": 1, "robts": []}',
+        b'{"morsim_scene": 1, "robots": [{"name": "a.b", "type": "ATRV"}]}',
+        b'{"morsim_scene": 1, "robots": [{"name": "r", "type": "Pose"}]}',
+        b'{"morsim_scene": 1, "robots": [{"name": "r", "type": "ATRV", "components": '
+        b'[{"name": "q.x", "type": "Pose"}]}]}',
+        b'{"morsim_scene": 1, "robots": [{"name": "r", "type": "ATRV"}, {"name": "r", "type": "ATRV"}]}',
+        b'{"morsim_scene": 1, "environment": {"tick_rate": 0}}',
+        b'{"morsim_scene": 1, "environment": {"tick_rate": 1e999}}',
+        b'{"morsim_scene": 1, "environment": {"time_strategy": "slow"}}',
+        b'{"morsim_scene": 1, "robots": [{"name": "r", "type": "ATRV", "pose": [1, 2, 3], "translate": [1, 2, 3]}]}',
+        b'{"morsim_scene": 1, "robots": [{"name": "r", "type": "ATRV", "properties": {"mass": -1}}]}',
+        b'{"morsim_scene": 1, "robots": [{"name": "r", "type": "ATRV", "components": '
+        b'[{"name": "r.m", "type": "MotionVW", "level": "raw", "frequency": -5}]}]}',
+        b'{"morsim_scene": 1, "robots": [{"name": "r", "type": "ATRV", "components": '
+        b'[{"name": "r.m", "type": "MotionVW", "stream": {"port": 1.5}}]}]}',
+        b'{"morsim_scene": 1, "robots": [{"name": "r", "type": "ATRV", "components": '
+        b'[{"name": "r.m", "type": "MotionVW", "stream": {"port": 70000}}]}]}',
+        b'{"morsim_scene": 1, "robots": [{"name": "r", "type": "ATRV", "components": '
+        b'[{"name": "r.m", "type": "MotionVW", "properties": {"ControlType": "VeryLongControlTypeName"}}]}]}',
+        b'{"morsim_scene": 1, "environment": {"sync_port": 1.5}}',
+        b'{"morsim_scene": 1, "robots": ' + b"[" * 1100 + b"]" * 1100 + b"}",
+        b'{"morsim_scene": 1, "robots": [{"name": "\\u00e9t\\u00e9", "type": "ATRV"}]}',
+    ]
+    return out + bad
+
+
+def main():
+    write("request", [h + r for r in REQUESTS for h in (CHUNKINGS if len(r) < 200 else CHUNKINGS[:2])])
+    write("stream", [h + b"".join(STREAM_LINES[i:i + 3]) for i in range(len(STREAM_LINES))
+                     for h in CHUNKINGS[:3]] + [hdr((1,)) + b"".join(STREAM_LINES)])
+    write("params", [bytes([i]) + PARAM_TEXTS[(i * 7 + k) % len(PARAM_TEXTS)]
+                     for i in range(40) for k in range(3)])
+    write("scene", scenes())
+
+
+if __name__ == "__main__":
+    main()
