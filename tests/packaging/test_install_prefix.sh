@@ -140,12 +140,23 @@ check "pkg-config --static lists the private deps" \
   bash -c "pkg-config --static --libs morsim | grep -q -- -ldouble-conversion &&
            pkg-config --static --libs morsim | grep -q -- -luv"
 
+# The downstream builds use the build tree's C compiler and, for a
+# sanitizer build (MORSIM_SANITIZE=ON), the same -fsanitize flags, since
+# an instrumented libmorsim needs the sanitizer runtime in the program.
+cc=$(cache_get CMAKE_C_COMPILER)
+[[ -n $cc ]] || cc=cc
+san_flags=""
+if [[ $(cache_get MORSIM_SANITIZE) == ON ]]; then
+  san_flags="-fsanitize=address,undefined -fno-omit-frame-pointer"
+fi
+
 ds=$work/downstream
 cp -r "$src/examples/downstream" "$ds"
 rm -rf "$ds/build" "$ds/downstream-pc"
 
 # CMake, with find_package(PkgConfig) disabled: the config must not need it.
 if cmake --no-warn-unused-cli -S "$ds" -B "$ds/build" -DCMAKE_PREFIX_PATH="$moved" -DCMAKE_DISABLE_FIND_PACKAGE_PkgConfig=ON \
+     -DCMAKE_C_COMPILER="$cc" -DCMAKE_C_FLAGS="$san_flags" -DCMAKE_EXE_LINKER_FLAGS="$san_flags" \
      -DCMAKE_DISABLE_FIND_PACKAGE_double-conversion=ON >"$work/ds-cmake.log" 2>&1 &&
    cmake --build "$ds/build" >>"$work/ds-cmake.log" 2>&1; then
   ok "downstream builds with find_package(morsim) from the moved prefix"
@@ -156,7 +167,7 @@ else
   fail "downstream CMake build"; cat "$work/ds-cmake.log" >&2
 fi
 
-if make -C "$ds" >"$work/ds-make.log" 2>&1; then
+if make -C "$ds" CC="$cc" CFLAGS="-O1 -g $san_flags" LDFLAGS="$san_flags" >"$work/ds-make.log" 2>&1; then
   ok "downstream builds with pkg-config from the moved prefix"
   check "the pkg-config-built downstream runs" env LD_LIBRARY_PATH="$L" "$ds/downstream-pc"
 else
