@@ -77,8 +77,12 @@ def test_pip_install_gives_the_morsim_command(tmp_path):
                        timeout=300)
     assert r.returncode == 0, r.stderr
     py = str(venv / "bin" / "python")
-    has_setuptools = subprocess.run([py, "-c", "import setuptools"],
-                                    capture_output=True).returncode == 0
+    # offline build only if the venv can build a wheel by itself
+    # (setuptools >= 70.1 has bdist_wheel; older ones need the wheel package)
+    probe = ("import setuptools, sys\n"
+             "v = tuple(int(x) for x in setuptools.__version__.split('.')[:2])\n"
+             "if v < (70, 1): import wheel\n")
+    has_setuptools = subprocess.run([py, "-c", probe], capture_output=True).returncode == 0
     cmd = [py, "-m", "pip", "install", "-q", "--disable-pip-version-check", "--no-deps"]
     if has_setuptools:
         cmd.append("--no-build-isolation")  # offline: use the venv's setuptools
