@@ -185,3 +185,33 @@ def test_busy_service_ports_raise_port_error(lib, ports):
     finally:
         for s in held:
             s.close()
+
+
+def test_log_callback_receives_library_lines(world):
+    got = []
+    world.set_log_callback(lambda level, msg: got.append((level, msg)))
+    world.set_log_level("debug")
+    world.load_scene({"morsim_scene": 1, "robots": [{"name": "r", "type": "ATRV"}]})
+    world.set_service_port(0)
+    world.start()
+    assert any("listening on port %d" % world.service_port in m for _, m in got), got
+    assert all(isinstance(lvl, int) and 0 <= lvl <= 3 for lvl, _ in got)
+    world.set_log_callback(None)
+
+
+def test_run_in_a_thread_and_stop_async(world):
+    import threading
+
+    world.load_scene({"morsim_scene": 1, "robots": [{"name": "r", "type": "ATRV"}]})
+    world.set_service_port(0)
+    world.start()
+    port = world.service_port
+    t = threading.Thread(target=world.run, daemon=True)
+    t.start()
+    with socket.create_connection(("127.0.0.1", port), timeout=10) as s:
+        s.sendall(b"1 simulation list_robots\n")
+        assert s.recv(4096) == b'1 SUCCESS ["r"]\n'
+    world.stop_async()
+    t.join(10)
+    assert not t.is_alive()
+    assert world.tick_count > 0 and not world.quit_requested

@@ -122,7 +122,7 @@ class World:
         """``fn(level:int, message:str)`` receives every log line (called on
         the thread that runs the world); None restores the default sink."""
         if fn is None:
-            cb = None
+            cb = _lib.LOG_FN()  # a NULL function pointer: the default sink
         else:
             def trampoline(_ud, level, msg):
                 try:
