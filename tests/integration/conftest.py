@@ -228,6 +228,15 @@ class Client:
         assert ans == prefix or ans.startswith(prefix + " "), ans
         return json.loads(ans[len(prefix) + 1:]) if ans != prefix else None
 
+    def step(self, n=1, timeout=None):
+        """Lockstep: releases n ticks, returns the ack (tick, time)."""
+        self.send("\n" if n == 1 else f"{n}\n")
+        line = self.readline(timeout)
+        m = re.fullmatch(r"(\d+) (\S+)", line)
+        assert m, f"bad lockstep ack {line!r}"
+        self.tick, self.time = int(m.group(1)), float(m.group(2))
+        return self.tick, self.time
+
     def close(self):
         try:
             self.sock.close()
@@ -338,6 +347,16 @@ class Server:
 
     def sync_client(self, **kw):
         return self.client(self.sync_port, **kw)
+
+    def lockstep(self, **kw):
+        """A sync client that opened the lockstep extension (net/sync.c)."""
+        c = self.sync_client(**kw)
+        c.send("@lockstep\n")
+        line = c.readline()
+        m = re.fullmatch(r"@lockstep (\d+) (\S+)", line)
+        assert m, f"bad lockstep handshake answer {line!r}"
+        c.tick, c.time = int(m.group(1)), float(m.group(2))
+        return c
 
     def quit(self, timeout=5.0):
         """`simulation quit`: the answer comes back, then the process exits 0."""

@@ -311,32 +311,18 @@ def test_line_just_under_the_limit_is_served(shared):
 
 # ------------------------------------------------------------ async + cancel
 
-def lockstep(srv):
-    s = srv.sync_client()
-    s.send("@lockstep\n")
-    line = s.readline()
-    assert line.startswith("@lockstep "), line
-    return s
-
-
-def step(sync, n):
-    sync.send(f"{n}\n")
-    tick, t = sync.readline().split(" ")
-    return int(tick), float(t)
-
-
 def test_sleep_answers_after_exactly_the_sim_time(start_server):
     """`time sleep [0.5]` at 60 Hz fires on the 30th tick (alarm - now <
     half a tick, reference §3.4), answering a bare `<id> SUCCESS`."""
     srv = start_server(args=SRV_ARGS, sync=True)
-    sync = lockstep(srv)
+    sync = srv.lockstep()
     c = srv.client()
     t0 = c.call_ok("t0", "time", "now")
     c.send("s1 time sleep [0.5]\n")
     c.expect_silence(0.2)  # no immediate answer, and no tick without triggers
-    tick, t = step(sync, 29)
+    sync.step(29)
     c.expect_silence(0.2)
-    tick, t = step(sync, 1)
+    tick, t = sync.step(1)
     assert c.readline_bytes(2) == b"s1 SUCCESS\n"
     assert abs(t - t0 - 0.5) < 1e-9
     assert abs(c.call_ok("t1", "time", "now") - (t0 + 0.5)) < 1e-9
