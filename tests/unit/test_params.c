@@ -476,9 +476,9 @@ START_TEST(test_json_type_name_of_float_literals) {
   for (size_t i = 0; i < sizeof floats / sizeof floats[0]; i++) {
     cJSON *v = cJSON_Parse(floats[i]);
     ck_assert_ptr_nonnull(v);
-    ck_assert_msg(strcmp(morsim__json_type_name(v), "float") == 0, "%s: %s, expected float",
-                  floats[i], morsim__json_type_name(v));
+    const char *name = morsim__json_type_name(v); /* static storage */
     cJSON_Delete(v);
+    ck_assert_msg(strcmp(name, "float") == 0, "%s: %s, expected float", floats[i], name);
   }
 }
 END_TEST
