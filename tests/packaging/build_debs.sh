@@ -10,6 +10,7 @@
 # Environment:
 #   MORSIM_DEB_NO_BUILD_DEP=1  do not install the Build-Depends with apt-get
 #   MORSIM_DEB_KEEP=1          leave the packages installed at the end
+#   MORSIM_DEB_AUTOPKGTEST=1   also run `autopkgtest -B <tree> -- null`
 #   DEB_BUILD_OPTIONS          passed through (e.g. nocheck, parallel=N)
 set -euo pipefail
 
@@ -160,4 +161,14 @@ for stanza in "${stanzas[@]}"; do
 done
 echo
 echo "autopkgtests: $passed passed, $failed failed"
+
+# Optionally the same tests through autopkgtest itself (null runner: this
+# machine, the installed packages, the tests' Depends installed by apt).
+if [[ -n ${MORSIM_DEB_AUTOPKGTEST:-} ]]; then
+  step "autopkgtest -B $tree -- null"
+  command -v autopkgtest >/dev/null || apt-get install -y -qq --no-install-recommends autopkgtest
+  if ! autopkgtest -B "$tree" -- null 2>&1 | tee "$out/autopkgtest.log" | tail -n 20; then
+    echo "autopkgtest: FAIL (log: $out/autopkgtest.log)"; failed=$((failed + 1))
+  fi
+fi
 [[ $failed -eq 0 && $passed -gt 0 ]]
