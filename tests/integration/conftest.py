@@ -221,9 +221,9 @@ class Client:
         self.send(line + "\n")
         return self.readline(timeout)
 
-    def call_ok(self, rid, comp, svc, params=None):
+    def call_ok(self, rid, comp, svc, params=None, timeout=None):
         """Calls and returns the decoded payload of a SUCCESS answer (None if bare)."""
-        ans = self.call(rid, comp, svc, params)
+        ans = self.call(rid, comp, svc, params, timeout)
         prefix = f"{rid} SUCCESS"
         assert ans == prefix or ans.startswith(prefix + " "), ans
         return json.loads(ans[len(prefix) + 1:]) if ans != prefix else None
