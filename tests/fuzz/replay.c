@@ -3,12 +3,15 @@
  * libFuzzer, so that the ordinary test suite (and any build, sanitized or
  * not) exercises the corpora. Linked once per target.
  *
- *     replay_<target> DIR_OR_FILE...
+ *     replay_<target> [-n] DIR_OR_FILE...
  *
  * Directories are read one level deep, in name order; hidden files are
- * skipped. A target that finds a problem aborts, which fails the test. Exit
- * status 0 when every input ran, 1 if a file could not be read, 2 if no
- * input was given.
+ * skipped. Each input runs in a child process of its own (-n: all in this
+ * process, for a debugger), so that one crashing input does not hide the
+ * others: every failing input is named, with how its child ended, and a
+ * sanitizer's report (or LeakSanitizer's, at the child's exit) fails that
+ * input. Exit status 0 when every input passed, 1 if any failed or could
+ * not be read, 2 on bad usage.
  */
 #ifndef _GNU_SOURCE
 #define _GNU_SOURCE
@@ -20,11 +23,16 @@
 #include <stdlib.h>
 #include <string.h>
 #include <sys/stat.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size);
 int LLVMFuzzerInitialize(int *argc, char ***argv) __attribute__((weak));
 
-static int run_file(const char *path) {
+static int g_fork = 1;
+static size_t g_failed;
+
+static int run_one(const char *path) {
   FILE *f = fopen(path, "rb");
   if (!f) {
     perror(path);
@@ -64,6 +72,30 @@ static int run_file(const char *path) {
   LLVMFuzzerTestOneInput(exact, len);
   free(exact);
   return 0;
+}
+
+/* -1: unreadable, 0: passed, 1: the input failed. */
+static int run_file(const char *path) {
+  if (!g_fork) return run_one(path);
+  fflush(NULL);
+  pid_t pid = fork();
+  if (pid < 0) {
+    perror("fork");
+    return -1;
+  }
+  /* exit(), not _exit(): LeakSanitizer checks at exit. */
+  if (pid == 0) exit(run_one(path) < 0 ? 3 : 0);
+  int status;
+  while (waitpid(pid, &status, 0) < 0) {
+  }
+  if (WIFEXITED(status) && WEXITSTATUS(status) == 0) return 0;
+  if (WIFEXITED(status) && WEXITSTATUS(status) == 3) return -1;
+  if (WIFSIGNALED(status))
+    fprintf(stderr, "FAILED %s: killed by signal %d\n", path, WTERMSIG(status));
+  else
+    fprintf(stderr, "FAILED %s: exit status %d\n", path, WEXITSTATUS(status));
+  g_failed++;
+  return 1;
 }
 
 static int by_name(const void *a, const void *b) {
@@ -108,14 +140,19 @@ static int run_dir(const char *dir, size_t *count) {
 }
 
 int main(int argc, char **argv) {
-  if (argc < 2) {
-    fprintf(stderr, "usage: %s DIR_OR_FILE...\n", argv[0]);
+  int first = 1;
+  if (argc > 1 && strcmp(argv[1], "-n") == 0) {
+    g_fork = 0;
+    first = 2;
+  }
+  if (argc <= first) {
+    fprintf(stderr, "usage: %s [-n] DIR_OR_FILE...\n", argv[0]);
     return 2;
   }
   if (LLVMFuzzerInitialize) LLVMFuzzerInitialize(&argc, &argv);
   size_t count = 0;
   int rc = 0;
-  for (int i = 1; i < argc; i++) {
+  for (int i = first; i < argc; i++) {
     struct stat st;
     if (stat(argv[i], &st) != 0) {
       perror(argv[i]);
@@ -128,7 +165,8 @@ int main(int argc, char **argv) {
       count++;
     }
   }
-  printf("%s: %zu input(s) replayed\n", argv[0], count);
+  printf("%s: %zu input(s) replayed, %zu failed\n", argv[0], count, g_failed);
+  if (g_failed) rc = 1;
   if (count == 0) {
     fprintf(stderr, "%s: no inputs found\n", argv[0]);
     rc = 1;
