@@ -8,13 +8,15 @@ reference), by its documented prefix otherwise.
 """
 
 import json
+import signal
 import socket
+import subprocess
 import threading
 import time
 
 import pytest
 
-from conftest import free_ports
+from conftest import HOST, default_scene, free_block, free_ports
 
 SRV_ARGS = ["--relative-time"]
 
@@ -476,3 +478,103 @@ def test_sigterm_exits_0_cleanly(start_server):
     assert srv.terminate() == 0
     assert c.wait_eof(2)
     assert "stopped by signal" in srv.log()
+
+
+def test_sigint_exits_0_cleanly(start_server):
+    srv = start_server(args=SRV_ARGS)
+    assert srv.client().call_ok("i", "time", "now") is not None
+    srv.expect_exit = True
+    srv.proc.send_signal(signal.SIGINT)
+    assert srv.wait_exit(5) == 0
+    assert "stopped by signal" in srv.log()
+
+
+def test_quit_while_the_world_waits_for_a_sync_trigger(start_server):
+    srv = start_server(args=SRV_ARGS, sync=True)
+    sync = srv.lockstep()
+    c = srv.client()
+    c.send("q simulation quit\n")
+    assert c.readline_bytes() == b"q SUCCESS\n"
+    srv.expect_exit = True
+    assert srv.wait_exit(5) == 0
+    assert sync.wait_eof(2)
+
+
+# ----------------------------------------------------------- odds and ends
+
+def test_invalid_utf8_ids_get_valid_utf8_answers(conn):
+    for sent in (b"\xff\n", b"\xff robot.motion stop\n", b"id\xc3 time now\n",
+                 b"\xed\xa0\x80 simulation list_robots []\n"):
+        conn.send(sent)
+        line = conn.readline_bytes().decode("utf-8")  # raises on invalid UTF-8
+        assert line.count("\n") == 1
+        rid, status, text = answer_parts(line[:-1])
+        assert status == "FAILED" and text.startswith("Malformed request!"), line
+
+
+def test_half_closed_client_still_gets_its_answers(shared):
+    c = shared.client()
+    c.send("h1 simulation list_robots\nh2 robot.motion nosuch\n")
+    c.sock.shutdown(socket.SHUT_WR)
+    assert c.readline() == 'h1 SUCCESS ["robot"]'
+    assert c.readline().startswith('h2 FAILED "The request nosuch')
+    assert c.wait_eof(3)
+
+
+def test_time_mode_scale_and_statistics_realtime(start_server):
+    srv = start_server(args=SRV_ARGS)
+    c = srv.client()
+    assert c.call_ok("m", "time", "mode") == "Best Effort"
+    st = c.call_ok("s", "time", "statistics")
+    assert set(st) == {"mean_time", "variance_time", "mean_frame_by_sec", "variance_frame_by_sec"}
+    assert c.call("x", "time", "set_time_scale", [2]) == "x SUCCESS true"
+    t0, w0 = c.call_ok("a", "time", "now"), time.monotonic()
+    time.sleep(0.6)
+    t1, w1 = c.call_ok("b", "time", "now"), time.monotonic()
+    rate = (t1 - t0) / (w1 - w0)
+    assert 1.2 < rate < 2.3, f"{rate} simulated seconds per real second at scale 2"
+    assert c.call("y", "time", "set_time_scale", [0]).startswith('y FAILED "')
+
+
+def test_time_mode_and_statistics_fast(start_server):
+    srv = start_server(args=SRV_ARGS + ["--fast"], sync=True)
+    srv.lockstep()  # holds the world: no busy loop on a shared machine
+    c = srv.client()
+    assert c.call_ok("m", "time", "mode") == "Fixed Simulation Step"
+    st = c.call_ok("s", "time", "statistics")
+    assert set(st) == {"mean_time", "variance_time", "diff_real_time"}
+
+
+def test_busy_service_port_moves_to_the_next_one(start_server):
+    """reference §1.1: bind() failing adds 1 to the port and tries again."""
+    first = free_block(3)
+    blocker = socket.socket(socket.AF_INET, socket.SOCK_STREAM)
+    try:
+        blocker.bind((HOST, first))
+        blocker.listen(1)
+        srv = start_server(args=SRV_ARGS + ["--port", str(first)])
+        assert srv.service_port == first + 1
+        assert srv.client().call_ok("p", "simulation", "list_robots") == ["robot"]
+    finally:
+        blocker.close()
+
+
+def test_every_service_port_busy_fails_at_start(server_binary, tmp_path):
+    first = free_block(11)
+    p, m = free_ports(2)
+    blockers = []
+    try:
+        for port in range(first, first + 11):
+            s = socket.socket(socket.AF_INET, socket.SOCK_STREAM)
+            s.bind((HOST, port))
+            s.listen(1)
+            blockers.append(s)
+        path = tmp_path / "scene.json"
+        path.write_text(json.dumps(default_scene(p, m)))
+        r = subprocess.run([server_binary, "--bind", HOST, "--port", str(first), "--scene", str(path)],
+                           stdin=subprocess.DEVNULL, capture_output=True, timeout=10)
+        assert r.returncode != 0
+        assert b"Couldn't bind the socket server! Port busy?" in r.stderr, r.stderr
+    finally:
+        for s in blockers:
+            s.close()

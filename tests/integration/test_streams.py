@@ -405,3 +405,59 @@ def test_details_lists_stream_interfaces_with_directions(start_server):
     assert sorted(svc.call_ok("l", "simulation", "list_streams")) == ["robot.motion", "robot.pose"]
     assert svc.call("q", "simulation", "get_stream_port", ["robot.quiet"]) == \
         'q FAILED "Stream unavailable for component robot.quiet"'
+
+
+# ------------------------------------------------------------ odds and ends
+
+def test_deactivated_sensor_stops_publishing(start_server):
+    """reference §3.1: an inactive sensor skips its whole action()."""
+    srv, sync, svc = lockstep_world(start_server)
+    reader = srv.stream("robot.pose")
+    settle()
+    sync.step(2)
+    assert len(read_lines(reader, 2)) == 2
+    assert svc.call("d", "simulation", "deactivate", ["robot.pose"]) == "d SUCCESS"
+    sync.step(5)
+    reader.expect_silence(0.2)
+    assert svc.call("a", "simulation", "activate", ["robot.pose"]) == "a SUCCESS"
+    tick, t = sync.step(1)
+    assert check_pose_line(reader.readline_bytes())["timestamp"] == t
+
+
+def test_last_writer_wins_across_connections(start_server):
+    srv, sync, svc = lockstep_world(start_server)
+    w1, w2 = srv.stream("robot.motion"), srv.stream("robot.motion")
+    p0 = pose(svc)
+    w1.send('{"v": -1.0, "w": 0.0}\n')
+    settle()
+    w2.send('{"v": 1.0, "w": 0.0}\n')
+    settle()
+    sync.step(RATE)
+    p1 = pose(svc)
+    assert abs(p1["x"] - p0["x"] - 1.0) < 0.1, (p0, p1)
+
+
+def test_timestamps_are_unix_time_by_default(start_server):
+    """reference §3.4: without relative time the clock starts at time.time()."""
+    srv = start_server()
+    reader = srv.stream("robot.pose")
+    doc = check_pose_line(reader.readline_bytes())
+    svc = srv.client()
+    t = svc.call_ok("n", "time", "now")
+    assert abs(doc["timestamp"] - time.time()) < 30
+    assert 0 <= t - doc["timestamp"] < 5
+
+
+def test_reset_objects_puts_the_robot_back(start_server):
+    srv, sync, svc = lockstep_world(start_server)
+    writer = srv.stream("robot.motion")
+    writer.send('{"v": 1.0, "w": 0.3}\n')
+    settle()
+    sync.step(RATE)
+    assert pose(svc)["x"] > 0.5
+    writer.send('{"v": 0.0, "w": 0.0}\n')
+    settle()
+    assert svc.call_ok("r", "simulation", "reset_objects") == "Objects restored to initial position"
+    sync.step(1)
+    p = pose(svc)
+    assert abs(p["x"]) < 0.02 and abs(p["y"]) < 0.02 and abs(p["yaw"]) < 0.02, p
