@@ -325,3 +325,29 @@ def test_service_sleep_completes_by_lockstep_steps(world):
     svc.expect_silence(0.1)
     sync.step()
     assert svc.readline_bytes(2) == b"s SUCCESS\n"
+
+
+def test_lockstep_handshake_and_count_in_one_segment(world):
+    svc = world.client()
+    sync = world.sync_client()
+    sync.send("@lockstep\n3\n")
+    m = re.fullmatch(r"@lockstep (\d+) (\S+)", sync.readline())
+    assert m, "no handshake answer"
+    tick = int(m.group(1))
+    tick_s, t_s = sync.readline().split(" ")
+    assert int(tick_s) == tick + 3 and abs(float(t_s) - (tick + 3) * DT) < 1e-9
+    assert now(svc) == float(t_s)
+
+
+def test_quit_and_sigterm_while_gated(start_server):
+    for how in ("quit", "sigterm"):
+        p, m = free_ports(2)
+        srv = start_server(default_scene(p, m), sync=True, name=how,
+                           args=["--tick-rate", str(RATE), "--relative-time"])
+        a, b = srv.lockstep(), srv.sync_client()
+        a.send("5\n")  # waits for b forever
+        if how == "quit":
+            assert srv.quit()[1] == 0
+        else:
+            assert srv.terminate() == 0
+        assert a.wait_eof(2) and b.wait_eof(2)

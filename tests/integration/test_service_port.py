@@ -209,7 +209,13 @@ BAD_INPUTS = [
     (b"b18 robot.motion set_speed \x00[1, 2]\n", "b18 FAILED " + SYNTAX + "..."),
     (b"b19 robot.motion set_\x00speed [1, 2]\n",
      'b19 FAILED "The request set_\\u0000speed has not been registered in Socket service manager"'),
-    # unknown components and services (§1.3)
+    # a NUL after a real name must not match it (nor read past the name)
+    (b"b43 robot.motion stop\x00junkjunkjunkjunkjunk []\n",
+     'b43 FAILED "The request stop\\u0000junkjunkjunkjunkjunk has not been registered in Socket service manager"'),
+    (b"b44 robot.motion\x00junkjunkjunkjunkjunkjunkjunkjunk stop\n", "b44 FAILED " + UNREG.format("stop")),
+    (b"b45 time\x00zzzzzzzzzzzz now\n", "b45 FAILED " + UNREG.format("now")),
+    # unknown components and services (§1.3); the name is quoted in full
+    (b"b46 robot.motion " + b"s" * 300 + b"\n", "b46 FAILED " + UNREG.format("s" * 300)),
     (b"b20 robot.nope get_status\n", "b20 FAILED " + UNREG.format("get_status")),
     (b"b21 robot.motion nosuch []\n", "b21 FAILED " + UNREG.format("nosuch")),
     (b"b22 time nosuch\n", "b22 FAILED " + UNREG.format("nosuch")),

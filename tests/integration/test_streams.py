@@ -208,6 +208,8 @@ BAD_COMMANDS = [
     b'{"v": NaN}\n',
     b'{"v": "\xff\xfe"}\n',               # invalid UTF-8
     b"\x00\x01\x02\n",
+    b'{"v":\x00 5.0, "w": 0.0}\n',         # NUL is not JSON whitespace
+    b'\x01{"v": 5.0, "w": 0.0}\n',
     b"   \r\n",
 ]
 
