@@ -266,6 +266,9 @@ class Server:
 
     def start(self, timeout=10.0):
         os.makedirs(self.workdir, exist_ok=True)
+        if isinstance(self.scene, (str, os.PathLike)):
+            with open(self.scene) as f:  # a scene file: its port hints are used as they are
+                self.scene = json.load(f)
         cmd = [self.binary, "--bind", HOST, "--log-level", self.log_level]
         if self.scene is not None:
             path = os.path.join(self.workdir, f"{self.name}.json")
@@ -307,15 +310,17 @@ class Server:
             self.stream_ports[nm] = int(p)
             self.stream_dirs[nm] = d
         self.sync_port = int(s.group(1)) if s else None
-        # The ports are bound: wait until the service port accepts.
-        while True:
-            try:
-                socket.create_connection((HOST, self.service_port), timeout=1).close()
-                break
-            except OSError:
-                if time.monotonic() > deadline:
-                    raise RuntimeError(f"service port {self.service_port} never accepted\n{self.log()}")
-                time.sleep(0.02)
+        # The ports are bound: wait until they accept. Not the sync port: a
+        # connection there is a sync client, which would hold the world.
+        for port in [self.service_port, *self.stream_ports.values()]:
+            while True:
+                try:
+                    socket.create_connection((HOST, port), timeout=1).close()
+                    break
+                except OSError:
+                    if time.monotonic() > deadline:
+                        raise RuntimeError(f"port {port} never accepted\n{self.log()}")
+                    time.sleep(0.02)
         return self
 
     def log(self):
@@ -429,7 +434,8 @@ class ServerPool:
         self.servers = []
 
     def start(self, scene=None, args=(), sync=False, name=None, log_level="info", timeout=10.0):
-        """A started Server. With scene=None, a default-like scene
+        """A started Server. `scene` is a dict or the path of a scene file
+        (doc/scene-format.md). With scene=None, a default-like scene
         (robot.pose + robot.motion) on free stream ports is used, never the
         built-in default (which binds 60000+)."""
         if scene is None:
@@ -455,7 +461,8 @@ class ServerPool:
 @pytest.fixture
 def start_server(server_binary, tmp_path):
     """start_server(scene=None, args=(), sync=False, ...) -> a started Server,
-    stopped (and checked) at the end of the test."""
+    stopped (and checked) at the end of the test. `sync=True` enables the
+    time-sync port on a free port; `args` are extra morsim-server options."""
     pool = ServerPool(server_binary, str(tmp_path))
     yield pool.start
     pool.finish()
