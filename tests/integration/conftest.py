@@ -410,7 +410,12 @@ class Server:
         elif not self.expect_exit:
             problem = "exited on its own during the test (status 0)"
         if self.expect_exit and problem is None:
-            bad = [l for l in self.log().splitlines() if ALARMING.search(l)]
+            try:
+                with open(self.out_path, "rb") as f:
+                    out = f.read().decode("utf-8", "replace")
+            except OSError:
+                out = ""
+            bad = [l for l in (self.log() + out).splitlines() if ALARMING.search(l)]
             if bad:
                 problem = "printed alarming lines: " + "; ".join(bad[:5])
         return problem
