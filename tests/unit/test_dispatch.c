@@ -250,7 +250,7 @@ START_TEST(test_unknown_component_and_service) {
             "21 FAILED \"The request nope has not been registered in Socket service manager\"\n");
   US_REQ_EQ(w, "22 time nope",
             "22 FAILED \"The request nope has not been registered in Socket service manager\"\n");
-  /* `communication` exists in MORSE but has no service here yet */
+  /* tabs and a CR around the tokens are harmless */
   const char *a = us_req(w, "23 robot.motion set_speed\t[0, 0]\r");
   ck_assert_str_eq(a, "23 SUCCESS\n");
 }
