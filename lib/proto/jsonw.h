@@ -16,9 +16,13 @@
 typedef struct morsim__jw {
   morsim__buf *out;
   int depth;
-  /* per open container: 0 = empty so far, 1 = has items; bit 1 = after key */
+  /* per open container: bit 0 = has items, bit 1 = after key (its value
+   * is due), bit 2 = the container is an object (else an array) */
   unsigned char state[MORSIM__JW_MAX_DEPTH];
-  int error; /* sticky: nesting too deep or a key outside an object */
+  /* sticky: nesting too deep, a key outside an object, a value in an object
+   * without its key, a mismatched or extra end, or a NULL string. Once set,
+   * every call is a no-op, so the buffer holds a truncated text. */
+  int error;
 } morsim__jw;
 
 /* Starts writing at the end of `out` (which the writer does not own). */
