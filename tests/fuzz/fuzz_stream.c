@@ -8,7 +8,8 @@
  * refuse an oversized one at the same place. As the stream reader does,
  * the newest non-empty line of each read wins; it is merged
  * (morsim__object_merge) into a MotionVW and a Waypoint, and the world
- * ticks so that both actuators act on what was merged. Checked: a refused
+ * ticks (up to 32 times an input) so that both actuators act on what was
+ * merged; the Waypoint also gets it through the tick's own command path. Checked: a refused
  * line (-1) leaves the record untouched and says why; a taken line never
  * puts NaN into a field; no more keys are taken than the line has; the
  * world keeps ticking.
@@ -94,6 +95,7 @@ static void frame(const fuzz_chunks *c, int chunked, lines *out, morsim_world *w
   morsim__object *motion = w ? morsim__world_find(w, "robot.motion") : NULL;
   morsim__object *wp = w ? morsim__world_find(w, "robi.wp") : NULL;
   size_t off = 0, k = 0;
+  int ticks_left = 32; /* a tick costs more than a merge: bound them per input */
   do {
     size_t n = c->payload_len - off;
     if (chunked && c->nsizes) {
@@ -117,13 +119,16 @@ static void frame(const fuzz_chunks *c, int chunked, lines *out, morsim_world *w
       merge_one(motion, newest, newest_len);
       merge_one(wp, newest, newest_len);
       /* And through the world's own path: the command slot, then a tick. */
-      morsim__buf_clear(&wp->command);
-      morsim__buf_append(&wp->command, newest, newest_len);
-      wp->command_new = 1;
-      uint64_t t = morsim_world_tick_count(w);
-      FUZZ_CHECK(morsim_world_step(w, 1) == 0, "step failed: %s", morsim_world_errmsg(w));
-      FUZZ_CHECK(morsim_world_tick_count(w) == t + 1, "the world did not tick");
-      FUZZ_CHECK(!wp->command_new, "the command was not consumed");
+      if (ticks_left > 0) {
+        ticks_left--;
+        morsim__buf_clear(&wp->command);
+        morsim__buf_append(&wp->command, newest, newest_len);
+        wp->command_new = 1;
+        uint64_t t = morsim_world_tick_count(w);
+        FUZZ_CHECK(morsim_world_step(w, 1) == 0, "step failed: %s", morsim_world_errmsg(w));
+        FUZZ_CHECK(morsim_world_tick_count(w) == t + 1, "the world did not tick");
+        FUZZ_CHECK(!wp->command_new, "the command was not consumed");
+      }
     }
     if (r < 0) {
       out->poisoned_at = (long)out->n;
