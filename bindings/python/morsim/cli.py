@@ -120,6 +120,12 @@ class Runner:
             world.set_bind_address(a.bind)
         if a.port is not None:
             world.set_service_port(a.port)
+        if a.seed is not None:
+            try:
+                world.set_seed(a.seed)
+            except AttributeError as e:  # a library older than the bindings
+                logging.getLogger("morsim").warning("--seed: %s; only Python's random "
+                                                    "module is seeded", e)
 
     def _worker(self):
         from .world import World
@@ -273,7 +279,8 @@ def make_parser():
                    help="first service port tried (default 4000; 0: any free port)")
     r.add_argument("--log-level", choices=LOG_LEVELS, help="log level (default info)")
     r.add_argument("--seed", type=int, metavar="N",
-                   help="seed Python's random module before the script runs")
+                   help="seed the simulation (morsim_world_set_seed) and Python's random "
+                        "module before the script runs")
     r.set_defaults(func=cmd_run)
 
     e = sub.add_parser("export", help="write the scene document of a builder script")

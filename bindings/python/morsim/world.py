@@ -110,6 +110,11 @@ class World:
     def set_gravity(self, g):
         self._lib.morsim_world_set_gravity(self.handle, float(g))
 
+    def set_seed(self, seed):
+        """Seed everything random in the simulation (same scene, seed and
+        inputs: bit-identical results)."""
+        self._lib.morsim_world_set_seed(self.handle, int(seed) & 0xFFFFFFFFFFFFFFFF)
+
     def set_max_connections(self, n):
         self._lib.morsim_world_set_max_connections(self.handle, int(n))
 
