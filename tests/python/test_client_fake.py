@@ -245,3 +245,11 @@ def test_fake_scenario_with_pymorse():
     finally:
         f.stop()
     assert r.returncode == 0 and "SCENARIO OK" in r.stdout, r.stdout + r.stderr
+
+
+def test_stream_opens_on_attribute_access_like_pymorse(simu):
+    pose = simu.robot.pose  # pymorse connects here
+    assert pose.stream.is_up()
+    time.sleep(0.3)
+    assert pose.last() is not None  # records arrived without calling get()
+    assert not simu.robot2["waypoint"].stream.is_up()  # item access does not connect

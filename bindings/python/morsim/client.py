@@ -17,8 +17,8 @@ What is the same as pymorse: robots and components are attributes built from
 also gathered in ``simu.Xs``); every service is a method returning a future
 (``result()``, ``cancel()``, comparisons and ``repr`` wait for the result);
 ``IN`` streams have ``publish(dict)``, ``OUT`` streams ``get(timeout=None)``,
-``last()``, ``subscribe(cb)``, ``unsubscribe(cb)``; stream sockets open on
-first use; FAILED answers raise :class:`MorseServiceFailed` (``TypeError``
+``last()``, ``subscribe(cb)``, ``unsubscribe(cb)``; a stream socket opens
+when its component is first reached as an attribute; FAILED answers raise :class:`MorseServiceFailed` (``TypeError``
 when the text says ``wrong # of parameters``), PREEMPTED ones
 :class:`MorseServicePreempted`; the bytes on the wire are pymorse's.
 
@@ -364,7 +364,8 @@ class MorseFuture(concurrent.futures.Future):
 # ------------------------------------------------------------------ streams
 
 class Stream:
-    """A component's socket stream, connected on first use."""
+    """A component's socket stream, connected when its component is first
+    reached as an attribute, or on first use."""
 
     def __init__(self, morse, fqn, port, directions):
         self._morse = morse
@@ -502,6 +503,20 @@ class Component:
                 self.subscribe = stream.subscribe
                 self.unsubscribe = stream.unsubscribe
 
+    def _lazy_init(self):
+        # pymorse opens a component's stream when the component is first
+        # reached as an attribute (simu.robot.pose), so data is already
+        # flowing when last() is called later. Same here.
+        stream = object.__getattribute__(self, "stream")
+        if stream is not None and stream._conn is None:
+            stream.connect()
+
+    def __getattribute__(self, name):
+        value = object.__getattribute__(self, name)
+        if isinstance(value, Component):
+            value._lazy_init()
+        return value
+
     def __repr__(self):
         return "<component %s>" % self.fqn
 
@@ -526,9 +541,11 @@ class Robot(dict):
 
     def __getattr__(self, name):
         try:
-            return self[name]
+            comp = self[name]
         except KeyError:
             raise AttributeError("robot has no component or attribute %r" % name) from None
+        comp._lazy_init()
+        return comp
 
     def __repr__(self):
         return "<robot %s: %s>" % (self.name, ", ".join(sorted(self)))
