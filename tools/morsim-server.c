@@ -52,6 +52,14 @@ static int parse_double(const char *s, double *out) {
   return errno == 0 && end != s && *end == '\0';
 }
 
+/* A port number: an integer from 0 to 65535 (checked before any cast). */
+static int parse_port(const char *s, int *out) {
+  double v;
+  if (!parse_double(s, &v) || v != (double)(long)v || v < 0 || v > 65535) return 0;
+  *out = (int)v;
+  return 1;
+}
+
 static int load_scene_file(morsim_world *w, const char *path) {
   FILE *f = fopen(path, "rb");
   if (!f) {
@@ -114,12 +122,12 @@ int main(int argc, char **argv) {
   int rc = morsim_world_new(&w);
   if (rc < 0) return fail(NULL, rc, "cannot create a world");
   const char *scene = NULL;
-  int opt;
+  int opt, port;
   double v;
   while ((opt = getopt_long(argc, argv, "h", opts, NULL)) != -1) {
     switch (opt) {
       case O_PORT:
-        if (!parse_double(optarg, &v) || (rc = morsim_world_set_service_port(w, (int)v)) < 0)
+        if (!parse_port(optarg, &port) || (rc = morsim_world_set_service_port(w, port)) < 0)
           return fail(w, rc ? rc : MORSIM_EINVAL, "--port");
         break;
       case O_BIND:
@@ -137,9 +145,9 @@ int main(int argc, char **argv) {
           return fail(w, rc ? rc : MORSIM_EINVAL, "--tick-rate");
         break;
       case O_SYNC:
-        v = 0;
-        if (optarg && !parse_double(optarg, &v)) return fail(w, MORSIM_EINVAL, "--time-sync");
-        if ((rc = morsim_world_set_time_sync(w, 1, (int)v)) < 0) return fail(w, rc, "--time-sync");
+        port = 0;
+        if (optarg && !parse_port(optarg, &port)) return fail(w, MORSIM_EINVAL, "--time-sync");
+        if ((rc = morsim_world_set_time_sync(w, 1, port)) < 0) return fail(w, rc, "--time-sync");
         break;
       case O_REL:
         morsim_world_set_relative_time(w, 1);

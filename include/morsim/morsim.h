@@ -162,6 +162,10 @@ MORSIM_EXTERN int morsim_world_set_relative_time(morsim_world *w, int relative);
 MORSIM_EXTERN int morsim_world_set_environment(morsim_world *w, const char *name);
 /* Gravity along -z in m/s^2. Default 9.81. */
 MORSIM_EXTERN int morsim_world_set_gravity(morsim_world *w, double g);
+/* Seeds everything random in the simulation (today: the physics solver's
+ * constraint order). The same scene, seed and inputs give bit-identical
+ * results. Default 0. */
+MORSIM_EXTERN int morsim_world_set_seed(morsim_world *w, uint64_t seed);
 /* The most connections the world accepts across all its ports at once
  * (further ones are refused with a log line). Default 4096. */
 MORSIM_EXTERN int morsim_world_set_max_connections(morsim_world *w, int max);
@@ -211,8 +215,8 @@ MORSIM_EXTERN int morsim_component_add_service(morsim_world *w, const char *name
 
 /* Loads a whole scene from JSON text (the format `morsim.builder` writes and
  * doc/scene-format.md describes) into a world that has not started. Unknown
- * keys are errors. On error the message names the offending object and key,
- * and the world keeps what was loaded before it: free it and start over. */
+ * keys are errors. All or nothing: on error the world is left as it was,
+ * and the message names the offending object and key. */
 MORSIM_EXTERN int morsim_world_load_scene(morsim_world *w, const char *json, size_t len);
 
 /* ----------------------------------------------------------------- run */

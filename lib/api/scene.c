@@ -7,6 +7,7 @@
 #include <string.h>
 
 #include "morsim/morsim.h"
+#include "proto/jsonin.h"
 #include "world/world.h"
 
 typedef struct loader {
@@ -136,7 +137,8 @@ static int load_component(loader *L, const cJSON *c) {
     TRY(only_keys(L, stream, skeys));
     double port = 0;
     TRY(get_number(L, stream, "port", &port));
-    if (port != floor(port)) return bad(L, "'%s' must be an integer", "stream.port");
+    if (port != floor(port) || port < 0 || port > 65535)
+      return bad(L, "'%s' must be an integer from 0 to 65535", "stream.port");
     TRY(morsim_component_add_stream(L->w, name, (int)port));
   }
   int services = 0;
@@ -203,7 +205,8 @@ static int load_environment(loader *L, const cJSON *e) {
   double port = 0;
   TRY(get_bool(L, e, "time_sync", &sync));
   TRY(get_number(L, e, "sync_port", &port));
-  if (port != floor(port)) return bad(L, "'%s' must be an integer", "sync_port");
+  if (port != floor(port) || port < 0 || port > 65535)
+    return bad(L, "'%s' must be an integer from 0 to 65535", "sync_port");
   TRY(morsim_world_set_time_sync(L->w, sync, (int)port));
   const cJSON *props = cJSON_GetObjectItemCaseSensitive(e, "properties");
   if (props && !cJSON_IsNull(props) && !cJSON_IsObject(props))
@@ -212,15 +215,60 @@ static int load_environment(loader *L, const cJSON *e) {
   return 0;
 }
 
+/* The configuration a scene may change, kept to undo a failed load. */
+typedef struct snapshot {
+  int nobjects, time_strategy, relative_time, time_sync, sync_port;
+  double tick_rate, time_scale, gravity;
+  char environment[sizeof ((morsim_world *)0)->environment];
+} snapshot;
+
+static void take_snapshot(const morsim_world *w, snapshot *s) {
+  s->nobjects = w->nobjects;
+  s->time_strategy = w->time_strategy;
+  s->relative_time = w->relative_time;
+  s->time_sync = w->time_sync;
+  s->sync_port = w->sync_port_cfg;
+  s->tick_rate = w->tick_rate;
+  s->time_scale = w->time_scale;
+  s->gravity = w->gravity;
+  memcpy(s->environment, w->environment, sizeof s->environment);
+}
+
+static void restore(morsim_world *w, const snapshot *s) {
+  morsim__world_truncate(w, s->nobjects);
+  w->time_strategy = s->time_strategy;
+  w->relative_time = s->relative_time;
+  w->time_sync = s->time_sync;
+  w->sync_port_cfg = s->sync_port;
+  w->tick_rate = s->tick_rate;
+  w->time_scale = s->time_scale;
+  w->gravity = s->gravity;
+  memcpy(w->environment, s->environment, sizeof s->environment);
+}
+
+static int load(morsim_world *w, const char *json, size_t len);
+
 int morsim_world_load_scene(morsim_world *w, const char *json, size_t len) {
   if (!w || !json) return MORSIM_EINVAL;
   if (w->started) return morsim__world_fail(w, MORSIM_ESTATE, "load the scene before starting");
+  snapshot s;
+  take_snapshot(w, &s);
+  int rc = load(w, json, len);
+  if (rc < 0) restore(w, &s); /* all or nothing */
+  return rc;
+}
+
+static int load(morsim_world *w, const char *json, size_t len) {
   loader L = {.w = w, .where = ""};
-  const char *end = NULL;
-  cJSON *root = cJSON_ParseWithLengthOpts(json, len, &end, 0);
+  morsim__json_error jerr;
+  cJSON *root = morsim__json_parse(json, len, &jerr);
   if (!root) {
-    return morsim__world_fail(w, MORSIM_EPARSE, "scene: invalid JSON at byte %zu",
-                              end && end >= json ? (size_t)(end - json) : (size_t)0);
+    morsim__buf where = MORSIM__BUF_INIT;
+    morsim__json_where(&where, json, len, jerr.offset);
+    int rc = morsim__world_fail(w, MORSIM_EPARSE, "scene: invalid JSON: %s: %s", jerr.what,
+                                where.data ? where.data : "");
+    morsim__buf_free(&where);
+    return rc;
   }
   int rc = 0;
   static const char *const keys[] = {"morsim_scene", "environment", "robots", NULL};

@@ -8,6 +8,7 @@
 
 #include "morsim/morsim.h"
 #include "net/net.h"
+#include "proto/jsonin.h"
 #include "proto/request.h"
 #include "services/services.h"
 #include "world/world.h"
@@ -40,20 +41,13 @@ int morsim_world_new(morsim_world **out) {
   return 0;
 }
 
-static void object_free(morsim__object *o) {
-  if (!o) return;
-  free(o->name);
-  free(o->state);
-  morsim__buf_free(&o->command);
-  free(o);
-}
 
 void morsim_world_free(morsim_world *w) {
   if (!w) return;
   morsim__net_free(w->net);
   w->net = NULL;
   morsim__services_free(w);
-  for (int i = 0; i < w->nobjects; i++) object_free(w->objects[i]);
+  morsim__world_truncate(w, 0);
   free(w->objects);
   morsim__physics_free(w->physics);
   morsim__buf_free(&w->scratch);
@@ -139,6 +133,12 @@ int morsim_world_set_gravity(morsim_world *w, double g) {
   return 0;
 }
 
+int morsim_world_set_seed(morsim_world *w, uint64_t seed) {
+  CHECK_CONFIG(w);
+  w->seed = seed;
+  return 0;
+}
+
 int morsim_world_set_max_connections(morsim_world *w, int max) {
   CHECK_WORLD(w);
   if (max < 1) return morsim__world_fail(w, MORSIM_ERANGE, "connection limit must be positive");
@@ -185,7 +185,7 @@ static int add_object(morsim_world *w, const morsim__type *type, const char *nam
   o->name = strdup(name);
   o->state = type->state_size ? calloc(1, type->state_size) : NULL;
   if (!o->name || (type->state_size && !o->state)) {
-    object_free(o);
+    morsim__object_free(o);
     return MORSIM_ENOMEM;
   }
   o->type = type;
@@ -256,6 +256,10 @@ int morsim_object_set_pose(morsim_world *w, const char *name, const morsim_pose 
   morsim__object *o = need_object(w, name);
   if (!o) return MORSIM_ENOENT;
   if (!pose || !finite_pose(pose)) return morsim__world_fail(w, MORSIM_EINVAL, "pose must be finite");
+  double at[3] = {pose->x, pose->y, pose->z};
+  if (!morsim__physics_in_world(at))
+    return morsim__world_fail(w, MORSIM_ERANGE, "position of %s out of range (+-%g m)", name,
+                              MORSIM__WORLD_LIMIT);
   double p[3] = {pose->x, pose->y, pose->z};
   morsim__xform_from_euler(&o->local, p, pose->roll, pose->pitch, pose->yaw);
   return 0;
@@ -269,8 +273,11 @@ int morsim_object_set_property(morsim_world *w, const char *name, const char *pr
   morsim__object *o = need_object(w, name);
   if (!o) return MORSIM_ENOENT;
   if (!prop || !json_value) return MORSIM_EINVAL;
-  cJSON *v = cJSON_Parse(json_value);
-  if (!v) return morsim__world_fail(w, MORSIM_EPARSE, "property %s: '%s' is not JSON", prop, json_value);
+  morsim__json_error jerr;
+  cJSON *v = morsim__json_parse(json_value, strlen(json_value), &jerr);
+  if (!v)
+    return morsim__world_fail(w, MORSIM_EPARSE, "property %s: '%s' is not JSON (%s)", prop,
+                              json_value, jerr.what);
   int rc;
   if (o->type->kind == MORSIM_KIND_ROBOT) {
     rc = morsim__robot_set_property(w, o, prop, v);

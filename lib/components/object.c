@@ -6,6 +6,7 @@
 #include <string.h>
 
 #include "components/component.h"
+#include "proto/jsonin.h"
 
 static void *at(const void *state, const morsim__field *f) {
   return (char *)state + f->offset;
@@ -57,9 +58,8 @@ static int take(void *state, const morsim__field *f, const cJSON *v) {
   void *p = at(state, f);
   switch (f->type) {
     case MORSIM__F_DOUBLE:
-      /* Infinity is legal here (e.g. Orientation's speed) but cJSON cannot
-       * produce it; NaN never reaches physics. */
-      if (!cJSON_IsNumber(v) || isnan(v->valuedouble)) return 0;
+      /* Infinity and NaN (1e999 parses to inf) never reach physics. */
+      if (!cJSON_IsNumber(v) || !isfinite(v->valuedouble)) return 0;
       *(double *)p = v->valuedouble;
       return 1;
     case MORSIM__F_INT:
@@ -207,11 +207,11 @@ void morsim__object_encode(const morsim__object *o, morsim__jw *jw) {
 }
 
 int morsim__object_merge(morsim__object *o, const char *line, size_t len, morsim__buf *err) {
-  const char *end = NULL;
-  cJSON *root = cJSON_ParseWithLengthOpts(line, len, &end, 0);
+  morsim__json_error jerr;
+  cJSON *root = morsim__json_parse(line, len, &jerr);
   if (!root) {
-    morsim__buf_printf(err, "invalid JSON at char %zu",
-                       end && end >= line ? (size_t)(end - line) : (size_t)0);
+    morsim__buf_printf(err, "invalid JSON: %s: ", jerr.what);
+    morsim__json_where(err, line, len, jerr.offset);
     return -1;
   }
   if (!cJSON_IsObject(root)) {

@@ -14,6 +14,8 @@ const char *morsim_strerror(int err) {
 #undef XX
     case 0:
       return "success";
+    case -4095: /* UV_EOF, libuv's own code */
+      return "end of file";
     default:
       return err < 0 ? strerror(-err) : "unknown error";
   }
@@ -42,6 +44,8 @@ const char *morsim_err_name(int err) {
 #undef XX
     case 0:
       return "OK";
+    case -4095:
+      return "EOF";
     default:
       return os_err_name(-err);
   }

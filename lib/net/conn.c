@@ -201,15 +201,34 @@ void morsim__line_unref(morsim__line *l) {
 }
 
 static void start_line(morsim__conn *c, morsim__line *line) {
+  uv_stream_t *s = (uv_stream_t *)&c->tcp;
+  size_t off = 0;
+  if (uv_stream_get_write_queue_size(s) == 0) {
+    /* Straight into the socket when it has room: a reader that keeps up
+     * gets every line, even when several ticks run back to back. */
+    uv_buf_t b = uv_buf_init(line->data, (unsigned)line->len);
+    int n = uv_try_write(s, &b, 1);
+    if (n == (int)line->len) {
+      morsim__line_unref(line);
+      return;
+    }
+    if (n < 0 && n != UV_EAGAIN) {
+      morsim__line_unref(line);
+      morsim__conn_close(c);
+      return;
+    }
+    if (n > 0) off = (size_t)n;
+  }
   write_req *wr = calloc(1, sizeof *wr);
   if (!wr) {
     morsim__line_unref(line);
+    morsim__conn_close(c); /* a partial line must not be followed by another */
     return;
   }
   wr->conn = c;
   wr->line = line; /* the reference moves to the request */
   c->inflight = line;
-  uv_buf_t b = uv_buf_init(line->data, (unsigned)line->len);
+  uv_buf_t b = uv_buf_init(line->data + off, (unsigned)(line->len - off));
   if (uv_write(&wr->req, (uv_stream_t *)&c->tcp, &b, 1, on_write) != 0) {
     c->inflight = NULL;
     morsim__line_unref(line);

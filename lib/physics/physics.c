@@ -8,8 +8,11 @@
 
 #define GROUND_FRICTION 0.5
 #define MAX_CONTACTS 8
-/* Speeds beyond this are not a robot any more; clamping keeps ODE finite. */
-#define MAX_SPEED 1.0e4
+/* Commands beyond these are not a robot any more; clamping them (and
+ * parking bodies that leave the world) keeps ODE's internal checks, which
+ * abort the process, from ever firing. */
+#define MAX_SPEED 1.0e3 /* m/s */
+#define MAX_SPIN 1.0e2  /* rad/s */
 
 struct morsim__body {
   morsim__physics *owner;
@@ -35,19 +38,26 @@ struct morsim__physics {
   dJointGroupID contacts;
   double gravity;
   int suspended;
+  unsigned long rand_seed; /* this scene's own stream of ODE's solver RNG */
   morsim__body *bodies;
 };
+
+static double clamp(double v, double limit) {
+  if (!isfinite(v)) return 0.0;
+  return v > limit ? limit : (v < -limit ? -limit : v);
+}
 
 static pthread_once_t ode_once = PTHREAD_ONCE_INIT;
 static void ode_init(void) { dInitODE2(0); }
 
-morsim__physics *morsim__physics_new(double gravity) {
+morsim__physics *morsim__physics_new(double gravity, unsigned long seed) {
   pthread_once(&ode_once, ode_init);
   /* Collision needs per-thread data; harmless if already allocated. */
   dAllocateODEDataForThread(dAllocateMaskAll);
   morsim__physics *p = calloc(1, sizeof *p);
   if (!p) return NULL;
   p->gravity = gravity;
+  p->rand_seed = seed;
   p->world = dWorldCreate();
   p->space = dHashSpaceCreate(0);
   p->contacts = dJointGroupCreate(0);
@@ -107,6 +117,8 @@ morsim__body *morsim__physics_add_body(morsim__physics *p, const morsim__body_de
   b->start = *pose;
   morsim__body_set_mass(b, d->mass);
   if (d->no_gravity) dBodySetGravityMode(b->body, 0);
+  /* Exact rotation integration: fast spins cannot break orthogonality. */
+  dBodySetFiniteRotationMode(b->body, 1);
   set_ode_pose(b->body, pose);
   b->next = p->bodies;
   p->bodies = b;
@@ -219,17 +231,30 @@ int morsim__physics_step(morsim__physics *p, double dt) {
   if (p->suspended) return 0;
   int n = (int)ceil(dt / MAX_SUBSTEP - 1e-9);
   if (n < 1) n = 1;
+  /* QuickStep shuffles constraints with ODE's process-wide RNG: give each
+   * scene its own sequence so that identical runs give identical bits. */
+  dRandSetSeed(p->rand_seed);
   for (int i = 0; i < n; i++) substep(p, dt / n);
-  int reset = 0;
+  p->rand_seed = dRandGetSeed();
+  int trouble = 0;
   for (morsim__body *b = p->bodies; b; b = b->next) {
     b->driven = 0;
-    if (!finite3(dBodyGetPosition(b->body)) || !finite3(dBodyGetLinearVel(b->body)) ||
+    const dReal *pos = dBodyGetPosition(b->body);
+    if (!finite3(pos) || !finite3(dBodyGetLinearVel(b->body)) ||
         !finite3(dBodyGetAngularVel(b->body))) {
       morsim__body_reset(b);
-      reset++;
+      trouble++;
+    } else if (fabs(pos[0]) > MORSIM__WORLD_LIMIT || fabs(pos[1]) > MORSIM__WORLD_LIMIT ||
+               fabs(pos[2]) > MORSIM__WORLD_LIMIT) {
+      /* Left the world (fell off the ground for minutes, or was flung):
+       * parked where it is, at rest and kinematic. */
+      dBodySetPosition(b->body, clamp(pos[0], MORSIM__WORLD_LIMIT), clamp(pos[1], MORSIM__WORLD_LIMIT),
+                       clamp(pos[2], MORSIM__WORLD_LIMIT));
+      morsim__body_set_dynamics(b, 0);
+      trouble++;
     }
   }
-  return reset;
+  return trouble;
 }
 
 void morsim__physics_set_suspended(morsim__physics *p, int suspended) {
@@ -247,9 +272,17 @@ void morsim__body_get_xform(const morsim__body *b, morsim__xform *out) {
   }
 }
 
-void morsim__body_set_xform(morsim__body *b, const morsim__xform *pose) {
+int morsim__body_set_xform(morsim__body *b, const morsim__xform *pose) {
+  if (!morsim__physics_in_world(pose->p)) return -1;
   set_ode_pose(b->body, pose);
   dBodyEnable(b->body);
+  return 0;
+}
+
+int morsim__physics_in_world(const double p[3]) {
+  for (int i = 0; i < 3; i++)
+    if (!isfinite(p[i]) || fabs(p[i]) > MORSIM__WORLD_LIMIT) return 0;
+  return 1;
 }
 
 void morsim__body_get_velocity(const morsim__body *b, double lin[3], double ang[3]) {
@@ -260,15 +293,11 @@ void morsim__body_get_velocity(const morsim__body *b, double lin[3], double ang[
   }
 }
 
-static double clamp_speed(double v) {
-  if (!isfinite(v)) return 0.0;
-  return v > MAX_SPEED ? MAX_SPEED : (v < -MAX_SPEED ? -MAX_SPEED : v);
-}
 
 void morsim__body_set_velocity(morsim__body *b, const double lin[3], const double ang[3]) {
   if (!b->dynamics || b->owner->suspended) return;
-  if (lin) dBodySetLinearVel(b->body, clamp_speed(lin[0]), clamp_speed(lin[1]), clamp_speed(lin[2]));
-  if (ang) dBodySetAngularVel(b->body, clamp_speed(ang[0]), clamp_speed(ang[1]), clamp_speed(ang[2]));
+  if (lin) dBodySetLinearVel(b->body, clamp(lin[0], MAX_SPEED), clamp(lin[1], MAX_SPEED), clamp(lin[2], MAX_SPEED));
+  if (ang) dBodySetAngularVel(b->body, clamp(ang[0], MAX_SPIN), clamp(ang[1], MAX_SPIN), clamp(ang[2], MAX_SPIN));
   dBodyEnable(b->body);
 }
 
@@ -285,10 +314,8 @@ void morsim__body_drive(morsim__body *b, const double lin[3], const double ang[3
 
 void morsim__body_add_force(morsim__body *b, const double f[3], const double t[3]) {
   if (!b->dynamics || b->owner->suspended) return;
-  if (f && isfinite(f[0]) && isfinite(f[1]) && isfinite(f[2]))
-    dBodyAddForce(b->body, f[0], f[1], f[2]);
-  if (t && isfinite(t[0]) && isfinite(t[1]) && isfinite(t[2]))
-    dBodyAddTorque(b->body, t[0], t[1], t[2]);
+  if (f) dBodyAddForce(b->body, clamp(f[0], 1e7), clamp(f[1], 1e7), clamp(f[2], 1e7));
+  if (t) dBodyAddTorque(b->body, clamp(t[0], 1e7), clamp(t[1], 1e7), clamp(t[2], 1e7));
   dBodyEnable(b->body);
 }
 

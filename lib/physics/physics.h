@@ -9,6 +9,10 @@
 
 #include "cxx/geom.h"
 
+/* Positions stay within +-100 km on every axis: ODE aborts the process on
+ * coordinates it cannot bound (1e10 m was enough). */
+#define MORSIM__WORLD_LIMIT 1.0e5
+
 typedef struct morsim__physics morsim__physics;
 typedef struct morsim__body morsim__body;
 
@@ -22,8 +26,9 @@ typedef struct morsim__body_desc {
   int no_gravity;         /* compensate gravity (MORSE's NoGravity) */
 } morsim__body_desc;
 
-/* NULL when out of memory. `gravity` is along -z, m/s^2. */
-morsim__physics *morsim__physics_new(double gravity);
+/* NULL when out of memory. `gravity` is along -z, m/s^2; `seed` starts the
+ * solver's random constraint order (same seed, same steps: same bits). */
+morsim__physics *morsim__physics_new(double gravity, unsigned long seed);
 void morsim__physics_free(morsim__physics *p);
 
 /* Adds a dynamic body whose origin starts at `pose`. */
@@ -31,7 +36,7 @@ morsim__body *morsim__physics_add_body(morsim__physics *p, const morsim__body_de
                                        const morsim__xform *pose);
 
 /* One fixed step of `dt` seconds. Returns the number of bodies that had to
- * be reset because their state stopped being finite (0 normally). */
+ * be reset (state not finite) or parked (left the world) (0 normally). */
 int morsim__physics_step(morsim__physics *p, double dt);
 
 /* All bodies freeze (suspend_dynamics) or move again (restore_dynamics). */
@@ -39,7 +44,10 @@ void morsim__physics_set_suspended(morsim__physics *p, int suspended);
 int morsim__physics_suspended(const morsim__physics *p);
 
 void morsim__body_get_xform(const morsim__body *b, morsim__xform *out);
-void morsim__body_set_xform(morsim__body *b, const morsim__xform *pose);
+/* -1 (and nothing moves) when the position is outside the world. */
+int morsim__body_set_xform(morsim__body *b, const morsim__xform *pose);
+/* Is `p` finite and within MORSIM__WORLD_LIMIT on every axis? */
+int morsim__physics_in_world(const double p[3]);
 /* World-frame linear and angular velocity. */
 void morsim__body_get_velocity(const morsim__body *b, double lin[3], double ang[3]);
 void morsim__body_set_velocity(morsim__body *b, const double lin[3], const double ang[3]);

@@ -1,5 +1,7 @@
 #include "proto/params.h"
 
+#include "proto/jsonin.h"
+
 #include <cjson/cJSON.h>
 #include <math.h>
 #include <string.h>
@@ -9,27 +11,17 @@ static const char PREFIX[] = "Socket service manager: ";
 const char *morsim__json_type_name(const cJSON *v) {
   /* Python's names, since the messages imitate CPython's TypeError texts. */
   if (!v) return "nothing";
-  if (cJSON_IsNumber(v)) return v->valuedouble == floor(v->valuedouble) ? "int" : "float";
+  if (cJSON_IsNumber(v))
+    return isfinite(v->valuedouble) && v->valuedouble == floor(v->valuedouble) &&
+                   fabs(v->valuedouble) < 1e16
+               ? "int"
+               : "float";
   if (cJSON_IsString(v)) return "str";
   if (cJSON_IsBool(v)) return "bool";
   if (cJSON_IsNull(v)) return "NoneType";
   if (cJSON_IsArray(v)) return "list";
   if (cJSON_IsObject(v)) return "dict";
   return "unknown";
-}
-
-/* Line/column/char of an offset, as Python's json error messages give. */
-static void where(morsim__buf *err, const char *text, size_t off) {
-  size_t line = 1, col = 1;
-  for (size_t i = 0; i < off; i++) {
-    if (text[i] == '\n') {
-      line++;
-      col = 1;
-    } else {
-      col++;
-    }
-  }
-  morsim__buf_printf(err, "line %zu column %zu (char %zu)", line, col, off);
 }
 
 static void syntax_prefix(morsim__buf *err, const char *text, size_t len) {
@@ -43,23 +35,12 @@ morsim__params_status morsim__params_parse(morsim__params *p, const char *text, 
                                            morsim__buf *err) {
   memset(p, 0, sizeof *p);
   if (len == 0) return MORSIM__PARAMS_OK;
-  const char *end = NULL;
-  cJSON *root = cJSON_ParseWithLengthOpts(text, len, &end, 0);
+  morsim__json_error jerr;
+  cJSON *root = morsim__json_parse(text, len, &jerr);
   if (!root) {
-    size_t off = end && end >= text && end <= text + len ? (size_t)(end - text) : 0;
     syntax_prefix(err, text, len);
-    morsim__buf_puts(err, off == 0 ? "Expecting value: " : "Invalid JSON: ");
-    where(err, text, off);
-    return MORSIM__PARAMS_SYNTAX;
-  }
-  size_t off = (size_t)(end - text);
-  while (off < len && (text[off] == ' ' || text[off] == '\t' || text[off] == '\r'))
-    off++;
-  if (off < len) {
-    cJSON_Delete(root);
-    syntax_prefix(err, text, len);
-    morsim__buf_puts(err, "Extra data: ");
-    where(err, text, off);
+    morsim__buf_printf(err, "%s: ", jerr.what);
+    morsim__json_where(err, text, len, jerr.offset);
     return MORSIM__PARAMS_SYNTAX;
   }
   if (cJSON_IsNull(root)) {

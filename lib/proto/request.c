@@ -3,8 +3,11 @@
 #include <stdlib.h>
 #include <string.h>
 
-/* Python's str.strip()/split() whitespace, restricted to ASCII. */
-static inline int is_ws(unsigned char c) { return c == ' ' || (c >= '\t' && c <= '\r'); }
+/* Python's str.strip()/split() whitespace, restricted to ASCII: space,
+ * \t \n \v \f \r and the separators 0x1c-0x1f. */
+static inline int is_ws(unsigned char c) {
+  return c == ' ' || (c >= '\t' && c <= '\r') || (c >= 0x1c && c <= 0x1f);
+}
 
 void morsim__reqparser_init(morsim__reqparser *p, size_t max_line) {
   memset(p, 0, sizeof *p);
@@ -44,7 +47,7 @@ int morsim__reqparser_feed(morsim__reqparser *p, const char *data, size_t n) {
 }
 
 void morsim__reqparser_compact(morsim__reqparser *p) {
-  if (p->start == 0) return;
+  if (p->start == 0 || !p->data) return;
   memmove(p->data, p->data + p->start, p->len - p->start);
   p->len -= p->start;
   p->start = 0;
@@ -52,6 +55,7 @@ void morsim__reqparser_compact(morsim__reqparser *p) {
 
 int morsim__reqparser_next(morsim__reqparser *p, morsim__request *out) {
   if (p->max_line == 0) return 0; /* poisoned by an oversized line */
+  if (!p->data) return 0;         /* nothing fed yet */
   const char *base = p->data + p->start;
   size_t avail = p->len - p->start;
   const char *nl = avail > p->scanned ? memchr(base + p->scanned, '\n', avail - p->scanned) : NULL;
@@ -59,7 +63,7 @@ int morsim__reqparser_next(morsim__reqparser *p, morsim__request *out) {
     p->scanned = avail;
     if (avail > p->max_line) {
       /* Answer with whatever id the line started with, then refuse it. */
-      morsim__request_parse_line(base, avail > 256 ? 256 : avail, out);
+      morsim__request_parse_line(base, avail < 256 ? avail : 256, out);
       out->kind = MORSIM__REQ_TOO_LONG;
       out->error = "Malformed request! line longer than 65536 bytes without a newline; closing";
       p->max_line = 0;
@@ -71,7 +75,7 @@ int morsim__reqparser_next(morsim__reqparser *p, morsim__request *out) {
   p->start += line_len + 1;
   p->scanned = 0;
   if (line_len > p->max_line) {
-    morsim__request_parse_line(base, 256, out);
+    morsim__request_parse_line(base, line_len < 256 ? line_len : 256, out);
     out->kind = MORSIM__REQ_TOO_LONG;
     out->error = "Malformed request! line longer than 65536 bytes; closing";
     p->max_line = 0;
@@ -83,6 +87,7 @@ int morsim__reqparser_next(morsim__reqparser *p, morsim__request *out) {
 
 int morsim__reqparser_next_line(morsim__reqparser *p, const char **line, size_t *len) {
   if (p->max_line == 0) return -1;
+  if (!p->data) return 0;
   const char *base = p->data + p->start;
   size_t avail = p->len - p->start;
   const char *nl = avail > p->scanned ? memchr(base + p->scanned, '\n', avail - p->scanned) : NULL;

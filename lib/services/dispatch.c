@@ -89,10 +89,17 @@ static void preempt(morsim_world *w, morsim__pending *p) {
 /* Cancel is keyed by (connection, id), not by id across every client as in
  * MORSE (reference §8 item 9), and it gets no reply of its own. */
 static void cancel(morsim_world *w, uint64_t conn, const char *id, size_t id_len) {
-  for (morsim__pending *p = w->pending; p; p = p->next) {
-    if (p->conn == conn && !p->orphan && strlen(p->id) == id_len && memcmp(p->id, id, id_len) == 0) {
-      preempt(w, p);
-      return;
+  /* Every match, as MORSE walked every pending request with that id. A
+   * preemption frees its record, so restart the walk after each one. */
+  for (int found = 1; found;) {
+    found = 0;
+    for (morsim__pending *p = w->pending; p; p = p->next) {
+      if (p->conn == conn && !p->orphan && strlen(p->id) == id_len &&
+          memcmp(p->id, id, id_len) == 0) {
+        preempt(w, p);
+        found = 1;
+        break;
+      }
     }
   }
 }
@@ -143,9 +150,10 @@ void morsim__services_tick(morsim_world *w) {
 
 /* ---------------------------------------------------------- dispatch */
 
+/* Tokens are byte runs that may hold NULs: compare lengths first. */
 static const morsim__service *find_in(const morsim__service *s, int n, const char *name, size_t len) {
   for (int i = 0; i < n; i++)
-    if (strncmp(s[i].name, name, len) == 0 && s[i].name[len] == '\0') return &s[i];
+    if (strlen(s[i].name) == len && memcmp(s[i].name, name, len) == 0) return &s[i];
   return NULL;
 }
 
@@ -226,26 +234,28 @@ static morsim__pending *sleep_of(morsim_world *w, uint64_t conn) {
 }
 
 static void call(morsim_world *w, uint64_t conn, const morsim__request *r, morsim__buf *out) {
-  morsim__object *obj;
-  const morsim__service *svc = find_service(w, r, &obj);
   morsim__buf err = MORSIM__BUF_INIT;
-  char name[128];
-  size_t nlen = r->service_len < sizeof name - 1 ? r->service_len : sizeof name - 1;
-  memcpy(name, r->service, nlen);
-  name[nlen] = '\0';
-
-  if (!svc) {
-    morsim__buf_printf(&err, "The request %s has not been registered in Socket service manager", name);
-    fail(out, r, err.data, err.len);
-    morsim__buf_free(&err);
-    return;
-  }
-
   morsim__params params;
   morsim__arg args[MORSIM__MAX_PARAMS];
-  if (morsim__params_parse(&params, r->params, r->params_len, &err) != MORSIM__PARAMS_OK ||
-      morsim__params_bind(&params, svc->name, svc->params, svc->nparams, args, &err) !=
-          MORSIM__PARAMS_OK) {
+  morsim__object *obj;
+  const morsim__service *svc = NULL;
+
+  /* MORSE's order: the parameters are parsed with the request, before the
+   * service is looked up. */
+  if (morsim__params_parse(&params, r->params, r->params_len, &err) != MORSIM__PARAMS_OK) {
+    fail(out, r, err.data, err.len);
+    goto done;
+  }
+  svc = find_service(w, r, &obj);
+  if (!svc) {
+    morsim__buf_puts(&err, "The request ");
+    morsim__buf_append(&err, r->service, r->service_len);
+    morsim__buf_puts(&err, " has not been registered in Socket service manager");
+    fail(out, r, err.data, err.len);
+    goto done;
+  }
+  if (morsim__params_bind(&params, svc->name, svc->params, svc->nparams, args, &err) !=
+      MORSIM__PARAMS_OK) {
     fail(out, r, err.data, err.len);
     goto done;
   }

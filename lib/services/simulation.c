@@ -188,7 +188,11 @@ static morsim__call_status set_object_position(morsim__call *c, morsim__object *
     memcpy(p, t.p, sizeof p);
     morsim__xform_from_euler(&t, p, e[0], e[1], e[2]);
   }
-  morsim__body_set_xform(robot->body, &t);
+  if (morsim__body_set_xform(robot->body, &t) < 0) {
+    morsim__buf_printf(c->error, "Position of '%s' out of range: every coordinate must be within "
+                       "%g m", a[0].str, MORSIM__WORLD_LIMIT);
+    return MORSIM__CALL_FAILED;
+  }
   return MORSIM__CALL_DONE;
 bad:
   morsim__buf_puts(c->error, "Socket service manager: wrong parameter type for service "
@@ -215,12 +219,18 @@ static morsim__call_status set_object_visibility(morsim__call *c, morsim__object
 }
 
 static morsim__call_status set_log_level(morsim__call *c, morsim__object *self, const morsim__arg *a) {
-  static const char *const names[] = {"ERROR", "WARNING", "INFO", "DEBUG"};
+  /* Python logging's level names, as MORSE passed them to setLevel. */
+  static const struct {
+    const char *name;
+    int level;
+  } names[] = {{"CRITICAL", MORSIM_LOG_ERROR}, {"FATAL", MORSIM_LOG_ERROR},
+               {"ERROR", MORSIM_LOG_ERROR},    {"WARNING", MORSIM_LOG_WARNING},
+               {"WARN", MORSIM_LOG_WARNING},   {"INFO", MORSIM_LOG_INFO},
+               {"DEBUG", MORSIM_LOG_DEBUG},    {"NOTSET", MORSIM_LOG_DEBUG}};
   const char *lvl = a[1].str;
   int level = -1;
-  for (int i = 0; i < 4; i++)
-    if (strcasecmp(lvl, names[i]) == 0) level = i;
-  if (strcasecmp(lvl, "CRITICAL") == 0) level = MORSIM_LOG_ERROR;
+  for (size_t i = 0; i < sizeof names / sizeof names[0]; i++)
+    if (strcmp(lvl, names[i].name) == 0) level = names[i].level;
   if (level < 0) {
     morsim__buf_printf(c->error, "Unknown level: '%s'", lvl);
     return MORSIM__CALL_FAILED;

@@ -1,6 +1,7 @@
 #include "world/world.h"
 
 #include <math.h>
+#include <stdlib.h>
 #include <stdarg.h>
 #include <stdio.h>
 #include <string.h>
@@ -32,10 +33,23 @@ int morsim__world_fail(morsim_world *w, int err, const char *fmt, ...) {
   return err;
 }
 
+void morsim__object_free(morsim__object *o) {
+  if (!o) return;
+  free(o->name);
+  free(o->state);
+  morsim__buf_free(&o->command);
+  free(o);
+}
+
+void morsim__world_truncate(morsim_world *w, int n) {
+  while (w->nobjects > n) morsim__object_free(w->objects[--w->nobjects]);
+}
+
 morsim__object *morsim__world_findn(const morsim_world *w, const char *name, size_t len) {
   for (int i = 0; i < w->nobjects; i++) {
     morsim__object *o = w->objects[i];
-    if (strncmp(o->name, name, len) == 0 && o->name[len] == '\0') return o;
+    /* `name` may hold NUL bytes (it comes off the wire): lengths first. */
+    if (strlen(o->name) == len && memcmp(o->name, name, len) == 0) return o;
   }
   return NULL;
 }
@@ -45,7 +59,7 @@ morsim__object *morsim__world_find(const morsim_world *w, const char *name) {
 }
 
 int morsim__world_build(morsim_world *w) {
-  w->physics = morsim__physics_new(w->gravity);
+  w->physics = morsim__physics_new(w->gravity, (unsigned long)w->seed);
   if (!w->physics) return morsim__world_fail(w, MORSIM_ENOMEM, "cannot create the physics scene");
   for (int i = 0; i < w->nobjects; i++) {
     morsim__object *o = w->objects[i];
@@ -125,7 +139,9 @@ void morsim__world_tick(morsim_world *w) {
 
   int reset = morsim__physics_step(w->physics, dt);
   if (reset)
-    morsim__log(w, MORSIM_LOG_WARNING, "physics: %d body(ies) went non-finite and were reset", reset);
+    morsim__log(w, MORSIM_LOG_WARNING,
+                "physics: %d body(ies) reset (state not finite) or parked (left the %g m world)",
+                reset, MORSIM__WORLD_LIMIT);
   w->ticks++;
 
   ctx.now = morsim__world_now(w);

@@ -48,6 +48,7 @@ struct morsim_world {
   char environment[128];
   double gravity;
   int max_connections;
+  uint64_t seed;
   int log_level;
   morsim_log_fn log_fn;
   void *log_ud;
@@ -85,6 +86,11 @@ static inline double morsim__world_now(const morsim_world *w) {
 /* Sets the world's error message; returns `err` for tail calls. */
 int morsim__world_fail(morsim_world *w, int err, const char *fmt, ...)
     __attribute__((format(printf, 3, 4)));
+
+/* Frees one object (not yet built into physics). */
+void morsim__object_free(morsim__object *o);
+/* Drops every object from index `n` on (a failed scene load, teardown). */
+void morsim__world_truncate(morsim_world *w, int n);
 
 morsim__object *morsim__world_find(const morsim_world *w, const char *name);
 morsim__object *morsim__world_findn(const morsim_world *w, const char *name, size_t len);

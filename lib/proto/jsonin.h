@@ -1,0 +1,31 @@
+/* JSON input checked the way Python's json.loads (which MORSE and pymorse
+ * use) would check it, before cJSON parses it: cJSON is more lenient (it
+ * skips any byte <= 0x20 as whitespace, takes raw control characters in
+ * strings, and truncates strings at a \u0000 escape). No I/O. */
+#ifndef MORSIM_PROTO_JSONIN_H
+#define MORSIM_PROTO_JSONIN_H
+
+#include <stddef.h>
+
+#include "core/buf.h"
+
+struct cJSON;
+
+typedef struct morsim__json_error {
+  size_t offset;     /* byte offset into the original text */
+  const char *what;  /* Python-style reason, e.g. "Expecting value" */
+} morsim__json_error;
+
+/* Parses one complete JSON document from `text`: only space, \t, \n and \r
+ * between tokens, no raw control characters or \u0000 in strings, nothing
+ * but whitespace after the value. Python's extensions NaN, Infinity and
+ * -Infinity are accepted (as null, +inf and -inf) so that lines MORSE
+ * itself wrote parse. Returns the tree (free it with cJSON_Delete) or NULL
+ * with `err` filled in. */
+struct cJSON *morsim__json_parse(const char *text, size_t len, morsim__json_error *err);
+
+/* Appends " line L column C (char N)" for a byte offset, counting
+ * characters (code points) as Python does. */
+void morsim__json_where(morsim__buf *out, const char *text, size_t len, size_t offset);
+
+#endif
