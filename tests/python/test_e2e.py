@@ -208,8 +208,11 @@ def test_lockstep_with_morsim_client(morsim_run, ports):
             ticks.append(simu.step(n))
         assert [b - a for a, b in zip(ticks, ticks[1:])] == [1, 5, 60]
         assert ticks[-1].time == pytest.approx(ticks[-1].tick / 60.0, abs=1e-9)
-        time.sleep(0.3)  # frozen between steps: the next step is exactly one tick on
+        t_a = simu.time()  # services answer between steps, and time stands still
+        time.sleep(0.3)
+        assert simu.time() == t_a
         assert simu.step(1) == ticks[-1] + 1
+        assert simu.time() == pytest.approx(t_a + 1 / 60.0, abs=1e-6)
         simu.lockstep_release()
         simu.sleep(0.1)  # runs free again once the sync client is gone
         simu.quit()
