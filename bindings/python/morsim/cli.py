@@ -215,10 +215,6 @@ def cmd_run(args):
 def cmd_export(args):
     _setup_logging(args.log_level or "warning")
     try:
-        from . import _lib
-
-        if _lib.available() is False:
-            pass  # builder will say which library is missing if it needs it
         scene = build_scene(args.scene, args.script_args)
     except Fatal as e:
         sys.stderr.write("[ERROR][MORSE] %s\n" % e)
