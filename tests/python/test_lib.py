@@ -215,3 +215,25 @@ def test_run_in_a_thread_and_stop_async(world):
     t.join(10)
     assert not t.is_alive()
     assert world.tick_count > 0 and not world.quit_requested
+
+
+def test_same_seed_same_trajectory(lib):
+    """World.set_seed binds morsim_world_set_seed: the same scene, seed and
+    inputs give bit-identical poses."""
+    from morsim.world import World
+
+    def trajectory(seed):
+        with World() as w:
+            w.set_seed(seed)
+            w.load_scene({"morsim_scene": 1, "robots": [{"name": "robot", "type": "ATRV",
+                          "components": [{"name": "robot.motion", "type": "MotionVW",
+                                          "services": True}]}]})
+            w.set_service_port(0)
+            w.start()
+            assert w.request("1 robot.motion set_speed [1.0, 0.5]") == "1 SUCCESS\n"
+            w.step(120)
+            return w.get_pose("robot").as_dict()
+
+    a, b = trajectory(7), trajectory(7)
+    assert a == b
+    assert a["x"] > 0.5
