@@ -42,6 +42,18 @@ if(Python3_FOUND)
       TIMEOUT 600
       ENVIRONMENT "MORSIM_SERVER=$<TARGET_FILE:morsim-server>;MORSIM_LIBRARY=$<TARGET_FILE:morsim>;MORSIM_BUILD_DIR=${PROJECT_BINARY_DIR}")
   endforeach()
+
+  # The Python package (bindings/python): builder semantics, `morsim run`,
+  # morsim.client on every installed CPython, pymorse 1.4 from PyPI.
+  file(GLOB py_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/python/test_*.py)
+  foreach(src IN LISTS py_tests)
+    get_filename_component(name ${src} NAME_WE)
+    add_test(NAME python.${name}
+             COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider ${src})
+    set_tests_properties(python.${name} PROPERTIES
+      TIMEOUT 900
+      ENVIRONMENT "MORSIM_SERVER=$<TARGET_FILE:morsim-server>;MORSIM_LIBRARY=$<TARGET_FILE:morsim>;MORSIM_BUILD_DIR=${PROJECT_BINARY_DIR}")
+  endforeach()
 endif()
 
 # numfmt filter for test_numfmt_repr.py: a line filter that runs the number
