@@ -22,7 +22,7 @@
  * and the share of the lines it produced (ticks x connections) that were
  * delivered; the rest were replaced by newer ones (latest wins).
  *
- * Usage: bench_fanout [reps (3)] [seconds (3)] [streams (100)] [clients (10)]
+ * Usage: bench_fanout [reps (5)] [seconds (2)] [streams (100)] [clients (10)]
  */
 #include "bench_util.h"
 
@@ -188,6 +188,7 @@ static double world_ticks(int fd, bu_reader *r) {
 
 typedef struct {
   double rate, ticks_per_s, delivered_share, min_conn, max_conn;
+  double cpu_per_line; /* CPU seconds of the sending thread per delivered line */
 } fan_result;
 
 /* Waits until every connection has had a line (or dies after 10 s). */
@@ -204,17 +205,20 @@ static void wait_live(readers *rs, const char *what) {
  * the slowest and fastest connection's rate. With a service connection
  * (sfd >= 0) also the world's ticks per second over the same window. */
 static void measure(readers *rs, double seconds, double *rate, double *mn, double *mx, int sfd,
-                    bu_reader *sr, double *tps) {
+                    bu_reader *sr, double *tps, pthread_t sender, double *cpu_per_line) {
   usleep(300000); /* warm-up */
   unsigned long long *snap = malloc((size_t)rs->nfds * sizeof *snap);
   if (!snap) bu_die("out of memory");
   for (int k = 0; k < rs->nfds; k++) snap[k] = __atomic_load_n(&rs->per_conn[k], __ATOMIC_RELAXED);
   double ticks0 = sfd >= 0 ? world_ticks(sfd, sr) : 0;
   unsigned long long c0 = readers_total(rs);
+  double cpu0 = bu_thread_cpu(sender);
   double t0 = bu_now();
   usleep((useconds_t)(seconds * 1e6));
   unsigned long long c1 = readers_total(rs);
+  double cpu1 = bu_thread_cpu(sender);
   double t1 = bu_now();
+  *cpu_per_line = c1 > c0 ? (cpu1 - cpu0) / (double)(c1 - c0) : 0;
   if (sfd >= 0) *tps = (world_ticks(sfd, sr) - ticks0) / (t1 - t0);
   unsigned long long lo = ~0ull, hi = 0;
   for (int k = 0; k < rs->nfds; k++) {
@@ -249,7 +253,8 @@ static fan_result run_world(int base, int nstreams, int nclients, int nreaders, 
   wait_live(&rs, "morsim");
 
   fan_result res = {0};
-  measure(&rs, seconds, &res.rate, &res.min_conn, &res.max_conn, sfd, sr, &res.ticks_per_s);
+  measure(&rs, seconds, &res.rate, &res.min_conn, &res.max_conn, sfd, sr, &res.ticks_per_s, bw.th,
+          &res.cpu_per_line);
   res.delivered_share = res.rate / (res.ticks_per_s * nfds);
   bu_world_stop(&bw); /* closes every stream: the readers see EOF */
   readers_stop(&rs);
@@ -309,7 +314,8 @@ static fan_result run_baseline(int port, int nstreams, int nclients, int nreader
   if (pthread_create(&th, NULL, writer_main, &w) != 0) bu_die("pthread_create");
   wait_live(&rs, "baseline");
   fan_result res = {0};
-  measure(&rs, seconds, &res.rate, &res.min_conn, &res.max_conn, -1, NULL, NULL);
+  measure(&rs, seconds, &res.rate, &res.min_conn, &res.max_conn, -1, NULL, NULL, th,
+          &res.cpu_per_line);
   w.stop = 1;
   /* Unblock a writer stuck in a full socket: shut the readers' side. */
   readers_stop(&rs);
@@ -349,8 +355,8 @@ static size_t sample_line(int base, char *buf, size_t cap) {
 #define MAX_REPS 20
 
 int main(int argc, char **argv) {
-  int reps = argc > 1 ? atoi(argv[1]) : 3;
-  double seconds = argc > 2 ? atof(argv[2]) : 3.0;
+  int reps = argc > 1 ? atoi(argv[1]) : 5;
+  double seconds = argc > 2 ? atof(argv[2]) : 2.0;
   int nstreams = argc > 3 ? atoi(argv[3]) : 100;
   int nclients = argc > 4 ? atoi(argv[4]) : 10;
   if (reps < 1 || reps > MAX_REPS || seconds <= 0 || seconds > 10 || nstreams < 1 ||
@@ -375,6 +381,7 @@ int main(int argc, char **argv) {
   fflush(stdout);
 
   double mr[MAX_REPS], br[MAX_REPS], ratio[MAX_REPS], tps[MAX_REPS], share[MAX_REPS];
+  double mc[MAX_REPS], bc[MAX_REPS], cratio[MAX_REPS];
   for (int k = 0; k < reps; k++) {
     fan_result m = run_world(base, nstreams, nclients, nreaders, seconds);
     fan_result b = run_baseline(base + 11, nstreams, nclients, nreaders, seconds, line, len);
@@ -383,10 +390,14 @@ int main(int argc, char **argv) {
     ratio[k] = m.rate / b.rate;
     tps[k] = m.ticks_per_s;
     share[k] = m.delivered_share;
+    mc[k] = m.cpu_per_line * 1e6;
+    bc[k] = b.cpu_per_line * 1e6;
+    cratio[k] = mc[k] / bc[k];
     printf("rep %d: lines/s morsim %.0f (%.0f ticks/s, %.0f%% of produced lines delivered, "
-           "per connection %.0f-%.0f/s) | write() loop %.0f (per connection %.0f-%.0f/s)\n",
-           k, m.rate, m.ticks_per_s, 100 * m.delivered_share, m.min_conn, m.max_conn, b.rate,
-           b.min_conn, b.max_conn);
+           "per connection %.0f-%.0f/s, world thread %.2f us CPU per line) | write() loop %.0f "
+           "(per connection %.0f-%.0f/s, writer %.2f us CPU per line)\n",
+           k, m.rate, m.ticks_per_s, 100 * m.delivered_share, m.min_conn, m.max_conn, mc[k], b.rate,
+           b.min_conn, b.max_conn, bc[k]);
     fflush(stdout);
   }
   size_t n = (size_t)reps;
@@ -399,5 +410,8 @@ int main(int argc, char **argv) {
          bu_min(ratio, n), bu_max(ratio, n));
   printf("  morsim ticks/s %.0f; %.0f%% of the lines produced (ticks x connections) delivered\n",
          bu_median(tps, n), 100 * bu_median(share, n));
+  printf("  CPU of the sending thread per delivered line: world %.2f us, write() loop %.2f us,"
+         " ratio %.2f\n",
+         bu_median(mc, n), bu_median(bc, n), bu_median(cratio, n));
   return 0;
 }

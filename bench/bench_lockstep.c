@@ -23,11 +23,15 @@
  *              and a Pose-sized line on a second socket, as the lockstep
  *              step does (same bytes, same two sockets, no simulator).
  *
- * Repetitions interleave lockstep, MORSE, ping-pong and two-socket, each
+ * Repetitions interleave lockstep, ping-pong, MORSE and two-socket, each
  * with a fresh world or connection; figures are medians of steps per
- * second, ratios morsim / baseline.
+ * second, ratios morsim / baseline (medians of per-repetition ratios).
  *
- * Usage: bench_lockstep [reps (5)] [steps per rep (20000)]
+ * Each series also runs pinned (serving thread and client on one CPU, then
+ * on two), because on a VM the placement the scheduler picks moves the
+ * unpinned figures more than the code does.
+ *
+ * Usage: bench_lockstep [reps (5)] [steps per series per rep (8000)]
  */
 #include "bench_util.h"
 
@@ -78,8 +82,28 @@ static double pose_timestamp(const char *line, size_t len) {
   return p ? strtod(p + 12, NULL) : NAN;
 }
 
-/* Mean line sizes (with '\n') of the last run, for the baselines. */
-static double mean_pose_len, mean_ack_len;
+/* Mean line sizes (with '\n') of the last run, for the baselines, and the
+ * CPU the serving thread (world or baseline) used per step in the last run. */
+static double mean_pose_len, mean_ack_len, last_cpu_per_step;
+
+/* Placement of the serving thread (world or baseline server) and of this
+ * client thread: 0 as the scheduler likes, 1 both on CPU 0, 2 server on
+ * CPU 0 and client on CPU 1. On a VM a wake-up across CPUs costs several
+ * times one on the same CPU, so unpinned figures swing with placement;
+ * pinned ones compare like with like. */
+static int g_place;
+
+static void place(pthread_t server) {
+  if (g_place == 0) return;
+  bu_pin(server, 0);
+  bu_pin(pthread_self(), g_place == 1 ? 0 : 1);
+}
+
+static void unplace(pthread_t server) {
+  if (g_place == 0) return;
+  bu_pin(server, -1);
+  bu_pin(pthread_self(), -1);
+}
 
 /* One world, one sync client. lockstep != 0: the extension; else MORSE's
  * protocol. Returns steps per second over `steps` steps. */
@@ -87,6 +111,7 @@ static double run_world(int base, int lockstep, int steps) {
   ls_cfg cfg = {.base = base};
   bu_world bw;
   bu_world_start(&bw, setup, started, &cfg);
+  place(bw.th);
   static bu_reader sr, pr;
   int sfd = bu_connect(cfg.sync_port);
   bu_reader_init(&sr, sfd);
@@ -113,6 +138,7 @@ static double run_world(int base, int lockstep, int steps) {
   while (readable(pfd, &pr, 50)) bu_read_line(&pr, &line, &len);
 
   size_t pose_bytes = 0, ack_bytes = 0;
+  double cpu0 = bu_thread_cpu(bw.th);
   double t0 = bu_now();
   for (int i = 0; i < steps; i++) {
     if (lockstep) {
@@ -133,18 +159,21 @@ static double run_world(int base, int lockstep, int steps) {
     pose_bytes += len + 1;
   }
   double rate = steps / (bu_now() - t0);
+  last_cpu_per_step = (bu_thread_cpu(bw.th) - cpu0) / steps;
   mean_pose_len = (double)pose_bytes / steps;
   mean_ack_len = (double)ack_bytes / steps;
   close(pfd);
   close(sfd);
+  unplace(bw.th);
   bu_world_stop(&bw);
   return rate;
 }
 
 /* ------------------------------------------------------- baselines */
 
-static double run_pingpong(int port, int steps) {
+static double run_pingpong(int port, pthread_t server, int steps) {
   static bu_reader r;
+  place(server);
   int fd = bu_connect(port);
   bu_reader_init(&r, fd);
   const char *line;
@@ -153,13 +182,16 @@ static double run_pingpong(int port, int steps) {
     bu_write_all(fd, "\n", 1);
     bu_read_line(&r, &line, &len);
   }
+  double cpu0 = bu_thread_cpu(server);
   double t0 = bu_now();
   for (int i = 0; i < steps; i++) {
     bu_write_all(fd, "\n", 1);
     bu_read_line(&r, &line, &len);
   }
   double rate = steps / (bu_now() - t0);
+  last_cpu_per_step = (bu_thread_cpu(server) - cpu0) / steps;
   close(fd);
+  unplace(server);
   return rate;
 }
 
@@ -202,8 +234,9 @@ static void *twosock_main(void *arg) {
   return NULL;
 }
 
-static double run_twosock(int port, int steps) {
+static double run_twosock(int port, pthread_t server, int steps) {
   static bu_reader cr, dr;
+  place(server);
   int cfd = bu_connect(port);
   int dfd = bu_connect(port); /* accepted second: the data socket */
   bu_reader_init(&cr, cfd);
@@ -215,6 +248,7 @@ static double run_twosock(int port, int steps) {
     bu_read_line(&cr, &line, &len);
     bu_read_line(&dr, &line, &len);
   }
+  double cpu0 = bu_thread_cpu(server);
   double t0 = bu_now();
   for (int i = 0; i < steps; i++) {
     bu_write_all(cfd, "\n", 1);
@@ -222,18 +256,28 @@ static double run_twosock(int port, int steps) {
     bu_read_line(&dr, &line, &len);
   }
   double rate = steps / (bu_now() - t0);
+  last_cpu_per_step = (bu_thread_cpu(server) - cpu0) / steps;
   close(cfd);
   close(dfd);
+  unplace(server);
   return rate;
 }
 
 /* ------------------------------------------------------------- main */
 
+/* The median over repetitions of a[k] / b[k]. */
+static double ratio_median(const double *a, const double *b, size_t n) {
+  double r[256];
+  if (n > 256) n = 256;
+  for (size_t k = 0; k < n; k++) r[k] = a[k] / b[k];
+  return bu_median(r, n);
+}
+
 #define MAX_REPS 100
 
 int main(int argc, char **argv) {
   int reps = argc > 1 ? atoi(argv[1]) : 5;
-  int steps = argc > 2 ? atoi(argv[2]) : 20000;
+  int steps = argc > 2 ? atoi(argv[2]) : 8000;
   if (reps < 1 || reps > MAX_REPS || steps < 1)
     bu_die("usage: bench_lockstep [reps <= 100] [steps per rep]");
 
@@ -269,39 +313,57 @@ int main(int argc, char **argv) {
   ts.lfd = bu_listen(base + 14);
   if (pthread_create(&ts.th, NULL, twosock_main, &ts) != 0) bu_die("pthread_create");
 
-  double ls[MAX_REPS], mo[MAX_REPS], pb[MAX_REPS], tb[MAX_REPS];
-  double r_ls[MAX_REPS], r_mo[MAX_REPS], r_ls2[MAX_REPS], r_mo2[MAX_REPS];
+  /* [placement][series][rep]: steps per second and serving-thread CPU us per step */
+  enum { LS, MO, PB, TB, NS };
+  static const char *const series[NS] = {"lockstep", "MORSE", "ping-pong", "two-socket"};
+  static const char *const places[3] = {"unpinned", "1 CPU", "2 CPUs"};
+  static double rate[3][NS][MAX_REPS], cpu[3][NS][MAX_REPS];
+  int nplaces = sysconf(_SC_NPROCESSORS_ONLN) >= 2 ? 3 : 1;
   for (int k = 0; k < reps; k++) {
-    ls[k] = run_world(base, 1, steps);
-    pb[k] = run_pingpong(pp.port, steps);
-    mo[k] = run_world(base, 0, steps);
-    tb[k] = run_twosock(base + 14, steps);
-    r_ls[k] = ls[k] / pb[k];
-    r_mo[k] = mo[k] / pb[k];
-    r_ls2[k] = ls[k] / tb[k];
-    r_mo2[k] = mo[k] / tb[k];
-    printf("rep %d: steps/s lockstep %.0f, MORSE %.0f | ping-pong %.0f, two-socket %.0f\n", k,
-           ls[k], mo[k], pb[k], tb[k]);
+    printf("rep %d steps/s:", k);
+    for (g_place = 0; g_place < nplaces; g_place++) {
+      int p = g_place;
+      rate[p][LS][k] = run_world(base, 1, steps);
+      cpu[p][LS][k] = last_cpu_per_step * 1e6;
+      rate[p][PB][k] = run_pingpong(pp.port, pp.th, steps);
+      cpu[p][PB][k] = last_cpu_per_step * 1e6;
+      rate[p][MO][k] = run_world(base, 0, steps);
+      cpu[p][MO][k] = last_cpu_per_step * 1e6;
+      rate[p][TB][k] = run_twosock(base + 14, ts.th, steps);
+      cpu[p][TB][k] = last_cpu_per_step * 1e6;
+      printf("%s %s:", p ? ";" : "", places[p]);
+      for (int i = 0; i < NS; i++) printf(" %s %.0f", series[i], rate[p][i][k]);
+    }
+    printf("\n");
     fflush(stdout);
   }
+  g_place = 0;
   bu_pingpong_stop(&pp);
   shutdown(ts.lfd, SHUT_RDWR);
   pthread_join(ts.th, NULL);
   close(ts.lfd);
 
   size_t n = (size_t)reps;
-  printf("\nsteps per second, median of %d reps of %d steps\n", reps, steps);
-  printf("  ping-pong baseline        %8.0f /s (%.1f us per round trip)\n", bu_median(pb, n),
-         1e6 / bu_median(pb, n));
-  printf("  two-socket baseline       %8.0f /s (%.1f us per step)\n", bu_median(tb, n),
-         1e6 / bu_median(tb, n));
-  printf("  lockstep (ack + Pose)     %8.0f /s (%.1f us per step)  vs ping-pong %.2f (per-rep %.2f-%.2f),"
-         " vs two-socket %.2f  goal >= 0.5 of ping-pong: %s\n",
-         bu_median(ls, n), 1e6 / bu_median(ls, n), bu_median(r_ls, n), bu_min(r_ls, n),
-         bu_max(r_ls, n), bu_median(r_ls2, n), bu_median(r_ls, n) >= 0.5 ? "met" : "NOT met");
-  printf("  MORSE (1 byte, Pose only) %8.0f /s (%.1f us per step)  vs ping-pong %.2f (per-rep %.2f-%.2f),"
-         " vs two-socket %.2f\n",
-         bu_median(mo, n), 1e6 / bu_median(mo, n), bu_median(r_mo, n), bu_min(r_mo, n),
-         bu_max(r_mo, n), bu_median(r_mo2, n));
+  printf("\nsteps per second, median of %d reps of %d steps; ratios are medians of per-rep ratios\n",
+         reps, steps);
+  for (int p = 0; p < nplaces; p++) {
+    double r_ls = ratio_median(rate[p][LS], rate[p][PB], n);
+    double r_mo = ratio_median(rate[p][MO], rate[p][PB], n);
+    printf("  %s%s\n", places[p], p == 0 ? " (the goal's figures)" : p == 1 ? " (world/server and client on CPU 0)"
+                                                               : " (world/server on CPU 0, client on CPU 1)");
+    printf("    ping-pong baseline        %8.0f /s (%5.1f us per step), server CPU %4.1f us/step\n",
+           bu_median(rate[p][PB], n), 1e6 / bu_median(rate[p][PB], n), bu_median(cpu[p][PB], n));
+    printf("    two-socket baseline       %8.0f /s (%5.1f us per step), server CPU %4.1f us/step\n",
+           bu_median(rate[p][TB], n), 1e6 / bu_median(rate[p][TB], n), bu_median(cpu[p][TB], n));
+    printf("    lockstep (ack + Pose)     %8.0f /s (%5.1f us per step), world  CPU %4.1f us/step;"
+           " vs ping-pong %.2f, vs two-socket %.2f%s\n",
+           bu_median(rate[p][LS], n), 1e6 / bu_median(rate[p][LS], n), bu_median(cpu[p][LS], n), r_ls,
+           ratio_median(rate[p][LS], rate[p][TB], n),
+           p == 0 ? (r_ls >= 0.5 ? "  goal >= 0.5 of ping-pong: met" : "  goal >= 0.5 of ping-pong: NOT met") : "");
+    printf("    MORSE (1 byte, Pose only) %8.0f /s (%5.1f us per step), world  CPU %4.1f us/step;"
+           " vs ping-pong %.2f, vs two-socket %.2f\n",
+           bu_median(rate[p][MO], n), 1e6 / bu_median(rate[p][MO], n), bu_median(cpu[p][MO], n), r_mo,
+           ratio_median(rate[p][MO], rate[p][TB], n));
+  }
   return 0;
 }

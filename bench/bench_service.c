@@ -16,6 +16,10 @@
  *      fast mode (as `morsim-server --fast`), and again in real-time mode.
  *      A control runs the ping-pong while a fast world spins in the process
  *      with no client, to tell CPU contention from the loop's own latency.
+ *      References pin the ping-pong's two threads to one CPU, then to two
+ *      CPUs: on a VM a wake-up across CPUs costs far more than one on the
+ *      same CPU, and a fast world, always running, leaves its client only
+ *      the other CPU. The plain (unpinned) ping-pong is what the goal uses.
  *  (b) Pipelined: `pipelined` requests written in 64 KiB writes by one
  *      thread while the main thread reads and counts the answers, on one
  *      connection (fast mode). The ping-pong server takes the same load as
@@ -69,12 +73,15 @@ static int started_default(morsim_world *w, void *ud) {
 /* n sequential "<i> time now" round trips; returns round trips per second.
  * Every answer must start with its id and " SUCCESS". When `ticks` is set
  * it gets the ticks the world ran per round trip, from the simulated times
- * in the first and last answers (`time now` = epoch + ticks / 60). */
-static double roundtrips(int fd, int first_id, int n, double *ticks) {
+ * in the first and last answers (`time now` = epoch + ticks / 60). When
+ * `cpu` is set it gets the CPU seconds thread `server` used per round trip. */
+static double roundtrips(int fd, int first_id, int n, double *ticks, pthread_t server,
+                         double *cpu) {
   static bu_reader r;
   bu_reader_init(&r, fd);
   char req[64];
   double t_first = 0, t_last = 0;
+  double cpu0 = cpu ? bu_thread_cpu(server) : 0;
   double t0 = bu_now();
   for (int i = 0; i < n; i++) {
     int len = snprintf(req, sizeof req, "%d time now\n", first_id + i);
@@ -98,6 +105,7 @@ static double roundtrips(int fd, int first_id, int n, double *ticks) {
     }
   }
   double rate = n / (bu_now() - t0);
+  if (cpu) *cpu = (bu_thread_cpu(server) - cpu0) / n;
   if (ticks) *ticks = n > 1 ? (t_last - t_first) * 60.0 / (n - 1) : 0.0;
   return rate;
 }
@@ -231,6 +239,14 @@ static void idle_cpu(svc_cfg *cfg, int idle_s) {
 
 /* ------------------------------------------------------------- main */
 
+/* The median over repetitions of a[k] / b[k]. */
+static double ratio_median(const double *a, const double *b, size_t n) {
+  double r[256];
+  if (n > 256) n = 256;
+  for (size_t k = 0; k < n; k++) r[k] = a[k] / b[k];
+  return bu_median(r, n);
+}
+
 #define MAX_REPS 100
 
 int main(int argc, char **argv) {
@@ -271,84 +287,147 @@ int main(int argc, char **argv) {
 
   bu_pingpong pp;
   bu_pingpong_start(&pp, base + 11, suffix, (size_t)slen, 1);
+  int pinning = sysconf(_SC_NPROCESSORS_ONLN) >= 2;
 
-  double rt_fast[MAX_REPS], rt_real[MAX_REPS], rt_base[MAX_REPS], rt_spin[MAX_REPS];
+  /* Round trips per second, by series; [k] is repetition k. */
+  enum {
+    PP,        /* ping-pong, unpinned: the goal's baseline */
+    FAST,      /* morsim fast mode, unpinned */
+    REAL,      /* morsim real-time mode, unpinned */
+    PP_1CPU,   /* ping-pong, both threads on CPU 0 */
+    REAL_1CPU, /* morsim real-time, world and client on CPU 0 */
+    PP_2CPU,   /* ping-pong, server on CPU 0, client on CPU 1 */
+    REAL_2CPU, /* morsim real-time, world on CPU 0, client on CPU 1 */
+    FAST_2CPU, /* morsim fast, world on CPU 0, client on CPU 1 */
+    SPIN,      /* ping-pong, unpinned, beside a fast world with no client */
+    NSERIES
+  };
+  static const char *const names[NSERIES] = {
+      "ping-pong", "fast", "real-time", "ping-pong 1 CPU", "real-time 1 CPU",
+      "ping-pong 2 CPUs", "real-time 2 CPUs", "fast 2 CPUs", "ping-pong beside spinning world"};
+  static double rt[NSERIES][MAX_REPS];
   double pipe_m[MAX_REPS], pipe_b[MAX_REPS], tpr_fast[MAX_REPS];
-  double ratio_fast[MAX_REPS], ratio_real[MAX_REPS], ratio_spin[MAX_REPS], ratio_pipe[MAX_REPS];
+  double cpu_pp[MAX_REPS], cpu_real[MAX_REPS];
   int warm = nrt / 20 + 2;
+  pthread_t self = pthread_self();
+
   for (int k = 0; k < reps; k++) {
-    /* morsim, fast mode: round trips, then pipelined on a new connection */
+    /* morsim, fast mode */
     cfg.fast = 1;
     bu_world_start(&bw, setup_default, started_default, &cfg);
     fd = bu_connect(cfg.service_port);
-    roundtrips(fd, 0, warm, NULL);
-    rt_fast[k] = roundtrips(fd, warm, nrt, &tpr_fast[k]);
+    roundtrips(fd, 0, warm, NULL, 0, NULL);
+    rt[FAST][k] = roundtrips(fd, warm, nrt, &tpr_fast[k], 0, NULL);
     close(fd);
     fd = bu_connect(cfg.service_port);
     pipe_m[k] = pipelined(fd, reqs, reqs_len, npipe);
     close(fd);
+    if (pinning) {
+      bu_pin(bw.th, 0);
+      bu_pin(self, 1);
+      fd = bu_connect(cfg.service_port);
+      roundtrips(fd, 0, warm, NULL, 0, NULL);
+      rt[FAST_2CPU][k] = roundtrips(fd, warm, nrt, NULL, 0, NULL);
+      close(fd);
+      bu_pin(bw.th, -1);
+      bu_pin(self, -1);
+    }
     /* control: the ping-pong while this fast world spins with no client */
     fd = bu_connect(pp.port);
-    roundtrips(fd, 0, warm, NULL);
-    rt_spin[k] = roundtrips(fd, warm, nrt, NULL);
+    roundtrips(fd, 0, warm, NULL, 0, NULL);
+    rt[SPIN][k] = roundtrips(fd, warm, nrt, NULL, 0, NULL);
     close(fd);
     bu_world_stop(&bw);
 
     /* baseline, no world running */
     fd = bu_connect(pp.port);
-    roundtrips(fd, 0, warm, NULL);
-    rt_base[k] = roundtrips(fd, warm, nrt, NULL);
+    roundtrips(fd, 0, warm, NULL, 0, NULL);
+    rt[PP][k] = roundtrips(fd, warm, nrt, NULL, pp.th, &cpu_pp[k]);
     close(fd);
     fd = bu_connect(pp.port);
     pipe_b[k] = pipelined(fd, reqs, reqs_len, npipe);
     close(fd);
+    for (int cpus = 1; pinning && cpus <= 2; cpus++) {
+      bu_pin(pp.th, 0);
+      bu_pin(self, cpus - 1);
+      fd = bu_connect(pp.port);
+      roundtrips(fd, 0, warm, NULL, 0, NULL);
+      rt[cpus == 1 ? PP_1CPU : PP_2CPU][k] = roundtrips(fd, warm, nrt, NULL, 0, NULL);
+      close(fd);
+      bu_pin(pp.th, -1);
+      bu_pin(self, -1);
+    }
 
     /* morsim, real-time mode */
     cfg.fast = 0;
     bu_world_start(&bw, setup_default, started_default, &cfg);
     fd = bu_connect(cfg.service_port);
-    roundtrips(fd, 0, warm, NULL);
-    rt_real[k] = roundtrips(fd, warm, nrt, NULL);
+    roundtrips(fd, 0, warm, NULL, 0, NULL);
+    rt[REAL][k] = roundtrips(fd, warm, nrt, NULL, bw.th, &cpu_real[k]);
     close(fd);
+    for (int cpus = 1; pinning && cpus <= 2; cpus++) {
+      bu_pin(bw.th, 0);
+      bu_pin(self, cpus - 1);
+      fd = bu_connect(cfg.service_port);
+      roundtrips(fd, 0, warm, NULL, 0, NULL);
+      rt[cpus == 1 ? REAL_1CPU : REAL_2CPU][k] = roundtrips(fd, warm, nrt, NULL, 0, NULL);
+      close(fd);
+      bu_pin(bw.th, -1);
+      bu_pin(self, -1);
+    }
     bu_world_stop(&bw);
 
-    ratio_fast[k] = rt_fast[k] / rt_base[k];
-    ratio_real[k] = rt_real[k] / rt_base[k];
-    ratio_spin[k] = rt_spin[k] / rt_base[k];
-    ratio_pipe[k] = pipe_m[k] / pipe_b[k];
-    printf("rep %d: round trips/s: ping-pong %.0f, morsim fast %.0f (%.2f ticks each), "
-           "real-time %.0f, ping-pong beside a spinning fast world %.0f | "
-           "pipelined req/s: morsim %.0f, ping-pong %.0f\n",
-           k, rt_base[k], rt_fast[k], tpr_fast[k], rt_real[k], rt_spin[k], pipe_m[k], pipe_b[k]);
+    printf("rep %d round trips/s:", k);
+    for (int i = 0; i < NSERIES; i++)
+      if (pinning || (i != PP_1CPU && i != REAL_1CPU && i != PP_2CPU && i != REAL_2CPU && i != FAST_2CPU))
+        printf("%s %s %.0f", i ? "," : "", names[i], rt[i][k]);
+    printf(" | fast: %.2f ticks per round trip | pipelined req/s: morsim %.0f, ping-pong %.0f\n",
+           tpr_fast[k], pipe_m[k], pipe_b[k]);
     fflush(stdout);
   }
   bu_pingpong_stop(&pp);
   free(reqs);
 
   size_t n = (size_t)reps;
-  printf("\n(a) sequential `time now` round trips (%d per rep, median of %d)\n", nrt, reps);
-  printf("    ping-pong baseline      %10.0f /s  (%.1f us each)\n", bu_median(rt_base, n),
-         1e6 / bu_median(rt_base, n));
-  printf("    morsim fast mode        %10.0f /s  (%.1f us each)  ratio %.2f (per-rep %.2f-%.2f)"
-         "  goal >= 0.70: %s\n",
-         bu_median(rt_fast, n), 1e6 / bu_median(rt_fast, n), bu_median(ratio_fast, n),
-         bu_min(ratio_fast, n), bu_max(ratio_fast, n),
-         bu_median(ratio_fast, n) >= 0.7 ? "met" : "NOT met");
-  printf("      (the world ran %.2f ticks per round trip: an answer waits for the tick in progress)\n",
+  double ratio[MAX_REPS];
+#define RATIO(a, b) ratio_median(rt[a], rt[b], n)
+  double r_fast = RATIO(FAST, PP), r_real = RATIO(REAL, PP);
+  printf("\n(a) sequential `time now` round trips (%d per series per rep, median of %d reps;"
+         " ratios: median of per-rep ratios)\n", nrt, reps);
+  printf("    ping-pong baseline      %8.0f /s (%5.1f us)\n", bu_median(rt[PP], n),
+         1e6 / bu_median(rt[PP], n));
+  printf("    morsim fast mode        %8.0f /s (%5.1f us)  ratio %.2f  goal >= 0.70: %s\n",
+         bu_median(rt[FAST], n), 1e6 / bu_median(rt[FAST], n), r_fast,
+         r_fast >= 0.7 ? "met" : "NOT met");
+  printf("      (%.2f ticks per round trip: an answer waits for the tick in progress)\n",
          bu_median(tpr_fast, n));
-  printf("    morsim real-time mode   %10.0f /s  (%.1f us each)  ratio %.2f (per-rep %.2f-%.2f)"
-         "  goal >= 0.70: %s\n",
-         bu_median(rt_real, n), 1e6 / bu_median(rt_real, n), bu_median(ratio_real, n),
-         bu_min(ratio_real, n), bu_max(ratio_real, n),
-         bu_median(ratio_real, n) >= 0.7 ? "met" : "NOT met");
-  printf("    control: ping-pong beside a fast world spinning with no client: %.0f /s, ratio %.2f\n",
-         bu_median(rt_spin, n), bu_median(ratio_spin, n));
+  printf("    morsim real-time mode   %8.0f /s (%5.1f us)  ratio %.2f  goal >= 0.70: %s\n",
+         bu_median(rt[REAL], n), 1e6 / bu_median(rt[REAL], n), r_real,
+         r_real >= 0.7 ? "met" : "NOT met");
+  for (int k = 0; k < reps; k++) cpu_pp[k] *= 1e6, cpu_real[k] *= 1e6;
+  printf("      server-thread CPU per round trip: world %.1f us, ping-pong thread %.1f us\n",
+         bu_median(cpu_real, n), bu_median(cpu_pp, n));
+  if (pinning) {
+    printf("    pinned, same placement for both (server on CPU 0):\n");
+    printf("      client on CPU 0: ping-pong %8.0f /s (%5.1f us), real-time %8.0f /s (%5.1f us),"
+           " ratio %.2f\n",
+           bu_median(rt[PP_1CPU], n), 1e6 / bu_median(rt[PP_1CPU], n), bu_median(rt[REAL_1CPU], n),
+           1e6 / bu_median(rt[REAL_1CPU], n), RATIO(REAL_1CPU, PP_1CPU));
+    printf("      client on CPU 1: ping-pong %8.0f /s (%5.1f us), real-time %8.0f /s (%5.1f us),"
+           " ratio %.2f; fast %8.0f /s (%5.1f us), ratio %.2f\n",
+           bu_median(rt[PP_2CPU], n), 1e6 / bu_median(rt[PP_2CPU], n), bu_median(rt[REAL_2CPU], n),
+           1e6 / bu_median(rt[REAL_2CPU], n), RATIO(REAL_2CPU, PP_2CPU), bu_median(rt[FAST_2CPU], n),
+           1e6 / bu_median(rt[FAST_2CPU], n), RATIO(FAST_2CPU, PP_2CPU));
+  }
+  printf("    control: ping-pong beside a fast world spinning with no client %8.0f /s, ratio %.2f\n",
+         bu_median(rt[SPIN], n), RATIO(SPIN, PP));
+  for (int k = 0; k < reps; k++) ratio[k] = pipe_m[k] / pipe_b[k];
   printf("(b) pipelined `time now`, %d requests on one connection, fast mode (median of %d)\n",
          npipe, reps);
   printf("    morsim                  %10.0f req/s  goal >= 300000: %s\n", bu_median(pipe_m, n),
          bu_median(pipe_m, n) >= 300000 ? "met" : "NOT met");
   printf("    ping-pong (reference)   %10.0f req/s  ratio %.2f\n", bu_median(pipe_b, n),
-         bu_median(ratio_pipe, n));
+         bu_median(ratio, n));
   fflush(stdout);
 
   idle_cpu(&cfg, idle_s);

@@ -28,6 +28,7 @@
 #include <netinet/in.h>
 #include <netinet/tcp.h>
 #include <pthread.h>
+#include <sched.h>
 #include <signal.h>
 #include <stdarg.h>
 #include <stdint.h>
@@ -143,6 +144,16 @@ static inline void bu_init(void) {
   }
   printf("machine: nproc=%ld, cpu=\"%s\", morsim %s\n", sysconf(_SC_NPROCESSORS_ONLN), model,
          morsim_version_string());
+}
+
+/* Pins thread `th` to CPU `cpu`, or lets it run anywhere again (cpu < 0). */
+static inline void bu_pin(pthread_t th, int cpu) {
+  cpu_set_t set;
+  CPU_ZERO(&set);
+  long n = sysconf(_SC_NPROCESSORS_ONLN);
+  for (long i = 0; i < n && i < CPU_SETSIZE; i++)
+    if (cpu < 0 || i == cpu) CPU_SET((int)i, &set);
+  pthread_setaffinity_np(th, sizeof set, &set);
 }
 
 /* Raises the soft RLIMIT_NOFILE to at least `want` (up to the hard limit). */
