@@ -272,12 +272,17 @@ void morsim__object_world_xform(const morsim__object *o, morsim__xform *out) {
 
 void morsim__robot_apply_speed(morsim__object *robot, const double lin[3], const double ang[3]) {
   if (!robot || !robot->body) return;
+  int ground = robot->type->robot && robot->type->robot->ground_robot;
+  if (lin[0] == 0 && lin[1] == 0 && lin[2] == 0 && ang[0] == 0 && ang[1] == 0 && ang[2] == 0) {
+    morsim__body_hold(robot->body, ground);
+    return;
+  }
   morsim__xform t;
   morsim__body_get_xform(robot->body, &t);
   double wl[3], wa[3], cur[3];
   morsim__rotate(t.R, lin, wl);
   morsim__rotate(t.R, ang, wa);
-  if (robot->type->robot && robot->type->robot->ground_robot) {
+  if (ground) {
     morsim__body_get_velocity(robot->body, cur, NULL);
     wl[2] = cur[2];
   }

@@ -50,7 +50,7 @@ static double clamp(double v, double limit) {
 static pthread_once_t ode_once = PTHREAD_ONCE_INIT;
 static void ode_init(void) { dInitODE2(0); }
 
-morsim__physics *morsim__physics_new(double gravity, unsigned long seed) {
+morsim__physics *morsim__physics_new(double gravity, unsigned long seed, int expected_bodies) {
   pthread_once(&ode_once, ode_init);
   /* Collision needs per-thread data; harmless if already allocated. */
   dAllocateODEDataForThread(dAllocateMaskAll);
@@ -59,7 +59,8 @@ morsim__physics *morsim__physics_new(double gravity, unsigned long seed) {
   p->gravity = gravity;
   p->rand_seed = seed;
   p->world = dWorldCreate();
-  p->space = dHashSpaceCreate(0);
+  /* A handful of bodies: testing every pair is cheaper than hashing. */
+  p->space = expected_bodies <= 16 ? dSimpleSpaceCreate(0) : dHashSpaceCreate(0);
   p->contacts = dJointGroupCreate(0);
   dWorldSetGravity(p->world, 0, 0, -gravity);
   dWorldSetERP(p->world, 0.8);
@@ -182,6 +183,9 @@ static void near_cb(void *data, dGeomID g1, dGeomID g2) {
   morsim__physics *p = data;
   dBodyID b1 = dGeomGetBody(g1), b2 = dGeomGetBody(g2);
   if (b1 && b2 && dAreConnectedExcluding(b1, b2, dJointTypeContact)) return;
+  /* Nothing awake on either side (a resting robot on the ground): no
+   * contact can change anything, so skip the narrow phase. */
+  if (!(b1 && dBodyIsEnabled(b1)) && !(b2 && dBodyIsEnabled(b2))) return;
   morsim__body *m1 = dGeomGetData(g1), *m2 = dGeomGetData(g2);
   double f1 = m1 ? m1->friction : GROUND_FRICTION;
   double f2 = m2 ? m2->friction : GROUND_FRICTION;
@@ -310,6 +314,15 @@ void morsim__body_drive(morsim__body *b, const double lin[3], const double ang[3
     b->drive_ang[i] = w[i];
   }
   b->driven = 1;
+}
+
+void morsim__body_hold(morsim__body *b, int keep_vertical) {
+  if (!b->dynamics || b->owner->suspended || !dBodyIsEnabled(b->body)) return;
+  const dReal *v = dBodyGetLinearVel(b->body);
+  /* Unlike drive, this does not wake the body: a robot told to stand still
+   * falls asleep and costs nothing until something touches it. */
+  dBodySetLinearVel(b->body, 0, 0, keep_vertical ? v[2] : 0);
+  dBodySetAngularVel(b->body, 0, 0, 0);
 }
 
 void morsim__body_add_force(morsim__body *b, const double f[3], const double t[3]) {

@@ -28,7 +28,7 @@ typedef struct morsim__body_desc {
 
 /* NULL when out of memory. `gravity` is along -z, m/s^2; `seed` starts the
  * solver's random constraint order (same seed, same steps: same bits). */
-morsim__physics *morsim__physics_new(double gravity, unsigned long seed);
+morsim__physics *morsim__physics_new(double gravity, unsigned long seed, int expected_bodies);
 void morsim__physics_free(morsim__physics *p);
 
 /* Adds a dynamic body whose origin starts at `pose`. */
@@ -55,6 +55,9 @@ void morsim__body_set_velocity(morsim__body *b, const double lin[3], const doubl
  * carry that velocity (a wheeled drive with traction, limited by friction)
  * instead of braking it. Motion actuators use this. */
 void morsim__body_drive(morsim__body *b, const double lin[3], const double ang[3]);
+/* Stops the body's motion (keeping its vertical speed if asked) without
+ * waking it if it sleeps: what a zero speed command does. */
+void morsim__body_hold(morsim__body *b, int keep_vertical);
 /* World-frame force (N) and torque (N m) for the next step only. */
 void morsim__body_add_force(morsim__body *b, const double force[3], const double torque[3]);
 /* Back to the start pose at rest (reset_objects). */

@@ -67,7 +67,7 @@ static void finish(morsim_world *w, morsim__pending *p, int status, const char *
   if (p->obj && p->obj->running == p) p->obj->running = NULL;
   if (!p->orphan && p->conn && w->io.reply) {
     morsim__buf line = MORSIM__BUF_INIT;
-    morsim__answer(&line, p->id, strlen(p->id), status, json, json ? strlen(json) : 0);
+    morsim__answer(&line, p->id, p->id_len, status, json, json ? strlen(json) : 0);
     if (!line.oom) w->io.reply(w->io.ctx, p->conn, line.data, line.len);
     morsim__buf_free(&line);
   }
@@ -94,8 +94,7 @@ static void cancel(morsim_world *w, uint64_t conn, const char *id, size_t id_len
   for (int found = 1; found;) {
     found = 0;
     for (morsim__pending *p = w->pending; p; p = p->next) {
-      if (p->conn == conn && !p->orphan && strlen(p->id) == id_len &&
-          memcmp(p->id, id, id_len) == 0) {
+      if (p->conn == conn && !p->orphan && p->id_len == id_len && memcmp(p->id, id, id_len) == 0) {
         preempt(w, p);
         found = 1;
         break;
@@ -278,6 +277,7 @@ static void call(morsim_world *w, uint64_t conn, const morsim__request *r, morsi
     }
     memcpy(p->id, r->id, r->id_len);
     p->id[r->id_len] = '\0';
+    p->id_len = r->id_len;
     p->conn = conn;
     p->obj = obj;
     p->service = svc;

@@ -17,7 +17,8 @@
 /* An async request in flight. */
 typedef struct morsim__pending {
   uint64_t conn;                /* 0 once its connection has gone */
-  char *id;                     /* the client's id token */
+  char *id;                     /* the client's id token (may hold NULs) */
+  size_t id_len;
   morsim__object *obj;          /* the component running it, or NULL (time.sleep) */
   const morsim__service *service;
   double alarm;                 /* time.sleep: when it fires (time now scale) */

@@ -59,7 +59,9 @@ morsim__object *morsim__world_find(const morsim_world *w, const char *name) {
 }
 
 int morsim__world_build(morsim_world *w) {
-  w->physics = morsim__physics_new(w->gravity, (unsigned long)w->seed);
+  int robots = 0;
+  for (int i = 0; i < w->nobjects; i++) robots += w->objects[i]->type->kind == MORSIM_KIND_ROBOT;
+  w->physics = morsim__physics_new(w->gravity, (unsigned long)w->seed, robots);
   if (!w->physics) return morsim__world_fail(w, MORSIM_ENOMEM, "cannot create the physics scene");
   for (int i = 0; i < w->nobjects; i++) {
     morsim__object *o = w->objects[i];
