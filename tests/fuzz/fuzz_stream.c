@@ -20,6 +20,7 @@
 #include "components/component.h"
 #include "fuzz_common.h"
 #include "net/net.h"
+#include "proto/jsonin.h"
 
 typedef struct lines {
   char **v;
@@ -49,8 +50,11 @@ static void lines_free(lines *l) {
   free(l->len);
 }
 
+/* Keys of the line as the library's own JSON reader sees them (it takes
+ * Python's NaN/Infinity, which cJSON alone refuses). */
 static size_t count_keys(const char *s, size_t n) {
-  cJSON *v = cJSON_ParseWithLengthOpts(s, n, NULL, 0);
+  morsim__json_error jerr;
+  cJSON *v = morsim__json_parse(s, n, &jerr);
   size_t k = 0;
   if (v && cJSON_IsObject(v))
     for (const cJSON *c = v->child; c; c = c->next) k++;
