@@ -17,6 +17,7 @@
 #   BUILD_DIR: an already built morsim build tree (ctest passes its own);
 #   without it, the tree is configured and built in build-deb-prefix/.
 set -euo pipefail
+export LC_ALL=C
 
 here=$(cd "$(dirname "$0")" && pwd)
 src=$(cd "$here/../.." && pwd)
