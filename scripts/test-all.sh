@@ -26,12 +26,20 @@ cmake --build build -j "$JOBS"
 
 if ! skipped asan; then
   stage "AddressSanitizer + UndefinedBehaviorSanitizer"
-  cmake -S . -B build-asan -G Ninja -DCMAKE_BUILD_TYPE=Debug -DMORSIM_SANITIZE=ON \
-    -DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER=clang++
+  # gcc: its sanitizer runtimes are shared libraries that libmorsim.so can
+  # name, so the library links with --no-undefined as in the normal build.
+  cmake -S . -B build-asan -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DMORSIM_SANITIZE=ON \
+    -DMORSIM_BUILD_BENCH=OFF -DCMAKE_C_COMPILER=gcc -DCMAKE_CXX_COMPILER=g++
   cmake --build build-asan -j "$JOBS"
+  export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
   (cd build-asan && ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 \
-     UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
-     ctest --output-on-failure -j 2 --timeout 1200)
+     ctest --output-on-failure -j 2 --timeout 1200 -E '^python\.')
+  # The Python tests load the sanitized library into an uninstrumented
+  # interpreter: the runtimes must be preloaded, and the interpreter's own
+  # allocations are not ours to leak-check.
+  SAN_RT="$(gcc -print-file-name=libasan.so):$(gcc -print-file-name=libubsan.so)"
+  (cd build-asan && LD_PRELOAD="$SAN_RT" ASAN_OPTIONS=detect_leaks=0:abort_on_error=1 \
+     ctest --output-on-failure -j 2 --timeout 1200 -R '^python\.')
 fi
 
 if ! skipped fuzz && [ -x tests/fuzz/run_fuzzers.sh ]; then

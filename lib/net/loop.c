@@ -8,7 +8,10 @@
 #include "net/net.h"
 #include "services/services.h"
 
-#define MAX_CATCH_UP 10   /* real-time pacing: ticks run per timer at most */
+/* Real-time pacing catches up on at most this much simulated time per
+ * timer callback; a longer stall drops its backlog (as MORSE's Best Effort
+ * drops frames) rather than running a burst that would stall I/O. */
+#define MAX_CATCH_UP_S 0.5
 #define QUIT_DRAIN_MS 1000
 
 static void static_closed(uv_handle_t *h) {
@@ -144,8 +147,9 @@ static void on_timer(uv_timer_t *t) {
   if (n->pace_base_ns == 0 || n->pace_scale != w->time_scale) reset_pace(n);
   uint64_t now = uv_hrtime(), step = tick_ns(n);
   uint64_t due = n->pace_base_tick + (now - n->pace_base_ns) / step + 1;
-  int ran = 0;
-  while (w->ticks < due && ran < MAX_CATCH_UP && !w->quit_requested && !gated(n)) {
+  int ran = 0, max_ran = (int)(w->tick_rate * MAX_CATCH_UP_S);
+  if (max_ran < 10) max_ran = 10;
+  while (w->ticks < due && ran < max_ran && !w->quit_requested && !gated(n)) {
     morsim__net_tick(n);
     ran++;
   }
@@ -169,9 +173,10 @@ static void on_wake(uv_async_t *a) {
 }
 
 void morsim__net_drive(morsim__net *n) {
+  /* A stop requested before the loop started still counts: async_stop is
+   * only cleared once a run has honoured it. */
   n->driving = 1;
   n->stop_flag = 0;
-  n->async_stop = 0;
   n->pace_base_ns = 0;
   morsim__net_reschedule(n);
 }
@@ -292,6 +297,7 @@ int morsim_world_run(morsim_world *w) {
   uv_run(n->loop, UV_RUN_DEFAULT);
   n->running = 0;
   n->driving = 0;
+  n->async_stop = 0; /* honoured */
   uv_idle_stop(&n->idle);
   uv_timer_stop(&n->timer);
   return 0;
