@@ -32,7 +32,12 @@ target_include_directories(morsim PUBLIC
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(morsim PRIVATE PkgConfig::LIBUV PkgConfig::ODE PkgConfig::CJSON
                                      double-conversion::double-conversion m)
-target_link_options(morsim PRIVATE -Wl,--no-undefined -Wl,--as-needed)
+target_link_options(morsim PRIVATE -Wl,--as-needed)
+# Every symbol resolved at link time, except in sanitized builds: clang puts
+# its sanitizer runtime into the executable, not into shared objects.
+if(NOT MORSIM_SANITIZE)
+  target_link_options(morsim PRIVATE -Wl,--no-undefined)
+endif()
 
 add_library(morsim_static STATIC $<TARGET_OBJECTS:morsim_objects>)
 target_link_libraries(morsim_static PUBLIC morsim_objects m)
