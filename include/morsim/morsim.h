@@ -194,8 +194,9 @@ MORSIM_EXTERN int morsim_object_set_pose(morsim_world *w, const char *name,
 
 /* Sets a property (a MORSE builder `properties(**kw)` entry, by its Blender
  * name, e.g. "ControlType") from JSON text (`1.5`, `true`, `"Position"`).
- * Robots also take "mass" and "friction". An unknown name gives
- * MORSIM_ENOPROP, a value of the wrong type MORSIM_EINVAL. Before start. */
+ * Robots take "mass" (1e-3 to 1e6 kg) and "friction" (0 to 1000). An
+ * unknown name gives MORSIM_ENOPROP, a value of the wrong type
+ * MORSIM_EINVAL, a number out of range MORSIM_ERANGE. Before start. */
 MORSIM_EXTERN int morsim_object_set_property(morsim_world *w, const char *name,
                                              const char *prop, const char *json_value);
 

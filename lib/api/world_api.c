@@ -293,12 +293,19 @@ int morsim_object_set_property(morsim_world *w, const char *name, const char *pr
 
 /* Robots keep their body settings until start builds the body. */
 int morsim__robot_set_property(morsim_world *w, morsim__object *o, const char *prop, const cJSON *v) {
-  if (strcmp(prop, "mass") == 0 || strcmp(prop, "friction") == 0) {
-    if (!cJSON_IsNumber(v) || !(v->valuedouble >= 0) || !isfinite(v->valuedouble) ||
-        (prop[0] == 'm' && v->valuedouble == 0))
-      return morsim__world_fail(w, MORSIM_EINVAL, "%s of %s must be a %s number", prop, o->name,
-                                prop[0] == 'm' ? "positive" : "non-negative");
-    if (prop[0] == 'm') o->body_mass = v->valuedouble;
+  /* Physical ranges: ODE aborts the process on masses it cannot invert
+   * (5e-324 and 1e300 kg were enough). */
+  static const struct {
+    const char *name;
+    double min, max;
+  } ranges[] = {{"mass", 1e-3, 1e6}, {"friction", 0.0, 1e3}};
+  for (size_t i = 0; i < sizeof ranges / sizeof ranges[0]; i++) {
+    if (strcmp(prop, ranges[i].name) != 0) continue;
+    if (!cJSON_IsNumber(v) || !(v->valuedouble >= ranges[i].min && v->valuedouble <= ranges[i].max))
+      return morsim__world_fail(w, cJSON_IsNumber(v) ? MORSIM_ERANGE : MORSIM_EINVAL,
+                                "%s of %s must be a number from %g to %g", prop, o->name,
+                                ranges[i].min, ranges[i].max);
+    if (i == 0) o->body_mass = v->valuedouble;
     else o->body_friction = v->valuedouble;
     return 0;
   }

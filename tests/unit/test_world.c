@@ -286,10 +286,13 @@ START_TEST(test_object_configuration_errors) {
              MORSIM_EPARSE, "ControlType");
   ck_assert_int_eq(morsim_object_set_property(w, "robot.motion", "ControlType", "\"Position\""), 0);
   CALL_FAILS(morsim_object_set_property(w, "nope", "mass", "1"), MORSIM_ENOENT, "nope");
-  CALL_FAILS(morsim_object_set_property(w, "robot", "mass", "0"), MORSIM_EINVAL, "mass");
-  CALL_FAILS(morsim_object_set_property(w, "robot", "mass", "-3"), MORSIM_EINVAL, "mass");
+  CALL_FAILS(morsim_object_set_property(w, "robot", "mass", "0"), MORSIM_ERANGE, "mass");
+  CALL_FAILS(morsim_object_set_property(w, "robot", "mass", "-3"), MORSIM_ERANGE, "mass");
+  /* masses ODE cannot invert abort the process: refused */
+  CALL_FAILS(morsim_object_set_property(w, "robot", "mass", "5e-324"), MORSIM_ERANGE, "mass");
+  CALL_FAILS(morsim_object_set_property(w, "robot", "mass", "1e300"), MORSIM_ERANGE, "mass");
   CALL_FAILS(morsim_object_set_property(w, "robot", "mass", "\"heavy\""), MORSIM_EINVAL, "mass");
-  CALL_FAILS(morsim_object_set_property(w, "robot", "friction", "-0.1"), MORSIM_EINVAL, "friction");
+  CALL_FAILS(morsim_object_set_property(w, "robot", "friction", "-0.1"), MORSIM_ERANGE, "friction");
   CALL_FAILS(morsim_object_set_property(w, "robot", "colour", "1"), MORSIM_ENOPROP, "colour");
   ck_assert_int_eq(morsim_object_set_property(w, "robot", "mass", "30"), 0);
   ck_assert_int_eq(morsim_object_set_property(w, "robot", "friction", "0"), 0);
