@@ -137,11 +137,11 @@ MORSIM_EXTERN const char *morsim_world_errmsg(const morsim_world *w);
 
 /* Configuration; allowed before morsim_world_start() unless noted. */
 
-/* Ticks per simulated second, (0, 10000]. Default 60. */
+/* Ticks per simulated second, [0.1, 10000]. Default 60. */
 MORSIM_EXTERN int morsim_world_set_tick_rate(morsim_world *w, double hz);
 /* A morsim_time_strategy. Allowed at any time. */
 MORSIM_EXTERN int morsim_world_set_time_strategy(morsim_world *w, int strategy);
-/* Simulated seconds per real second when pacing to real time, (0, 1000].
+/* Simulated seconds per real second when pacing to real time, [0.001, 1000].
  * Allowed at any time (the `time set_time_scale` service calls it). */
 MORSIM_EXTERN int morsim_world_set_time_scale(morsim_world *w, double scale);
 /* The address every port binds to. Default "127.0.0.1"; any other address

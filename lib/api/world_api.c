@@ -62,8 +62,8 @@ const char *morsim_world_errmsg(const morsim_world *w) {
 
 int morsim_world_set_tick_rate(morsim_world *w, double hz) {
   CHECK_CONFIG(w);
-  if (!(hz > 0 && hz <= 10000))
-    return morsim__world_fail(w, MORSIM_ERANGE, "tick rate must be in (0, 10000] Hz, not %g", hz);
+  if (!(hz >= 0.1 && hz <= 10000))
+    return morsim__world_fail(w, MORSIM_ERANGE, "tick rate must be in [0.1, 10000] Hz, not %g", hz);
   w->tick_rate = hz;
   return 0;
 }
@@ -79,8 +79,8 @@ int morsim_world_set_time_strategy(morsim_world *w, int strategy) {
 
 int morsim_world_set_time_scale(morsim_world *w, double scale) {
   CHECK_WORLD(w);
-  if (!(scale > 0 && scale <= 1000))
-    return morsim__world_fail(w, MORSIM_ERANGE, "time scale must be in (0, 1000], not %g", scale);
+  if (!(scale >= 0.001 && scale <= 1000))
+    return morsim__world_fail(w, MORSIM_ERANGE, "time scale must be in [0.001, 1000], not %g", scale);
   w->time_scale = scale;
   if (w->net) morsim__net_reschedule(w->net);
   return 0;
