@@ -762,15 +762,30 @@ def test_sync_client_that_vanishes(start_server, how):
 # ------------------------------------------------------ access control
 
 def _library_env(lib):
-    """LD_PRELOAD for a sanitized libmorsim loaded by a plain python."""
+    """The environment for a plain python that loads `lib`: a sanitized
+    libmorsim needs its ASan runtime preloaded, whether it names the shared
+    runtime (gcc, or clang with -shared-libsan) or leaves the symbols to the
+    executable (clang's default static runtime)."""
     env = dict(os.environ)
-    try:
-        out = subprocess.run(["ldd", lib], capture_output=True, text=True, timeout=10).stdout
-    except (OSError, subprocess.SubprocessError):
-        return env
-    m = re.search(r"(\S*(libclang_rt\.asan-x86_64\.so|libasan\.so\.\d+))\s+=>\s+(\S+)", out)
+
+    def run(*cmd):
+        try:
+            return subprocess.run(cmd, capture_output=True, text=True, timeout=10).stdout
+        except (OSError, subprocess.SubprocessError):
+            return ""
+
+    rt = None
+    m = re.search(r"(libclang_rt\.asan-x86_64\.so|libasan\.so\.\d+)\s+=>\s+(\S+)", run("ldd", lib))
     if m:
-        env["LD_PRELOAD"] = m.group(3)
+        rt = m.group(2)
+    elif re.search(r"\bU __asan_init\b", run("nm", "-D", "--undefined-only", lib)):
+        for cc, name in (("clang", "libclang_rt.asan-x86_64.so"), ("gcc", "libasan.so")):
+            path = run(cc, f"-print-file-name={name}").strip()
+            if os.path.isabs(path) and os.path.exists(path):
+                rt = path
+                break
+    if rt:
+        env["LD_PRELOAD"] = rt
         env["ASAN_OPTIONS"] = env.get("ASAN_OPTIONS", "") + ":detect_leaks=0"
     return env
 
