@@ -62,4 +62,10 @@ add_executable(numfmt_filter ${CMAKE_CURRENT_SOURCE_DIR}/tools/numfmt_filter.c)
 target_compile_options(numfmt_filter PRIVATE ${MORSIM_WARNINGS})
 target_compile_definitions(numfmt_filter PRIVATE _GNU_SOURCE)
 target_link_libraries(numfmt_filter PRIVATE morsim_static)
+# cmake --install into a temporary prefix, then the downstream example built
+# against it with find_package(morsim) and with pkg-config.
+add_test(NAME packaging.install_prefix
+         COMMAND ${PROJECT_SOURCE_DIR}/tests/packaging/test_install_prefix.sh ${PROJECT_BINARY_DIR})
+set_tests_properties(packaging.install_prefix PROPERTIES TIMEOUT 600 LABELS packaging)
+
 add_subdirectory(fuzz)
