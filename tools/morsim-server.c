@@ -34,6 +34,7 @@ static void usage(FILE *f) {
           "  --tick-rate HZ      ticks per simulated second (default 60)\n"
           "  --time-sync[=PORT]  enable the time-sync port (default 6000)\n"
           "  --relative-time     `time now` starts at 0 instead of the Unix time\n"
+          "  --max-connections N refuse connections beyond N across all ports (default 4096)\n"
           "  --log-level LEVEL   error, warning, info (default) or debug\n"
           "  --help              show this help\n"
           "  --version           show the version\n");
@@ -110,14 +111,16 @@ static int default_scene(morsim_world *w) {
 }
 
 int main(int argc, char **argv) {
-  enum { O_PORT = 1000, O_BIND, O_FAST, O_SCALE, O_RATE, O_SYNC, O_REL, O_LOG, O_SCENE, O_HELP, O_VERSION };
+  enum { O_PORT = 1000, O_BIND, O_FAST, O_SCALE, O_RATE, O_SYNC, O_REL, O_LOG, O_SCENE, O_HELP, O_VERSION,
+         O_MAXCONN };
   static const struct option opts[] = {
       {"port", required_argument, 0, O_PORT},        {"bind", required_argument, 0, O_BIND},
       {"fast", no_argument, 0, O_FAST},              {"time-scale", required_argument, 0, O_SCALE},
       {"tick-rate", required_argument, 0, O_RATE},   {"time-sync", optional_argument, 0, O_SYNC},
       {"relative-time", no_argument, 0, O_REL},      {"log-level", required_argument, 0, O_LOG},
       {"scene", required_argument, 0, O_SCENE},      {"help", no_argument, 0, O_HELP},
-      {"version", no_argument, 0, O_VERSION},        {0, 0, 0, 0}};
+      {"version", no_argument, 0, O_VERSION},        {"max-connections", required_argument, 0, O_MAXCONN},
+      {0, 0, 0, 0}};
   morsim_world *w = NULL;
   int rc = morsim_world_new(&w);
   if (rc < 0) return fail(NULL, rc, "cannot create a world");
@@ -151,6 +154,11 @@ int main(int argc, char **argv) {
         break;
       case O_REL:
         morsim_world_set_relative_time(w, 1);
+        break;
+      case O_MAXCONN:
+        if (!parse_double(optarg, &v) || v != (double)(long)v || v < 1 || v > 1e6 ||
+            (rc = morsim_world_set_max_connections(w, (int)v)) < 0)
+          return fail(w, rc ? rc : MORSIM_EINVAL, "--max-connections");
         break;
       case O_LOG: {
         static const char *const names[] = {"error", "warning", "info", "debug"};
