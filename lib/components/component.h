@@ -179,6 +179,9 @@ void morsim__object_apply_defaults(morsim__object *o);
 int morsim__object_set_property(morsim__object *o, const char *prop, const struct cJSON *value,
                                 morsim__buf *err);
 const morsim__field *morsim__object_find_property(const morsim__object *o, const char *name);
+/* The Python type name of a field type ("float", "int", "bool", "string",
+ * "list", "dict"), as get_properties reports it and messages use it. */
+const char *morsim__ftype_name(morsim__ftype t);
 /* Writes a field's or property's value as JSON. */
 void morsim__field_write(morsim__jw *jw, const morsim__field *f, const void *state);
 

@@ -123,7 +123,7 @@ static int take(void *state, const morsim__field *f, const cJSON *v) {
   return 0;
 }
 
-static const char *ftype_word(morsim__ftype t) {
+const char *morsim__ftype_name(morsim__ftype t) {
   switch (t) {
     case MORSIM__F_DOUBLE:
       return "float";
@@ -134,11 +134,10 @@ static const char *ftype_word(morsim__ftype t) {
     case MORSIM__F_STRING:
       return "string";
     case MORSIM__F_VEC3:
-      return "list of 3 numbers";
+      return "list";
     case MORSIM__F_EULER:
-      return "{\"yaw\",\"pitch\",\"roll\"} object";
     case MORSIM__F_QUAT:
-      return "{\"x\",\"y\",\"z\",\"w\"} object";
+      return "dict";
   }
   return "?";
 }
@@ -152,7 +151,7 @@ int morsim__object_set_property(morsim__object *o, const char *prop, const cJSON
   }
   if (!take(o->state, f, value)) {
     morsim__buf_printf(err, "Property %s of %s must be a %s, not %s", prop, o->name,
-                       ftype_word(f->type), morsim__json_type_name(value));
+                       morsim__ftype_name(f->type), morsim__json_type_name(value));
     return MORSIM_EINVAL;
   }
   return 0;
@@ -234,7 +233,7 @@ int morsim__object_merge(morsim__object *o, const char *line, size_t len, morsim
       taken++;
     } else {
       if (err->len) morsim__buf_puts(err, "; ");
-      morsim__buf_printf(err, "'%s' must be a %s, not %s (ignored)", f->name, ftype_word(f->type),
+      morsim__buf_printf(err, "'%s' must be a %s, not %s (ignored)", f->name, morsim__ftype_name(f->type),
                          morsim__json_type_name(item));
     }
   }

@@ -45,13 +45,18 @@ static void set_status(waypoint_state *s, const char *status) {
   snprintf(s->status, sizeof s->status, "%s", status);
 }
 
-static int waypoint_init(morsim__object *self, morsim__ctx *ctx) {
-  waypoint_state *s = MORSIM__STATE(self, waypoint_state);
+/* The goal becomes where the actuator is now. */
+static void goal_here(morsim__object *self, waypoint_state *s) {
   morsim__xform t;
   morsim__object_world_xform(self, &t);
   s->x = t.p[0];
   s->y = t.p[1];
   s->z = t.p[2];
+}
+
+static int waypoint_init(morsim__object *self, morsim__ctx *ctx) {
+  waypoint_state *s = MORSIM__STATE(self, waypoint_state);
+  goal_here(self, s);
   s->speed = s->speed_default;
   s->last_goal[0] = s->x;
   s->last_goal[1] = s->y;
@@ -117,11 +122,7 @@ static void waypoint_tick(morsim__object *self, morsim__ctx *ctx) {
 
 static void waypoint_interrupt(morsim__object *self, morsim__ctx *ctx) {
   waypoint_state *s = MORSIM__STATE(self, waypoint_state);
-  morsim__xform t;
-  morsim__object_world_xform(self, &t);
-  s->x = t.p[0];
-  s->y = t.p[1];
-  s->z = t.p[2];
+  goal_here(self, s);
   s->speed = 0.0;
 }
 

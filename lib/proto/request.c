@@ -53,63 +53,52 @@ void morsim__reqparser_compact(morsim__reqparser *p) {
   p->start = 0;
 }
 
-int morsim__reqparser_next(morsim__reqparser *p, morsim__request *out) {
-  if (p->max_line == 0) return 0; /* poisoned by an oversized line */
-  if (!p->data) return 0;         /* nothing fed yet */
+/* Takes the next complete line off the buffer: 1 with the line, 0 when it
+ * is not complete yet, -1 when it is (or is growing) past the limit, with
+ * `line`/`len` then giving its first bytes (at most 256), and the parser
+ * poisoned. */
+static int take_line(morsim__reqparser *p, const char **line, size_t *len) {
   const char *base = p->data + p->start;
   size_t avail = p->len - p->start;
   const char *nl = avail > p->scanned ? memchr(base + p->scanned, '\n', avail - p->scanned) : NULL;
-  if (!nl) {
-    p->scanned = avail;
-    if (avail > p->max_line) {
-      /* Answer with whatever id the line started with, then refuse it. */
-      morsim__request_parse_line(base, avail < 256 ? avail : 256, out);
-      out->kind = MORSIM__REQ_TOO_LONG;
-      out->error = "Malformed request! line longer than 65536 bytes without a newline; closing";
-      p->max_line = 0;
-      return 1;
-    }
-    return 0;
+  size_t n = nl ? (size_t)(nl - base) : avail;
+  if (!nl) p->scanned = avail;
+  if (n > p->max_line) {
+    /* Refused before the newline arrives (Redis's inline-buffer rule). */
+    p->max_line = 0;
+    *line = base;
+    *len = n < 256 ? n : 256;
+    return -1;
   }
-  size_t line_len = (size_t)(nl - base);
-  p->start += line_len + 1;
+  if (!nl) return 0;
+  p->start += n + 1;
   p->scanned = 0;
-  if (line_len > p->max_line) {
-    morsim__request_parse_line(base, line_len < 256 ? line_len : 256, out);
+  *line = base;
+  *len = n;
+  return 1;
+}
+
+int morsim__reqparser_next(morsim__reqparser *p, morsim__request *out) {
+  if (p->max_line == 0 || !p->data) return 0; /* poisoned, or nothing fed yet */
+  const char *line;
+  size_t len;
+  int r = take_line(p, &line, &len);
+  if (r == 0) return 0;
+  morsim__request_parse_line(line, len, out);
+  if (r < 0) {
+    /* Answer with whatever id the line started with, then close. */
     out->kind = MORSIM__REQ_TOO_LONG;
     out->error = "Malformed request! line longer than 65536 bytes; closing";
-    p->max_line = 0;
-    return 1;
   }
-  morsim__request_parse_line(base, line_len, out);
   return 1;
 }
 
 int morsim__reqparser_next_line(morsim__reqparser *p, const char **line, size_t *len) {
   if (p->max_line == 0) return -1;
   if (!p->data) return 0;
-  const char *base = p->data + p->start;
-  size_t avail = p->len - p->start;
-  const char *nl = avail > p->scanned ? memchr(base + p->scanned, '\n', avail - p->scanned) : NULL;
-  if (!nl) {
-    p->scanned = avail;
-    if (avail > p->max_line) {
-      p->max_line = 0;
-      return -1;
-    }
-    return 0;
-  }
-  size_t n = (size_t)(nl - base);
-  p->start += n + 1;
-  p->scanned = 0;
-  if (n > p->max_line) {
-    p->max_line = 0;
-    return -1;
-  }
-  if (n && base[n - 1] == '\r') n--;
-  *line = base;
-  *len = n;
-  return 1;
+  int r = take_line(p, line, len);
+  if (r == 1 && *len && (*line)[*len - 1] == '\r') (*len)--;
+  return r;
 }
 
 /* Advances over one whitespace-delimited token; returns its end. */

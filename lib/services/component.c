@@ -3,21 +3,6 @@
 
 #include "services/services.h"
 
-static const char *prop_type_word(morsim__ftype t) {
-  switch (t) {
-    case MORSIM__F_DOUBLE:
-      return "float";
-    case MORSIM__F_INT:
-      return "int";
-    case MORSIM__F_BOOL:
-      return "bool";
-    case MORSIM__F_STRING:
-      return "string";
-    default:
-      return "list";
-  }
-}
-
 static morsim__call_status get_properties(morsim__call *c, morsim__object *o, const morsim__arg *a) {
   morsim__jw *jw = &c->result;
   morsim__jw_object_begin(jw);
@@ -28,7 +13,7 @@ static morsim__call_status get_properties(morsim__call *c, morsim__object *o, co
     morsim__jw_key(jw, f->name);
     morsim__jw_array_begin(jw);
     morsim__field_write(jw, f, o->state);
-    morsim__jw_string(jw, prop_type_word(f->type));
+    morsim__jw_string(jw, morsim__ftype_name(f->type));
     morsim__jw_string(jw, f->doc ? f->doc : "");
     morsim__jw_string(jw, f->attr ? f->attr : f->name);
     morsim__jw_array_end(jw);
