@@ -56,7 +56,7 @@ static int parse_double(const char *s, double *out) {
 /* A port number: an integer from 0 to 65535 (checked before any cast). */
 static int parse_port(const char *s, int *out) {
   double v;
-  if (!parse_double(s, &v) || v != (double)(long)v || v < 0 || v > 65535) return 0;
+  if (!parse_double(s, &v) || !(v >= 0 && v <= 65535) || v != (double)(long)v) return 0;
   *out = (int)v;
   return 1;
 }
@@ -156,7 +156,7 @@ int main(int argc, char **argv) {
         morsim_world_set_relative_time(w, 1);
         break;
       case O_MAXCONN:
-        if (!parse_double(optarg, &v) || v != (double)(long)v || v < 1 || v > 1e6 ||
+        if (!parse_double(optarg, &v) || !(v >= 1 && v <= 1e6) || v != (double)(long)v ||
             (rc = morsim_world_set_max_connections(w, (int)v)) < 0)
           return fail(w, rc ? rc : MORSIM_EINVAL, "--max-connections");
         break;

@@ -163,8 +163,10 @@ int morsim_world_set_log_callback(morsim_world *w, morsim_log_fn fn, void *userd
 
 /* -------------------------------------------------------------- scene */
 
+/* Names travel in requests and JSON: printable, no spaces, valid UTF-8. */
 static int valid_segment(const char *s, size_t len) {
-  if (len == 0) return 0;
+  size_t bad;
+  if (len == 0 || !morsim__utf8_valid(s, len, &bad)) return 0;
   for (size_t i = 0; i < len; i++) {
     unsigned char c = (unsigned char)s[i];
     if (c <= ' ' || c == 0x7f) return 0;
@@ -210,7 +212,7 @@ int morsim_robot_add(morsim_world *w, const char *type, const char *name) {
   if (t->kind != MORSIM_KIND_ROBOT)
     return morsim__world_fail(w, MORSIM_ETYPE, "'%s' is not a robot type", type);
   if (!valid_segment(name, strlen(name)) || strchr(name, '.'))
-    return morsim__world_fail(w, MORSIM_ENAME, "Invalid robot name: '%s'. Dots and spaces are not allowed.", name);
+    return morsim__world_fail(w, MORSIM_ENAME, "Invalid robot name: '%s'. Dots, spaces and invalid UTF-8 are not allowed.", name);
   if (morsim__world_find(w, name) || !strcmp(name, "simulation") || !strcmp(name, "time") ||
       !strcmp(name, "communication"))
     return morsim__world_fail(w, MORSIM_EEXIST, "the name '%s' is already in use", name);
