@@ -108,18 +108,27 @@ static int load_properties(loader *L, const cJSON *obj, const char *name) {
   return 0;
 }
 
+/* The common head of a robot or component entry: an object with a name,
+ * a type and only the allowed keys. `what` names it in messages. */
+static int entry_head(loader *L, const cJSON *e, const char *what, const char *const *keys,
+                      const char **name, const char **type) {
+  if (!cJSON_IsObject(e)) return bad(L, "a %s must be an object", what);
+  int rc;
+  *name = get_string(L, e, "name", &rc);
+  TRY(rc);
+  *type = get_string(L, e, "type", &rc);
+  TRY(rc);
+  if (!*name || !*type) return bad(L, "a %s needs a name and a type", what);
+  snprintf(L->where, sizeof L->where, "%s %s", what, *name);
+  return only_keys(L, e, keys);
+}
+
 static int load_component(loader *L, const cJSON *c) {
   static const char *const keys[] = {"name", "type", "pose", "translate", "rotate", "frequency",
                                      "level", "properties", "stream", "services", NULL};
-  if (!cJSON_IsObject(c)) return bad(L, "a component must be an %s", "object");
+  const char *name, *type;
   int rc;
-  const char *name = get_string(L, c, "name", &rc);
-  TRY(rc);
-  const char *type = get_string(L, c, "type", &rc);
-  TRY(rc);
-  if (!name || !type) return bad(L, "a component needs '%s'", "name and type");
-  snprintf(L->where, sizeof L->where, "component %s", name);
-  TRY(only_keys(L, c, keys));
+  TRY(entry_head(L, c, "component", keys, &name, &type));
   TRY(morsim_component_add(L->w, type, name));
   TRY(load_pose(L, c, name, 0.0));
   double f;
@@ -150,15 +159,8 @@ static int load_component(loader *L, const cJSON *c) {
 static int load_robot(loader *L, const cJSON *r) {
   static const char *const keys[] = {"name", "type", "pose", "translate", "rotate", "properties",
                                      "services", "components", NULL};
-  if (!cJSON_IsObject(r)) return bad(L, "a robot must be an %s", "object");
-  int rc;
-  const char *name = get_string(L, r, "name", &rc);
-  TRY(rc);
-  const char *type = get_string(L, r, "type", &rc);
-  TRY(rc);
-  if (!name || !type) return bad(L, "a robot needs '%s'", "name and type");
-  snprintf(L->where, sizeof L->where, "robot %s", name);
-  TRY(only_keys(L, r, keys));
+  const char *name, *type;
+  TRY(entry_head(L, r, "robot", keys, &name, &type));
   TRY(morsim_robot_add(L->w, type, name));
   morsim__object *o = morsim__world_find(L->w, name);
   TRY(load_pose(L, r, name, o->type->robot->rest_z));
