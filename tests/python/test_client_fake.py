@@ -185,7 +185,8 @@ def test_quit_closes(fake):
     m = mc.Morse("127.0.0.1", fake.port)
     m.quit()
     assert not m.is_up()
-    assert fake.stopped.is_set()
+    # the fake answers first and stops afterwards, on its own thread
+    assert fake.stopped.wait(timeout=10)
 
 
 def test_connection_refused_is_immediate():
