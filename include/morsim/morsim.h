@@ -98,14 +98,23 @@ typedef struct morsim_pose {
 
 /* How simulated time relates to wall-clock time (MORSE reference §3.4).
  * Every tick advances simulated time by exactly 1/tick_rate; the strategy
- * only decides how ticks are paced. */
+ * only decides how ticks are paced. When a world cannot keep its pace it
+ * runs as fast as it can, still serving every socket between ticks, and
+ * logs one warning when the real-time factor drops below 0.9 of the time
+ * scale and one when it recovers (`time statistics` reports it). */
 typedef enum {
-  /* Ticks paced to real time (times the time scale). MORSE's "Best Effort",
-   * the default. */
+  /* Ticks paced to wall time times the time scale; after a stall, up to
+   * 0.5 s of missed ticks are caught up, the rest dropped. MORSE's "Best
+   * Effort", the default. */
   MORSIM_TIME_REALTIME = 0,
-  /* Ticks as fast as possible ("fast mode"). MORSE's "Fixed Simulation
-   * Step". */
-  MORSIM_TIME_FAST = 1
+  /* MORSE's "Fixed Simulation Step" ("fast mode"): each tick advances
+   * exactly 1/tick_rate, paced to wall time times the time scale as MORSE
+   * was (Blender capped its frame rate), never catching up in bursts. */
+  MORSIM_TIME_FAST = 1,
+  /* Fixed steps as fast as the CPU allows, with no pacing: an explicit
+   * choice for batch runs and benchmarks (not a MORSE mode; `time mode`
+   * answers "Fixed Simulation Step"). */
+  MORSIM_TIME_UNTHROTTLED = 2
 } morsim_time_strategy;
 
 typedef enum {
@@ -170,6 +179,13 @@ MORSIM_EXTERN int morsim_world_set_seed(morsim_world *w, uint64_t seed);
  * (further ones are refused with a log line). Default 4096. */
 MORSIM_EXTERN int morsim_world_set_max_connections(morsim_world *w, int max);
 
+/* The most bytes a world holds for all its connections together: queued
+ * output (answers, sync acknowledgements) and partial input (an unfinished
+ * request or stream line). Beyond it the biggest holders are dropped, with
+ * a FAILED line where the protocol has one and a log line always.
+ * Default MORSIM_DEFAULT_MEMORY_BUDGET; at least 1 MiB. Before start. */
+#define MORSIM_DEFAULT_MEMORY_BUDGET ((size_t)256 << 20)
+MORSIM_EXTERN int morsim_world_set_memory_budget(morsim_world *w, size_t bytes);
 /* Log level (morsim_log_level) and sink. The default sink writes
  * "[morsim][LEVEL] message" lines to stderr. fn == NULL restores it. */
 MORSIM_EXTERN int morsim_world_set_log_level(morsim_world *w, int level);

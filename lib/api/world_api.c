@@ -36,6 +36,7 @@ int morsim_world_new(morsim_world **out) {
   strcpy(w->environment, "empty");
   w->gravity = 9.81;
   w->max_connections = 4096;
+  w->memory_budget = MORSIM_DEFAULT_MEMORY_BUDGET;
   w->log_level = MORSIM_LOG_INFO;
   *out = w;
   return 0;
@@ -70,7 +71,8 @@ int morsim_world_set_tick_rate(morsim_world *w, double hz) {
 
 int morsim_world_set_time_strategy(morsim_world *w, int strategy) {
   CHECK_WORLD(w);
-  if (strategy != MORSIM_TIME_REALTIME && strategy != MORSIM_TIME_FAST)
+  if (strategy != MORSIM_TIME_REALTIME && strategy != MORSIM_TIME_FAST &&
+      strategy != MORSIM_TIME_UNTHROTTLED)
     return morsim__world_fail(w, MORSIM_EINVAL, "unknown time strategy %d", strategy);
   w->time_strategy = strategy;
   if (w->net) morsim__net_reschedule(w->net);
@@ -136,6 +138,15 @@ int morsim_world_set_gravity(morsim_world *w, double g) {
 int morsim_world_set_seed(morsim_world *w, uint64_t seed) {
   CHECK_CONFIG(w);
   w->seed = seed;
+  return 0;
+}
+
+int morsim_world_set_memory_budget(morsim_world *w, size_t bytes) {
+  CHECK_CONFIG(w);
+  if (bytes < ((size_t)1 << 20))
+    return morsim__world_fail(w, MORSIM_ERANGE, "the memory budget must be at least 1 MiB, not %zu bytes",
+                              bytes);
+  w->memory_budget = bytes;
   return 0;
 }
 

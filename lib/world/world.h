@@ -48,6 +48,7 @@ struct morsim_world {
   char environment[128];
   double gravity;
   int max_connections;
+  size_t memory_budget;  /* bytes of queued output + partial input, all connections */
   uint64_t seed;
   int log_level;
   morsim_log_fn log_fn;

@@ -82,6 +82,7 @@ PROTOTYPES = {
     "morsim_world_set_gravity": (_i, [_w, _d], "err"),
     "morsim_world_set_seed": (_i, [_w, ctypes.c_uint64], "err"),
     "morsim_world_set_max_connections": (_i, [_w, _i], "err"),
+    "morsim_world_set_memory_budget": (_i, [_w, _z], "err"),
     "morsim_world_set_log_level": (_i, [_w, _i], "err"),
     "morsim_world_set_log_callback": (_i, [_w, LOG_FN, ctypes.c_void_p], "err"),
     # robots, components
