@@ -19,9 +19,11 @@ typedef struct morsim__json_error {
 /* Parses one complete JSON document from `text`: only space, \t, \n and \r
  * between tokens, no raw control characters or \u0000 in strings, nothing
  * but whitespace after the value. Python's extensions NaN, Infinity and
- * -Infinity are accepted (as null, +inf and -inf) so that lines MORSE
- * itself wrote parse. Returns the tree (free it with cJSON_Delete) or NULL
- * with `err` filled in. */
+ * -Infinity are accepted wherever json.loads accepts them (as numbers: NaN,
+ * +inf and -inf), so that lines MORSE itself wrote parse; whoever needs a
+ * finite number checks isfinite(). A key repeated in an object keeps its
+ * first place and its last value, as in a Python dict. Returns the tree
+ * (free it with cJSON_Delete) or NULL with `err` filled in. */
 struct cJSON *morsim__json_parse(const char *text, size_t len, morsim__json_error *err);
 
 /* Appends " line L column C (char N)" for a byte offset, counting

@@ -283,6 +283,19 @@ def test_bad_inputs_in_one_burst_are_all_answered_in_order(shared):
     assert wrong == [], "wrong answers (sent, answer): %r" % wrong
 
 
+def test_nan_parameter_is_refused_as_infinity_is(conn):
+    """json.loads reads NaN, as MORSE did: a NaN where a finite number is
+    needed is the type error that Infinity gets, not a syntax error."""
+    inf = conn.call("n1", "robot.motion", "set_speed", "[Infinity, 0]")
+    nan = conn.call("n1", "robot.motion", "set_speed", "[NaN, 0]")
+    assert inf.startswith("n1 FAILED " + TYPE.format("set_speed")), inf
+    assert nan == inf, nan
+    assert "(out of range)" in nan, nan
+    nan = conn.call("n2", "simulation", "set_object_position", '["robot", [0, 0, NaN]]')
+    assert nan.startswith("n2 FAILED " + TYPE.format("set_object_position")), nan
+    assert_alive_and_ticking(conn)
+
+
 def test_oversized_line_fails_and_closes_only_that_connection(shared):
     """A line over 64 KiB: FAILED, then that connection closes; another
     client keeps being answered (Redis's inline limit, conventions.md)."""

@@ -260,6 +260,36 @@ def test_partial_command_merges_into_the_previous_one(start_server):
     assert abs(dist - 2.0) < 0.1, dist  # v stayed 2
 
 
+def test_nan_in_a_command_is_refused_like_infinity_and_the_rest_taken(start_server):
+    """`{"v": 1, "w": NaN}`: json.loads reads it (MORSE did), w is refused
+    as a non-finite number exactly as Infinity is, and v is taken. A
+    repeated key takes its last value, as in a Python dict."""
+    srv, sync, svc = lockstep_world(start_server)
+    writer = srv.stream("robot.motion")
+    for bad in ("NaN", "Infinity"):
+        writer.send('{"v": 0.0, "w": 0.0}\n')
+        settle()
+        sync.step(30)  # at rest
+        p0 = pose(svc)
+        writer.send('{"v": 1.0, "w": %s}\n' % bad)
+        settle()
+        sync.step(RATE)
+        p1 = pose(svc)
+        assert abs(p1["x"] - p0["x"] - 1.0) < 0.05, (bad, p0, p1)  # v = 1 taken
+        assert abs(p1["yaw"] - p0["yaw"]) < 0.01, (bad, p0, p1)  # w stayed 0
+        srv.wait_log(r"robot\.motion: stream message: 'w' must be")
+    # {"v": 1.0, "v": "x"} is {"v": "x"}: refused, so v stays 0
+    writer.send('{"v": 0.0, "w": 0.0}\n')
+    settle()
+    sync.step(30)
+    p0 = pose(svc)
+    writer.send('{"v": 1.0, "v": "x"}\n')
+    settle()
+    sync.step(RATE)
+    p1 = pose(svc)
+    assert abs(p1["x"] - p0["x"]) < 0.02, (p0, p1)
+
+
 # ------------------------------------------------------------ slow readers
 
 def kernel_send_buffer_max():

@@ -10,6 +10,7 @@
 #include <string.h>
 
 #include "core/buf.h"
+#include "proto/jsonin.h"
 #include "proto/params.h"
 #include "unit_support.h"
 
@@ -499,6 +500,157 @@ START_TEST(test_free_is_idempotent) {
 }
 END_TEST
 
+/* ------------------------------------------------------------ jsonin */
+
+/* json.loads's result through the library's reader, or NULL with `jerr`. */
+static morsim__json_error jerr;
+static cJSON *json(const char *text) { return morsim__json_parse(text, strlen(text), &jerr); }
+
+static int is_nan(const cJSON *v) { return cJSON_IsNumber(v) && isnan(v->valuedouble); }
+
+START_TEST(test_nan_accepted_where_python_accepts_it) {
+  /* json.loads('NaN') is float('nan'), anywhere a value may stand */
+  cJSON *v = json("NaN");
+  ck_assert_msg(v != NULL, "NaN refused: %s at %zu", jerr.what, jerr.offset);
+  ck_assert(is_nan(v));
+  cJSON_Delete(v);
+  v = json("{\"v\": 1, \"w\": NaN}");
+  ck_assert_msg(v != NULL, "refused: %s at %zu", jerr.what, jerr.offset);
+  ck_assert(is_nan(cJSON_GetObjectItemCaseSensitive(v, "w")));
+  ck_assert_double_eq(cJSON_GetObjectItemCaseSensitive(v, "v")->valuedouble, 1);
+  cJSON_Delete(v);
+  v = json(" [NaN,Infinity , -Infinity]\n");
+  ck_assert_ptr_nonnull(v);
+  ck_assert(is_nan(cJSON_GetArrayItem(v, 0)));
+  ck_assert(isinf(cJSON_GetArrayItem(v, 1)->valuedouble) && cJSON_GetArrayItem(v, 1)->valuedouble > 0);
+  ck_assert(isinf(cJSON_GetArrayItem(v, 2)->valuedouble) && cJSON_GetArrayItem(v, 2)->valuedouble < 0);
+  cJSON_Delete(v);
+}
+END_TEST
+
+START_TEST(test_nan_and_null_kept_apart) {
+  /* NaN is a number and null is None, wherever they are mixed */
+  cJSON *v = json("[null, NaN, {\"a\": null, \"b\": NaN, \"c\": [null]}, NaN, null, \"NaN\"]");
+  ck_assert_ptr_nonnull(v);
+  ck_assert(cJSON_IsNull(cJSON_GetArrayItem(v, 0)));
+  ck_assert(is_nan(cJSON_GetArrayItem(v, 1)));
+  const cJSON *o = cJSON_GetArrayItem(v, 2);
+  ck_assert(cJSON_IsNull(cJSON_GetObjectItemCaseSensitive(o, "a")));
+  ck_assert(is_nan(cJSON_GetObjectItemCaseSensitive(o, "b")));
+  ck_assert(cJSON_IsNull(cJSON_GetArrayItem(cJSON_GetObjectItemCaseSensitive(o, "c"), 0)));
+  ck_assert(is_nan(cJSON_GetArrayItem(v, 3)));
+  ck_assert(cJSON_IsNull(cJSON_GetArrayItem(v, 4)));
+  ck_assert_str_eq(cJSON_GetArrayItem(v, 5)->valuestring, "NaN"); /* a string stays one */
+  cJSON_Delete(v);
+}
+END_TEST
+
+START_TEST(test_nan_refused_where_python_refuses_it) {
+  /* json.loads: Expecting value / ',' delimiter / property name, at these
+   * characters (a token glued to a neighbour does not become a number) */
+  struct {
+    const char *text;
+    size_t offset;
+  } cases[] = {{"[-NaN]", 1},      {"[nan]", 1},       {"[NaNa]", 4}, {"{NaN: 1}", 1},
+               {"[1NaN]", 2},      {"[1Infinity]", 2}, {"[Infinity1]", 9},
+               {"[NaN,]", 5},      {"+Infinity", 0}};
+  for (size_t i = 0; i < sizeof cases / sizeof cases[0]; i++) {
+    cJSON *v = json(cases[i].text);
+    ck_assert_msg(v == NULL, "'%s' accepted", cases[i].text);
+    ck_assert_msg(jerr.offset == cases[i].offset, "'%s': error at %zu, Python says %zu", cases[i].text,
+                  jerr.offset, cases[i].offset);
+  }
+}
+END_TEST
+
+START_TEST(test_nan_extra_data_positions) {
+  /* The rewrite of NaN is longer than NaN: positions are still Python's.
+   * json.loads('[NaN] x') -> Extra data: line 1 column 7 (char 6) */
+  ck_assert_int_eq(parse("[NaN] x"), MORSIM__PARAMS_SYNTAX);
+  ERR_EQ("Invalid request syntax: error while parsing the parameters: <[NaN] x>. "
+         "Extra data: line 1 column 7 (char 6)");
+  ck_assert_int_eq(parse("[Infinity, -Infinity] x"), MORSIM__PARAMS_SYNTAX);
+  ERR_EQ("Invalid request syntax: error while parsing the parameters: <[Infinity, -Infinity] x>. "
+         "Extra data: line 1 column 23 (char 22)");
+  ck_assert_int_eq(parse("[1, 2] NaN"), MORSIM__PARAMS_SYNTAX);
+  ERR_EQ("Invalid request syntax: error while parsing the parameters: <[1, 2] NaN>. "
+         "Extra data: line 1 column 8 (char 7)");
+  ck_assert_int_eq(parse("[\"\xc3\xa9\", NaN] x"), MORSIM__PARAMS_SYNTAX);
+  ERR_EQ("Invalid request syntax: error while parsing the parameters: <[\"\xc3\xa9\", NaN] x>. "
+         "Extra data: line 1 column 12 (char 11)");
+}
+END_TEST
+
+START_TEST(test_repeated_keys_last_wins) {
+  /* json.loads('{"a": 1, "b": 2, "a": 3}') == {'a': 3, 'b': 2}: the key
+   * keeps its first place and its last value, at every depth */
+  cJSON *v = json("[{\"a\": 1, \"b\": 2, \"a\": {\"x\": 1, \"x\": [1, 2]}, \"c\": 0, \"b\": \"s\"}]");
+  ck_assert_ptr_nonnull(v);
+  const cJSON *o = v->child;
+  ck_assert_int_eq(cJSON_GetArraySize(o), 3);
+  const cJSON *a = o->child, *b = a->next, *c = b->next;
+  ck_assert_str_eq(a->string, "a");
+  ck_assert_str_eq(b->string, "b");
+  ck_assert_str_eq(c->string, "c");
+  ck_assert_str_eq(b->valuestring, "s");
+  ck_assert_int_eq(cJSON_GetArraySize(a), 1);
+  ck_assert_int_eq(cJSON_GetArraySize(cJSON_GetObjectItemCaseSensitive(a, "x")), 2);
+  ck_assert_ptr_eq(c->next, NULL);
+  ck_assert_ptr_eq(o->child->prev, c); /* cJSON's last-item link still right */
+  cJSON_Delete(v);
+  /* a repeated key whose last value is not finite: that value, as Python */
+  v = json("{\"w\": 1, \"w\": NaN}");
+  ck_assert_int_eq(cJSON_GetArraySize(v), 1);
+  ck_assert(is_nan(v->child));
+  cJSON_Delete(v);
+}
+END_TEST
+
+START_TEST(test_many_repeated_keys) {
+  /* 5,000 members, 3 distinct keys: each keeps its last value */
+  morsim__buf t = MORSIM__BUF_INIT;
+  morsim__buf_putc(&t, '{');
+  for (int i = 0; i < 5000; i++) morsim__buf_printf(&t, "%s\"k%d\": %d", i ? ", " : "", i % 3, i);
+  morsim__buf_putc(&t, '}');
+  cJSON *v = morsim__json_parse(t.data, t.len, &jerr);
+  morsim__buf_free(&t);
+  ck_assert_ptr_nonnull(v);
+  ck_assert_int_eq(cJSON_GetArraySize(v), 3);
+  ck_assert_str_eq(v->child->string, "k0");
+  ck_assert_double_eq(cJSON_GetObjectItemCaseSensitive(v, "k0")->valuedouble, 4998);
+  ck_assert_double_eq(cJSON_GetObjectItemCaseSensitive(v, "k1")->valuedouble, 4999);
+  ck_assert_double_eq(cJSON_GetObjectItemCaseSensitive(v, "k2")->valuedouble, 4997);
+  cJSON_Delete(v);
+}
+END_TEST
+
+START_TEST(test_nan_parameter_refused_as_infinity_is) {
+  /* a NaN where a finite number is needed: the type error Infinity gets */
+  ck_assert_int_eq(call("[Infinity, 0]", "set_speed", set_speed_spec, 2), MORSIM__PARAMS_TYPE);
+  char inf_msg[512];
+  snprintf(inf_msg, sizeof inf_msg, "%s", errtext());
+  ck_assert_int_eq(call("[NaN, 0]", "set_speed", set_speed_spec, 2), MORSIM__PARAMS_TYPE);
+  ERR_EQ(inf_msg);
+  ERR_EQ("Socket service manager: wrong parameter type for service set_speed. set_speed() "
+         "argument 'v' must be a finite number, not float (out of range)");
+  /* for every typed parameter */
+  static const morsim__param one_int[] = {{"n", MORSIM__P_INT, NULL}};
+  static const morsim__param one_bool[] = {{"b", MORSIM__P_BOOL, NULL}};
+  static const morsim__param one_vec[] = {{"v", MORSIM__P_VEC3, NULL}};
+  ck_assert_int_eq(call("[NaN]", "svc", one_int, 1), MORSIM__PARAMS_TYPE);
+  ck_assert_int_eq(call("[NaN]", "svc", one_bool, 1), MORSIM__PARAMS_TYPE);
+  ck_assert_int_eq(call("[[0, NaN, 0]]", "svc", one_vec, 1), MORSIM__PARAMS_TYPE);
+  /* ANY passes it through as the number it is */
+  static const morsim__param any[] = {{"a", MORSIM__P_ANY, NULL}};
+  ck_assert_int_eq(call("[NaN]", "svc", any, 1), MORSIM__PARAMS_OK);
+  ck_assert(is_nan(args[0].json));
+  /* a bare NaN is a float, not a list of parameters (nor "no parameters") */
+  ck_assert_int_eq(parse("NaN"), MORSIM__PARAMS_SYNTAX);
+  ERR_EQ("Invalid request syntax: error while parsing the parameters: <NaN>. "
+         "Parameters must be a JSON list, not float");
+}
+END_TEST
+
 static Suite *params_suite(void) {
   Suite *s = suite_create("params");
   TCase *tp = tcase_create("parse");
@@ -537,6 +689,17 @@ static Suite *params_suite(void) {
   tcase_add_test(tb, test_json_type_name_of_float_literals);
   tcase_add_test(tb, test_free_is_idempotent);
   suite_add_tcase(s, tb);
+
+  TCase *tj = tcase_create("jsonin");
+  tcase_add_checked_fixture(tj, setup, teardown);
+  tcase_add_test(tj, test_nan_accepted_where_python_accepts_it);
+  tcase_add_test(tj, test_nan_and_null_kept_apart);
+  tcase_add_test(tj, test_nan_refused_where_python_refuses_it);
+  tcase_add_test(tj, test_nan_extra_data_positions);
+  tcase_add_test(tj, test_repeated_keys_last_wins);
+  tcase_add_test(tj, test_many_repeated_keys);
+  tcase_add_test(tj, test_nan_parameter_refused_as_infinity_is);
+  suite_add_tcase(s, tj);
   return s;
 }
 

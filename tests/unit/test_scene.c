@@ -337,6 +337,40 @@ START_TEST(test_translate_adds_to_atrv_rest_z) {
 }
 END_TEST
 
+START_TEST(test_nan_is_a_non_finite_number) {
+  /* json.loads reads NaN; the scene then refuses it as it refuses Infinity,
+   * naming the key (it was a bogus "Extra data" before) */
+  load_fails("{\"morsim_scene\": 1, \"environment\": {\"gravity\": NaN}}", MORSIM_EPARSE,
+             "'gravity' must be a finite number", NULL);
+  load_fails("{\"morsim_scene\": 1, \"environment\": {\"gravity\": Infinity}}", MORSIM_EPARSE,
+             "'gravity' must be a finite number", NULL);
+  load_fails("{\"morsim_scene\": 1, \"robots\": [{\"name\": \"r\", \"type\": \"ATRV\", "
+             "\"pose\": [0, 0, NaN, 0, 0, 0]}]}",
+             MORSIM_EPARSE, "'pose' must hold finite numbers", NULL);
+  ck_assert_int_eq(w->nobjects, 0);
+}
+END_TEST
+
+START_TEST(test_repeated_keys_last_wins) {
+  /* as json.loads: a repeated key takes its last value, at every level */
+  ck_assert_int_eq(load("{\"morsim_scene\": 1, \"environment\": {\"tick_rate\": 30, "
+                        "\"tick_rate\": 120},"
+                        " \"robots\": [{\"name\": \"first\", \"type\": \"ATRV\"}],"
+                        " \"robots\": [{\"name\": \"a\", \"name\": \"b\", \"type\": \"ATRV\"}]}"),
+                   0);
+  ck_assert_double_eq(w->tick_rate, 120);
+  ck_assert_int_eq(w->nobjects, 1);
+  ck_assert_ptr_nonnull(morsim__world_find(w, "b"));
+  /* a bad first value does not matter once a later one replaces it */
+  morsim_world_free(w);
+  w = us_world_new(1);
+  ck_assert_int_eq(load("{\"morsim_scene\": 1, \"environment\": {\"gravity\": \"x\", "
+                        "\"gravity\": 3.5}}"),
+                   0);
+  ck_assert_double_eq(w->gravity, 3.5);
+}
+END_TEST
+
 static Suite *scene_suite(void) {
   Suite *s = suite_create("scene");
   TCase *tc = tcase_create("load");
@@ -354,6 +388,8 @@ static Suite *scene_suite(void) {
   tcase_add_test(tc, test_failed_load_keeps_nothing);
   tcase_add_test(tc, test_after_start_refused);
   tcase_add_test(tc, test_translate_adds_to_atrv_rest_z);
+  tcase_add_test(tc, test_nan_is_a_non_finite_number);
+  tcase_add_test(tc, test_repeated_keys_last_wins);
   suite_add_tcase(s, tc);
   return s;
 }
