@@ -113,6 +113,19 @@ def scene(components, robot="robot", rtype="ATRV", environment=None, robot_servi
     return s
 
 
+def robots_scene(n, services=True, spacing=1.5):
+    """n ATRVs r0 .. r<n-1> on a square grid `spacing` metres apart, each
+    with a MotionVW r<i>.motion and a Pose r<i>.pose, no streams."""
+    side = max(1, int(n ** 0.5 + 0.999999))
+    robots = []
+    for i in range(n):
+        robots.append({"name": f"r{i}", "type": "ATRV", "services": False,
+                       "pose": [(i % side) * spacing, (i // side) * spacing, 0.1, 0, 0, 0],
+                       "components": [component(f"r{i}.motion", "MotionVW", services=services),
+                                      component(f"r{i}.pose", "Pose", services=services)]})
+    return {"morsim_scene": 1, "robots": robots}
+
+
 def default_scene(pose_port, motion_port, pose_frequency=None, environment=None):
     """The server's default scene (robot, robot.pose, robot.motion, both
     streamed and with services) on explicit stream ports."""

@@ -122,6 +122,38 @@ def test_streams_stop_while_the_world_waits(world):
     reader.expect_silence(0.3)
 
 
+def one_tick(svc, sync, t0):
+    """`sync` sends a byte: exactly one tick runs (issue 9 item 6)."""
+    sync.send(b"x")
+    t1 = wait_time_change(svc, t0)
+    assert abs(t1 - t0 - DT) < 1e-9, f"a byte from the sync client went from {t0} to {t1}"
+    return assert_frozen(svc, 0.2)
+
+
+def test_morse_mode_second_client_waits_for_the_first(world):
+    """MORSE accepts one sync client at a time: a second one waits in the
+    backlog and the first alone releases ticks; when the first leaves, the
+    second takes over. (It used to join a barrier: the first's bytes
+    released nothing while the second was silent.)"""
+    svc = world.client()
+    first = world.sync_client()
+    connected(world, 1)
+    second = world.sync_client()  # never sends while the first is there
+    time.sleep(0.2)
+    t = assert_frozen(svc, 0.3)
+    for _ in range(3):
+        t = one_tick(svc, first, t)
+    first.close()
+    world.wait_log(r"sync client gone")
+    time.sleep(0.3)
+    t = assert_frozen(svc, 0.4)  # the second holds the world now
+    for _ in range(2):
+        t = one_tick(svc, second, t)
+    second.close()
+    world.wait_log(r"sync client gone: the world runs free")
+    assert_runs_free(svc)
+
+
 # ------------------------------------------------------------------ lockstep
 
 def test_lockstep_handshake_answers_tick_and_time(world):

@@ -1,0 +1,167 @@
+"""Time under load, over real sockets (issue 9 items 1, 2 and 3).
+
+* A world that cannot keep its pace still serves every socket between
+  ticks: `time now` is answered, `time statistics` reports the real-time
+  factor achieved, one warning says it is falling behind, and SIGTERM
+  makes morsim-server exit 0 at once (on libuv 1.44 a 0 ms timer that
+  re-arms itself runs again in the same pass, so before the fix no socket
+  was served and only SIGKILL stopped the server).
+* A time-scale change takes effect at the next tick (`[0.001]` then `[1]`
+  froze the world for 16.7 s: the pending timer was never re-armed).
+* `--fast` (MORSE's Fixed Simulation Step) is paced to wall time times the
+  time scale; `--unthrottled` runs as fast as the CPU allows, and even
+  then a reader that pauses is never served stale lines by the server.
+
+Each test checks behaviour (answers, exit codes, what a reader gets), not
+speed: the bounds are generous, and the measured figures are printed (run
+pytest with -s to see them). Free loopback ports only (conftest).
+"""
+
+import json
+import re
+import time
+
+from conftest import default_scene, free_ports, robots_scene
+
+RATE = 60
+
+
+def now(c, rid="t", timeout=1.0):
+    """`time now` (relative time) and how long its answer took."""
+    t = time.monotonic()
+    value = float(c.call_ok(rid, "time", "now", timeout=timeout))
+    return value, time.monotonic() - t
+
+
+def statistics(c, timeout=1.0):
+    stats = c.call_ok("st", "time", "statistics", timeout=timeout)
+    assert isinstance(stats.get("real_time_factor"), (int, float)), stats
+    return stats
+
+
+def serves_while_behind(srv, c, scale, label):
+    """The checks of item 1 on a world that is behind its pace: answers
+    within 1 s, time advancing, the factor reported, SIGTERM -> 0."""
+    time.sleep(1.5)  # behind for a while; the factor covers the last second or so
+    values, latencies = [], []
+    for i in range(5):
+        v, dt = now(c, f"n{i}")
+        values.append(v)
+        latencies.append(dt)
+        time.sleep(0.1)
+    assert values[-1] > values[0], f"simulated time did not advance: {values}"
+    rtf = statistics(c)["real_time_factor"]
+    t = time.monotonic()
+    rc = srv.terminate(timeout=2.0)
+    stop_s = time.monotonic() - t
+    print(f"{label}: time now latency max {max(latencies) * 1e3:.1f} ms "
+          f"(all {[round(x * 1e3, 1) for x in latencies]}), real_time_factor {rtf:.3g} "
+          f"for time scale {scale}, SIGTERM -> exit in {stop_s * 1e3:.0f} ms")
+    assert rc == 0, f"exit status {rc} after SIGTERM:\n{srv.log()[-2000:]}"
+    return rtf
+
+
+def test_fifty_robots_at_time_scale_1000_keep_serving(start_server):
+    """50 robots at time scale 1000 (the issue's scene). At the issue's
+    60 Hz they need 60,000 ticks a second, about 1.25 times what a 2-core
+    machine runs (48,000); 240 Hz makes the world sure to be behind on any
+    machine, which is what this test is about."""
+    srv = start_server(robots_scene(50), args=["--relative-time", "--tick-rate", "240"])
+    c = srv.client()
+    assert c.call_ok("s", "time", "set_time_scale", [1000]) is True
+    rtf = serves_while_behind(srv, c, 1000, "50 robots, 240 Hz, time scale 1000")
+    assert rtf < 0.9 * 1000, f"the world kept up (real_time_factor {rtf}): not overloaded"
+    assert re.search(r"falling behind", srv.log()), srv.log()[-2000:]
+
+
+def test_ten_thousand_robots_at_1x_keep_serving(start_server):
+    """10,000 robots at time scale 1. At 60 Hz their tick took 15 ms here,
+    just inside its 16.7 ms, so the world starved only now and then; 240 Hz
+    puts it well behind. Whether it is behind depends on the machine (and
+    on how cheap resting robots become), so the warning is checked against
+    the factor reported rather than assumed; the answers and the exit are
+    checked whatever the load."""
+    t = time.monotonic()
+    srv = start_server(robots_scene(10000, services=False),
+                       args=["--relative-time", "--tick-rate", "240"], timeout=120)
+    print(f"10,000 robots: server started in {time.monotonic() - t:.1f} s")
+    c = srv.client()
+    rtf = serves_while_behind(srv, c, 1, "10,000 robots, 240 Hz, time scale 1")
+    if rtf < 0.9:
+        assert re.search(r"falling behind", srv.log()), (rtf, srv.log()[-2000:])
+
+
+def test_time_scale_change_takes_effect_at_the_next_tick(start_server):
+    p, m = free_ports(2)
+    srv = start_server(default_scene(p, m), args=["--relative-time"])
+    c = srv.client()
+    assert c.call_ok("s1", "time", "set_time_scale", [0.001]) is True
+    time.sleep(0.3)  # a tick now lasts 16.7 s of wall time
+    assert c.call_ok("s2", "time", "set_time_scale", [1]) is True
+    t0, _ = now(c)
+    w0 = time.monotonic()
+    time.sleep(1.0)
+    t1, _ = now(c)
+    wall = time.monotonic() - w0
+    print(f"after [0.001] then [1]: {t1 - t0:.3f} s simulated in {wall:.3f} s")
+    assert t1 - t0 > 0.5 * wall, f"simulated time went from {t0} to {t1} in {wall:.2f} s"
+    assert "real_time_factor" in statistics(c)
+
+
+def test_fast_mode_is_paced_to_wall_time_times_the_scale(start_server):
+    """MORSE's Fixed Simulation Step ran near real time (Blender capped the
+    frame rate): 2 s of wall time are about 2 s of simulated time, and at
+    time scale 4 about four times that."""
+    p, m = free_ports(2)
+    srv = start_server(default_scene(p, m), args=["--fast", "--relative-time"])
+    c = srv.client()
+    assert c.call_ok("m", "time", "mode") == "Fixed Simulation Step"
+    t0, _ = now(c)
+    w0 = time.monotonic()
+    time.sleep(2.0)
+    t1, _ = now(c)
+    ratio = (t1 - t0) / (time.monotonic() - w0)
+    print(f"--fast at 1x: {ratio:.3f} simulated s per wall s")
+    assert 0.5 <= ratio <= 1.5, f"--fast ran {ratio:.1f} times real time"
+    rtf = statistics(c)["real_time_factor"]
+    assert 0.5 <= rtf <= 1.5, f"real_time_factor {rtf} at time scale 1"
+    assert c.call_ok("s", "time", "set_time_scale", [4]) is True
+    t0, _ = now(c)
+    w0 = time.monotonic()
+    time.sleep(1.0)
+    t1, _ = now(c)
+    ratio4 = (t1 - t0) / (time.monotonic() - w0)
+    print(f"--fast at 4x: {ratio4:.3f} simulated s per wall s")
+    assert 2.0 <= ratio4 <= 6.0, f"--fast at time scale 4 ran {ratio4:.1f} times real time"
+    assert not re.search(r"falling behind", srv.log()), srv.log()[-2000:]
+
+
+def test_unthrottled_reader_gets_a_fresh_line_after_a_pause(start_server):
+    """--unthrottled: fixed steps as fast as the CPU allows. A Pose reader
+    whose receive buffer is 4 KiB reads a few lines, pauses 2 s, and then,
+    among the first 100 lines it reads, finds one at most two ticks older
+    than a `time now` asked just before: what it still gets old is only
+    what its own receive buffer and a few records of the server's send
+    buffer held. (Before the fix, with --fast, the first such line came
+    after hundreds of megabytes.)"""
+    p, m = free_ports(2)
+    srv = start_server(default_scene(p, m), args=["--unthrottled", "--relative-time"])
+    svc = srv.client()
+    assert svc.call_ok("m", "time", "mode") == "Fixed Simulation Step"
+    reader = srv.stream("robot.pose", rcvbuf=4096)
+    for _ in range(5):
+        json.loads(reader.readline(2))
+    time.sleep(2.0)
+    t_now, _ = now(svc)
+    stamps = []
+    for _ in range(100):
+        doc = json.loads(reader.readline(2))  # whole lines only
+        stamps.append(doc["timestamp"])
+        if doc["timestamp"] >= t_now - 2 / RATE:
+            break
+    print(f"--unthrottled: time now {t_now:.3f}; read {len(stamps)} lines, "
+          f"from {stamps[0]:.3f} to {stamps[-1]:.3f}")
+    assert stamps[-1] >= t_now - 2 / RATE, (
+        f"no line within two ticks of {t_now} among the first {len(stamps)}: "
+        f"they run from {stamps[0]} to {stamps[-1]}")
+    assert "real_time_factor" in statistics(svc)
