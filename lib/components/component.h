@@ -199,9 +199,12 @@ int morsim__object_due(morsim__object *o, uint64_t tick, double tick_rate);
 /* World pose of a robot (its body) or of a component (robot * local). */
 void morsim__object_world_xform(const morsim__object *o, morsim__xform *out);
 
-/* MORSE's apply_speed in Velocity mode: the robot's velocity set in its own
- * frame; a ground robot keeps the vertical speed physics gave it. */
-void morsim__robot_apply_speed(morsim__object *robot, const double lin[3], const double ang[3]);
+/* MORSE's apply_speed in Velocity mode, from actuator `self` to its robot:
+ * the robot's velocity set in its own frame until the actuator runs again;
+ * a ground robot keeps the vertical speed physics gave it. Zero stops the
+ * robot. */
+void morsim__robot_apply_speed(morsim__object *self, const morsim__ctx *ctx, const double lin[3],
+                               const double ang[3]);
 
 /* Completes the object's running async request (if any) with `status`
  * (MORSIM__STATUS_*) and an optional JSON result text. Implemented by

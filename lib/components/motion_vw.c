@@ -60,7 +60,7 @@ static void motion_vw_tick(morsim__object *self, morsim__ctx *ctx) {
     return;
   }
   double lin[3] = {s->v, 0, 0}, ang[3] = {0, 0, s->w};
-  morsim__robot_apply_speed(robot, lin, ang);
+  morsim__robot_apply_speed(self, ctx, lin, ang);
 }
 
 const morsim__type morsim__type_motion_vw = {

@@ -269,7 +269,9 @@ void morsim__object_world_xform(const morsim__object *o, morsim__xform *out) {
   *out = o->local;
 }
 
-void morsim__robot_apply_speed(morsim__object *robot, const double lin[3], const double ang[3]) {
+void morsim__robot_apply_speed(morsim__object *self, const morsim__ctx *ctx, const double lin[3],
+                               const double ang[3]) {
+  morsim__object *robot = self->robot;
   if (!robot || !robot->body) return;
   int ground = robot->type->robot && robot->type->robot->ground_robot;
   if (lin[0] == 0 && lin[1] == 0 && lin[2] == 0 && ang[0] == 0 && ang[1] == 0 && ang[2] == 0) {
@@ -285,5 +287,9 @@ void morsim__robot_apply_speed(morsim__object *robot, const double lin[3], const
     morsim__body_get_velocity(robot->body, cur, NULL);
     wl[2] = cur[2];
   }
-  morsim__body_drive(robot->body, wl, wa);
+  /* The command lasts until the actuator's next run: a 60 Hz actuator in a
+   * 120 Hz world drives on every tick, not every other one. */
+  double ticks = self->frequency > 0 ? 1.0 / (self->frequency * ctx->dt) : 1.0;
+  int steps = ticks > 1.0 ? (int)ceil(fmin(ticks, 1e9) - 1e-9) : 1;
+  morsim__body_drive(robot->body, wl, wa, steps);
 }

@@ -15,6 +15,7 @@ typedef struct waypoint_state {
   char target[64], ignore[128], control_type[16];
   /* internal */
   char status[16];
+  int halt; /* stop() was called: command zero speed once, so the robot stops */
   double saved_speed;
   double last_goal[3];
 } waypoint_state;
@@ -76,6 +77,13 @@ static void waypoint_tick(morsim__object *self, morsim__ctx *ctx) {
   waypoint_state *s = MORSIM__STATE(self, waypoint_state);
   morsim__object *robot = self->robot;
   if (!robot || !robot->body) return;
+  static const double zero[3] = {0, 0, 0};
+  /* MORSE's stop only stops commanding, which left the robot to coast;
+   * here it stops, as on arrival. */
+  if (s->halt) {
+    s->halt = 0;
+    morsim__robot_apply_speed(self, ctx, zero, zero);
+  }
   int changed = s->x != s->last_goal[0] || s->y != s->last_goal[1] || s->z != s->last_goal[2];
   s->last_goal[0] = s->x;
   s->last_goal[1] = s->y;
@@ -83,9 +91,8 @@ static void waypoint_tick(morsim__object *self, morsim__ctx *ctx) {
   if (!s->remain_at_destination && strcmp(s->status, "Arrived") == 0 && !changed) return;
 
   double dist = distance_to(self, s, s->free_z);
-  static const double zero[3] = {0, 0, 0};
   if (dist - s->tolerance <= 0) {
-    morsim__robot_apply_speed(robot, zero, zero);
+    morsim__robot_apply_speed(self, ctx, zero, zero);
     set_status(s, "Arrived");
     if (self->running) morsim__object_complete(ctx->world, self, MORSIM__STATUS_SUCCESS, "\"Arrived\"");
     return;
@@ -117,7 +124,7 @@ static void waypoint_tick(morsim__object *self, morsim__ctx *ctx) {
       lin[2] = v * local[2] / n;
     }
   }
-  morsim__robot_apply_speed(robot, lin, ang);
+  morsim__robot_apply_speed(self, ctx, lin, ang);
 }
 
 static void waypoint_interrupt(morsim__object *self, morsim__ctx *ctx) {
@@ -166,6 +173,7 @@ static morsim__call_status stop(morsim__call *call, morsim__object *self, const 
   waypoint_state *s = MORSIM__STATE(self, waypoint_state);
   if (s->speed != 0) s->saved_speed = s->speed;
   s->speed = 0.0;
+  s->halt = 1;
   set_status(s, "Stop");
   morsim__jw_string(&call->result, s->status);
   return MORSIM__CALL_DONE;
@@ -174,6 +182,7 @@ static morsim__call_status stop(morsim__call *call, morsim__object *self, const 
 static morsim__call_status resume(morsim__call *call, morsim__object *self, const morsim__arg *a) {
   waypoint_state *s = MORSIM__STATE(self, waypoint_state);
   if (s->saved_speed != 0) s->speed = s->saved_speed;
+  s->halt = 0;
   set_status(s, "Transit");
   morsim__jw_string(&call->result, s->status);
   return MORSIM__CALL_DONE;

@@ -21,11 +21,14 @@ struct morsim__body {
   double friction;
   double lin_damping, ang_damping;
   int no_gravity;
+  int ground_robot;
   int dynamics;  /* per-body switch */
-  /* Driven this step (a motion actuator commanded it): ground contacts
-   * then carry the commanded velocity, as wheels with traction would, so
-   * friction limits the drive instead of braking it every tick. */
-  int driven;
+  /* Steps left of the last drive command (a motion actuator's, lasting
+   * until it runs again): contacts then carry the commanded velocity, as
+   * wheels with traction would, so friction limits the drive instead of
+   * braking it. In the body's frame, so that a turning robot's drive
+   * turns with it. */
+  int drive_steps;
   double drive_lin[3], drive_ang[3];
   morsim__xform start;
   morsim__body *next;
@@ -114,6 +117,7 @@ morsim__body *morsim__physics_add_body(morsim__physics *p, const morsim__body_de
   b->lin_damping = d->lin_damping;
   b->ang_damping = d->ang_damping;
   b->no_gravity = d->no_gravity;
+  b->ground_robot = d->ground_robot;
   b->dynamics = 1;
   b->start = *pose;
   morsim__body_set_mass(b, d->mass);
@@ -154,10 +158,17 @@ void morsim__body_set_friction(morsim__body *b, double friction) {
 /* Contact friction directions chosen so that the driven body's surface
  * velocity at the contact equals its commanded one (ODE's motion1/2: the
  * velocity of body1 relative to body2 along fdir1/fdir2). */
+static void to_world(const dReal *R, const double local[3], double out[3]) {
+  for (int i = 0; i < 3; i++) out[i] = R[i * 4] * local[0] + R[i * 4 + 1] * local[1] + R[i * 4 + 2] * local[2];
+}
+
 static void set_drive(dContact *c, const morsim__body *b, double sign) {
   const dReal *n = c->geom.normal, *pos = c->geom.pos, *o = dBodyGetPosition(b->body);
   double r[3] = {pos[0] - o[0], pos[1] - o[1], pos[2] - o[2]};
-  const double *v = b->drive_lin, *w = b->drive_ang;
+  const dReal *R = dBodyGetRotation(b->body);
+  double v[3], w[3];
+  to_world(R, b->drive_lin, v);
+  to_world(R, b->drive_ang, w);
   double vd[3] = {v[0] + w[1] * r[2] - w[2] * r[1], v[1] + w[2] * r[0] - w[0] * r[2],
                   v[2] + w[0] * r[1] - w[1] * r[0]};
   double t1[3] = {1 - n[0] * n[0], -n[0] * n[1], -n[0] * n[2]};
@@ -187,23 +198,29 @@ static void near_cb(void *data, dGeomID g1, dGeomID g2) {
    * contact can change anything, so skip the narrow phase. */
   if (!(b1 && dBodyIsEnabled(b1)) && !(b2 && dBodyIsEnabled(b2))) return;
   morsim__body *m1 = dGeomGetData(g1), *m2 = dGeomGetData(g2);
-  double f1 = m1 ? m1->friction : GROUND_FRICTION;
-  double f2 = m2 ? m2->friction : GROUND_FRICTION;
+  /* Bullet's friction combine rule, the product of the two materials;
+   * but a ground robot's wheels grip the ground with the robot's own
+   * friction (held when undriven: it brakes within a fraction of a second
+   * instead of sliding on its box). */
+  double mu;
+  if (g1 == p->ground && m2 && m2->ground_robot) mu = m2->friction;
+  else if (g2 == p->ground && m1 && m1->ground_robot) mu = m1->friction;
+  else mu = (m1 ? m1->friction : GROUND_FRICTION) * (m2 ? m2->friction : GROUND_FRICTION);
   dContact c[MAX_CONTACTS];
   int n = dCollide(g1, g2, MAX_CONTACTS, &c[0].geom, sizeof(dContact));
   /* Exactly one driven side: its contacts move with the commanded speed. */
   morsim__body *drv = NULL;
   double sign = 1.0;
-  if (m1 && m1->driven && !(m2 && m2->driven)) drv = m1;
-  if (m2 && m2->driven && !(m1 && m1->driven)) {
+  int d1 = m1 && m1->drive_steps > 0, d2 = m2 && m2->drive_steps > 0;
+  if (d1 && !d2) drv = m1;
+  if (d2 && !d1) {
     drv = m2;
     sign = -1.0;
   }
   for (int i = 0; i < n; i++) {
-    /* Approx1: mu is a coefficient scaling the normal force (Bullet's
-     * friction combine rule is the product of the two materials). */
+    /* Approx1: mu is a coefficient scaling the normal force. */
     c[i].surface.mode = dContactApprox1 | dContactSoftERP | dContactSoftCFM;
-    c[i].surface.mu = f1 * f2;
+    c[i].surface.mu = mu;
     c[i].surface.soft_erp = 0.8;
     c[i].surface.soft_cfm = 1e-5;
     if (drv) set_drive(&c[i], drv, sign);
@@ -242,7 +259,7 @@ int morsim__physics_step(morsim__physics *p, double dt) {
   p->rand_seed = dRandGetSeed();
   int trouble = 0;
   for (morsim__body *b = p->bodies; b; b = b->next) {
-    b->driven = 0;
+    if (b->drive_steps > 0) b->drive_steps--;
     const dReal *pos = dBodyGetPosition(b->body);
     if (!finite3(pos) || !finite3(dBodyGetLinearVel(b->body)) ||
         !finite3(dBodyGetAngularVel(b->body))) {
@@ -289,6 +306,8 @@ int morsim__physics_in_world(const double p[3]) {
   return 1;
 }
 
+int morsim__body_awake(const morsim__body *b) { return dBodyIsEnabled(b->body) != 0; }
+
 void morsim__body_get_velocity(const morsim__body *b, double lin[3], double ang[3]) {
   const dReal *v = dBodyGetLinearVel(b->body), *w = dBodyGetAngularVel(b->body);
   for (int i = 0; i < 3; i++) {
@@ -305,18 +324,21 @@ void morsim__body_set_velocity(morsim__body *b, const double lin[3], const doubl
   dBodyEnable(b->body);
 }
 
-void morsim__body_drive(morsim__body *b, const double lin[3], const double ang[3]) {
+static void to_body(const dReal *R, const dReal *world, double out[3]) {
+  for (int i = 0; i < 3; i++) out[i] = R[i] * world[0] + R[4 + i] * world[1] + R[8 + i] * world[2];
+}
+
+void morsim__body_drive(morsim__body *b, const double lin[3], const double ang[3], int steps) {
   if (!b->dynamics || b->owner->suspended) return;
   morsim__body_set_velocity(b, lin, ang);
-  const dReal *v = dBodyGetLinearVel(b->body), *w = dBodyGetAngularVel(b->body);
-  for (int i = 0; i < 3; i++) {
-    b->drive_lin[i] = v[i];
-    b->drive_ang[i] = w[i];
-  }
-  b->driven = 1;
+  const dReal *R = dBodyGetRotation(b->body);
+  to_body(R, dBodyGetLinearVel(b->body), b->drive_lin);
+  to_body(R, dBodyGetAngularVel(b->body), b->drive_ang);
+  b->drive_steps = steps > 1 ? steps : 1;
 }
 
 void morsim__body_hold(morsim__body *b, int keep_vertical) {
+  b->drive_steps = 0;
   if (!b->dynamics || b->owner->suspended || !dBodyIsEnabled(b->body)) return;
   const dReal *v = dBodyGetLinearVel(b->body);
   /* Unlike drive, this does not wake the body: a robot told to stand still
@@ -333,6 +355,7 @@ void morsim__body_add_force(morsim__body *b, const double f[3], const double t[3
 }
 
 void morsim__body_reset(morsim__body *b) {
+  b->drive_steps = 0;
   set_ode_pose(b->body, &b->start);
   dBodySetLinearVel(b->body, 0, 0, 0);
   dBodySetAngularVel(b->body, 0, 0, 0);
@@ -343,6 +366,7 @@ void morsim__body_reset(morsim__body *b) {
 
 void morsim__body_set_dynamics(morsim__body *b, int enabled) {
   b->dynamics = enabled != 0;
+  b->drive_steps = 0;
   if (b->dynamics) {
     dBodySetDynamic(b->body);
     dBodyEnable(b->body);

@@ -24,6 +24,10 @@ typedef struct morsim__body_desc {
   double lin_damping;     /* Bullet-style: v *= (1 - d)^dt each step */
   double ang_damping;
   int no_gravity;         /* compensate gravity (MORSE's NoGravity) */
+  /* A wheeled robot (MORSE's GroundRobot): its wheels grip the ground with
+   * the body's own `friction`, so an undriven one brakes (its motors hold
+   * the wheels) instead of coasting; other contacts use the product. */
+  int ground_robot;
 } morsim__body_desc;
 
 /* NULL when out of memory. `gravity` is along -z, m/s^2; `seed` starts the
@@ -48,15 +52,19 @@ void morsim__body_get_xform(const morsim__body *b, morsim__xform *out);
 int morsim__body_set_xform(morsim__body *b, const morsim__xform *pose);
 /* Is `p` finite and within MORSIM__WORLD_LIMIT on every axis? */
 int morsim__physics_in_world(const double p[3]);
+/* 0 while ODE has put the body to sleep (at rest, costing nothing). */
+int morsim__body_awake(const morsim__body *b);
 /* World-frame linear and angular velocity. */
 void morsim__body_get_velocity(const morsim__body *b, double lin[3], double ang[3]);
 void morsim__body_set_velocity(morsim__body *b, const double lin[3], const double ang[3]);
-/* Like set_velocity, and for the next step the body's ground contacts
- * carry that velocity (a wheeled drive with traction, limited by friction)
- * instead of braking it. Motion actuators use this. */
-void morsim__body_drive(morsim__body *b, const double lin[3], const double ang[3]);
-/* Stops the body's motion (keeping its vertical speed if asked) without
- * waking it if it sleeps: what a zero speed command does. */
+/* Like set_velocity, and for the next `steps` steps (until the actuator
+ * commands again) the body's contacts carry that velocity, in the body's
+ * own frame (a wheeled drive with traction, limited by friction), instead
+ * of braking it. Motion actuators use this. */
+void morsim__body_drive(morsim__body *b, const double lin[3], const double ang[3], int steps);
+/* Stops the body's motion (keeping its vertical speed if asked) and ends
+ * any drive, without waking it if it sleeps: what a zero speed command
+ * does. */
 void morsim__body_hold(morsim__body *b, int keep_vertical);
 /* World-frame force (N) and torque (N m) for the next step only. */
 void morsim__body_add_force(morsim__body *b, const double force[3], const double torque[3]);

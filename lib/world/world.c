@@ -69,6 +69,7 @@ int morsim__world_build(morsim_world *w) {
     morsim__body_desc desc = o->type->robot->body;
     if (o->body_mass > 0) desc.mass = o->body_mass;
     if (o->body_friction >= 0) desc.friction = o->body_friction;
+    desc.ground_robot = o->type->robot->ground_robot;
     o->body = morsim__physics_add_body(w->physics, &desc, &o->local);
     if (!o->body) return morsim__world_fail(w, MORSIM_ENOMEM, "cannot create body for %s", o->name);
   }
