@@ -166,7 +166,7 @@ MORSIM_EXTERN int morsim_world_set_time_sync(morsim_world *w, int enabled, int p
  * of morsim_world_start(), as in MORSE. */
 MORSIM_EXTERN int morsim_world_set_relative_time(morsim_world *w, int relative);
 /* The environment name reported by `simulation details` (e.g. "empty").
- * Only "empty" (a 40 x 40 m ground, top at z = 0) has geometry for now;
+ * Only "empty" (an infinite ground plane at z = 0) has geometry for now;
  * other names are accepted with a warning and get the same ground. */
 MORSIM_EXTERN int morsim_world_set_environment(morsim_world *w, const char *name);
 /* Gravity along -z in m/s^2. Default 9.81. */

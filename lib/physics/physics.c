@@ -74,9 +74,10 @@ morsim__physics *morsim__physics_new(double gravity, unsigned long seed, int exp
   dWorldSetAutoDisableLinearThreshold(p->world, 0.002);
   dWorldSetAutoDisableAngularThreshold(p->world, 0.002);
   dWorldSetAutoDisableSteps(p->world, 30);
-  /* 40 x 40 m, 1 m thick, top face at z = 0. */
-  p->ground = dCreateBox(p->space, 40.0, 40.0, 1.0);
-  dGeomSetPosition(p->ground, 0, 0, -0.5);
+  /* The plane z = 0, without edges (MORSE's `empty` was a 40 x 40 m box a
+   * robot could drive off). ODE collides it with every geom, no broad
+   * phase needed, and a box against a plane is its cheapest test. */
+  p->ground = dCreatePlane(p->space, 0, 0, 1, 0);
   return p;
 }
 

@@ -1,7 +1,8 @@
 /*
- * The physics scene: the only user of ODE. A static ground (MORSE's `empty`
- * environment: 40 x 40 m, top at z = 0) and rigid bodies on it, stepped at
- * a fixed dt that the caller owns. Physics never reads the wall clock.
+ * The physics scene: the only user of ODE. A static ground (the `empty`
+ * environment: the infinite plane z = 0; MORSE's was a 40 x 40 m box) and
+ * rigid bodies on it, stepped at a fixed dt that the caller owns. Physics
+ * never reads the wall clock.
  * All calls stay on the world's thread.
  */
 #ifndef MORSIM_PHYSICS_PHYSICS_H

@@ -1,10 +1,11 @@
-"""How robots move and stop, over real sockets (issue 9 item 4).
+"""How robots move and stop, over real sockets (issue 9 items 4 and 12).
 
 The world runs in lockstep (the time-sync port's `@lockstep` extension), so
 every figure is exact in ticks. A robot that is no longer driven (Waypoint
 `stop`, Waypoint arrival, a MotionVW that was deactivated after a speed was
 set) comes to rest within 0.2 s and less than 0.1 m (an ATRV rolling at
-1 m/s brakes with its wheels' friction against the ground).
+1 m/s brakes with its wheels' friction against the ground), and the
+`empty` ground is an infinite plane: a robot can drive 30 m and more.
 """
 
 import time
@@ -94,3 +95,13 @@ def test_motion_vw_zero_speed_stops(world):
     assert world.svc.call_ok("2", "robot.motion", "set_speed", [0.0, 0.0]) is None
     assert_stops(world, "robot", "set_speed [0, 0]")
 
+
+def test_empty_ground_is_a_plane_30_m_straight(world):
+    """MORSE's `empty` was a 40 x 40 m box: a robot fell off 20 m out."""
+    rest_z = pose(world, "robot")["z"]
+    assert world.svc.call_ok("1", "robot.motion", "set_speed", [2.0, 0.0]) is None
+    world.sync.step(ticks(15.0))
+    p = pose(world, "robot")
+    assert abs(p["x"] - 30.0) < 0.01, p
+    assert abs(p["z"] - rest_z) < 0.005, f"z went from {rest_z} to {p['z']}: off the ground"
+    assert abs(p["pitch"]) < 0.01 and abs(p["roll"]) < 0.01, p

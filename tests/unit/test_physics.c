@@ -1,9 +1,9 @@
 /* Unit tests for how robots move and stop (lib/physics, the motion
  * actuators), over the C API with morsim_world_step: a commanded speed is
- * reached exactly at any tick rate, and a robot that is no longer driven
+ * reached exactly at any tick rate, a robot that is no longer driven
  * (Waypoint stop, Waypoint arrival, an actuator that stopped commanding)
  * is stopped or braked by its friction against the ground, never left to
- * coast. */
+ * coast, and the `empty` ground has no edge. */
 #include <check.h>
 #include <math.h>
 #include <stdio.h>
@@ -178,6 +178,49 @@ START_TEST(test_turn_exact_at_120hz) {
 }
 END_TEST
 
+/* ------------------------------------------------------------- ground */
+
+START_TEST(test_ten_thousand_robots_fit) {
+  /* 10,000 ATRVs 1.5 m apart cover 148.5 x 148.5 m: the ground is a
+   * plane, so every one of them rests on it (MORSE's `empty` was a 40 x
+   * 40 m box, room for about 1,600). */
+  enum { N = 10000, SIDE = 100 };
+  morsim_world *w = us_world_new(1);
+  for (int i = 0; i < N; i++) {
+    char name[16];
+    snprintf(name, sizeof name, "r%d", i);
+    ck_assert_int_eq(morsim_robot_add(w, "ATRV", name), 0);
+    morsim_pose p = {(i % SIDE) * 1.5 - 74.25, (i / SIDE) * 1.5 - 74.25, 0.10, 0, 0, 0};
+    ck_assert_int_eq(morsim_object_set_pose(w, name, &p), 0);
+  }
+  ck_assert_int_eq(morsim_world_start(w), 0);
+  ck_assert_int_eq(morsim_world_step(w, 30), 0);
+  for (int i = 0; i < N; i++) {
+    char name[16];
+    snprintf(name, sizeof name, "r%d", i);
+    morsim_pose p;
+    ck_assert_int_eq(morsim_object_get_pose(w, name, &p), 0);
+    ck_assert_msg(fabs(p.z - 0.10) < 0.005, "%s at (%.2f, %.2f) has z = %.4f after 0.5 s", name,
+                  p.x, p.y, p.z);
+  }
+  morsim_world_free(w);
+}
+END_TEST
+
+START_TEST(test_drive_30_m_straight) {
+  morsim_world *w = robot_world(60, "MotionVW");
+  US_REQ_EQ(w, "1 robot.act set_speed [2.0, 0.0]", "1 SUCCESS\n");
+  ck_assert_int_eq(morsim_world_step(w, 15 * 60), 0);
+  morsim_pose p;
+  ck_assert_int_eq(morsim_object_get_pose(w, "robot", &p), 0);
+  ck_assert_msg(fabs(p.x - 30.0) < 0.01 && fabs(p.y) < 0.01, "at (%.3f, %.3f)", p.x, p.y);
+  ck_assert_msg(fabs(p.z - 0.10) < 0.005, "z = %.4f at x = %.2f: off the ground", p.z, p.x);
+  ck_assert_msg(fabs(p.roll) < 0.01 && fabs(p.pitch) < 0.01, "tilted: roll %.3f, pitch %.3f",
+                p.roll, p.pitch);
+  morsim_world_free(w);
+}
+END_TEST
+
 static Suite *physics_suite(void) {
   Suite *s = suite_create("physics");
   TCase *tc = tcase_create("stopping");
@@ -193,6 +236,11 @@ static Suite *physics_suite(void) {
   tcase_add_test(td, test_speed_exact_at_any_tick_rate);
   tcase_add_test(td, test_turn_exact_at_120hz);
   suite_add_tcase(s, td);
+  TCase *tg = tcase_create("ground");
+  tcase_set_timeout(tg, 120);
+  tcase_add_test(tg, test_drive_30_m_straight);
+  tcase_add_test(tg, test_ten_thousand_robots_fit);
+  suite_add_tcase(s, tg);
   return s;
 }
 
