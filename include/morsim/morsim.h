@@ -140,8 +140,18 @@ MORSIM_EXTERN int morsim_world_new(morsim_world **out);
  * first and let the host loop run until its close callbacks have fired. */
 MORSIM_EXTERN void morsim_world_free(morsim_world *w);
 
-/* The message of the last failed call on `w` (a world-specific detail such
- * as "port 4000-4010 busy"). Never NULL; valid until the next call on `w`. */
+/* What went wrong in the last call on `w`, naming the problem (e.g. "port
+ * 4000-4010 busy", "no robot or component named 'robto'"). Every function
+ * here and in <morsim/uv.h> that takes a world and returns a status sets it
+ * when it fails and leaves it empty ("") when it succeeds, so it is valid
+ * after a failing call and cleared by every successful one, until the next
+ * such call on `w`. The exceptions: morsim_world_stop_async (it may run on
+ * another thread, so it never touches the message) and the calls with no
+ * world to hold one (a NULL world gives MORSIM_EINVAL; morsim_world_new
+ * fails only with MORSIM_EINVAL or MORSIM_ENOMEM). The getters that cannot
+ * fail (morsim_world_time, morsim_world_tick_count,
+ * morsim_world_quit_requested) leave it as it is. Never NULL; "no world"
+ * for a NULL world. */
 MORSIM_EXTERN const char *morsim_world_errmsg(const morsim_world *w);
 
 /* Configuration; allowed before morsim_world_start() unless noted. */
@@ -262,7 +272,8 @@ MORSIM_EXTERN int morsim_world_poll(morsim_world *w);
 /* Asks a running world to stop at the end of the current loop iteration.
  * Loop thread only. */
 MORSIM_EXTERN int morsim_world_stop(morsim_world *w);
-/* The same, safe from any thread and from signal handlers' helper threads. */
+/* The same, safe from any thread and from signal handlers' helper threads.
+ * It neither sets nor clears morsim_world_errmsg. */
 MORSIM_EXTERN int morsim_world_stop_async(morsim_world *w);
 
 /* Non-zero once a client asked `simulation quit` (or terminate). */

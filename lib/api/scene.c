@@ -251,7 +251,9 @@ static void restore(morsim_world *w, const snapshot *s) {
 static int load(morsim_world *w, const char *json, size_t len);
 
 int morsim_world_load_scene(morsim_world *w, const char *json, size_t len) {
-  if (!w || !json) return MORSIM_EINVAL;
+  if (!w) return MORSIM_EINVAL;
+  morsim__buf_clear(&w->errmsg); /* a success leaves no message (morsim.h) */
+  if (!json) return morsim__world_fail(w, MORSIM_EINVAL, "scene: the text is NULL");
   if (w->started) return morsim__world_fail(w, MORSIM_ESTATE, "load the scene before starting");
   snapshot s;
   take_snapshot(w, &s);

@@ -13,8 +13,13 @@
 #include "services/services.h"
 #include "world/world.h"
 
-#define CHECK_WORLD(w) \
-  if (!(w)) return MORSIM_EINVAL
+/* Every public call on a world starts with a clean message: a failure
+ * then sets its own, a success leaves none (morsim.h, morsim_world_errmsg). */
+#define CHECK_WORLD(w)               \
+  do {                               \
+    if (!(w)) return MORSIM_EINVAL;  \
+    morsim__buf_clear(&(w)->errmsg); \
+  } while (0)
 #define CHECK_CONFIG(w)                                                                 \
   do {                                                                                  \
     CHECK_WORLD(w);                                                                     \
@@ -90,8 +95,10 @@ int morsim_world_set_time_scale(morsim_world *w, double scale) {
 
 int morsim_world_set_bind_address(morsim_world *w, const char *address) {
   CHECK_CONFIG(w);
-  if (!address || !*address || strlen(address) >= sizeof w->bind_address)
-    return morsim__world_fail(w, MORSIM_EINVAL, "invalid bind address");
+  if (!address || !*address) return morsim__world_fail(w, MORSIM_EINVAL, "the bind address is empty");
+  if (strlen(address) >= sizeof w->bind_address)
+    return morsim__world_fail(w, MORSIM_EINVAL, "bind address '%.40s...' is longer than %zu bytes", address,
+                              sizeof w->bind_address - 1);
   strcpy(w->bind_address, address);
   return 0;
 }
@@ -119,8 +126,10 @@ int morsim_world_set_relative_time(morsim_world *w, int relative) {
 
 int morsim_world_set_environment(morsim_world *w, const char *name) {
   CHECK_CONFIG(w);
-  if (!name || strlen(name) >= sizeof w->environment)
-    return morsim__world_fail(w, MORSIM_EINVAL, "invalid environment name");
+  if (!name) return morsim__world_fail(w, MORSIM_EINVAL, "environment name is NULL");
+  if (strlen(name) >= sizeof w->environment)
+    return morsim__world_fail(w, MORSIM_EINVAL, "environment name '%.40s...' is longer than %zu bytes", name,
+                              sizeof w->environment - 1);
   strcpy(w->environment, name);
   if (strcmp(name, "empty") != 0)
     morsim__log(w, MORSIM_LOG_WARNING,
@@ -152,7 +161,7 @@ int morsim_world_set_memory_budget(morsim_world *w, size_t bytes) {
 
 int morsim_world_set_max_connections(morsim_world *w, int max) {
   CHECK_WORLD(w);
-  if (max < 1) return morsim__world_fail(w, MORSIM_ERANGE, "connection limit must be positive");
+  if (max < 1) return morsim__world_fail(w, MORSIM_ERANGE, "connection limit must be positive, not %d", max);
   w->max_connections = max;
   return 0;
 }
@@ -217,7 +226,7 @@ static int add_object(morsim_world *w, const morsim__type *type, const char *nam
 
 int morsim_robot_add(morsim_world *w, const char *type, const char *name) {
   CHECK_CONFIG(w);
-  if (!type || !name) return MORSIM_EINVAL;
+  if (!type || !name) return morsim__world_fail(w, MORSIM_EINVAL, "robot type or name is NULL");
   const morsim__type *t = morsim__type_find(type);
   if (!t) return morsim__world_fail(w, MORSIM_ETYPE, "unknown robot type '%s'", type);
   if (t->kind != MORSIM_KIND_ROBOT)
@@ -233,7 +242,7 @@ int morsim_robot_add(morsim_world *w, const char *type, const char *name) {
 
 int morsim_component_add(morsim_world *w, const char *type, const char *name) {
   CHECK_CONFIG(w);
-  if (!type || !name) return MORSIM_EINVAL;
+  if (!type || !name) return morsim__world_fail(w, MORSIM_EINVAL, "component type or name is NULL");
   const morsim__type *t = morsim__type_find(type);
   if (!t) return morsim__world_fail(w, MORSIM_ETYPE, "unknown component type '%s'", type);
   if (t->kind == MORSIM_KIND_ROBOT)
@@ -268,7 +277,8 @@ int morsim_object_set_pose(morsim_world *w, const char *name, const morsim_pose 
   CHECK_CONFIG(w);
   morsim__object *o = need_object(w, name);
   if (!o) return MORSIM_ENOENT;
-  if (!pose || !finite_pose(pose)) return morsim__world_fail(w, MORSIM_EINVAL, "pose must be finite");
+  if (!pose) return morsim__world_fail(w, MORSIM_EINVAL, "pose of %s is NULL", name);
+  if (!finite_pose(pose)) return morsim__world_fail(w, MORSIM_EINVAL, "pose of %s must be finite", name);
   double at[3] = {pose->x, pose->y, pose->z};
   if (!morsim__physics_in_world(at))
     return morsim__world_fail(w, MORSIM_ERANGE, "position of %s out of range (+-%g m)", name,
@@ -285,7 +295,8 @@ int morsim_object_set_property(morsim_world *w, const char *name, const char *pr
   CHECK_CONFIG(w);
   morsim__object *o = need_object(w, name);
   if (!o) return MORSIM_ENOENT;
-  if (!prop || !json_value) return MORSIM_EINVAL;
+  if (!prop || !json_value)
+    return morsim__world_fail(w, MORSIM_EINVAL, "property name or value of %s is NULL", name);
   morsim__json_error jerr;
   cJSON *v = morsim__json_parse(json_value, strlen(json_value), &jerr);
   if (!v)
@@ -338,7 +349,7 @@ int morsim_component_set_level(morsim_world *w, const char *name, const char *le
   CHECK_CONFIG(w);
   morsim__object *o = need_object(w, name);
   if (!o) return MORSIM_ENOENT;
-  if (!level) return MORSIM_EINVAL;
+  if (!level) return morsim__world_fail(w, MORSIM_EINVAL, "level of %s is NULL", name);
   for (const char *const *l = o->type->levels; l && *l; l++) {
     if (strcmp(*l, level) == 0) {
       o->level = *l;
@@ -381,12 +392,15 @@ int morsim_world_start(morsim_world *w) {
     w->epoch = (double)tv.tv_sec + tv.tv_usec * 1e-6;
   }
   int rc = morsim__world_build(w);
-  if (rc) return rc;
-  rc = morsim__net_start(w, w->attach_loop);
+  if (!rc) rc = morsim__net_start(w, w->attach_loop);
   if (rc) {
-    /* Leave nothing bound behind a failed start. */
+    /* Leave nothing bound or built behind a failed start, so that a later
+     * start (once the port is free, say) builds afresh. */
     morsim__net_free(w->net);
     w->net = NULL;
+    for (int i = 0; i < w->nobjects; i++) w->objects[i]->body = NULL;
+    morsim__physics_free(w->physics);
+    w->physics = NULL;
     return rc;
   }
   w->started = 1;
@@ -405,6 +419,7 @@ int morsim_world_step(morsim_world *w, int n) {
   w->in_manual_step = 1;
   for (int i = 0; i < n; i++) morsim__services_tick(w);
   w->in_manual_step = 0;
+  morsim__buf_clear(&w->errmsg); /* only this call's own failures count */
   return 0;
 }
 
@@ -414,26 +429,46 @@ double morsim_world_time(const morsim_world *w) { return w ? morsim__world_time(
 
 uint64_t morsim_world_tick_count(const morsim_world *w) { return w ? w->ticks : 0; }
 
-int morsim_world_service_port(const morsim_world *w) {
-  return w && w->net && w->net->service ? w->net->service_port : MORSIM_ESTATE;
+/* The port queries take a const world yet keep the rule on its message:
+ * the message is the library's bookkeeping, not the world's state (and a
+ * world is always the library's own allocation, never const-defined). */
+static morsim_world *for_message(const morsim_world *w) { return (morsim_world *)w; }
+
+int morsim_world_service_port(const morsim_world *cw) {
+  morsim_world *w = for_message(cw);
+  CHECK_WORLD(w);
+  if (!w->net || !w->net->service)
+    return morsim__world_fail(w, MORSIM_ESTATE, "no service port: the world has not started");
+  return w->net->service_port;
 }
 
-int morsim_world_sync_port(const morsim_world *w) {
-  return w && w->net && w->net->sync ? w->net->sync_port : MORSIM_ESTATE;
+int morsim_world_sync_port(const morsim_world *cw) {
+  morsim_world *w = for_message(cw);
+  CHECK_WORLD(w);
+  if (!w->time_sync) return morsim__world_fail(w, MORSIM_ESTATE, "no time-sync port: time sync is off");
+  if (!w->net || !w->net->sync)
+    return morsim__world_fail(w, MORSIM_ESTATE, "no time-sync port: the world has not started");
+  return w->net->sync_port;
 }
 
-int morsim_world_stream_port(const morsim_world *w, const char *name) {
-  if (!w || !name) return MORSIM_EINVAL;
-  morsim__object *o = morsim__world_find(w, name);
+int morsim_world_stream_port(const morsim_world *cw, const char *name) {
+  morsim_world *w = for_message(cw);
+  CHECK_WORLD(w);
+  if (!name) return morsim__world_fail(w, MORSIM_EINVAL, "component name is NULL");
+  morsim__object *o = need_object(w, name);
   if (!o) return MORSIM_ENOENT;
-  return o->stream_port > 0 ? o->stream_port : MORSIM_ESTATE;
+  if (!o->stream)
+    return morsim__world_fail(w, MORSIM_ESTATE, "%s has no data stream (morsim_component_add_stream)", name);
+  if (o->stream_port <= 0)
+    return morsim__world_fail(w, MORSIM_ESTATE, "no stream port for %s: the world has not started", name);
+  return o->stream_port;
 }
 
 int morsim_object_get_pose(morsim_world *w, const char *name, morsim_pose *out) {
   CHECK_WORLD(w);
   morsim__object *o = need_object(w, name);
   if (!o) return MORSIM_ENOENT;
-  if (!out) return MORSIM_EINVAL;
+  if (!out) return morsim__world_fail(w, MORSIM_EINVAL, "pose output for %s is NULL", name);
   morsim__xform t;
   if (o->body || (o->robot && o->robot->body)) {
     morsim__object_world_xform(o, &t);
@@ -451,9 +486,9 @@ int morsim_object_get_pose(morsim_world *w, const char *name, morsim_pose *out) 
 
 int morsim_world_request(morsim_world *w, const char *line, size_t line_len, char *buf, size_t len) {
   CHECK_WORLD(w);
-  if (!line || (!buf && len)) return MORSIM_EINVAL;
+  if (!line) return morsim__world_fail(w, MORSIM_EINVAL, "request line is NULL");
+  if (!buf && len) return morsim__world_fail(w, MORSIM_EINVAL, "answer buffer is NULL but len is %zu", len);
   if (!w->started) return morsim__world_fail(w, MORSIM_ESTATE, "start the world first");
-  if (len < 2) return MORSIM_ESHORT;
   morsim__request req;
   /* One line only: anything after a newline is ignored. */
   const char *nl = memchr(line, '\n', line_len);
@@ -467,17 +502,20 @@ int morsim_world_request(morsim_world *w, const char *line, size_t line_len, cha
   }
   morsim__buf out = MORSIM__BUF_INIT;
   morsim__dispatch(w, 0, &req, &out);
+  /* A service that failed inside (its FAILED answer is the result) is not
+   * this call's failure. */
+  morsim__buf_clear(&w->errmsg);
+  int rc;
   if (out.oom) {
-    morsim__buf_free(&out);
-    return MORSIM_ENOMEM;
+    rc = morsim__world_fail(w, MORSIM_ENOMEM, "out of memory for the answer");
+  } else if (out.len + 1 > len || out.len > (size_t)0x7fffffff) {
+    rc = morsim__world_fail(w, MORSIM_ESHORT, "the answer (%zu bytes and a NUL) does not fit in %zu bytes",
+                            out.len, len);
+  } else {
+    memcpy(buf, out.data ? out.data : "", out.len);
+    buf[out.len] = '\0';
+    rc = (int)out.len;
   }
-  if (out.len + 1 > len || out.len > (size_t)0x7fffffff) {
-    morsim__buf_free(&out);
-    return MORSIM_ESHORT;
-  }
-  memcpy(buf, out.data ? out.data : "", out.len);
-  buf[out.len] = '\0';
-  int rc = (int)out.len;
   morsim__buf_free(&out);
   return rc;
 }
@@ -491,8 +529,10 @@ int morsim_component_get_data(morsim_world *w, const char *name, char *buf, size
   morsim__jw_init(&jw, &out);
   morsim__object_encode(o, &jw);
   int rc;
-  if (out.oom) rc = MORSIM_ENOMEM;
-  else if (!buf || out.len + 1 > len) rc = MORSIM_ESHORT;
+  if (out.oom) rc = morsim__world_fail(w, MORSIM_ENOMEM, "out of memory for the record of %s", name);
+  else if (!buf || out.len + 1 > len)
+    rc = morsim__world_fail(w, MORSIM_ESHORT, "the record of %s (%zu bytes and a NUL) does not fit in %zu bytes",
+                            name, out.len, buf ? len : 0);
   else {
     memcpy(buf, out.data, out.len + 1);
     rc = (int)out.len;

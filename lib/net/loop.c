@@ -285,6 +285,7 @@ static morsim__net *net_of(morsim_world *w) { return w ? w->net : NULL; }
 
 int morsim_world_run(morsim_world *w) {
   if (!w) return MORSIM_EINVAL;
+  morsim__buf_clear(&w->errmsg);
   if (!w->started) {
     int rc = morsim_world_start(w);
     if (rc) return rc;
@@ -300,11 +301,14 @@ int morsim_world_run(morsim_world *w) {
   n->async_stop = 0; /* honoured */
   uv_idle_stop(&n->idle);
   uv_timer_stop(&n->timer);
+  morsim__buf_clear(&w->errmsg); /* what services failed at while running is not this call's failure */
   return 0;
 }
 
 int morsim_world_attach(morsim_world *w, uv_loop_t *loop) {
-  if (!w || !loop) return MORSIM_EINVAL;
+  if (!w) return MORSIM_EINVAL;
+  morsim__buf_clear(&w->errmsg);
+  if (!loop) return morsim__world_fail(w, MORSIM_EINVAL, "attach: the host loop is NULL");
   if (w->started) return morsim__world_fail(w, MORSIM_ESTATE, "attach before the world starts");
   w->attach_loop = loop;
   int rc = morsim_world_start(w);
@@ -315,15 +319,19 @@ int morsim_world_attach(morsim_world *w, uv_loop_t *loop) {
 }
 
 int morsim_world_detach(morsim_world *w) {
+  if (!w) return MORSIM_EINVAL;
+  morsim__buf_clear(&w->errmsg);
   morsim__net *n = net_of(w);
-  if (!n || !n->attached) return MORSIM_ESTATE;
+  if (!n || !n->attached) return morsim__world_fail(w, MORSIM_ESTATE, "detach: the world is not attached to a host loop");
   morsim__net_close(n);
   return 0;
 }
 
 int morsim_world_poll(morsim_world *w) {
+  if (!w) return MORSIM_EINVAL;
+  morsim__buf_clear(&w->errmsg);
   morsim__net *n = net_of(w);
-  if (!n) return w ? morsim__world_fail(w, MORSIM_ESTATE, "start the world first") : MORSIM_EINVAL;
+  if (!n) return morsim__world_fail(w, MORSIM_ESTATE, "start the world first");
   if (n->attached || n->running)
     return morsim__world_fail(w, MORSIM_ESTATE, "the loop is driven elsewhere");
   /* What manual steps queued goes out now. */
@@ -339,12 +347,15 @@ int morsim_world_poll(morsim_world *w) {
     if (c->out.len) morsim__conn_flush(c);
   }
   uv_run(n->loop, UV_RUN_NOWAIT);
+  morsim__buf_clear(&w->errmsg); /* what services failed at meanwhile is not this call's failure */
   return 0;
 }
 
 int morsim_world_stop(morsim_world *w) {
+  if (!w) return MORSIM_EINVAL;
+  morsim__buf_clear(&w->errmsg);
   morsim__net *n = net_of(w);
-  if (!n) return MORSIM_EINVAL;
+  if (!n) return morsim__world_fail(w, MORSIM_EINVAL, "stop: the world has not started");
   n->async_stop = 1;
   morsim__net_reschedule(n);
   return 0;

@@ -59,14 +59,14 @@ START_TEST(test_defaults) {
   ck_assert_double_eq(d->gravity, 9.81);
   ck_assert_int_eq(d->max_connections, 4096);
   ck_assert_int_eq(d->started, 0);
-  /* the public queries before start */
+  ck_assert_ptr_nonnull(morsim_world_errmsg(d));
+  ck_assert_str_eq(morsim_world_errmsg(d), "");
+  /* the public queries before start (the port queries fail, saying why) */
   ck_assert_double_eq(morsim_world_time(d), 0.0);
   ck_assert_uint_eq(morsim_world_tick_count(d), 0);
   ck_assert_int_lt(morsim_world_service_port(d), 0);
   ck_assert_int_lt(morsim_world_sync_port(d), 0);
   ck_assert_int_eq(morsim_world_quit_requested(d), 0);
-  ck_assert_ptr_nonnull(morsim_world_errmsg(d));
-  ck_assert_str_eq(morsim_world_errmsg(d), "");
   morsim_world_free(d);
 }
 END_TEST
