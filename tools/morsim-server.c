@@ -29,12 +29,18 @@ static void usage(FILE *f) {
           "                      `robot` with `robot.pose` and `robot.motion`\n"
           "  --port N            first service port to try (default 4000; 0: any)\n"
           "  --bind ADDR         address to bind every port to (default 127.0.0.1)\n"
-          "  --fast              tick as fast as possible (MORSE's Fixed Simulation Step)\n"
+          "  --fast              MORSE's Fixed Simulation Step: every tick 1/HZ simulated\n"
+          "                      seconds, paced to wall time x the time scale\n"
+          "  --unthrottled       fixed steps as fast as the CPU allows (not a MORSE mode:\n"
+          "                      for batch runs and benchmarks)\n"
           "  --time-scale S      simulated seconds per real second (default 1)\n"
           "  --tick-rate HZ      ticks per simulated second (default 60)\n"
           "  --time-sync[=PORT]  enable the time-sync port (default 6000)\n"
           "  --relative-time     `time now` starts at 0 instead of the Unix time\n"
           "  --max-connections N refuse connections beyond N across all ports (default 4096)\n"
+          "  --memory-budget SIZE  bytes of queued output and partial input for all\n"
+          "                      connections together, suffix K, M or G (default 256M);\n"
+          "                      beyond it the biggest holders are dropped\n"
           "  --log-level LEVEL   error, warning, info (default) or debug\n"
           "  --help              show this help\n"
           "  --version           show the version\n");
@@ -97,6 +103,23 @@ static int load_scene_file(morsim_world *w, const char *path) {
   return 0;
 }
 
+/* A byte count with an optional K, M or G suffix (powers of 1024). */
+static int parse_size(const char *s, size_t *out) {
+  char *end;
+  errno = 0;
+  double v = strtod(s, &end);
+  if (errno || end == s) return 0;
+  double mult = 1;
+  if (*end == 'K' || *end == 'k') mult = 1024.0, end++;
+  else if (*end == 'M' || *end == 'm') mult = 1024.0 * 1024, end++;
+  else if (*end == 'G' || *end == 'g') mult = 1024.0 * 1024 * 1024, end++;
+  if (*end != '\0' || !(v >= 0)) return 0;
+  v *= mult;
+  if (!(v <= (double)(SIZE_MAX / 2))) return 0;
+  *out = (size_t)v;
+  return 1;
+}
+
 static int default_scene(morsim_world *w) {
   int rc;
   if ((rc = morsim_robot_add(w, "ATRV", "robot")) < 0 ||
@@ -112,7 +135,7 @@ static int default_scene(morsim_world *w) {
 
 int main(int argc, char **argv) {
   enum { O_PORT = 1000, O_BIND, O_FAST, O_SCALE, O_RATE, O_SYNC, O_REL, O_LOG, O_SCENE, O_HELP, O_VERSION,
-         O_MAXCONN };
+         O_MAXCONN, O_UNTHROTTLED, O_BUDGET };
   static const struct option opts[] = {
       {"port", required_argument, 0, O_PORT},        {"bind", required_argument, 0, O_BIND},
       {"fast", no_argument, 0, O_FAST},              {"time-scale", required_argument, 0, O_SCALE},
@@ -120,6 +143,7 @@ int main(int argc, char **argv) {
       {"relative-time", no_argument, 0, O_REL},      {"log-level", required_argument, 0, O_LOG},
       {"scene", required_argument, 0, O_SCENE},      {"help", no_argument, 0, O_HELP},
       {"version", no_argument, 0, O_VERSION},        {"max-connections", required_argument, 0, O_MAXCONN},
+      {"unthrottled", no_argument, 0, O_UNTHROTTLED},  {"memory-budget", required_argument, 0, O_BUDGET},
       {0, 0, 0, 0}};
   morsim_world *w = NULL;
   int rc = morsim_world_new(&w);
@@ -139,6 +163,15 @@ int main(int argc, char **argv) {
       case O_FAST:
         morsim_world_set_time_strategy(w, MORSIM_TIME_FAST);
         break;
+      case O_UNTHROTTLED:
+        morsim_world_set_time_strategy(w, MORSIM_TIME_UNTHROTTLED);
+        break;
+      case O_BUDGET: {
+        size_t bytes;
+        if (!parse_size(optarg, &bytes) || (rc = morsim_world_set_memory_budget(w, bytes)) < 0)
+          return fail(w, rc ? rc : MORSIM_EINVAL, "--memory-budget");
+        break;
+      }
       case O_SCALE:
         if (!parse_double(optarg, &v) || (rc = morsim_world_set_time_scale(w, v)) < 0)
           return fail(w, rc ? rc : MORSIM_EINVAL, "--time-scale");

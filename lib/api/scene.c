@@ -193,7 +193,9 @@ static int load_environment(loader *L, const cJSON *e) {
   if (strategy) {
     if (strcmp(strategy, "realtime") == 0) TRY(morsim_world_set_time_strategy(L->w, MORSIM_TIME_REALTIME));
     else if (strcmp(strategy, "fast") == 0) TRY(morsim_world_set_time_strategy(L->w, MORSIM_TIME_FAST));
-    else return bad(L, "time_strategy '%s' is neither \"realtime\" nor \"fast\"", strategy);
+    else if (strcmp(strategy, "unthrottled") == 0)
+      TRY(morsim_world_set_time_strategy(L->w, MORSIM_TIME_UNTHROTTLED));
+    else return bad(L, "time_strategy '%s' is not \"realtime\", \"fast\" or \"unthrottled\"", strategy);
   }
   TRY(has = get_number(L, e, "tick_rate", &v));
   if (has) TRY(morsim_world_set_tick_rate(L->w, v));

@@ -2,11 +2,13 @@
  * bounded writes, and closing. */
 #include <stdlib.h>
 #include <string.h>
+#include <netinet/in.h>
+#include <netinet/tcp.h>
+#include <sys/socket.h>
 
 #include "net/net.h"
 #include "services/services.h"
 
-static void on_read(uv_stream_t *s, ssize_t nread, const uv_buf_t *buf);
 
 static int take_slot(morsim__net *n, morsim__conn *c) {
   if (n->nfree) {
@@ -75,7 +77,7 @@ morsim__conn *morsim__conn_new(morsim__net *n, morsim__conn_kind kind, uv_stream
   c->id = ((uint64_t)n->gens[slot] << 32) | (uint32_t)slot;
   n->nconns++;
   uv_tcp_nodelay(&c->tcp, 1);
-  uv_read_start((uv_stream_t *)&c->tcp, morsim__net_alloc_cb, on_read);
+  uv_read_start((uv_stream_t *)&c->tcp, morsim__net_alloc_cb, morsim__conn_on_read);
   return c;
 }
 
@@ -88,7 +90,19 @@ void morsim__net_alloc_cb(uv_handle_t *h, size_t suggested, uv_buf_t *buf) {
   *buf = uv_buf_init(p, (unsigned)(room > 65536 ? 65536 : room));
 }
 
-static void on_read(uv_stream_t *s, ssize_t nread, const uv_buf_t *buf) {
+void morsim__conn_pause_reading(morsim__conn *c) {
+  if (!c->read_paused && !c->closing) uv_read_stop((uv_stream_t *)&c->tcp);
+  c->read_paused = 1;
+}
+
+void morsim__conn_resume_reading(morsim__conn *c) {
+  if (c->read_paused && !c->closing && !c->eof)
+    uv_read_start((uv_stream_t *)&c->tcp, morsim__net_alloc_cb, morsim__conn_on_read);
+  c->read_paused = 0;
+}
+
+void morsim__conn_on_read(uv_stream_t *s, ssize_t nread, const uv_buf_t *buf) {
+  (void)buf;
   morsim__conn *c = s->data;
   if (nread == 0) return; /* EAGAIN */
   if (nread < 0) {
@@ -116,6 +130,56 @@ static void on_read(uv_stream_t *s, ssize_t nread, const uv_buf_t *buf) {
       morsim__sync_on_read(c, nread);
       break;
   }
+  morsim__conn_account(c);
+}
+
+/* ------------------------------------------------------- memory budget */
+
+size_t morsim__conn_queued(morsim__conn *c) {
+  return c->out.len + uv_stream_get_write_queue_size((uv_stream_t *)&c->tcp);
+}
+
+static size_t holding(morsim__conn *c) {
+  return morsim__reqparser_pending(&c->in) + morsim__conn_queued(c);
+}
+
+static const char *kind_name(morsim__conn_kind k) {
+  return k == CONN_SERVICE ? "service" : k == CONN_STREAM ? "stream" : "time-sync";
+}
+
+/* Drops the biggest holders until the world is within its budget. Rare,
+ * so a scan of the table is fine. */
+static void enforce_budget(morsim__net *n) {
+  size_t budget = n->w->memory_budget;
+  n->enforcing = 1;
+  while (n->mem_used > budget) {
+    morsim__conn *worst = NULL;
+    for (int i = 0; i < n->nslots; i++) {
+      morsim__conn *c = n->slots[i];
+      if (c && !c->closing && (!worst || c->charged > worst->charged)) worst = c;
+    }
+    if (!worst || worst->charged == 0) break;
+    morsim__log(n->w, MORSIM_LOG_WARNING,
+                "memory budget of %zu bytes reached: dropping %s client %u, which holds %zu bytes",
+                budget, kind_name(worst->kind), (unsigned)(worst->id & 0xffffffffu), worst->charged);
+    if (worst->kind == CONN_SERVICE) {
+      static const char msg[] = " FAILED \"Connection dropped: the simulator's memory budget is reached\"\n";
+      uv_buf_t b = uv_buf_init((char *)msg, sizeof msg - 1);
+      if (uv_stream_get_write_queue_size((uv_stream_t *)&worst->tcp) == 0)
+        uv_try_write((uv_stream_t *)&worst->tcp, &b, 1);
+    }
+    morsim__conn_close(worst);
+  }
+  n->enforcing = 0;
+}
+
+void morsim__conn_account(morsim__conn *c) {
+  if (c->closing) return;
+  morsim__net *n = c->net;
+  size_t now = holding(c);
+  n->mem_used = n->mem_used - c->charged + now;
+  c->charged = now;
+  if (n->mem_used > n->w->memory_budget && !n->enforcing) enforce_budget(n);
 }
 
 typedef struct write_req {
@@ -142,6 +206,12 @@ static void on_write(uv_write_t *req, int status) {
   }
   if (c->closing) return;
   if (c->kind == CONN_STREAM) kick_stream(c);
+  if (c->kind == CONN_SERVICE && c->read_paused && morsim__conn_queued(c) <= MORSIM__RESUME_OUTPUT) {
+    /* Caught up: run what it had sent meanwhile, then read again. */
+    morsim__service_resume(c);
+    if (c->closing) return;
+  }
+  morsim__conn_account(c);
   if (c->close_after_flush && !c->out.len && !uv_stream_get_write_queue_size((uv_stream_t *)&c->tcp))
     morsim__conn_close(c);
 }
@@ -171,7 +241,8 @@ void morsim__conn_flush(morsim__conn *c) {
   uv_buf_t b = uv_buf_init(c->out.data, (unsigned)c->out.len);
   int n = uv_try_write(s, &b, 1);
   if (n == (int)c->out.len) {
-    morsim__buf_clear(&c->out);
+    if (c->out.cap > MORSIM__PAUSE_OUTPUT) morsim__buf_free(&c->out); /* a one-off big answer */
+    else morsim__buf_clear(&c->out);
   } else {
     write_req *wr = calloc(1, sizeof *wr);
     if (!wr) {
@@ -194,15 +265,35 @@ void morsim__conn_flush(morsim__conn *c) {
     }
   }
   if (c->close_after_flush && !uv_stream_get_write_queue_size(s)) morsim__conn_close(c);
+  else morsim__conn_account(c);
 }
 
 void morsim__line_unref(morsim__line *l) {
   if (l && --l->refs == 0) free(l);
 }
 
+/* A few records of unsent data in the kernel and no more: its own
+ * buffering (megabytes on loopback) would otherwise serve a reader that
+ * paused lines minutes of simulated time old. TCP_NOTSENT_LOWAT bounds
+ * exactly that (the socket stops being writable beyond it) and, unlike a
+ * small SO_SNDBUF, leaves alone data already sent and waiting for a
+ * (delayed) ACK, so a reader that keeps up loses nothing in a burst. */
+static void size_send_buffer(morsim__conn *c, size_t record) {
+  size_t want = record * MORSIM__STREAM_SNDBUF_RECORDS;
+  if (want < 4096) want = 4096;
+  if (want > (4u << 20)) want = 4u << 20;
+  if (want <= c->sndbuf) return;
+  uv_os_fd_t fd;
+  int v = (int)want;
+  if (uv_fileno((uv_handle_t *)&c->tcp, &fd) == 0 &&
+      setsockopt(fd, IPPROTO_TCP, TCP_NOTSENT_LOWAT, &v, sizeof v) == 0)
+    c->sndbuf = want;
+}
+
 static void start_line(morsim__conn *c, morsim__line *line) {
   uv_stream_t *s = (uv_stream_t *)&c->tcp;
   size_t off = 0;
+  size_send_buffer(c, line->len);
   if (uv_stream_get_write_queue_size(s) == 0) {
     /* Straight into the socket when it has room: a reader that keeps up
      * gets every line, even when several ticks run back to back. */
@@ -261,6 +352,8 @@ void morsim__conn_close(morsim__conn *c) {
   if (c->closing) return;
   morsim__net *n = c->net;
   c->closing = 1;
+  n->mem_used -= c->charged;
+  c->charged = 0;
   uint32_t slot = (uint32_t)(c->id & 0xffffffffu);
   if (c->id && slot < (uint32_t)n->nslots && n->slots[slot] == c) {
     n->slots[slot] = NULL;

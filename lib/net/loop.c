@@ -8,10 +8,6 @@
 #include "net/net.h"
 #include "services/services.h"
 
-/* Real-time pacing catches up on at most this much simulated time per
- * timer callback; a longer stall drops its backlog (as MORSE's Best Effort
- * drops frames) rather than running a burst that would stall I/O. */
-#define MAX_CATCH_UP_S 0.5
 #define QUIT_DRAIN_MS 1000
 
 static void static_closed(uv_handle_t *h) {
@@ -26,7 +22,7 @@ void morsim__net_handle_closed(uv_handle_t *h) {
   morsim__reqparser_free(&c->in);
   morsim__buf_free(&c->out);
   morsim__line_unref(c->pending);
-  free(c->batches);
+  free(c->runs);
   free(c);
 }
 
@@ -58,7 +54,29 @@ static void io_publish(void *ctx, morsim__object *o, const char *data, size_t le
   morsim__line_unref(line);
 }
 
-/* ------------------------------------------------------------- driver */
+/* ------------------------------------------------------------- driver
+ *
+ * One driver for every strategy. Paced worlds (Best Effort, Fixed Simulation
+ * Step) have tick k due at pace_base_ns + (k - pace_base_tick) * pace_step_ns;
+ * a one-shot timer sleeps until the next one. A world that is behind, or
+ * unthrottled, runs from the idle handle instead: with an idle handle active
+ * the loop polls its sockets with a zero timeout on every pass, and each
+ * pass runs ticks for at most one slice of wall time (at least one tick), so
+ * every socket is served between slices whatever the load. The timer is
+ * never re-armed with 0 ms: libuv 1.44 runs such a timer again in the same
+ * pass (libuv issue 4245), which starved every socket and every signal. */
+
+/* Ticks run back to back for at most this long before sockets are served. */
+#define SLICE_NS 4000000ull
+/* Best Effort catches up on at most this much wall time after a stall;
+ * older ticks are dropped, as MORSE's Best Effort dropped frames. */
+#define CATCH_UP_NS 500000000ull
+/* Fixed Simulation Step never bursts: lateness beyond this many ticks
+ * (timer jitter) moves the schedule instead of being caught up. */
+#define FIXED_STEP_SLACK 2
+/* The real-time factor is measured over windows of this much wall time. */
+#define RTF_WINDOW_NS 1000000000ull
+#define RTF_LOW 0.9
 
 static void on_timer(uv_timer_t *t);
 static void on_idle(uv_idle_t *i);
@@ -68,18 +86,59 @@ static uint64_t tick_ns(const morsim__net *n) {
   return (uint64_t)(ns < 1 ? 1 : ns);
 }
 
-static void reset_pace(morsim__net *n) {
-  n->pace_base_ns = uv_hrtime();
+/* Restarts the schedule: tick (ticks + 1) is due at `first_due`. */
+static void anchor(morsim__net *n, uint64_t first_due) {
+  n->pace_base_ns = first_due;
   n->pace_base_tick = n->w->ticks;
+  n->pace_step_ns = tick_ns(n);
   n->pace_scale = n->w->time_scale;
+  n->paced = 1;
 }
+
+static uint64_t next_due(const morsim__net *n) {
+  return n->pace_base_ns + (n->w->ticks - n->pace_base_tick) * n->pace_step_ns;
+}
+
+static int stopping(const morsim__net *n) { return n->w->quit_requested || n->async_stop; }
+
+static int gated(const morsim__net *n) { return n->w->time_sync && morsim__sync_gating(n); }
+
+/* Closes a real-time-factor window when one is due; in paced modes, says
+ * once when the world falls behind and once when it keeps up again. */
+static void measure(morsim__net *n, uint64_t now) {
+  morsim_world *w = n->w;
+  if (n->rtf_wall0 == 0) {
+    n->rtf_wall0 = now;
+    n->rtf_tick0 = w->ticks;
+    return;
+  }
+  uint64_t span = now - n->rtf_wall0;
+  if (span < RTF_WINDOW_NS) return;
+  double rtf = (double)(w->ticks - n->rtf_tick0) / w->tick_rate / ((double)span * 1e-9);
+  w->stats.real_time_factor = rtf;
+  n->rtf_wall0 = now;
+  n->rtf_tick0 = w->ticks;
+  if (w->time_strategy == MORSIM_TIME_UNTHROTTLED || gated(n)) return;
+  if (!n->behind_warned && rtf < RTF_LOW * w->time_scale) {
+    n->behind_warned = 1;
+    morsim__log(w, MORSIM_LOG_WARNING,
+                "falling behind real time: %.3g simulated seconds per second where %g are asked; "
+                "ticking as fast as possible, sockets are still served between ticks",
+                rtf, w->time_scale);
+  } else if (n->behind_warned && rtf >= RTF_LOW * w->time_scale) {
+    n->behind_warned = 0;
+    morsim__log(w, MORSIM_LOG_WARNING, "keeping up with real time again: %.3g simulated seconds per second",
+                rtf);
+  }
+}
+
+/* The measurement restarts when what it compares against changes. */
+static void restart_window(morsim__net *n) { n->rtf_wall0 = 0; }
 
 void morsim__net_tick(morsim__net *n) {
   morsim__services_tick(n->w);
   if (n->nsync) morsim__sync_after_tick(n);
 }
-
-static int gated(const morsim__net *n) { return n->w->time_sync && n->nsync > 0; }
 
 static void on_drain(uv_timer_t *t) {
   morsim__net *n = t->data;
@@ -97,15 +156,29 @@ static void on_drain(uv_timer_t *t) {
   uv_timer_start(&n->timer, on_drain, 10, 0);
 }
 
+/* Sleeps until the next due tick, or runs from the idle handle if it is
+ * due already. Never a 0 ms timer. */
+static void arm(morsim__net *n, uint64_t now) {
+  uint64_t due = next_due(n);
+  if (due <= now) {
+    uv_timer_stop(&n->timer);
+    uv_idle_start(&n->idle, on_idle);
+    return;
+  }
+  uv_idle_stop(&n->idle);
+  uv_update_time(n->loop); /* the timer counts from the loop's cached time */
+  uv_timer_start(&n->timer, on_timer, (due - now + 999999) / 1000000, 0);
+}
+
 void morsim__net_reschedule(morsim__net *n) {
   morsim_world *w = n->w;
   if (!n->driving || n->shutting_down) return;
-  if (w->quit_requested || n->async_stop) {
+  if (stopping(n)) {
     if (uv_is_active((uv_handle_t *)&n->idle)) uv_idle_stop(&n->idle);
     if (n->stop_flag == 0) {
       n->stop_flag = 1;
       uv_timer_stop(&n->timer);
-      if (n->running) uv_timer_start(&n->timer, on_drain, 0, 0);
+      if (n->running) uv_timer_start(&n->timer, on_drain, 1, 0);
     }
     return;
   }
@@ -113,58 +186,96 @@ void morsim__net_reschedule(morsim__net *n) {
     uv_timer_stop(&n->timer);
     if (morsim__sync_ready(n)) uv_idle_start(&n->idle, on_idle);
     else uv_idle_stop(&n->idle);
-    n->pace_base_ns = 0; /* re-anchor real-time pacing when freed */
+    if (n->paced) restart_window(n);
+    n->paced = 0; /* re-anchor real-time pacing when freed */
     return;
   }
-  if (w->time_strategy == MORSIM_TIME_FAST) {
+  if (w->time_strategy == MORSIM_TIME_UNTHROTTLED) {
     uv_timer_stop(&n->timer);
     uv_idle_start(&n->idle, on_idle);
-    n->pace_base_ns = 0;
+    if (n->paced) restart_window(n);
+    n->paced = 0;
     return;
   }
-  uv_idle_stop(&n->idle);
-  if (n->pace_base_ns == 0 || n->pace_scale != w->time_scale) reset_pace(n);
-  if (!uv_is_active((uv_handle_t *)&n->timer)) uv_timer_start(&n->timer, on_timer, 0, 0);
+  uint64_t now = uv_hrtime();
+  if (!n->paced) {
+    anchor(n, now);
+    restart_window(n);
+    uv_timer_stop(&n->timer);
+  } else if (n->pace_scale != w->time_scale) {
+    /* A new time scale applies from the next tick: it comes at its old
+     * time or one new step from now, whichever is sooner. */
+    uint64_t old_next = next_due(n), soon = now + tick_ns(n);
+    anchor(n, old_next < soon ? old_next : soon);
+    restart_window(n);
+    uv_timer_stop(&n->timer);
+  }
+  if (uv_is_active((uv_handle_t *)&n->idle) || uv_is_active((uv_handle_t *)&n->timer)) return;
+  arm(n, now);
+}
+
+/* Paced ticks: runs what is due, for one slice at most, then sleeps or
+ * comes back after the loop has served the sockets. */
+static void pump(morsim__net *n) {
+  morsim_world *w = n->w;
+  uint64_t start = uv_hrtime(), now = start;
+  if (!n->paced || n->pace_scale != w->time_scale) {
+    morsim__net_reschedule(n);
+    return;
+  }
+  uint64_t due = next_due(n);
+  if (due < now) {
+    uint64_t limit =
+        w->time_strategy == MORSIM_TIME_FAST ? FIXED_STEP_SLACK * n->pace_step_ns : CATCH_UP_NS;
+    if (now - due > limit) anchor(n, now - limit);
+  }
+  while (next_due(n) <= now && !stopping(n) && !gated(n)) {
+    morsim__net_tick(n);
+    now = uv_hrtime();
+    if (now - start >= SLICE_NS) break;
+  }
+  measure(n, now);
+  if (stopping(n) || gated(n)) {
+    morsim__net_reschedule(n);
+    return;
+  }
+  arm(n, now);
 }
 
 static void on_idle(uv_idle_t *i) {
   morsim__net *n = i->data;
-  if (n->w->quit_requested || n->async_stop || (gated(n) && !morsim__sync_ready(n))) {
+  morsim_world *w = n->w;
+  if (stopping(n)) {
     morsim__net_reschedule(n);
     return;
   }
-  morsim__net_tick(n);
-  if (n->w->quit_requested || gated(n)) morsim__net_reschedule(n);
+  if (gated(n)) {
+    /* Released ticks, one a pass: the sync clients see each one. */
+    if (!morsim__sync_ready(n)) {
+      morsim__net_reschedule(n);
+      return;
+    }
+    morsim__net_tick(n);
+    measure(n, uv_hrtime());
+    if (stopping(n) || !gated(n) || !morsim__sync_ready(n)) morsim__net_reschedule(n);
+    return;
+  }
+  if (w->time_strategy == MORSIM_TIME_UNTHROTTLED) {
+    morsim__net_tick(n);
+    measure(n, uv_hrtime());
+    if (stopping(n) || gated(n)) morsim__net_reschedule(n);
+    return;
+  }
+  pump(n);
 }
 
 static void on_timer(uv_timer_t *t) {
   morsim__net *n = t->data;
-  morsim_world *w = n->w;
-  if (gated(n) || w->time_strategy == MORSIM_TIME_FAST || w->quit_requested) {
+  if (stopping(n) || gated(n) || n->w->time_strategy == MORSIM_TIME_UNTHROTTLED) {
     morsim__net_reschedule(n);
     return;
   }
-  if (n->pace_base_ns == 0 || n->pace_scale != w->time_scale) reset_pace(n);
-  uint64_t now = uv_hrtime(), step = tick_ns(n);
-  uint64_t due = n->pace_base_tick + (now - n->pace_base_ns) / step + 1;
-  int ran = 0, max_ran = (int)(w->tick_rate * MAX_CATCH_UP_S);
-  if (max_ran < 10) max_ran = 10;
-  while (w->ticks < due && ran < max_ran && !w->quit_requested && !gated(n)) {
-    morsim__net_tick(n);
-    ran++;
-  }
-  if (w->ticks < due) {
-    /* Too far behind: drop the backlog, as Best Effort drops frames. */
-    reset_pace(n);
-  }
-  if (w->quit_requested || gated(n)) {
-    morsim__net_reschedule(n);
-    return;
-  }
-  uint64_t next = n->pace_base_ns + (w->ticks - n->pace_base_tick) * step;
-  now = uv_hrtime();
-  uint64_t wait_ms = next > now ? (next - now + 999999) / 1000000 : 0;
-  uv_timer_start(&n->timer, on_timer, wait_ms, 0);
+  pump(n);
 }
 
 static void on_wake(uv_async_t *a) {
@@ -177,7 +288,8 @@ void morsim__net_drive(morsim__net *n) {
    * only cleared once a run has honoured it. */
   n->driving = 1;
   n->stop_flag = 0;
-  n->pace_base_ns = 0;
+  n->paced = 0;
+  restart_window(n);
   morsim__net_reschedule(n);
 }
 

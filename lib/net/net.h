@@ -19,6 +19,13 @@
 
 /* A service client may have this much unsent output before it is dropped. */
 #define MORSIM__MAX_OUTPUT (8u << 20)
+/* A service client with this much unsent output is not read (nor are its
+ * buffered requests run) until it is down to MORSIM__RESUME_OUTPUT: a client
+ * that pipelines without reading holds a bounded amount of memory. */
+#define MORSIM__PAUSE_OUTPUT (256u << 10)
+#define MORSIM__RESUME_OUTPUT (64u << 10)
+/* A stream reader's kernel send queue holds about this many unsent records. */
+#define MORSIM__STREAM_SNDBUF_RECORDS 4
 /* Stream command lines longer than this close the writer's connection. */
 #define MORSIM__MAX_STREAM_LINE (1u << 20)
 
@@ -33,6 +40,13 @@ typedef struct morsim__line {
 
 struct morsim__stream;
 
+/* `count` consecutive lockstep lines of `ticks` ticks each, each owed an
+ * acknowledgement: a flood of newlines is one entry, not one per line. */
+typedef struct morsim__batch_run {
+  uint64_t ticks;
+  uint64_t count;
+} morsim__batch_run;
+
 typedef struct morsim__conn {
   uv_tcp_t tcp; /* first: handles cast back to their connection */
   struct morsim__net *net;
@@ -41,6 +55,9 @@ typedef struct morsim__conn {
   int closing;
   int close_after_flush;
   int eof;                        /* the peer half-closed: answer what is owed, then close */
+  int read_paused;                /* reading stopped (backpressure, or a waiting sync client) */
+  size_t charged;                 /* bytes counted against the world's memory budget */
+  size_t sndbuf;                  /* TCP_NOTSENT_LOWAT set for a stream reader (0: not yet) */
   morsim__reqparser in;
   morsim__buf out;                /* service answers not yet handed to libuv */
   struct morsim__stream *stream;  /* CONN_STREAM */
@@ -49,9 +66,11 @@ typedef struct morsim__conn {
   uint64_t dropped;               /* stream lines replaced before they went out */
   /* CONN_SYNC */
   int lockstep;
+  int waiting;                    /* a second MORSE-mode client: not read until the first leaves */
   uint64_t credit;                /* ticks this client has released */
-  uint64_t *batches;              /* lockstep: ticks left per acknowledged line */
-  size_t nbatches, capbatches;
+  struct morsim__batch_run *runs; /* lockstep: acknowledged batches, run-length coded, a ring */
+  size_t run_head, nruns, capruns;
+  uint64_t head_left;             /* ticks left in the first batch (0: not started) */
   size_t seen;                    /* bytes seen, for the handshake check */
   struct morsim__conn *next_in_stream;
 } morsim__conn;
@@ -87,9 +106,15 @@ typedef struct morsim__net {
   int stop_flag;     /* set by stop requests, read on the loop thread */
   volatile int async_stop;
 
-  uint64_t pace_base_ns;    /* real time of tick `pace_base_tick` */
+  /* Pacing: tick (pace_base_tick + 1 + k) is due at pace_base_ns + k * pace_step_ns. */
+  int paced;                /* the schedule is anchored */
+  uint64_t pace_base_ns;
   uint64_t pace_base_tick;
-  double pace_scale;
+  uint64_t pace_step_ns;
+  double pace_scale;        /* the time scale the step was computed for */
+  /* The real-time factor's current window, and whether we said we are behind. */
+  uint64_t rtf_wall0, rtf_tick0;
+  int behind_warned;
 
   morsim__conn **slots;
   uint32_t *gens;
@@ -97,11 +122,15 @@ typedef struct morsim__net {
   int *free_slots;
   int nfree;
   int nconns;
+  size_t mem_used;   /* queued output + partial input of every connection */
+  int enforcing;     /* inside the memory-budget check */
 
   morsim__stream *streams;
   int nstreams;
   morsim__conn *sync_clients;
   int nsync;
+  int nlockstep;             /* sync clients that opened the lockstep extension */
+  morsim__conn *morse_sync;  /* the one MORSE-mode sync client served (MORSE's accept()) */
 } morsim__net;
 
 /* Binds every port on `loop` (NULL: the world's own loop) and installs the
@@ -122,6 +151,14 @@ void morsim__conn_close(morsim__conn *c);
 void morsim__conn_close_if_done(morsim__conn *c);
 /* Hands buffered answers to libuv; drops the client if it lags too far. */
 void morsim__conn_flush(morsim__conn *c);
+/* Bytes of output queued for the connection (ours and libuv's). */
+size_t morsim__conn_queued(morsim__conn *c);
+/* Recounts what the connection holds against the world's memory budget;
+ * over budget, drops the biggest holders. */
+void morsim__conn_account(morsim__conn *c);
+void morsim__conn_pause_reading(morsim__conn *c);
+void morsim__conn_resume_reading(morsim__conn *c);
+void morsim__conn_on_read(uv_stream_t *s, ssize_t nread, const uv_buf_t *buf);
 void morsim__conn_write_line(morsim__conn *c, morsim__line *line);
 void morsim__line_unref(morsim__line *l);
 void morsim__net_alloc_cb(uv_handle_t *h, size_t suggested, uv_buf_t *buf);
@@ -134,6 +171,8 @@ void morsim__net_close_listener(morsim__net *n, uv_tcp_t *tcp);
 /* service.c, stream.c, sync.c */
 void morsim__service_on_connection(uv_stream_t *server, int status);
 void morsim__service_on_read(morsim__conn *c, ssize_t nread);
+/* Runs the requests a paused client sent meanwhile and reads it again. */
+void morsim__service_resume(morsim__conn *c);
 int morsim__streams_start(morsim__net *n);
 void morsim__stream_on_read(morsim__conn *c, ssize_t nread);
 void morsim__streams_flush(morsim__net *n);
@@ -141,7 +180,11 @@ void morsim__stream_detach(morsim__conn *c);
 void morsim__sync_on_connection(uv_stream_t *server, int status);
 void morsim__sync_on_read(morsim__conn *c, ssize_t nread);
 void morsim__sync_detach(morsim__conn *c);
-/* 1 when a tick may run now (no sync client, or all have released one). */
+/* 1 while some sync client gates the world: every lockstep client, and the
+ * first MORSE-mode one (later MORSE-mode clients wait, as in MORSE's
+ * listen backlog). */
+int morsim__sync_gating(const morsim__net *n);
+/* 1 when a tick may run now (every gating client has released one). */
 int morsim__sync_ready(morsim__net *n);
 /* Consumes one tick of credit from every sync client; acknowledges
  * lockstep lines whose ticks have all run. */

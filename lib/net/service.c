@@ -13,22 +13,46 @@ void morsim__service_on_connection(uv_stream_t *server, int status) {
 }
 
 void morsim__service_on_read(morsim__conn *c, ssize_t nread) {
+  (void)nread;
   morsim__net *n = c->net;
   morsim__request req;
-  /* Every complete request in this read, in order; one write for all. */
-  while (!c->closing && morsim__reqparser_next(&c->in, &req)) {
-    morsim__dispatch(n->w, c->id, &req, &c->out);
-    if (req.kind == MORSIM__REQ_TOO_LONG) {
-      morsim__log(n->w, MORSIM_LOG_WARNING,
-                  "service client %u sent a line over %d bytes; closing it",
-                  (unsigned)c->id, MORSIM__REQ_MAX_LINE);
-      uv_read_stop((uv_stream_t *)&c->tcp);
-      c->close_after_flush = 1;
+  /* Every complete request buffered, in order, one write per batch of
+   * answers; a client with MORSIM__PAUSE_OUTPUT bytes of answers still
+   * queued is not served further (nor read) until it reads them. */
+  for (;;) {
+    int full = 0, too_long = 0;
+    while (!c->closing) {
+      if (c->out.len >= MORSIM__PAUSE_OUTPUT) {
+        full = 1;
+        break;
+      }
+      if (!morsim__reqparser_next(&c->in, &req)) break;
+      morsim__dispatch(n->w, c->id, &req, &c->out);
+      if (req.kind == MORSIM__REQ_TOO_LONG) {
+        morsim__log(n->w, MORSIM_LOG_WARNING, "service client %u sent a line over %d bytes; closing it",
+                    (unsigned)c->id, MORSIM__REQ_MAX_LINE);
+        morsim__conn_pause_reading(c);
+        c->close_after_flush = 1;
+        too_long = 1;
+        break;
+      }
+    }
+    if (c->closing) break;
+    morsim__conn_flush(c);
+    if (c->closing || too_long) break;
+    if (morsim__conn_queued(c) >= MORSIM__PAUSE_OUTPUT) {
+      morsim__conn_pause_reading(c); /* backpressure */
       break;
     }
+    if (!full) break; /* every complete request is answered */
   }
   morsim__reqparser_compact(&c->in);
-  morsim__conn_flush(c);
   /* A request may have changed what may tick (quit, time scale, ...). */
   morsim__net_reschedule(n);
+}
+
+void morsim__service_resume(morsim__conn *c) {
+  morsim__service_on_read(c, 0);
+  if (!c->closing && !c->close_after_flush && morsim__conn_queued(c) < MORSIM__PAUSE_OUTPUT)
+    morsim__conn_resume_reading(c);
 }

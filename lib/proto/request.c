@@ -46,11 +46,23 @@ int morsim__reqparser_feed(morsim__reqparser *p, const char *data, size_t n) {
   return 0;
 }
 
+/* An empty buffer bigger than this goes back to the allocator: one long
+ * line must not keep its memory for the connection's lifetime. */
+#define KEEP_EMPTY_CAP (256u << 10)
+
 void morsim__reqparser_compact(morsim__reqparser *p) {
-  if (p->start == 0 || !p->data) return;
-  memmove(p->data, p->data + p->start, p->len - p->start);
-  p->len -= p->start;
-  p->start = 0;
+  if (!p->data) return;
+  if (p->start) {
+    memmove(p->data, p->data + p->start, p->len - p->start);
+    p->len -= p->start;
+    p->start = 0;
+  }
+  if (p->len == 0 && p->cap > KEEP_EMPTY_CAP) {
+    free(p->data);
+    p->data = NULL;
+    p->cap = 0;
+    p->scanned = 0;
+  }
 }
 
 /* Takes the next complete line off the buffer: 1 with the line, 0 when it

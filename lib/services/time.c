@@ -15,8 +15,8 @@ static morsim__call_status sleep_(morsim__call *c, morsim__object *self, const m
 }
 
 static morsim__call_status mode(morsim__call *c, morsim__object *self, const morsim__arg *a) {
-  morsim__jw_string(&c->result, c->world->time_strategy == MORSIM_TIME_FAST ? "Fixed Simulation Step"
-                                                                            : "Best Effort");
+  morsim__jw_string(&c->result, c->world->time_strategy == MORSIM_TIME_REALTIME ? "Best Effort"
+                                                                                : "Fixed Simulation Step");
   return MORSIM__CALL_DONE;
 }
 
@@ -26,7 +26,7 @@ static morsim__call_status statistics(morsim__call *c, morsim__object *self, con
   morsim__world_tick_stats(w, &mean, &var);
   morsim__jw *jw = &c->result;
   morsim__jw_object_begin(jw);
-  if (w->time_strategy == MORSIM_TIME_FAST) {
+  if (w->time_strategy != MORSIM_TIME_REALTIME) {
     morsim__jw_key(jw, "mean_time");
     morsim__jw_double(jw, mean);
     morsim__jw_key(jw, "variance_time");
@@ -46,6 +46,10 @@ static morsim__call_status statistics(morsim__call *c, morsim__object *self, con
     morsim__jw_key(jw, "variance_frame_by_sec");
     morsim__jw_double(jw, mean > 0 ? var / pow(mean, 4) : 0.0);
   }
+  /* morsim's own: simulated seconds per wall second over the last second
+   * (compare with the time scale to see whether the world keeps up). */
+  morsim__jw_key(jw, "real_time_factor");
+  morsim__jw_double(jw, w->stats.real_time_factor);
   morsim__jw_object_end(jw);
   return MORSIM__CALL_DONE;
 }

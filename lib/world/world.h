@@ -33,6 +33,9 @@ typedef struct morsim__stats {
   uint64_t n;
   double mean, m2;       /* real seconds between ticks (Welford) */
   double last_wall;      /* monotonic seconds of the previous tick */
+  /* Simulated seconds per wall second over the last window (net/ measures
+   * it while it drives the world; 0 until the first window closes). */
+  double real_time_factor;
 } morsim__stats;
 
 struct morsim_world {
@@ -57,6 +60,10 @@ struct morsim_world {
   /* objects, in creation order; robots before their components */
   morsim__object **objects;
   int nobjects, cap_objects;
+  /* Name -> object (world.c): open addressing with linear probing, a power
+   * of two of slots, at most half of them used. */
+  struct morsim__name_slot *names;
+  size_t cap_names;
 
   /* state */
   int started;
@@ -90,11 +97,20 @@ int morsim__world_fail(morsim_world *w, int err, const char *fmt, ...)
 
 /* Frees one object (not yet built into physics). */
 void morsim__object_free(morsim__object *o);
-/* Drops every object from index `n` on (a failed scene load, teardown). */
+/* Appends `o` (its name not in use yet) to the objects and the name table,
+ * setting o->index. MORSIM_ENOMEM (and nothing added) when out of memory. */
+int morsim__world_add(morsim_world *w, morsim__object *o);
+/* Drops every object from index `n` on (a failed scene load, teardown);
+ * at 0 the name table's memory goes too. */
 void morsim__world_truncate(morsim_world *w, int n);
 
+/* The object with exactly this name (`len` bytes, which may hold NULs:
+ * such a name matches nothing), or NULL. Constant time on average. */
 morsim__object *morsim__world_find(const morsim_world *w, const char *name);
 morsim__object *morsim__world_findn(const morsim_world *w, const char *name, size_t len);
+/* How many slots a lookup of that name looks at (tests: lookups stay
+ * short however many objects there are). */
+int morsim__world_probes(const morsim_world *w, const char *name, size_t len);
 
 /* Builds physics bodies and runs component init (morsim_world_start's
  * simulation half; net binds the ports). */

@@ -367,25 +367,31 @@ def test_one_byte_per_second(start_server):
 # ------------------------------------------------------------ non-readers
 
 def test_client_that_never_reads_its_answers(start_server):
-    """Pipelined `details` requests, never reading: the server drops the
-    client once 8 MiB of answers are waiting, and keeps ticking."""
+    """Pipelined `details` requests, never reading: once 256 KiB of answers
+    are queued the server stops reading the client (backpressure), so the
+    client's sending stalls and the server's memory stays flat; the world
+    keeps ticking and the client loses nothing (it gets every answer once
+    it reads, test_service_port.py's claim)."""
     srv = start(start_server)
-    with Watch(srv) as w:
+    with Watch(srv, rss_bound=16 * MIB) as w:
         s = socket.socket(socket.AF_INET, socket.SOCK_STREAM)
         s.setsockopt(socket.SOL_SOCKET, socket.SO_RCVBUF, 4096)
         s.connect((HOST, srv.service_port))
         batch = b"".join(b"n%d simulation details\n" % i for i in range(200))
-        deadline = time.monotonic() + 10
+        deadline = time.monotonic() + 6
         total = 0
         while time.monotonic() < deadline:
             n = sender(s, batch, deadline=deadline)
             total += n
             if n < len(batch):
                 break
-        dropped = srv.wait_log(r"dropping service client \d+: over 8388608 bytes", timeout=5)
+        # ~700 bytes of answer per ~25 bytes of request: without
+        # backpressure, 30 MB of requests would be over 800 MB of answers
+        assert total < 30 << 20, f"the server read {total} bytes of requests it could not answer"
+        time.sleep(0.5)
+        assert "dropping service client" not in srv.log(), srv.log()
         s.close()
     w.check()
-    assert dropped
     finish(srv)
 
 

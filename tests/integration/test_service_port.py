@@ -408,22 +408,34 @@ def test_client_gone_with_a_pending_sleep(shared):
 
 # --------------------------------------------------------------- many clients
 
-def test_pipelining_client_that_never_reads_is_dropped(start_server):
+def rss_kib(pid):
+    with open(f"/proc/{pid}/status") as f:
+        for line in f:
+            if line.startswith("VmRSS:"):
+                return int(line.split()[1])
+    raise AssertionError("no VmRSS")
+
+
+def test_pipelining_client_that_never_reads_is_paused_and_loses_nothing(start_server):
     """A client that pipelines requests and never reads its answers must not
-    block the loop or other clients; the server drops it and logs it."""
+    block the loop or other clients, nor make the server hold its answers:
+    the server stops reading it (backpressure) while answers are queued, and
+    once it reads it gets every answer, in order."""
     srv = start_server(args=SRV_ARGS)
     other = srv.client()
     hog = srv.client(rcvbuf=4096)
-    # ~700 bytes per answer: about 21 MB of answers, far over any sane limit
-    flood = b"".join(b"p%d simulation details\n" % i for i in range(30000))
+    rss0 = rss_kib(srv.proc.pid)
+    # ~700 bytes per answer: about 21 MB of answers
+    n = 30000
+    flood = b"".join(b"p%d simulation details\n" % i for i in range(n))
     result = {}
 
     def pump():
         try:
-            hog.sock.settimeout(20)
+            hog.sock.settimeout(60)
             hog.sock.sendall(flood)
             result["sent"] = True
-        except OSError as e:  # dropped while we were still sending
+        except OSError as e:
             result["sent"] = repr(e)
 
     th = threading.Thread(target=pump, daemon=True)
@@ -435,11 +447,15 @@ def test_pipelining_client_that_never_reads_is_dropped(start_server):
         assert other.call("o%d" % (i + 1), "simulation", "list_robots") == f'o{i + 1} SUCCESS ["robot"]'
         worst = max(worst, time.monotonic() - t)
         time.sleep(0.03)
-    th.join(20)
-    assert not th.is_alive(), "the server stopped reading the pipelining client"
     assert worst < 0.5, f"another client waited {worst:.3f}s for an answer"
-    srv.wait_log(r"dropping service client \d+", timeout=10)
-    assert hog.wait_eof(10), "the non-reading client was never dropped"
+    rss = rss_kib(srv.proc.pid)
+    assert rss - rss0 < 16 * 1024, f"the server grew from {rss0} to {rss} KiB for a client that does not read"
+    # Now it reads: every answer arrives, in order, and its sender finishes.
+    for i in range(n):
+        line = hog.readline(20)
+        assert line.startswith(f"p{i} SUCCESS "), (i, line[:80])
+    th.join(20)
+    assert result.get("sent") is True, result
     assert other.call_ok("olast", "time", "now") > t_first
     assert_alive_and_ticking(other)
 
@@ -545,7 +561,8 @@ def test_time_mode_scale_and_statistics_realtime(start_server):
     c = srv.client()
     assert c.call_ok("m", "time", "mode") == "Best Effort"
     st = c.call_ok("s", "time", "statistics")
-    assert set(st) == {"mean_time", "variance_time", "mean_frame_by_sec", "variance_frame_by_sec"}
+    assert set(st) == {"mean_time", "variance_time", "mean_frame_by_sec", "variance_frame_by_sec",
+                       "real_time_factor"}
     assert c.call("x", "time", "set_time_scale", [2]) == "x SUCCESS true"
     t0, w0 = c.call_ok("a", "time", "now"), time.monotonic()
     time.sleep(0.6)
@@ -561,7 +578,7 @@ def test_time_mode_and_statistics_fast(start_server):
     c = srv.client()
     assert c.call_ok("m", "time", "mode") == "Fixed Simulation Step"
     st = c.call_ok("s", "time", "statistics")
-    assert set(st) == {"mean_time", "variance_time", "diff_real_time"}
+    assert set(st) == {"mean_time", "variance_time", "diff_real_time", "real_time_factor"}
 
 
 def test_busy_service_port_moves_to_the_next_one(start_server):

@@ -96,8 +96,11 @@ def test_every_reader_gets_every_message(start_server):
     readers = [srv.stream("robot.pose") for _ in range(4)]
     settle()
     t0 = sync.time
-    sync.step(120)
-    got = [read_lines(r, 120) for r in readers]
+    got = [[] for _ in readers]
+    for _ in range(12):  # steps each reader's own buffer can hold
+        sync.step(10)
+        for g, r in zip(got, readers):
+            g += read_lines(r, 10)
     for r in readers:
         r.expect_silence(0.2)
     assert got[1:] == got[:1] * 3
@@ -179,10 +182,13 @@ def test_oversized_command_line_closes_that_writer_only(start_server):
     assert bad.wait_eof(5), "the writer of an oversized line was not closed"
     srv.wait_log(r"robot\.motion: a stream line over \d+ bytes; closing that writer")
     reader.read_for(0.1)
-    sync.step(2 * RATE)
+    got = 0
+    for _ in range(2 * RATE // 10):  # steps the reader's own buffer can hold
+        sync.step(10)
+        got += len(read_lines(reader, 10))
     p1 = pose(svc)
     assert abs(p1["x"] - p0["x"] - 2.0) < 0.1, (p0, p1)
-    assert len(read_lines(reader, 2 * RATE)) == 2 * RATE  # publishing goes on
+    assert got == 2 * RATE  # publishing goes on
     # the other writer still commands the robot
     good.send('{"v": 0.0, "w": 0.0}\n')
     settle()
@@ -292,13 +298,6 @@ def test_nan_in_a_command_is_refused_like_infinity_and_the_rest_taken(start_serv
 
 # ------------------------------------------------------------ slow readers
 
-def kernel_send_buffer_max():
-    try:
-        with open("/proc/sys/net/ipv4/tcp_wmem") as f:
-            return int(f.read().split()[2])
-    except (OSError, ValueError, IndexError):
-        return 4 << 20
-
 
 def test_reader_that_never_reads_does_not_hold_back_another(start_server):
     """A subscriber that never reads: another one still gets every message,
@@ -311,10 +310,10 @@ def test_reader_that_never_reads_does_not_hold_back_another(start_server):
     t0 = sync.time
     last = t0
     # More messages than the kernel can buffer for the slow reader (its
-    # receive buffer is tiny; the server's send buffer grows up to
-    # tcp_wmem's maximum), so that the server has to drop some for it.
-    per, line_size = 600, 170
-    batches = max(40, int(1.2 * kernel_send_buffer_max() / (per * line_size)) + 1)
+    # receive buffer is tiny; the server keeps a few records unsent in the
+    # kernel, TCP_NOTSENT_LOWAT), so that the server has to drop some for
+    # it. Each batch is small enough for the fast reader's own buffer.
+    per, batches = 20, 60
     for b in range(batches):
         sync.step(per)
         for i in range(per):

@@ -441,9 +441,10 @@ START_TEST(test_details_structure) {
   cJSON_Delete(d);
 
   /* the same text on every call (deterministic order) */
-  char first[8192];
-  snprintf(first, sizeof first, "%s", us_req(w, "d simulation details"));
+  char *first = strdup(us_req(w, "d simulation details")); /* us_req's buffer is reused */
+  ck_assert_ptr_nonnull(first);
   ck_assert_str_eq(us_req(w, "d simulation details"), first);
+  free(first);
 }
 END_TEST
 
@@ -714,7 +715,7 @@ START_TEST(test_time_mode_and_statistics) {
   US_REQ_EQ(w, "1 time mode", "1 SUCCESS \"Best Effort\"\n");
   step(5);
   cJSON *s = us_req_json(w, "2", "2 time statistics");
-  us_keys_exactly(s, "mean_time,variance_time,mean_frame_by_sec,variance_frame_by_sec");
+  us_keys_exactly(s, "mean_time,variance_time,mean_frame_by_sec,variance_frame_by_sec,real_time_factor");
   ck_assert_double_eq_tol(us_num(s, "mean_time"), 1.0 / 60, 1e-12);
   cJSON_Delete(s);
 
@@ -722,7 +723,7 @@ START_TEST(test_time_mode_and_statistics) {
   US_REQ_EQ(w, "3 time mode", "3 SUCCESS \"Fixed Simulation Step\"\n");
   step(5);
   s = us_req_json(w, "4", "4 time statistics");
-  us_keys_exactly(s, "mean_time,variance_time,diff_real_time");
+  us_keys_exactly(s, "mean_time,variance_time,diff_real_time,real_time_factor");
   ck_assert_double_ge(us_num(s, "mean_time"), 0);
   ck_assert_double_ge(us_num(s, "variance_time"), 0);
   cJSON_Delete(s);

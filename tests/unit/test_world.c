@@ -139,7 +139,8 @@ START_TEST(test_tick_rate_range) {
 END_TEST
 
 START_TEST(test_time_strategy_and_scale_range) {
-  CALL_FAILS(morsim_world_set_time_strategy(w, 2), MORSIM_EINVAL, "strategy");
+  CALL_FAILS(morsim_world_set_time_strategy(w, 3), MORSIM_EINVAL, "strategy");
+  ck_assert_int_eq(morsim_world_set_time_strategy(w, MORSIM_TIME_UNTHROTTLED), 0);
   CALL_FAILS(morsim_world_set_time_strategy(w, -1), MORSIM_EINVAL, "strategy");
   ck_assert_int_eq(morsim_world_set_time_strategy(w, MORSIM_TIME_FAST), 0);
   ck_assert_int_eq(w->time_strategy, MORSIM_TIME_FAST);
@@ -705,6 +706,150 @@ START_TEST(test_port_busy_error) {
 }
 END_TEST
 
+/* --------------------------------------------------------------- names */
+
+/* A robot's name for the name-table tests. */
+static const char *rname(char *buf, size_t size, const char *prefix, int i) {
+  snprintf(buf, size, "%s%d", prefix, i);
+  return buf;
+}
+
+/* Every object is found under its own name and no other, and a lookup
+ * looks at few slots however many names there are (a linear scan would
+ * look at half of them on average). */
+static void assert_table(morsim_world *d) {
+  long total = 0;
+  int worst = 0;
+  for (int i = 0; i < d->nobjects; i++) {
+    morsim__object *o = d->objects[i];
+    ck_assert_int_eq(o->index, i);
+    ck_assert_ptr_eq(morsim__world_find(d, o->name), o);
+    int probes = morsim__world_probes(d, o->name, strlen(o->name));
+    total += probes;
+    if (probes > worst) worst = probes;
+  }
+  if (d->nobjects) {
+    double mean = (double)total / d->nobjects;
+    ck_assert_msg(mean < 2.0 && worst <= 40, "%d names: %.2f slots per lookup on average, %d at worst",
+                  d->nobjects, mean, worst);
+  }
+}
+
+START_TEST(test_find_after_many_inserts) {
+  char name[32];
+  for (int i = 0; i < 5000; i++) {
+    ck_assert_int_eq(morsim_robot_add(w, "ATRV", rname(name, sizeof name, "r", i)), 0);
+    if (i % 3 == 0) {
+      snprintf(name, sizeof name, "r%d.pose", i);
+      ck_assert_int_eq(morsim_component_add(w, "Pose", name), 0);
+    }
+  }
+  ck_assert_int_eq(w->nobjects, 5000 + 1667);
+  assert_table(w);
+  /* near misses find nothing */
+  static const char *const missing[] = {"r5000", "r", "r0.", "r1.pose", "r0.pose2", "R0", "r00", ""};
+  for (size_t i = 0; i < sizeof missing / sizeof missing[0]; i++)
+    ck_assert_msg(morsim__world_find(w, missing[i]) == NULL, "'%s' found", missing[i]);
+  /* and a missing name's probe ends soon too */
+  ck_assert_int_le(morsim__world_probes(w, "r5000", 5), 40);
+  /* a name in use stays refused */
+  CALL_FAILS(morsim_robot_add(w, "ATRV", "r4999"), MORSIM_EEXIST, "in use");
+  CALL_FAILS(morsim_component_add(w, "Pose", "r3.pose"), MORSIM_EEXIST, "in use");
+}
+END_TEST
+
+START_TEST(test_findn_takes_lengths) {
+  ck_assert_int_eq(morsim_robot_add(w, "ATRV", "robot"), 0);
+  ck_assert_int_eq(morsim_component_add(w, "Pose", "robot.pose"), 0);
+  morsim__object *robot = morsim__world_find(w, "robot"), *pose = morsim__world_find(w, "robot.pose");
+  ck_assert_ptr_nonnull(robot);
+  ck_assert_ptr_nonnull(pose);
+  ck_assert_ptr_eq(morsim__world_findn(w, "robot.pose", 5), robot);
+  ck_assert_ptr_eq(morsim__world_findn(w, "robot.pose", 10), pose);
+  ck_assert_ptr_eq(morsim__world_findn(w, "robotXYZ", 5), robot);
+  ck_assert_ptr_null(morsim__world_findn(w, "robot.pose", 4));
+  ck_assert_ptr_null(morsim__world_findn(w, "robot.pose", 6));
+  ck_assert_ptr_null(morsim__world_findn(w, "robot.pose", 0));
+  /* NUL bytes come off the wire: they are part of the name, never an end */
+  ck_assert_ptr_null(morsim__world_findn(w, "robot\0", 6));
+  ck_assert_ptr_null(morsim__world_findn(w, "robot\0pose", 10));
+  ck_assert_ptr_null(morsim__world_findn(w, "robot.pose\0", 11));
+}
+END_TEST
+
+START_TEST(test_names_that_collide) {
+  /* Names whose first slot is already taken (found by asking how long a
+   * lookup of the missing name takes) are stored further on, and found. */
+  char name[32];
+  for (int i = 0; i < 400; i++) ck_assert_int_eq(morsim_robot_add(w, "ATRV", rname(name, sizeof name, "a", i)), 0);
+  int base = w->nobjects, colliding = 0;
+  for (int i = 0; colliding < 60 && i < 100000; i++) {
+    rname(name, sizeof name, "c", i);
+    if (morsim__world_probes(w, name, strlen(name)) < 3) continue;
+    ck_assert_int_eq(morsim_robot_add(w, "ATRV", name), 0);
+    ck_assert_int_ge(morsim__world_probes(w, name, strlen(name)), 2);
+    colliding++;
+  }
+  ck_assert_int_eq(colliding, 60);
+  assert_table(w);
+  /* dropping the newest ones keeps the older ones of their clusters */
+  morsim__world_truncate(w, base + 30);
+  ck_assert_int_eq(w->nobjects, base + 30);
+  assert_table(w);
+  for (int i = 0; i < 100000; i++) {
+    rname(name, sizeof name, "c", i);
+    morsim__object *o = morsim__world_find(w, name);
+    if (o) ck_assert_int_lt(o->index, base + 30);
+  }
+  morsim__world_truncate(w, base);
+  assert_table(w);
+  for (int i = 0; i < 400; i++) ck_assert_ptr_nonnull(morsim__world_find(w, rname(name, sizeof name, "a", i)));
+}
+END_TEST
+
+START_TEST(test_truncate_forgets_names) {
+  char name[32];
+  for (int i = 0; i < 300; i++) ck_assert_int_eq(morsim_robot_add(w, "ATRV", rname(name, sizeof name, "r", i)), 0);
+  morsim__world_truncate(w, 100);
+  assert_table(w);
+  for (int i = 0; i < 300; i++) {
+    morsim__object *o = morsim__world_find(w, rname(name, sizeof name, "r", i));
+    ck_assert_msg((o != NULL) == (i < 100), "r%d %s after truncating to 100", i, o ? "found" : "lost");
+  }
+  /* the names are free again */
+  for (int i = 100; i < 300; i++) ck_assert_int_eq(morsim_robot_add(w, "ATRV", rname(name, sizeof name, "r", i)), 0);
+  assert_table(w);
+  morsim__world_truncate(w, 0);
+  ck_assert_ptr_null(morsim__world_find(w, "r0"));
+  ck_assert_int_eq(morsim_robot_add(w, "ATRV", "r0"), 0);
+  ck_assert_ptr_nonnull(morsim__world_find(w, "r0"));
+}
+END_TEST
+
+START_TEST(test_failed_scene_load_forgets_its_names) {
+  ck_assert_int_eq(morsim_robot_add(w, "ATRV", "kept"), 0);
+  /* 200 robots, then a typo: the load is undone */
+  morsim__buf scene = MORSIM__BUF_INIT;
+  morsim__buf_puts(&scene, "{\"morsim_scene\": 1, \"robots\": [");
+  for (int i = 0; i < 200; i++)
+    morsim__buf_printf(&scene, "{\"name\": \"s%d\", \"type\": \"ATRV\", \"components\": "
+                               "[{\"name\": \"s%d.pose\", \"type\": \"Pose\"}]}, ", i, i);
+  morsim__buf_puts(&scene, "{\"name\": \"bad\", \"type\": \"ATRV\", \"colour\": 1}]}");
+  ck_assert_int_eq(morsim_world_load_scene(w, scene.data, scene.len), MORSIM_EPARSE);
+  ck_assert_int_eq(w->nobjects, 1);
+  assert_table(w);
+  ck_assert_ptr_null(morsim__world_find(w, "s0"));
+  ck_assert_ptr_null(morsim__world_find(w, "s199.pose"));
+  /* the same scene without the typo loads */
+  scene.len -= strlen("{\"name\": \"bad\", \"type\": \"ATRV\", \"colour\": 1}]}") + 2;
+  morsim__buf_puts(&scene, "]}");
+  ck_assert_int_eq(morsim_world_load_scene(w, scene.data, scene.len), 0);
+  ck_assert_int_eq(w->nobjects, 401);
+  assert_table(w);
+  morsim__buf_free(&scene);
+}
+END_TEST
+
 static Suite *world_suite(void) {
   Suite *s = suite_create("world");
   TCase *tc = tcase_create("api");
@@ -739,6 +884,16 @@ static Suite *world_suite(void) {
   tcase_add_test(tp, test_determinism_interleaved);
   tcase_add_test(tp, test_determinism_after_other_world);
   suite_add_tcase(s, tp);
+
+  TCase *tn = tcase_create("names");
+  tcase_add_checked_fixture(tn, setup, teardown);
+  tcase_set_timeout(tn, 60);
+  tcase_add_test(tn, test_find_after_many_inserts);
+  tcase_add_test(tn, test_findn_takes_lengths);
+  tcase_add_test(tn, test_names_that_collide);
+  tcase_add_test(tn, test_truncate_forgets_names);
+  tcase_add_test(tn, test_failed_scene_load_forgets_its_names);
+  suite_add_tcase(s, tn);
 
   TCase *te = tcase_create("errors");
   tcase_add_test(te, test_own_error_codes);
