@@ -1,6 +1,7 @@
 """`morsim` command-line behaviour that needs no library."""
 
 import os
+import re
 import subprocess
 import sys
 
@@ -100,3 +101,48 @@ def test_pip_install_gives_the_morsim_command(tmp_path):
                         "print(morsim.__file__)"], capture_output=True, text=True, timeout=60,
                        env=env, cwd=str(tmp_path))
     assert r.returncode == 0 and str(venv) in r.stdout, r.stdout + r.stderr
+
+
+def test_fast_and_unthrottled_are_two_exclusive_choices():
+    p = cli.make_parser()
+    a = p.parse_args(["run", "s.py", "--unthrottled"])
+    assert (a.fast, a.unthrottled) == (False, True)
+    a = p.parse_args(["run", "s.py", "--fast"])
+    assert (a.fast, a.unthrottled) == (True, False)
+    try:
+        p.parse_args(["run", "s.py", "--fast", "--unthrottled"])
+    except SystemExit as e:
+        assert e.code == 2
+    else:
+        raise AssertionError("--fast with --unthrottled accepted")
+    r = run(["run", "--help"], {})
+    assert r.returncode == 0
+    help_text = " ".join(r.stdout.split())
+    assert "not a MORSE mode: as fast as the CPU allows, for batch runs and benchmarks" in help_text
+    assert "paced to wall time" in help_text
+
+
+def _section(text, start, end):
+    i = text.index(start)
+    return text[i:text.index(end, i)]
+
+
+def test_docs_list_the_exit_statuses_the_code_uses():
+    """doc/python.md and the man page give the same statuses as cli.EXIT_*."""
+    import signal
+
+    from morsim_testlib import REPO
+
+    statuses = {cli.EXIT_OK, cli.EXIT_FATAL, cli.EXIT_SECOND_SIGNAL,
+                cli.EXIT_SIGNAL_BASE + signal.SIGINT, cli.EXIT_SIGNAL_BASE + signal.SIGTERM}
+    assert statuses == {0, 1, 130, 143}
+    guide = open(os.path.join(REPO, "doc", "python.md"), encoding="utf-8").read()
+    table = _section(guide, "| status | when | stdout |", "\n\n")
+    man = open(os.path.join(REPO, "doc", "morsim.1"), encoding="utf-8").read()
+    exit_status = _section(man, ".SH EXIT STATUS", ".SH EXAMPLES")
+    for s in statuses:
+        assert re.search(r"\b%d\b" % s, table), s
+        assert re.search(r"\b%d\b" % s, exit_status), s
+    assert "128 + N" in table and "128 + N" in exit_status
+    for doc in (guide, man):
+        assert "unthrottled" in doc

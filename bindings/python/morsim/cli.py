@@ -1,24 +1,22 @@
 """``morsim`` command line: ``morsim run scene.py`` (also ``python3 -m morsim run``).
 
-``morsim run`` prints, on stdout and flushed, the lines MORSE's test harness
-waits for (reference §6.1):
+What ``morsim run`` prints (the lines MORSE's test harness waits for,
+reference §6.1) and its exit statuses are documented in doc/python.md
+("``morsim run``"), the EXIT STATUS of doc/morsim.1 says the same, and the
+EXIT_* constants below are those statuses (test_cli checks all three agree).
 
-* ``PID: <pid>`` first;
-* ``PORTS: service=<port>[ sync=<port>]``, the ports actually bound (a
-  morsim addition: a busy port moves to the next free one);
-* ``SCENE INITIALIZED`` once the world has started and every port listens;
-* ``EXITING SIMULATION`` when the world has stopped (``simulation quit``,
-  SIGINT or SIGTERM);
-* a line starting with ``[ERROR][MORSE]`` before exiting with status 1 on a
-  fatal error (an exception in the builder script, a scene the library
-  rejects, busy ports...).
-
-The C loop runs in a worker thread (``morsim_world_run`` releases the GIL);
-the main thread only waits and handles signals, calling
-``morsim_world_stop_async``. A second signal exits at once (status 130).
+How: SIGINT and SIGTERM are handled from the ``PID:`` line on by one
+:class:`Signals`. While the builder script runs, the first one raises
+:class:`Interrupted` in it; while the world is served, it stops the world;
+a second one exits at once. The C loop runs in a worker thread
+(``morsim_world_run`` releases the GIL); the main thread only waits and
+handles signals, calling ``morsim_world_stop_async``. Non-daemon threads the
+script leaves running get THREAD_GRACE_S once the world has stopped; then the
+process exits without them, with a warning naming them.
 """
 
 import argparse
+import atexit
 import json
 import logging
 import os
@@ -27,11 +25,23 @@ import runpy
 import signal
 import sys
 import threading
+import time
 import traceback
 
 from . import __version__
 
 LOG_LEVELS = ["error", "warning", "info", "debug"]
+
+# Exit statuses of `morsim run` (doc/python.md lists them with their lines).
+EXIT_OK = 0  # `simulation quit`, or a first signal while serving
+EXIT_FATAL = 1  # one [ERROR][MORSE] line
+EXIT_SIGNAL_BASE = 128  # + the signal number: a signal before the world served
+EXIT_SECOND_SIGNAL = 130  # a second signal, at any time
+
+# How long threads left by the script may run on once the world has stopped.
+THREAD_GRACE_S = 1.0
+
+_error_said = False
 
 
 def _say(line):
@@ -39,8 +49,75 @@ def _say(line):
     sys.stdout.flush()
 
 
+def _say_error(reason, from_signal_handler=False):
+    """The [ERROR][MORSE] line; a run prints at most one."""
+    global _error_said
+    if _error_said:
+        return
+    _error_said = True
+    line = "[ERROR][MORSE] %s" % reason
+    if not from_signal_handler:
+        _say(line)
+        return
+    # The handler may have interrupted a print: write past sys.stdout's
+    # buffer, after whatever it holds.
+    try:
+        sys.stdout.flush()
+    except Exception:
+        pass
+    os.write(1, (line + "\n").encode())
+
+
+def _exit_now(status):
+    """Leave without unwinding (no thread joins, no atexit), output flushed."""
+    for stream in (sys.stdout, sys.stderr):
+        try:
+            stream.flush()
+        except Exception:  # e.g. a closed pipe: nothing more to say
+            pass
+    os._exit(status)
+
+
 class Fatal(Exception):
     """A fatal error: reported as one [ERROR][MORSE] line."""
+
+
+class Interrupted(BaseException):
+    """Raised in the builder script by the first SIGINT or SIGTERM. A
+    BaseException, so that a script's ``except Exception`` lets it through."""
+
+    def __init__(self, signum):
+        super().__init__(signal.Signals(signum).name)
+        self.signum = signum
+
+
+class Signals:
+    """SIGINT and SIGTERM for a whole `morsim run`. The first signal calls
+    ``on_first`` if set (the Runner stops the world), else raises
+    :class:`Interrupted` if ``interrupting`` (the script is running), else is
+    only recorded. The second exits at once."""
+
+    def __init__(self):
+        self.count = 0
+        self.first = None
+        self.on_first = None
+        self.interrupting = True
+
+    def install(self):
+        for s in (signal.SIGINT, signal.SIGTERM):
+            signal.signal(s, self._handle)
+
+    def _handle(self, signum, frame):
+        self.count += 1
+        if self.count > 1:
+            _say_error("second signal (%s): exiting at once" % signal.Signals(signum).name,
+                       from_signal_handler=True)
+            _exit_now(EXIT_SECOND_SIGNAL)
+        self.first = signum
+        if self.on_first is not None:
+            self.on_first()
+        elif self.interrupting:
+            raise Interrupted(signum)
 
 
 def _setup_logging(level):
@@ -72,6 +149,8 @@ def build_scene(path, script_args=()):
     sys.path.insert(0, os.path.dirname(os.path.abspath(path)))
     try:
         namespace = runpy.run_path(path, run_name="__main__")
+    except Interrupted:
+        raise
     except SystemExit as e:
         if e.code not in (None, 0):
             raise Fatal("the builder script exited with status %r" % (e.code,)) from e
@@ -94,7 +173,7 @@ def build_scene(path, script_args=()):
 
 class Runner:
     """Serves one scene: the world lives in a worker thread from creation to
-    free; the main thread waits and forwards signals."""
+    free; the main thread waits and turns the first signal into a stop."""
 
     def __init__(self, scene, args):
         self.scene = scene
@@ -103,7 +182,6 @@ class Runner:
         self.started = threading.Event()
         self.error = None
         self.stop_requested = False
-        self.signals = 0
         self.ports = {}
         self._lock = threading.Lock()
 
@@ -114,6 +192,8 @@ class Runner:
         world.load_scene(json.dumps(self.scene))
         if a.fast:
             world.set_time_strategy("fast")
+        if a.unthrottled:
+            world.set_time_strategy("unthrottled")
         if a.time_scale is not None:
             world.set_time_scale(a.time_scale)
         if a.bind:
@@ -155,20 +235,16 @@ class Runner:
                 world.close()
             self.started.set()
 
-    def _on_signal(self, signum, frame):
-        self.signals += 1
-        if self.signals > 1:
-            _say("[morsim] second signal: exiting now")
-            os._exit(130)
+    def stop(self):
+        """Ask the world to stop (from the main thread's signal handler)."""
         with self._lock:
             self.stop_requested = True
             world = self.world
         if world is not None:
             world.stop_async()
 
-    def run(self):
-        for s in (signal.SIGINT, signal.SIGTERM):
-            signal.signal(s, self._on_signal)
+    def run(self, signals):
+        signals.on_first = self.stop
         t = threading.Thread(target=self._worker, name="morsim-world", daemon=True)
         t.start()
         while not self.started.wait(0.2):
@@ -178,7 +254,7 @@ class Runner:
             raise Fatal(_describe(self.error))
         if not t.is_alive() and self.error is None and self.stop_requested:
             _say("EXITING SIMULATION")
-            return 0
+            return EXIT_OK
         _say("PORTS: " + " ".join("%s=%d" % kv for kv in sorted(self.ports.items())))
         _say("SCENE INITIALIZED")
         while t.is_alive():
@@ -186,30 +262,76 @@ class Runner:
         if self.error is not None:
             raise Fatal(_describe(self.error))
         _say("EXITING SIMULATION")
-        return 0
+        return EXIT_OK
 
 
 def _describe(e):
     return "%s: %s" % (type(e).__name__, e)
 
 
+def _leftover_threads():
+    return [t for t in threading.enumerate()
+            if t is not threading.main_thread() and not t.daemon and t.is_alive()]
+
+
+def _finish(status, signals):
+    """Exit with `status`. Python's own exit would wait forever for non-daemon
+    threads the script left running, and would reset the signal handlers to
+    their defaults while it tears down (a late second signal then killed the
+    process: status -2 or -15). So: leftover threads get THREAD_GRACE_S (or
+    until a signal), then are named in a warning and abandoned; the atexit
+    functions run with our handlers still in place; then the process exits."""
+    threads = _leftover_threads()
+    seen = signals.count
+    deadline = time.monotonic() + THREAD_GRACE_S
+    while threads and signals.count == seen and time.monotonic() < deadline:
+        threads[0].join(min(0.05, max(0.0, deadline - time.monotonic())))
+        threads = _leftover_threads()
+    if threads:
+        logging.getLogger("morsim").warning(
+            "the builder script left %s running; exiting without waiting for %s",
+            ", ".join("thread %r" % t.name for t in threads),
+            "them" if len(threads) > 1 else "it")
+    atexit._run_exitfuncs()
+    _exit_now(status)
+
+
+def _run(args, signals):
+    from . import _lib
+
+    _lib.load()
+    scene = build_scene(args.scene, args.script_args)
+    signals.install()  # again: the script may have installed its own handlers
+    if signals.first is not None:  # the script caught the Interrupted and went on
+        raise Interrupted(signals.first)
+    return Runner(scene, args).run(signals)
+
+
 def cmd_run(args):
+    """Serves the scene, then exits the process (see _finish): never returns."""
+    signals = Signals()
+    signals.install()  # before the PID line: from then on a signal has its status
     _say("PID: %d" % os.getpid())
     _setup_logging(args.log_level or "info")
     if args.seed is not None:
         random.seed(args.seed)
     try:
-        from . import _lib
-
-        _lib.load()
-        scene = build_scene(args.scene, args.script_args)
-        return Runner(scene, args).run()
+        try:
+            status = _run(args, signals)
+        finally:
+            signals.interrupting = False
+            if signals.on_first is not None:
+                signals.on_first = lambda: None  # the world has stopped
+    except Interrupted as e:
+        _say_error("interrupted by %s before the simulation started" % e)
+        status = EXIT_SIGNAL_BASE + e.signum
     except Fatal as e:
-        _say("[ERROR][MORSE] %s" % e)
-        return 1
+        _say_error(str(e))
+        status = EXIT_FATAL
     except Exception as e:  # e.g. the library cannot be loaded
-        _say("[ERROR][MORSE] %s" % _describe(e))
-        return 1
+        _say_error(_describe(e))
+        status = EXIT_FATAL
+    _finish(status, signals)
 
 
 def cmd_export(args):
@@ -264,12 +386,18 @@ def make_parser():
                        description="Run a MORSE-style builder script (or a scene .json) and "
                                    "serve it until `simulation quit`, SIGINT or SIGTERM. "
                                    "Arguments after `--` become the script's sys.argv[1:]. "
-                                   "Options override what the script configured.")
+                                   "Options override what the script configured.",
+                       epilog="Output lines and exit statuses: morsim(1), doc/python.md.")
     r.add_argument("scene", help="builder script (.py) or scene document (.json)")
-    r.add_argument("--fast", action="store_true",
-                   help="run ticks as fast as possible (MORSE's FixedSimulationStep)")
+    pacing = r.add_mutually_exclusive_group()
+    pacing.add_argument("--fast", action="store_true",
+                        help="MORSE's Fixed Simulation Step: every tick advances exactly "
+                             "1/rate, paced to wall time times the time scale")
+    pacing.add_argument("--unthrottled", action="store_true",
+                        help="fixed steps with no pacing; not a MORSE mode: as fast as the "
+                             "CPU allows, for batch runs and benchmarks")
     r.add_argument("--time-scale", type=_positive, metavar="X",
-                   help="simulated seconds per real second when pacing to real time")
+                   help="simulated seconds per real second (ignored by --unthrottled)")
     r.add_argument("--bind", metavar="ADDR", help="address every port binds to (default 127.0.0.1)")
     r.add_argument("--port", type=_port, metavar="N",
                    help="first service port tried (default 4000; 0: any free port)")

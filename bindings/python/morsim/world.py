@@ -24,8 +24,13 @@ import threading
 from . import _lib
 from .errors import BufferTooSmallError
 
-TIME_REALTIME = 0
-TIME_FAST = 1
+# morsim_time_strategy (include/morsim/morsim.h), by value and by the names
+# scene files use for them.
+TIME_REALTIME = 0  # MORSE's Best Effort
+TIME_FAST = 1  # MORSE's Fixed Simulation Step, paced to wall time x time scale
+TIME_UNTHROTTLED = 2  # fixed steps as fast as the CPU allows (not a MORSE mode)
+TIME_STRATEGIES = {"realtime": TIME_REALTIME, "fast": TIME_FAST,
+                   "unthrottled": TIME_UNTHROTTLED}
 
 LOG_LEVELS = {"error": 0, "warning": 1, "info": 2, "debug": 3}
 
@@ -85,8 +90,13 @@ class World:
         self._lib.morsim_world_set_tick_rate(self.handle, float(hz))
 
     def set_time_strategy(self, strategy):
+        """A TIME_* value or its name: "realtime", "fast" or "unthrottled"."""
         if isinstance(strategy, str):
-            strategy = {"realtime": TIME_REALTIME, "fast": TIME_FAST}[strategy]
+            try:
+                strategy = TIME_STRATEGIES[strategy]
+            except KeyError:
+                raise ValueError("unknown time strategy %r (one of %s)"
+                                 % (strategy, ", ".join(TIME_STRATEGIES))) from None
         self._lib.morsim_world_set_time_strategy(self.handle, int(strategy))
 
     def set_time_scale(self, scale):
