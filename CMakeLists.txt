@@ -22,7 +22,9 @@ endif()
 include(GNUInstallDirs)
 include(CTest)
 
-option(MORSIM_WERROR "Treat warnings as errors" ON)
+# Off by default: a source release must build with whatever warnings a newer
+# compiler adds. CI (scripts/test-all.sh) turns it on for every build.
+option(MORSIM_WERROR "Treat warnings as errors" OFF)
 option(MORSIM_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(MORSIM_FUZZ "Build the libFuzzer targets (needs clang)" OFF)
 option(MORSIM_BUILD_TESTS "Build the test suite" ON)

@@ -4,10 +4,14 @@
 #   2. the normal build with warnings as errors, and every ctest test
 #      (Check unit tests, integration tests over real sockets, the Python
 #      bindings with pymorse 1.4 and morsim.client, fuzz corpus replays);
-#   3. the same suite under AddressSanitizer + UndefinedBehaviorSanitizer;
-#   4. each libFuzzer target for a short bounded time;
-#   5. the Debian packages: build, lintian, install, autopkgtests, remove.
-# Set MORSIM_SKIP="asan fuzz debs" to skip stages while developing.
+#   3. Release and Debug builds with gcc and with clang, warnings as errors
+#      (tests and benchmarks included), each running the unit tests;
+#   4. the same suite under AddressSanitizer + UndefinedBehaviorSanitizer;
+#   5. each libFuzzer target for a short bounded time;
+#   6. the Debian packages: build, lintian, install, autopkgtests, remove.
+# Warnings are errors here only: MORSIM_WERROR is off by default, so that a
+# source build survives a newer compiler's new warnings.
+# Set MORSIM_SKIP="compilers asan fuzz debs" to skip stages while developing.
 set -eu
 cd "$(dirname "$0")/.."
 ROOT=$(pwd)
@@ -24,12 +28,29 @@ cmake -S . -B build -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DMORSIM_WERROR=O
 cmake --build build -j "$JOBS"
 (cd build && ctest --output-on-failure -j 2 --timeout 900)
 
+if ! skipped compilers; then
+  stage "Release and Debug, gcc and clang, warnings as errors"
+  # Optimisation levels and compilers warn differently (gcc 12's
+  # -Wformat-truncation appears only at -O3): build each, run its unit tests.
+  for cc in gcc clang; do
+    cxx=g++
+    [ "$cc" = clang ] && cxx=clang++
+    for type in Release Debug; do
+      dir=build-$cc-$(echo "$type" | tr 'A-Z' 'a-z')
+      cmake -S . -B "$dir" -G Ninja -DCMAKE_BUILD_TYPE="$type" -DMORSIM_WERROR=ON \
+        -DCMAKE_C_COMPILER="$cc" -DCMAKE_CXX_COMPILER="$cxx" >/dev/null
+      cmake --build "$dir" -j "$JOBS"
+      (cd "$dir" && ctest --output-on-failure -j 2 --timeout 300 -R '^unit\.')
+    done
+  done
+fi
+
 if ! skipped asan; then
   stage "AddressSanitizer + UndefinedBehaviorSanitizer"
   # gcc: its sanitizer runtimes are shared libraries that libmorsim.so can
   # name, so the library links with --no-undefined as in the normal build.
   cmake -S . -B build-asan -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DMORSIM_SANITIZE=ON \
-    -DMORSIM_BUILD_BENCH=OFF -DCMAKE_C_COMPILER=gcc -DCMAKE_CXX_COMPILER=g++
+    -DMORSIM_WERROR=ON -DMORSIM_BUILD_BENCH=OFF -DCMAKE_C_COMPILER=gcc -DCMAKE_CXX_COMPILER=g++
   cmake --build build-asan -j "$JOBS"
   export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
   (cd build-asan && ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 \
