@@ -29,8 +29,9 @@
  */
 #include "bench_util.h"
 
+#include <math.h>
+
 #define SPACING 1.5
-#define WARM_TICKS 120
 
 typedef struct {
   int port;
@@ -70,24 +71,32 @@ static int setup(morsim_world *w, void *ud) {
   return add_robots(w, c->nrobots);
 }
 
-/* Seconds per tick over `n` ticks of morsim_world_step, after the robots
- * have come to rest (they sleep after 30 quiet steps). */
-static double step_cost(morsim_world *w, int n) {
-  int rc = morsim_world_step(w, WARM_TICKS);
+/* Seconds per tick, the median of 5 batches of morsim_world_step of about
+ * 40 ms each, after a quarter of a simulated second for the robots to come
+ * to rest (a resting robot sleeps after 30 quiet steps; one past the
+ * ground's edge falls, and costs more). */
+static double step_cost(morsim_world *w, double rate) {
+  int warm = (int)(0.25 * rate);
   double t0 = bu_now();
-  if (rc == 0) rc = morsim_world_step(w, n);
+  int rc = morsim_world_step(w, warm < 30 ? 30 : warm);
+  double per = (bu_now() - t0) / (warm < 30 ? 30 : warm);
+  int n = (int)(0.04 / per);
+  if (n < 5) n = 5;
+  double batch[5];
+  for (int i = 0; rc == 0 && i < 5; i++) {
+    t0 = bu_now();
+    rc = morsim_world_step(w, n);
+    batch[i] = (bu_now() - t0) / n;
+  }
   if (rc != 0) bu_die("morsim_world_step: %s", morsim_world_errmsg(w));
-  return (bu_now() - t0) / n;
+  return bu_median(batch, 5);
 }
 
 static int started(morsim_world *w, void *ud) {
   ovl_cfg *c = ud;
   c->service_port = morsim_world_service_port(w);
   if (c->service_port < 0) return c->service_port;
-  /* About 0.3 s of ticks, at least 20. */
-  double guess = 1e-6 * c->nrobots + 1e-5;
-  int n = (int)(0.3 / guess);
-  c->tick_cost = step_cost(w, n < 20 ? 20 : n > 5000 ? 5000 : n);
+  c->tick_cost = step_cost(w, c->rate);
   return 0;
 }
 
@@ -100,7 +109,7 @@ static double calibrate(int port, double rate, int n) {
   if (rc == 0) rc = setup(w, &c);
   if (rc == 0) rc = morsim_world_start(w);
   if (rc != 0) bu_die("calibration world: %s", morsim_world_errmsg(w));
-  double cost = step_cost(w, 1000);
+  double cost = step_cost(w, rate);
   morsim_world_free(w);
   return cost;
 }
@@ -191,10 +200,12 @@ int main(int argc, char **argv) {
   int n = 100;
   for (int k = 0; k < 3; k++) {
     double target = multiples[k] * budget, cost = 0;
-    for (int tries = 0; tries < 6; tries++) {
+    for (int tries = 0; tries < 8; tries++) {
       cost = calibrate(port, rate, n);
+      if (getenv("BENCH_VERBOSE")) fprintf(stderr, "  try %d robots: %.0f us\n", n, cost * 1e6);
       if (cost > 0.85 * target && cost < 1.15 * target) break;
-      double next = n * target / cost;
+      /* The cost grows a little faster than the count: damp the step. */
+      double next = n * pow(target / cost, 0.8);
       n = next < 1 ? 1 : next > 200000 ? 200000 : (int)(next + 0.5);
     }
     robots[k] = n;
