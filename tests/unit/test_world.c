@@ -193,6 +193,11 @@ START_TEST(test_environment_gravity_connections_log) {
   CALL_FAILS(morsim_world_set_max_connections(w, 0), MORSIM_ERANGE, "connection");
   CALL_FAILS(morsim_world_set_max_connections(w, -5), MORSIM_ERANGE, "connection");
   ck_assert_int_eq(morsim_world_set_max_connections(w, 1), 0);
+  ck_assert_uint_eq(w->memory_budget, MORSIM_DEFAULT_MEMORY_BUDGET);
+  CALL_FAILS(morsim_world_set_memory_budget(w, (1u << 20) - 1), MORSIM_ERANGE, "memory budget");
+  CALL_FAILS(morsim_world_set_memory_budget(w, 0), MORSIM_ERANGE, "memory budget");
+  ck_assert_int_eq(morsim_world_set_memory_budget(w, 1u << 20), 0);
+  ck_assert_uint_eq(w->memory_budget, 1u << 20);
   CALL_FAILS(morsim_world_set_log_level(w, -1), MORSIM_EINVAL, "level");
   CALL_FAILS(morsim_world_set_log_level(w, 4), MORSIM_EINVAL, "level");
   ck_assert_int_eq(morsim_world_set_log_level(w, MORSIM_LOG_DEBUG), 0);
