@@ -2,7 +2,7 @@
  *
  * The world runs in process on a thread of its own (bench_util.h's
  * bu_world: created, run and freed there; stopped with
- * morsim_world_stop_async), in fast mode. Scene: one ATRV `robot` with
+ * morsim_world_stop_async), unthrottled. Scene: one ATRV `robot` with
  * `streams` Pose components robot.p000.. (default 100), each streamed on a
  * port hinted from a probed free block in 20000-29999; relative time.
  * `clients` readers connect to each stream (default 10: 1000 connections,
@@ -145,7 +145,7 @@ static int setup(morsim_world *w, void *ud) {
   fan_cfg *c = ud;
   int rc;
   if ((rc = morsim_world_set_service_port(w, c->base)) < 0 ||
-      (rc = morsim_world_set_time_strategy(w, MORSIM_TIME_FAST)) < 0 ||
+      (rc = morsim_world_set_time_strategy(w, MORSIM_TIME_UNTHROTTLED)) < 0 ||
       (rc = morsim_world_set_relative_time(w, 1)) < 0 ||
       (rc = morsim_robot_add(w, "ATRV", "robot")) < 0)
     return rc;

@@ -13,7 +13,7 @@
  *      Against a plain TCP ping-pong (a thread with blocking sockets that
  *      answers every line with a line of the same size as morsim's answer),
  *      same request bytes, same count, in the same run. The world runs in
- *      fast mode (as `morsim-server --fast`), and again in real-time mode.
+ *      unthrottled (as `morsim-server --unthrottled`, formerly `--fast`), and again in real-time mode.
  *      A control runs the ping-pong while a fast world spins in the process
  *      with no client, to tell CPU contention from the loop's own latency.
  *      References pin the ping-pong's two threads to one CPU, then to two
@@ -49,7 +49,7 @@ static int setup_default(morsim_world *w, void *ud) {
   svc_cfg *c = ud;
   int rc;
   if ((rc = morsim_world_set_service_port(w, c->base)) < 0 ||
-      (rc = morsim_world_set_time_strategy(w, c->fast ? MORSIM_TIME_FAST : MORSIM_TIME_REALTIME)) <
+      (rc = morsim_world_set_time_strategy(w, c->fast ? MORSIM_TIME_UNTHROTTLED : MORSIM_TIME_REALTIME)) <
           0 ||
       (rc = morsim_robot_add(w, "ATRV", "robot")) < 0 ||
       (rc = morsim_component_add(w, "Pose", "robot.pose")) < 0 ||

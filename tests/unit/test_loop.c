@@ -154,7 +154,7 @@ START_TEST(guest_on_host_loop) {
   guest_ctx g;
   memset(&g, 0, sizeof g);
   g.w = new_world();
-  morsim_world_set_time_strategy(g.w, MORSIM_TIME_FAST);
+  morsim_world_set_time_strategy(g.w, MORSIM_TIME_UNTHROTTLED);
   ck_assert_int_eq(morsim_world_attach(g.w, &host), 0);
   ck_assert_int_eq(morsim_world_attach(g.w, &host), MORSIM_ESTATE);
   ck_assert_int_eq(morsim_world_run(g.w), MORSIM_ESTATE);
@@ -173,7 +173,7 @@ START_TEST(guest_on_host_loop) {
   ck_assert_int_eq(uv_run(&host, UV_RUN_DEFAULT), 0);
   g.answer[g.len] = '\0';
   ck_assert_str_eq(g.answer, "g1 SUCCESS [\"robot\"]\n");
-  /* Fast mode ticked on the host's loop while it waited for the client. */
+  /* Unthrottled, it ticked on the host's loop while it waited for the client. */
   ck_assert_uint_gt(morsim_world_tick_count(g.w), 0);
   morsim_world_free(g.w);
   ck_assert_int_eq(uv_loop_close(&host), 0);
