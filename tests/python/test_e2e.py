@@ -85,6 +85,54 @@ def test_options_fast_time_scale_log_level_seed(morsim_run, ports):
     assert not any("[INFO]" in l for l in err), err
 
 
+def time_now(port):
+    return json.loads(rpc(port, "1 time now").split(" ", 2)[2])
+
+
+def sim_seconds_per_wall_second(port, wall):
+    w0, t0 = time.monotonic(), time_now(port)
+    time.sleep(wall)
+    t1, w1 = time_now(port), time.monotonic()
+    return (t1 - t0) / (w1 - w0)
+
+
+def test_unthrottled_runs_faster_than_wall_time(morsim_run, ports):
+    """--unthrottled: 2 s of simulated time pass in well under 2 s."""
+    p, _ = start_scene(morsim_run, ports, extra=["--unthrottled"])
+    assert rpc(ports, "1 time mode") == '1 SUCCESS "Fixed Simulation Step"\n'
+    t0, w0 = time_now(ports), time.monotonic()
+    while time_now(ports) < t0 + 2.0 and time.monotonic() - w0 < 5.0:
+        time.sleep(0.02)
+    assert time.monotonic() - w0 < 1.0, "2 s of simulated time took %.2f s" % (
+        time.monotonic() - w0)
+    rpc(ports, "2 simulation quit")
+    assert_clean_exit(p)
+
+
+def test_fast_is_paced_to_wall_time(morsim_run, ports):
+    """--fast is MORSE's Fixed Simulation Step: paced, about 1x over 2 s."""
+    p, _ = start_scene(morsim_run, ports, extra=["--fast"])
+    rate = sim_seconds_per_wall_second(ports, 2.0)
+    assert 0.5 < rate < 1.5, rate
+    rpc(ports, "2 simulation quit")
+    assert_clean_exit(p)
+
+
+def test_world_time_strategy_names(libmorsim):
+    from morsim.world import TIME_UNTHROTTLED, World
+
+    with World() as w:
+        w.set_service_port(0)
+        w.start()
+        w.set_time_strategy("unthrottled")
+        assert w.request("1 time mode") == '1 SUCCESS "Fixed Simulation Step"\n'
+        w.set_time_strategy("realtime")
+        assert w.request("2 time mode") == '2 SUCCESS "Best Effort"\n'
+        w.set_time_strategy(TIME_UNTHROTTLED)
+        with pytest.raises(ValueError, match="unknown time strategy 'turbo'"):
+            w.set_time_strategy("turbo")
+
+
 def test_time_scale_option(morsim_run, ports):
     p, _ = start_scene(morsim_run, ports, extra=["--time-scale", "4"])
     t0 = json.loads(rpc(ports, "1 time now").split(" ", 2)[2])
