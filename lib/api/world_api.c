@@ -195,13 +195,6 @@ static int valid_segment(const char *s, size_t len) {
 }
 
 static int add_object(morsim_world *w, const morsim__type *type, const char *name, morsim__object *robot) {
-  if (w->nobjects == w->cap_objects) {
-    int cap = w->cap_objects ? w->cap_objects * 2 : 16;
-    morsim__object **objs = realloc(w->objects, sizeof *objs * (size_t)cap);
-    if (!objs) return MORSIM_ENOMEM;
-    w->objects = objs;
-    w->cap_objects = cap;
-  }
   morsim__object *o = calloc(1, sizeof *o);
   if (!o) return MORSIM_ENOMEM;
   o->name = strdup(name);
@@ -215,13 +208,13 @@ static int add_object(morsim_world *w, const morsim__type *type, const char *nam
   o->active = 1;
   o->frequency = type->frequency;
   o->level = type->levels ? type->levels[0] : NULL;
-  o->index = w->nobjects;
   o->body_mass = o->body_friction = -1;
   morsim__xform_identity(&o->local);
   if (type->kind == MORSIM_KIND_ROBOT) o->local.p[2] = type->robot->rest_z;
   morsim__object_apply_defaults(o);
-  w->objects[w->nobjects++] = o;
-  return 0;
+  int rc = morsim__world_add(w, o);
+  if (rc < 0) morsim__object_free(o);
+  return rc;
 }
 
 int morsim_robot_add(morsim_world *w, const char *type, const char *name) {

@@ -34,9 +34,48 @@ static void service_keys(morsim__jw *jw, const morsim__object *o, const char *li
   morsim__jw_array_end(jw);
 }
 
+/* Every object's children (a robot's components) in creation order: those
+ * of objects[i] are list[start[i]] .. list[start[i + 1] - 1]. Built in
+ * O(n), so that listing a scene is not a scan of all objects per object. */
+typedef struct children {
+  int *start;
+  morsim__object **list;
+} children;
+
+static int children_build(const morsim_world *w, children *c) {
+  int n = w->nobjects;
+  c->start = calloc((size_t)n + 2, sizeof *c->start);
+  c->list = malloc(sizeof *c->list * ((size_t)n + 1));
+  if (!c->start || !c->list) {
+    free(c->start);
+    free(c->list);
+    return MORSIM_ENOMEM;
+  }
+  /* Counts at start[r + 2], running sums make start[r + 1] the first slot
+   * of r's children, and filling advances it to the first of r + 1's. */
+  for (int i = 0; i < n; i++)
+    if (w->objects[i]->robot) c->start[w->objects[i]->robot->index + 2]++;
+  for (int i = 2; i <= n + 1; i++) c->start[i] += c->start[i - 1];
+  for (int i = 0; i < n; i++) {
+    morsim__object *o = w->objects[i];
+    if (o->robot) c->list[c->start[o->robot->index + 1]++] = o;
+  }
+  return 0;
+}
+
+static void children_free(children *c) {
+  free(c->start);
+  free(c->list);
+}
+
 static morsim__call_status details(morsim__call *c, morsim__object *self, const morsim__arg *a) {
   morsim_world *w = c->world;
   morsim__jw *jw = &c->result;
+  children ch;
+  if (children_build(w, &ch) < 0) {
+    morsim__buf_puts(c->error, "out of memory");
+    return MORSIM__CALL_FAILED;
+  }
   morsim__jw_object_begin(jw);
   morsim__jw_key(jw, "robots");
   morsim__jw_array_begin(jw);
@@ -50,9 +89,8 @@ static morsim__call_status details(morsim__call *c, morsim__object *self, const 
     morsim__jw_string(jw, r->type->name);
     morsim__jw_key(jw, "components");
     morsim__jw_object_begin(jw);
-    for (int j = 0; j < w->nobjects; j++) {
-      morsim__object *o = w->objects[j];
-      if (o->robot != r) continue;
+    for (int j = ch.start[r->index]; j < ch.start[r->index + 1]; j++) {
+      morsim__object *o = ch.list[j];
       morsim__jw_key(jw, o->name);
       morsim__jw_object_begin(jw);
       morsim__jw_key(jw, "type");
@@ -79,6 +117,7 @@ static morsim__call_status details(morsim__call *c, morsim__object *self, const 
   morsim__jw_key(jw, "environment");
   morsim__jw_string(jw, w->environment);
   morsim__jw_object_end(jw);
+  children_free(&ch);
   return MORSIM__CALL_DONE;
 }
 
@@ -135,12 +174,11 @@ static morsim__call_status restore_dynamics(morsim__call *c, morsim__object *sel
   return MORSIM__CALL_DONE;
 }
 
-static void scene_entry(morsim__jw *jw, morsim_world *w, const morsim__object *o) {
+static void scene_entry(morsim__jw *jw, const children *c, const morsim__object *o) {
   morsim__jw_key(jw, o->name);
   morsim__jw_array_begin(jw);
   morsim__jw_object_begin(jw);
-  for (int i = 0; i < w->nobjects; i++)
-    if (w->objects[i]->robot == o) scene_entry(jw, w, w->objects[i]);
+  for (int i = c->start[o->index]; i < c->start[o->index + 1]; i++) scene_entry(jw, c, c->list[i]);
   morsim__jw_object_end(jw);
   morsim__xform t;
   morsim__object_world_xform(o, &t);
@@ -154,10 +192,16 @@ static void scene_entry(morsim__jw *jw, morsim_world *w, const morsim__object *o
 static morsim__call_status get_scene_objects(morsim__call *c, morsim__object *self,
                                              const morsim__arg *a) {
   morsim_world *w = c->world;
+  children ch;
+  if (children_build(w, &ch) < 0) {
+    morsim__buf_puts(c->error, "out of memory");
+    return MORSIM__CALL_FAILED;
+  }
   morsim__jw_object_begin(&c->result);
   for (int i = 0; i < w->nobjects; i++)
-    if (!w->objects[i]->robot) scene_entry(&c->result, w, w->objects[i]);
+    if (!w->objects[i]->robot) scene_entry(&c->result, &ch, w->objects[i]);
   morsim__jw_object_end(&c->result);
+  children_free(&ch);
   return MORSIM__CALL_DONE;
 }
 

@@ -41,22 +41,128 @@ void morsim__object_free(morsim__object *o) {
   free(o);
 }
 
+/* ------------------------------------------------------- name table */
+
+struct morsim__name_slot {
+  uint64_t hash;
+  morsim__object *o; /* NULL: free */
+};
+
+/* FNV-1a, then a 64-bit finaliser (splitmix64's) so that the low bits,
+ * which pick the slot, depend on every byte. */
+static uint64_t name_hash(const char *name, size_t len) {
+  uint64_t h = 0xcbf29ce484222325u;
+  for (size_t i = 0; i < len; i++) {
+    h ^= (unsigned char)name[i];
+    h *= 0x100000001b3u;
+  }
+  h ^= h >> 30;
+  h *= 0xbf58476d1ce4e5b9u;
+  h ^= h >> 27;
+  h *= 0x94d049bb133111ebu;
+  h ^= h >> 31;
+  return h;
+}
+
+/* The slot holding that name, or the free slot where the probe ended;
+ * `probes` counts the slots looked at. */
+static size_t name_slot(const morsim_world *w, const char *name, size_t len, uint64_t h,
+                        int *probes) {
+  size_t mask = w->cap_names - 1, i = (size_t)h & mask;
+  int n = 1;
+  for (;; i = (i + 1) & mask, n++) {
+    const struct morsim__name_slot *s = &w->names[i];
+    /* `name` may hold NUL bytes (it comes off the wire): lengths first. */
+    if (!s->o || (s->hash == h && strlen(s->o->name) == len && memcmp(s->o->name, name, len) == 0))
+      break;
+  }
+  if (probes) *probes = n;
+  return i;
+}
+
+static void name_put(morsim_world *w, morsim__object *o) {
+  uint64_t h = name_hash(o->name, strlen(o->name));
+  size_t mask = w->cap_names - 1, i = (size_t)h & mask;
+  while (w->names[i].o) i = (i + 1) & mask;
+  w->names[i].hash = h;
+  w->names[i].o = o;
+}
+
+/* Removes `o` and shifts back the entries after it that would otherwise
+ * no longer be found (deletion without tombstones). */
+static void name_remove(morsim_world *w, const morsim__object *o) {
+  size_t len = strlen(o->name);
+  size_t mask = w->cap_names - 1, hole = name_slot(w, o->name, len, name_hash(o->name, len), NULL);
+  if (w->names[hole].o != o) return;
+  w->names[hole].o = NULL;
+  for (size_t j = (hole + 1) & mask; w->names[j].o; j = (j + 1) & mask) {
+    size_t home = (size_t)w->names[j].hash & mask;
+    /* j's entry may move to the hole unless its home lies in (hole, j]. */
+    int stays = hole <= j ? (hole < home && home <= j) : (hole < home || home <= j);
+    if (stays) continue;
+    w->names[hole] = w->names[j];
+    w->names[j].o = NULL;
+    hole = j;
+  }
+}
+
+/* Room for one more name at most half full: doubles and rehashes. */
+static int name_reserve(morsim_world *w) {
+  if (((size_t)w->nobjects + 1) * 2 <= w->cap_names) return 0;
+  size_t cap = w->cap_names ? w->cap_names * 2 : 32;
+  struct morsim__name_slot *slots = calloc(cap, sizeof *slots);
+  if (!slots) return MORSIM_ENOMEM;
+  free(w->names);
+  w->names = slots;
+  w->cap_names = cap;
+  for (int i = 0; i < w->nobjects; i++) name_put(w, w->objects[i]);
+  return 0;
+}
+
+int morsim__world_add(morsim_world *w, morsim__object *o) {
+  if (w->nobjects == w->cap_objects) {
+    int cap = w->cap_objects ? w->cap_objects * 2 : 16;
+    morsim__object **objs = realloc(w->objects, sizeof *objs * (size_t)cap);
+    if (!objs) return MORSIM_ENOMEM;
+    w->objects = objs;
+    w->cap_objects = cap;
+  }
+  if (name_reserve(w) < 0) return MORSIM_ENOMEM;
+  o->index = w->nobjects;
+  w->objects[w->nobjects++] = o;
+  name_put(w, o);
+  return 0;
+}
+
 void morsim__world_truncate(morsim_world *w, int n) {
-  while (w->nobjects > n) morsim__object_free(w->objects[--w->nobjects]);
+  while (w->nobjects > n) {
+    morsim__object *o = w->objects[--w->nobjects];
+    name_remove(w, o);
+    morsim__object_free(o);
+  }
+  if (w->nobjects == 0) {
+    free(w->names);
+    w->names = NULL;
+    w->cap_names = 0;
+  }
 }
 
 morsim__object *morsim__world_findn(const morsim_world *w, const char *name, size_t len) {
-  for (int i = 0; i < w->nobjects; i++) {
-    morsim__object *o = w->objects[i];
-    /* `name` may hold NUL bytes (it comes off the wire): lengths first. */
-    if (strlen(o->name) == len && memcmp(o->name, name, len) == 0) return o;
-  }
-  return NULL;
+  if (!w->cap_names) return NULL;
+  return w->names[name_slot(w, name, len, name_hash(name, len), NULL)].o;
 }
 
 morsim__object *morsim__world_find(const morsim_world *w, const char *name) {
   return morsim__world_findn(w, name, strlen(name));
 }
+
+int morsim__world_probes(const morsim_world *w, const char *name, size_t len) {
+  int probes = 0;
+  if (w->cap_names) name_slot(w, name, len, name_hash(name, len), &probes);
+  return probes;
+}
+
+/* ------------------------------------------------------------ objects */
 
 int morsim__world_build(morsim_world *w) {
   int robots = 0;

@@ -371,6 +371,117 @@ START_TEST(test_repeated_keys_last_wins) {
 }
 END_TEST
 
+START_TEST(test_twenty_thousand_robots) {
+  /* Loading is linear in the scene (names are hashed), and the answers
+   * that list the scene are right at that size. */
+  enum { N = 20000, SIDE = 142 };
+  morsim__buf scene = MORSIM__BUF_INIT;
+  morsim__buf_puts(&scene, "{\"morsim_scene\": 1, \"robots\": [");
+  for (int i = 0; i < N; i++)
+    morsim__buf_printf(&scene,
+                       "%s{\"name\": \"r%d\", \"type\": \"ATRV\", \"pose\": [%d, %d, 0.1, 0, 0, 0], "
+                       "\"components\": [{\"name\": \"r%d.motion\", \"type\": \"MotionVW\", "
+                       "\"services\": true}, {\"name\": \"r%d.pose\", \"type\": \"Pose\"}]}",
+                       i ? ", " : "", i, 2 * (i % SIDE), 2 * (i / SIDE), i, i);
+  morsim__buf_puts(&scene, "]}");
+  ck_assert_int_eq(morsim_world_load_scene(w, scene.data, scene.len), 0);
+  morsim__buf_free(&scene);
+  ck_assert_int_eq(w->nobjects, 3 * N);
+  /* every name is a short lookup, not a scan */
+  long probes = 0;
+  for (int i = 0; i < w->nobjects; i++) {
+    const char *name = w->objects[i]->name;
+    ck_assert_ptr_eq(morsim__world_find(w, name), w->objects[i]);
+    int p = morsim__world_probes(w, name, strlen(name));
+    ck_assert_int_le(p, 40);
+    probes += p;
+  }
+  ck_assert_msg(probes < 2L * w->nobjects, "%ld probes for %d names", probes, w->nobjects);
+  ck_assert_int_eq(morsim_world_start(w), 0);
+
+  /* the last robot answers like the first */
+  static char answer[256];
+  const char *last = "1 r19999.motion set_speed [1.0, 0.0]";
+  ck_assert_int_gt(morsim_world_request(w, last, strlen(last), answer, sizeof answer), 0);
+  ck_assert_str_eq(answer, "1 SUCCESS\n");
+
+  size_t cap = 64u << 20;
+  char *big = malloc(cap);
+  ck_assert_ptr_nonnull(big);
+  const char *req = "s simulation get_scene_objects";
+  int n = morsim_world_request(w, req, strlen(req), big, cap);
+  ck_assert_int_gt(n, 0);
+  cJSON *objs = us_payload(big, "s");
+  ck_assert_int_eq(cJSON_GetArraySize(objs), N);
+  int i = 0;
+  for (const cJSON *r = objs->child; r; r = r->next, i++) {
+    char name[32], motion[40], pose[40];
+    snprintf(name, sizeof name, "r%d", i);
+    snprintf(motion, sizeof motion, "r%d.motion", i);
+    snprintf(pose, sizeof pose, "r%d.pose", i);
+    ck_assert_str_eq(r->string, name);
+    /* [{children}, [x, y, z], [qx, qy, qz, qw]] */
+    ck_assert_int_eq(cJSON_GetArraySize(r), 3);
+    const cJSON *kids = cJSON_GetArrayItem(r, 0), *pos = cJSON_GetArrayItem(r, 1);
+    ck_assert_int_eq(cJSON_GetArraySize(kids), 2);
+    ck_assert_str_eq(kids->child->string, motion);
+    ck_assert_str_eq(kids->child->next->string, pose);
+    ck_assert_double_eq_tol(cJSON_GetArrayItem(pos, 0)->valuedouble, 2 * (i % SIDE), 1e-9);
+    ck_assert_double_eq_tol(cJSON_GetArrayItem(pos, 1)->valuedouble, 2 * (i / SIDE), 1e-9);
+  }
+  ck_assert_int_eq(i, N);
+  cJSON_Delete(objs);
+
+  req = "d simulation details";
+  n = morsim_world_request(w, req, strlen(req), big, cap);
+  ck_assert_int_gt(n, 0);
+  cJSON *d = us_payload(big, "d");
+  const cJSON *robots = cJSON_GetObjectItemCaseSensitive(d, "robots");
+  ck_assert_int_eq(cJSON_GetArraySize(robots), N);
+  const cJSON *r_last = cJSON_GetArrayItem(robots, N - 1);
+  ck_assert_str_eq(cJSON_GetObjectItemCaseSensitive(r_last, "name")->valuestring, "r19999");
+  const cJSON *comps = cJSON_GetObjectItemCaseSensitive(r_last, "components");
+  ck_assert_int_eq(cJSON_GetArraySize(comps), 2);
+  ck_assert_ptr_nonnull(cJSON_GetObjectItemCaseSensitive(comps, "r19999.motion"));
+  ck_assert_ptr_nonnull(cJSON_GetObjectItemCaseSensitive(comps, "r19999.pose"));
+  cJSON_Delete(d);
+  free(big);
+}
+END_TEST
+
+START_TEST(test_components_added_later_are_listed_with_their_robot) {
+  /* A robot's components need not follow it: the listings group them by
+   * robot, in the order they were added. */
+  ck_assert_int_eq(morsim_robot_add(w, "ATRV", "a"), 0);
+  ck_assert_int_eq(morsim_robot_add(w, "ATRV", "b"), 0);
+  ck_assert_int_eq(morsim_component_add(w, "Pose", "b.pose"), 0);
+  ck_assert_int_eq(morsim_component_add(w, "Pose", "a.pose"), 0);
+  ck_assert_int_eq(morsim_component_add(w, "MotionVW", "b.motion"), 0);
+  ck_assert_int_eq(morsim_world_start(w), 0);
+  cJSON *objs = us_req_json(w, "s", "s simulation get_scene_objects");
+  const cJSON *a = cJSON_GetObjectItemCaseSensitive(objs, "a");
+  const cJSON *b = cJSON_GetObjectItemCaseSensitive(objs, "b");
+  ck_assert_ptr_nonnull(a);
+  ck_assert_ptr_nonnull(b);
+  const cJSON *ak = cJSON_GetArrayItem(a, 0), *bk = cJSON_GetArrayItem(b, 0);
+  ck_assert_int_eq(cJSON_GetArraySize(ak), 1);
+  ck_assert_str_eq(ak->child->string, "a.pose");
+  ck_assert_int_eq(cJSON_GetArraySize(bk), 2);
+  ck_assert_str_eq(bk->child->string, "b.pose");
+  ck_assert_str_eq(bk->child->next->string, "b.motion");
+  /* a component has no children of its own */
+  ck_assert_int_eq(cJSON_GetArraySize(cJSON_GetArrayItem(bk->child, 0)), 0);
+  cJSON_Delete(objs);
+  cJSON *d = us_req_json(w, "d", "d simulation details");
+  const cJSON *robots = cJSON_GetObjectItemCaseSensitive(d, "robots");
+  const cJSON *bc = cJSON_GetObjectItemCaseSensitive(cJSON_GetArrayItem(robots, 1), "components");
+  ck_assert_int_eq(cJSON_GetArraySize(bc), 2);
+  ck_assert_str_eq(bc->child->string, "b.pose");
+  ck_assert_str_eq(bc->child->next->string, "b.motion");
+  cJSON_Delete(d);
+}
+END_TEST
+
 static Suite *scene_suite(void) {
   Suite *s = suite_create("scene");
   TCase *tc = tcase_create("load");
@@ -390,7 +501,13 @@ static Suite *scene_suite(void) {
   tcase_add_test(tc, test_translate_adds_to_atrv_rest_z);
   tcase_add_test(tc, test_nan_is_a_non_finite_number);
   tcase_add_test(tc, test_repeated_keys_last_wins);
+  tcase_add_test(tc, test_components_added_later_are_listed_with_their_robot);
   suite_add_tcase(s, tc);
+  TCase *tl = tcase_create("large");
+  tcase_add_checked_fixture(tl, setup, teardown);
+  tcase_set_timeout(tl, 120);
+  tcase_add_test(tl, test_twenty_thousand_robots);
+  suite_add_tcase(s, tl);
   return s;
 }
 
