@@ -84,6 +84,17 @@ def test_negative_codes_become_exceptions_with_errmsg(world):
         world.add_component("Pose", "ghost.pose")  # no robot "ghost"
 
 
+def test_memory_budget_and_unthrottled_strategy(world):
+    with pytest.raises(errors.RangeError) as e:
+        world.set_memory_budget(1000)
+    assert "memory budget" in e.value.detail
+    world.set_memory_budget(64 << 20)
+    world.set_time_strategy("unthrottled")
+    world.set_service_port(0)  # any free port, never MORSE's 4000
+    world.start()
+    assert world.request("m time mode") == 'm SUCCESS "Fixed Simulation Step"\n'
+
+
 def test_load_scene_rejects_unknown_keys_naming_them(world):
     scene = {"morsim_scene": 1, "robots": [{"name": "r", "type": "ATRV", "colour": "red"}]}
     with pytest.raises(errors.MorsimError) as e:

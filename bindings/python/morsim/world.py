@@ -128,6 +128,12 @@ class World:
     def set_max_connections(self, n):
         self._lib.morsim_world_set_max_connections(self.handle, int(n))
 
+    def set_memory_budget(self, nbytes):
+        """The most bytes all connections together may hold (queued output and
+        partial input); beyond it the biggest holders are dropped. At least
+        1 MiB; the default is 256 MiB."""
+        self._lib.morsim_world_set_memory_budget(self.handle, int(nbytes))
+
     def set_log_level(self, level):
         if isinstance(level, str):
             level = LOG_LEVELS[level.lower()]
