@@ -225,10 +225,12 @@ START_TEST(own_loop_quit_and_stop_async) {
 END_TEST
 
 START_TEST(busy_service_port_moves_up_then_fails) {
-  /* Take a base port and the ten above it, then ask for the base. */
+  /* Take a base port and the ten above it, then ask for the base. Below
+   * the ephemeral range (32768-60999), so that no client socket of a test
+   * running alongside takes base + 10 between our close() and the start. */
   int fds[11], base = 0;
-  for (int attempt = 0; attempt < 20 && !base; attempt++) {
-    int candidate = 42000 + attempt * 37;
+  for (int attempt = 0; attempt < 50 && !base; attempt++) {
+    int candidate = 20000 + (int)((getpid() * 131 + attempt * 37) % 12000);
     int ok = 1;
     for (int i = 0; i < 11; i++) {
       fds[i] = socket(AF_INET, SOCK_STREAM, 0);
