@@ -131,6 +131,7 @@ void morsim__conn_on_read(uv_stream_t *s, ssize_t nread, const uv_buf_t *buf) {
       break;
   }
   morsim__conn_account(c);
+  morsim__net_check_budget(c->net);
 }
 
 /* ------------------------------------------------------- memory budget */
@@ -148,7 +149,9 @@ static const char *kind_name(morsim__conn_kind k) {
 }
 
 /* Drops the biggest holders until the world is within its budget. Rare,
- * so a scan of the table is fine. */
+ * so a scan of the table is fine. Called from top-level callbacks only
+ * (end of a read, of a write, of a tick): a connection dropped here is not
+ * in the middle of parsing or answering. */
 static void enforce_budget(morsim__net *n) {
   size_t budget = n->w->memory_budget;
   n->enforcing = 1;
@@ -169,8 +172,16 @@ static void enforce_budget(morsim__net *n) {
         uv_try_write((uv_stream_t *)&worst->tcp, &b, 1);
     }
     morsim__conn_close(worst);
+    /* Its input goes now, not in the close callback, so that connections
+     * dropped in one pass do not add up until the next. Safe here: this
+     * runs only from top-level callbacks, when nothing points into it. */
+    morsim__reqparser_free(&worst->in);
   }
   n->enforcing = 0;
+}
+
+void morsim__net_check_budget(morsim__net *n) {
+  if (n->mem_used > n->w->memory_budget && !n->enforcing) enforce_budget(n);
 }
 
 void morsim__conn_account(morsim__conn *c) {
@@ -179,7 +190,6 @@ void morsim__conn_account(morsim__conn *c) {
   size_t now = holding(c);
   n->mem_used = n->mem_used - c->charged + now;
   c->charged = now;
-  if (n->mem_used > n->w->memory_budget && !n->enforcing) enforce_budget(n);
 }
 
 typedef struct write_req {
@@ -212,6 +222,8 @@ static void on_write(uv_write_t *req, int status) {
     if (c->closing) return;
   }
   morsim__conn_account(c);
+  morsim__net_check_budget(c->net);
+  if (c->closing) return;
   if (c->close_after_flush && !c->out.len && !uv_stream_get_write_queue_size((uv_stream_t *)&c->tcp))
     morsim__conn_close(c);
 }
@@ -354,6 +366,7 @@ void morsim__conn_close(morsim__conn *c) {
   c->closing = 1;
   n->mem_used -= c->charged;
   c->charged = 0;
+
   uint32_t slot = (uint32_t)(c->id & 0xffffffffu);
   if (c->id && slot < (uint32_t)n->nslots && n->slots[slot] == c) {
     n->slots[slot] = NULL;

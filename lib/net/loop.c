@@ -71,9 +71,11 @@ static void io_publish(void *ctx, morsim__object *o, const char *data, size_t le
 /* Best Effort catches up on at most this much wall time after a stall;
  * older ticks are dropped, as MORSE's Best Effort dropped frames. */
 #define CATCH_UP_NS 500000000ull
-/* Fixed Simulation Step never bursts: lateness beyond this many ticks
- * (timer jitter) moves the schedule instead of being caught up. */
+/* Fixed Simulation Step never bursts: lateness beyond this many ticks, or
+ * this much wall time if longer (the timer's own lateness, a millisecond or
+ * two), moves the schedule instead of being caught up. */
 #define FIXED_STEP_SLACK 2
+#define FIXED_STEP_SLACK_NS 4000000ull
 /* The real-time factor is measured over windows of this much wall time. */
 #define RTF_WINDOW_NS 1000000000ull
 #define RTF_LOW 0.9
@@ -138,6 +140,7 @@ static void restart_window(morsim__net *n) { n->rtf_wall0 = 0; }
 void morsim__net_tick(morsim__net *n) {
   morsim__services_tick(n->w);
   if (n->nsync) morsim__sync_after_tick(n);
+  morsim__net_check_budget(n);
 }
 
 static void on_drain(uv_timer_t *t) {
@@ -225,8 +228,11 @@ static void pump(morsim__net *n) {
   }
   uint64_t due = next_due(n);
   if (due < now) {
-    uint64_t limit =
-        w->time_strategy == MORSIM_TIME_FAST ? FIXED_STEP_SLACK * n->pace_step_ns : CATCH_UP_NS;
+    uint64_t limit = CATCH_UP_NS;
+    if (w->time_strategy == MORSIM_TIME_FAST) {
+      limit = FIXED_STEP_SLACK * n->pace_step_ns;
+      if (limit < FIXED_STEP_SLACK_NS) limit = FIXED_STEP_SLACK_NS;
+    }
     if (now - due > limit) anchor(n, now - limit);
   }
   while (next_due(n) <= now && !stopping(n) && !gated(n)) {

@@ -153,9 +153,10 @@ void morsim__conn_close_if_done(morsim__conn *c);
 void morsim__conn_flush(morsim__conn *c);
 /* Bytes of output queued for the connection (ours and libuv's). */
 size_t morsim__conn_queued(morsim__conn *c);
-/* Recounts what the connection holds against the world's memory budget;
- * over budget, drops the biggest holders. */
+/* Recounts what the connection holds against the world's memory budget. */
 void morsim__conn_account(morsim__conn *c);
+/* Over budget, drops the biggest holders. Top-level callbacks only. */
+void morsim__net_check_budget(morsim__net *n);
 void morsim__conn_pause_reading(morsim__conn *c);
 void morsim__conn_resume_reading(morsim__conn *c);
 void morsim__conn_on_read(uv_stream_t *s, ssize_t nread, const uv_buf_t *buf);

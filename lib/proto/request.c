@@ -2,6 +2,7 @@
 
 #include <stdlib.h>
 #include <string.h>
+#include <sys/mman.h>
 
 /* Python's str.strip()/split() whitespace, restricted to ASCII: space,
  * \t \n \v \f \r and the separators 0x1c-0x1f. */
@@ -14,8 +15,40 @@ void morsim__reqparser_init(morsim__reqparser *p, size_t max_line) {
   p->max_line = max_line ? max_line : MORSIM__REQ_MAX_LINE;
 }
 
+/* Buffers this big are mapped on their own, so that their memory goes back
+ * to the system as soon as they shrink or close: glibc would keep them in
+ * its heap (it raises its mmap threshold after the first such free), and a
+ * thousand writers each dropped with a 1 MiB partial line would leave the
+ * process that much bigger. */
+#define MAP_FROM (256u << 10)
+
+static void release(morsim__reqparser *p) {
+  if (p->mapped) munmap(p->data, p->cap);
+  else free(p->data);
+  p->data = NULL;
+  p->cap = 0;
+  p->mapped = 0;
+}
+
+static int resize(morsim__reqparser *p, size_t cap) {
+  if (cap < MAP_FROM && !p->mapped) {
+    char *d = realloc(p->data, cap);
+    if (!d) return -1;
+    p->data = d;
+  } else {
+    char *d = mmap(NULL, cap, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS, -1, 0);
+    if (d == MAP_FAILED) return -1;
+    if (p->len) memcpy(d, p->data, p->len);
+    release(p);
+    p->data = d;
+    p->mapped = 1;
+  }
+  p->cap = cap;
+  return 0;
+}
+
 void morsim__reqparser_free(morsim__reqparser *p) {
-  free(p->data);
+  release(p);
   memset(p, 0, sizeof *p);
 }
 
@@ -26,10 +59,7 @@ size_t morsim__reqparser_space(morsim__reqparser *p, size_t suggested, char **ou
     if (p->cap - p->len < suggested) {
       size_t cap = p->cap ? p->cap : 4096;
       while (cap - p->len < suggested) cap *= 2;
-      char *d = realloc(p->data, cap);
-      if (!d) return 0;
-      p->data = d;
-      p->cap = cap;
+      if (resize(p, cap) < 0) return 0;
     }
   }
   *out = p->data + p->len;
@@ -58,9 +88,7 @@ void morsim__reqparser_compact(morsim__reqparser *p) {
     p->start = 0;
   }
   if (p->len == 0 && p->cap > KEEP_EMPTY_CAP) {
-    free(p->data);
-    p->data = NULL;
-    p->cap = 0;
+    release(p);
     p->scanned = 0;
   }
 }

@@ -46,6 +46,7 @@ typedef struct morsim__reqparser {
   size_t start;   /* first byte not yet parsed */
   size_t scanned; /* bytes after `start` known to hold no '\n' */
   size_t max_line;
+  int mapped;     /* `data` is an anonymous mapping (a big buffer), not malloc'd */
 } morsim__reqparser;
 
 void morsim__reqparser_init(morsim__reqparser *p, size_t max_line);

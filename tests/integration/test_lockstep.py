@@ -130,6 +130,25 @@ def one_tick(svc, sync, t0):
     return assert_frozen(svc, 0.2)
 
 
+def test_morse_mode_waiting_client_bytes_count_once_it_is_served(world):
+    """As in MORSE's backlog, what a waiting client sent is read when its
+    turn comes: one byte sent while waiting releases exactly one tick then."""
+    svc = world.client()
+    first = world.sync_client()
+    connected(world, 1)
+    second = world.sync_client()
+    connected(world, 2)
+    second.send(b"y")  # waits, unread
+    t = assert_frozen(svc, 0.3)
+    t = one_tick(svc, first, t)
+    first.close()
+    world.wait_log(r"the waiting sync client takes over")
+    t1 = wait_time_change(svc, t)
+    assert abs(t1 - t - DT) < 1e-9, f"the waiting client's byte went from {t} to {t1}"
+    t = assert_frozen(svc, 0.3)
+    one_tick(svc, second, t)
+
+
 def test_morse_mode_second_client_waits_for_the_first(world):
     """MORSE accepts one sync client at a time: a second one waits in the
     backlog and the first alone releases ticks; when the first leaves, the
