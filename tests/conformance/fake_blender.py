@@ -1,0 +1,303 @@
+"""What the vendored MORSE modules need from Blender, and nothing more.
+
+Installed into sys.modules by oracle.py before any MORSE module is imported:
+
+* ``morse.core.blenderapi``: replaced whole (MORSE's own file imports bpy/bge
+  and, outside Blender, turns every call into a no-op). Scene, logic tick
+  rate, time scale, frame time and the persistent storage come from here.
+* ``morse.core.mathutils`` and ``mathutils``: stubs/mathutils.py.
+* ``morse.blender.main``: reset_objects, close_all and quit, the three
+  functions supervision_services imports (main.py itself is the BGE glue).
+* ``bge``: not needed (only MORSE's blenderapi.py imports it).
+
+GameObject models a KX_GameObject: name, game properties, parent and
+children, world pose, and velocities set by the actuators. What it cannot
+model: there is no physics engine. step() moves a body kinematically by the
+velocity the actuators last set (no gravity, no contacts, no friction, no
+inertia), so positions after motion are not what Bullet (or ODE) gives, and
+the oracle's cases compare them with numbers masked. Timing cannot be
+modelled either: a tick advances simulated time by exactly 1/60 s whenever
+the oracle's loop runs one, at whatever wall-clock pace.
+"""
+
+import math
+import sys
+import types
+
+import mathutils
+from mathutils import Euler, Matrix, Quaternion, Vector
+
+
+def _as_rotation(value):
+    """worldOrientation accepts a 3x3 matrix, a quaternion or Euler angles."""
+    if isinstance(value, Matrix):
+        return value.to_3x3()
+    if isinstance(value, (Quaternion, Euler)):
+        return value.to_matrix()
+    vals = list(value)
+    if len(vals) == 3 and all(isinstance(v, (int, float)) for v in vals):
+        return Euler(vals).to_matrix()
+    if len(vals) == 4 and all(isinstance(v, (int, float)) for v in vals):
+        return Quaternion(vals).to_matrix()
+    return Matrix([list(r) for r in vals]).to_3x3()
+
+
+class GameObject:
+    def __init__(self, name, props=None, parent=None, position=(0.0, 0.0, 0.0),
+                 rotation=(0.0, 0.0, 0.0), physics=False):
+        self.name = name
+        self._props = dict(props or {})
+        self.parent = parent
+        self.children = []
+        if parent is not None:
+            parent.children.append(self)
+        self._local_pos = Vector(position)
+        self._local_rot = Euler(rotation).to_matrix()
+        self._physics = physics
+        self._suspended = False
+        self.visible = True
+        self.lin_vel = Vector()  # local frame
+        self.ang_vel = Vector()  # local frame
+
+    def __repr__(self):
+        return self.name
+
+    # game properties
+    def __contains__(self, key):
+        return key in self._props
+
+    def __getitem__(self, key):
+        return self._props[key]
+
+    def __setitem__(self, key, value):
+        self._props[key] = value
+
+    def get(self, key, default=None):
+        return self._props.get(key, default)
+
+    @property
+    def childrenRecursive(self):
+        out = []
+        for c in self.children:
+            out.append(c)
+            out.extend(c.childrenRecursive)
+        return out
+
+    # pose
+    @property
+    def worldOrientation(self):
+        if self.parent is None:
+            return self._local_rot.copy()
+        return self.parent.worldOrientation * self._local_rot
+
+    @worldOrientation.setter
+    def worldOrientation(self, value):
+        rot = _as_rotation(value)
+        if self.parent is None:
+            self._local_rot = rot
+        else:
+            self._local_rot = self.parent.worldOrientation.transposed() * rot
+
+    @property
+    def worldPosition(self):
+        if self.parent is None:
+            return self._local_pos.copy()
+        return self.parent.worldPosition + self.parent.worldOrientation * self._local_pos
+
+    @worldPosition.setter
+    def worldPosition(self, value):
+        if len(list(value)) != 3:
+            raise ValueError("Vector assignment: expected a 3-element sequence")
+        pos = Vector(value)
+        if self.parent is None:
+            self._local_pos = pos
+        else:
+            self._local_pos = self.parent.worldOrientation.transposed() * (pos - self.parent.worldPosition)
+
+    position = worldPosition  # KX_GameObject's old alias
+
+    def getVectTo(self, other):
+        target = other.worldPosition if isinstance(other, GameObject) else Vector(other)
+        d = target - self.worldPosition
+        dist = d.length
+        glob = d / dist if dist > 0 else Vector()
+        return dist, glob, self.worldOrientation.transposed() * glob
+
+    # physics, as far as actuators touch it
+    def getPhysicsId(self):
+        return id(self) if self._physics else 0
+
+    def suspendDynamics(self, *args):
+        self._suspended = True
+
+    def restoreDynamics(self):
+        self._suspended = False
+
+    def applyForce(self, force, local=False):
+        pass  # no dynamics: forces have no effect (documented)
+
+    def applyTorque(self, torque, local=False):
+        pass
+
+    def setLinearVelocity(self, v, local=False):
+        v = Vector(v)
+        self.lin_vel = v if local else self.worldOrientation.transposed() * v
+
+    def setAngularVelocity(self, v, local=False):
+        v = Vector(v)
+        self.ang_vel = v if local else self.worldOrientation.transposed() * v
+
+    @property
+    def worldLinearVelocity(self):
+        return self.worldOrientation * self.lin_vel
+
+    @worldLinearVelocity.setter
+    def worldLinearVelocity(self, v):
+        self.setLinearVelocity(v, False)
+
+    @property
+    def worldAngularVelocity(self):
+        return self.worldOrientation * self.ang_vel
+
+    @worldAngularVelocity.setter
+    def worldAngularVelocity(self, v):
+        self.setAngularVelocity(v, False)
+
+    def applyMovement(self, dv, local=False):
+        dv = Vector(dv)
+        step = self.worldOrientation * dv if local else dv
+        self._local_pos = self._local_pos + step
+
+    def applyRotation(self, dr, local=False):
+        r = Euler(list(dr)).to_matrix()
+        self._local_rot = self._local_rot * r if local else r * self._local_rot
+
+    def setVisible(self, visible, recursive=False):
+        self.visible = visible
+        if recursive:
+            for c in self.children:
+                c.setVisible(visible, True)
+
+    def step(self, dt):
+        """Kinematic stand-in for the physics engine (see the module doc)."""
+        if self.parent is not None or not self._physics or self._suspended:
+            return
+        self._local_pos = self._local_pos + self.worldOrientation * (self.lin_vel * dt)
+        w = self.ang_vel * dt
+        if w.length > 0:
+            self._local_rot = self._local_rot * Euler(list(w)).to_matrix()
+
+
+class ObjectList:
+    """bge's CListValue: iterable, indexable by name, `name in`."""
+
+    def __init__(self):
+        self._objs = []
+
+    def append(self, obj):
+        self._objs.append(obj)
+
+    def __iter__(self):
+        return iter(list(self._objs))
+
+    def __len__(self):
+        return len(self._objs)
+
+    def __contains__(self, name):
+        return any(o.name == name for o in self._objs)
+
+    def __getitem__(self, name):
+        for o in self._objs:
+            if o.name == name:
+                return o
+        raise KeyError('requested item "%s" does not exist' % name)
+
+
+class Scene:
+    def __init__(self):
+        self.objects = ObjectList()
+        self.gravity = Vector((0.0, 0.0, -9.81))
+
+
+class PersistantStorage(dict):  # MORSE's own (blenderapi.py)
+    __getattr__ = dict.__getitem__
+    __setattr__ = dict.__setitem__
+    __delattr__ = dict.__delitem__
+
+
+class BlenderState:
+    """The state behind the blenderapi stub."""
+
+    def __init__(self):
+        self.scene = Scene()
+        self.storage = PersistantStorage()
+        self.tick_rate = 60.0
+        self.time_scale = 1.0
+        self.frame_time = 0.0
+        self.quit_requested = False
+
+
+def make_blenderapi(state):
+    api = types.ModuleType("morse.core.blenderapi")
+    api.__doc__ = "morse.core.blenderapi for the conformance oracle (fake_blender.py)"
+    api.fake = False  # "inside Blender": services register for real
+    api.mathutils = mathutils
+    api.PersistantStorage = PersistantStorage
+    api.persistantstorage = lambda: state.storage
+    api.scene = lambda: state.scene
+    api.controller = lambda: None
+    api.getssr = lambda: state.scene.objects["Scene_Script_Holder"]
+    api.getalwayssensors = lambda obj: []
+    api.getfrequency = lambda: state.tick_rate
+    api.setfrequency = lambda v: setattr(state, "tick_rate", v)
+    api.frame_time = lambda: state.frame_time
+    api.clock_time = lambda: state.frame_time
+    api.gravity = lambda: state.scene.gravity
+    api.version = lambda: (2, 79, 0)
+
+    def set_time_scale(value):
+        state.time_scale = value  # Blender >= 2.77 has setTimeScale
+        return True
+
+    api.set_time_scale = set_time_scale
+    return api
+
+
+def make_main(state):
+    """morse.blender.main's three functions that supervision_services uses."""
+    main = types.ModuleType("morse.blender.main")
+
+    def reset_objects(contr):
+        for b_obj, (pos, rot) in state.storage.blender_objects.items():
+            b_obj.setLinearVelocity([0.0, 0.0, 0.0], True)
+            b_obj.setAngularVelocity([0.0, 0.0, 0.0], True)
+            b_obj.suspendDynamics()
+            b_obj.worldPosition = pos
+            b_obj.worldOrientation = rot
+            b_obj.restoreDynamics()
+
+    def close_all(contr):
+        pass  # the oracle finalises its sockets when its loop ends
+
+    def quit(contr):
+        state.quit_requested = True
+
+    main.reset_objects = reset_objects
+    main.close_all = close_all
+    main.quit = quit
+    return main
+
+
+def install(state):
+    """Puts the stubs in sys.modules; call before importing any MORSE module."""
+    sys.modules["morse.core.blenderapi"] = make_blenderapi(state)
+    sys.modules["morse.core.mathutils"] = mathutils
+    import morse  # noqa: F401  (the vendored package)
+    import morse.core
+    morse.core.blenderapi = sys.modules["morse.core.blenderapi"]
+    morse.core.mathutils = mathutils
+    blender_pkg = types.ModuleType("morse.blender")
+    blender_pkg.__path__ = []
+    sys.modules["morse.blender"] = blender_pkg
+    sys.modules["morse.blender.main"] = make_main(state)
+    blender_pkg.main = sys.modules["morse.blender.main"]

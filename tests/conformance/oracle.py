@@ -1,0 +1,264 @@
+#!/usr/bin/env python3
+"""MORSE's own request handling, outside Blender: the conformance oracle.
+
+    python3 tests/conformance/oracle.py --scene SCENE.json --port N [--stream-base P]
+
+It imports the vendored MORSE modules (tests/conformance/morse/, pinned
+commit in its README) with Blender stubbed (fake_blender.py), builds the
+robots and components a morsim scene file names from MORSE's own classes
+(ATRV, Pose, MotionVW, Waypoint), and then runs MORSE's tick: stream
+managers, clock, components, the `simulation` and `time` objects'
+action(), then MorseServices.process(), which is SocketRequestManager.main()
+reading requests and writing answers on the service port. It prints
+`Socket service manager now listening on port N.` (MORSE's own log line)
+when it is ready.
+
+The tick order inside a BGE frame is not pinned down by MORSE (reference
+§0); here components run before simulation_main's services, each tick
+advances simulated time by exactly 1/60 s, and ticks follow each other
+every 2 ms of wall time (the oracle is not paced: timing is not modelled).
+
+Where MORSE would exit (an uncaught exception: "MORSE crashed"), the
+oracle writes one line `!MORSE-CRASHED <exception>` to every service
+client, closes them, and keeps serving, so that one corpus run can collect
+every crash. Everything else is MORSE's code as it is; the few patches the
+Python 3.11 port needs are applied here at run time and listed in
+morse/README.md.
+"""
+
+import argparse
+import inspect
+import json
+import logging
+import os
+import socket as _socket
+import sys
+import time
+import traceback
+import types
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+sys.path[:0] = [os.path.join(HERE, "stubs"), os.path.join(HERE, "morse"), HERE]
+
+import fake_blender  # noqa: E402
+
+STATE = fake_blender.BlenderState()
+fake_blender.install(STATE)
+
+# Python 3.11 removed inspect.getargspec, which request_manager.py calls to
+# count a service's parameters. getfullargspec's first item is the same list.
+if not hasattr(inspect, "getargspec"):
+    inspect.getargspec = lambda f: inspect.getfullargspec(f)
+
+from morse.core import services as morse_services_mod  # noqa: E402
+from morse.core.morse_time import TimeStrategies  # noqa: E402
+from morse.helpers.loading import create_instance  # noqa: E402
+import morse.middleware.socket_request_manager as srm  # noqa: E402
+import morse.middleware.socket_datastream as sds  # noqa: E402
+
+TICK = 1.0 / 60.0
+WALL_PERIOD = 0.002
+HOST = "127.0.0.1"
+
+CLASSES = {
+    "ATRV": "morse.robots.atrv.ATRV",
+    "Pose": "morse.sensors.pose.Pose",
+    "MotionVW": "morse.actuators.v_omega.MotionVW",
+    "Waypoint": "morse.actuators.waypoint.Waypoint",
+}
+# What the builder class sets on the Blender object (builder/morsebuilder.py:
+# GroundRobot sets GroundRobot = True; every component gets frequency 60).
+ROBOT_PROPS = {"ATRV": {"GroundRobot": True}}
+REST_Z = {"ATRV": 0.10}  # the root's z in atrv.blend (reference §4.4)
+SOCKET_RM = "morse.middleware.socket_request_manager.SocketRequestManager"
+SOCKET_DSM = "morse.middleware.socket_datastream.SocketDatastreamManager"
+
+
+def _loopback_socket_module():
+    """The `socket` module MORSE's files see, except that binding '' (all
+    interfaces, MORSE's choice) binds 127.0.0.1: tests stay on loopback."""
+
+    class LoopbackSocket(_socket.socket):
+        def bind(self, address):
+            host, port = address
+            super().bind((HOST if host == "" else host, port))
+
+        def accept(self):
+            fd, addr = self._accept()
+            sock = _socket.socket(self.family, self.type, self.proto, fileno=fd)
+            return sock, addr
+
+    mod = types.ModuleType("socket")
+    mod.__dict__.update(_socket.__dict__)
+    mod.socket = LoopbackSocket
+    return mod
+
+
+srm.socket = _loopback_socket_module()
+sds.socket = srm.socket
+srm.SERVER_HOST = ""
+
+
+class Oracle:
+    def __init__(self, scene, port, stream_base):
+        self.scene = scene
+        st = STATE.storage
+        env = scene.get("environment", {})
+        # Objects every MORSE scene has besides the robots (builder): the
+        # script holder with the environment settings, the dt analyser
+        # BestEffort needs; get_scene_objects leaves both out.
+        ssr = fake_blender.GameObject("Scene_Script_Holder", {
+            "environment_file": env.get("name", "empty"),
+            "time_management": 0,
+            "use_relative_time": env.get("relative_time", False)})
+        STATE.scene.objects.append(ssr)
+        STATE.scene.objects.append(fake_blender.GameObject("__morse_dt_analyser"))
+
+        st.morse_initialised = False
+        st.time = TimeStrategies.make(ssr["time_management"], ssr["use_relative_time"])
+        st.componentDict = {}
+        st.robotDict = {}
+        st.overlayDict = {}
+        st.datastreams = {}
+        st.stream_managers = {}
+        st.serviceObjectDict = {}
+        st.blender_objects = {}
+        st.internal_syncer = None
+        st.morse_services = morse_services_mod.MorseServices()
+
+        # create_dictionaries(): robots, then their components
+        self.robots, self.components = [], []
+        for r in scene.get("robots", []):
+            pos = list(r.get("translate", [0.0, 0.0, 0.0]))
+            pos[2] += REST_Z.get(r["type"], 0.0)
+            props = {"Robot_Tag": True, "classpath": CLASSES[r["type"]]}
+            props.update(ROBOT_PROPS.get(r["type"], {}))
+            props.update(r.get("properties", {}))
+            obj = fake_blender.GameObject(r["name"], props, position=pos,
+                                          rotation=r.get("rotate", [0.0, 0.0, 0.0]), physics=True)
+            STATE.scene.objects.append(obj)
+            st.blender_objects[obj] = (obj.worldPosition, obj.worldOrientation)
+            for c in r.get("components", []):
+                cprops = {"Component_Tag": True, "classpath": CLASSES[c["type"]],
+                          "frequency": c.get("frequency", 60)}
+                cprops.update(c.get("properties", {}))
+                cobj = fake_blender.GameObject(c["name"], cprops, parent=obj,
+                                               position=c.get("translate", [0.0, 0.0, 0.0]),
+                                               rotation=c.get("rotate", [0.0, 0.0, 0.0]))
+                STATE.scene.objects.append(cobj)
+            robot = create_instance(props["classpath"], obj, None)
+            st.robotDict[obj] = robot
+            robot.components = []
+            for cobj in obj.childrenRecursive:
+                robot.components.append(cobj)
+                inst = create_instance(cobj["classpath"], cobj, robot)
+                st.componentDict[cobj.name] = inst
+                self.components.append(inst)
+            self.robots.append(robot)
+
+        # init_supervision_services(): the socket manager binds the port
+        srm.SERVER_PORT = port
+        from morse.services.supervision_services import Supervision
+        from morse.services.time_services import TimeServices
+        for svc in (Supervision(), TimeServices()):
+            st.serviceObjectDict[svc.name()] = svc
+            if not st.morse_services.add_request_manager(SOCKET_RM):
+                raise SystemExit("the socket request manager did not start")
+            st.morse_services.register_request_manager_mapping(svc.name(), SOCKET_RM)
+            svc.register_services()
+        self.request_manager = st.morse_services.request_managers()[SOCKET_RM]
+
+        # link_services(): components and robots asking for services
+        for r in scene.get("robots", []):
+            named = [(r["name"], r.get("services", False))]
+            named += [(c["name"], c.get("services", False)) for c in r.get("components", [])]
+            for name, wanted in named:
+                if not wanted:
+                    continue
+                inst = st.componentDict.get(name) or st.robotDict[STATE.scene.objects[name]]
+                st.morse_services.register_request_manager_mapping(name, SOCKET_RM)
+                inst.register_services()
+
+        # link_datastreams(): one SocketDatastreamManager, a port per stream
+        streamed = [c for r in scene.get("robots", []) for c in r.get("components", [])
+                    if c.get("stream") is not None]
+        self.stream_ports = {}
+        if streamed:
+            dsm = create_instance(SOCKET_DSM, [], {})
+            st.stream_managers[SOCKET_DSM] = dsm
+            for i, c in enumerate(sorted(streamed, key=lambda c: c["name"])):
+                inst = st.componentDict[c["name"]]
+                out = isinstance(inst, sys.modules["morse.core.sensor"].Sensor)
+                mw = [SOCKET_DSM,
+                      "morse.middleware.socket_datastream.Socket" + ("Publisher" if out else "Reader"),
+                      "OUT" if out else "IN", {"port": stream_base + i}]
+                st.datastreams[c["name"]] = [mw]
+                dsm.register_component(c["name"], inst, mw)
+                self.stream_ports[c["name"]] = mw[3]["port"]
+        st.morse_initialised = True
+
+    def tick(self):
+        st = STATE.storage
+        for m in st.stream_managers.values():
+            m.action()
+        STATE.frame_time += TICK
+        st.time.update()
+        for r in self.robots:
+            r.action()
+        for c in self.components:
+            c.action()
+        for obj in STATE.scene.objects:
+            obj.step(TICK)
+        for svc in st.serviceObjectDict.values():
+            svc.action()
+        st.morse_services.process()
+
+    def crashed(self, exc):
+        """MORSE would exit here: tell every service client, and go on."""
+        text = "".join(traceback.format_exception_only(type(exc), exc)).strip().replace("\n", " ")
+        rm = self.request_manager
+        for s in list(rm._client_sockets):
+            try:
+                s.sendall(("!MORSE-CRASHED %s\n" % text).encode("utf-8", "backslashreplace"))
+            except OSError:
+                pass
+            s.close()
+            rm._client_sockets.remove(s)
+            rm._results_to_output.pop(s, None)
+        logging.getLogger("morse.oracle").warning("MORSE crashed: %s", text)
+
+    def run(self):
+        while not STATE.quit_requested:
+            try:
+                self.tick()
+            except Exception as exc:  # noqa: BLE001 (MORSE's excepthook would exit)
+                self.crashed(exc)
+            time.sleep(WALL_PERIOD)
+        # the answer to `quit` went out in the last process(); finalise
+        self.request_manager.finalization()
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--scene", required=True, help="a morsim scene file (doc/scene-format.md)")
+    ap.add_argument("--port", type=int, required=True, help="service port")
+    ap.add_argument("--stream-base", type=int, default=0,
+                    help="first stream port (one per streamed component, in sorted-name order)")
+    ap.add_argument("--log-level", default="WARNING")
+    args = ap.parse_args(argv)
+    logging.basicConfig(stream=sys.stderr, level=getattr(logging, args.log_level.upper()),
+                        format="[%(levelname)s] %(name)s: %(message)s")
+    logging.getLogger("morse").setLevel(getattr(logging, args.log_level.upper()))
+    with open(args.scene) as f:
+        scene = json.load(f)
+    oracle = Oracle(scene, args.port, args.stream_base)
+    # The ready line (MORSE logs it at INFO, which the oracle keeps quiet).
+    print("Socket service manager now listening on port %d." % srm.SERVER_PORT, file=sys.stderr)
+    for name, port in sorted(oracle.stream_ports.items()):
+        print("stream %s on port %d" % (name, port), file=sys.stderr)
+    sys.stderr.flush()
+    oracle.run()
+
+
+if __name__ == "__main__":
+    main()
