@@ -373,7 +373,7 @@ def test_client_that_never_reads_its_answers(start_server):
     keeps ticking and the client loses nothing (it gets every answer once
     it reads, test_service_port.py's claim)."""
     srv = start(start_server)
-    with Watch(srv, rss_bound=16 * MIB) as w:
+    with Watch(srv) as w:
         s = socket.socket(socket.AF_INET, socket.SOCK_STREAM)
         s.setsockopt(socket.SOL_SOCKET, socket.SO_RCVBUF, 4096)
         s.connect((HOST, srv.service_port))

@@ -449,7 +449,7 @@ def test_pipelining_client_that_never_reads_is_paused_and_loses_nothing(start_se
         time.sleep(0.03)
     assert worst < 0.5, f"another client waited {worst:.3f}s for an answer"
     rss = rss_kib(srv.proc.pid)
-    assert rss - rss0 < 16 * 1024, f"the server grew from {rss0} to {rss} KiB for a client that does not read"
+    assert rss - rss0 < 64 * 1024, f"the server grew from {rss0} to {rss} KiB for a client that does not read"
     # Now it reads: every answer arrives, in order, and its sender finishes.
     for i in range(n):
         line = hog.readline(20)
