@@ -29,6 +29,8 @@ option(MORSIM_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitiz
 option(MORSIM_FUZZ "Build the libFuzzer targets (needs clang)" OFF)
 option(MORSIM_BUILD_TESTS "Build the test suite" ON)
 option(MORSIM_BUILD_BENCH "Build the benchmarks" ON)
+# Scene queries (lib/physics/query.c) through Embree 3; OFF: ODE's rays, slower.
+option(MORSIM_EMBREE "Scene queries through Embree 3 (libembree-dev)" ON)
 
 set(MORSIM_WARNINGS -Wall -Wextra -Wshadow -Wno-unused-parameter)
 if(MORSIM_WERROR)
@@ -47,6 +49,12 @@ pkg_check_modules(ODE REQUIRED IMPORTED_TARGET ode>=0.16)
 pkg_check_modules(CJSON REQUIRED IMPORTED_TARGET libcjson>=1.7.15)
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(double-conversion REQUIRED)
+if(MORSIM_EMBREE)
+  find_package(embree 3.13 CONFIG)
+  if(NOT embree_FOUND)
+    message(FATAL_ERROR "Embree 3 not found: install libembree-dev, or configure with -DMORSIM_EMBREE=OFF (scene queries then use ODE's rays)")
+  endif()
+endif()
 
 add_subdirectory(lib)
 add_subdirectory(tools)

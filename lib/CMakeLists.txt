@@ -20,6 +20,10 @@ target_compile_definitions(morsim_objects PRIVATE MORSIM_BUILDING_LIBRARY _GNU_S
 target_compile_options(morsim_objects PRIVATE ${MORSIM_WARNINGS})
 target_link_libraries(morsim_objects PUBLIC PkgConfig::LIBUV PkgConfig::ODE PkgConfig::CJSON
                                             Eigen3::Eigen double-conversion::double-conversion)
+if(MORSIM_EMBREE)
+  target_compile_definitions(morsim_objects PRIVATE MORSIM_HAVE_EMBREE)
+  target_link_libraries(morsim_objects PUBLIC embree)
+endif()
 
 add_library(morsim SHARED $<TARGET_OBJECTS:morsim_objects>)
 add_library(morsim::morsim ALIAS morsim)
@@ -32,6 +36,9 @@ target_include_directories(morsim PUBLIC
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(morsim PRIVATE PkgConfig::LIBUV PkgConfig::ODE PkgConfig::CJSON
                                      double-conversion::double-conversion m)
+if(MORSIM_EMBREE)
+  target_link_libraries(morsim PRIVATE embree)
+endif()
 target_link_options(morsim PRIVATE -Wl,--as-needed)
 # Every symbol resolved at link time, except in sanitized builds: clang puts
 # its sanitizer runtime into the executable, not into shared objects.

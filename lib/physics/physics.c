@@ -31,13 +31,26 @@ struct morsim__body {
   int drive_steps;
   double drive_lin[3], drive_ang[3];
   morsim__xform start;
+  void *owner_obj; /* the world's object, for queries */
   morsim__body *next;
+};
+
+/* Static geometry (and the ground): the data of geoms without a body. */
+struct morsim__static {
+  morsim__physics *scene;
+  dGeomID geom;
+  double friction;
+  void *owner;
+  morsim__static *prev, *next;
 };
 
 struct morsim__physics {
   dWorldID world;
   dSpaceID space;
   dGeomID ground;
+  morsim__static ground_rec;
+  morsim__static *statics;
+  unsigned long moves, static_changes;
   dJointGroupID contacts;
   double gravity;
   int suspended;
@@ -78,6 +91,12 @@ morsim__physics *morsim__physics_new(double gravity, unsigned long seed, int exp
    * robot could drive off). ODE collides it with every geom, no broad
    * phase needed, and a box against a plane is its cheapest test. */
   p->ground = dCreatePlane(p->space, 0, 0, 1, 0);
+  p->ground_rec.scene = p;
+  p->ground_rec.geom = p->ground;
+  p->ground_rec.friction = GROUND_FRICTION;
+  dGeomSetData(p->ground, &p->ground_rec);
+  dGeomSetCategoryBits(p->ground, MORSIM__GEOM_STATIC);
+  dGeomSetCollideBits(p->ground, MORSIM__GEOM_BODY);
   return p;
 }
 
@@ -88,6 +107,12 @@ void morsim__physics_free(morsim__physics *p) {
     morsim__body *next = b->next;
     free(b);
     b = next;
+  }
+  morsim__static *s = p->statics;
+  while (s) {
+    morsim__static *next = s->next;
+    free(s);
+    s = next;
   }
   dJointGroupDestroy(p->contacts);
   dSpaceDestroy(p->space); /* destroys its geoms */
@@ -114,6 +139,7 @@ morsim__body *morsim__physics_add_body(morsim__physics *p, const morsim__body_de
   dGeomSetBody(b->geom, b->body);
   dGeomSetOffsetPosition(b->geom, d->box_offset[0], d->box_offset[1], d->box_offset[2]);
   dGeomSetData(b->geom, b);
+  dGeomSetCategoryBits(b->geom, MORSIM__GEOM_BODY);
   b->friction = d->friction;
   b->lin_damping = d->lin_damping;
   b->ang_damping = d->ang_damping;
@@ -128,6 +154,7 @@ morsim__body *morsim__physics_add_body(morsim__physics *p, const morsim__body_de
   set_ode_pose(b->body, pose);
   b->next = p->bodies;
   p->bodies = b;
+  p->moves++;
   return b;
 }
 
@@ -198,7 +225,9 @@ static void near_cb(void *data, dGeomID g1, dGeomID g2) {
   /* Nothing awake on either side (a resting robot on the ground): no
    * contact can change anything, so skip the narrow phase. */
   if (!(b1 && dBodyIsEnabled(b1)) && !(b2 && dBodyIsEnabled(b2))) return;
-  morsim__body *m1 = dGeomGetData(g1), *m2 = dGeomGetData(g2);
+  /* A geom's data is its body, or its static record when it has none. */
+  morsim__body *m1 = b1 ? dGeomGetData(g1) : NULL, *m2 = b2 ? dGeomGetData(g2) : NULL;
+  morsim__static *s1 = b1 ? NULL : dGeomGetData(g1), *s2 = b2 ? NULL : dGeomGetData(g2);
   /* Bullet's friction combine rule, the product of the two materials;
    * but a ground robot's wheels grip the ground with the robot's own
    * friction (held when undriven: it brakes within a fraction of a second
@@ -206,7 +235,9 @@ static void near_cb(void *data, dGeomID g1, dGeomID g2) {
   double mu;
   if (g1 == p->ground && m2 && m2->ground_robot) mu = m2->friction;
   else if (g2 == p->ground && m1 && m1->ground_robot) mu = m1->friction;
-  else mu = (m1 ? m1->friction : GROUND_FRICTION) * (m2 ? m2->friction : GROUND_FRICTION);
+  else
+    mu = (m1 ? m1->friction : s1 ? s1->friction : GROUND_FRICTION) *
+         (m2 ? m2->friction : s2 ? s2->friction : GROUND_FRICTION);
   dContact c[MAX_CONTACTS];
   int n = dCollide(g1, g2, MAX_CONTACTS, &c[0].geom, sizeof(dContact));
   /* Exactly one driven side: its contacts move with the commanded speed. */
@@ -251,6 +282,7 @@ static void substep(morsim__physics *p, double dt) {
 
 int morsim__physics_step(morsim__physics *p, double dt) {
   if (p->suspended) return 0;
+  p->moves++;
   int n = (int)ceil(dt / MAX_SUBSTEP - 1e-9);
   if (n < 1) n = 1;
   /* QuickStep shuffles constraints with ODE's process-wide RNG: give each
@@ -298,6 +330,7 @@ int morsim__body_set_xform(morsim__body *b, const morsim__xform *pose) {
   if (!morsim__physics_in_world(pose->p)) return -1;
   set_ode_pose(b->body, pose);
   dBodyEnable(b->body);
+  b->owner->moves++;
   return 0;
 }
 
@@ -357,6 +390,7 @@ void morsim__body_add_force(morsim__body *b, const double f[3], const double t[3
 
 void morsim__body_reset(morsim__body *b) {
   b->drive_steps = 0;
+  b->owner->moves++;
   set_ode_pose(b->body, &b->start);
   dBodySetLinearVel(b->body, 0, 0, 0);
   dBodySetAngularVel(b->body, 0, 0, 0);
@@ -376,4 +410,138 @@ void morsim__body_set_dynamics(morsim__body *b, int enabled) {
     dBodySetAngularVel(b->body, 0, 0, 0);
     dBodySetKinematic(b->body);
   }
+}
+
+void morsim__body_set_owner(morsim__body *b, void *owner) { b->owner_obj = owner; }
+void *morsim__body_owner(const morsim__body *b) { return b->owner_obj; }
+
+static int positive(double v) { return isfinite(v) && v > 0; }
+
+static void set_geom_pose(dGeomID g, const morsim__xform *t) {
+  dMatrix3 R;
+  for (int i = 0; i < 3; i++)
+    for (int j = 0; j < 3; j++) R[i * 4 + j] = t->R[i * 3 + j];
+  R[3] = R[7] = R[11] = 0;
+  dGeomSetPosition(g, t->p[0], t->p[1], t->p[2]);
+  dGeomSetRotation(g, R);
+}
+
+/* ODE's planes are not placeable: a*x + b*y + c*z = d from the pose. */
+static void set_plane_pose(dGeomID g, const morsim__xform *t) {
+  double n[3] = {t->R[2], t->R[5], t->R[8]};
+  dGeomPlaneSetParams(g, n[0], n[1], n[2], n[0] * t->p[0] + n[1] * t->p[1] + n[2] * t->p[2]);
+}
+
+morsim__static *morsim__physics_add_static(morsim__physics *p, const morsim__static_desc *d,
+                                           const morsim__xform *pose) {
+  if (!d || !pose || !morsim__physics_in_world(pose->p)) return NULL;
+  if (!(d->friction >= 0) || !isfinite(d->friction)) return NULL;
+  dGeomID g;
+  switch (d->shape) {
+  case MORSIM__SHAPE_BOX:
+    if (!positive(d->size[0]) || !positive(d->size[1]) || !positive(d->size[2])) return NULL;
+    g = dCreateBox(p->space, d->size[0], d->size[1], d->size[2]);
+    break;
+  case MORSIM__SHAPE_SPHERE:
+    if (!positive(d->size[0])) return NULL;
+    g = dCreateSphere(p->space, d->size[0]);
+    break;
+  case MORSIM__SHAPE_CYLINDER:
+    if (!positive(d->size[0]) || !positive(d->size[1])) return NULL;
+    g = dCreateCylinder(p->space, d->size[0], d->size[1]);
+    break;
+  case MORSIM__SHAPE_PLANE:
+    g = dCreatePlane(p->space, 0, 0, 1, 0);
+    break;
+  default:
+    return NULL;
+  }
+  morsim__static *s = calloc(1, sizeof *s);
+  if (!s) {
+    dGeomDestroy(g);
+    return NULL;
+  }
+  s->scene = p;
+  s->geom = g;
+  s->friction = d->friction;
+  s->owner = d->owner;
+  dGeomSetData(g, s);
+  dGeomSetCategoryBits(g, MORSIM__GEOM_STATIC);
+  dGeomSetCollideBits(g, MORSIM__GEOM_BODY);
+  if (d->shape == MORSIM__SHAPE_PLANE) set_plane_pose(g, pose);
+  else set_geom_pose(g, pose);
+  s->next = p->statics;
+  if (p->statics) p->statics->prev = s;
+  p->statics = s;
+  p->static_changes++;
+  p->moves++;
+  return s;
+}
+
+void morsim__static_remove(morsim__static *s) {
+  if (!s) return;
+  morsim__physics *p = s->scene;
+  if (s->prev) s->prev->next = s->next;
+  else p->statics = s->next;
+  if (s->next) s->next->prev = s->prev;
+  dGeomDestroy(s->geom);
+  p->static_changes++;
+  p->moves++;
+  free(s);
+}
+
+int morsim__static_set_xform(morsim__static *s, const morsim__xform *pose) {
+  if (!morsim__physics_in_world(pose->p)) return -1;
+  if (dGeomGetClass(s->geom) == dPlaneClass) set_plane_pose(s->geom, pose);
+  else set_geom_pose(s->geom, pose);
+  /* Bodies resting against it must notice. */
+  for (morsim__body *b = s->scene->bodies; b; b = b->next)
+    if (b->dynamics) dBodyEnable(b->body);
+  s->scene->static_changes++;
+  s->scene->moves++;
+  return 0;
+}
+
+void morsim__static_get_xform(const morsim__static *s, morsim__xform *out) {
+  if (dGeomGetClass(s->geom) == dPlaneClass) {
+    /* A plane has no pose of its own: its point nearest the origin, and a
+     * frame whose z is the normal. */
+    dVector4 q;
+    dGeomPlaneGetParams(s->geom, q);
+    double n[3] = {q[0], q[1], q[2]};
+    double a[3] = {fabs(n[0]) < 0.9 ? 1 : 0, fabs(n[0]) < 0.9 ? 0 : 1, 0};
+    double d = a[0] * n[0] + a[1] * n[1];
+    double x[3] = {a[0] - d * n[0], a[1] - d * n[1], -d * n[2]};
+    double l = sqrt(x[0] * x[0] + x[1] * x[1] + x[2] * x[2]);
+    for (int i = 0; i < 3; i++) x[i] /= l;
+    double y[3] = {n[1] * x[2] - n[2] * x[1], n[2] * x[0] - n[0] * x[2], n[0] * x[1] - n[1] * x[0]};
+    for (int i = 0; i < 3; i++) {
+      out->p[i] = q[3] * n[i];
+      out->R[i * 3] = x[i];
+      out->R[i * 3 + 1] = y[i];
+      out->R[i * 3 + 2] = n[i];
+    }
+    return;
+  }
+  const dReal *pos = dGeomGetPosition(s->geom), *R = dGeomGetRotation(s->geom);
+  for (int i = 0; i < 3; i++) {
+    out->p[i] = pos[i];
+    for (int j = 0; j < 3; j++) out->R[i * 3 + j] = R[i * 4 + j];
+  }
+}
+
+void *morsim__static_owner(const morsim__static *s) { return s->owner; }
+
+void morsim__physics_set_ground_owner(morsim__physics *p, void *owner) { p->ground_rec.owner = owner; }
+
+struct dxSpace *morsim__physics_space(const morsim__physics *p) { return p->space; }
+unsigned long morsim__physics_moves(const morsim__physics *p) { return p->moves; }
+unsigned long morsim__physics_static_changes(const morsim__physics *p) { return p->static_changes; }
+
+void *morsim__physics_geom_owner(struct dxGeom *g, int *is_body) {
+  int body = dGeomGetBody(g) != NULL;
+  if (is_body) *is_body = body;
+  if (body) return ((morsim__body *)dGeomGetData(g))->owner_obj;
+  morsim__static *s = dGeomGetData(g);
+  return s ? s->owner : NULL;
 }

@@ -10,6 +10,9 @@
 
 #include "cxx/geom.h"
 
+struct dxSpace;
+struct dxGeom;
+
 /* Positions stay within +-100 km on every axis: ODE aborts the process on
  * coordinates it cannot bound (1e10 m was enough). */
 #define MORSIM__WORLD_LIMIT 1.0e5
@@ -76,5 +79,57 @@ void morsim__body_set_dynamics(morsim__body *b, int enabled);
 void morsim__body_set_mass(morsim__body *b, double mass);
 void morsim__body_set_friction(morsim__body *b, double friction);
 double morsim__body_mass(const morsim__body *b);
+
+
+/* The body's owner (the world's object), reported by scene queries. */
+void morsim__body_set_owner(morsim__body *b, void *owner);
+void *morsim__body_owner(const morsim__body *b);
+
+/* ---- static geometry: fixed shapes that bodies collide with and scene
+ * queries (physics/query.h) hit. */
+typedef enum morsim__shape {
+  MORSIM__SHAPE_BOX,      /* size: extents along local x, y, z */
+  MORSIM__SHAPE_SPHERE,   /* size[0]: radius */
+  MORSIM__SHAPE_CYLINDER, /* size[0]: radius, size[1]: length along local z */
+  MORSIM__SHAPE_PLANE     /* the local plane z = 0, two-sided for rays; size unused */
+} morsim__shape;
+
+typedef struct morsim__static_desc {
+  morsim__shape shape;
+  double size[3];  /* m, finite and > 0 where used */
+  double friction; /* material friction, >= 0; contact mu = product with the body's */
+  void *owner;     /* reported by queries; never dereferenced by physics */
+} morsim__static_desc;
+
+typedef struct morsim__static morsim__static;
+
+/* A static shape at `pose` (centred on it; a cylinder's axis and a plane's
+ * normal are the pose's local z). NULL on a bad description or pose (sizes
+ * not finite and positive, position outside the world) or out of memory.
+ * Freed with the scene or by morsim__static_remove. */
+morsim__static *morsim__physics_add_static(morsim__physics *p, const morsim__static_desc *desc,
+                                           const morsim__xform *pose);
+void morsim__static_remove(morsim__static *s);
+/* -1 (and nothing moves) when the position is outside the world. */
+int morsim__static_set_xform(morsim__static *s, const morsim__xform *pose);
+void morsim__static_get_xform(const morsim__static *s, morsim__xform *out);
+void *morsim__static_owner(const morsim__static *s);
+/* The `empty` ground's owner for queries (NULL until set). */
+void morsim__physics_set_ground_owner(morsim__physics *p, void *owner);
+
+/* ---- for physics/query.c only: the ODE side of the scene. */
+struct dxSpace *morsim__physics_space(const morsim__physics *p);
+/* Goes up whenever a body may have moved (a step, a teleport, a reset, a
+ * new body) and whenever static geometry changes; the second counts
+ * static changes only. Queries rebuild their caches when these move. */
+unsigned long morsim__physics_moves(const morsim__physics *p);
+unsigned long morsim__physics_static_changes(const morsim__physics *p);
+/* The owner of a geom of this scene; *is_body tells a body's box from
+ * static geometry. */
+void *morsim__physics_geom_owner(struct dxGeom *g, int *is_body);
+/* Category bits of the scene's geoms (ODE's collide bits: static geometry
+ * only collides with bodies). */
+#define MORSIM__GEOM_BODY 1u
+#define MORSIM__GEOM_STATIC 2u
 
 #endif
