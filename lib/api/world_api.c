@@ -42,6 +42,7 @@ int morsim_world_new(morsim_world **out) {
   w->gravity = 9.81;
   w->max_connections = 4096;
   w->memory_budget = MORSIM_DEFAULT_MEMORY_BUDGET;
+  w->complete = morsim__object_complete;
   w->log_level = MORSIM_LOG_INFO;
   *out = w;
   return 0;
@@ -76,20 +77,15 @@ int morsim_world_set_tick_rate(morsim_world *w, double hz) {
 
 int morsim_world_set_time_strategy(morsim_world *w, int strategy) {
   CHECK_WORLD(w);
-  if (strategy != MORSIM_TIME_REALTIME && strategy != MORSIM_TIME_FAST &&
-      strategy != MORSIM_TIME_UNTHROTTLED)
+  if (morsim__world_set_time_strategy(w, strategy) < 0)
     return morsim__world_fail(w, MORSIM_EINVAL, "unknown time strategy %d", strategy);
-  w->time_strategy = strategy;
-  if (w->net) morsim__net_reschedule(w->net);
   return 0;
 }
 
 int morsim_world_set_time_scale(morsim_world *w, double scale) {
   CHECK_WORLD(w);
-  if (!(scale >= 0.001 && scale <= 1000))
+  if (morsim__world_set_time_scale(w, scale) < 0)
     return morsim__world_fail(w, MORSIM_ERANGE, "time scale must be in [0.001, 1000], not %g", scale);
-  w->time_scale = scale;
-  if (w->net) morsim__net_reschedule(w->net);
   return 0;
 }
 

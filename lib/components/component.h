@@ -67,7 +67,7 @@ typedef enum {
 typedef enum {
   MORSIM__CALL_DONE = 0,    /* answered SUCCESS with whatever it wrote to call->result */
   MORSIM__CALL_FAILED = 1,  /* answered FAILED with call->error as its text */
-  MORSIM__CALL_PENDING = 2  /* async: completes later via morsim__object_complete */
+  MORSIM__CALL_PENDING = 2  /* async: completes later via morsim__ctx_complete */
 } morsim__call_status;
 
 typedef morsim__call_status (*morsim__service_fn)(struct morsim__call *call,
@@ -104,12 +104,26 @@ typedef struct morsim__robot_model {
   int ground_robot;  /* MORSE's GroundRobot: keeps its vertical speed under apply_speed */
 } morsim__robot_model;
 
+/* Completes an object's running async request (if any) with `status`
+ * (MORSIM__STATUS_*) and an optional JSON result text. */
+typedef void (*morsim__complete_fn)(struct morsim_world *w, struct morsim__object *o, int status,
+                                    const char *json_result);
+
 typedef struct morsim__ctx {
   struct morsim_world *world;
   double now;    /* the robot time written to `timestamp` */
   double dt;     /* one tick, seconds */
   uint64_t tick; /* ticks run so far */
+  /* Installed by whoever owns pending requests (services/): components
+   * reach it through the context, never by calling up a layer. */
+  morsim__complete_fn complete;
 } morsim__ctx;
+
+/* Completes `self`'s running async request, as MORSE's completed(). */
+static inline void morsim__ctx_complete(const morsim__ctx *ctx, struct morsim__object *self,
+                                        int status, const char *json_result) {
+  if (ctx->complete) ctx->complete(ctx->world, self, status, json_result);
+}
 
 typedef struct morsim__type {
   const char *name;        /* MORSE class name, reported by `details` */
@@ -206,11 +220,6 @@ void morsim__object_world_xform(const morsim__object *o, morsim__xform *out);
 void morsim__robot_apply_speed(morsim__object *self, const morsim__ctx *ctx, const double lin[3],
                                const double ang[3]);
 
-/* Completes the object's running async request (if any) with `status`
- * (MORSIM__STATUS_*) and an optional JSON result text. Implemented by
- * services/, which owns pending requests. */
-void morsim__object_complete(struct morsim_world *w, morsim__object *o, int status,
-                             const char *json_result);
 
 /* Logging for components (implemented by world/). */
 void morsim__log(struct morsim_world *w, int level, const char *fmt, ...)

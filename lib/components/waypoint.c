@@ -94,7 +94,7 @@ static void waypoint_tick(morsim__object *self, morsim__ctx *ctx) {
   if (dist - s->tolerance <= 0) {
     morsim__robot_apply_speed(self, ctx, zero, zero);
     set_status(s, "Arrived");
-    if (self->running) morsim__object_complete(ctx->world, self, MORSIM__STATUS_SUCCESS, "\"Arrived\"");
+    if (self->running) morsim__ctx_complete(ctx, self, MORSIM__STATUS_SUCCESS, "\"Arrived\"");
     return;
   }
   if (s->speed == 0) return; /* how stop() holds the robot */

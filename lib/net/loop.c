@@ -1,5 +1,5 @@
-/* The tick driver and the public entry points that need the loop: run,
- * attach/detach, poll, stop. One design for the three ways to run. */
+/* The tick driver: when ticks run, for every strategy, on the world's own
+ * loop or a host's; and what api/'s run calls need from the loop. */
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -53,6 +53,8 @@ static void io_publish(void *ctx, morsim__object *o, const char *data, size_t le
   for (morsim__conn *c = s->clients; c; c = c->next_in_stream) morsim__conn_write_line(c, line);
   morsim__line_unref(line);
 }
+
+static void io_retime(void *ctx) { morsim__net_reschedule(ctx); }
 
 /* ------------------------------------------------------------- driver
  *
@@ -326,6 +328,7 @@ int morsim__net_start(morsim_world *w, uv_loop_t *loop) {
   w->io.reply = io_reply;
   w->io.stream_wanted = io_stream_wanted;
   w->io.publish = io_publish;
+  w->io.retime = io_retime;
 
   if (strcmp(w->bind_address, "127.0.0.1") != 0 && strcmp(w->bind_address, "::1") != 0 &&
       strcmp(w->bind_address, "localhost") != 0)
@@ -378,6 +381,7 @@ void morsim__net_close(morsim__net *n) {
   uv_close((uv_handle_t *)&n->wake, static_closed);
   n->w->io.reply = NULL;
   n->w->io.stream_wanted = NULL;
+  n->w->io.retime = NULL;
 }
 
 void morsim__net_free(morsim__net *n) {
@@ -397,20 +401,9 @@ void morsim__net_free(morsim__net *n) {
   free(n);
 }
 
-/* -------------------------------------------------------- public API */
+/* ------------------------------------------- what api/'s run calls use */
 
-static morsim__net *net_of(morsim_world *w) { return w ? w->net : NULL; }
-
-int morsim_world_run(morsim_world *w) {
-  if (!w) return MORSIM_EINVAL;
-  morsim__buf_clear(&w->errmsg);
-  if (!w->started) {
-    int rc = morsim_world_start(w);
-    if (rc) return rc;
-  }
-  morsim__net *n = net_of(w);
-  if (n->attached) return morsim__world_fail(w, MORSIM_ESTATE, "the world is attached to a host loop");
-  if (n->running) return morsim__world_fail(w, MORSIM_ESTATE, "the world is already running");
+void morsim__net_run(morsim__net *n) {
   n->running = 1;
   morsim__net_drive(n);
   uv_run(n->loop, UV_RUN_DEFAULT);
@@ -419,39 +412,9 @@ int morsim_world_run(morsim_world *w) {
   n->async_stop = 0; /* honoured */
   uv_idle_stop(&n->idle);
   uv_timer_stop(&n->timer);
-  morsim__buf_clear(&w->errmsg); /* what services failed at while running is not this call's failure */
-  return 0;
 }
 
-int morsim_world_attach(morsim_world *w, uv_loop_t *loop) {
-  if (!w) return MORSIM_EINVAL;
-  morsim__buf_clear(&w->errmsg);
-  if (!loop) return morsim__world_fail(w, MORSIM_EINVAL, "attach: the host loop is NULL");
-  if (w->started) return morsim__world_fail(w, MORSIM_ESTATE, "attach before the world starts");
-  w->attach_loop = loop;
-  int rc = morsim_world_start(w);
-  w->attach_loop = NULL;
-  if (rc) return rc;
-  morsim__net_drive(net_of(w));
-  return 0;
-}
-
-int morsim_world_detach(morsim_world *w) {
-  if (!w) return MORSIM_EINVAL;
-  morsim__buf_clear(&w->errmsg);
-  morsim__net *n = net_of(w);
-  if (!n || !n->attached) return morsim__world_fail(w, MORSIM_ESTATE, "detach: the world is not attached to a host loop");
-  morsim__net_close(n);
-  return 0;
-}
-
-int morsim_world_poll(morsim_world *w) {
-  if (!w) return MORSIM_EINVAL;
-  morsim__buf_clear(&w->errmsg);
-  morsim__net *n = net_of(w);
-  if (!n) return morsim__world_fail(w, MORSIM_ESTATE, "start the world first");
-  if (n->attached || n->running)
-    return morsim__world_fail(w, MORSIM_ESTATE, "the loop is driven elsewhere");
+void morsim__net_poll(morsim__net *n) {
   /* What manual steps queued goes out now. */
   for (int i = 0; i < n->nslots; i++) {
     morsim__conn *c = n->slots[i];
@@ -465,23 +428,14 @@ int morsim_world_poll(morsim_world *w) {
     if (c->out.len) morsim__conn_flush(c);
   }
   uv_run(n->loop, UV_RUN_NOWAIT);
-  morsim__buf_clear(&w->errmsg); /* what services failed at meanwhile is not this call's failure */
-  return 0;
 }
 
-int morsim_world_stop(morsim_world *w) {
-  if (!w) return MORSIM_EINVAL;
-  morsim__buf_clear(&w->errmsg);
-  morsim__net *n = net_of(w);
-  if (!n) return morsim__world_fail(w, MORSIM_EINVAL, "stop: the world has not started");
+void morsim__net_stop(morsim__net *n) {
   n->async_stop = 1;
   morsim__net_reschedule(n);
-  return 0;
 }
 
-int morsim_world_stop_async(morsim_world *w) {
-  morsim__net *n = net_of(w);
-  if (!n) return MORSIM_EINVAL;
+int morsim__net_stop_async(morsim__net *n) {
   n->async_stop = 1;
   return uv_async_send(&n->wake);
 }

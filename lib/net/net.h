@@ -138,6 +138,15 @@ typedef struct morsim__net {
 int morsim__net_start(morsim_world *w, uv_loop_t *loop);
 /* Starts pacing ticks (run or attach). */
 void morsim__net_drive(morsim__net *n);
+/* Runs the world's own loop until quit or stop (morsim_world_run). */
+void morsim__net_run(morsim__net *n);
+/* Sends what manual steps queued, then services every socket once without
+ * blocking (morsim_world_poll). */
+void morsim__net_poll(morsim__net *n);
+/* Stop at the end of the current loop iteration; the async form is safe
+ * from any thread. */
+void morsim__net_stop(morsim__net *n);
+int morsim__net_stop_async(morsim__net *n);
 /* Closes every handle; returns once they are all closed if the loop is
  * ours (host loops finish closing on their own next iterations). */
 void morsim__net_close(morsim__net *n);

@@ -80,7 +80,7 @@ void morsim__object_complete(morsim_world *w, morsim__object *o, int status, con
 
 static void preempt(morsim_world *w, morsim__pending *p) {
   if (p->obj) {
-    morsim__ctx ctx = {w, morsim__world_now(w), 1.0 / w->tick_rate, w->ticks};
+    morsim__ctx ctx = morsim__world_ctx(w);
     if (p->obj->type->interrupt) p->obj->type->interrupt(p->obj, &ctx);
   }
   finish(w, p, MORSIM__STATUS_PREEMPTED, NULL);

@@ -45,6 +45,11 @@ void morsim__dispatch(morsim_world *w, uint64_t conn, const morsim__request *req
 /* One whole tick: the world's, then time.sleep alarms. */
 void morsim__services_tick(morsim_world *w);
 
+/* Completes the object's running async request (if any) with `status`
+ * (MORSIM__STATUS_*) and an optional JSON result text. Components reach it
+ * through their context (morsim__ctx_complete); api/ installs it. */
+void morsim__object_complete(morsim_world *w, morsim__object *o, int status, const char *json_result);
+
 /* A connection went away: its sleeps end, its other requests keep running
  * but their answers are dropped. */
 void morsim__services_conn_closed(morsim_world *w, uint64_t conn);

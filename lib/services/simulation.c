@@ -280,7 +280,7 @@ static morsim__call_status set_log_level(morsim__call *c, morsim__object *self, 
     return MORSIM__CALL_FAILED;
   }
   /* One logger per world: the level applies to every component. */
-  morsim_world_set_log_level(c->world, level);
+  c->world->log_level = level;
   return MORSIM__CALL_DONE;
 }
 

@@ -56,7 +56,7 @@ static morsim__call_status statistics(morsim__call *c, morsim__object *self, con
 
 static morsim__call_status set_time_scale(morsim__call *c, morsim__object *self,
                                           const morsim__arg *a) {
-  if (morsim_world_set_time_scale(c->world, a[0].num) < 0) {
+  if (morsim__world_set_time_scale(c->world, a[0].num) < 0) {
     morsim__buf_printf(c->error, "time scale must be in [0.001, 1000], not %g", a[0].num);
     return MORSIM__CALL_FAILED;
   }

@@ -179,7 +179,7 @@ int morsim__world_build(morsim_world *w) {
     o->body = morsim__physics_add_body(w->physics, &desc, &o->local);
     if (!o->body) return morsim__world_fail(w, MORSIM_ENOMEM, "cannot create body for %s", o->name);
   }
-  morsim__ctx ctx = {w, morsim__world_now(w), 1.0 / w->tick_rate, w->ticks};
+  morsim__ctx ctx = morsim__world_ctx(w);
   for (int i = 0; i < w->nobjects; i++) {
     morsim__object *o = w->objects[i];
     if (o->type->init) {
@@ -187,6 +187,22 @@ int morsim__world_build(morsim_world *w) {
       if (rc < 0) return morsim__world_fail(w, rc, "component %s failed to initialise", o->name);
     }
   }
+  return 0;
+}
+
+int morsim__world_set_time_strategy(morsim_world *w, int strategy) {
+  if (strategy != MORSIM_TIME_REALTIME && strategy != MORSIM_TIME_FAST &&
+      strategy != MORSIM_TIME_UNTHROTTLED)
+    return MORSIM_EINVAL;
+  w->time_strategy = strategy;
+  if (w->io.retime) w->io.retime(w->io.ctx);
+  return 0;
+}
+
+int morsim__world_set_time_scale(morsim_world *w, double scale) {
+  if (!(scale >= MORSIM__TIME_SCALE_MIN && scale <= MORSIM__TIME_SCALE_MAX)) return MORSIM_ERANGE;
+  w->time_scale = scale;
+  if (w->io.retime) w->io.retime(w->io.ctx);
   return 0;
 }
 
@@ -237,8 +253,8 @@ static void run_sensor(morsim_world *w, morsim__object *o, morsim__ctx *ctx) {
 }
 
 void morsim__world_tick(morsim_world *w) {
-  double dt = 1.0 / w->tick_rate;
-  morsim__ctx ctx = {w, morsim__world_now(w), dt, w->ticks};
+  morsim__ctx ctx = morsim__world_ctx(w);
+  double dt = ctx.dt;
 
   for (int i = 0; i < w->nobjects; i++) {
     morsim__object *o = w->objects[i];

@@ -26,6 +26,8 @@ typedef struct morsim__io {
   int (*stream_wanted)(void *ctx, morsim__object *o);
   /* One encoded stream line (with '\n') for every reader of `o`. */
   void (*publish)(void *ctx, morsim__object *o, const char *line, size_t len);
+  /* The time strategy or scale changed: plan the next ticks anew. */
+  void (*retime)(void *ctx);
 } morsim__io;
 
 /* Tick statistics for `time statistics`. */
@@ -77,6 +79,7 @@ struct morsim_world {
   morsim__buf scratch;   /* per-tick encode buffer */
   morsim__buf errmsg;
   morsim__io io;
+  morsim__complete_fn complete; /* services/' completion of async requests (api/ wires it) */
   struct morsim__net *net;
   void *attach_loop;     /* the host's uv_loop_t while morsim_world_attach starts */
 };
@@ -91,9 +94,23 @@ static inline double morsim__world_now(const morsim_world *w) {
   return w->epoch + morsim__world_time(w);
 }
 
+/* The context handed to components for the current tick. */
+static inline morsim__ctx morsim__world_ctx(const morsim_world *w) {
+  morsim__ctx ctx = {(morsim_world *)w, morsim__world_now(w), 1.0 / w->tick_rate, w->ticks, w->complete};
+  return ctx;
+}
+
 /* Sets the world's error message; returns `err` for tail calls. */
 int morsim__world_fail(morsim_world *w, int err, const char *fmt, ...)
     __attribute__((format(printf, 3, 4)));
+
+/* Time configuration, allowed at any time (the `time` services change it
+ * while the world runs). MORSIM_EINVAL / MORSIM_ERANGE without a message:
+ * callers say what was wrong in their own words. */
+int morsim__world_set_time_strategy(morsim_world *w, int strategy);
+int morsim__world_set_time_scale(morsim_world *w, double scale);
+#define MORSIM__TIME_SCALE_MIN 0.001
+#define MORSIM__TIME_SCALE_MAX 1000.0
 
 /* Frees one object (not yet built into physics). */
 void morsim__object_free(morsim__object *o);
