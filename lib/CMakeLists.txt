@@ -1,31 +1,73 @@
-# libmorsim: one folder per layer (see doc/architecture.md). Sources are
-# picked up per layer so that adding a component is adding a file (plus its
-# line in components/registry.c).
-set(MORSIM_LAYERS core proto cxx physics components world services net api)
-set(MORSIM_SOURCES "")
+# libmorsim: one folder per layer, lowest first (doc/architecture.md). Each
+# layer is a library of its own that may use only the layers before it:
+# after each layer, a link check (a shared object of that layer and the ones
+# below, every symbol resolved) makes the build refuse a call that goes up.
+# Sources are globbed, so adding a component is adding a file (plus its row
+# in components/registry.c).
+set(MORSIM_LAYERS core cxx proto physics components world services net api)
+set(MORSIM_LAYERS ${MORSIM_LAYERS} PARENT_SCOPE) # tests/fuzz instruments each layer
+
+# What each layer uses from outside (its headers and libraries).
+set(MORSIM_DEPS_core "")
+set(MORSIM_DEPS_cxx Eigen3::Eigen double-conversion::double-conversion)
+set(MORSIM_DEPS_proto PkgConfig::CJSON)
+set(MORSIM_DEPS_physics PkgConfig::ODE)
+if(MORSIM_EMBREE)
+  list(APPEND MORSIM_DEPS_physics embree)
+endif()
+set(MORSIM_DEPS_components PkgConfig::CJSON)
+set(MORSIM_DEPS_world "")
+set(MORSIM_DEPS_services PkgConfig::CJSON)
+set(MORSIM_DEPS_net PkgConfig::LIBUV)
+set(MORSIM_DEPS_api PkgConfig::LIBUV PkgConfig::CJSON)
+
+set(MORSIM_LAYER_OBJECTS "")
+set(MORSIM_LAYER_DEPS m)
+set(previous "")
 foreach(layer IN LISTS MORSIM_LAYERS)
   file(GLOB layer_sources CONFIGURE_DEPENDS
        ${CMAKE_CURRENT_SOURCE_DIR}/${layer}/*.c
        ${CMAKE_CURRENT_SOURCE_DIR}/${layer}/*.cc)
-  list(APPEND MORSIM_SOURCES ${layer_sources})
+  add_library(morsim_${layer} OBJECT ${layer_sources})
+  target_include_directories(morsim_${layer}
+    PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
+           $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}>)
+  target_compile_definitions(morsim_${layer} PRIVATE MORSIM_BUILDING_LIBRARY _GNU_SOURCE)
+  target_compile_options(morsim_${layer} PRIVATE ${MORSIM_WARNINGS})
+  set_target_properties(morsim_${layer} PROPERTIES POSITION_INDEPENDENT_CODE ON)
+  # A layer sees the headers of the layers below it (through theirs) and
+  # of its own dependencies, nothing above.
+  target_link_libraries(morsim_${layer} PUBLIC ${previous} ${MORSIM_DEPS_${layer}})
+  if(layer STREQUAL "physics" AND MORSIM_EMBREE)
+    target_compile_definitions(morsim_physics PRIVATE MORSIM_HAVE_EMBREE)
+  endif()
+  list(APPEND MORSIM_LAYER_OBJECTS $<TARGET_OBJECTS:morsim_${layer}>)
+  list(APPEND MORSIM_LAYER_DEPS ${MORSIM_DEPS_${layer}})
+  set(previous morsim_${layer})
+
+  # The link check. Sanitized builds leave it out (clang's runtime lives in
+  # the executable); the normal CI build runs it.
+  if(NOT MORSIM_SANITIZE AND NOT layer STREQUAL "api")
+    add_library(morsim_layer_check_${layer} SHARED ${MORSIM_LAYER_OBJECTS})
+    target_link_libraries(morsim_layer_check_${layer} PRIVATE ${MORSIM_LAYER_DEPS})
+    target_link_options(morsim_layer_check_${layer} PRIVATE -Wl,--no-undefined)
+    set_target_properties(morsim_layer_check_${layer} PROPERTIES LINKER_LANGUAGE CXX)
+  endif()
 endforeach()
 
-# Compiled once, linked twice: into libmorsim.so (internal symbols hidden)
-# and into a static archive the unit tests use to reach internal functions.
-add_library(morsim_objects OBJECT ${MORSIM_SOURCES})
-target_include_directories(morsim_objects
-  PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
-         $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}>)
-target_compile_definitions(morsim_objects PRIVATE MORSIM_BUILDING_LIBRARY _GNU_SOURCE)
-target_compile_options(morsim_objects PRIVATE ${MORSIM_WARNINGS})
-target_link_libraries(morsim_objects PUBLIC PkgConfig::LIBUV PkgConfig::ODE PkgConfig::CJSON
-                                            Eigen3::Eigen double-conversion::double-conversion)
-if(MORSIM_EMBREE)
-  target_compile_definitions(morsim_objects PRIVATE MORSIM_HAVE_EMBREE)
-  target_link_libraries(morsim_objects PUBLIC embree)
-endif()
+# Every layer's objects, linked twice: into libmorsim.so (internal symbols
+# hidden; its own --no-undefined is the check of the top layer) and into a
+# static archive the unit tests, fuzzers and benches use to reach internal
+# functions.
+# morsim_objects: what code built against the internals (the static
+# archive's users) needs: the headers and every layer's dependencies.
+add_library(morsim_objects INTERFACE)
+target_include_directories(morsim_objects INTERFACE
+  $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}>)
+target_link_libraries(morsim_objects INTERFACE ${MORSIM_LAYER_DEPS})
 
-add_library(morsim SHARED $<TARGET_OBJECTS:morsim_objects>)
+add_library(morsim SHARED ${MORSIM_LAYER_OBJECTS})
 add_library(morsim::morsim ALIAS morsim)
 set_target_properties(morsim PROPERTIES
   VERSION ${PROJECT_VERSION}
@@ -46,6 +88,6 @@ if(NOT MORSIM_SANITIZE)
   target_link_options(morsim PRIVATE -Wl,--no-undefined)
 endif()
 
-add_library(morsim_static STATIC $<TARGET_OBJECTS:morsim_objects>)
+add_library(morsim_static STATIC ${MORSIM_LAYER_OBJECTS})
 target_link_libraries(morsim_static PUBLIC morsim_objects m)
 set_target_properties(morsim_static PROPERTIES LINKER_LANGUAGE CXX)

@@ -20,7 +20,9 @@ if(MORSIM_FUZZ)
   endif()
   # Coverage feedback for libFuzzer in the library itself, not only in the
   # harness.
-  target_compile_options(morsim_objects PRIVATE -fsanitize=fuzzer-no-link)
+  foreach(layer IN LISTS MORSIM_LAYERS)
+    target_compile_options(morsim_${layer} PRIVATE -fsanitize=fuzzer-no-link)
+  endforeach()
 endif()
 
 foreach(t IN LISTS MORSIM_FUZZ_TARGETS)
