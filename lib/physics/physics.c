@@ -282,7 +282,13 @@ static void substep(morsim__physics *p, double dt) {
 
 int morsim__physics_step(morsim__physics *p, double dt) {
   if (p->suspended) return 0;
-  p->moves++;
+  /* Bodies asleep before the step do not move in it: queries keep their
+   * copy of the scene. */
+  for (morsim__body *b = p->bodies; b; b = b->next)
+    if (dBodyIsEnabled(b->body)) {
+      p->moves++;
+      break;
+    }
   int n = (int)ceil(dt / MAX_SUBSTEP - 1e-9);
   if (n < 1) n = 1;
   /* QuickStep shuffles constraints with ODE's process-wide RNG: give each

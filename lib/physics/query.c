@@ -445,14 +445,19 @@ static RTCGeometry emb_user_geometry(morsim__query *q, enum RTCBuildQuality qual
 }
 
 static int emb_open(morsim__query *q) {
-  /* One thread: builds stay on the world's thread, as ODE's work does. */
-  q->device = rtcNewDevice("threads=1,set_affinity=0");
+  /* One thread: builds stay on the world's thread, as ODE's work does
+   * (and started at once: a build then costs half as much). */
+  q->device = rtcNewDevice("threads=1,start_threads=1,set_affinity=0");
   if (!q->device) return -1;
   q->scene = rtcNewScene(q->device);
   if (!q->scene) return -1;
   rtcSetSceneFlags(q->scene, RTC_SCENE_FLAG_DYNAMIC);
   rtcSetSceneBuildQuality(q->scene, RTC_BUILD_QUALITY_LOW);
   q->geom_static = emb_user_geometry(q, RTC_BUILD_QUALITY_HIGH);
+  /* Bodies move every tick: their tree is rebuilt at each sync. Refitting
+   * it instead costs 95 us a tick for 100 robots against 160, but a scan
+   * then takes 60-120 us instead of 50 (bench_raycast): with a scanner on
+   * every robot the scans are what counts. */
   q->geom_bodies = emb_user_geometry(q, RTC_BUILD_QUALITY_LOW);
   if (!q->geom_static || !q->geom_bodies) return -1;
   rtcAttachGeometryByID(q->scene, q->geom_static, GEOM_STATIC);

@@ -462,6 +462,32 @@ START_TEST(test_static_is_solid) {
 }
 END_TEST
 
+/* Queries copy the scene again only when something may have moved: not
+ * while every body sleeps. */
+START_TEST(test_moves_counter) {
+  morsim__physics *p = morsim__physics_new(9.81, 1, 16);
+  morsim__body_desc d = {.mass = 10, .size = {1, 1, 1}, .friction = 0.5};
+  morsim__xform at = pose_at(0, 0, 0.5, 0, 0, 0);
+  morsim__body *b = morsim__physics_add_body(p, &d, &at);
+  unsigned long m0 = morsim__physics_moves(p);
+  morsim__physics_step(p, 1.0 / 60);
+  ck_assert_uint_gt(morsim__physics_moves(p), m0);
+  for (int i = 0; i < 600 && morsim__body_awake(b); i++) morsim__physics_step(p, 1.0 / 60);
+  ck_assert_int_eq(morsim__body_awake(b), 0);
+  unsigned long m1 = morsim__physics_moves(p), s1 = morsim__physics_static_changes(p);
+  morsim__physics_step(p, 1.0 / 60);
+  ck_assert_uint_eq(morsim__physics_moves(p), m1);
+  morsim__xform there = pose_at(3, 0, 0.5, 0, 0, 0);
+  ck_assert_int_eq(morsim__body_set_xform(b, &there), 0);
+  ck_assert_uint_gt(morsim__physics_moves(p), m1);
+  ck_assert_uint_eq(morsim__physics_static_changes(p), s1);
+  morsim__static_desc box = {.shape = MORSIM__SHAPE_BOX, .size = {1, 1, 1}};
+  ck_assert_ptr_nonnull(morsim__physics_add_static(p, &box, &at));
+  ck_assert_uint_gt(morsim__physics_static_changes(p), s1);
+  morsim__physics_free(p);
+}
+END_TEST
+
 /* A random scene of boxes (fixed seed) and rays in every direction: the
  * two back-ends find the same nearest hit. */
 static double urand(unsigned long *s) {
@@ -549,6 +575,7 @@ static Suite *query_suite(void) {
   tcase_add_loop_test(tc, test_radius, 0, n_backends);
   tcase_add_loop_test(tc, test_line_of_sight, 0, n_backends);
   tcase_add_test(tc, test_static_is_solid);
+  tcase_add_test(tc, test_moves_counter);
   /* Only where there are two back-ends to compare. */
   if (n_backends == 2) tcase_add_test(tc, test_backends_agree);
   tcase_set_timeout(tc, 60);
