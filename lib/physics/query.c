@@ -96,6 +96,7 @@ static int prim_from_geom(dGeomID g, prim *out) {
   return 1;
 }
 
+#ifdef MORSIM_HAVE_EMBREE /* ODE's rays use ODE's own colliders */
 /* One slab of an interval test: the ray's parameters between -h and h
  * along one local axis. Returns 0 when it misses the slab. */
 static int slab(double o, double d, double h, double *t0, double *t1) {
@@ -214,6 +215,8 @@ static int ray_prim(const prim *s, const double o[3], const double d[3], double 
   rot(s->R, ln, n);
   return 1;
 }
+
+#endif /* MORSIM_HAVE_EMBREE */
 
 /* The distance from `p` to the prim (0 inside a solid). */
 static double point_prim(const prim *s, const double p[3]) {
@@ -583,7 +586,7 @@ static void emb_cast(morsim__query *q, emb_ctx *c, int n) {
   c->rtc.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
   for (int base = 0; base < n; base += 16) {
     struct RTCRayHit16 rh;
-    int valid[16];
+    _Alignas(64) int valid[16]; /* Embree reads the mask with aligned loads */
     for (int lane = 0; lane < 16; lane++) {
       int i = base + lane;
       if (i >= n) {

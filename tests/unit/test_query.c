@@ -462,6 +462,25 @@ START_TEST(test_static_is_solid) {
 }
 END_TEST
 
+/* The default is Embree where it is built in; asking for a back-end that
+ * is not gives NULL. */
+START_TEST(test_backend_choice) {
+  morsim__physics *p = morsim__physics_new(9.81, 1, 16);
+  morsim__query *q = morsim__query_new(p, MORSIM__QUERY_DEFAULT);
+  ck_assert_ptr_nonnull(q);
+  ck_assert_int_eq(morsim__query_backend_of(q),
+                   morsim__query_have_embree() ? MORSIM__QUERY_EMBREE : MORSIM__QUERY_ODE);
+  morsim__query_free(q);
+  q = morsim__query_new(p, MORSIM__QUERY_EMBREE);
+  ck_assert_int_eq(q != NULL, morsim__query_have_embree());
+  morsim__query_free(q);
+  ck_assert_ptr_null(morsim__query_new(p, (morsim__query_backend)7));
+  ck_assert_ptr_null(morsim__query_new(NULL, MORSIM__QUERY_ODE));
+  morsim__query_free(NULL);
+  morsim__physics_free(p);
+}
+END_TEST
+
 /* Queries copy the scene again only when something may have moved: not
  * while every body sleeps. */
 START_TEST(test_moves_counter) {
@@ -576,6 +595,7 @@ static Suite *query_suite(void) {
   tcase_add_loop_test(tc, test_line_of_sight, 0, n_backends);
   tcase_add_test(tc, test_static_is_solid);
   tcase_add_test(tc, test_moves_counter);
+  tcase_add_test(tc, test_backend_choice);
   /* Only where there are two back-ends to compare. */
   if (n_backends == 2) tcase_add_test(tc, test_backends_agree);
   tcase_set_timeout(tc, 60);
