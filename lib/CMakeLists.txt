@@ -3,7 +3,7 @@
 # after each layer, a link check (a shared object of that layer and the ones
 # below, every symbol resolved) makes the build refuse a call that goes up.
 # Sources are globbed, so adding a component is adding a file (plus its row
-# in components/registry.c).
+# in components/types.h).
 set(MORSIM_LAYERS core cxx proto physics components world services net api)
 set(MORSIM_LAYERS ${MORSIM_LAYERS} PARENT_SCOPE) # tests/fuzz instruments each layer
 

@@ -6,7 +6,9 @@
  * framework does the rest generically: defaults, encoding, merging stream
  * commands, get_properties/set_property/get_local_data, scheduling.
  *
- * Adding a type means adding a file here and a line in registry.c.
+ * Adding a type means adding a file here and a row in types.h. Table
+ * lengths are never typed: MORSIM__FIELDS/PROPS/SERVICES and
+ * MORSIM__SERVICE count the arrays they are given.
  */
 #ifndef MORSIM_COMPONENTS_COMPONENT_H
 #define MORSIM_COMPONENTS_COMPONENT_H
@@ -25,6 +27,17 @@ struct morsim_world;
 struct morsim__object;
 struct morsim__call;
 struct cJSON;
+
+/* The number of elements of array `a`. A pointer does not compile (the
+ * bit-field would have a negative width), so a table's count cannot be
+ * taken from something that is not the table. */
+#define MORSIM__COUNT(a) (sizeof(a) / sizeof((a)[0]) + MORSIM__MUST_BE_ARRAY(a))
+#define MORSIM__MUST_BE_ARRAY(a)                                                          \
+  (0 * sizeof(struct {                                                                 \
+     int not_an_array : __builtin_types_compatible_p(__typeof__(a), __typeof__(&(a)[0])) \
+                            ? -1                                                        \
+                            : 1;                                                        \
+   }))
 
 /* ------------------------------------------------------------- fields */
 
@@ -50,10 +63,13 @@ typedef struct morsim__field {
   const char *doc;
   const char *level;    /* record fields: the abstraction level, NULL = all */
   const char *attr;     /* properties: MORSE's Python attribute name */
+  /* DOUBLE, INT: the accepted values when min < max (both ends included);
+   * a value outside is refused with MORSIM_ERANGE. Both 0: any value. */
+  double min, max;
 } morsim__field;
 
 #define MORSIM__FIELD(st, member, t, dflt, docstr) \
-  {#member, t, offsetof(st, member), 0, dflt, NULL, docstr, NULL, NULL}
+  {.name = #member, .type = t, .offset = offsetof(st, member), .def = dflt, .doc = docstr}
 
 /* ----------------------------------------------------------- services */
 
@@ -82,6 +98,13 @@ typedef struct morsim__service {
   int async;
   morsim__policy policy; /* async only */
 } morsim__service;
+
+/* A service taking the parameters of array `params` (counted, not typed). */
+#define MORSIM__SERVICE(svc_name, svc_fn, svc_params, is_async, svc_policy) \
+  {svc_name, svc_fn, svc_params, (int)MORSIM__COUNT(svc_params), is_async, svc_policy}
+/* A synchronous service without parameters. */
+#define MORSIM__SERVICE_NOARGS(svc_name, svc_fn) \
+  {svc_name, svc_fn, NULL, 0, 0, MORSIM__POLICY_NONE}
 
 /* MORSE's status words (src/morse/core/status.py). */
 enum { MORSIM__STATUS_SUCCESS = 0, MORSIM__STATUS_FAILED = 1, MORSIM__STATUS_PREEMPTED = 2 };
@@ -146,6 +169,13 @@ typedef struct morsim__type {
    * The framework then answers the request PREEMPTED. */
   void (*interrupt)(struct morsim__object *self, morsim__ctx *ctx);
 } morsim__type;
+
+/* Designated initializers of a table and its count, from one array:
+ * `MORSIM__FIELDS(pose_fields)` in a morsim__type. MORSIM__SERVICES also
+ * fills the services/nservices pair of services/' builtins. */
+#define MORSIM__FIELDS(a) .fields = (a), .nfields = (int)MORSIM__COUNT(a)
+#define MORSIM__PROPS(a) .props = (a), .nprops = (int)MORSIM__COUNT(a)
+#define MORSIM__SERVICES(a) .services = (a), .nservices = (int)MORSIM__COUNT(a)
 
 /* ------------------------------------------------------------ objects */
 

@@ -15,9 +15,9 @@ static const morsim__field motion_vw_fields[] = {
 };
 
 static const morsim__field motion_vw_props[] = {
-    {"ControlType", MORSIM__F_STRING, offsetof(motion_vw_state, control_type),
-     sizeof(((motion_vw_state *)0)->control_type), 0, "Velocity",
-     "Kind of control, can be one of ['Velocity', 'Position']", NULL, "_type"},
+    {.name = "ControlType", .type = MORSIM__F_STRING, .offset = offsetof(motion_vw_state, control_type),
+     .size = sizeof(((motion_vw_state *)0)->control_type), .def_str = "Velocity",
+     .doc = "Kind of control, can be one of ['Velocity', 'Position']", .attr = "_type"},
 };
 
 static const morsim__param set_speed_params[] = {
@@ -40,8 +40,8 @@ static morsim__call_status stop(morsim__call *call, morsim__object *self, const 
 }
 
 static const morsim__service motion_vw_services[] = {
-    {"set_speed", set_speed, set_speed_params, 2, 0, MORSIM__POLICY_NONE},
-    {"stop", stop, NULL, 0, 0, MORSIM__POLICY_NONE},
+    MORSIM__SERVICE("set_speed", set_speed, set_speed_params, 0, MORSIM__POLICY_NONE),
+    MORSIM__SERVICE_NOARGS("stop", stop),
 };
 
 static void motion_vw_tick(morsim__object *self, morsim__ctx *ctx) {
@@ -67,12 +67,9 @@ const morsim__type morsim__type_motion_vw = {
     .name = "MotionVW",
     .kind = MORSIM_KIND_ACTUATOR,
     .state_size = sizeof(motion_vw_state),
-    .fields = motion_vw_fields,
-    .nfields = sizeof motion_vw_fields / sizeof motion_vw_fields[0],
-    .props = motion_vw_props,
-    .nprops = sizeof motion_vw_props / sizeof motion_vw_props[0],
-    .services = motion_vw_services,
-    .nservices = sizeof motion_vw_services / sizeof motion_vw_services[0],
+    MORSIM__FIELDS(motion_vw_fields),
+    MORSIM__PROPS(motion_vw_props),
+    MORSIM__SERVICES(motion_vw_services),
     .frequency = 60.0,
     .tick = motion_vw_tick,
 };

@@ -28,8 +28,7 @@ const morsim__type morsim__type_pose = {
     .name = "Pose",
     .kind = MORSIM_KIND_SENSOR,
     .state_size = sizeof(pose_state),
-    .fields = pose_fields,
-    .nfields = sizeof pose_fields / sizeof pose_fields[0],
+    MORSIM__FIELDS(pose_fields),
     .frequency = 60.0,
     .tick = pose_tick,
 };

@@ -1,21 +1,19 @@
-/* Every component type morsim knows. One line per type. */
+/* The registry: built from the one list of types (components/types.h). */
 #include <string.h>
 
 #include "components/component.h"
 
-extern const morsim__type morsim__type_atrv;
-extern const morsim__type morsim__type_pose;
-extern const morsim__type morsim__type_motion_vw;
-extern const morsim__type morsim__type_waypoint;
+#define MORSIM__TYPE(id) extern const morsim__type morsim__type_##id;
+#include "components/types.h"
+#undef MORSIM__TYPE
 
 static const morsim__type *const registry[] = {
-    &morsim__type_atrv,
-    &morsim__type_pose,
-    &morsim__type_motion_vw,
-    &morsim__type_waypoint,
+#define MORSIM__TYPE(id) &morsim__type_##id,
+#include "components/types.h"
+#undef MORSIM__TYPE
 };
 
-#define NTYPES ((int)(sizeof registry / sizeof registry[0]))
+#define NTYPES ((int)MORSIM__COUNT(registry))
 
 const morsim__type *morsim__type_find(const char *name) {
   for (int i = 0; i < NTYPES; i++)

@@ -28,8 +28,10 @@ static const morsim__field waypoint_fields[] = {
     MORSIM__FIELD(waypoint_state, speed, MORSIM__F_DOUBLE, 1.0, "If the robot is far from the destination, it will move at this speed (m/s)"),
 };
 
-#define PROP(bname, t, member, dflt, dstr, docstr, attr) \
-  {bname, t, offsetof(waypoint_state, member), sizeof(((waypoint_state *)0)->member), dflt, dstr, docstr, NULL, attr}
+#define PROP(bname, t, member, dflt, dstr, docstr, attr_name)                                 \
+  {.name = bname, .type = t, .offset = offsetof(waypoint_state, member),                       \
+   .size = sizeof(((waypoint_state *)0)->member), .def = dflt, .def_str = dstr, .doc = docstr, \
+   .attr = attr_name}
 
 static const morsim__field waypoint_props[] = {
     PROP("ObstacleAvoidance", MORSIM__F_BOOL, obstacle_avoidance, 1, NULL, "if true (and if suitable radar sensors are available), the waypoint actuator performs obstacle avoidance", "_obstacle_avoidance"),
@@ -195,23 +197,20 @@ static morsim__call_status get_status(morsim__call *call, morsim__object *self,
 }
 
 static const morsim__service waypoint_services[] = {
-    {"setdest", setdest, dest_params, 5, 0, MORSIM__POLICY_NONE},
-    {"goto", go_to, dest_params, 5, 1, MORSIM__POLICY_INTERRUPTIBLE},
-    {"stop", stop, NULL, 0, 0, MORSIM__POLICY_NONE},
-    {"resume", resume, NULL, 0, 0, MORSIM__POLICY_NONE},
-    {"get_status", get_status, NULL, 0, 0, MORSIM__POLICY_NONE},
+    MORSIM__SERVICE("setdest", setdest, dest_params, 0, MORSIM__POLICY_NONE),
+    MORSIM__SERVICE("goto", go_to, dest_params, 1, MORSIM__POLICY_INTERRUPTIBLE),
+    MORSIM__SERVICE_NOARGS("stop", stop),
+    MORSIM__SERVICE_NOARGS("resume", resume),
+    MORSIM__SERVICE_NOARGS("get_status", get_status),
 };
 
 const morsim__type morsim__type_waypoint = {
     .name = "Waypoint",
     .kind = MORSIM_KIND_ACTUATOR,
     .state_size = sizeof(waypoint_state),
-    .fields = waypoint_fields,
-    .nfields = sizeof waypoint_fields / sizeof waypoint_fields[0],
-    .props = waypoint_props,
-    .nprops = sizeof waypoint_props / sizeof waypoint_props[0],
-    .services = waypoint_services,
-    .nservices = sizeof waypoint_services / sizeof waypoint_services[0],
+    MORSIM__FIELDS(waypoint_fields),
+    MORSIM__PROPS(waypoint_props),
+    MORSIM__SERVICES(waypoint_services),
     .frequency = 60.0,
     .init = waypoint_init,
     .tick = waypoint_tick,

@@ -71,11 +71,11 @@ static const morsim__param set_property_params[] = {
 };
 
 static const morsim__service component_services[] = {
-    {"get_configurations", get_configurations, NULL, 0, 0, MORSIM__POLICY_NONE},
-    {"get_local_data", get_local_data, NULL, 0, 0, MORSIM__POLICY_NONE},
-    {"get_properties", get_properties, NULL, 0, 0, MORSIM__POLICY_NONE},
-    {"set_property", set_property, set_property_params, 2, 0, MORSIM__POLICY_NONE},
+    MORSIM__SERVICE_NOARGS("get_configurations", get_configurations),
+    MORSIM__SERVICE_NOARGS("get_local_data", get_local_data),
+    MORSIM__SERVICE_NOARGS("get_properties", get_properties),
+    MORSIM__SERVICE("set_property", set_property, set_property_params, 0, MORSIM__POLICY_NONE),
 };
 
-const morsim__builtin morsim__svc_component = {
-    "component", component_services, sizeof component_services / sizeof component_services[0]};
+const morsim__builtin morsim__svc_component = {.name = "component",
+                                               MORSIM__SERVICES(component_services)};

@@ -359,27 +359,28 @@ static const morsim__param log_params[] = {
     {"level", MORSIM__P_STRING, NULL},
 };
 
-#define SYNC(name, fn, params, n) {name, fn, params, n, 0, MORSIM__POLICY_NONE}
+#define SYNC(name, fn, params) MORSIM__SERVICE(name, fn, params, 0, MORSIM__POLICY_NONE)
+#define SYNC0(name, fn) MORSIM__SERVICE_NOARGS(name, fn)
 
 static const morsim__service simulation_services[] = {
-    SYNC("activate", activate, name_param, 1),
-    SYNC("deactivate", deactivate, name_param, 1),
-    SYNC("details", details, NULL, 0),
-    SYNC("get_all_stream_ports", get_all_stream_ports, NULL, 0),
-    SYNC("get_scene_objects", get_scene_objects, NULL, 0),
-    SYNC("get_stream_port", get_stream_port, stream_param, 1),
-    SYNC("list_robots", list_robots, NULL, 0),
-    SYNC("list_streams", list_streams, NULL, 0),
-    SYNC("quit", quit, NULL, 0),
-    SYNC("reset_objects", reset_objects, NULL, 0),
-    SYNC("restore_dynamics", restore_dynamics, NULL, 0),
-    SYNC("set_log_level", set_log_level, log_params, 2),
-    SYNC("set_object_dynamics", set_object_dynamics, dynamics_params, 2),
-    SYNC("set_object_position", set_object_position, position_params, 3),
-    SYNC("set_object_visibility", set_object_visibility, visibility_params, 3),
-    SYNC("suspend_dynamics", suspend_dynamics, NULL, 0),
-    SYNC("terminate", quit, NULL, 0),
+    SYNC("activate", activate, name_param),
+    SYNC("deactivate", deactivate, name_param),
+    SYNC0("details", details),
+    SYNC0("get_all_stream_ports", get_all_stream_ports),
+    SYNC0("get_scene_objects", get_scene_objects),
+    SYNC("get_stream_port", get_stream_port, stream_param),
+    SYNC0("list_robots", list_robots),
+    SYNC0("list_streams", list_streams),
+    SYNC0("quit", quit),
+    SYNC0("reset_objects", reset_objects),
+    SYNC0("restore_dynamics", restore_dynamics),
+    SYNC("set_log_level", set_log_level, log_params),
+    SYNC("set_object_dynamics", set_object_dynamics, dynamics_params),
+    SYNC("set_object_position", set_object_position, position_params),
+    SYNC("set_object_visibility", set_object_visibility, visibility_params),
+    SYNC0("suspend_dynamics", suspend_dynamics),
+    SYNC0("terminate", quit),
 };
 
-const morsim__builtin morsim__svc_simulation = {
-    "simulation", simulation_services, sizeof simulation_services / sizeof simulation_services[0]};
+const morsim__builtin morsim__svc_simulation = {.name = "simulation",
+                                                MORSIM__SERVICES(simulation_services)};

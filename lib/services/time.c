@@ -68,12 +68,11 @@ static const morsim__param sleep_params[] = {{"t", MORSIM__P_NUMBER, NULL}};
 static const morsim__param scale_params[] = {{"value", MORSIM__P_NUMBER, NULL}};
 
 static const morsim__service time_services[] = {
-    {"mode", mode, NULL, 0, 0, MORSIM__POLICY_NONE},
-    {"now", now, NULL, 0, 0, MORSIM__POLICY_NONE},
-    {"set_time_scale", set_time_scale, scale_params, 1, 0, MORSIM__POLICY_NONE},
-    {"sleep", sleep_, sleep_params, 1, 1, MORSIM__POLICY_NONE},
-    {"statistics", statistics, NULL, 0, 0, MORSIM__POLICY_NONE},
+    MORSIM__SERVICE_NOARGS("mode", mode),
+    MORSIM__SERVICE_NOARGS("now", now),
+    MORSIM__SERVICE("set_time_scale", set_time_scale, scale_params, 0, MORSIM__POLICY_NONE),
+    MORSIM__SERVICE("sleep", sleep_, sleep_params, 1, MORSIM__POLICY_NONE),
+    MORSIM__SERVICE_NOARGS("statistics", statistics),
 };
 
-const morsim__builtin morsim__svc_time = {"time", time_services,
-                                          sizeof time_services / sizeof time_services[0]};
+const morsim__builtin morsim__svc_time = {.name = "time", MORSIM__SERVICES(time_services)};

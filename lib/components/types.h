@@ -1,0 +1,14 @@
+/*
+ * Every component type morsim implements, one row each: MORSIM__TYPE(id)
+ * names the `const morsim__type morsim__type_<id>` that the type's own file
+ * (lib/components/<id>.c) defines. The registry (registry.c) and everything
+ * that describes it (describe.c, morsim_types_json) are built from these
+ * rows; adding a type is its file plus one row here.
+ *
+ * No include guard: the includer defines MORSIM__TYPE, includes this file,
+ * then undefines it. The order is the registry's index order.
+ */
+MORSIM__TYPE(atrv)
+MORSIM__TYPE(pose)
+MORSIM__TYPE(motion_vw)
+MORSIM__TYPE(waypoint)
