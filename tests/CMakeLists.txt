@@ -43,6 +43,18 @@ if(Python3_FOUND)
       ENVIRONMENT "MORSIM_SERVER=$<TARGET_FILE:morsim-server>;MORSIM_LIBRARY=$<TARGET_FILE:morsim>;MORSIM_BUILD_DIR=${PROJECT_BINARY_DIR}")
   endforeach()
 
+  # Differential conformance: MORSE's own request code (vendored, Blender
+  # stubbed) against morsim-server, byte for byte (tests/conformance/).
+  file(GLOB conformance_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/conformance/test_*.py)
+  foreach(src IN LISTS conformance_sources)
+    get_filename_component(name ${src} NAME_WE)
+    add_test(NAME conformance.${name}
+             COMMAND ${Python3_EXECUTABLE} -m pytest -q -s -p no:cacheprovider ${src})
+    set_tests_properties(conformance.${name} PROPERTIES
+      TIMEOUT 300
+      ENVIRONMENT "MORSIM_SERVER=$<TARGET_FILE:morsim-server>;MORSIM_LIBRARY=$<TARGET_FILE:morsim>;MORSIM_BUILD_DIR=${PROJECT_BINARY_DIR};PYTHONDONTWRITEBYTECODE=1")
+  endforeach()
+
   # The Python package (bindings/python): builder semantics, `morsim run`,
   # morsim.client on every installed CPython, pymorse 1.4 from PyPI.
   file(GLOB py_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/python/test_*.py)

@@ -173,6 +173,12 @@ class GameObject:
         self._local_rot = self._local_rot * r if local else r * self._local_rot
 
     def setVisible(self, visible, recursive=False):
+        # BGE parses both with PyArg_ParseTuple "i|i": ints (bools) only
+        for arg in (visible, recursive):
+            if isinstance(arg, float):
+                raise TypeError("integer argument expected, got float")
+            if not isinstance(arg, int):
+                raise TypeError("an integer is required (got type %s)" % type(arg).__name__)
         self.visible = visible
         if recursive:
             for c in self.children:

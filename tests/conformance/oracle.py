@@ -20,8 +20,8 @@ every 2 ms of wall time (the oracle is not paced: timing is not modelled).
 
 Where MORSE would exit (an uncaught exception: "MORSE crashed"), the
 oracle writes one line `!MORSE-CRASHED <exception>` to every service
-client, closes them, and keeps serving, so that one corpus run can collect
-every crash. Everything else is MORSE's code as it is; the few patches the
+client and exits with status 70 (MORSE's excepthook called os._exit); the
+harness starts a fresh one for the next case. Everything else is MORSE's code as it is; the few patches the
 Python 3.11 port needs are applied here at run time and listed in
 morse/README.md.
 """
@@ -50,6 +50,10 @@ fake_blender.install(STATE)
 if not hasattr(inspect, "getargspec"):
     inspect.getargspec = lambda f: inspect.getfullargspec(f)
 
+import re  # noqa: E402
+
+from morse.core import exceptions as morse_exceptions  # noqa: E402
+from morse.core import request_manager as morse_request_manager  # noqa: E402
 from morse.core import services as morse_services_mod  # noqa: E402
 from morse.core.morse_time import TimeStrategies  # noqa: E402
 from morse.helpers.loading import create_instance  # noqa: E402
@@ -93,6 +97,27 @@ def _loopback_socket_module():
     mod.socket = LoopbackSocket
     return mod
 
+
+# MORSE ran on the Python its Blender bundled (3.5 for Blender 2.79).
+# Python 3.10 changed two texts that MORSE's error answers embed: a
+# TypeError names the method qualified (`MotionVW.set_speed() missing ...`,
+# was `set_speed() missing ...`), and float() of a non-number says "a real
+# number" (was "a number"). The oracle puts the old wording back.
+_PY_TEXT = [(re.compile(r"\b[A-Za-z_]\w*\.(\w+\(\))"), r"\1"),
+            (re.compile(r"must be a string or a real number"), "must be a string or a number")]
+_on_incoming_request = morse_request_manager.RequestManager.on_incoming_request
+
+
+def _on_incoming_request_py35(self, component, service, params):
+    try:
+        return _on_incoming_request(self, component, service, params)
+    except morse_exceptions.MorseWrongArgsError as e:
+        for pattern, repl in _PY_TEXT:
+            e.value = pattern.sub(repl, e.value)
+        raise
+
+
+morse_request_manager.RequestManager.on_incoming_request = _on_incoming_request_py35
 
 srm.socket = _loopback_socket_module()
 sds.socket = srm.socket
@@ -214,7 +239,7 @@ class Oracle:
         st.morse_services.process()
 
     def crashed(self, exc):
-        """MORSE would exit here: tell every service client, and go on."""
+        """MORSE would exit here: tell every service client first."""
         text = "".join(traceback.format_exception_only(type(exc), exc)).strip().replace("\n", " ")
         rm = self.request_manager
         for s in list(rm._client_sockets):
@@ -231,8 +256,9 @@ class Oracle:
         while not STATE.quit_requested:
             try:
                 self.tick()
-            except Exception as exc:  # noqa: BLE001 (MORSE's excepthook would exit)
+            except Exception as exc:  # noqa: BLE001 (MORSE's excepthook exits)
                 self.crashed(exc)
+                sys.exit(70)
             time.sleep(WALL_PERIOD)
         # the answer to `quit` went out in the last process(); finalise
         self.request_manager.finalization()

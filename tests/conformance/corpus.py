@@ -1,0 +1,291 @@
+"""The conformance corpus: request lines of every shape, in run order.
+
+A case is {"id", "steps", "mask"}: steps are ("send", bytes), ("await",
+request id) and ("pause", seconds), run on a fresh connection (harness.py).
+`mask="numbers"` replaces every number in the answers' payloads by `#`:
+only for answers whose values depend on timing or physics, which the
+oracle does not model (the stubs in fake_blender.py); the shape, keys,
+order and every other byte are still compared. Stream port numbers are
+always replaced by the stream's name (the two servers listen on different
+ports).
+
+Case ids are stable: ledger.py names them.
+"""
+
+import json
+
+CASES = []
+_ids = set()
+
+
+def case(cid, *lines, wait=(), mask=None, raw=None, steps=None):
+    assert cid not in _ids, cid
+    _ids.add(cid)
+    if steps is None:
+        data = raw if raw is not None else "".join(l + "\n" for l in lines).encode("utf-8")
+        steps = [("send", data)] + [("await", w) for w in wait]
+    CASES.append({"id": cid, "steps": steps, "mask": mask})
+
+
+def stream(cid, name):
+    assert cid not in _ids, cid
+    _ids.add(cid)
+    CASES.append({"id": cid, "steps": [], "mask": "all-numbers", "stream": name})
+
+
+def p(x):
+    return json.dumps(x)
+
+
+# --- grammar: framing, tokens, whitespace, ids (reference §1.2) -------------
+case("grammar/basic", "1 simulation list_robots")
+case("grammar/empty-line", "")
+case("grammar/spaces-only", "   ")
+case("grammar/lonely-token", "lonely")
+case("grammar/id-and-component", "2 simulation")
+case("grammar/id-and-component-trailing-space", "2b simulation ")
+case("grammar/leading-trailing-ws", "   g3 \t simulation \t list_robots  ")
+case("grammar/crlf", "g4 simulation list_robots\r")
+case("grammar/tabs", "g5\tsimulation\tlist_robots")
+case("grammar/two-in-one-read", "g6 simulation list_robots", "g7 time mode")
+case("grammar/three-in-one-read", "g8 time mode", "g9 simulation list_robots", "g10 time mode")
+case("grammar/split-across-reads", steps=[("send", b"g11 simulation li"), ("pause", 0.1),
+                                          ("send", b"st_robots\n")])
+case("grammar/no-newline-then-newline", steps=[("send", b"g12 time mode"), ("pause", 0.1),
+                                               ("send", b"\n")])
+case("grammar/blank-line-between", "g13 time mode", "", "g14 time mode")
+case("grammar/id-long", ("x" * 79) + " time mode")
+case("grammar/id-punctuation", "a.b-c_d/e:f time mode")
+case("grammar/id-unicode", "\u00e9t\u00e9 time mode")
+case("grammar/id-numeric-zero", "0 time mode")
+case("grammar/id-negative", "-1 time mode")
+case("grammar/id-json-like", "[1] time mode")
+case("grammar/id-quote", "\"q\" time mode")
+case("grammar/unknown-service", "u1 simulation nosuch")
+case("grammar/unknown-component", "u2 nosuch list_robots")
+case("grammar/unknown-both", "u3 nosuch nosuch")
+case("grammar/unknown-with-params", "u4 robot.motion nosuch []")
+case("grammar/case-sensitive-component", "u5 Simulation list_robots")
+case("grammar/case-sensitive-service", "u6 simulation List_robots")
+case("grammar/robot-without-services", "u7 robot get_properties")
+case("grammar/service-of-other-component", "u8 robot.pose set_speed [1, 2]")
+case("grammar/non-utf8", raw=b"nu1 simulation list_robots \xff\n")
+case("grammar/utf8-in-params", "nu2 robot.motion set_property [\"ControlType\", \"V\u00e9locit\u00e9\"]")
+case("grammar/utf8-service-name", "nu3 simulation l\u00efst_robots")
+
+# --- cancel (reference §1.5) -------------------------------------------------
+case("cancel/unknown-id", "c1 cancel")
+case("cancel/ws", "c2   cancel  ")
+case("cancel/with-extra", "c3 cancel extra")
+case("cancel/with-extra-params", "c4 cancel extra []")
+case("cancel/uppercase", "c5 CANCEL")
+case("cancel/twice", "c6 cancel", "c6 cancel")
+
+# --- parameters: JSON grammar (reference §1.2 item 7) ------------------------
+SP = "robot.motion set_speed "
+for pid, text in [
+        ("empty-list", "[]"), ("null", "null"), ("list", "[0, 0]"), ("list-floats", "[0.0, 0.0]"),
+        ("list-spaces", "[ 0 ,  0 ]"), ("list-no-spaces", "[0,0]"), ("list-tabs", "[0,\t0]"),
+        ("trailing-ws", "[0, 0]   "), ("exponent", "[0e0, 0E+0]"), ("negative-zero", "[-0, -0.0]"),
+        ("tuple", "(0, 0)"), ("python-list", "[0, 0,]"), ("single-quotes", "['a', 'b']"),
+        ("python-true", "[True, False]"), ("python-none", "[None, None]"),
+        ("extra-data", "[0, 0] [1]"), ("extra-data-word", "[0, 0] x"), ("two-lists", "[0][0]"),
+        ("unclosed", "[0, 0"), ("unclosed-string", "[\"abc, 0]"), ("missing-comma", "[0 0]"),
+        ("missing-value", "[0, ]"), ("lone-comma", "[,]"), ("bare-word", "hello"),
+        ("dict", "{\"v\": 0, \"w\": 0}"), ("dict-empty", "{}"), ("dict-unclosed", "{\"v\": 0"),
+        ("dict-bad-key", "{v: 0}"), ("dict-missing-colon", "{\"v\" 0}"),
+        ("string", "\"ab\""), ("string-empty", "\"\""), ("number", "5"), ("number-zero", "0"),
+        ("true", "true"), ("false", "false"), ("nan", "[NaN, 0]"), ("infinity", "[Infinity, 0]"),
+        ("neg-infinity", "[-Infinity, 0]"), ("huge", "[1e999, 0]"), ("leading-zero", "[01, 0]"),
+        ("trailing-dot", "[1., 0]"), ("dot-exponent", "[1.e5, 0]"), ("leading-dot", "[.5, 0]"),
+        ("plus-sign", "[+1, 0]"), ("hex", "[0x10, 0]"), ("bool-args", "[true, false]"),
+        ("numeric-strings", "[\"1\", \"2\"]"), ("nested-list", "[[0], [0]]"),
+        ("control-char", "[\"a\tb\", 0]"), ("escape-bad", "[\"\\x41\", 0]"),
+        ("escape-unicode", "[\"\\u00e9\", 0]"), ("lone-surrogate", "[\"\\ud800\", 0]"),
+        ("surrogate-pair", "[\"\\ud83d\\ude00\", 0]"), ("comment", "[0, 0] // c"),
+        ("deep-nesting", "[" * 50 + "]" * 50), ("whitespace-inside-number", "[1 0, 0]"),
+        ("bom", "\ufeff[0, 0]"), ("trailing-garbage-comma", "[0, 0],"),
+]:
+    case("params/" + pid, "p-" + pid + " " + SP + text)
+case("params/lone-surrogate-kept", "p-ls1 robot.motion set_property [\"ControlType\", \"\\ud800\"]",
+     "p-ls2 robot.motion get_properties",
+     "p-ls3 robot.motion set_property [\"ControlType\", \"Velocity\"]")
+case("params/stop-after", "p-stop robot.motion stop")
+
+# --- arity and types on every signature shape (reference §1.3) ---------------
+def mask_of(svc):
+    return "numbers" if svc == "get_local_data" else None
+
+
+
+for comp, svc, good in [("robot.motion", "set_speed", [0, 0]),
+                        ("robot.motion", "stop", None),
+                        ("robot.pose", "get_local_data", None),
+                        ("robot.pose", "get_properties", None),
+                        ("robot.motion", "set_property", ["ControlType", "Velocity"]),
+                        ("robi.wp", "setdest", [0, 5, 0.1]),
+                        ("robi.wp", "get_status", None),
+                        ("simulation", "activate", ["robot.pose"]),
+                        ("simulation", "set_object_visibility", ["robot", True, False]),
+                        ("simulation", "set_object_position", ["robi", [0, 5, 0.1]]),
+                        ("simulation", "get_stream_port", ["robot.pose"]),
+                        ("simulation", "list_robots", None),
+                        ("time", "mode", None),
+                        ("time", "set_time_scale", [1.0])]:
+    base = f"{comp}/{svc}"
+    n = len(good) if good else 0
+    case(f"arity/{base}/none", f"a1 {comp} {svc}", mask=mask_of(svc))
+    case(f"arity/{base}/empty", f"a2 {comp} {svc} []", mask=mask_of(svc))
+    case(f"arity/{base}/one-more", f"a3 {comp} {svc} {p((good or []) + [1])}")
+    case(f"arity/{base}/two-more", f"a4 {comp} {svc} {p((good or []) + [1, 2])}")
+    if n >= 1:
+        case(f"arity/{base}/one-less", f"a5 {comp} {svc} {p(good[:-1])}")
+        case(f"arity/{base}/good", f"a6 {comp} {svc} {p(good)}", mask="numbers" if svc == "get_stream_port" else None)
+        case(f"arity/{base}/all-strings", f"a7 {comp} {svc} {p(['x'] * n)}")
+        case(f"arity/{base}/all-null", f"a8 {comp} {svc} {p([None] * n)}")
+        case(f"arity/{base}/all-lists", f"a9 {comp} {svc} {p([[]] * n)}")
+        case(f"arity/{base}/all-dicts", f"a10 {comp} {svc} {p([{}] * n)}")
+        case(f"arity/{base}/all-bools", f"a11 {comp} {svc} {p([True] * n)}")
+        case(f"arity/{base}/all-numbers", f"a12 {comp} {svc} {p([1] * n)}")
+    else:
+        case(f"arity/{base}/null", f"a13 {comp} {svc} null", mask=mask_of(svc))
+    if comp == "robi.wp":  # put robi back where it was, its goal on itself
+        case(f"arity/{base}/restore",
+             "ra simulation set_object_position [\"robi\", [0, 5, 0.1], [0, 0, 0]]",
+             "rb robi.wp setdest [0, 5, 0.1]")
+# undo what the arity cases may have changed
+case("arity/restore", "r1 robot.motion stop", "r2 simulation activate [\"robot.pose\"]",
+     "r3 simulation set_object_visibility [\"robot\", true, false]",
+     "r4 robot.motion set_property [\"ControlType\", \"Velocity\"]",
+     "r5 robi.wp setdest [0, 5, 0.1]", "r6 time set_time_scale [1.0]")
+
+# --- simulation services (reference §3.1, §3.2, §2.7) -------------------------
+case("sim/list_robots", "s1 simulation list_robots")
+case("sim/details", "s2 simulation details")
+case("sim/details-params", "s3 simulation details [1]")
+case("sim/list_streams", "s4 simulation list_streams")
+case("sim/get_all_stream_ports", "s5 simulation get_all_stream_ports")
+for name in ["robot.pose", "robot.motion", "robi.wp"]:
+    case(f"sim/get_stream_port/{name}", f"s6 simulation get_stream_port {p([name])}")
+case("sim/get_stream_port/robot", "s7 simulation get_stream_port [\"robot\"]")
+case("sim/get_stream_port/unknown", "s8 simulation get_stream_port [\"nope\"]")
+case("sim/get_stream_port/number", "s9 simulation get_stream_port [5]")
+case("sim/get_scene_objects", "s10 simulation get_scene_objects", mask="numbers")
+case("sim/activate/robot.pose", "s11 simulation deactivate [\"robot.pose\"]",
+     "s12 simulation activate [\"robot.pose\"]")
+case("sim/activate/unknown", "s13 simulation activate [\"nope\"]")
+case("sim/deactivate/unknown", "s14 simulation deactivate [\"nope\"]")
+case("sim/activate/robot", "s15 simulation activate [\"robot\"]")
+case("sim/activate/simulation", "s16 simulation activate [\"simulation\"]")
+case("sim/activate/number", "s17 simulation activate [5]")
+case("sim/suspend_dynamics", "s18 simulation suspend_dynamics")
+case("sim/restore_dynamics", "s19 simulation restore_dynamics")
+case("sim/set_log_level/string", "s20 simulation set_log_level [\"robot.pose\", \"DEBUG\"]",
+     "s20b simulation set_log_level [\"robot.pose\", \"WARNING\"]")
+case("sim/set_log_level/int", "s21 simulation set_log_level [\"robot.pose\", 30]")
+case("sim/set_log_level/bad", "s22 simulation set_log_level [\"robot.pose\", \"LOUD\"]")
+case("sim/set_log_level/lowercase", "s23 simulation set_log_level [\"robot.pose\", \"debug\"]")
+case("sim/set_log_level/null", "s24 simulation set_log_level [\"robot.pose\", null]")
+case("sim/set_log_level/float", "s25 simulation set_log_level [\"robot.pose\", 1.5]")
+case("sim/set_log_level/unknown-logger", "s26 simulation set_log_level [\"nope\", \"INFO\"]")
+for vis, label in [("true", "true"), ("false", "false"), ("1", "one"), ("0", "zero"),
+                   ("\"yes\"", "string"), ("null", "null"), ("2.5", "float")]:
+    case(f"sim/set_object_visibility/{label}",
+         f"s27 simulation set_object_visibility [\"robot\", {vis}, true]")
+case("sim/set_object_visibility/restore", "s28 simulation set_object_visibility [\"robot\", true, true]")
+case("sim/set_object_visibility/unknown", "s29 simulation set_object_visibility [\"nope\", true, true]")
+case("sim/set_object_visibility/component", "s30 simulation set_object_visibility [\"robot.pose\", true, false]")
+for st, label in [("true", "true"), ("false", "false"), ("1", "one"), ("0", "zero")]:
+    case(f"sim/set_object_dynamics/{label}", f"s31 simulation set_object_dynamics [\"robot\", {st}]")
+case("sim/set_object_dynamics/restore", "s32 simulation set_object_dynamics [\"robot\", true]")
+case("sim/set_object_dynamics/unknown", "s33 simulation set_object_dynamics [\"nope\", true]")
+case("sim/set_object_position/robot", "s34 simulation set_object_position [\"robot\", [1, 2, 0.1]]")
+case("sim/set_object_position/orientation", "s35 simulation set_object_position [\"robot\", [0, 0, 0.1], [0, 0, 0]]")
+case("sim/set_object_position/unknown", "s36 simulation set_object_position [\"nope\", [0, 0, 0]]")
+case("sim/set_object_position/short", "s37 simulation set_object_position [\"robot\", [0, 0]]")
+case("sim/set_object_position/component", "s38 simulation set_object_position [\"robot.pose\", [0, 0, 0]]")
+case("sim/set_object_position/strings", "s39 simulation set_object_position [\"robot\", [\"a\", 0, 0]]")
+case("sim/set_object_position/back", "s40 simulation set_object_position [\"robot\", [0, 0, 0.1], [0, 0, 0]]")
+case("sim/get_scene_objects/after", "s41 simulation get_scene_objects", mask="numbers")
+case("sim/reset_objects", "s42 simulation reset_objects")
+for svc in ["get_camarafp_position", "get_camarafp_transform", "get_camarafp_projection_matrix"]:
+    case(f"sim/{svc}", f"s43 simulation {svc}")
+case("sim/set_camarafp_far_clip", "s44 simulation set_camarafp_far_clip [100]")
+case("sim/set_camarafp_far_clip/zero", "s45 simulation set_camarafp_far_clip [0]")
+case("sim/set_camarafp_position", "s46 simulation set_camarafp_position [[1, 2, 3]]")
+case("sim/terminate-params", "s47 simulation terminate [1]")
+case("sim/quit-params", "s48 simulation quit [1]")
+case("sim/communication", "s49 communication distance_and_view [\"robot\", \"robi\"]")
+
+# --- time services (reference §3.4) ------------------------------------------
+case("time/mode", "t1 time mode")
+case("time/now", "t2 time now", mask="numbers")
+case("time/statistics", "t3 time statistics", mask="numbers")
+case("time/set_time_scale/2", "t4 time set_time_scale [2.0]", "t4b time set_time_scale [1.0]")
+case("time/set_time_scale/int", "t5 time set_time_scale [1]")
+case("time/set_time_scale/string", "t6 time set_time_scale [\"2\"]")
+case("time/set_time_scale/zero", "t7 time set_time_scale [0]")
+case("time/set_time_scale/negative", "t8 time set_time_scale [-1]")
+case("time/set_time_scale/restore", "t9 time set_time_scale [1.0]")
+case("time/sleep", "t10 time sleep [0.05]", wait=["t10"])
+case("time/sleep/zero", "t11 time sleep [0]", wait=["t11"])
+case("time/sleep/int", "t12 time sleep [0]", wait=["t12"])
+case("time/sleep/none", "t13 time sleep")
+case("time/sleep/empty", "t14 time sleep []")
+case("time/sleep/two-args", "t15 time sleep [1, 2]")
+case("time/sleep/string", "t16 time sleep [\"0.05\"]", wait=["t16"])
+case("time/sleep/bad-string", "t17 time sleep [\"soon\"]")
+case("time/sleep/null", "t18 time sleep [null]")
+case("time/sleep/twice", "t19 time sleep [0.2]", "t20 time sleep [0.2]", wait=["t20", "t19"])
+case("time/sleep/cancel", steps=[("send", b"t21 time sleep [0.3]\n"), ("pause", 0.05),
+                                 ("send", b"t21 cancel\n"), ("await", "t21")])
+case("time/sleep/negative", "t22 time sleep [-1]", wait=["t22"])
+case("time/now-params", "t23 time now [1]")
+
+# --- component services (reference §3.5, §4) ----------------------------------
+for comp in ["robot.pose", "robot.motion", "robi.wp", "robi"]:
+    case(f"comp/{comp}/get_properties", f"k1 {comp} get_properties")
+    case(f"comp/{comp}/get_configurations", f"k2 {comp} get_configurations")
+    case(f"comp/{comp}/set_property/unknown", f"k3 {comp} set_property [\"Nope\", 1]")
+    case(f"comp/{comp}/get_local_data", f"k4 {comp} get_local_data",
+         mask="numbers" if comp == "robot.pose" else None)
+case("comp/robot.motion/set_property/ControlType",
+     "k5 robot.motion set_property [\"ControlType\", \"Position\"]",
+     "k6 robot.motion get_properties",
+     "k7 robot.motion set_property [\"ControlType\", \"Velocity\"]")
+case("comp/robot.motion/set_property/wrong-type",
+     "k8 robot.motion set_property [\"ControlType\", 5]", "k9 robot.motion get_properties",
+     "k10 robot.motion set_property [\"ControlType\", \"Velocity\"]")
+case("comp/robot.motion/set_property/python-name", "k11 robot.motion set_property [\"_type\", \"Velocity\"]")
+case("comp/robi/set_property/NoGravity", "k12 robi set_property [\"NoGravity\", false]")
+case("comp/robot.motion/set_speed", "k13 robot.motion set_speed [0.5, 0.1]", "k14 robot.motion stop")
+case("comp/robot.motion/set_speed/ints", "k15 robot.motion set_speed [0, 0]")
+case("comp/robot.motion/stop", "k16 robot.motion stop")
+case("comp/robot.pose/get_local_data/keys", "k17 robot.pose get_local_data", mask="numbers")
+case("comp/robi.wp/get_status", "k18 robi.wp get_status")
+case("comp/robi.wp/setdest/here", "k19 robi.wp setdest [0, 5, 0.1]")
+case("comp/robi.wp/setdest/far-speed0", "k20 robi.wp setdest [9, 5, 0.1, 0.5, 0.0]",
+     "k21 robi.wp get_status", "k22 robi.wp setdest [0, 5, 0.1]")
+case("comp/robi.wp/setdest/tolerance", "k23 robi.wp setdest [0, 5, 0.1, 1.0]")
+case("comp/robi.wp/setdest/six", "k24 robi.wp setdest [0, 5, 0.1, 1.0, 1.0, 1.0]")
+case("comp/robi.wp/stop-resume", "k25 robi.wp stop", "k26 robi.wp get_status",
+     "k27 robi.wp resume", "k28 robi.wp setdest [0, 5, 0.1]")
+case("comp/robi.wp/goto/here", "w1 robi.wp goto [0, 5, 0.1]", wait=["w1"])
+case("comp/robi.wp/goto/cancel", steps=[("send", b"w2 robi.wp goto [0, 50, 0.1]\n"), ("pause", 0.05),
+                                        ("send", b"w2 cancel\n"), ("await", "w2")])
+case("comp/robi.wp/goto/preempt", "w3 robi.wp goto [0, 50, 0.1]", "w4 robi.wp goto [0, 5, 0.1, 1.0]",
+     wait=["w3", "w4"])
+case("comp/robi.wp/goto/arity", "w5 robi.wp goto [0, 5]")
+case("comp/robi.wp/goto/none", "w6 robi.wp goto")
+case("comp/robi.wp/goto/seven", "w7 robi.wp goto [0, 5, 0.1, 1, 1, 1]")
+case("comp/robi.wp/goto/strings", "w8 robi.wp goto [\"a\", \"b\", \"c\"]")
+case("comp/robi.wp/goto/setdest-while-running",
+     steps=[("send", b"w9 robi.wp goto [0, 50, 0.1]\n"), ("pause", 0.05),
+            ("send", b"w10 robi.wp setdest [0, 5, 0.1]\n"), ("await", "w10"), ("await", "w9")])
+case("comp/robi.wp/restore", "w11 robi.wp setdest [0, 5, 0.1]")
+
+# --- stream line formats (reference §2.3, §2.4) --------------------------------
+stream("stream/robot.pose/line", "robot.pose")
+
+# --- the end: quit answers, then the server exits -----------------------------
+case("sim/quit", "q1 simulation quit")

@@ -1,0 +1,315 @@
+"""Runs the corpus against MORSE's code (oracle.py) and morsim-server, and
+compares the answers byte for byte.
+
+    python3 tests/conformance/harness.py [--server PATH] [-v]
+
+prints every case that differs and a summary. test_conformance.py runs the
+same thing under pytest and checks the differences against ledger.py.
+
+Each case runs on a fresh connection to each server: its bytes are sent,
+the answers of the ids it awaits are read (async ones), then a sentinel
+request `zz simulation list_robots` marks the end of what the case caused;
+the sentinel's own answer is not part of the transcript. A connection the
+oracle closes because MORSE would have exited ends the transcript with
+MORSE's `!MORSE-CRASHED ...` line. Cases run one at a time, in corpus
+order, on the same two servers: a case that changes the scene (set_speed,
+deactivate, ...) is followed by one that restores it.
+"""
+
+import argparse
+import copy
+import importlib.util
+import json
+import os
+import re
+import socket
+import subprocess
+import sys
+import time
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+REPO = os.path.dirname(os.path.dirname(HERE))
+HOST = "127.0.0.1"
+SENTINEL = b"zz simulation list_robots\n"
+CRASH = b"!MORSE-CRASHED"
+
+
+def _integration_support():
+    """tests/integration/conftest.py's server and port helpers, imported
+    under another name (it is not this directory's conftest)."""
+    name = "morsim_integration_support"
+    if name in sys.modules:
+        return sys.modules[name]
+    spec = importlib.util.spec_from_file_location(
+        name, os.path.join(REPO, "tests", "integration", "conftest.py"))
+    mod = importlib.util.module_from_spec(spec)
+    sys.modules[name] = mod
+    spec.loader.exec_module(mod)
+    return mod
+
+
+support = _integration_support()
+free_ports = support.free_ports
+
+
+def load_scene():
+    with open(os.path.join(HERE, "scene.json")) as f:
+        return json.load(f)
+
+
+def streamed(scene):
+    return sorted(c["name"] for r in scene["robots"] for c in r["components"]
+                  if c.get("stream") is not None)
+
+
+class Oracle:
+    """oracle.py in a subprocess, on free ports."""
+
+    def __init__(self, workdir, scene):
+        self.workdir = workdir
+        names = streamed(scene)
+        # the oracle takes consecutive stream ports: find a free run
+        for _ in range(50):
+            port, base = free_ports(2)
+            if all(support.is_free(base + i) for i in range(len(names))) and \
+                    port not in range(base, base + len(names)) and base + len(names) < 60000:
+                break
+        self.service_port = port
+        self.stream_ports = {n: base + i for i, n in enumerate(names)}
+        self.base = base
+        self.scene_path = os.path.join(workdir, "oracle-scene.json")
+        with open(self.scene_path, "w") as f:
+            json.dump(scene, f)
+        self.starts = 0
+        self.start()
+
+    def start(self):
+        """A fresh MORSE (also after a crash: MORSE exited, the user restarts it)."""
+        self.starts += 1
+        self.log_path = os.path.join(self.workdir, f"oracle-{self.starts}.stderr")
+        self.err = open(self.log_path, "wb")
+        env = dict(os.environ, PYTHONDONTWRITEBYTECODE="1")
+        self.proc = subprocess.Popen(
+            [sys.executable, "-W", "ignore::SyntaxWarning", os.path.join(HERE, "oracle.py"),
+             "--scene", self.scene_path, "--port", str(self.service_port),
+             "--stream-base", str(self.base)],
+            stdin=subprocess.DEVNULL, stdout=self.err, stderr=self.err, env=env)
+        deadline = time.monotonic() + 15
+        while "now listening on port" not in self.log():
+            if self.proc.poll() is not None or time.monotonic() > deadline:
+                raise RuntimeError("the oracle did not start:\n" + self.log())
+            time.sleep(0.02)
+
+    def log(self):
+        with open(self.log_path, "rb") as f:
+            return f.read().decode("utf-8", "replace")
+
+    def stop(self):
+        if self.proc.poll() is None:
+            self.proc.terminate()
+            try:
+                self.proc.wait(5)
+            except subprocess.TimeoutExpired:
+                self.proc.kill()
+                self.proc.wait(5)
+        self.err.close()
+
+
+def start_morsim(binary, workdir, scene):
+    scene = copy.deepcopy(scene)
+    ports = free_ports(len(streamed(scene)))
+    for r in scene["robots"]:
+        for c in r["components"]:
+            if c.get("stream") is not None:
+                c["stream"] = {"port": ports.pop()}
+    srv = support.Server(binary, workdir, scene, name="morsim", log_level="info")
+    return srv.start()
+
+
+def _id_of(line):
+    return line.split(b" ", 1)[0]
+
+
+def run_case(port, case, timeout=3.0):
+    """The transcript (a list of answer lines, bytes, newline stripped)."""
+    sock = socket.create_connection((HOST, port), timeout=timeout)
+    sock.setsockopt(socket.IPPROTO_TCP, socket.TCP_NODELAY, 1)
+    buf = b""
+    lines = []
+    eof = False
+
+    def read_until(pred):
+        nonlocal buf, eof
+        deadline = time.monotonic() + timeout
+        while True:
+            while b"\n" in buf:
+                line, _, buf = buf.partition(b"\n")
+                lines.append(line.rstrip(b"\r"))
+                if line.startswith(CRASH):
+                    eof = True
+                    return
+                if pred(line):
+                    return
+            left = deadline - time.monotonic()
+            if eof or left <= 0:
+                if buf:
+                    lines.append(buf + b"<no newline>")
+                    buf = b""
+                if not eof:
+                    lines.append(b"<timeout>")
+                return
+            sock.settimeout(left)
+            try:
+                chunk = sock.recv(65536)
+            except socket.timeout:
+                continue
+            except (ConnectionResetError, BrokenPipeError):
+                chunk = b""
+            if not chunk:
+                eof = True
+                lines.append(b"<closed>")
+            buf += chunk
+
+    def send(data):
+        try:
+            sock.sendall(data)
+            return True
+        except OSError:  # the peer is gone: read what it said before
+            read_until(lambda line: False)
+            return False
+
+    try:
+        for step in case["steps"]:
+            kind, arg = step
+            if eof:
+                break
+            if kind == "send":
+                if not send(arg):
+                    break
+            elif kind == "pause":
+                time.sleep(arg)
+            elif kind == "await":
+                want = arg.encode()
+                read_until(lambda line: _id_of(line) == want)
+        if not eof:
+            time.sleep(0.02)  # the case's bytes in their own read (MORSE: one recv a tick)
+            if send(SENTINEL):
+                read_until(lambda line: line.startswith(b"zz "))
+            if lines and lines[-1].startswith(b"zz "):
+                lines.pop()
+    finally:
+        sock.close()
+    return lines
+
+
+NUMBER = re.compile(rb"-?(?:\d+\.?\d*(?:[eE][+-]?\d+)?|Infinity)|NaN")
+
+
+def mask(lines, how, ports):
+    """Masks what cannot be the same on both servers (documented per case)."""
+    out = []
+    for line in lines:
+        for name, port in ports.items():
+            line = re.sub(rb"\b%d\b" % port, b"<port " + name.encode() + b">", line)
+        if how == "all-numbers":
+            line = NUMBER.sub(b"#", line)
+        elif how == "numbers":
+            head, sep, payload = line.partition(b" ")
+            st, sep2, rest = payload.partition(b" ")
+            line = head + sep + st + sep2 + NUMBER.sub(b"#", rest)
+        out.append(line)
+    return out
+
+
+def read_stream_line(port, timeout=3.0):
+    sock = socket.create_connection((HOST, port), timeout=timeout)
+    try:
+        buf = b""
+        deadline = time.monotonic() + timeout
+        while b"\n" not in buf and time.monotonic() < deadline:
+            chunk = sock.recv(65536)
+            if not chunk:
+                break
+            buf += chunk
+        return buf.partition(b"\n")[0]
+    finally:
+        sock.close()
+
+
+class Outcome:
+    def __init__(self, case, morse, morsim):
+        self.case = case
+        self.morse = morse
+        self.morsim = morsim
+
+    @property
+    def same(self):
+        return self.morse == self.morsim
+
+    @property
+    def morse_crashed(self):
+        return any(line.startswith(CRASH) for line in self.morse)
+
+
+def run_corpus(binary, workdir, cases=None, log=None):
+    import corpus
+    scene = load_scene()
+    cases = corpus.CASES if cases is None else cases
+    oracle = Oracle(workdir, scene)
+    morsim = None
+    outcomes = []
+    try:
+        morsim = start_morsim(binary, workdir, scene)
+        for case in cases:
+            if oracle.proc.poll() is not None:  # MORSE crashed in the last case
+                oracle.err.close()
+                oracle.start()
+            if case.get("stream"):
+                name = case["stream"]
+                a = [read_stream_line(oracle.stream_ports[name])]
+                b = [read_stream_line(morsim.stream_ports[name])]
+            else:
+                a = run_case(oracle.service_port, case)
+                b = run_case(morsim.service_port, case)
+            a = mask(a, case.get("mask"), oracle.stream_ports)
+            b = mask(b, case.get("mask"), morsim.stream_ports)
+            outcomes.append(Outcome(case, a, b))
+            if outcomes[-1].morse_crashed:
+                oracle.proc.wait(10)  # it exits after saying so
+            if log:
+                log(outcomes[-1])
+    finally:
+        if morsim is not None:
+            morsim.stop()
+        oracle.stop()
+    return outcomes
+
+
+def main():
+    sys.path.insert(0, HERE)
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--server", default=support.server_path())
+    ap.add_argument("-v", action="store_true", help="print identical cases too")
+    ap.add_argument("-k", default=None, help="only cases whose id contains this")
+    args = ap.parse_args()
+    import corpus
+    import tempfile
+    cases = [c for c in corpus.CASES if not args.k or args.k in c["id"]]
+    with tempfile.TemporaryDirectory() as d:
+        outs = run_corpus(args.server, d, cases)
+    for o in outs:
+        if o.same and not args.v:
+            continue
+        print(("SAME " if o.same else "DIFF ") + o.case["id"])
+        print("   sent  ", b"".join(a for k, a in o.case["steps"] if k == "send")[:300])
+        for line in o.morse:
+            print("   MORSE ", line[:400])
+        for line in o.morsim:
+            print("   morsim", line[:400])
+    same = sum(o.same for o in outs)
+    print(f"{len(outs)} cases: {same} identical, {len(outs) - same} differ "
+          f"({sum(o.morse_crashed for o in outs)} where MORSE crashed)")
+
+
+if __name__ == "__main__":
+    main()
