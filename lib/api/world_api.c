@@ -43,6 +43,7 @@ int morsim_world_new(morsim_world **out) {
   w->max_connections = 4096;
   w->memory_budget = MORSIM_DEFAULT_MEMORY_BUDGET;
   w->complete = morsim__object_complete;
+  w->after_tick = morsim__services_after_tick;
   w->log_level = MORSIM_LOG_INFO;
   *out = w;
   return 0;
@@ -406,7 +407,7 @@ int morsim_world_step(morsim_world *w, int n) {
   if (w->net && (w->net->running || w->net->driving))
     return morsim__world_fail(w, MORSIM_ESTATE, "the world's loop drives time already");
   w->in_manual_step = 1;
-  for (int i = 0; i < n; i++) morsim__services_tick(w);
+  for (int i = 0; i < n; i++) morsim__world_tick(w);
   w->in_manual_step = 0;
   morsim__buf_clear(&w->errmsg); /* only this call's own failures count */
   return 0;

@@ -140,7 +140,7 @@ static void measure(morsim__net *n, uint64_t now) {
 static void restart_window(morsim__net *n) { n->rtf_wall0 = 0; }
 
 void morsim__net_tick(morsim__net *n) {
-  morsim__services_tick(n->w);
+  morsim__world_tick(n->w);
   if (n->nsync) morsim__sync_after_tick(n);
   morsim__net_check_budget(n);
 }

@@ -134,8 +134,7 @@ void morsim__services_free(morsim_world *w) {
   }
 }
 
-void morsim__services_tick(morsim_world *w) {
-  morsim__world_tick(w);
+void morsim__services_after_tick(morsim_world *w) {
   /* MORSE's time_isafter: fires once the alarm is less than half a tick
    * away. Unlike MORSE, an alarm at exactly 0.0 fires too. */
   double now = morsim__world_now(w), half = 0.5 / w->tick_rate;

@@ -42,8 +42,9 @@ extern const morsim__builtin morsim__svc_component;
  * appends its answer line, if it has one now, to `out`. */
 void morsim__dispatch(morsim_world *w, uint64_t conn, const morsim__request *req, morsim__buf *out);
 
-/* One whole tick: the world's, then time.sleep alarms. */
-void morsim__services_tick(morsim_world *w);
+/* The end of every tick (the world's after_tick hook): fires the
+ * time.sleep alarms that are due. */
+void morsim__services_after_tick(morsim_world *w);
 
 /* Completes the object's running async request (if any) with `status`
  * (MORSIM__STATUS_*) and an optional JSON result text. Components reach it

@@ -276,6 +276,7 @@ void morsim__world_tick(morsim_world *w) {
     if (o->type->kind == MORSIM_KIND_SENSOR && o->active && morsim__object_due(o, w->ticks, w->tick_rate))
       run_sensor(w, o, &ctx);
   }
+  if (w->after_tick) w->after_tick(w);
 
   record_stats(&w->stats);
 }

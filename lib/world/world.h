@@ -80,6 +80,7 @@ struct morsim_world {
   morsim__buf errmsg;
   morsim__io io;
   morsim__complete_fn complete; /* services/' completion of async requests (api/ wires it) */
+  void (*after_tick)(struct morsim_world *w); /* services/' alarms, end of every tick (api/ wires it) */
   struct morsim__net *net;
   void *attach_loop;     /* the host's uv_loop_t while morsim_world_attach starts */
 };
@@ -133,8 +134,9 @@ int morsim__world_probes(const morsim_world *w, const char *name, size_t len);
  * simulation half; net binds the ports). */
 int morsim__world_build(morsim_world *w);
 
-/* One tick: actuators, physics, clock, sensors, alarms. No I/O beyond the
- * io hooks. */
+/* The whole tick: actuators, physics, clock, sensors, then the after_tick
+ * hook (services/' alarms). No I/O beyond the io hooks. Every way of
+ * running calls this and only this. */
 void morsim__world_tick(morsim_world *w);
 
 /* Mean and variance of the real seconds between recent ticks. */
