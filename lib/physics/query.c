@@ -455,13 +455,15 @@ static int emb_open(morsim__query *q) {
   q->scene = rtcNewScene(q->device);
   if (!q->scene) return -1;
   rtcSetSceneFlags(q->scene, RTC_SCENE_FLAG_DYNAMIC);
-  rtcSetSceneBuildQuality(q->scene, RTC_BUILD_QUALITY_LOW);
+  /* MEDIUM, not LOW: LOW's builder costs twice as much on trees this
+   * small (100 moving robots: 150 us a sync against 75) and its trees
+   * are slower to cast into. */
+  rtcSetSceneBuildQuality(q->scene, RTC_BUILD_QUALITY_MEDIUM);
   q->geom_static = emb_user_geometry(q, RTC_BUILD_QUALITY_HIGH);
-  /* Bodies move every tick: their tree is rebuilt at each sync. Refitting
-   * it instead costs 95 us a tick for 100 robots against 160, but a scan
-   * then takes 60-120 us instead of 50 (bench_raycast): with a scanner on
-   * every robot the scans are what counts. */
-  q->geom_bodies = emb_user_geometry(q, RTC_BUILD_QUALITY_LOW);
+  /* Bodies move every tick: their tree is rebuilt at each sync. A refit
+   * is no cheaper here (Embree's cost on a tree of 100 is mostly fixed)
+   * and its trees made the scans 1.2-2.5 times slower. */
+  q->geom_bodies = emb_user_geometry(q, RTC_BUILD_QUALITY_MEDIUM);
   if (!q->geom_static || !q->geom_bodies) return -1;
   rtcAttachGeometryByID(q->scene, q->geom_static, GEOM_STATIC);
   rtcAttachGeometryByID(q->scene, q->geom_bodies, GEOM_BODIES);
