@@ -323,6 +323,51 @@ MORSIM_EXTERN int morsim_type_count(void);
 MORSIM_EXTERN const char *morsim_type_name(int index);
 MORSIM_EXTERN int morsim_type_kind(int index);
 
+/* The catalogue: every registered type described as one JSON document,
+ * written from the tables the library runs on. Static storage, built at
+ * the first call (thread-safe); NULL only when out of memory.
+ *
+ *     {"version": "0.1.0", "types": [<type>, ...]}   in registry index order
+ *
+ * <type> is the object morsim_type_describe() writes:
+ *
+ *     "name"          MORSE's class name ("MotionVW"), as `details` reports it
+ *     "kind"          "robot", "sensor" or "actuator"
+ *     "frequency"     default Hz (sensors and actuators only)
+ *     "levels"        abstraction levels, [] when the type has none;
+ *     "default_level" the first of them, or null
+ *     "fields"        the record (get_local_data) in MORSE's order, sensors
+ *                     starting with "timestamp"; each {"name", "type",
+ *                     "default", "doc", "level"} where "type" is the Python
+ *                     type name get_properties uses ("float", "int", "bool",
+ *                     "string", "list", "dict") and "level" the only level
+ *                     the field belongs to, or null for all
+ *     "properties"    builder properties (Blender names), each {"name",
+ *                     "type", "default", "doc", "attribute"}: "attribute" is
+ *                     MORSE's Python attribute name
+ *     "services"      the type's own services (not those every component
+ *                     has), each {"name", "async", "policy", "params"}:
+ *                     "policy" is null for synchronous services, else "none",
+ *                     "interruptible" or "noninterruptible"; each parameter
+ *                     {"name", "type", "required", "default"}, "type" one of
+ *                     "float", "int", "string", "bool", "vec3", "any"
+ *     "robot"         robots only: the body, {"mass" (kg), "friction",
+ *                     "size" ([x, y, z] m), "rest_height" (m: the origin's
+ *                     height at rest on the ground), "ground_robot",
+ *                     "no_gravity"}
+ *
+ * Fields and properties may also carry "range" ([min, max], both included:
+ * other numbers are refused with MORSIM_ERANGE) and, for strings,
+ * "max_length" (bytes). Keys may be added in later versions; none is
+ * removed. */
+MORSIM_EXTERN const char *morsim_types_json(void);
+
+/* Writes the description of type `index` (one <type> object above,
+ * NUL-terminated) to `buf`. Returns its length, MORSIM_ESHORT if it does
+ * not fit in `len` bytes, MORSIM_EINVAL past the end. `buf` NULL with
+ * `len` 0 only returns the length. */
+MORSIM_EXTERN int morsim_type_describe(int index, char *buf, size_t len);
+
 #ifdef __cplusplus
 }
 #endif

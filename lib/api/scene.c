@@ -216,6 +216,8 @@ static int load_environment(loader *L, const cJSON *e) {
   if (props && !cJSON_IsNull(props) && !cJSON_IsObject(props))
     return bad(L, "'%s' must be an object", "properties");
   /* Geodetic origin and friends: kept for the components that need them. */
+  if (cJSON_IsObject(props) && morsim__world_set_env_properties(L->w, props) < 0)
+    return bad(L, "%s", morsim_world_errmsg(L->w));
   return 0;
 }
 
@@ -224,6 +226,7 @@ typedef struct snapshot {
   int nobjects, time_strategy, relative_time, time_sync, sync_port;
   double tick_rate, time_scale, gravity;
   char environment[sizeof ((morsim_world *)0)->environment];
+  cJSON *env_props; /* a copy */
 } snapshot;
 
 static void take_snapshot(const morsim_world *w, snapshot *s) {
@@ -236,6 +239,7 @@ static void take_snapshot(const morsim_world *w, snapshot *s) {
   s->time_scale = w->time_scale;
   s->gravity = w->gravity;
   memcpy(s->environment, w->environment, sizeof s->environment);
+  s->env_props = w->env_props ? cJSON_Duplicate(w->env_props, 1) : NULL;
 }
 
 static void restore(morsim_world *w, const snapshot *s) {
@@ -248,6 +252,11 @@ static void restore(morsim_world *w, const snapshot *s) {
   w->time_scale = s->time_scale;
   w->gravity = s->gravity;
   memcpy(w->environment, s->environment, sizeof s->environment);
+  char msg[512];
+  snprintf(msg, sizeof msg, "%s", morsim_world_errmsg(w)); /* the load's error is the one to keep */
+  morsim__world_set_env_properties(w, s->env_props);
+  morsim__buf_clear(&w->errmsg);
+  morsim__buf_puts(&w->errmsg, msg);
 }
 
 static int load(morsim_world *w, const char *json, size_t len);
@@ -261,6 +270,7 @@ int morsim_world_load_scene(morsim_world *w, const char *json, size_t len) {
   take_snapshot(w, &s);
   int rc = load(w, json, len);
   if (rc < 0) restore(w, &s); /* all or nothing */
+  cJSON_Delete(s.env_props);
   return rc;
 }
 

@@ -58,6 +58,7 @@ void morsim_world_free(morsim_world *w) {
   morsim__world_truncate(w, 0);
   free(w->objects);
   morsim__physics_free(w->physics);
+  morsim__world_set_env_properties(w, NULL);
   morsim__buf_free(&w->scratch);
   morsim__buf_free(&w->errmsg);
   free(w);

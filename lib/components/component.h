@@ -17,6 +17,7 @@
 #include <stdint.h>
 
 #include "core/buf.h"
+#include "core/rng.h"
 #include "cxx/geom.h"
 #include "morsim/morsim.h"
 #include "physics/physics.h"
@@ -132,14 +133,34 @@ typedef struct morsim__robot_model {
 typedef void (*morsim__complete_fn)(struct morsim_world *w, struct morsim__object *o, int status,
                                     const char *json_result);
 
+/* Where the scene is on Earth: MORSE's environment properties longitude,
+ * latitude (degrees), altitude (metres) and angle_against_north (degrees),
+ * for GPS, IMU and magnetometer-style sensors. */
+typedef struct morsim__geo_origin {
+  int set;           /* the scene gave longitude and latitude */
+  double longitude, latitude, altitude, angle_against_north;
+} morsim__geo_origin;
+
+/* Everything a component's init, tick and service functions may use, and
+ * nothing else: time, its async completion, the scene to query, where the
+ * scene is on Earth. Its own and its robot's pose and velocities come from
+ * morsim__object_world_xform / morsim__object_velocity, its noise from
+ * its own `rng`. */
 typedef struct morsim__ctx {
-  struct morsim_world *world;
+  struct morsim_world *world; /* opaque here: for the framework's calls */
   double now;    /* the robot time written to `timestamp` */
   double dt;     /* one tick, seconds */
   uint64_t tick; /* ticks run so far */
   /* Installed by whoever owns pending requests (services/): components
    * reach it through the context, never by calling up a layer. */
   morsim__complete_fn complete;
+  /* The physics scene, for scene queries (physics/query.h): ray casts,
+   * radius queries, line of sight. NULL before the world is built. */
+  morsim__physics *scene;
+  const morsim__geo_origin *geo;
+  /* The environment's properties as the scene gave them (a JSON object),
+   * or NULL. */
+  const struct cJSON *env;
 } morsim__ctx;
 
 /* Completes `self`'s running async request, as MORSE's completed(). */
@@ -200,6 +221,7 @@ typedef struct morsim__object {
   int stream_port;                 /* bound port, set by net/ at start */
   double timestamp;                /* sensors: the record's first field */
   uint64_t first_tick;
+  morsim__rng rng;                 /* this object's noise: world seed + its name */
   int has_run;
   struct morsim__pending *running; /* the one async request of MORSE's model */
   /* Actuator input: the newest complete line from the stream (latest wins). */
@@ -242,6 +264,9 @@ int morsim__object_due(morsim__object *o, uint64_t tick, double tick_rate);
 
 /* World pose of a robot (its body) or of a component (robot * local). */
 void morsim__object_world_xform(const morsim__object *o, morsim__xform *out);
+/* Linear and angular velocity in the world frame of a robot, or of a
+ * component's robot (zero before the world is built). */
+void morsim__object_velocity(const morsim__object *o, double lin[3], double ang[3]);
 
 /* MORSE's apply_speed in Velocity mode, from actuator `self` to its robot:
  * the robot's velocity set in its own frame until the actuator runs again;

@@ -269,6 +269,15 @@ void morsim__object_world_xform(const morsim__object *o, morsim__xform *out) {
   *out = o->local;
 }
 
+void morsim__object_velocity(const morsim__object *o, double lin[3], double ang[3]) {
+  const morsim__body *b = o->body ? o->body : o->robot ? o->robot->body : NULL;
+  if (b) {
+    morsim__body_get_velocity(b, lin, ang);
+    return;
+  }
+  for (int i = 0; i < 3; i++) lin[i] = ang[i] = 0;
+}
+
 void morsim__robot_apply_speed(morsim__object *self, const morsim__ctx *ctx, const double lin[3],
                                const double ang[3]) {
   morsim__object *robot = self->robot;

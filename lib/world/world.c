@@ -1,5 +1,8 @@
 #include "world/world.h"
 
+#include "world/passive.h"
+
+#include <cjson/cJSON.h>
 #include <math.h>
 #include <stdlib.h>
 #include <stdarg.h>
@@ -167,7 +170,7 @@ int morsim__world_probes(const morsim_world *w, const char *name, size_t len) {
 int morsim__world_build(morsim_world *w) {
   int robots = 0;
   for (int i = 0; i < w->nobjects; i++) robots += w->objects[i]->type->kind == MORSIM_KIND_ROBOT;
-  w->physics = morsim__physics_new(w->gravity, (unsigned long)w->seed, robots);
+  w->physics = morsim__physics_new(w->gravity, (unsigned long)w->seed, robots + w->npassives);
   if (!w->physics) return morsim__world_fail(w, MORSIM_ENOMEM, "cannot create the physics scene");
   for (int i = 0; i < w->nobjects; i++) {
     morsim__object *o = w->objects[i];
@@ -179,14 +182,48 @@ int morsim__world_build(morsim_world *w) {
     o->body = morsim__physics_add_body(w->physics, &desc, &o->local);
     if (!o->body) return morsim__world_fail(w, MORSIM_ENOMEM, "cannot create body for %s", o->name);
   }
+  int rc = morsim__passives_build(w);
+  if (rc < 0) return rc;
   morsim__ctx ctx = morsim__world_ctx(w);
   for (int i = 0; i < w->nobjects; i++) {
     morsim__object *o = w->objects[i];
+    morsim__rng_seed(&o->rng, w->seed, o->name);
     if (o->type->init) {
       int rc = o->type->init(o, &ctx);
       if (rc < 0) return morsim__world_fail(w, rc, "component %s failed to initialise", o->name);
     }
   }
+  return 0;
+}
+
+static int geo_number(morsim_world *w, const cJSON *props, const char *key, double lo, double hi,
+                      double *out) {
+  const cJSON *v = cJSON_GetObjectItemCaseSensitive(props, key);
+  if (!v) return 0;
+  if (!cJSON_IsNumber(v) || !isfinite(v->valuedouble) || v->valuedouble < lo || v->valuedouble > hi)
+    return morsim__world_fail(w, MORSIM_ERANGE, "environment property '%s' must be a number from %g to %g",
+                              key, lo, hi);
+  *out = v->valuedouble;
+  return 1;
+}
+
+int morsim__world_set_env_properties(morsim_world *w, const cJSON *props) {
+  morsim__geo_origin geo = {0, 0, 0, 0, 0};
+  cJSON *copy = NULL;
+  if (props) {
+    int lon, lat, rc;
+    if ((lon = geo_number(w, props, "longitude", -180, 180, &geo.longitude)) < 0) return lon;
+    if ((lat = geo_number(w, props, "latitude", -90, 90, &geo.latitude)) < 0) return lat;
+    if ((rc = geo_number(w, props, "altitude", -1e5, 1e5, &geo.altitude)) < 0) return rc;
+    if ((rc = geo_number(w, props, "angle_against_north", -360, 360, &geo.angle_against_north)) < 0)
+      return rc;
+    geo.set = lon && lat;
+    copy = cJSON_Duplicate(props, 1);
+    if (!copy) return morsim__world_fail(w, MORSIM_ENOMEM, "out of memory for the environment's properties");
+  }
+  cJSON_Delete(w->env_props);
+  w->env_props = copy;
+  w->geo = geo;
   return 0;
 }
 

@@ -51,6 +51,8 @@ struct morsim_world {
   int sync_port_cfg;
   int relative_time;
   char environment[128];
+  struct cJSON *env_props;  /* the environment's properties from the scene, or NULL */
+  morsim__geo_origin geo;   /* read from them */
   double gravity;
   int max_connections;
   size_t memory_budget;  /* bytes of queued output + partial input, all connections */
@@ -97,7 +99,8 @@ static inline double morsim__world_now(const morsim_world *w) {
 
 /* The context handed to components for the current tick. */
 static inline morsim__ctx morsim__world_ctx(const morsim_world *w) {
-  morsim__ctx ctx = {(morsim_world *)w, morsim__world_now(w), 1.0 / w->tick_rate, w->ticks, w->complete};
+  morsim__ctx ctx = {(morsim_world *)w, morsim__world_now(w), 1.0 / w->tick_rate, w->ticks,
+                     w->complete, w->physics, &w->geo, w->env_props};
   return ctx;
 }
 
@@ -112,6 +115,12 @@ int morsim__world_set_time_strategy(morsim_world *w, int strategy);
 int morsim__world_set_time_scale(morsim_world *w, double scale);
 #define MORSIM__TIME_SCALE_MIN 0.001
 #define MORSIM__TIME_SCALE_MAX 1000.0
+
+/* Keeps a copy of the environment's properties (a JSON object, or NULL to
+ * forget them) and reads the geodetic origin from them. MORSIM_ERANGE when
+ * longitude, latitude, altitude or angle_against_north is not a finite
+ * number in range (the message says which), MORSIM_ENOMEM. */
+int morsim__world_set_env_properties(morsim_world *w, const struct cJSON *props);
 
 /* Frees one object (not yet built into physics). */
 void morsim__object_free(morsim__object *o);

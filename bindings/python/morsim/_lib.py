@@ -116,6 +116,8 @@ PROTOTYPES = {
     "morsim_type_count": (_i, [], None),
     "morsim_type_name": (_s, [_i], None),
     "morsim_type_kind": (_i, [_i], None),
+    "morsim_types_json": (_s, [], None),
+    "morsim_type_describe": (_i, [_i, _buf, _z], "len"),
 }
 
 # Functions whose first argument is a world (their errors carry its errmsg).
