@@ -33,15 +33,17 @@ static const morsim__field waypoint_fields[] = {
    .size = sizeof(((waypoint_state *)0)->member), .def = dflt, .def_str = dstr, .doc = docstr, \
    .attr = attr_name}
 
+/* The doc strings are MORSE's, byte for byte (get_properties shows them),
+ * the runs of spaces its backslash-continued Python strings left included. */
 static const morsim__field waypoint_props[] = {
-    PROP("ObstacleAvoidance", MORSIM__F_BOOL, obstacle_avoidance, 1, NULL, "if true (and if suitable radar sensors are available), the waypoint actuator performs obstacle avoidance", "_obstacle_avoidance"),
-    PROP("FreeZ", MORSIM__F_BOOL, free_z, 0, NULL, "if false, the robot is only controlled on 'X' and heading; if true, 'Z' is also controlled (for aerial or submarine robots)", "_free_z"),
-    PROP("AngleTolerance", MORSIM__F_DOUBLE, angle_tolerance, 10.0 * M_PI / 180.0, NULL, "tolerance in radian regarding the final heading of the robot", "_angle_tolerance"),
-    PROP("Speed", MORSIM__F_DOUBLE, speed_default, 1.0, NULL, "movement speed for the robot, in m/s", "_speed"),
-    PROP("Target", MORSIM__F_STRING, target, 0, "", "name of a blender object in the scene. When specified, this object will be placed at the coordinates given to the actuator, to indicate the expected destination of the robot", "_target"),
-    PROP("Ignore", MORSIM__F_STRING, ignore, 0, "", "List of property names. If the object detected by the radars has any of these properties defined, it will be ignored by the obstacle avoidance", "_ignore"),
-    PROP("ControlType", MORSIM__F_STRING, control_type, 0, "Velocity", "Kind of control to move the parent robot", "_type"),
-    PROP("RemainAtDestination", MORSIM__F_BOOL, remain_at_destination, 0, NULL, "If true (default: false), the robot actively attempts to remain in place while not moving to a new destination", "_remain_at_destination"),
+    PROP("ObstacleAvoidance", MORSIM__F_BOOL, obstacle_avoidance, 1, NULL, "if true (default), will activate obstacle avoidance if the radars are present", "_obstacle_avoidance"),
+    PROP("FreeZ", MORSIM__F_BOOL, free_z, 0, NULL, "if false (default), the robot is only controlled on 'X' and heading; if true, 'Z' is also controlled (for aerial or submarine robots)", "_free_z"),
+    PROP("AngleTolerance", MORSIM__F_DOUBLE, angle_tolerance, 10.0 * M_PI / 180.0, NULL, "Tolerance in radian regarding the final heading of the robot", "_angle_tolerance"),
+    PROP("Speed", MORSIM__F_DOUBLE, speed_default, 1.0, NULL, "movement speed for the robot, given in m/s", "_speed"),
+    PROP("Target", MORSIM__F_STRING, target, 0, "", "name of a blender object in the scene. When specified, this             object will be placed at the coordinates given to the             actuator, to indicate the expected destination of the             robot", "_target"),
+    PROP("Ignore", MORSIM__F_STRING, ignore, 0, "", "List of property names. If the object detected by the             radars has any of these properties defined, it will be             ignored by the obstacle avoidance, and will not make the             robot change its trajectory. Useful when trying to move             close to an object of a certain kind", "_ignore"),
+    PROP("ControlType", MORSIM__F_STRING, control_type, 0, "Velocity", "Kind of control, can be one of ['Velocity', 'Position']", "_type"),
+    PROP("RemainAtDestination", MORSIM__F_BOOL, remain_at_destination, 0, NULL, "If true (default: false), the robot actively attempts to                 remain at the waypoint once reached. This is especially                 useful for flying robots that would otherwise typically fall.", "_remain_at_destination"),
 };
 
 static void set_status(waypoint_state *s, const char *status) {

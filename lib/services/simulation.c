@@ -244,13 +244,24 @@ bad:
   return MORSIM__CALL_FAILED;
 }
 
+/* MORSE answers with the argument as it was given: `1` echoes 1, not true. */
+static void echo_flag(morsim__jw *jw, const cJSON *v) {
+  if (cJSON_IsBool(v)) {
+    morsim__jw_bool(jw, cJSON_IsTrue(v));
+  } else if (v->valuedouble == floor(v->valuedouble) && fabs(v->valuedouble) < 9007199254740992.0) {
+    morsim__jw_int(jw, (long long)v->valuedouble);
+  } else {
+    morsim__jw_double(jw, v->valuedouble);
+  }
+}
+
 static morsim__call_status set_object_dynamics(morsim__call *c, morsim__object *self,
                                                const morsim__arg *a) {
   morsim__object *o = find_named(c, a[0].str, NOT_IN_SCENE);
   if (!o) return MORSIM__CALL_FAILED;
   morsim__object *robot = o->robot ? o->robot : o;
   if (robot->body) morsim__body_set_dynamics(robot->body, a[1].num != 0);
-  morsim__jw_bool(&c->result, a[1].num != 0);
+  echo_flag(&c->result, a[1].json);
   return MORSIM__CALL_DONE;
 }
 
@@ -258,7 +269,17 @@ static morsim__call_status set_object_visibility(morsim__call *c, morsim__object
                                                  const morsim__arg *a) {
   /* Headless: nothing is drawn, but the object must exist. */
   if (!find_named(c, a[0].str, NOT_IN_SCENE)) return MORSIM__CALL_FAILED;
-  morsim__jw_bool(&c->result, a[1].num != 0);
+  /* BGE's setVisible takes integers (booleans) only: a fraction is refused,
+   * with the text its argument parser gave MORSE. */
+  for (int i = 1; i <= 2; i++) {
+    const cJSON *v = a[i].json;
+    if (cJSON_IsNumber(v) && v->valuedouble != floor(v->valuedouble)) {
+      morsim__buf_puts(c->error, "Socket service manager: wrong parameter type for service "
+                                 "set_object_visibility. integer argument expected, got float");
+      return MORSIM__CALL_FAILED;
+    }
+  }
+  echo_flag(&c->result, a[1].json);
   return MORSIM__CALL_DONE;
 }
 
@@ -271,12 +292,34 @@ static morsim__call_status set_log_level(morsim__call *c, morsim__object *self, 
                {"ERROR", MORSIM_LOG_ERROR},    {"WARNING", MORSIM_LOG_WARNING},
                {"WARN", MORSIM_LOG_WARNING},   {"INFO", MORSIM_LOG_INFO},
                {"DEBUG", MORSIM_LOG_DEBUG},    {"NOTSET", MORSIM_LOG_DEBUG}};
-  const char *lvl = a[1].str;
+  const cJSON *v = a[1].json;
   int level = -1;
-  for (size_t i = 0; i < sizeof names / sizeof names[0]; i++)
-    if (strcmp(lvl, names[i].name) == 0) level = names[i].level;
-  if (level < 0) {
-    morsim__buf_printf(c->error, "Unknown level: '%s'", lvl);
+  if (cJSON_IsString(v)) {
+    for (size_t i = 0; i < sizeof names / sizeof names[0]; i++)
+      if (strcmp(v->valuestring, names[i].name) == 0) level = names[i].level;
+    if (level < 0) {
+      morsim__buf_printf(c->error, "Unknown level: '%s'", v->valuestring);
+      return MORSIM__CALL_FAILED;
+    }
+  } else if (cJSON_IsBool(v) ||
+             (cJSON_IsNumber(v) && v->valuedouble == floor(v->valuedouble) && fabs(v->valuedouble) < 1e15)) {
+    /* setLevel takes any integer (a bool is one): Python's numeric levels */
+    double n = cJSON_IsBool(v) ? cJSON_IsTrue(v) : v->valuedouble;
+    level = n >= 40 ? MORSIM_LOG_ERROR : n >= 30 ? MORSIM_LOG_WARNING : n >= 20 ? MORSIM_LOG_INFO
+                                                                              : MORSIM_LOG_DEBUG;
+  } else {
+    /* Python's TypeError, which MORSE reported as a parameter type error */
+    morsim__buf_puts(c->error, "Socket service manager: wrong parameter type for service "
+                               "set_log_level. Level not an integer or a valid string: ");
+    if (cJSON_IsNull(v)) {
+      morsim__buf_puts(c->error, "None");
+    } else if (cJSON_IsNumber(v)) {
+      morsim__jw jw;
+      morsim__jw_init(&jw, c->error);
+      morsim__jw_double(&jw, v->valuedouble);
+    } else {
+      morsim__buf_puts(c->error, cJSON_IsArray(v) ? "a list" : "a dict");
+    }
     return MORSIM__CALL_FAILED;
   }
   /* One logger per world: the level applies to every component. */
@@ -356,7 +399,7 @@ static const morsim__param visibility_params[] = {
 };
 static const morsim__param log_params[] = {
     {"component", MORSIM__P_STRING, NULL},
-    {"level", MORSIM__P_STRING, NULL},
+    {"level", MORSIM__P_ANY, NULL},
 };
 
 #define SYNC(name, fn, params) MORSIM__SERVICE(name, fn, params, 0, MORSIM__POLICY_NONE)

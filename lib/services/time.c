@@ -64,7 +64,8 @@ static morsim__call_status set_time_scale(morsim__call *c, morsim__object *self,
   return MORSIM__CALL_DONE;
 }
 
-static const morsim__param sleep_params[] = {{"t", MORSIM__P_NUMBER, NULL}};
+/* MORSE names it `time` (time_services.py), and so do its error texts. */
+static const morsim__param sleep_params[] = {{"time", MORSIM__P_NUMBER, NULL}};
 static const morsim__param scale_params[] = {{"value", MORSIM__P_NUMBER, NULL}};
 
 static const morsim__service time_services[] = {

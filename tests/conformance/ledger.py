@@ -117,21 +117,15 @@ ENTRIES = [
            "arity/restore", "params/numeric-strings", "time/sleep/string"],
           "a boolean is a number (Python's bool is an int); `time sleep` takes a numeric string "
           "(it calls float())", "refused as the wrong type", "not fixed yet"),
-    entry("CL-15", "not-fixed", ["sim/set_log_level/int"],
-          "an integer level (`30`) is accepted", "refused as the wrong type", "not fixed yet"),
-    entry("CL-16", "not-fixed",
-          ["sim/set_object_visibility/one", "sim/set_object_visibility/float",
-           "sim/set_object_dynamics/one"],
-          "echoes the value as given (`1`), refuses a float", "echoes `true`; takes a float",
-          "not fixed yet"),
-    entry("CL-17", "not-fixed", ["time/sleep/none", "time/sleep/empty"],
-          "the parameter is named `time`", "named `t`", "not fixed yet"),
     entry("CL-18", "not-fixed", ["comp/robi/get_properties", "comp/robi/set_property/NoGravity"],
           "a robot has the properties `NoGravity` and `GroundRobot`, with their doc strings",
-          "none", "not fixed yet"),
+          "none", "not fixed yet: a robot's model flags as properties (and `set_property` on "
+          "them acting on the physics) need the component framework's robot state "
+          "(lib/components, being reworked for issue 10)"),
     entry("CL-19", "not-fixed", ["comp/robi.wp/get_properties", "comp/robi.wp/get_configurations"],
-          "Waypoint's property doc strings (MORSE's own wording, continuation spaces included); "
-          "`Ignore` is `[]` when unset", "morsim's wording; `Ignore` is `\"\"`", "not fixed yet"),
+          "Waypoint's `Ignore` is `[]` when unset (its default is a list, its type says string)",
+          "`\"\"`", "not fixed yet: a string property written as a list needs a field type of "
+          "its own in the component framework (lib/components, being reworked for issue 10)"),
 ]
 
 KINDS = {"crash": "MORSE crashed", "deliberate": "deliberate", "not-fixed": "not fixed yet"}

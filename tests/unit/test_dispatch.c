@@ -1053,6 +1053,43 @@ START_TEST(test_get_properties) {
 }
 END_TEST
 
+/* ------------------------------------ MORSE's own answers (issue 16) */
+
+/* What MORSE's code answers (tests/conformance runs it): the argument echoed
+ * as given, integer log levels, `time` as sleep's parameter name. */
+START_TEST(test_answers_as_morse_code_gives_them) {
+  US_REQ_EQ(w, "1 simulation set_object_visibility [\"robot\", 1, 0]", "1 SUCCESS 1\n");
+  US_REQ_EQ(w, "2 simulation set_object_dynamics [\"robot\", 1]", "2 SUCCESS 1\n");
+  US_REQ_EQ(w, "3 simulation set_object_visibility [\"robot\", 2.5, true]",
+            "3 FAILED \"Socket service manager: wrong parameter type for service "
+            "set_object_visibility. integer argument expected, got float\"\n");
+  US_REQ_EQ(w, "4 simulation set_object_visibility [\"nope\", 2.5, true]",
+            "4 FAILED \"Object 'nope' does not appear in the scene.\"\n");
+  US_REQ_EQ(w, "5 simulation set_log_level [\"robot\", 30]", "5 SUCCESS\n");
+  US_REQ_EQ(w, "6 simulation set_log_level [\"robot\", null]",
+            "6 FAILED \"Socket service manager: wrong parameter type for service set_log_level. "
+            "Level not an integer or a valid string: None\"\n");
+  US_REQ_EQ(w, "7 simulation set_log_level [\"robot\", 1.5]",
+            "7 FAILED \"Socket service manager: wrong parameter type for service set_log_level. "
+            "Level not an integer or a valid string: 1.5\"\n");
+  US_REQ_EQ(w, "8 simulation set_log_level [\"robot\", \"INFO\"]", "8 SUCCESS\n");
+  US_REQ_EQ(w, "9 time sleep",
+            "9 FAILED \"Socket service manager: parameters expected for service sleep! sleep() "
+            "missing 1 required positional argument: 'time'\"\n");
+  /* MORSE's doc strings, continuation spaces included */
+  cJSON *p = us_req_json(w, "10", "10 wpbot.wp get_properties");
+  const cJSON *speed = get(get(p, "properties"), "Speed");
+  ck_assert_str_eq(cJSON_GetArrayItem(speed, 2)->valuestring,
+                   "movement speed for the robot, given in m/s");
+  const cJSON *target = get(get(p, "properties"), "Target");
+  ck_assert_str_eq(cJSON_GetArrayItem(target, 2)->valuestring,
+                   "name of a blender object in the scene. When specified, this             "
+                   "object will be placed at the coordinates given to the             actuator, "
+                   "to indicate the expected destination of the             robot");
+  cJSON_Delete(p);
+}
+END_TEST
+
 START_TEST(test_set_property) {
   US_REQ_EQ(w, "1 robot.motion set_property [\"ControlType\", \"Position\"]", "1 SUCCESS\n");
   cJSON *p = us_req_json(w, "2", "2 robot.motion get_properties");
@@ -1204,6 +1241,7 @@ static Suite *dispatch_suite(void) {
   tcase_add_test(te, test_in_process_request_takes_one_line);
   tcase_add_test(te, test_in_process_async_refused);
   tcase_add_test(te, test_falsy_results_bare_success);
+  tcase_add_test(te, test_answers_as_morse_code_gives_them);
   tcase_add_test(te, test_empty_lists_are_bare_success);
   suite_add_tcase(s, te);
 
