@@ -11,6 +11,7 @@
 #include "proto/jsonin.h"
 #include "proto/request.h"
 #include "services/services.h"
+#include "world/passive.h"
 #include "world/world.h"
 
 /* Every public call on a world starts with a clean message: a failure
@@ -56,6 +57,7 @@ void morsim_world_free(morsim_world *w) {
   w->net = NULL;
   morsim__services_free(w);
   morsim__world_truncate(w, 0);
+  morsim__world_truncate_passives(w, 0);
   free(w->objects);
   morsim__physics_free(w->physics);
   morsim__world_set_env_properties(w, NULL);

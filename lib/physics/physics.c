@@ -41,6 +41,9 @@ struct morsim__static {
   dGeomID geom;
   double friction;
   void *owner;
+  dTriMeshDataID mesh; /* a mesh's triangles, which ODE does not copy */
+  double *mesh_vertices;
+  dTriIndex *mesh_indices;
   morsim__static *prev, *next;
 };
 
@@ -111,7 +114,7 @@ void morsim__physics_free(morsim__physics *p) {
   morsim__static *s = p->statics;
   while (s) {
     morsim__static *next = s->next;
-    free(s);
+    morsim__static_remove(s);
     s = next;
   }
   dJointGroupDestroy(p->contacts);
@@ -135,7 +138,16 @@ morsim__body *morsim__physics_add_body(morsim__physics *p, const morsim__body_de
   if (!b) return NULL;
   b->owner = p;
   b->body = dBodyCreate(p->world);
-  b->geom = dCreateBox(p->space, d->size[0], d->size[1], d->size[2]);
+  switch (d->shape) {
+  case MORSIM__SHAPE_SPHERE:
+    b->geom = dCreateSphere(p->space, d->size[0]);
+    break;
+  case MORSIM__SHAPE_CYLINDER:
+    b->geom = dCreateCylinder(p->space, d->size[0], d->size[1]);
+    break;
+  default: /* a body is never a plane: callers check; a box otherwise */
+    b->geom = dCreateBox(p->space, d->size[0], d->size[1], d->size[2]);
+  }
   dGeomSetBody(b->geom, b->body);
   dGeomSetOffsetPosition(b->geom, d->box_offset[0], d->box_offset[1], d->box_offset[2]);
   dGeomSetData(b->geom, b);
@@ -161,15 +173,24 @@ morsim__body *morsim__physics_add_body(morsim__physics *p, const morsim__body_de
 void morsim__body_set_mass(morsim__body *b, double mass) {
   if (!(mass > 0) || !isfinite(mass)) return;
   dMass m;
-  /* The box's inertia about the body origin; the box offset only shifts
-   * where contacts happen, the centre of mass stays at the origin. */
-  dReal lx, ly, lz;
-  dVector3 len;
-  dGeomBoxGetLengths(b->geom, len);
-  lx = len[0];
-  ly = len[1];
-  lz = len[2];
-  dMassSetBoxTotal(&m, mass, lx, ly, lz);
+  /* The shape's inertia about the body origin; the shape offset only
+   * shifts where contacts happen, the centre of mass stays at the origin. */
+  switch (dGeomGetClass(b->geom)) {
+  case dSphereClass:
+    dMassSetSphereTotal(&m, mass, dGeomSphereGetRadius(b->geom));
+    break;
+  case dCylinderClass: {
+    dReal r, l;
+    dGeomCylinderGetParams(b->geom, &r, &l);
+    dMassSetCylinderTotal(&m, mass, 3, r, l); /* 3: the axis is local z */
+    break;
+  }
+  default: {
+    dVector3 len;
+    dGeomBoxGetLengths(b->geom, len);
+    dMassSetBoxTotal(&m, mass, len[0], len[1], len[2]);
+  }
+  }
   dBodySetMass(b->body, &m);
 }
 
@@ -438,6 +459,39 @@ static void set_plane_pose(dGeomID g, const morsim__xform *t) {
   dGeomPlaneSetParams(g, n[0], n[1], n[2], n[0] * t->p[0] + n[1] * t->p[1] + n[2] * t->p[2]);
 }
 
+static void free_mesh(morsim__static *s) {
+  if (s->mesh) dGeomTriMeshDataDestroy(s->mesh);
+  free(s->mesh_vertices);
+  free(s->mesh_indices);
+}
+
+/* A mesh geom on copies of the description's triangles; NULL when they
+ * are bad (an index out of range, a coordinate not finite or beyond the
+ * world) or out of memory. */
+static dGeomID create_mesh(morsim__physics *p, const morsim__static_desc *d, morsim__static *s) {
+  if (!d->vertices || !d->triangles || d->n_vertices < 3 || d->n_triangles < 1 ||
+      d->n_vertices > (1 << 24) || d->n_triangles > (1 << 24))
+    return NULL;
+  for (int i = 0; i < 3 * d->n_vertices; i++)
+    if (!isfinite(d->vertices[i]) || fabs(d->vertices[i]) > MORSIM__WORLD_LIMIT) return NULL;
+  for (int i = 0; i < 3 * d->n_triangles; i++)
+    if (d->triangles[i] >= (unsigned)d->n_vertices) return NULL;
+  s->mesh_vertices = malloc(3 * (size_t)d->n_vertices * sizeof *s->mesh_vertices);
+  s->mesh_indices = malloc(3 * (size_t)d->n_triangles * sizeof *s->mesh_indices);
+  s->mesh = dGeomTriMeshDataCreate();
+  if (!s->mesh_vertices || !s->mesh_indices || !s->mesh) {
+    free_mesh(s);
+    return NULL;
+  }
+  memcpy(s->mesh_vertices, d->vertices, 3 * (size_t)d->n_vertices * sizeof *s->mesh_vertices);
+  for (int i = 0; i < 3 * d->n_triangles; i++) s->mesh_indices[i] = d->triangles[i];
+  dGeomTriMeshDataBuildDouble(s->mesh, s->mesh_vertices, 3 * sizeof(double), d->n_vertices,
+                              s->mesh_indices, 3 * d->n_triangles, 3 * sizeof(dTriIndex));
+  dGeomID g = dCreateTriMesh(p->space, s->mesh, NULL, NULL, NULL);
+  if (!g) free_mesh(s);
+  return g;
+}
+
 morsim__static *morsim__physics_add_static(morsim__physics *p, const morsim__static_desc *d,
                                            const morsim__xform *pose) {
   if (!d || !pose || !morsim__physics_in_world(pose->p)) return NULL;
@@ -459,12 +513,19 @@ morsim__static *morsim__physics_add_static(morsim__physics *p, const morsim__sta
   case MORSIM__SHAPE_PLANE:
     g = dCreatePlane(p->space, 0, 0, 1, 0);
     break;
+  case MORSIM__SHAPE_MESH:
+    g = NULL; /* below, once the triangles are checked and copied */
+    break;
   default:
     return NULL;
   }
   morsim__static *s = calloc(1, sizeof *s);
   if (!s) {
-    dGeomDestroy(g);
+    if (g) dGeomDestroy(g);
+    return NULL;
+  }
+  if (d->shape == MORSIM__SHAPE_MESH && !(g = create_mesh(p, d, s))) {
+    free(s);
     return NULL;
   }
   s->scene = p;
@@ -491,6 +552,7 @@ void morsim__static_remove(morsim__static *s) {
   else p->statics = s->next;
   if (s->next) s->next->prev = s->prev;
   dGeomDestroy(s->geom);
+  free_mesh(s);
   p->static_changes++;
   p->moves++;
   free(s);

@@ -20,10 +20,22 @@ struct dxGeom;
 typedef struct morsim__physics morsim__physics;
 typedef struct morsim__body morsim__body;
 
+/* Shapes of bodies and static geometry. */
+typedef enum morsim__shape {
+  MORSIM__SHAPE_BOX,      /* size: extents along local x, y, z */
+  MORSIM__SHAPE_SPHERE,   /* size[0]: radius */
+  MORSIM__SHAPE_CYLINDER, /* size[0]: radius, size[1]: length along local z */
+  MORSIM__SHAPE_PLANE,    /* the local plane z = 0, two-sided for rays; size unused */
+  MORSIM__SHAPE_MESH      /* static only: triangles (static_desc), size unused */
+} morsim__shape;
+
 typedef struct morsim__body_desc {
   double mass;            /* kg, > 0 */
-  double size[3];         /* collision box extents, m */
-  double box_offset[3];   /* box centre relative to the body origin */
+  /* The collision shape: a box (the default, size = its extents), a
+   * sphere or a cylinder (sizes as for static geometry; no plane). */
+  morsim__shape shape;
+  double size[3];         /* m */
+  double box_offset[3];   /* the shape's centre relative to the body origin */
   double friction;        /* material friction; contact mu = product with the ground's */
   double lin_damping;     /* Bullet-style: v *= (1 - d)^dt each step */
   double ang_damping;
@@ -87,18 +99,19 @@ void *morsim__body_owner(const morsim__body *b);
 
 /* ---- static geometry: fixed shapes that bodies collide with and scene
  * queries (physics/query.h) hit. */
-typedef enum morsim__shape {
-  MORSIM__SHAPE_BOX,      /* size: extents along local x, y, z */
-  MORSIM__SHAPE_SPHERE,   /* size[0]: radius */
-  MORSIM__SHAPE_CYLINDER, /* size[0]: radius, size[1]: length along local z */
-  MORSIM__SHAPE_PLANE     /* the local plane z = 0, two-sided for rays; size unused */
-} morsim__shape;
 
 typedef struct morsim__static_desc {
   morsim__shape shape;
   double size[3];  /* m, finite and > 0 where used */
   double friction; /* material friction, >= 0; contact mu = product with the body's */
   void *owner;     /* reported by queries; never dereferenced by physics */
+  /* MORSIM__SHAPE_MESH: triangles (3 indices into `vertices` each) over
+   * vertices (x, y, z each) in the pose's frame; copied. A surface: rays
+   * hit either side. */
+  const double *vertices;
+  int n_vertices;
+  const unsigned *triangles;
+  int n_triangles;
 } morsim__static_desc;
 
 typedef struct morsim__static morsim__static;

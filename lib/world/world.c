@@ -1,7 +1,5 @@
 #include "world/world.h"
 
-#include "world/passive.h"
-
 #include <cjson/cJSON.h>
 #include <math.h>
 #include <stdlib.h>
@@ -9,6 +7,8 @@
 #include <stdio.h>
 #include <string.h>
 #include <time.h>
+
+#include "world/passive.h"
 
 
 static const char *level_names[] = {"ERROR", "WARNING", "INFO", "DEBUG"};
@@ -182,8 +182,8 @@ int morsim__world_build(morsim_world *w) {
     o->body = morsim__physics_add_body(w->physics, &desc, &o->local);
     if (!o->body) return morsim__world_fail(w, MORSIM_ENOMEM, "cannot create body for %s", o->name);
   }
-  int rc = morsim__passives_build(w);
-  if (rc < 0) return rc;
+  int built = morsim__passives_build(w);
+  if (built < 0) return built;
   morsim__ctx ctx = morsim__world_ctx(w);
   for (int i = 0; i < w->nobjects; i++) {
     morsim__object *o = w->objects[i];

@@ -68,6 +68,9 @@ struct morsim_world {
    * of two of slots, at most half of them used. */
   struct morsim__name_slot *names;
   size_t cap_names;
+  /* Passive objects and zones (world/passive.h), in scene order. */
+  struct morsim__passive **passives;
+  int npassives, cap_passives;
 
   /* state */
   int started;
