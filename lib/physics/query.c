@@ -24,6 +24,7 @@ typedef struct prim {
   double R[9];     /* row-major; columns are the local axes */
   double half[3];  /* box: half extents; sphere: [0] radius; cylinder: [0] radius, [1] half length */
   double plane[4]; /* n . x = d */
+  double tri[9];   /* a mesh's triangle: its vertices in world coordinates */
   void *owner;
   int is_body;
 } prim;
@@ -59,7 +60,23 @@ static void rot(const double R[9], const double v[3], double out[3]) {
   for (int i = 0; i < 3; i++) out[i] = R[i * 3] * v[0] + R[i * 3 + 1] * v[1] + R[i * 3 + 2] * v[2];
 }
 
-/* The geom's shape as it is now; 0 for a class queries do not know. */
+/* Triangle `i` of a mesh geom, as it is now. */
+static void prim_from_triangle(dGeomID g, int i, prim *out) {
+  memset(out, 0, sizeof *out);
+  out->owner = morsim__physics_geom_owner(g, &out->is_body);
+  out->shape = MORSIM__SHAPE_MESH;
+  dVector3 v[3];
+  dGeomTriMeshGetTriangle(g, i, &v[0], &v[1], &v[2]);
+  for (int k = 0; k < 3; k++)
+    for (int j = 0; j < 3; j++) out->tri[3 * k + j] = v[k][j];
+}
+
+static void sub3(const double a[3], const double b[3], double out[3]) {
+  for (int i = 0; i < 3; i++) out[i] = a[i] - b[i];
+}
+
+/* The geom's shape as it is now; 0 for a class queries do not know and
+ * for meshes (one prim per triangle: prim_from_triangle). */
 static int prim_from_geom(dGeomID g, prim *out) {
   memset(out, 0, sizeof *out);
   out->owner = morsim__physics_geom_owner(g, &out->is_body);
@@ -96,7 +113,12 @@ static int prim_from_geom(dGeomID g, prim *out) {
   return 1;
 }
 
-#ifdef MORSIM_HAVE_EMBREE /* ODE's rays use ODE's own colliders */
+static void cross3(const double a[3], const double b[3], double out[3]) {
+  out[0] = a[1] * b[2] - a[2] * b[1];
+  out[1] = a[2] * b[0] - a[0] * b[2];
+  out[2] = a[0] * b[1] - a[1] * b[0];
+}
+
 /* One slab of an interval test: the ray's parameters between -h and h
  * along one local axis. Returns 0 when it misses the slab. */
 static int slab(double o, double d, double h, double *t0, double *t1) {
@@ -117,6 +139,30 @@ static int slab(double o, double d, double h, double *t0, double *t1) {
  * normal facing the ray). Returns 1 with *t and the world normal. */
 static int ray_prim(const prim *s, const double o[3], const double d[3], double tmax, double *t,
                     double n[3]) {
+  if (s->shape == MORSIM__SHAPE_MESH) {
+    /* Moller-Trumbore, both sides. */
+    const double *v0 = s->tri, *v1 = s->tri + 3, *v2 = s->tri + 6;
+    double e1[3], e2[3], pv[3], tv[3], qv[3];
+    sub3(v1, v0, e1);
+    sub3(v2, v0, e2);
+    cross3(d, e2, pv);
+    double det = dot3(e1, pv);
+    if (det == 0) return 0;
+    sub3(o, v0, tv);
+    double bu = dot3(tv, pv) / det;
+    if (bu < 0 || bu > 1) return 0;
+    cross3(tv, e1, qv);
+    double bv = dot3(d, qv) / det;
+    if (bv < 0 || bu + bv > 1) return 0;
+    double th = dot3(e2, qv) / det;
+    if (!(th >= 0 && th <= tmax)) return 0;
+    double fn[3];
+    cross3(e1, e2, fn);
+    double l = sqrt(dot3(fn, fn)), sg = dot3(fn, d) > 0 ? -1.0 : 1.0;
+    *t = th;
+    for (int i = 0; i < 3; i++) n[i] = sg * fn[i] / l;
+    return 1;
+  }
   if (s->shape == MORSIM__SHAPE_PLANE) {
     double dn = dot3(s->plane, d);
     if (dn == 0) return 0;
@@ -216,10 +262,49 @@ static int ray_prim(const prim *s, const double o[3], const double d[3], double 
   return 1;
 }
 
-#endif /* MORSIM_HAVE_EMBREE */
+/* The distance from `p` to a triangle (Ericson, Real-Time Collision
+ * Detection 5.1.5: the closest point by Voronoi regions). */
+static double point_triangle(const double *tri, const double p[3]) {
+  const double *a = tri, *b = tri + 3, *c = tri + 6;
+  double ab[3], ac[3], ap[3], bp[3], cp[3], q[3];
+  sub3(b, a, ab);
+  sub3(c, a, ac);
+  sub3(p, a, ap);
+  double d1 = dot3(ab, ap), d2 = dot3(ac, ap);
+  if (d1 <= 0 && d2 <= 0) {
+    memcpy(q, a, sizeof q);
+  } else {
+    sub3(p, b, bp);
+    double d3 = dot3(ab, bp), d4 = dot3(ac, bp);
+    sub3(p, c, cp);
+    double d5 = dot3(ab, cp), d6 = dot3(ac, cp);
+    double vc = d1 * d4 - d3 * d2, vb = d5 * d2 - d1 * d6, va = d3 * d6 - d5 * d4;
+    if (d3 >= 0 && d4 <= d3) {
+      memcpy(q, b, sizeof q);
+    } else if (d6 >= 0 && d5 <= d6) {
+      memcpy(q, c, sizeof q);
+    } else if (vc <= 0 && d1 >= 0 && d3 <= 0) {
+      double v = d1 / (d1 - d3);
+      for (int i = 0; i < 3; i++) q[i] = a[i] + v * ab[i];
+    } else if (vb <= 0 && d2 >= 0 && d6 <= 0) {
+      double w = d2 / (d2 - d6);
+      for (int i = 0; i < 3; i++) q[i] = a[i] + w * ac[i];
+    } else if (va <= 0 && (d4 - d3) >= 0 && (d5 - d6) >= 0) {
+      double w = (d4 - d3) / ((d4 - d3) + (d5 - d6));
+      for (int i = 0; i < 3; i++) q[i] = b[i] + w * (c[i] - b[i]);
+    } else {
+      double den = 1.0 / (va + vb + vc), v = vb * den, w = vc * den;
+      for (int i = 0; i < 3; i++) q[i] = a[i] + ab[i] * v + ac[i] * w;
+    }
+  }
+  double dq[3];
+  sub3(p, q, dq);
+  return sqrt(dot3(dq, dq));
+}
 
 /* The distance from `p` to the prim (0 inside a solid). */
 static double point_prim(const prim *s, const double p[3]) {
+  if (s->shape == MORSIM__SHAPE_MESH) return point_triangle(s->tri, p);
   if (s->shape == MORSIM__SHAPE_PLANE) return fabs(dot3(s->plane, p) - s->plane[3]);
   double rel[3] = {p[0] - s->c[0], p[1] - s->c[1], p[2] - s->c[2]}, l[3];
   rot_inv(s->R, rel, l);
@@ -239,6 +324,16 @@ static double point_prim(const prim *s, const double p[3]) {
   if (er < 0) er = 0;
   if (ez < 0) ez = 0;
   return sqrt(er * er + ez * ez);
+}
+
+/* Two shapes hit at the same distance (a robot's box standing on the
+ * ground): a body is in front of static geometry, anything in front of a
+ * plane, so that the answer does not depend on the order shapes are
+ * visited in. */
+static int rank(int is_body, int is_plane) { return is_body ? 2 : is_plane ? 0 : 1; }
+
+static int nearer(double t, int r, int found, double best, int best_rank) {
+  return !found || t < best || (t == best && r > best_rank);
 }
 
 static int ignored(const morsim__query_filter *f, const void *owner) {
@@ -282,7 +377,7 @@ typedef struct ode_cast {
   double best;
   prim hit;
   double n[3];
-  int found;
+  int found, rank;
   const morsim__query_filter *filter;
 } ode_cast;
 
@@ -296,10 +391,32 @@ static void ode_ray_cb(void *data, dGeomID ray, dGeomID g) {
   int is_body;
   void *owner = morsim__physics_geom_owner(g, &is_body);
   if (ignored(c->filter, owner)) return;
+  if (dGeomGetClass(g) == dTriMeshClass) {
+    /* ODE's mesh collider sees front faces only, in single precision:
+     * meshes are tested here, exactly and from both sides, as Embree's
+     * back-end does. */
+    int nt = dGeomTriMeshGetTriangleCount(g);
+    for (int k = 0; k < nt; k++) {
+      prim tri;
+      double t, n[3];
+      prim_from_triangle(g, k, &tri);
+      if (!ray_prim(&tri, c->o, c->u, c->best, &t, n) || !nearer(t, 1, c->found, c->best, c->rank))
+        continue;
+      c->found = 1;
+      c->rank = 1;
+      c->best = t;
+      c->hit.owner = owner;
+      c->hit.is_body = is_body;
+      memcpy(c->n, n, sizeof n);
+    }
+    return;
+  }
   dContactGeom cg;
   if (dCollide(ray, g, 1, &cg, sizeof cg) < 1) return;
-  if (c->found && cg.depth >= c->best) return;
+  int r = rank(is_body, dGeomGetClass(g) == dPlaneClass);
+  if (!nearer(cg.depth, r, c->found, c->best, c->rank)) return;
   c->found = 1;
+  c->rank = r;
   c->best = cg.depth;
   c->hit.owner = owner;
   c->hit.is_body = is_body;
@@ -355,6 +472,16 @@ static float up(double v) { return nextafterf((float)v, INFINITY); }
 static float down(double v) { return nextafterf((float)v, -INFINITY); }
 
 static void prim_bounds(const prim *s, double lo[3], double hi[3]) {
+  if (s->shape == MORSIM__SHAPE_MESH) {
+    for (int i = 0; i < 3; i++) {
+      lo[i] = fmin(s->tri[i], fmin(s->tri[3 + i], s->tri[6 + i]));
+      hi[i] = fmax(s->tri[i], fmax(s->tri[3 + i], s->tri[6 + i]));
+      double pad = 1e-5 * (1.0 + fabs(lo[i]) + (hi[i] - lo[i]));
+      lo[i] -= pad;
+      hi[i] += pad;
+    }
+    return;
+  }
   for (int i = 0; i < 3; i++) {
     double e;
     if (s->shape == MORSIM__SHAPE_BOX)
@@ -402,7 +529,10 @@ static int emb_test(emb_ctx *c, const prim *s, unsigned id) {
   double tmax = c->occlusion ? c->max_range - LOS_EPS : c->best_t[id];
   if (!ray_prim(s, o, u, tmax, &t, n)) return 0;
   if (c->occlusion) return t < tmax;
-  if (t >= c->best_t[id] && c->best_prim[id]) return 0;
+  const prim *b = c->best_prim[id];
+  if (b && !nearer(t, rank(s->is_body, s->shape == MORSIM__SHAPE_PLANE), 1, c->best_t[id],
+                   rank(b->is_body, b->shape == MORSIM__SHAPE_PLANE)))
+    return 0;
   c->best_t[id] = t;
   c->best_prim[id] = s;
   memcpy(c->best_n[id], n, sizeof n);
@@ -508,6 +638,17 @@ static int emb_sync(morsim__query *q) {
     int body = dGeomGetBody(g) != NULL;
     if (!body && !static_changed) continue;
     prim s;
+    if (dGeomGetClass(g) == dTriMeshClass) { /* static only */
+      int nt = dGeomTriMeshGetTriangleCount(g);
+      for (int k = 0; k < nt; k++) {
+        prim_from_triangle(g, k, &s);
+        if (push(&q->statics, &q->n_statics, &q->cap_statics, &s)) {
+          q->synced = 0;
+          return MORSIM_ENOMEM;
+        }
+      }
+      continue;
+    }
     if (!prim_from_geom(g, &s)) continue;
     int rc;
     if (s.shape == MORSIM__SHAPE_PLANE) /* unbounded: tested beside the BVH */
@@ -804,8 +945,21 @@ static void radius_cb(void *data, dGeomID sphere, dGeomID g) {
   radius_ctx *c = data;
   if (g == sphere) return;
   prim s;
-  if (!prim_from_geom(g, &s) || !s.owner || ignored(c->filter, s.owner)) return;
-  double d = point_prim(&s, c->p);
+  double d;
+  if (dGeomGetClass(g) == dTriMeshClass) {
+    int nt = dGeomTriMeshGetTriangleCount(g);
+    d = INFINITY;
+    for (int k = 0; k < nt; k++) {
+      prim_from_triangle(g, k, &s);
+      if (k == 0 && (!s.owner || ignored(c->filter, s.owner))) return;
+      double dk = point_prim(&s, c->p);
+      if (dk < d) d = dk;
+    }
+    if (nt == 0) return;
+  } else {
+    if (!prim_from_geom(g, &s) || !s.owner || ignored(c->filter, s.owner)) return;
+    d = point_prim(&s, c->p);
+  }
   if (d > c->r) return;
   for (int i = 0; i < c->n; i++)
     if (c->found[i].owner == s.owner) {

@@ -191,6 +191,79 @@ START_TEST(test_planes) {
   h = cast(&s, 9, 0, 1, -1, 0, 0, 100, NULL, 1);
   ASSERT_NEAR(h.distance, 2.0, EXACT);
   ASSERT_VEC(h.normal, 1, 0, 0, EXACT);
+  /* a box standing on the ground, seen from below: the box, not the
+   * ground at the same distance */
+  add_shape(&s, MORSIM__SHAPE_BOX, 2, 2, 2, pose_at(-5, 0, 1, 0, 0, 0), &owner_a);
+  h = cast(&s, -5, 0, -1, 0, 0, 1, 100, NULL, 1);
+  ASSERT_NEAR(h.distance, 1.0, EXACT);
+  ck_assert_ptr_eq(h.owner, &owner_a);
+  scene_free(&s);
+}
+END_TEST
+
+/* A wall of two triangles, 2 m wide and 2 m tall, in its pose's yz plane. */
+static const double wall_vertices[] = {0, -1, 0, 0, 1, 0, 0, 1, 2, 0, -1, 2};
+static const unsigned wall_triangles[] = {0, 1, 2, 0, 2, 3};
+
+static morsim__static *add_mesh(scene *s, const double *v, int nv, const unsigned *t, int nt,
+                                morsim__xform pose, void *owner) {
+  morsim__static_desc d = {.shape = MORSIM__SHAPE_MESH, .friction = 0.5, .owner = owner,
+                           .vertices = v, .n_vertices = nv, .triangles = t, .n_triangles = nt};
+  morsim__static *st = morsim__physics_add_static(s->p, &d, &pose);
+  ck_assert_ptr_nonnull(st);
+  return st;
+}
+
+START_TEST(test_mesh) {
+  scene s = scene_new(_i);
+  add_mesh(&s, wall_vertices, 4, wall_triangles, 2, pose_at(5, 0, 0, 0, 0, 0), &owner_a);
+  morsim__ray_hit h = cast(&s, 0, 0, 1, 1, 0, 0, 100, NULL, 1);
+  ASSERT_NEAR(h.distance, 5.0, EXACT);
+  ASSERT_VEC(h.normal, -1, 0, 0, EXACT);
+  ck_assert_ptr_eq(h.owner, &owner_a);
+  /* a surface: from behind too, on the other triangle */
+  h = cast(&s, 10, 0.5, 0.2, -1, 0, 0, 100, NULL, 1);
+  ASSERT_NEAR(h.distance, 5.0, EXACT);
+  ASSERT_VEC(h.normal, 1, 0, 0, EXACT);
+  /* beside it, and over it */
+  cast(&s, 0, 1.5, 1, 1, 0, 0, 100, NULL, 0);
+  cast(&s, 0, 0, 2.5, 1, 0, 0, 100, NULL, 0);
+  /* slanted: 45 degrees down onto the wall's face */
+  h = cast(&s, 4, 0, 2, 1, 0, -1, 100, NULL, 1);
+  ASSERT_NEAR(h.distance, sqrt(2.0), EXACT);
+  ASSERT_VEC(h.point, 5, 0, 1, EXACT);
+  /* turned 90 degrees about z at (0, 5): the wall is now y = 5 */
+  add_mesh(&s, wall_vertices, 4, wall_triangles, 2, pose_at(0, 5, 0, 0, 0, M_PI / 2), &owner_b);
+  h = cast(&s, 0, 0, 1, 0, 1, 0, 100, NULL, 1);
+  ASSERT_NEAR(h.distance, 5.0, EXACT);
+  ASSERT_VEC(h.normal, 0, -1, 0, EXACT);
+  ck_assert_ptr_eq(h.owner, &owner_b);
+  /* radius: to the face, and to an edge */
+  double p1[3] = {3, 0, 1}, p2[3] = {3, -3, 1};
+  void *ign[] = {&owner_ground, &owner_b};
+  morsim__query_filter f = {ign, 2};
+  morsim__near near[4];
+  ck_assert_int_eq(morsim__query_radius(s.q, p1, 2.5, &f, near, 4), 1);
+  ck_assert_ptr_eq(near[0].owner, &owner_a);
+  ASSERT_NEAR(near[0].distance, 2.0, EXACT);
+  ck_assert_int_eq(morsim__query_radius(s.q, p2, 3.0, &f, near, 4), 1);
+  ASSERT_NEAR(near[0].distance, sqrt(8.0), EXACT);
+  ck_assert_int_eq(morsim__query_radius(s.q, p2, 2.8, &f, near, 4), 0);
+  /* line of sight through the wall */
+  double a[3] = {0, 0, 1}, b[3] = {8, 0, 1};
+  ck_assert_int_eq(morsim__query_line_of_sight(s.q, a, b, NULL), 0);
+  /* bad meshes */
+  unsigned bad_index[] = {0, 1, 4};
+  morsim__static_desc d = {.shape = MORSIM__SHAPE_MESH, .vertices = wall_vertices, .n_vertices = 4,
+                           .triangles = bad_index, .n_triangles = 1};
+  morsim__xform p0 = pose_at(0, 0, 0, 0, 0, 0);
+  ck_assert_ptr_null(morsim__physics_add_static(s.p, &d, &p0));
+  d.triangles = wall_triangles;
+  d.n_vertices = 2;
+  ck_assert_ptr_null(morsim__physics_add_static(s.p, &d, &p0));
+  d.n_vertices = 4;
+  d.vertices = NULL;
+  ck_assert_ptr_null(morsim__physics_add_static(s.p, &d, &p0));
   scene_free(&s);
 }
 END_TEST
@@ -254,6 +327,11 @@ START_TEST(test_robot_bodies) {
   ASSERT_NEAR(h.distance, 0.5, EXACT);
   ck_assert_ptr_eq(h.owner, &owner_robot);
   ck_assert_int_eq(h.is_body, 1);
+  /* from under the ground: its bottom face, not the ground at the same
+   * distance */
+  h = cast(&s, 0.1, 0.1, -1, 0, 0, 1, 100, NULL, 1);
+  ASSERT_NEAR(h.distance, 1.0, EXACT);
+  ck_assert_ptr_eq(h.owner, &owner_robot);
   /* looking through itself it sees the other robot */
   void *ign[] = {&owner_robot};
   morsim__query_filter self = {ign, 1};
@@ -458,6 +536,17 @@ START_TEST(test_static_is_solid) {
   ck_assert_msg(fabs(now.p[2] - 1.5) < 0.01, "resting at z = %g, the box top is 1", now.p[2]);
   morsim__body_get_xform(r, &now);
   ck_assert_msg(now.p[0] < 4.5 + 0.01 && now.p[0] > 4.3, "driven into the wall: x = %g", now.p[0]);
+  /* and a mesh: a floor of two triangles 1 m above the ground */
+  static const double floor_v[] = {-2, -2, 0, 2, -2, 0, 2, 2, 0, -2, 2, 0};
+  static const unsigned floor_t[] = {0, 1, 2, 0, 2, 3};
+  morsim__static_desc mesh = {.shape = MORSIM__SHAPE_MESH, .friction = 0.5, .vertices = floor_v,
+                              .n_vertices = 4, .triangles = floor_t, .n_triangles = 2};
+  morsim__xform floor_at = pose_at(0, -10, 1, 0, 0, 0), above = pose_at(0, -10, 3, 0, 0, 0);
+  ck_assert_ptr_nonnull(morsim__physics_add_static(p, &mesh, &floor_at));
+  morsim__body *m = morsim__physics_add_body(p, &d, &above);
+  for (int i = 0; i < 180; i++) ck_assert_int_eq(morsim__physics_step(p, 1.0 / 60), 0);
+  morsim__body_get_xform(m, &now);
+  ck_assert_msg(fabs(now.p[2] - 1.5) < 0.02, "resting on the mesh at z = %g", now.p[2]);
   morsim__physics_free(p);
 }
 END_TEST
@@ -526,6 +615,17 @@ START_TEST(test_backends_agree) {
                                urand(&seed) * 6, urand(&seed) * 6, urand(&seed) * 6);
     ck_assert_ptr_nonnull(morsim__physics_add_static(p, &d, &at));
   }
+  /* and 20 small meshes of 6 random triangles each */
+  for (int i = 0; i < 20; i++) {
+    double v[18 * 3];
+    unsigned t[18];
+    for (int k = 0; k < 18 * 3; k++) v[k] = 3 * urand(&seed) - 1.5;
+    for (int k = 0; k < 18; k++) t[k] = (unsigned)k;
+    morsim__static_desc d = {.shape = MORSIM__SHAPE_MESH, .vertices = v, .n_vertices = 18,
+                             .triangles = t, .n_triangles = 6, .owner = &owners[110 + i]};
+    morsim__xform at = pose_at(40 * urand(&seed) - 20, 40 * urand(&seed) - 20, 1.5, 0, 0, urand(&seed) * 6);
+    ck_assert_ptr_nonnull(morsim__physics_add_static(p, &d, &at));
+  }
   for (int i = 0; i < 10; i++) {
     morsim__body_desc d = {.mass = 10, .size = {1, 0.6, 0.5}, .friction = 0.5};
     morsim__xform at = pose_at(40 * urand(&seed) - 20, 40 * urand(&seed) - 20, 0.25, 0, 0, urand(&seed) * 6);
@@ -549,14 +649,15 @@ START_TEST(test_backends_agree) {
   int hits_emb = morsim__query_rays(emb, N, org, 0, dir, 50, NULL, b);
   ck_assert_int_eq(hits_ode, hits_emb);
   ck_assert_int_gt(hits_ode, N / 2);
-  int bodies = 0;
+  int bodies = 0, meshes = 0;
   for (int i = 0; i < N; i++) {
     ck_assert_int_eq(a[i].hit, b[i].hit);
     ck_assert_msg(fabs(a[i].distance - b[i].distance) < EXACT, "ray %d: ode %.15g embree %.15g", i,
                   a[i].distance, b[i].distance);
-    ck_assert_msg(a[i].owner == b[i].owner, "ray %d: different owners at %.15g", i, a[i].distance);
+    ck_assert_msg(a[i].owner == b[i].owner, "ray %d: different owners at %.15g (%.17g): %d %d", i, a[i].distance, b[i].distance, (int)((char *)a[i].owner - owners), (int)((char *)b[i].owner - owners));
     ASSERT_VEC(a[i].normal, b[i].normal[0], b[i].normal[1], b[i].normal[2], 1e-6);
     bodies += a[i].is_body;
+    meshes += a[i].owner >= (void *)&owners[110];
   }
   /* single rays, through rtcIntersect1 */
   for (int i = 0; i < 200; i++) {
@@ -569,6 +670,7 @@ START_TEST(test_backends_agree) {
                      morsim__query_line_of_sight(ode, org + 3 * i, a[i].point, NULL));
   }
   ck_assert_int_gt(bodies, 0);
+  ck_assert_int_gt(meshes, 0);
   morsim__query_free(ode);
   morsim__query_free(emb);
   morsim__physics_free(p);
@@ -586,6 +688,7 @@ static Suite *query_suite(void) {
   tcase_add_loop_test(tc, test_sphere, 0, n_backends);
   tcase_add_loop_test(tc, test_cylinder, 0, n_backends);
   tcase_add_loop_test(tc, test_planes, 0, n_backends);
+  tcase_add_loop_test(tc, test_mesh, 0, n_backends);
   tcase_add_loop_test(tc, test_miss_and_range, 0, n_backends);
   tcase_add_loop_test(tc, test_nearest_of_several, 0, n_backends);
   tcase_add_loop_test(tc, test_robot_bodies, 0, n_backends);
