@@ -1,21 +1,28 @@
 /*
  * Scene queries against everything the physics scene holds: its static
- * geometry (physics.h: boxes, spheres, cylinders, planes, the ground) and
- * its bodies' boxes, as they are after the last step. Ray casts, scans,
- * radius queries and line of sight; components reach them through their
- * context. All calls stay on the world's thread.
+ * geometry (physics.h: boxes, spheres, cylinders, planes, triangle meshes,
+ * the ground) and its bodies' shapes, as they are after the last step.
+ * Ray casts, scans, radius queries and line of sight; components reach
+ * them through their context. All calls stay on the world's thread.
  *
- * Two back-ends behind this interface: ODE (a ray geom collided with the
- * scene's space) and Embree 3 (a BVH over the same shapes, rebuilt for the
- * bodies when they have moved, packets of 16 rays for scans). Both
- * intersect the exact shapes in double precision and give the same
- * answers; Embree is the default where it was built in (bench_raycast:
- * about 20 times faster on a scan; bench/RESULTS.md).
+ * Two back-ends behind this interface, with the same answers (to 1e-9 m):
+ * ODE (a ray geom collided with the scene's space; ODE's own ray colliders,
+ * double precision) and Embree 3 (a BVH over the same shapes, packets of
+ * 16 rays for scans, every candidate shape intersected exactly in double
+ * precision here). Embree is the default where it is built in: 5-9 times
+ * faster on scans (bench_raycast; bench/RESULTS.md). Its copy of the scene
+ * is brought up to date by the first query after something moved, which
+ * costs about 1 us per moving body (75-150 us for 100 robots) and nothing
+ * while every body sleeps. ODE's stays as the back-end of builds without
+ * Embree (MORSIM_EMBREE=OFF) and as the tests' reference.
  *
  * Ray conventions (those of ODE's rays): directions need not be unit
  * length; a distance is metres along the ray. A ray that starts inside a
- * solid hits where it leaves it. A plane is a two-sided surface. The
- * normal given with a hit faces the ray (normal . direction <= 0).
+ * solid hits where it leaves it. Planes and meshes are surfaces, hit from
+ * either side. The normal given with a hit faces the ray
+ * (normal . direction <= 0). When shapes are hit at the same distance, a
+ * body wins over static geometry and anything over a plane (a robot on the
+ * ground seen from below is the robot).
  */
 #ifndef MORSIM_PHYSICS_QUERY_H
 #define MORSIM_PHYSICS_QUERY_H
