@@ -15,6 +15,7 @@ Nothing here is compiled: the bindings are plain Python over libmorsim.so.
 """
 
 import ctypes
+import json
 import os
 import threading
 
@@ -183,6 +184,14 @@ class Library:
     def version(self):
         v = self.morsim_version()
         return ((v >> 16) & 0xFF, (v >> 8) & 0xFF, v & 0xFF)
+
+    def types_catalogue(self):
+        """The library's description of its types (``morsim_types_json``,
+        documented in morsim.h), parsed: ``{"version": ..., "types": [...]}``."""
+        text = self.morsim_types_json()
+        if text is None:
+            raise MemoryError("morsim_types_json: the library is out of memory")
+        return json.loads(text.decode("utf-8"))
 
     def registered_types(self):
         """[(name, kind)] with kind in {"robot", "sensor", "actuator"}."""

@@ -1,20 +1,30 @@
-"""MORSE's component catalogue (reference §5.1) and the library's registry.
+"""MORSE's component catalogue (reference §5.1) and the library's own.
 
-The builder creates one class per entry below, so that every MORSE builder
-script finds the names it imports. Whether a class can actually be used is
-decided by the library's registry (``morsim_type_count/name/kind``): a class
-whose type is not registered raises :class:`morsim.errors.NotSupportedError`
-when it is constructed.
+What a type *is* comes from the library: ``morsim_types_json()`` describes
+every type libmorsim implements (kind, fields, properties with defaults and
+ranges, services, robot body), and the builder derives from it the classes'
+kinds, robot bases, docstrings and property checks. Only MORSE facts the
+library cannot know are written here: the names of MORSE's classes (so that
+every builder script finds the names it imports, implemented or not), the
+kind and base of the ones morsim does not implement yet, which cameras
+permute ``rotate()``, which classes cannot be exported, and builder aliases.
+
+A class whose type is not registered raises
+:class:`morsim.errors.NotSupportedError` when it is constructed.
 """
 
+import json
+import math
 import threading
 
 from . import _lib
-from .errors import NotSupportedError
+from .errors import LibraryNotFoundError, NotSupportedError
 
 ROBOT, SENSOR, ACTUATOR = "robot", "sensor", "actuator"
 
-# name -> base ("robot" | "ground" | "wheeled")
+# MORSE's robot classes -> base ("robot" | "ground" | "wheeled"). For the
+# ones the library implements the base comes from the library (its
+# ground_robot flag), except that "wheeled" (physical wheels) refines it.
 ROBOTS = {
     "ATRV": "ground",
     "B21": "ground",
@@ -65,7 +75,7 @@ ALIASES = {"Velodyne": "VelodyneZB"}
 
 _lock = threading.Lock()
 _override = None
-_cached = None
+_described = None  # {type_name: description}, once read from the library
 
 
 def use_type_registry(mapping):
@@ -77,18 +87,46 @@ def use_type_registry(mapping):
         _override = dict(mapping) if mapping is not None else None
 
 
+def described_types():
+    """``{type_name: description}`` of the types the library implements, each
+    description one entry of ``morsim_types_json()`` (see morsim.h). Read
+    once; raises LibraryNotFoundError when libmorsim cannot be loaded."""
+    global _described
+    with _lock:
+        if _described is None:
+            cat = _lib.load().types_catalogue()
+            _described = {t["name"]: t for t in cat["types"]}
+        return dict(_described)
+
+
+def library_descriptions():
+    """:func:`described_types`, or ``{}`` when the library cannot be loaded
+    (the builder then knows MORSE's names only)."""
+    try:
+        return described_types()
+    except LibraryNotFoundError:
+        return {}
+
+
+def description(type_name):
+    """The library's description of ``type_name``, or None."""
+    return library_descriptions().get(type_name)
+
+
 def registered_types():
     """``{type_name: kind}`` of the types the library implements."""
-    global _cached
     with _lock:
         if _override is not None:
             return dict(_override)
-        if _cached is None:
-            _cached = dict(_lib.load().registered_types())
-        return dict(_cached)
+    return {name: d["kind"] for name, d in described_types().items()}
 
 
 def kind_of(class_name):
+    """The kind of a builder class: the library's for the types it
+    implements, MORSE's catalogue's for the others; None if unknown."""
+    d = description(ALIASES.get(class_name, class_name))
+    if d is not None:
+        return d["kind"]
     if class_name in ROBOTS:
         return ROBOT
     if class_name in SENSORS:
@@ -96,6 +134,26 @@ def kind_of(class_name):
     if class_name in ACTUATORS:
         return ACTUATOR
     return None
+
+
+def robot_base(class_name):
+    """"robot", "ground" or "wheeled": the builder base class of a robot."""
+    hand = ROBOTS.get(class_name, "robot")
+    d = description(ALIASES.get(class_name, class_name))
+    if d is None or "robot" not in d:
+        return hand
+    if not d["robot"].get("ground_robot"):
+        return "robot"
+    return "wheeled" if hand == "wheeled" else "ground"
+
+
+def class_names():
+    """Every builder class name: MORSE's catalogue, then the library's
+    types MORSE's catalogue does not name (a new type needs no Python)."""
+    names = list(ROBOTS) + SENSORS + ACTUATORS
+    known = set(names) | {ALIASES.get(n, n) for n in names}
+    names += sorted(n for n in library_descriptions() if n not in known)
+    return names
 
 
 def require_supported(class_name, type_name, kind):
@@ -112,3 +170,191 @@ def require_supported(class_name, type_name, kind):
             % (class_name, kind, type_name, kind, ", ".join(same_kind) or "none"))
     raise NotSupportedError(
         "%s: libmorsim registers %r as a %s, not a %s" % (class_name, type_name, got, kind))
+
+
+# ------------------------------------------------------------ properties
+
+def check_property(class_name, desc, name, value):
+    """Check a builder property against the type's description, as the
+    library will when the scene loads: the value's type, a numeric range, a
+    string's length. Names the type does not describe are left to the
+    library. Raises TypeError or ValueError naming the class and property."""
+    prop = next((p for p in desc.get("properties", ()) if p["name"] == name), None)
+    if prop is None:
+        return
+    t = prop["type"]
+    where = "%s property %s" % (class_name, name)
+    if t == "float":
+        ok = isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value)
+    elif t == "int":
+        ok = ((isinstance(value, int) and not isinstance(value, bool)) or (
+            isinstance(value, float) and value.is_integer())) and abs(value) <= 2 ** 53
+    elif t == "bool":
+        ok = isinstance(value, (bool, int, float)) and math.isfinite(value)
+    elif t == "string":
+        ok = isinstance(value, str)
+    elif t == "list":
+        ok = isinstance(value, (list, tuple))
+    elif t == "dict":
+        ok = isinstance(value, dict)
+    else:
+        return  # a type these bindings do not know yet: the library decides
+    if not ok:
+        raise TypeError("%s must be a %s, not %r" % (where, t, value))
+    rng = prop.get("range")
+    if rng is not None and not rng[0] <= value <= rng[1]:
+        raise ValueError("%s must be from %s to %s, not %r" % (where, _num(rng[0]),
+                                                               _num(rng[1]), value))
+    limit = prop.get("max_length")
+    if limit is not None and len(value.encode("utf-8")) > limit:
+        raise ValueError("%s is at most %d bytes long, not %d" % (where, limit,
+                                                                  len(value.encode("utf-8"))))
+
+
+def _num(x):
+    return "%d" % x if float(x).is_integer() else repr(x)
+
+
+# ---------------------------------------------------------- documentation
+
+def docstring(class_name, kind, desc):
+    """A builder class's docstring, from the library's description (or
+    MORSE's name alone when the library does not implement it)."""
+    head = "MORSE's %s %s." % (class_name, kind)
+    if desc is None:
+        return head + "\n\nNot implemented by morsim yet: constructing it raises NotSupportedError."
+    lines = [head, ""]
+    if "robot" in desc:
+        r = desc["robot"]
+        lines.append("Body: %s kg, friction %s, %s m, origin %s m above the ground at rest%s."
+                     % (_num(r["mass"]), _num(r["friction"]),
+                        " x ".join(_num(v) for v in r["size"]), _num(r["rest_height"]),
+                        ", ground robot" if r.get("ground_robot") else ""))
+    if "frequency" in desc:
+        lines.append("Default frequency: %s Hz." % _num(desc["frequency"]))
+    if desc.get("levels"):
+        lines.append("Levels: %s (default %s)." % (", ".join(desc["levels"]), desc["default_level"]))
+    for title, key in (("Data fields", "fields"), ("Properties", "properties")):
+        entries = desc.get(key) or []
+        if entries:
+            lines += ["", title + ":"]
+            lines += ["    %s (%s, default %r): %s" % (e["name"], e["type"], e["default"], e["doc"])
+                      for e in entries]
+    if desc.get("services"):
+        lines += ["", "Services:"]
+        lines += ["    " + service_signature(s) for s in desc["services"]]
+    return "\n".join(lines)
+
+
+def service_signature(s):
+    """``goto(x: float, ..., speed: float = 1.0) [async, interruptible]``."""
+    params = []
+    for p in s["params"]:
+        text = "%s: %s" % (p["name"], p["type"])
+        if not p["required"]:
+            text += " = %r" % (p["default"],)
+        params.append(text)
+    sig = "%s(%s)" % (s["name"], ", ".join(params))
+    if s["async"]:
+        sig += " [async, %s]" % s["policy"]
+    return sig
+
+
+def _cell(value):
+    text = value if isinstance(value, str) else json.dumps(value)
+    return text.replace("|", "\\|").replace("\n", " ")
+
+
+def _table(header, rows):
+    out = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
+    out += ["| " + " | ".join(_cell(c) for c in row) + " |" for row in rows]
+    return out
+
+
+def markdown(catalogue_doc):
+    """doc/components.md: the library's catalogue (``morsim_types_json()``,
+    parsed) as Markdown, then MORSE's classes morsim does not implement."""
+    types = catalogue_doc["types"]
+    out = ["# Components", "",
+           "<!-- Generated by `morsim components --markdown` from libmorsim %s "
+           "(morsim_types_json); do not edit. tests/python/test_components_doc.py "
+           "fails when this file is not current. -->" % catalogue_doc["version"], "",
+           "What libmorsim implements, from the tables it runs on. Every sensor and actuator "
+           "also has the services `get_local_data`, `get_properties`, `set_property` and "
+           "`get_configurations`; sensors' records start with `timestamp`.", ""]
+    for kind, title in ((ROBOT, "Robots"), (SENSOR, "Sensors"), (ACTUATOR, "Actuators")):
+        of_kind = [t for t in types if t["kind"] == kind]
+        if not of_kind:
+            continue
+        out += ["## " + title, ""]
+        for t in of_kind:
+            out += _markdown_type(t)
+    implemented = {t["name"] for t in types}
+    out += ["## MORSE classes not implemented yet", "",
+            "The builder has a class for each; constructing one raises `NotSupportedError`.", ""]
+    for kind, names in ((ROBOT, list(ROBOTS)), (SENSOR, SENSORS), (ACTUATOR, ACTUATORS)):
+        missing = [n for n in names if ALIASES.get(n, n) not in implemented]
+        if missing:
+            out.append("* %ss: %s" % (kind.capitalize(), ", ".join(missing)))
+    out.append("")
+    return "\n".join(out)
+
+
+def _markdown_type(t):
+    out = ["### %s" % t["name"], ""]
+    facts = []
+    if "frequency" in t:
+        facts.append("default frequency %s Hz" % _num(t["frequency"]))
+    if t.get("levels"):
+        facts.append("levels %s (default `%s`)" % (", ".join("`%s`" % l for l in t["levels"]),
+                                                    t["default_level"]))
+    if "robot" in t:
+        r = t["robot"]
+        facts.append("mass %s kg, friction %s, box %s m, origin %s m above the ground at rest"
+                     % (_num(r["mass"]), _num(r["friction"]),
+                        " x ".join(_num(v) for v in r["size"]), _num(r["rest_height"])))
+        if r.get("ground_robot"):
+            facts.append("ground robot")
+        if r.get("no_gravity"):
+            facts.append("no gravity")
+    if facts:
+        out += [t["kind"].capitalize() + ": " + "; ".join(facts) + ".", ""]
+    if t["fields"]:
+        out += ["Data fields:", ""]
+        out += _table(["name", "type", "default", "level", "description"],
+                      [[f["name"], f["type"], json.dumps(f["default"]), f["level"] or "all",
+                        f["doc"]]
+                       for f in t["fields"]])
+        out.append("")
+    if t["properties"]:
+        out += ["Properties:", ""]
+        out += _table(["name", "type", "default", "accepts", "MORSE attribute", "description"],
+                      [[p["name"], p["type"], json.dumps(p["default"]), _accepts(p), p["attribute"],
+                        p["doc"]]
+                       for p in t["properties"]])
+        out.append("")
+    if t["services"]:
+        out += ["Services:", ""]
+        out += ["* `%s`" % service_signature(s) for s in t["services"]]
+        out.append("")
+    return out
+
+
+def _accepts(p):
+    if "range" in p:
+        return "%s to %s" % (_num(p["range"][0]), _num(p["range"][1]))
+    if "max_length" in p:
+        return "up to %d bytes" % p["max_length"]
+    return "any %s" % p["type"]
+
+
+def summary(catalogue_doc):
+    """One line per type: kind, name, and the names of what it has."""
+    lines = []
+    for t in catalogue_doc["types"]:
+        parts = []
+        for key in ("fields", "properties", "services"):
+            if t[key]:
+                parts.append("%s: %s" % (key, ", ".join(e["name"] for e in t[key])))
+        lines.append(("%-8s %-10s %s" % (t["kind"], t["name"], "; ".join(parts))).rstrip())
+    return "\n".join(lines) + "\n"

@@ -362,6 +362,25 @@ def cmd_types(args):
     return 0
 
 
+def cmd_components(args):
+    """The library's catalogue (morsim_types_json): a summary, the JSON, or
+    the Markdown of doc/components.md."""
+    from . import _lib, catalogue
+
+    try:
+        doc = _lib.load().types_catalogue()
+    except Exception as e:  # e.g. the library cannot be loaded
+        sys.stderr.write("[ERROR][MORSE] %s\n" % _describe(e))
+        return 1
+    if args.json:
+        sys.stdout.write(json.dumps(doc, indent=2) + "\n")
+    elif args.markdown:
+        sys.stdout.write(catalogue.markdown(doc))
+    else:
+        sys.stdout.write(catalogue.summary(doc))
+    return 0
+
+
 def _port(text):
     v = int(text)
     if not 0 <= v <= 65535:
@@ -415,6 +434,15 @@ def make_parser():
 
     t = sub.add_parser("types", help="list the component types the library implements")
     t.set_defaults(func=cmd_types)
+
+    c = sub.add_parser("components", help="describe every type the library implements",
+                       description="The library's catalogue (morsim_types_json): fields, "
+                                   "properties, services and robot bodies of every type.")
+    form = c.add_mutually_exclusive_group()
+    form.add_argument("--json", action="store_true", help="the library's JSON, indented")
+    form.add_argument("--markdown", action="store_true",
+                      help="Markdown, as doc/components.md is generated")
+    c.set_defaults(func=cmd_components)
     return p
 
 

@@ -12,6 +12,10 @@ def export(namespace, names):
         namespace[n] = CLASSES[n] if n in CLASSES else MESHES[n]
 
 
-ROBOT_NAMES = list(catalogue.ROBOTS)
-SENSOR_NAMES = list(catalogue.SENSORS)
-ACTUATOR_NAMES = list(catalogue.ACTUATORS)
+def _named(kind):
+    return [n for n, cls in CLASSES.items() if cls._kind == kind]
+
+
+ROBOT_NAMES = _named(catalogue.ROBOT)
+SENSOR_NAMES = _named(catalogue.SENSOR)
+ACTUATOR_NAMES = _named(catalogue.ACTUATOR)

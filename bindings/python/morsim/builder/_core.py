@@ -1,7 +1,8 @@
 """The component model behind ``morsim.builder`` (MORSE reference §5.2, §5.3).
 
-Nothing here talks to the library except the support check at construction
-(``morsim.catalogue.require_supported``). Components are collected in a
+Nothing here talks to the library except through ``morsim.catalogue``: the
+support check at construction (``require_supported``) and the types'
+descriptions the classes, their docstrings and property checks come from. Components are collected in a
 module-level list, as MORSE's ``AbstractComponent.components`` is, and the
 :class:`~morsim.builder.environment.Environment` turns them into one scene
 document (doc/scene-format.md).
@@ -275,7 +276,10 @@ class AbstractComponent:
     # -- properties --------------------------------------------------------
     def properties(self, **kwargs):
         """Create or set game properties (by their Blender names, e.g.
-        ``ControlType='Position'``)."""
+        ``ControlType='Position'``). The properties the library describes
+        for this type are checked here (type, range, length), as the library
+        checks them when the scene loads."""
+        desc = catalogue.description(self._morsim_type) if self._morsim_type else None
         for k, v in kwargs.items():
             if not isinstance(v, (bool, int, float, str)) and v is not None:
                 if isinstance(v, (list, tuple, dict)):
@@ -283,6 +287,8 @@ class AbstractComponent:
                 else:
                     raise TypeError("property %s=%r: only bool, int, float, str (or JSON "
                                     "lists/objects) can be stored" % (k, v))
+            if desc is not None:
+                catalogue.check_property(type(self).__name__, desc, k, v)
             self._properties[k] = v
 
     def property_value(self, name):
@@ -549,10 +555,10 @@ class _CameraRotate:
         AbstractComponent.rotate(self, y, z, x)
 
 
-def _make_class(name, base_cls, kind, doc, extra_bases=()):
+def _make_class(name, base_cls, kind, extra_bases=()):
     type_name = catalogue.ALIASES.get(name, name)
     attrs = {
-        "__doc__": doc,
+        "__doc__": catalogue.docstring(name, kind, catalogue.description(type_name)),
         "__module__": "morsim.builder",
         "_catalogue_name": name,
         "_morsim_type": type_name,
@@ -565,7 +571,7 @@ def _make_class(name, base_cls, kind, doc, extra_bases=()):
 
 def _robot_class(name, base):
     base_cls = {"ground": GroundRobot, "wheeled": WheeledRobot}.get(base, Robot)
-    cls = _make_class(name, base_cls, catalogue.ROBOT, "MORSE's %s robot." % name)
+    cls = _make_class(name, base_cls, catalogue.ROBOT)
 
     def __init__(self, name=None, *args, **kwargs):
         _Catalogued.__init__(self, name, *args, **kwargs)
@@ -576,17 +582,19 @@ def _robot_class(name, base):
 
 
 def build_catalogue():
-    """{name: class} for every class of MORSE's catalogue."""
+    """{name: class} for every class of MORSE's catalogue and every type the
+    library implements; kinds, robot bases and docstrings come from the
+    library where it implements the type (morsim.catalogue)."""
     out = {}
-    for name, base in catalogue.ROBOTS.items():
-        out[name] = _robot_class(name, base)
-    for name in catalogue.SENSORS:
-        extra = (_CameraRotate,) if name in catalogue.CAMERAS else ()
-        out[name] = _make_class(name, SensorCreator, catalogue.SENSOR,
-                                "MORSE's %s sensor." % name, extra)
-    for name in catalogue.ACTUATORS:
-        out[name] = _make_class(name, ActuatorCreator, catalogue.ACTUATOR,
-                                "MORSE's %s actuator." % name)
+    for name in catalogue.class_names():
+        kind = catalogue.kind_of(name)
+        if kind == catalogue.ROBOT:
+            out[name] = _robot_class(name, catalogue.robot_base(name))
+        elif kind == catalogue.SENSOR:
+            extra = (_CameraRotate,) if name in catalogue.CAMERAS else ()
+            out[name] = _make_class(name, SensorCreator, kind, extra)
+        elif kind == catalogue.ACTUATOR:
+            out[name] = _make_class(name, ActuatorCreator, kind)
     return out
 
 
