@@ -238,6 +238,10 @@ typedef struct morsim__object {
 const morsim__type *morsim__type_find(const char *name);
 int morsim__type_count(void);
 const morsim__type *morsim__type_at(int i);
+/* Writes type `t`'s description (one element of morsim_types_json's
+ * "types", describe.c). 0, or MORSIM_ENOMEM (the writer holds a truncated
+ * text). */
+int morsim__type_describe_json(morsim__jw *jw, const morsim__type *t);
 
 /* Applies field and property defaults into a fresh state. */
 void morsim__object_apply_defaults(morsim__object *o);

@@ -53,19 +53,28 @@ const morsim__field *morsim__object_find_property(const morsim__object *o, const
   return NULL;
 }
 
-/* Takes a JSON value into a field if its type fits. 1 taken, 0 refused. */
+static int has_range(const morsim__field *f) { return f->min < f->max; }
+
+static int in_range(const morsim__field *f, double v) {
+  return !has_range(f) || (v >= f->min && v <= f->max);
+}
+
+/* Takes a JSON value into a field if its type fits. 1 taken, 0 refused
+ * (the wrong type), -1 refused (a number out of the field's range). */
 static int take(void *state, const morsim__field *f, const cJSON *v) {
   void *p = at(state, f);
   switch (f->type) {
     case MORSIM__F_DOUBLE:
       /* Infinity and NaN (1e999 parses to inf) never reach physics. */
       if (!cJSON_IsNumber(v) || !isfinite(v->valuedouble)) return 0;
+      if (!in_range(f, v->valuedouble)) return -1;
       *(double *)p = v->valuedouble;
       return 1;
     case MORSIM__F_INT:
       if (!cJSON_IsNumber(v) || v->valuedouble != floor(v->valuedouble) ||
           fabs(v->valuedouble) > 9007199254740992.0)
         return 0;
+      if (!in_range(f, v->valuedouble)) return -1;
       *(long long *)p = (long long)v->valuedouble;
       return 1;
     case MORSIM__F_BOOL:
@@ -149,7 +158,13 @@ int morsim__object_set_property(morsim__object *o, const char *prop, const cJSON
     morsim__buf_printf(err, "Property %s does not exist for object %s", prop, o->name);
     return MORSIM_ENOPROP;
   }
-  if (!take(o->state, f, value)) {
+  int taken = take(o->state, f, value);
+  if (taken < 0) {
+    morsim__buf_printf(err, "Property %s of %s must be from %g to %g, not %g", prop, o->name,
+                       f->min, f->max, value->valuedouble);
+    return MORSIM_ERANGE;
+  }
+  if (!taken) {
     morsim__buf_printf(err, "Property %s of %s must be a %s, not %s", prop, o->name,
                        morsim__ftype_name(f->type), morsim__json_type_name(value));
     return MORSIM_EINVAL;
@@ -229,12 +244,18 @@ int morsim__object_merge(morsim__object *o, const char *line, size_t len, morsim
       }
     }
     if (!f) continue; /* unknown keys are ignored, as documented */
-    if (take(o->state, f, item)) {
+    int ok = take(o->state, f, item);
+    if (ok > 0) {
       taken++;
+      continue;
+    }
+    if (err->len) morsim__buf_puts(err, "; ");
+    if (ok < 0) {
+      morsim__buf_printf(err, "'%s' must be from %g to %g, not %g (ignored)", f->name, f->min,
+                         f->max, item->valuedouble);
     } else {
-      if (err->len) morsim__buf_puts(err, "; ");
-      morsim__buf_printf(err, "'%s' must be a %s, not %s (ignored)", f->name, morsim__ftype_name(f->type),
-                         morsim__json_type_name(item));
+      morsim__buf_printf(err, "'%s' must be a %s, not %s (ignored)", f->name,
+                         morsim__ftype_name(f->type), morsim__json_type_name(item));
     }
   }
   cJSON_Delete(root);
