@@ -55,6 +55,18 @@ foreach(layer IN LISTS MORSIM_LAYERS)
   endif()
 endforeach()
 
+# Environments are data (lib/api/environments/*.json), embedded into the
+# api layer at build time: the library needs no data directory, so it
+# stays relocatable.
+file(GLOB_RECURSE MORSIM_ENV_FILES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/api/environments/*.json)
+set(MORSIM_ENV_C ${CMAKE_CURRENT_BINARY_DIR}/environments_data.c)
+add_custom_command(OUTPUT ${MORSIM_ENV_C}
+  COMMAND ${CMAKE_COMMAND} -DSRC_DIR=${CMAKE_CURRENT_SOURCE_DIR}/api/environments -DOUT=${MORSIM_ENV_C}
+          -P ${PROJECT_SOURCE_DIR}/cmake/embed_environments.cmake
+  DEPENDS ${MORSIM_ENV_FILES} ${PROJECT_SOURCE_DIR}/cmake/embed_environments.cmake
+  COMMENT "Embedding the environments' data")
+target_sources(morsim_api PRIVATE ${MORSIM_ENV_C})
+
 # Every layer's objects, linked twice: into libmorsim.so (internal symbols
 # hidden; its own --no-undefined is the check of the top layer) and into a
 # static archive the unit tests, fuzzers and benches use to reach internal

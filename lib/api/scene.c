@@ -7,7 +7,10 @@
 #include <string.h>
 
 #include "morsim/morsim.h"
+#include "api/environments.h"
 #include "proto/jsonin.h"
+#include "proto/request.h"
+#include "world/passive.h"
 #include "world/world.h"
 
 typedef struct loader {
@@ -176,6 +179,207 @@ static int load_robot(loader *L, const cJSON *r) {
   return 0;
 }
 
+/* ------------------------------------------- passive objects and zones */
+
+/* A passive's name: MORSE's Blender names, so dots are allowed
+ * ("Plane.001"); never empty, no spaces or control bytes, valid UTF-8, and
+ * not used by anything else in the scene. */
+static int passive_name(loader *L, const char *name) {
+  size_t len = strlen(name), bad_at;
+  int ok = len > 0 && len < 128 && morsim__utf8_valid(name, len, &bad_at);
+  for (size_t i = 0; ok && i < len; i++) ok = (unsigned char)name[i] > ' ' && name[i] != 0x7f;
+  if (!ok) return bad(L, "invalid name '%s': 1 to 127 bytes of UTF-8 without spaces", name);
+  if (morsim__world_name_taken(L->w, name)) {
+    bad(L, "the name '%s' is already in use", name);
+    return MORSIM_EEXIST;
+  }
+  return 0;
+}
+
+/* pose, or translate/rotate (added to the origin: a passive has no rest
+ * pose of its own), into both the start pose and the current one. */
+static int passive_pose(loader *L, const cJSON *e, morsim__passive *p) {
+  double pose[6] = {0}, tr[3] = {0}, rot[3] = {0};
+  int has_pose, has_tr, has_rot;
+  TRY(has_pose = get_vec(L, e, "pose", pose, 6));
+  TRY(has_tr = get_vec(L, e, "translate", tr, 3));
+  TRY(has_rot = get_vec(L, e, "rotate", rot, 3));
+  if (has_pose && (has_tr || has_rot)) return bad(L, "give '%s' or translate/rotate, not both", "pose");
+  if (!has_pose) {
+    memcpy(pose, tr, sizeof tr);
+    memcpy(pose + 3, rot, sizeof rot);
+  }
+  if (!morsim__physics_in_world(pose)) {
+    bad(L, "the position is out of range (every coordinate within %s m)", "+-1e5");
+    return MORSIM_ERANGE;
+  }
+  morsim__xform_from_euler(&p->start, pose, pose[3], pose[4], pose[5]);
+  p->pose = p->start;
+  return 0;
+}
+
+/* Free properties: any JSON values, kept as given for sensors to filter on. */
+static int passive_properties(loader *L, const cJSON *e, morsim__passive *p) {
+  const cJSON *props = cJSON_GetObjectItemCaseSensitive(e, "properties");
+  if (!props || cJSON_IsNull(props)) return 0;
+  if (!cJSON_IsObject(props)) return bad(L, "'%s' must be an object", "properties");
+  cJSON *copy = cJSON_Duplicate(props, 1);
+  if (!copy) return morsim__world_fail(L->w, MORSIM_ENOMEM, "out of memory");
+  cJSON_Delete(p->properties);
+  p->properties = copy;
+  return 0;
+}
+
+static int positive_number(loader *L, const cJSON *e, const char *key, double *out) {
+  int has;
+  TRY(has = get_number(L, e, key, out));
+  if (!has) return bad(L, "'%s' is missing", key);
+  if (!(*out > 0 && *out <= MORSIM__WORLD_LIMIT)) {
+    bad(L, "'%s' must be a number above 0 and at most 1e5 (m)", key);
+    return MORSIM_ERANGE;
+  }
+  return 0;
+}
+
+static int positive_size(loader *L, const cJSON *e, double size[3]) {
+  int has;
+  TRY(has = get_vec(L, e, "size", size, 3));
+  if (!has) return bad(L, "'%s' is missing", "size");
+  for (int i = 0; i < 3; i++)
+    if (!(size[i] > 0 && size[i] <= MORSIM__WORLD_LIMIT)) {
+      bad(L, "'%s' must hold numbers above 0 and at most 1e5 (m)", "size");
+      return MORSIM_ERANGE;
+    }
+  return 0;
+}
+
+/* The shape and the keys that size it: box `size`, sphere `radius`,
+ * cylinder `radius` and `length` (along its local z), plane and none
+ * nothing. A key of another shape is an error naming it. */
+static int passive_shape(loader *L, const cJSON *e, morsim__passive *p) {
+  static const struct {
+    const char *name;
+    int shape;
+    const char *keys[3];
+  } shapes[] = {{"box", MORSIM__SHAPE_BOX, {"size"}},
+                {"sphere", MORSIM__SHAPE_SPHERE, {"radius"}},
+                {"cylinder", MORSIM__SHAPE_CYLINDER, {"radius", "length"}},
+                {"plane", MORSIM__SHAPE_PLANE, {0}},
+                {"none", MORSIM__SHAPE_NONE, {0}}};
+  int rc;
+  const char *shape = get_string(L, e, "shape", &rc);
+  TRY(rc);
+  if (!shape) return bad(L, "'%s' is missing (box, sphere, cylinder, plane or none)", "shape");
+  size_t k = 0;
+  while (k < sizeof shapes / sizeof shapes[0] && strcmp(shapes[k].name, shape) != 0) k++;
+  if (k == sizeof shapes / sizeof shapes[0])
+    return bad(L, "shape '%s' is not box, sphere, cylinder, plane or none", shape);
+  p->shape = shapes[k].shape;
+  static const char *const sizing[] = {"size", "radius", "length"};
+  for (size_t i = 0; i < 3; i++) {
+    int wanted = 0;
+    for (size_t j = 0; j < 3 && shapes[k].keys[j]; j++) wanted |= strcmp(shapes[k].keys[j], sizing[i]) == 0;
+    if (!wanted && cJSON_GetObjectItemCaseSensitive(e, sizing[i])) {
+      char msg[96];
+      snprintf(msg, sizeof msg, "'%s' does not size a %s", sizing[i], shape);
+      return bad(L, "%s", msg);
+    }
+  }
+  switch (p->shape) {
+  case MORSIM__SHAPE_BOX:
+    return positive_size(L, e, p->size);
+  case MORSIM__SHAPE_SPHERE:
+    return positive_number(L, e, "radius", &p->size[0]);
+  case MORSIM__SHAPE_CYLINDER:
+    TRY(positive_number(L, e, "radius", &p->size[0]));
+    return positive_number(L, e, "length", &p->size[1]);
+  default:
+    return 0;
+  }
+}
+
+static int load_object(loader *L, const cJSON *e) {
+  static const char *const keys[] = {"name", "shape", "size", "radius", "length", "mass",
+                                     "friction", "pose", "translate", "rotate", "properties",
+                                     NULL};
+  if (!cJSON_IsObject(e)) return bad(L, "an %s must be an object", "object");
+  int rc;
+  const char *name = get_string(L, e, "name", &rc);
+  TRY(rc);
+  if (!name) return bad(L, "an %s needs a name", "object");
+  snprintf(L->where, sizeof L->where, "object %s", name);
+  TRY(only_keys(L, e, keys));
+  TRY(passive_name(L, name));
+  morsim__passive *p = morsim__passive_new(name, MORSIM__PASSIVE_OBJECT);
+  if (!p) return morsim__world_fail(L->w, MORSIM_ENOMEM, "out of memory");
+  if ((rc = morsim__world_add_passive(L->w, p)) < 0) {
+    morsim__passive_free(p);
+    return morsim__world_fail(L->w, rc, "out of memory");
+  }
+  /* From here on the world owns it: a failure below is undone with the
+   * rest of the load. */
+  TRY(passive_shape(L, e, p));
+  int has;
+  TRY(has = get_number(L, e, "mass", &p->mass));
+  if (has && !(p->mass == 0 || (p->mass >= 1e-3 && p->mass <= 1e6))) {
+    bad(L, "'%s' must be 0 (static) or from 0.001 to 1e6 kg", "mass");
+    return MORSIM_ERANGE;
+  }
+  if (p->mass > 0 && (p->shape == MORSIM__SHAPE_PLANE || p->shape == MORSIM__SHAPE_NONE))
+    return bad(L, "'%s': only a box, a sphere or a cylinder can be dynamic", "mass");
+  TRY(has = get_number(L, e, "friction", &p->friction));
+  if (has && !(p->friction >= 0 && p->friction <= 1e3)) {
+    bad(L, "'%s' must be a number from 0 to 1000", "friction");
+    return MORSIM_ERANGE;
+  }
+  TRY(passive_pose(L, e, p));
+  return passive_properties(L, e, p);
+}
+
+static int load_zone(loader *L, const cJSON *e) {
+  static const char *const keys[] = {"name", "type", "size", "pose", "translate", "rotate",
+                                     "properties", NULL};
+  if (!cJSON_IsObject(e)) return bad(L, "a %s must be an object", "zone");
+  int rc;
+  const char *name = get_string(L, e, "name", &rc);
+  TRY(rc);
+  const char *type = get_string(L, e, "type", &rc);
+  TRY(rc);
+  if (!name || !type) return bad(L, "a %s needs a name and a type", "zone");
+  snprintf(L->where, sizeof L->where, "zone %s", name);
+  TRY(only_keys(L, e, keys));
+  TRY(passive_name(L, name));
+  morsim__passive *p = morsim__passive_new(name, MORSIM__PASSIVE_ZONE);
+  if (!p) return morsim__world_fail(L->w, MORSIM_ENOMEM, "out of memory");
+  if ((rc = morsim__world_add_passive(L->w, p)) < 0) {
+    morsim__passive_free(p);
+    return morsim__world_fail(L->w, rc, "out of memory");
+  }
+  p->zone_type = strdup(type);
+  if (!p->zone_type) return morsim__world_fail(L->w, MORSIM_ENOMEM, "out of memory");
+  /* MORSE's Zone is a 2 m cube scaled by `size`; here size is the extents. */
+  p->size[0] = p->size[1] = p->size[2] = 2.0;
+  if (cJSON_GetObjectItemCaseSensitive(e, "size")) TRY(positive_size(L, e, p->size));
+  TRY(passive_pose(L, e, p));
+  TRY(passive_properties(L, e, p));
+  /* The game properties MORSE's builder gives every zone. */
+  cJSON_DeleteItemFromObjectCaseSensitive(p->properties, "Zone_Tag");
+  cJSON_DeleteItemFromObjectCaseSensitive(p->properties, "Type");
+  if (!cJSON_AddTrueToObject(p->properties, "Zone_Tag") ||
+      !cJSON_AddStringToObject(p->properties, "Type", type))
+    return morsim__world_fail(L->w, MORSIM_ENOMEM, "out of memory");
+  return 0;
+}
+
+/* A list of entries, each loaded by `fn`. */
+static int load_list(loader *L, const cJSON *root, const char *key, int (*fn)(loader *, const cJSON *)) {
+  const cJSON *list = cJSON_GetObjectItemCaseSensitive(root, key);
+  if (!list || cJSON_IsNull(list)) return 0;
+  if (!cJSON_IsArray(list)) return bad(L, "'%s' must be a list", key);
+  for (const cJSON *e = list->child; e; e = e->next) TRY(fn(L, e));
+  return 0;
+}
+
 static int load_environment(loader *L, const cJSON *e) {
   static const char *const keys[] = {"name", "time_strategy", "tick_rate", "time_scale",
                                      "relative_time", "gravity", "time_sync", "sync_port",
@@ -223,7 +427,7 @@ static int load_environment(loader *L, const cJSON *e) {
 
 /* The configuration a scene may change, kept to undo a failed load. */
 typedef struct snapshot {
-  int nobjects, time_strategy, relative_time, time_sync, sync_port;
+  int nobjects, npassives, time_strategy, relative_time, time_sync, sync_port;
   double tick_rate, time_scale, gravity;
   char environment[sizeof ((morsim_world *)0)->environment];
   cJSON *env_props; /* a copy */
@@ -231,6 +435,7 @@ typedef struct snapshot {
 
 static void take_snapshot(const morsim_world *w, snapshot *s) {
   s->nobjects = w->nobjects;
+  s->npassives = w->npassives;
   s->time_strategy = w->time_strategy;
   s->relative_time = w->relative_time;
   s->time_sync = w->time_sync;
@@ -244,6 +449,7 @@ static void take_snapshot(const morsim_world *w, snapshot *s) {
 
 static void restore(morsim_world *w, const snapshot *s) {
   morsim__world_truncate(w, s->nobjects);
+  morsim__world_truncate_passives(w, s->npassives);
   w->time_strategy = s->time_strategy;
   w->relative_time = s->relative_time;
   w->time_sync = s->time_sync;
@@ -287,7 +493,8 @@ static int load(morsim_world *w, const char *json, size_t len) {
     return rc;
   }
   int rc = 0;
-  static const char *const keys[] = {"morsim_scene", "environment", "robots", NULL};
+  static const char *const keys[] = {"morsim_scene", "environment", "robots", "objects", "zones",
+                                     NULL};
   if (!cJSON_IsObject(root)) {
     rc = bad(&L, "the scene must be a JSON %s", "object");
     goto out;
@@ -309,7 +516,42 @@ static int load(morsim_world *w, const char *json, size_t len) {
     for (const cJSON *r = robots->child; r; r = r->next)
       if ((rc = load_robot(&L, r)) < 0) goto out;
   }
+  if ((rc = load_list(&L, root, "objects", load_object)) < 0) goto out;
+  if ((rc = load_list(&L, root, "zones", load_zone)) < 0) goto out;
 out:
   cJSON_Delete(root);
+  return rc < 0 ? rc : 0;
+}
+
+/* The environment's own objects (lib/api/environments/), added at start so
+ * that the scene's choice of environment is the last word. All or
+ * nothing; the objects are marked as the environment's. */
+int morsim__scene_add_environment(morsim_world *w) {
+  const char *json = morsim__environment_data(w->environment);
+  if (!json) return 0;
+  int first = w->npassives;
+  loader L = {.w = w, .where = ""};
+  morsim__json_error jerr;
+  cJSON *root = morsim__json_parse(json, strlen(json), &jerr);
+  int rc;
+  static const char *const keys[] = {"morsim_scene", "objects", "zones", NULL};
+  /* A fragment is built into the library: it failing to load is a bug,
+   * but a name clash with the scene's own objects is not. */
+  if (!root) {
+    rc = morsim__world_fail(w, MORSIM_EPARSE, "environment %s: invalid data (%s)", w->environment, jerr.what);
+    goto out;
+  }
+  if ((rc = only_keys(&L, root, keys)) < 0) goto out;
+  if ((rc = load_list(&L, root, "objects", load_object)) < 0) goto out;
+  if ((rc = load_list(&L, root, "zones", load_zone)) < 0) goto out;
+  for (int i = first; i < w->npassives; i++) w->passives[i]->from_environment = 1;
+out:
+  cJSON_Delete(root);
+  if (rc < 0) {
+    char msg[512];
+    snprintf(msg, sizeof msg, "environment %s: %s", w->environment, morsim_world_errmsg(w));
+    morsim__world_truncate_passives(w, first);
+    morsim__world_fail(w, rc, "%s", msg);
+  }
   return rc < 0 ? rc : 0;
 }

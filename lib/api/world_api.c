@@ -6,6 +6,7 @@
 #include <string.h>
 #include <sys/time.h>
 
+#include "api/environments.h"
 #include "morsim/morsim.h"
 #include "net/net.h"
 #include "proto/jsonin.h"
@@ -130,10 +131,21 @@ int morsim_world_set_environment(morsim_world *w, const char *name) {
   if (strlen(name) >= sizeof w->environment)
     return morsim__world_fail(w, MORSIM_EINVAL, "environment name '%.40s...' is longer than %zu bytes", name,
                               sizeof w->environment - 1);
-  strcpy(w->environment, name);
-  if (strcmp(name, "empty") != 0)
+  switch (morsim__environment_status(name)) {
+  case MORSIM__ENV_UNKNOWN:
+    /* MORSE's builder: FileNotFoundError("Environment '...' not found"). */
+    return morsim__world_fail(w, MORSIM_ENOENT,
+                              "Environment '%s' not found: not one of MORSE's environments "
+                              "(a file of your own ends in .blend)", name);
+  case MORSIM__ENV_NO_DATA:
+  case MORSIM__ENV_FILE:
     morsim__log(w, MORSIM_LOG_WARNING,
                 "environment '%s' has no geometry in morsim yet: using the 'empty' ground", name);
+    break;
+  case MORSIM__ENV_DATA:
+    break;
+  }
+  strcpy(w->environment, name);
   return 0;
 }
 
@@ -226,8 +238,7 @@ int morsim_robot_add(morsim_world *w, const char *type, const char *name) {
     return morsim__world_fail(w, MORSIM_ETYPE, "'%s' is not a robot type", type);
   if (!valid_segment(name, strlen(name)) || strchr(name, '.'))
     return morsim__world_fail(w, MORSIM_ENAME, "Invalid robot name: '%s'. Dots, spaces and invalid UTF-8 are not allowed.", name);
-  if (morsim__world_find(w, name) || !strcmp(name, "simulation") || !strcmp(name, "time") ||
-      !strcmp(name, "communication"))
+  if (morsim__world_name_taken(w, name))
     return morsim__world_fail(w, MORSIM_EEXIST, "the name '%s' is already in use", name);
   int rc = add_object(w, t, name, NULL);
   return rc ? morsim__world_fail(w, rc, "out of memory") : 0;
@@ -249,7 +260,7 @@ int morsim_component_add(morsim_world *w, const char *type, const char *name) {
   if (!robot || robot->type->kind != MORSIM_KIND_ROBOT)
     return morsim__world_fail(w, MORSIM_ENOENT, "no robot '%.*s' for component '%s'",
                               (int)(dot - name), name, name);
-  if (morsim__world_find(w, name))
+  if (morsim__world_name_taken(w, name))
     return morsim__world_fail(w, MORSIM_EEXIST, "the name '%s' is already in use", name);
   int rc = add_object(w, t, name, robot);
   return rc ? morsim__world_fail(w, rc, "out of memory") : 0;
@@ -384,11 +395,18 @@ int morsim_world_start(morsim_world *w) {
     gettimeofday(&tv, NULL);
     w->epoch = (double)tv.tv_sec + tv.tv_usec * 1e-6;
   }
-  int rc = morsim__world_build(w);
+  int scene_passives = w->npassives;
+  int rc = morsim__scene_add_environment(w);
+  if (!rc) rc = morsim__world_build(w);
   if (!rc) rc = morsim__net_start(w, w->attach_loop);
   if (rc) {
     /* Leave nothing bound or built behind a failed start, so that a later
      * start (once the port is free, say) builds afresh. */
+    morsim__world_truncate_passives(w, scene_passives);
+    for (int i = 0; i < w->npassives; i++) {
+      w->passives[i]->body = NULL;
+      w->passives[i]->geom = NULL;
+    }
     morsim__net_free(w->net);
     w->net = NULL;
     for (int i = 0; i < w->nobjects; i++) w->objects[i]->body = NULL;

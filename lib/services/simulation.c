@@ -5,6 +5,7 @@
 #include <string.h>
 
 #include "services/services.h"
+#include "world/passive.h"
 
 #define REQUEST_MANAGER "morse.middleware.socket_request_manager.SocketRequestManager"
 #define DATASTREAM_MANAGER "morse.middleware.socket_datastream.SocketDatastreamManager"
@@ -125,6 +126,8 @@ static morsim__call_status reset_objects(morsim__call *c, morsim__object *self, 
   morsim_world *w = c->world;
   for (int i = 0; i < w->nobjects; i++)
     if (w->objects[i]->body) morsim__body_reset(w->objects[i]->body);
+  /* MORSE resets every object without a parent: passive objects too. */
+  for (int i = 0; i < w->npassives; i++) morsim__passive_reset(w->passives[i]);
   morsim__jw_string(&c->result, "Objects restored to initial position");
   return MORSIM__CALL_DONE;
 }
@@ -133,12 +136,6 @@ static morsim__call_status quit(morsim__call *c, morsim__object *self, const mor
   /* The answer still goes out: the loop stops after flushing it. */
   c->world->quit_requested = 1;
   return MORSIM__CALL_DONE;
-}
-
-static morsim__object *find_named(morsim__call *c, const char *name, const char *fmt) {
-  morsim__object *o = morsim__world_find(c->world, name);
-  if (!o) morsim__buf_printf(c->error, fmt, name);
-  return o;
 }
 
 static morsim__call_status set_active(morsim__call *c, const char *name, int active) {
@@ -174,6 +171,13 @@ static morsim__call_status restore_dynamics(morsim__call *c, morsim__object *sel
   return MORSIM__CALL_DONE;
 }
 
+static void pose_entry(morsim__jw *jw, const morsim__xform *t) {
+  double q[4];
+  morsim__quat_from_rot(t->R, q);
+  morsim__jw_vec(jw, t->p, 3);
+  morsim__jw_vec(jw, q, 4); /* an array here, not an object (MORSE) */
+}
+
 static void scene_entry(morsim__jw *jw, const children *c, const morsim__object *o) {
   morsim__jw_key(jw, o->name);
   morsim__jw_array_begin(jw);
@@ -182,10 +186,18 @@ static void scene_entry(morsim__jw *jw, const children *c, const morsim__object 
   morsim__jw_object_end(jw);
   morsim__xform t;
   morsim__object_world_xform(o, &t);
-  double q[4];
-  morsim__quat_from_rot(t.R, q);
-  morsim__jw_vec(jw, t.p, 3);
-  morsim__jw_vec(jw, q, 4); /* an array here, not an object (MORSE) */
+  pose_entry(jw, &t);
+  morsim__jw_array_end(jw);
+}
+
+static void passive_entry(morsim__jw *jw, const morsim__passive *p) {
+  morsim__jw_key(jw, p->name);
+  morsim__jw_array_begin(jw);
+  morsim__jw_object_begin(jw);
+  morsim__jw_object_end(jw);
+  morsim__xform t;
+  morsim__passive_get_xform(p, &t);
+  pose_entry(jw, &t);
   morsim__jw_array_end(jw);
 }
 
@@ -200,6 +212,7 @@ static morsim__call_status get_scene_objects(morsim__call *c, morsim__object *se
   morsim__jw_object_begin(&c->result);
   for (int i = 0; i < w->nobjects; i++)
     if (!w->objects[i]->robot) scene_entry(&c->result, &ch, w->objects[i]);
+  for (int i = 0; i < w->npassives; i++) passive_entry(&c->result, w->passives[i]);
   morsim__jw_object_end(&c->result);
   children_free(&ch);
   return MORSIM__CALL_DONE;
@@ -207,17 +220,49 @@ static morsim__call_status get_scene_objects(morsim__call *c, morsim__object *se
 
 static const char NOT_IN_SCENE[] = "Object '%s' does not appear in the scene.";
 
+/* What a name stands for in the scene: a robot or component, or a passive
+ * object or zone. */
+typedef struct scene_thing {
+  morsim__object *o;
+  morsim__passive *p;
+} scene_thing;
+
+static int find_thing(morsim__call *c, const char *name, scene_thing *t) {
+  t->o = morsim__world_find(c->world, name);
+  t->p = t->o ? NULL : morsim__world_find_passive(c->world, name);
+  if (t->o || t->p) return 1;
+  morsim__buf_printf(c->error, NOT_IN_SCENE, name);
+  return 0;
+}
+
+static void thing_xform(const scene_thing *t, morsim__xform *out) {
+  if (t->p) morsim__passive_get_xform(t->p, out);
+  else morsim__object_world_xform(t->o, out);
+}
+
+/* MORSE sets the object's world position (and, if given, its world
+ * orientation): a robot or a passive object moves; a component moves
+ * relative to its robot, which stays where it is. */
+static int move_thing(const scene_thing *t, const morsim__xform *to) {
+  if (t->p) return morsim__passive_set_xform(t->p, to);
+  if (!t->o->robot) return morsim__body_set_xform(t->o->body, to);
+  if (!morsim__physics_in_world(to->p)) return -1;
+  morsim__xform robot;
+  morsim__object_world_xform(t->o->robot, &robot);
+  morsim__xform_relative(&robot, to, &t->o->local);
+  return 0;
+}
+
 static morsim__call_status set_object_position(morsim__call *c, morsim__object *self,
                                                const morsim__arg *a) {
-  morsim__object *o = find_named(c, a[0].str, NOT_IN_SCENE);
-  if (!o) return MORSIM__CALL_FAILED;
-  morsim__object *robot = o->robot ? o->robot : o;
-  if (!robot->body) {
+  scene_thing thing;
+  if (!find_thing(c, a[0].str, &thing)) return MORSIM__CALL_FAILED;
+  if (thing.o && !thing.o->robot && !thing.o->body) {
     morsim__buf_printf(c->error, "Object '%s' has no body to move.", a[0].str);
     return MORSIM__CALL_FAILED;
   }
   morsim__xform t;
-  morsim__body_get_xform(robot->body, &t);
+  thing_xform(&thing, &t);
   memcpy(t.p, a[1].vec, sizeof t.p);
   const cJSON *orient = a[2].json;
   if (orient && !cJSON_IsNull(orient)) {
@@ -232,7 +277,7 @@ static morsim__call_status set_object_position(morsim__call *c, morsim__object *
     memcpy(p, t.p, sizeof p);
     morsim__xform_from_euler(&t, p, e[0], e[1], e[2]);
   }
-  if (morsim__body_set_xform(robot->body, &t) < 0) {
+  if (move_thing(&thing, &t) < 0) {
     morsim__buf_printf(c->error, "Position of '%s' out of range: every coordinate must be within "
                        "%g m", a[0].str, MORSIM__WORLD_LIMIT);
     return MORSIM__CALL_FAILED;
@@ -257,18 +302,24 @@ static void echo_flag(morsim__jw *jw, const cJSON *v) {
 
 static morsim__call_status set_object_dynamics(morsim__call *c, morsim__object *self,
                                                const morsim__arg *a) {
-  morsim__object *o = find_named(c, a[0].str, NOT_IN_SCENE);
-  if (!o) return MORSIM__CALL_FAILED;
-  morsim__object *robot = o->robot ? o->robot : o;
-  if (robot->body) morsim__body_set_dynamics(robot->body, a[1].num != 0);
+  scene_thing thing;
+  if (!find_thing(c, a[0].str, &thing)) return MORSIM__CALL_FAILED;
+  if (thing.p) {
+    morsim__passive_set_dynamics(thing.p, a[1].num != 0); /* static geometry: nothing to do */
+  } else {
+    morsim__object *robot = thing.o->robot ? thing.o->robot : thing.o;
+    if (robot->body) morsim__body_set_dynamics(robot->body, a[1].num != 0);
+  }
   echo_flag(&c->result, a[1].json);
   return MORSIM__CALL_DONE;
 }
 
 static morsim__call_status set_object_visibility(morsim__call *c, morsim__object *self,
                                                  const morsim__arg *a) {
-  /* Headless: nothing is drawn, but the object must exist. */
-  if (!find_named(c, a[0].str, NOT_IN_SCENE)) return MORSIM__CALL_FAILED;
+  /* Headless: nothing is drawn, but the object must exist; a passive
+   * object remembers it for the sensors that will look. */
+  scene_thing thing;
+  if (!find_thing(c, a[0].str, &thing)) return MORSIM__CALL_FAILED;
   /* BGE's setVisible takes integers (booleans) only: a fraction is refused,
    * with the text its argument parser gave MORSE. */
   for (int i = 1; i <= 2; i++) {
@@ -279,6 +330,7 @@ static morsim__call_status set_object_visibility(morsim__call *c, morsim__object
       return MORSIM__CALL_FAILED;
     }
   }
+  if (thing.p) thing.p->visible = a[1].num != 0;
   echo_flag(&c->result, a[1].json);
   return MORSIM__CALL_DONE;
 }
