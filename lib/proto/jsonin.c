@@ -14,6 +14,169 @@ static int starts(const char *s, const char *end, const char *word) {
   return (size_t)(end - s) >= n && memcmp(s, word, n) == 0;
 }
 
+/* ------------------------------------------------------------------------
+ * Python's json.loads, as a validator: the same grammar and the same error
+ * message at the same position as CPython's C scanner (Modules/_json.c,
+ * json/decoder.py), so that a refused document is answered with the text
+ * MORSE gave (`Expecting ',' delimiter: line 1 column 6 (char 5)`). It
+ * decides what is valid; cJSON then only builds the tree. */
+
+#define PY_MAX_DEPTH 1000 /* cJSON's nesting limit (Python's: its recursion limit) */
+
+typedef struct pyscan {
+  const unsigned char *s;
+  size_t len;
+  morsim__json_error *err;
+} pyscan;
+
+static int py_fail(pyscan *p, size_t at, const char *what) {
+  p->err->offset = at;
+  p->err->what = what;
+  return -1;
+}
+
+static size_t py_ws(const pyscan *p, size_t i) {
+  while (i < p->len && is_json_ws(p->s[i])) i++;
+  return i;
+}
+
+static int py_digit(unsigned char c) { return c >= '0' && c <= '9'; }
+
+static int py_hex4(const pyscan *p, size_t at, unsigned *out) {
+  unsigned v = 0;
+  for (size_t k = at; k < at + 4; k++) {
+    unsigned char c = p->s[k];
+    int d = py_digit(c) ? c - '0' : (c >= 'a' && c <= 'f') ? c - 'a' + 10 : (c >= 'A' && c <= 'F') ? c - 'A' + 10 : -1;
+    if (d < 0) return -1;
+    v = v << 4 | (unsigned)d;
+  }
+  *out = v;
+  return 0;
+}
+
+/* scanstring_unicode: `i` is just after the opening quote. */
+static int py_string(pyscan *p, size_t i, size_t *next) {
+  size_t begin = i - 1, len = p->len;
+  for (;;) {
+    size_t j = i;
+    while (j < len && p->s[j] != '"' && p->s[j] != '\\') {
+      if (p->s[j] <= 0x1f) return py_fail(p, j, "Invalid control character at");
+      j++;
+    }
+    if (j >= len) return py_fail(p, begin, "Unterminated string starting at");
+    if (p->s[j] == '"') {
+      *next = j + 1;
+      return 0;
+    }
+    if (++j == len) return py_fail(p, begin, "Unterminated string starting at");
+    unsigned char c = p->s[j];
+    if (c != 'u') {
+      if (!memchr("\"\\/bfnrt", c, 8) || c == 0) return py_fail(p, j - 1, "Invalid \\escape");
+      i = j + 1;
+      continue;
+    }
+    size_t end = j + 5; /* after the four digits */
+    unsigned u, u2;
+    if (end >= len || py_hex4(p, j + 1, &u) < 0) return py_fail(p, j, "Invalid \\uXXXX escape");
+    i = end;
+    /* a high surrogate takes a following \uXXXX with it, if it is one */
+    if (u >= 0xd800 && u <= 0xdbff && end + 6 < len && p->s[end] == '\\' && p->s[end + 1] == 'u') {
+      if (py_hex4(p, end + 2, &u2) < 0) return py_fail(p, end + 1, "Invalid \\uXXXX escape");
+      if (u2 >= 0xdc00 && u2 <= 0xdfff) i = end + 6;
+    }
+  }
+}
+
+/* _match_number_unicode; a failure is the caller's "Expecting value". */
+static int py_number(const pyscan *p, size_t i, size_t *next) {
+  size_t end_idx = p->len - 1;
+  const unsigned char *s = p->s;
+  if (s[i] == '-' && ++i > end_idx) return -1;
+  if (s[i] >= '1' && s[i] <= '9') {
+    for (i++; i <= end_idx && py_digit(s[i]); i++) continue;
+  } else if (s[i] == '0') {
+    i++;
+  } else {
+    return -1;
+  }
+  if (i < end_idx && s[i] == '.' && py_digit(s[i + 1]))
+    for (i += 2; i <= end_idx && py_digit(s[i]); i++) continue;
+  if (i < end_idx && (s[i] == 'e' || s[i] == 'E')) {
+    size_t e_start = i++;
+    if (i < end_idx && (s[i] == '-' || s[i] == '+')) i++;
+    while (i <= end_idx && py_digit(s[i])) i++;
+    if (!py_digit(s[i - 1])) i = e_start; /* no exponent digits: backtrack */
+  }
+  *next = i;
+  return 0;
+}
+
+static int py_word(const pyscan *p, size_t i, const char *w) {
+  size_t n = strlen(w);
+  return i + n - 1 < p->len && memcmp(p->s + i, w, n) == 0;
+}
+
+static int py_value(pyscan *p, size_t i, size_t *next, int depth);
+
+static int py_container(pyscan *p, size_t i, size_t *next, int depth, int object) {
+  size_t end_idx = p->len - 1;
+  unsigned char close = object ? '}' : ']';
+  if (depth > PY_MAX_DEPTH) return py_fail(p, i - 1, "Invalid JSON: nested too deeply at");
+  i = py_ws(p, i);
+  if (i > end_idx || p->s[i] != close) {
+    for (;;) {
+      if (object) {
+        if (i > end_idx || p->s[i] != '"')
+          return py_fail(p, i, "Expecting property name enclosed in double quotes");
+        if (py_string(p, i + 1, &i) < 0) return -1;
+        i = py_ws(p, i);
+        if (i > end_idx || p->s[i] != ':') return py_fail(p, i, "Expecting ':' delimiter");
+        i = py_ws(p, i + 1);
+      }
+      if (py_value(p, i, &i, depth + 1) < 0) return -1;
+      i = py_ws(p, i);
+      if (i <= end_idx && p->s[i] == close) break;
+      if (i > end_idx || p->s[i] != ',') return py_fail(p, i, "Expecting ',' delimiter");
+      i = py_ws(p, i + 1);
+    }
+  }
+  *next = i + 1;
+  return 0;
+}
+
+/* scan_once_unicode */
+static int py_value(pyscan *p, size_t i, size_t *next, int depth) {
+  if (i >= p->len) return py_fail(p, i, "Expecting value");
+  switch (p->s[i]) {
+    case '"':
+      return py_string(p, i + 1, next);
+    case '{':
+      return py_container(p, i + 1, next, depth, 1);
+    case '[':
+      return py_container(p, i + 1, next, depth, 0);
+  }
+  static const char *const words[] = {"null", "true", "false", "NaN", "Infinity", "-Infinity"};
+  for (size_t k = 0; k < sizeof words / sizeof words[0]; k++)
+    if (p->s[i] == (unsigned char)words[k][0] && py_word(p, i, words[k])) {
+      *next = i + strlen(words[k]);
+      return 0;
+    }
+  if (py_number(p, i, next) < 0) return py_fail(p, i, "Expecting value");
+  return 0;
+}
+
+/* json.loads(text): a BOM, the value between optional whitespace, nothing after. */
+static int python_check(const char *text, size_t len, morsim__json_error *err) {
+  pyscan p = {(const unsigned char *)text, len, err};
+  if (len >= 3 && memcmp(text, "\xef\xbb\xbf", 3) == 0)
+    return py_fail(&p, 0, "Unexpected UTF-8 BOM (decode using utf-8-sig)");
+  size_t end;
+  if (py_value(&p, py_ws(&p, 0), &end, 0) < 0) return -1;
+  end = py_ws(&p, end);
+  if (end != len) return py_fail(&p, end, "Extra data");
+  return 0;
+}
+
 /* One rewritten token: where it is in the input and in cJSON's text. */
 typedef struct rewrite {
   size_t in, in_len, out, out_len;
@@ -209,6 +372,7 @@ cJSON *morsim__json_parse(const char *text, size_t len, morsim__json_error *err)
   prepared p = {MORSIM__BUF_INIT, MORSIM__BUF_INIT, MORSIM__BUF_INIT, 0};
   err->offset = 0;
   err->what = NULL;
+  if (python_check(text, len, err) < 0) return NULL;
   if (prepare(text, len, &p, err) < 0) {
     prepared_free(&p);
     return NULL;
