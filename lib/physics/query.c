@@ -600,11 +600,19 @@ static int emb_open(morsim__query *q) {
   return 0;
 }
 
-static void emb_close(morsim__query *q) {
+static void emb_release(morsim__query *q) {
   if (q->geom_static) rtcReleaseGeometry(q->geom_static);
   if (q->geom_bodies) rtcReleaseGeometry(q->geom_bodies);
   if (q->scene) rtcReleaseScene(q->scene);
   if (q->device) rtcReleaseDevice(q->device);
+  q->geom_static = q->geom_bodies = NULL;
+  q->scene = NULL;
+  q->device = NULL;
+  q->synced = 0;
+}
+
+static void emb_close(morsim__query *q) {
+  emb_release(q);
   free(q->statics);
   free(q->bodies);
   free(q->planes);
@@ -625,6 +633,12 @@ static int push(prim **arr, int *n, int *cap, const prim *s) {
 /* Copies the scene's shapes (bodies always, static geometry when it
  * changed) and rebuilds what changed. */
 static int emb_sync(morsim__query *q) {
+  /* The device is made by the first query (0.1-2 ms): a world whose
+   * components never cast a ray never pays for it. */
+  if (!q->device && emb_open(q) != 0) {
+    emb_release(q);
+    return MORSIM_ENOMEM;
+  }
   unsigned long moves = morsim__physics_moves(q->phys);
   unsigned long statics = morsim__physics_static_changes(q->phys);
   if (q->synced && moves == q->seen_moves) return 0;
@@ -783,12 +797,6 @@ morsim__query *morsim__query_new(morsim__physics *p, morsim__query_backend backe
   q->ray = dCreateRay(0, 1.0);
   q->sphere = dCreateSphere(0, 1.0);
   dGeomRaySetClosestHit(q->ray, 1);
-#ifdef MORSIM_HAVE_EMBREE
-  if (backend == MORSIM__QUERY_EMBREE && emb_open(q) != 0) {
-    morsim__query_free(q);
-    return NULL;
-  }
-#endif
   return q;
 }
 
