@@ -651,6 +651,7 @@ static int emb_sync(morsim__query *q) {
     dGeomID g = dSpaceGetGeom(space, i);
     int body = dGeomGetBody(g) != NULL;
     if (!body && !static_changed) continue;
+    if (!dGeomIsEnabled(g)) continue; /* as ODE's collide2 skips it */
     prim s;
     if (dGeomGetClass(g) == dTriMeshClass) { /* static only */
       int nt = dGeomTriMeshGetTriangleCount(g);
