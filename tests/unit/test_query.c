@@ -439,6 +439,35 @@ START_TEST(test_scan) {
 }
 END_TEST
 
+/* Which way a scan's rays go: yaw about the frame's z from its x, pitch
+ * up positive, layers one after another. */
+START_TEST(test_scan_geometry) {
+  scene s = scene_new(_i);
+  morsim__xform frame = pose_at(2, 3, 1, 0, 0, 0.3);
+  double pitches[2] = {-0.5, 0.5};
+  morsim__ray_hit out[2 * 8];
+  ck_assert_int_eq(morsim__query_scan(s.q, &frame, 0, M_PI / 4, 8, pitches, 2, 10, NULL, out), 8);
+  double d = 1 / sin(0.5), flat = d * cos(0.5);
+  for (int k = 0; k < 8; k++) {
+    const morsim__ray_hit *down = &out[k], *up = &out[8 + k];
+    ck_assert_int_eq(down->hit, 1);
+    ck_assert_ptr_eq(down->owner, &owner_ground);
+    ASSERT_NEAR(down->distance, d, EXACT);
+    double yaw = 0.3 + k * M_PI / 4;
+    ASSERT_VEC(down->point, 2 + flat * cos(yaw), 3 + flat * sin(yaw), 0, EXACT);
+    ck_assert_int_eq(up->hit, 0);
+    ASSERT_NEAR(up->point[2], 1 + 10 * sin(0.5), EXACT);
+  }
+  /* 2-D: in the frame's plane */
+  morsim__ray_hit flat_scan[3];
+  ck_assert_int_eq(morsim__query_scan(s.q, &frame, -0.1, 0.1, 3, NULL, 1, 10, NULL, flat_scan), 0);
+  ASSERT_VEC(flat_scan[1].point, 2 + 10 * cos(0.3), 3 + 10 * sin(0.3), 1, EXACT);
+  ck_assert_int_eq(morsim__query_scan(s.q, &frame, 0, 0.1, 3, NULL, 2, 10, NULL, flat_scan), MORSIM_EINVAL);
+  ck_assert_int_eq(morsim__query_scan(s.q, &frame, NAN, 0.1, 3, NULL, 1, 10, NULL, flat_scan), MORSIM_EINVAL);
+  scene_free(&s);
+}
+END_TEST
+
 START_TEST(test_radius) {
   scene s = scene_new(_i);
   add_shape(&s, MORSIM__SHAPE_BOX, 2, 2, 2, pose_at(3, 0, 1, 0, 0, 0), &owner_a);       /* 2 away */
@@ -694,6 +723,7 @@ static Suite *query_suite(void) {
   tcase_add_loop_test(tc, test_robot_bodies, 0, n_backends);
   tcase_add_loop_test(tc, test_static_changes, 0, n_backends);
   tcase_add_loop_test(tc, test_scan, 0, n_backends);
+  tcase_add_loop_test(tc, test_scan_geometry, 0, n_backends);
   tcase_add_loop_test(tc, test_radius, 0, n_backends);
   tcase_add_loop_test(tc, test_line_of_sight, 0, n_backends);
   tcase_add_test(tc, test_static_is_solid);
