@@ -175,9 +175,12 @@ MORSIM_EXTERN int morsim_world_set_time_sync(morsim_world *w, int enabled, int p
 /* Non-zero: `time now` starts at 0.0; zero (the default): at the Unix time
  * of morsim_world_start(), as in MORSE. */
 MORSIM_EXTERN int morsim_world_set_relative_time(morsim_world *w, int relative);
-/* The environment name reported by `simulation details` (e.g. "empty").
- * Only "empty" (an infinite ground plane at z = 0) has geometry for now;
- * other names are accepted with a warning and get the same ground. */
+/* The environment (MORSE's Environment(name)), reported by `simulation
+ * details`. "empty" is the infinite ground plane at z = 0; "indoors-1/boxes"
+ * adds MORSE's three boxes and two walls (as passive objects, at start).
+ * MORSE's other environments (and a name ending in .blend) are accepted
+ * with a warning and get the empty ground; a name MORSE never shipped is
+ * MORSIM_ENOENT. */
 MORSIM_EXTERN int morsim_world_set_environment(morsim_world *w, const char *name);
 /* Gravity along -z in m/s^2. Default 9.81. */
 MORSIM_EXTERN int morsim_world_set_gravity(morsim_world *w, double g);
@@ -292,7 +295,8 @@ MORSIM_EXTERN int morsim_world_sync_port(const morsim_world *w);
 /* The bound stream port of a component, or a negative error. */
 MORSIM_EXTERN int morsim_world_stream_port(const morsim_world *w, const char *name);
 
-/* The world pose of a robot or component. */
+/* The world pose of a robot, a component, a passive object or a zone
+ * (scene files' `objects` and `zones`, and the environment's). */
 MORSIM_EXTERN int morsim_object_get_pose(morsim_world *w, const char *name, morsim_pose *out);
 
 /* Handles one service request line in process, exactly as if it had come

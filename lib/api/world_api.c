@@ -477,11 +477,14 @@ int morsim_world_stream_port(const morsim_world *cw, const char *name) {
 
 int morsim_object_get_pose(morsim_world *w, const char *name, morsim_pose *out) {
   CHECK_WORLD(w);
-  morsim__object *o = need_object(w, name);
-  if (!o) return MORSIM_ENOENT;
+  morsim__passive *p = name ? morsim__world_find_passive(w, name) : NULL;
+  morsim__object *o = p ? NULL : need_object(w, name);
+  if (!o && !p) return MORSIM_ENOENT;
   if (!out) return morsim__world_fail(w, MORSIM_EINVAL, "pose output for %s is NULL", name);
   morsim__xform t;
-  if (o->body || (o->robot && o->robot->body)) {
+  if (p) {
+    morsim__passive_get_xform(p, &t);
+  } else if (o->body || (o->robot && o->robot->body)) {
     morsim__object_world_xform(o, &t);
   } else if (o->robot) {
     morsim__xform_compose(&o->robot->local, &o->local, &t);
