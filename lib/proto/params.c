@@ -92,18 +92,26 @@ static const char *type_word(morsim__ptype t) {
   return "?";
 }
 
+/* A finite number, or a boolean as 0 or 1: Python's bool is an int, and
+ * MORSE's services did arithmetic on whatever they were given. */
+static int as_number(const cJSON *v, double *out) {
+  if (cJSON_IsBool(v)) {
+    *out = cJSON_IsTrue(v);
+    return 1;
+  }
+  if (!cJSON_IsNumber(v) || !isfinite(v->valuedouble)) return 0;
+  *out = v->valuedouble;
+  return 1;
+}
+
 static int check_type(const cJSON *v, morsim__ptype t, morsim__arg *a) {
   a->json = v;
   switch (t) {
     case MORSIM__P_NUMBER:
-      if (!cJSON_IsNumber(v) || !isfinite(v->valuedouble)) return 0;
-      a->num = v->valuedouble;
-      return 1;
+      return as_number(v, &a->num);
     case MORSIM__P_INT:
-      if (!cJSON_IsNumber(v) || v->valuedouble != floor(v->valuedouble) ||
-          fabs(v->valuedouble) > 9007199254740992.0)
+      if (!as_number(v, &a->num) || a->num != floor(a->num) || fabs(a->num) > 9007199254740992.0)
         return 0;
-      a->num = v->valuedouble;
       return 1;
     case MORSIM__P_STRING:
       if (!cJSON_IsString(v)) return 0;
@@ -123,10 +131,8 @@ static int check_type(const cJSON *v, morsim__ptype t, morsim__arg *a) {
     case MORSIM__P_VEC3: {
       if (!cJSON_IsArray(v) || cJSON_GetArraySize(v) != 3) return 0;
       int i = 0;
-      for (const cJSON *e = v->child; e; e = e->next, i++) {
-        if (!cJSON_IsNumber(e) || !isfinite(e->valuedouble)) return 0;
-        a->vec[i] = e->valuedouble;
-      }
+      for (const cJSON *e = v->child; e; e = e->next, i++)
+        if (!as_number(e, &a->vec[i])) return 0;
       return 1;
     }
     case MORSIM__P_ANY:

@@ -1,6 +1,10 @@
 /* The `time` pseudo-component (MORSE reference §3.4). */
+#include <cjson/cJSON.h>
 #include <math.h>
+#include <stdlib.h>
+#include <string.h>
 
+#include "proto/params.h"
 #include "services/services.h"
 
 static morsim__call_status now(morsim__call *c, morsim__object *self, const morsim__arg *a) {
@@ -8,9 +12,56 @@ static morsim__call_status now(morsim__call *c, morsim__object *self, const mors
   return MORSIM__CALL_DONE;
 }
 
+/* What Python's float() makes of a string, as MORSE's sleep did float(time):
+ * surrounding whitespace, a sign, digits with an optional point and
+ * exponent. (float() also reads inf and nan: an alarm there never fires, so
+ * they are refused with the other non-numbers.) */
+static int float_of_string(const char *s, double *out) {
+  while (*s && strchr(" \t\n\r\f\v", *s)) s++;
+  const char *p = s;
+  if (*p == '+' || *p == '-') p++;
+  size_t digits = 0;
+  while (*p >= '0' && *p <= '9') p++, digits++;
+  if (*p == '.') {
+    p++;
+    while (*p >= '0' && *p <= '9') p++, digits++;
+  }
+  if (!digits) return 0;
+  if (*p == 'e' || *p == 'E') {
+    p++;
+    if (*p == '+' || *p == '-') p++;
+    if (!(*p >= '0' && *p <= '9')) return 0;
+    while (*p >= '0' && *p <= '9') p++;
+  }
+  const char *end = p;
+  while (*p && strchr(" \t\n\r\f\v", *p)) p++;
+  if (*p) return 0;
+  char buf[128];
+  size_t n = (size_t)(end - s);
+  if (n >= sizeof buf) return 0;
+  memcpy(buf, s, n);
+  buf[n] = '\0';
+  *out = strtod(buf, NULL);
+  return isfinite(*out);
+}
+
 static morsim__call_status sleep_(morsim__call *c, morsim__object *self, const morsim__arg *a) {
+  const cJSON *v = a[0].json;
+  double t;
+  if (cJSON_IsBool(v)) {
+    t = cJSON_IsTrue(v);
+  } else if (cJSON_IsNumber(v) && isfinite(v->valuedouble)) {
+    t = v->valuedouble;
+  } else if (!cJSON_IsString(v) || !float_of_string(v->valuestring, &t)) {
+    morsim__buf_printf(c->error,
+                       "Socket service manager: wrong parameter type for service sleep. sleep() "
+                       "argument 'time' must be a finite number or a string of one, not %s%s",
+                       morsim__json_type_name(v),
+                       cJSON_IsNumber(v) ? " (out of range)" : "");
+    return MORSIM__CALL_FAILED;
+  }
   /* Per connection and cancellable, unlike MORSE (reference §8 item 9). */
-  c->pending->alarm = morsim__world_now(c->world) + a[0].num;
+  c->pending->alarm = morsim__world_now(c->world) + t;
   return MORSIM__CALL_PENDING;
 }
 
@@ -65,7 +116,7 @@ static morsim__call_status set_time_scale(morsim__call *c, morsim__object *self,
 }
 
 /* MORSE names it `time` (time_services.py), and so do its error texts. */
-static const morsim__param sleep_params[] = {{"time", MORSIM__P_NUMBER, NULL}};
+static const morsim__param sleep_params[] = {{"time", MORSIM__P_ANY, NULL}};
 static const morsim__param scale_params[] = {{"value", MORSIM__P_NUMBER, NULL}};
 
 static const morsim__service time_services[] = {

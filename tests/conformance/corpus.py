@@ -152,12 +152,12 @@ for comp, svc, good in [("robot.motion", "set_speed", [0, 0]),
     if comp == "robi.wp":  # put robi back where it was, its goal on itself
         case(f"arity/{base}/restore",
              "ra simulation set_object_position [\"robi\", [0, 5, 0.1], [0, 0, 0]]",
-             "rb robi.wp setdest [0, 5, 0.1]")
+             "rb robi.wp setdest [0, 5, 0.1, 1000]")
 # undo what the arity cases may have changed
 case("arity/restore", "r1 robot.motion stop", "r2 simulation activate [\"robot.pose\"]",
      "r3 simulation set_object_visibility [\"robot\", true, false]",
      "r4 robot.motion set_property [\"ControlType\", \"Velocity\"]",
-     "r5 robi.wp setdest [0, 5, 0.1]", "r6 time set_time_scale [1.0]")
+     "r5 robi.wp setdest [0, 5, 0.1, 1000]", "r6 time set_time_scale [1.0]")
 
 # --- simulation services (reference §3.1, §3.2, §2.7) -------------------------
 case("sim/list_robots", "s1 simulation list_robots")
@@ -262,6 +262,9 @@ case("comp/robot.motion/set_speed", "k13 robot.motion set_speed [0.5, 0.1]", "k1
 case("comp/robot.motion/set_speed/ints", "k15 robot.motion set_speed [0, 0]")
 case("comp/robot.motion/stop", "k16 robot.motion stop")
 case("comp/robot.pose/get_local_data/keys", "k17 robot.pose get_local_data", mask="numbers")
+# robi back on its start, its goal there (a tolerance no motion can leave)
+case("comp/robi.wp/reset", "k18a simulation set_object_position [\"robi\", [0, 5, 0.1], [0, 0, 0]]",
+     "k18b robi.wp setdest [0, 5, 0.1, 1000]")
 case("comp/robi.wp/get_status", "k18 robi.wp get_status")
 case("comp/robi.wp/setdest/here", "k19 robi.wp setdest [0, 5, 0.1]")
 case("comp/robi.wp/setdest/far-speed0", "k20 robi.wp setdest [9, 5, 0.1, 0.5, 0.0]",

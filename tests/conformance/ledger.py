@@ -58,6 +58,7 @@ ENTRIES = [
            "sim/get_stream_port/number", "sim/activate/number",
            "sim/set_object_visibility/string", "sim/set_object_visibility/null",
            "sim/set_log_level/null", "sim/set_log_level/float", "time/set_time_scale/string",
+           "sim/set_object_position/strings",
            "time/sleep/null"],
           "the service runs with whatever it was given: a non-string name is looked up and not "
           "found (`Component 5 not found`), or a Python error inside it is reported as an "
@@ -97,12 +98,6 @@ ENTRIES = [
           "a lone surrogate (`\"\\ud800\"`) is a valid JSON string",
           "refused as invalid JSON",
           "not fixed yet: strings are UTF-8 inside morsim, which cannot hold a lone surrogate"),
-    entry("CL-14", "not-fixed",
-          ["params/bool-args", "arity/robot.motion/set_speed/all-bools",
-           "arity/robi.wp/setdest/all-bools", "arity/time/set_time_scale/all-bools",
-           "arity/restore", "params/numeric-strings", "time/sleep/string"],
-          "a boolean is a number (Python's bool is an int); `time sleep` takes a numeric string "
-          "(it calls float())", "refused as the wrong type", "not fixed yet"),
     entry("CL-18", "not-fixed", ["comp/robi/get_properties", "comp/robi/set_property/NoGravity"],
           "a robot has the properties `NoGravity` and `GroundRobot`, with their doc strings",
           "none", "not fixed yet: a robot's model flags as properties (and `set_property` on "

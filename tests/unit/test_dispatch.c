@@ -808,6 +808,34 @@ START_TEST(test_sleep_parameter_errors) {
 }
 END_TEST
 
+/* sleep does float(time) in MORSE: a numeric string (or a bool) is a time */
+START_TEST(test_sleep_takes_what_float_takes) {
+  DISP_EQ(C1, "t1 time sleep [\" 0.05 \"]", "");
+  DISP_EQ(C2, "t2 time sleep [true]", "");
+  step(2);
+  EXPECT_NOTHING_MORE();
+  step(4);
+  EXPECT_CAPTURED(C1, "t1 SUCCESS\n");
+  step(60);
+  EXPECT_CAPTURED(C2, "t2 SUCCESS\n");
+  ck_assert_int_eq(npending(), 0);
+  static const struct {
+    const char *params, *type;
+  } bad[] = {{"[\"soon\"]", "str"}, {"[\"1e\"]", "str"},  {"[\"inf\"]", "str"},
+             {"[\"0x10\"]", "str"}, {"[\"\"]", "str"}, {"[null]", "NoneType"}};
+  for (size_t i = 0; i < sizeof bad / sizeof bad[0]; i++) {
+    char req[64], want[256];
+    snprintf(req, sizeof req, "t3 time sleep %s", bad[i].params);
+    snprintf(want, sizeof want,
+             "t3 FAILED \"Socket service manager: wrong parameter type for service sleep. sleep() "
+             "argument 'time' must be a finite number or a string of one, not %s\"\n",
+             bad[i].type);
+    DISP_EQ(C1, req, want);
+  }
+  ck_assert_int_eq(npending(), 0);
+}
+END_TEST
+
 START_TEST(test_cancel_sleep) {
   DISP_EQ(C1, "t1 time sleep [1.0]", "");
   step(10);
@@ -1076,6 +1104,12 @@ START_TEST(test_answers_as_morse_code_gives_them) {
   US_REQ_EQ(w, "9 time sleep",
             "9 FAILED \"Socket service manager: parameters expected for service sleep! sleep() "
             "missing 1 required positional argument: 'time'\"\n");
+  /* a boolean is a number (Python's bool is an int) */
+  US_REQ_EQ(w, "11 robot.motion set_speed [true, false]", "11 SUCCESS\n");
+  US_REQ_EQ(w, "12 wpbot.wp setdest [0, 5, true, 0.5, false]", "12 SUCCESS true\n");
+  US_REQ_EQ(w, "13 robot.motion set_speed [\"1\", 0]",
+            "13 FAILED \"Socket service manager: wrong parameter type for service set_speed. "
+            "set_speed() argument 'v' must be a finite number, not str\"\n");
   /* MORSE's doc strings, continuation spaces included */
   cJSON *p = us_req_json(w, "10", "10 wpbot.wp get_properties");
   const cJSON *speed = get(get(p, "properties"), "Speed");
@@ -1242,6 +1276,7 @@ static Suite *dispatch_suite(void) {
   tcase_add_test(te, test_in_process_async_refused);
   tcase_add_test(te, test_falsy_results_bare_success);
   tcase_add_test(te, test_answers_as_morse_code_gives_them);
+  tcase_add_test(te, test_sleep_takes_what_float_takes);
   tcase_add_test(te, test_empty_lists_are_bare_success);
   suite_add_tcase(s, te);
 

@@ -13,9 +13,16 @@ import math
 __all__ = ["Vector", "Matrix", "Euler", "Quaternion"]
 
 
+def _real(x):
+    """Blender reads sequence items with PyFloat_AsDouble: numbers only."""
+    if not isinstance(x, (int, float)):
+        raise TypeError("must be real number, not %s" % type(x).__name__)
+    return float(x)
+
+
 class Vector:
     def __init__(self, seq=(0.0, 0.0, 0.0)):
-        self._v = [float(x) for x in seq]
+        self._v = [_real(x) for x in seq]
 
     # sequence protocol
     def __len__(self):
@@ -31,12 +38,12 @@ class Vector:
 
     def __setitem__(self, i, value):
         if isinstance(i, slice):
-            vals = [float(x) for x in value]
+            vals = [_real(x) for x in value]
             if len(vals) != len(self._v[i]):
                 raise ValueError("Vector slice assignment: size mismatch")
             self._v[i] = vals
         else:
-            self._v[i] = float(value)
+            self._v[i] = _real(value)
 
     def __repr__(self):
         return "Vector((%s))" % ", ".join(repr(x) for x in self._v)
