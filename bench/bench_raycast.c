@@ -178,18 +178,19 @@ int main(int argc, char **argv) {
   morsim__query_backend which[2] = {MORSIM__QUERY_ODE, MORSIM__QUERY_EMBREE};
   int n_backends = morsim__query_have_embree() ? 2 : 1;
   printf("bench_raycast: 100 boxes on the ground plane, medians of %d batches\n\n", reps);
-  printf("| back-end | 2-D scan, 181 rays | 3-D scan, 16 x 1,800 rays | 3-D scan as single rays | rays/s (3-D scan) | hits 2-D / 3-D |\n");
-  printf("|---|---|---|---|---|---|\n");
+  printf("| back-end | 2-D scan, 181 rays | as single rays | 3-D scan, 16 x 1,800 rays | as single rays | rays/s (3-D scan) | hits 2-D / 3-D |\n");
+  printf("|---|---|---|---|---|---|---|\n");
   for (int b = 0; b < n_backends; b++) {
     morsim__query *q = morsim__query_new(p, which[b]);
     morsim__query_sync(q);
-    int h2 = 0, h3 = 0, h3s = 0;
+    int h2 = 0, h2s = 0, h3 = 0, h3s = 0;
     double t2 = time_scan(q, &s2, &frame, out, reps, 200, 0, &h2);
+    double t2s = time_scan(q, &s2, &frame, out, reps, 200, 1, &h2s);
     double t3 = time_scan(q, &s3, &frame3, out, reps, which[b] == MORSIM__QUERY_ODE ? 1 : 5, 0, &h3);
     double t3s = time_scan(q, &s3, &frame3, out, reps, 1, 1, &h3s);
-    if (h3s != h3) printf("(single rays found %d hits, the scan %d)\n", h3s, h3);
-    printf("| %s | %.1f µs | %.2f ms | %.2f ms | %.2f M | %d / %d |\n", morsim__query_backend_name(which[b]),
-           t2 * 1e6, t3 * 1e3, t3s * 1e3, 28800 / t3 / 1e6, h2, h3);
+    if (h3s != h3 || h2s != h2) printf("(single rays found %d and %d hits, the scans %d and %d)\n", h2s, h3s, h2, h3);
+    printf("| %s | %.1f µs | %.1f µs | %.2f ms | %.2f ms | %.2f M | %d / %d |\n",
+           morsim__query_backend_name(which[b]), t2 * 1e6, t2s * 1e6, t3 * 1e3, t3s * 1e3, 28800 / t3 / 1e6, h2, h3);
     morsim__query_free(q);
   }
   printf("\n100 robots driving (physics step at 60 Hz), then the sync and one 2-D scan, per tick:\n\n");
