@@ -21,6 +21,8 @@ import json
 import re
 import time
 
+import pytest
+
 from conftest import default_scene, free_ports, robots_scene
 
 RATE = 60
@@ -134,6 +136,24 @@ def test_fast_mode_is_paced_to_wall_time_times_the_scale(start_server):
     print(f"--fast at 4x: {ratio4:.3f} simulated s per wall s")
     assert 2.0 <= ratio4 <= 6.0, f"--fast at time scale 4 ran {ratio4:.1f} times real time"
     assert not re.search(r"falling behind", srv.log()), srv.log()[-2000:]
+
+
+@pytest.mark.parametrize("rate", [4000, 10000])
+def test_fast_mode_keeps_pace_when_ticks_are_shorter_than_the_timer(start_server, rate):
+    """At 4000 or 10000 Hz a cheap tick lasts far less than the timer's own
+    lateness (a millisecond or two): Fixed Simulation Step must still run at
+    1x, not drop the ticks every wake-up comes late for (it ran at 0.68x and
+    0.27x while its schedule moved on 2 ticks of lateness)."""
+    p, m = free_ports(2)
+    srv = start_server(default_scene(p, m), args=["--fast", "--relative-time", "--tick-rate", str(rate)])
+    c = srv.client()
+    t0, _ = now(c)
+    w0 = time.monotonic()
+    time.sleep(2.0)
+    t1, _ = now(c)
+    ratio = (t1 - t0) / (time.monotonic() - w0)
+    print(f"--fast at {rate} Hz: {ratio:.3f} simulated s per wall s")
+    assert 0.85 <= ratio <= 1.15, f"--fast at {rate} Hz ran {ratio:.2f} times real time"
 
 
 def test_unthrottled_reader_gets_a_fresh_line_after_a_pause(start_server):
