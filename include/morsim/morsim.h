@@ -184,9 +184,10 @@ MORSIM_EXTERN int morsim_world_set_relative_time(morsim_world *w, int relative);
 MORSIM_EXTERN int morsim_world_set_environment(morsim_world *w, const char *name);
 /* Gravity along -z in m/s^2. Default 9.81. */
 MORSIM_EXTERN int morsim_world_set_gravity(morsim_world *w, double g);
-/* Seeds everything random in the simulation (today: the physics solver's
- * constraint order). The same scene, seed and inputs give bit-identical
- * results. Default 0. */
+/* Seeds everything random in the simulation: the physics solver's
+ * constraint order and every component's noise (modifiers included), each
+ * component's from this seed and its own name. The same scene, seed and
+ * inputs give bit-identical results. Default 0. */
 MORSIM_EXTERN int morsim_world_set_seed(morsim_world *w, uint64_t seed);
 /* The most connections the world accepts across all its ports at once
  * (further ones are refused with a log line). Default 4096. */
@@ -242,6 +243,20 @@ MORSIM_EXTERN int morsim_component_add_stream(morsim_world *w, const char *name,
 /* Exposes the component's services on the service port (MORSE's
  * add_service('socket')). Robots take it too. Before start. */
 MORSIM_EXTERN int morsim_component_add_service(morsim_world *w, const char *name);
+/* Appends a modifier to the component's chain (MORSE's builder
+ * `alter(modifier, **kwargs)`): `modifier` by MORSE's builder name (e.g.
+ * "Noise"), `json_params` a JSON object of its parameters
+ * (`{"pos_std": 0.1}`) or NULL for the defaults. A sensor's modifiers
+ * change its record after each tick, before it is streamed or read; an
+ * actuator's change what a stream line brought, before it acts. They run
+ * in the order they were added; noise comes from the component's own
+ * generator (morsim_world_set_seed). An unknown modifier, or one that
+ * does not apply to the component's type, gives MORSIM_EINVAL; an
+ * unknown parameter MORSIM_ENOPROP, a value of the wrong type
+ * MORSIM_EINVAL, a number out of range MORSIM_ERANGE (the message names
+ * it). Before start. */
+MORSIM_EXTERN int morsim_component_add_modifier(morsim_world *w, const char *name,
+                                                const char *modifier, const char *json_params);
 
 /* Loads a whole scene from JSON text (the format `morsim.builder` writes and
  * doc/scene-format.md describes) into a world that has not started. Unknown

@@ -8,6 +8,7 @@
 
 #include "morsim/morsim.h"
 #include "api/environments.h"
+#include "components/modifier.h"
 #include "proto/jsonin.h"
 #include "proto/request.h"
 #include "world/passive.h"
@@ -126,9 +127,35 @@ static int entry_head(loader *L, const cJSON *e, const char *what, const char *c
   return only_keys(L, e, keys);
 }
 
+/* The builder's alter(...) calls, in order: [{"name": "Noise",
+ * "properties": {"pos_std": 0.1}}, ...] (components/modifier.h). */
+static int load_modifiers(loader *L, const cJSON *c, const char *name) {
+  static const char *const keys[] = {"name", "properties", NULL};
+  const cJSON *mods = cJSON_GetObjectItemCaseSensitive(c, "modifiers");
+  if (!mods || cJSON_IsNull(mods)) return 0;
+  if (!cJSON_IsArray(mods)) return bad(L, "'%s' must be a list", "modifiers");
+  morsim__object *o = morsim__world_find(L->w, name);
+  for (const cJSON *m = mods->child; m; m = m->next) {
+    if (!cJSON_IsObject(m)) return bad(L, "a %s must be an object", "modifier");
+    TRY(only_keys(L, m, keys));
+    int rc;
+    const char *mod = get_string(L, m, "name", &rc);
+    TRY(rc);
+    if (!mod) return bad(L, "a %s needs a name", "modifier");
+    const cJSON *params = cJSON_GetObjectItemCaseSensitive(m, "properties");
+    morsim__buf err = MORSIM__BUF_INIT;
+    rc = morsim__object_add_modifier(o, mod, params, &err);
+    if (rc < 0) morsim__world_fail(L->w, rc, "scene: %s: %s", L->where, err.data ? err.data : "");
+    morsim__buf_free(&err);
+    TRY(rc);
+  }
+  return 0;
+}
+
 static int load_component(loader *L, const cJSON *c) {
   static const char *const keys[] = {"name", "type", "pose", "translate", "rotate", "frequency",
-                                     "level", "properties", "stream", "services", NULL};
+                                     "level", "properties", "stream", "services", "modifiers",
+                                     NULL};
   const char *name, *type;
   int rc;
   TRY(entry_head(L, c, "component", keys, &name, &type));
@@ -156,7 +183,7 @@ static int load_component(loader *L, const cJSON *c) {
   int services = 0;
   TRY(get_bool(L, c, "services", &services));
   if (services) TRY(morsim_component_add_service(L->w, name));
-  return 0;
+  return load_modifiers(L, c, name);
 }
 
 static int load_robot(loader *L, const cJSON *r) {

@@ -21,6 +21,7 @@
 #include "cxx/geom.h"
 #include "morsim/morsim.h"
 #include "physics/physics.h"
+#include "physics/query.h"
 #include "proto/jsonw.h"
 #include "proto/params.h"
 
@@ -154,9 +155,11 @@ typedef struct morsim__ctx {
   /* Installed by whoever owns pending requests (services/): components
    * reach it through the context, never by calling up a layer. */
   morsim__complete_fn complete;
-  /* The physics scene, for scene queries (physics/query.h): ray casts,
-   * radius queries, line of sight. NULL before the world is built. */
-  morsim__physics *scene;
+  /* Scene queries (physics/query.h): ray casts and scans, radius queries,
+   * line of sight, against robots, passive objects and the ground. A hit's
+   * owner is the morsim__object of a robot (or a passive object's record);
+   * the ground's is NULL. NULL before the world is built. */
+  morsim__query *scene;
   const morsim__geo_origin *geo;
   /* The environment's properties as the scene gave them (a JSON object),
    * or NULL. */
@@ -228,6 +231,9 @@ typedef struct morsim__object {
   morsim__buf command;
   int command_new;
   void *stream_handle;             /* owned by net/ */
+  /* alter(...): the modifier chain, in the order given (modifier.h). */
+  struct morsim__modifier_inst *modifiers;
+  int nmodifiers;
 } morsim__object;
 
 #define MORSIM__STATE(obj, T) ((T *)(obj)->state)
@@ -252,6 +258,11 @@ const morsim__field *morsim__object_find_property(const morsim__object *o, const
 /* The Python type name of a field type ("float", "int", "bool", "string",
  * "list", "dict"), as get_properties reports it and messages use it. */
 const char *morsim__ftype_name(morsim__ftype t);
+/* A field's default into `state`, and a JSON value into it if its type
+ * fits: 1 taken, 0 refused (the wrong type), -1 refused (a number out of
+ * the field's range). For tables other than a type's (modifier.h). */
+void morsim__field_set_default(void *state, const morsim__field *f);
+int morsim__field_take(void *state, const morsim__field *f, const struct cJSON *v);
 /* Writes a field's or property's value as JSON. */
 void morsim__field_write(morsim__jw *jw, const morsim__field *f, const void *state);
 

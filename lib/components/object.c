@@ -132,6 +132,12 @@ static int take(void *state, const morsim__field *f, const cJSON *v) {
   return 0;
 }
 
+void morsim__field_set_default(void *state, const morsim__field *f) { set_default(state, f); }
+
+int morsim__field_take(void *state, const morsim__field *f, const cJSON *v) {
+  return take(state, f, v);
+}
+
 const char *morsim__ftype_name(morsim__ftype t) {
   switch (t) {
     case MORSIM__F_DOUBLE:

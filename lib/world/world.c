@@ -8,6 +8,7 @@
 #include <string.h>
 #include <time.h>
 
+#include "components/modifier.h"
 #include "world/passive.h"
 
 
@@ -40,6 +41,7 @@ void morsim__object_free(morsim__object *o) {
   if (!o) return;
   free(o->name);
   free(o->state);
+  morsim__object_free_modifiers(o);
   morsim__buf_free(&o->command);
   free(o);
 }
@@ -181,9 +183,12 @@ int morsim__world_build(morsim_world *w) {
     desc.ground_robot = o->type->robot->ground_robot;
     o->body = morsim__physics_add_body(w->physics, &desc, &o->local);
     if (!o->body) return morsim__world_fail(w, MORSIM_ENOMEM, "cannot create body for %s", o->name);
+    morsim__body_set_owner(o->body, o); /* what a ray cast reports it hit */
   }
   int built = morsim__passives_build(w);
   if (built < 0) return built;
+  w->query = morsim__query_new(w->physics, MORSIM__QUERY_DEFAULT);
+  if (!w->query) return morsim__world_fail(w, MORSIM_ENOMEM, "cannot create the scene queries");
   morsim__ctx ctx = morsim__world_ctx(w);
   for (int i = 0; i < w->nobjects; i++) {
     morsim__object *o = w->objects[i];
@@ -271,6 +276,8 @@ static void run_actuator(morsim_world *w, morsim__object *o, morsim__ctx *ctx) {
     else if (err.len)
       morsim__log(w, MORSIM_LOG_WARNING, "%s: stream message: %s", o->name, err.data);
     morsim__buf_free(&err);
+    /* Input modifiers, as MORSE's: only on what was just received. */
+    if (taken >= 0) morsim__object_modify(o, ctx);
   }
   if (o->type->tick) o->type->tick(o, ctx);
 }
@@ -278,6 +285,8 @@ static void run_actuator(morsim_world *w, morsim__object *o, morsim__ctx *ctx) {
 static void run_sensor(morsim_world *w, morsim__object *o, morsim__ctx *ctx) {
   o->timestamp = ctx->now;
   if (o->type->tick) o->type->tick(o, ctx);
+  /* Output modifiers change the record itself: get_local_data sees it too. */
+  morsim__object_modify(o, ctx);
   if (o->stream && w->io.stream_wanted && w->io.stream_wanted(w->io.ctx, o)) {
     /* Encoded once, whatever the number of readers. */
     morsim__buf_clear(&w->scratch);

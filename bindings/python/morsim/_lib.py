@@ -95,6 +95,7 @@ PROTOTYPES = {
     "morsim_component_set_level": (_i, [_w, _s, _s], "err"),
     "morsim_component_add_stream": (_i, [_w, _s, _i], "err"),
     "morsim_component_add_service": (_i, [_w, _s], "err"),
+    "morsim_component_add_modifier": (_i, [_w, _s, _s, _s], "err"),
     "morsim_world_load_scene": (_i, [_w, _s, _z], "err"),
     # run
     "morsim_world_start": (_i, [_w], "err"),

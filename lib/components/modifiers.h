@@ -1,0 +1,11 @@
+/*
+ * Every modifier morsim implements, one row each: MORSIM__MODIFIER(id)
+ * names the `const morsim__modifier morsim__modifier_<id>` that the
+ * modifier's own file (lib/components/<id>.c) defines. The registry
+ * (modifier.c) and the catalogue's "modifiers" (describe.c) are built from
+ * these rows; adding a modifier is its file plus one row here.
+ *
+ * No include guard: the includer defines MORSIM__MODIFIER, includes this
+ * file, then undefines it. The order is the registry's index order.
+ */
+MORSIM__MODIFIER(pose_noise)

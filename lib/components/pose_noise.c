@@ -1,0 +1,136 @@
+/* Noise on a pose: MORSE's PoseNoiseModifier (src/morse/modifiers/
+ * pose_noise.py), what alter('Noise') gives a Pose sensor. Gaussian noise
+ * of standard deviation pos_std on x, y and z and of rot_std on roll,
+ * pitch and yaw, each added to the value (random.gauss(value, std)); with
+ * _2D only x, y and yaw. Angles are not wrapped, as in MORSE. */
+#include <cjson/cJSON.h>
+#include <math.h>
+#include <string.h>
+
+#include "components/modifier.h"
+
+typedef struct noise_state {
+  double pos_std, rot_std; /* parameters: one deviation for every axis */
+  int two_d;
+  /* Per axis (x, y, z; roll, pitch, yaw), from the numbers above or from
+   * MORSE's dictionary form, where a missing axis gets no noise. */
+  double pos_axis[3], rot_axis[3];
+  int pos_per_axis, rot_per_axis;
+  /* The record's fields, resolved when attached (NULL: no such field). */
+  const morsim__field *pos_field[3], *rot_field[3];
+} noise_state;
+
+static const char *const pos_keys[3] = {"x", "y", "z"};
+static const char *const rot_keys[3] = {"roll", "pitch", "yaw"};
+
+#define DEG5 0.08726646259971647 /* radians(5), MORSE's default */
+
+static const morsim__field noise_params[] = {
+    {.name = "pos_std", .type = MORSIM__F_DOUBLE, .offset = offsetof(noise_state, pos_std),
+     .def = 0.05, .attr = "_pos_std_dev", .min = 0.0, .max = 1e3,
+     .doc = "Standard deviation of the position noise (m) on x, y and z; or a dictionary "
+            "{x, y, z} per axis (an axis left out gets none)"},
+    {.name = "rot_std", .type = MORSIM__F_DOUBLE, .offset = offsetof(noise_state, rot_std),
+     .def = DEG5, .attr = "_rot_std_dev", .min = 0.0, .max = 2 * M_PI,
+     .doc = "Standard deviation of the rotation noise (rad) on roll, pitch and yaw; or a "
+            "dictionary {roll, pitch, yaw} per axis (an axis left out gets none)"},
+    {.name = "_2D", .type = MORSIM__F_BOOL, .offset = offsetof(noise_state, two_d), .def = 0,
+     .attr = "_2D", .doc = "If True, noise is only applied to 2D pose attributes (x, y and yaw)"},
+};
+
+/* MORSE's dictionary form {"x": .., "y": ..} of pos_std / rot_std. */
+static int take_axes(const morsim__field *f, const cJSON *v, const char *const keys[3],
+                     double out[3], morsim__buf *err) {
+  double axes[3] = {0, 0, 0};
+  for (const cJSON *c = v->child; c; c = c->next) {
+    int k = 0;
+    while (k < 3 && strcmp(keys[k], c->string) != 0) k++;
+    if (k == 3) {
+      morsim__buf_printf(err, "Noise: %s has no axis '%s' (it has %s, %s, %s)", f->name, c->string,
+                         keys[0], keys[1], keys[2]);
+      return MORSIM_EINVAL;
+    }
+    if (!cJSON_IsNumber(c) || !isfinite(c->valuedouble)) {
+      morsim__buf_printf(err, "Noise: %s['%s'] must be a float, not %s", f->name, c->string,
+                         morsim__json_type_name(c));
+      return MORSIM_EINVAL;
+    }
+    if (c->valuedouble < f->min || c->valuedouble > f->max) {
+      morsim__buf_printf(err, "Noise: %s['%s'] must be from %g to %g, not %g", f->name, c->string,
+                         f->min, f->max, c->valuedouble);
+      return MORSIM_ERANGE;
+    }
+    axes[k] = c->valuedouble;
+  }
+  memcpy(out, axes, sizeof axes);
+  return 1;
+}
+
+static int noise_take(void *state, const morsim__field *f, const cJSON *v, morsim__buf *err) {
+  noise_state *s = state;
+  int rc = 0;
+  if (cJSON_IsObject(v) && strcmp(f->name, "pos_std") == 0) {
+    if ((rc = take_axes(f, v, pos_keys, s->pos_axis, err)) > 0) s->pos_per_axis = 1;
+  } else if (cJSON_IsObject(v) && strcmp(f->name, "rot_std") == 0) {
+    if ((rc = take_axes(f, v, rot_keys, s->rot_axis, err)) > 0) s->rot_per_axis = 1;
+  } else if (cJSON_IsString(v) && strcmp(f->name, "_2D") == 0) {
+    /* MORSE takes bool(value): its own tutorial passes _2D='True'. */
+    s->two_d = v->valuestring[0] != '\0';
+    rc = 1;
+  } else if (cJSON_IsNumber(v) && strcmp(f->name, "pos_std") == 0) {
+    s->pos_per_axis = 0; /* a later number replaces an earlier dictionary */
+  } else if (cJSON_IsNumber(v) && strcmp(f->name, "rot_std") == 0) {
+    s->rot_per_axis = 0;
+  }
+  return rc;
+}
+
+static const morsim__field *record_field(const morsim__object *o, const char *name) {
+  for (int i = 0; i < o->type->nfields; i++) {
+    const morsim__field *f = &o->type->fields[i];
+    if (f->type == MORSIM__F_DOUBLE && strcmp(f->name, name) == 0) return f;
+  }
+  return NULL;
+}
+
+static int noise_init(void *state, const morsim__object *o, morsim__buf *err) {
+  (void)err;
+  noise_state *s = state;
+  for (int i = 0; i < 3; i++) {
+    if (!s->pos_per_axis) s->pos_axis[i] = s->pos_std;
+    if (!s->rot_per_axis) s->rot_axis[i] = s->rot_std;
+    s->pos_field[i] = record_field(o, pos_keys[i]);
+    s->rot_field[i] = record_field(o, rot_keys[i]);
+  }
+  return 0;
+}
+
+static void add_gauss(morsim__object *o, const morsim__field *f, double sigma) {
+  if (!f || !(sigma > 0)) return;
+  double *v = (double *)((char *)o->state + f->offset);
+  *v += morsim__rng_gauss(&o->rng, sigma);
+}
+
+static void noise_apply(morsim__object *o, void *state, const morsim__ctx *ctx) {
+  (void)ctx;
+  const noise_state *s = state;
+  /* MORSE's order: x, y, z, then roll, pitch, yaw. */
+  for (int i = 0; i < 3; i++)
+    if (!(s->two_d && i == 2)) add_gauss(o, s->pos_field[i], s->pos_axis[i]);
+  for (int i = 0; i < 3; i++)
+    if (!(s->two_d && i < 2)) add_gauss(o, s->rot_field[i], s->rot_axis[i]);
+}
+
+static const char *const noise_types[] = {"Pose", NULL};
+
+const morsim__modifier morsim__modifier_pose_noise = {
+    .name = "Noise",
+    .morse_class = "morse.modifiers.pose_noise.PoseNoiseModifier",
+    .doc = "Gaussian noise on a pose: pos_std on x, y, z and rot_std on roll, pitch, yaw",
+    .types = noise_types,
+    .state_size = sizeof(noise_state),
+    MORSIM__PARAMS(noise_params),
+    .take_param = noise_take,
+    .init = noise_init,
+    .apply = noise_apply,
+};
