@@ -60,6 +60,7 @@ void morsim_world_free(morsim_world *w) {
   morsim__world_truncate(w, 0);
   morsim__world_truncate_passives(w, 0);
   free(w->objects);
+  morsim__query_free(w->query);
   morsim__physics_free(w->physics);
   morsim__world_set_env_properties(w, NULL);
   morsim__buf_free(&w->scratch);
@@ -410,6 +411,8 @@ int morsim_world_start(morsim_world *w) {
     morsim__net_free(w->net);
     w->net = NULL;
     for (int i = 0; i < w->nobjects; i++) w->objects[i]->body = NULL;
+    morsim__query_free(w->query);
+    w->query = NULL;
     morsim__physics_free(w->physics);
     w->physics = NULL;
     return rc;

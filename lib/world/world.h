@@ -79,6 +79,7 @@ struct morsim_world {
   double epoch;          /* Unix time at start, 0 with relative time */
   uint64_t ticks;
   morsim__physics *physics;
+  struct morsim__query *query; /* scene queries on `physics` (the components' ctx.scene) */
   morsim__stats stats;
   struct morsim__pending *pending; /* services/: async requests in flight */
   morsim__buf scratch;   /* per-tick encode buffer */
@@ -103,7 +104,7 @@ static inline double morsim__world_now(const morsim_world *w) {
 /* The context handed to components for the current tick. */
 static inline morsim__ctx morsim__world_ctx(const morsim_world *w) {
   morsim__ctx ctx = {(morsim_world *)w, morsim__world_now(w), 1.0 / w->tick_rate, w->ticks,
-                     w->complete, w->physics, &w->geo, w->env_props};
+                     w->complete, w->query, &w->geo, w->env_props};
   return ctx;
 }
 

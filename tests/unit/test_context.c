@@ -130,6 +130,33 @@ START_TEST(test_velocity_of_a_driven_robot_and_its_component) {
 }
 END_TEST
 
+START_TEST(test_scene_queries_see_robots_by_their_object) {
+  morsim_world *w = us_world_new(1);
+  ck_assert_int_eq(morsim_robot_add(w, "ATRV", "r"), 0);
+  ck_assert_int_eq(morsim_component_add(w, "Pose", "r.pose"), 0);
+  ck_assert_int_eq(morsim__world_build(w), 0);
+  morsim__ctx ctx = morsim__world_ctx(w);
+  ck_assert_ptr_nonnull(ctx.scene);
+  morsim__object *robot = morsim__world_find(w, "r"), *pose = morsim__world_find(w, "r.pose");
+  const double down[3] = {0, 0, -1}, above[3] = {0, 0, 5}, aside[3] = {10, 0, 5};
+  morsim__ray_hit hit;
+  ck_assert_int_eq(morsim__query_ray(ctx.scene, above, down, 20, NULL, &hit), 1);
+  ck_assert_ptr_eq(hit.owner, robot);
+  ck_assert_int_eq(hit.is_body, 1);
+  /* Beside the robot the ray meets the ground, which has no owner. */
+  ck_assert_int_eq(morsim__query_ray(ctx.scene, aside, down, 20, NULL, &hit), 1);
+  ck_assert_ptr_null(hit.owner);
+  ck_assert_double_lt(fabs(hit.distance - 5.0), 1e-9);
+  /* A sensor looks through its own robot. */
+  void *self[] = {robot};
+  morsim__query_filter mine = {self, 1};
+  ck_assert_int_eq(morsim__query_ray(ctx.scene, above, down, 20, &mine, &hit), 1);
+  ck_assert_ptr_null(hit.owner);
+  (void)pose;
+  morsim_world_free(w);
+}
+END_TEST
+
 int main(void) {
   Suite *s = suite_create("context");
   TCase *tc = tcase_create("context");
@@ -139,6 +166,7 @@ int main(void) {
   tcase_add_test(tc, test_environment_properties_reach_the_context);
   tcase_add_test(tc, test_bad_origin_is_refused_and_the_load_undone);
   tcase_add_test(tc, test_velocity_of_a_driven_robot_and_its_component);
+  tcase_add_test(tc, test_scene_queries_see_robots_by_their_object);
   suite_add_tcase(s, tc);
   SRunner *r = srunner_create(s);
   srunner_run_all(r, CK_NORMAL);
