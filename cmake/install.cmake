@@ -111,6 +111,12 @@ set(MORSIM_PC_PREFIX "\${pcfiledir}/${_morsim_up}")
 unset(_morsim_up)
 unset(_morsim_rest)
 
+# Static linking against libmorsim needs Embree too when it is built in.
+if(MORSIM_EMBREE)
+  set(MORSIM_PC_EMBREE "-lembree3 ")
+else()
+  set(MORSIM_PC_EMBREE "")
+endif()
 configure_file("${CMAKE_CURRENT_LIST_DIR}/morsim.pc.in"
                "${PROJECT_BINARY_DIR}/morsim.pc" @ONLY)
 install(FILES "${PROJECT_BINARY_DIR}/morsim.pc"
