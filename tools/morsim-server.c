@@ -6,6 +6,7 @@
 #include <errno.h>
 #include <getopt.h>
 #include <signal.h>
+#include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -41,6 +42,8 @@ static void usage(FILE *f) {
           "  --memory-budget SIZE  bytes of queued output and partial input for all\n"
           "                      connections together, suffix K, M or G (default 256M);\n"
           "                      beyond it the biggest holders are dropped\n"
+          "  --seed N            seed of everything random (physics, noise): the same scene\n"
+          "                      and seed give the same run (default 0)\n"
           "  --log-level LEVEL   error, warning, info (default) or debug\n"
           "  --help              show this help\n"
           "  --version           show the version\n");
@@ -103,6 +106,17 @@ static int load_scene_file(morsim_world *w, const char *path) {
   return 0;
 }
 
+/* A seed: decimal digits only, at most 2^64 - 1. */
+static int parse_seed(const char *s, uint64_t *out) {
+  if (!*s || strspn(s, "0123456789") != strlen(s)) return 0;
+  char *end;
+  errno = 0;
+  unsigned long long v = strtoull(s, &end, 10);
+  if (errno || *end) return 0;
+  *out = (uint64_t)v;
+  return 1;
+}
+
 /* A byte count with an optional K, M or G suffix (powers of 1024). */
 static int parse_size(const char *s, size_t *out) {
   char *end;
@@ -135,7 +149,7 @@ static int default_scene(morsim_world *w) {
 
 int main(int argc, char **argv) {
   enum { O_PORT = 1000, O_BIND, O_FAST, O_SCALE, O_RATE, O_SYNC, O_REL, O_LOG, O_SCENE, O_HELP, O_VERSION,
-         O_MAXCONN, O_UNTHROTTLED, O_BUDGET };
+         O_MAXCONN, O_UNTHROTTLED, O_BUDGET, O_SEED };
   static const struct option opts[] = {
       {"port", required_argument, 0, O_PORT},        {"bind", required_argument, 0, O_BIND},
       {"fast", no_argument, 0, O_FAST},              {"time-scale", required_argument, 0, O_SCALE},
@@ -144,6 +158,7 @@ int main(int argc, char **argv) {
       {"scene", required_argument, 0, O_SCENE},      {"help", no_argument, 0, O_HELP},
       {"version", no_argument, 0, O_VERSION},        {"max-connections", required_argument, 0, O_MAXCONN},
       {"unthrottled", no_argument, 0, O_UNTHROTTLED},  {"memory-budget", required_argument, 0, O_BUDGET},
+      {"seed", required_argument, 0, O_SEED},
       {0, 0, 0, 0}};
   morsim_world *w = NULL;
   int rc = morsim_world_new(&w);
@@ -170,6 +185,12 @@ int main(int argc, char **argv) {
         size_t bytes;
         if (!parse_size(optarg, &bytes) || (rc = morsim_world_set_memory_budget(w, bytes)) < 0)
           return fail(w, rc ? rc : MORSIM_EINVAL, "--memory-budget");
+        break;
+      }
+      case O_SEED: {
+        uint64_t seed;
+        if (!parse_seed(optarg, &seed)) return fail(w, MORSIM_EINVAL, "--seed");
+        morsim_world_set_seed(w, seed);
         break;
       }
       case O_SCALE:
