@@ -315,10 +315,11 @@ def test_bad_port_hint():
         p.add_stream("socket", port=70000)
 
 
-def test_alter_is_not_supported_yet():
+def test_alter_with_a_custom_modifier_class_is_not_supported():
+    # alter() itself: tests/python/test_builder_alter.py
     p = B.Pose()
-    with pytest.raises(NotSupportedError, match=r"Pose\.alter\('Noise'\)"):
-        p.alter("Noise", pos_std=0.1)
+    with pytest.raises(NotSupportedError, match=r"Pose\.alter\('', classpath='my\.Modifier'\)"):
+        p.alter("", "my.Modifier")
 
 
 # --------------------------------------------------- unsupported classes

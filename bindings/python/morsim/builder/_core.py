@@ -8,6 +8,7 @@ module-level list, as MORSE's ``AbstractComponent.components`` is, and the
 document (doc/scene-format.md).
 """
 
+import json
 import logging
 import math
 import os
@@ -160,6 +161,7 @@ class AbstractComponent:
         self._level = None
         self._stream = None
         self._services = False
+        self._modifiers = []  # alter(...): [{"name", "properties"}], in order
         if self._kind is not None:
             _state.components.append(self)
         else:
@@ -353,9 +355,44 @@ class AbstractComponent:
             self.add_stream(interface, **kwargs)
 
     def alter(self, modifier_name=None, classpath=None, direction=None, **kwargs):
-        raise NotSupportedError(
-            "%s.alter(%r): modifiers are not supported yet by morsim"
-            % (type(self).__name__, modifier_name or classpath))
+        """``alter('Noise', pos_std=0.1, rot_std=0.05)``: add a modifier (MORSE's
+        name) with its parameters; modifiers run in the order they were added.
+        The library checks the parameters (names, types, ranges) when the
+        scene loads. A modifier morsim does not have for this component, a
+        custom ``classpath`` and a ``direction`` the component does not have
+        raise NotSupportedError."""
+        cls = type(self).__name__
+        if classpath:
+            raise NotSupportedError(
+                "%s.alter(%r, classpath=%r): custom modifier classes are not supported by "
+                "morsim; use a modifier name such as 'Noise'" % (cls, modifier_name, classpath))
+        if not modifier_name:
+            raise NotSupportedError("%s.alter(): give the modifier's name (e.g. 'Noise')" % cls)
+        own = {catalogue.SENSOR: "OUT", catalogue.ACTUATOR: "IN"}.get(self._kind)
+        if own is None:
+            raise NotSupportedError("%s.alter(%r): only sensors and actuators have modifiers"
+                                    % (cls, modifier_name))
+        if direction and direction != own:
+            raise NotSupportedError("%s.alter(%r, direction=%r): a %s's modifiers are %s"
+                                    % (cls, modifier_name, direction,
+                                       "sensor" if own == "OUT" else "actuator", own))
+        desc = catalogue.description(self._morsim_type) if self._morsim_type else None
+        known = desc.get("modifiers") if desc else None
+        if known is not None and modifier_name not in known:
+            raise NotSupportedError(
+                "%s.alter(%r): morsim has no %r modifier for %s (%s)"
+                % (cls, modifier_name, modifier_name, self._morsim_type,
+                   "it has: " + ", ".join(known) if known else "it has none yet"))
+        for k, v in kwargs.items():
+            try:
+                json.dumps(v)
+            except (TypeError, ValueError):
+                raise TypeError("%s.alter(%r, %s=%r): parameters must be numbers, strings, "
+                                "booleans or dictionaries of them" % (cls, modifier_name, k, v))
+        entry = {"name": modifier_name}
+        if kwargs:
+            entry["properties"] = dict(kwargs)
+        self._modifiers.append(entry)
 
     configure_modifier = alter
 
@@ -422,6 +459,8 @@ class AbstractComponent:
         if self._stream is not None:
             entry["stream"] = dict(self._stream)
         entry["services"] = bool(self._services)
+        if self._modifiers:
+            entry["modifiers"] = [dict(m) for m in self._modifiers]
         return entry
 
 
