@@ -5,7 +5,8 @@ request id) and ("pause", seconds), run on a fresh connection (harness.py).
 `mask="numbers"` replaces every number in the answers' payloads by `#`:
 only for answers whose values depend on timing or physics, which the
 oracle does not model (the stubs in fake_blender.py); the shape, keys,
-order and every other byte are still compared. Stream port numbers are
+order and every other byte are still compared. `mask="round"` rounds them
+to two decimals instead, for poses of robots at rest. Stream port numbers are
 always replaced by the stream's name (the two servers listen on different
 ports).
 
@@ -19,6 +20,7 @@ _ids = set()
 
 
 def case(cid, *lines, wait=(), mask=None, raw=None, steps=None):
+    """A case from request lines (sent in one write), raw bytes, or steps."""
     assert cid not in _ids, cid
     _ids.add(cid)
     if steps is None:
@@ -289,6 +291,17 @@ case("comp/robi.wp/restore", "w11 robi.wp setdest [0, 5, 0.1]")
 
 # --- stream line formats (reference §2.3, §2.4) --------------------------------
 stream("stream/robot.pose/line", "robot.pose")
+
+# --- a component moved on its robot (last: it leaves rounding noise in the
+# component's offset, which get_configurations would show) -------------------
+# (the second request a tick later: MORSE's components refresh their pose
+# in their own action(), so an answer in the same read shows the old one)
+case("sim/set_object_position/component-moves-it", mask="round", steps=[
+    ("send", b's38b simulation set_object_position ["robot.pose", [0, 0, 1.1]]\n'), ("await", "s38b"),
+    ("pause", 0.1), ("send", b"s38c robot.pose get_configurations\n"), ("await", "s38c")])
+case("sim/set_object_position/component-back", mask="round", steps=[
+    ("send", b's38d simulation set_object_position ["robot.pose", [0, 0, 0.1]]\n'), ("await", "s38d"),
+    ("pause", 0.1), ("send", b"s38e robot.pose get_configurations\n"), ("await", "s38e")])
 
 # --- the end: quit answers, then the server exits -----------------------------
 case("sim/quit", "q1 simulation quit")

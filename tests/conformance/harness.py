@@ -11,7 +11,8 @@ the answers of the ids it awaits are read (async ones), then a sentinel
 request `zz simulation list_robots` marks the end of what the case caused;
 the sentinel's own answer is not part of the transcript. A connection the
 oracle closes because MORSE would have exited ends the transcript with
-MORSE's `!MORSE-CRASHED ...` line. Cases run one at a time, in corpus
+MORSE's `!MORSE-CRASHED ...` line; then both servers start afresh (MORSE
+would have been restarted, from the scene). Cases run one at a time, in corpus
 order, on the same two servers: a case that changes the scene (set_speed,
 deactivate, ...) is followed by one that restores it.
 """
@@ -115,6 +116,9 @@ class Oracle:
         self.err.close()
 
 
+_morsim_starts = 0
+
+
 def start_morsim(binary, workdir, scene):
     scene = copy.deepcopy(scene)
     ports = free_ports(len(streamed(scene)))
@@ -122,7 +126,9 @@ def start_morsim(binary, workdir, scene):
         for c in r["components"]:
             if c.get("stream") is not None:
                 c["stream"] = {"port": ports.pop()}
-    srv = support.Server(binary, workdir, scene, name="morsim", log_level="info")
+    global _morsim_starts
+    _morsim_starts += 1
+    srv = support.Server(binary, workdir, scene, name=f"morsim-{_morsim_starts}", log_level="info")
     return srv.start()
 
 
@@ -205,13 +211,26 @@ def run_case(port, case, timeout=3.0):
 NUMBER = re.compile(rb"-?(?:\d+\.?\d*(?:[eE][+-]?\d+)?|Infinity)|NaN")
 
 
+def _rounded(m):
+    """A number to 2 decimals (physics noise of a resting robot is far below)."""
+    try:
+        text = b"%.2f" % float(m.group(0))
+    except ValueError:
+        return m.group(0)
+    return b"0.00" if text == b"-0.00" else text
+
+
 def mask(lines, how, ports):
     """Masks what cannot be the same on both servers (documented per case)."""
     out = []
     for line in lines:
         for name, port in ports.items():
             line = re.sub(rb"\b%d\b" % port, b"<port " + name.encode() + b">", line)
-        if how == "all-numbers":
+        if how == "round":
+            head, sep, payload = line.partition(b" ")
+            st, sep2, rest = payload.partition(b" ")
+            line = head + sep + st + sep2 + NUMBER.sub(_rounded, rest)
+        elif how == "all-numbers":
             line = NUMBER.sub(b"#", line)
         elif how == "numbers":
             head, sep, payload = line.partition(b" ")
@@ -275,7 +294,11 @@ def run_corpus(binary, workdir, cases=None, log=None):
             b = mask(b, case.get("mask"), morsim.stream_ports)
             outcomes.append(Outcome(case, a, b))
             if outcomes[-1].morse_crashed:
+                # MORSE exited: the user starts it again, from the scene. So
+                # does the comparison, for both, or their states part ways.
                 oracle.proc.wait(10)  # it exits after saying so
+                morsim.stop()
+                morsim = start_morsim(binary, workdir, scene)
             if log:
                 log(outcomes[-1])
     finally:
