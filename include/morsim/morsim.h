@@ -346,7 +346,9 @@ MORSIM_EXTERN int morsim_type_kind(int index);
  * written from the tables the library runs on. Static storage, built at
  * the first call (thread-safe); NULL only when out of memory.
  *
- *     {"version": "0.1.0", "types": [<type>, ...]}   in registry index order
+ *     {"version": "0.1.0", "types": [<type>, ...], "modifiers": [<modifier>, ...]}
+ *
+ * both in registry index order.
  *
  * <type> is the object morsim_type_describe() writes:
  *
@@ -370,6 +372,7 @@ MORSIM_EXTERN int morsim_type_kind(int index);
  *                     "interruptible" or "noninterruptible"; each parameter
  *                     {"name", "type", "required", "default"}, "type" one of
  *                     "float", "int", "string", "bool", "vec3", "any"
+ *     "modifiers"     the names alter() accepts on the type, each once
  *     "robot"         robots only: the body, {"mass" (kg), "friction",
  *                     "size" ([x, y, z] m), "rest_height" (m: the origin's
  *                     height at rest on the ground), "ground_robot",
@@ -377,8 +380,15 @@ MORSIM_EXTERN int morsim_type_kind(int index);
  *
  * Fields and properties may also carry "range" ([min, max], both included:
  * other numbers are refused with MORSIM_ERANGE) and, for strings,
- * "max_length" (bytes). Keys may be added in later versions; none is
- * removed. */
+ * "max_length" (bytes).
+ *
+ * <modifier> is {"name" (as alter() spells it), "morse_class" (MORSE's
+ * implementation), "doc", "types" (the type names it applies to), "params"
+ * (each like a property: "name", "type", "default", "doc", "attribute",
+ * maybe "range")}. Several modifiers may share a name, one per set of
+ * types, as MORSE's do.
+ *
+ * Keys may be added in later versions; none is removed. */
 MORSIM_EXTERN const char *morsim_types_json(void);
 
 /* Writes the description of type `index` (one <type> object above,

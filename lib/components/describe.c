@@ -8,6 +8,7 @@
 #include <string.h>
 
 #include "components/component.h"
+#include "components/modifier.h"
 
 static const char *kind_name(morsim_kind k) {
   switch (k) {
@@ -180,6 +181,21 @@ int morsim__type_describe_json(morsim__jw *jw, const morsim__type *t) {
   for (int i = 0; i < t->nservices; i++) write_service(jw, &t->services[i]);
   morsim__jw_array_end(jw);
 
+  /* What alter() accepts on this type: each name once (several tables may
+   * share a name, one per type). */
+  morsim__jw_key(jw, "modifiers");
+  morsim__jw_array_begin(jw);
+  for (int i = 0; i < morsim__modifier_count(); i++) {
+    const morsim__modifier *m = morsim__modifier_at(i);
+    if (!morsim__modifier_applies(m, t)) continue;
+    int seen = 0;
+    for (int j = 0; j < i && !seen; j++)
+      seen = morsim__modifier_applies(morsim__modifier_at(j), t) &&
+             strcmp(morsim__modifier_at(j)->name, m->name) == 0;
+    if (!seen) morsim__jw_string(jw, m->name);
+  }
+  morsim__jw_array_end(jw);
+
   if (t->robot) {
     morsim__jw_key(jw, "robot");
     write_robot(jw, t->robot);
@@ -212,6 +228,29 @@ int morsim_type_describe(int index, char *buf, size_t len) {
   return rc;
 }
 
+/* One modifier table: its names, the types it applies to, its parameters
+ * with their defaults. */
+static int write_modifier(morsim__jw *jw, const morsim__modifier *m) {
+  void *defaults = calloc(1, m->state_size ? m->state_size : 1);
+  if (!defaults) return MORSIM_ENOMEM;
+  morsim__modifier_defaults(m, defaults);
+  morsim__jw_object_begin(jw);
+  key_string(jw, "name", m->name);
+  key_string(jw, "morse_class", m->morse_class);
+  key_string(jw, "doc", m->doc ? m->doc : "");
+  morsim__jw_key(jw, "types");
+  morsim__jw_array_begin(jw);
+  for (const char *const *t = m->types; t && *t; t++) morsim__jw_string(jw, *t);
+  morsim__jw_array_end(jw);
+  morsim__jw_key(jw, "params");
+  morsim__jw_array_begin(jw);
+  for (int i = 0; i < m->nparams; i++) write_field(jw, &m->params[i], defaults, 1);
+  morsim__jw_array_end(jw);
+  morsim__jw_object_end(jw);
+  free(defaults);
+  return 0;
+}
+
 /* The whole catalogue, built once. */
 static pthread_once_t catalogue_once = PTHREAD_ONCE_INIT;
 static char *catalogue_text;
@@ -227,6 +266,11 @@ static void build_catalogue(void) {
   int rc = 0;
   for (int i = 0; i < morsim__type_count() && rc == 0; i++)
     rc = morsim__type_describe_json(&jw, morsim__type_at(i));
+  morsim__jw_array_end(&jw);
+  morsim__jw_key(&jw, "modifiers");
+  morsim__jw_array_begin(&jw);
+  for (int i = 0; i < morsim__modifier_count() && rc == 0; i++)
+    rc = write_modifier(&jw, morsim__modifier_at(i));
   morsim__jw_array_end(&jw);
   morsim__jw_object_end(&jw);
   if (rc == 0 && !out.oom && !jw.error && out.data) {

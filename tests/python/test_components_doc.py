@@ -72,13 +72,21 @@ def test_markdown_documents_a_type_from_its_description():
                             "attribute": "_gain", "range": [1, 5]}],
             "services": [{"name": "poke", "async": True, "policy": "interruptible",
                           "params": [{"name": "n", "type": "int", "required": False,
-                                      "default": 2}]}]}
-    text = catalogue.markdown({"version": "9.9.9", "types": [desc]})
+                                      "default": 2}]}],
+            "modifiers": ["Blur"]}
+    blur = {"name": "Blur", "morse_class": "morse.modifiers.blur.Blur", "doc": "blurs.",
+            "types": ["Gadget"],
+            "params": [{"name": "sigma", "type": "float", "default": 1.0, "doc": "width",
+                        "attribute": "_sigma", "range": [0, 3]}]}
+    text = catalogue.markdown({"version": "9.9.9", "types": [desc], "modifiers": [blur]})
     assert "### Gadget" in text
     assert "| reading | float | 0.5 | cooked | a \\| b |" in text
     assert "| Gain | int | 3 | 1 to 5 | _gain | gain |" in text
     assert "* `poke(n: int = 2) [async, interruptible]`" in text
     assert "levels `raw`, `cooked` (default `raw`)" in text
+    assert "Modifiers: `Blur`." in text
+    assert "### Blur (Gadget)" in text and "MORSE's `morse.modifiers.blur.Blur`" in text
+    assert "| sigma | float | 1.0 | 0 to 3 | _sigma | width |" in text
     assert "9.9.9" in text
 
 
@@ -104,6 +112,9 @@ def test_docstrings_come_from_the_library(library_catalogue):
     assert "tolerance (float, default 0.5)" in doc
     assert "20 kg" in classes["ATRV"].__doc__
     assert "Not implemented by morsim yet" in classes["GPS"].__doc__
+    pose = next(t for t in library_catalogue["types"] if t["name"] == "Pose")
+    for name in pose["modifiers"]:
+        assert name in classes["Pose"].__doc__.split("Modifiers (alter): ")[1]
 
 
 def _with_descriptions(monkeypatch, library_catalogue, change):

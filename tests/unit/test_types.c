@@ -10,6 +10,7 @@
 #include <string.h>
 
 #include "components/component.h"
+#include "components/modifier.h"
 #include "unit_support.h"
 
 static cJSON *catalogue;
@@ -89,6 +90,43 @@ START_TEST(test_counts_and_names_match_the_tables) {
     ck_assert_int_eq(cJSON_GetObjectItemCaseSensitive(d, "frequency") != NULL,
                      t->kind != MORSIM_KIND_ROBOT);
   }
+}
+END_TEST
+
+START_TEST(test_modifiers_match_their_tables) {
+  const cJSON *mods = item(catalogue, "modifiers");
+  ck_assert_int_eq(cJSON_GetArraySize(mods), morsim__modifier_count());
+  for (int i = 0; i < morsim__modifier_count(); i++) {
+    const morsim__modifier *m = morsim__modifier_at(i);
+    const cJSON *d = cJSON_GetArrayItem(mods, i);
+    ck_assert_str_eq(item(d, "name")->valuestring, m->name);
+    ck_assert_int_eq(cJSON_GetArraySize(item(d, "params")), m->nparams);
+    const cJSON *type_name;
+    cJSON_ArrayForEach(type_name, item(d, "types")) {
+      const morsim__type *t = morsim__type_find(type_name->valuestring);
+      ck_assert_msg(t != NULL, "modifier %s applies to unknown type %s", m->name,
+                    type_name->valuestring);
+      ck_assert(morsim__modifier_applies(m, t));
+    }
+  }
+  /* Each type lists the modifier names that apply to it, once each. */
+  for (int i = 0; i < morsim__type_count(); i++) {
+    const morsim__type *t = morsim__type_at(i);
+    const cJSON *names = item(type_entry(t->name), "modifiers");
+    for (int j = 0; j < morsim__modifier_count(); j++) {
+      const morsim__modifier *m = morsim__modifier_at(j);
+      int listed = 0;
+      const cJSON *n;
+      cJSON_ArrayForEach(n, names) listed += strcmp(n->valuestring, m->name) == 0;
+      if (morsim__modifier_applies(m, t)) ck_assert_int_eq(listed, 1);
+    }
+  }
+  const cJSON *noise = by_name(mods, "Noise");
+  const cJSON *pos_std = by_name(item(noise, "params"), "pos_std");
+  ck_assert_double_eq(item(pos_std, "default")->valuedouble, 0.05);
+  ck_assert_double_eq(cJSON_GetArrayItem(item(pos_std, "range"), 0)->valuedouble, 0.0);
+  ck_assert_str_eq(cJSON_GetArrayItem(item(type_entry("Pose"), "modifiers"), 0)->valuestring,
+                   "Noise");
 }
 END_TEST
 
@@ -233,6 +271,7 @@ static Suite *types_suite(void) {
   tcase_add_checked_fixture(tc, setup, teardown);
   tcase_add_test(tc, test_every_registered_type_in_registry_order);
   tcase_add_test(tc, test_counts_and_names_match_the_tables);
+  tcase_add_test(tc, test_modifiers_match_their_tables);
   tcase_add_test(tc, test_known_defaults_appear_with_their_values);
   tcase_add_test(tc, test_describe_one_type_is_the_catalogue_entry);
   tcase_add_test(tc, test_ranges_are_enforced_and_described);

@@ -243,6 +243,8 @@ def docstring(class_name, kind, desc):
     if desc.get("services"):
         lines += ["", "Services:"]
         lines += ["    " + service_signature(s) for s in desc["services"]]
+    if desc.get("modifiers"):
+        lines += ["", "Modifiers (alter): %s." % ", ".join(desc["modifiers"])]
     return "\n".join(lines)
 
 
@@ -289,6 +291,12 @@ def markdown(catalogue_doc):
         out += ["## " + title, ""]
         for t in of_kind:
             out += _markdown_type(t)
+    if catalogue_doc.get("modifiers"):
+        out += ["## Modifiers", "",
+                "Chosen with the builder's `alter(name, **parameters)` or a scene file's "
+                "`modifiers`.", ""]
+        for m in catalogue_doc["modifiers"]:
+            out += _markdown_modifier(m)
     implemented = {t["name"] for t in types}
     out += ["## MORSE classes not implemented yet", "",
             "The builder has a class for each; constructing one raises `NotSupportedError`.", ""]
@@ -336,6 +344,20 @@ def _markdown_type(t):
     if t["services"]:
         out += ["Services:", ""]
         out += ["* `%s`" % service_signature(s) for s in t["services"]]
+        out.append("")
+    if t.get("modifiers"):
+        out += ["Modifiers: %s." % ", ".join("`%s`" % m for m in t["modifiers"]), ""]
+    return out
+
+
+def _markdown_modifier(m):
+    out = ["### %s (%s)" % (m["name"], ", ".join(m["types"])), "",
+           "%s (MORSE's `%s`)." % (m["doc"].rstrip("."), m["morse_class"]), ""]
+    if m["params"]:
+        out += _table(["parameter", "type", "default", "accepts", "MORSE attribute",
+                       "description"],
+                      [[p["name"], p["type"], json.dumps(p["default"]), _accepts(p),
+                        p["attribute"], p["doc"]] for p in m["params"]])
         out.append("")
     return out
 
