@@ -309,7 +309,12 @@ void morsim__robot_apply_speed(morsim__object *self, const morsim__ctx *ctx, con
                                const double ang[3]) {
   morsim__object *robot = self->robot;
   if (!robot || !robot->body) return;
-  int ground = robot->type->robot && robot->type->robot->ground_robot;
+  /* MORSE's GroundRobot property when the type has it (set_property
+   * changes it), otherwise the robot model's */
+  const morsim__field *gp = morsim__object_find_property(robot, "GroundRobot");
+  int ground = gp && gp->type == MORSIM__F_BOOL && robot->state
+                   ? *(const int *)(const void *)((const char *)robot->state + gp->offset) != 0
+                   : robot->type->robot && robot->type->robot->ground_robot;
   if (lin[0] == 0 && lin[1] == 0 && lin[2] == 0 && ang[0] == 0 && ang[1] == 0 && ang[2] == 0) {
     morsim__body_hold(robot->body, ground);
     return;

@@ -98,11 +98,6 @@ ENTRIES = [
           "a lone surrogate (`\"\\ud800\"`) is a valid JSON string",
           "refused as invalid JSON",
           "not fixed yet: strings are UTF-8 inside morsim, which cannot hold a lone surrogate"),
-    entry("CL-18", "not-fixed", ["comp/robi/get_properties", "comp/robi/set_property/NoGravity"],
-          "a robot has the properties `NoGravity` and `GroundRobot`, with their doc strings",
-          "none", "not fixed yet: a robot's model flags as properties (and `set_property` on "
-          "them acting on the physics) need the component framework's robot state "
-          "(lib/components, being reworked for issue 10)"),
     entry("CL-19", "not-fixed", ["comp/robi.wp/get_properties", "comp/robi.wp/get_configurations"],
           "Waypoint's `Ignore` is `[]` when unset (its default is a list, its type says string)",
           "`\"\"`", "not fixed yet: a string property written as a list needs a field type of "

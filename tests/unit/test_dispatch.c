@@ -1110,6 +1110,18 @@ START_TEST(test_answers_as_morse_code_gives_them) {
   US_REQ_EQ(w, "13 robot.motion set_speed [\"1\", 0]",
             "13 FAILED \"Socket service manager: wrong parameter type for service set_speed. "
             "set_speed() argument 'v' must be a finite number, not str\"\n");
+  /* a robot's properties are MORSE's Robot ones (an ATRV is a GroundRobot) */
+  US_REQ_EQ(w, "14 robot get_properties",
+            "14 SUCCESS {\"properties\": {\"NoGravity\": [false, \"bool\", \"Indicate if we want to "
+            "consider the gravity for this                 robot If true, the behaviour is less "
+            "realistic as the                 simulator will automatically compensate it. This "
+            "setting                 is useful for non-realistic model flying or submarine        "
+            "         robot \", \"_no_gravity\"], \"GroundRobot\": [true, \"bool\", \"Indicate if the "
+            "robot is a ground robot, i.e.                   basically if it has no way to control "
+            "its position on the                   Z axis, nor this X and Y rotation axis\", "
+            "\"_is_ground_robot\"]}}\n");
+  US_REQ_EQ(w, "15 robot set_property [\"GroundRobot\", false]", "15 SUCCESS\n");
+  US_REQ_EQ(w, "16 robot set_property [\"GroundRobot\", true]", "16 SUCCESS\n");
   /* MORSE's doc strings, continuation spaces included */
   cJSON *p = us_req_json(w, "10", "10 wpbot.wp get_properties");
   const cJSON *speed = get(get(p, "properties"), "Speed");
@@ -1166,7 +1178,7 @@ START_TEST(test_get_configurations) {
   cJSON_Delete(c);
   /* MORSE crashed on robots (§8 item 14): here the identity */
   c = us_req_json(w, "2", "2 robot get_configurations");
-  us_keys_exactly(get(c, "configurations"), "object_to_robot");
+  us_keys_exactly(get(c, "configurations"), "NoGravity,GroundRobot,object_to_robot");
   cJSON_Delete(c);
 }
 END_TEST
