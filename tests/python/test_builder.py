@@ -437,7 +437,7 @@ def test_viewer_options_log_one_line_each(caplog):
     assert len(msgs) == 2
 
 
-def test_passive_objects_and_zones_are_accepted_and_left_out():
+def test_passive_objects_and_zones_are_not_robots():
     robot = B.ATRV()
     box = B.PassiveObject("props/objects", "BlackVideotape")
     box.translate(1, 1, 0)
@@ -448,6 +448,9 @@ def test_passive_objects_and_zones_are_accepted_and_left_out():
     assert [r["name"] for r in scene["robots"]] == ["robot"]
     assert zone.size == [2.0, 2.0, 1.0]
     assert box.name == "BlackVideotape"
+    # written in sections of their own (tests/python/test_builder_passive.py)
+    assert [o["name"] for o in scene["objects"]] == ["BlackVideotape"]
+    assert scene["zones"][0]["type"] == "Charging"
 
 
 # ------------------------------------------------------- scene documents

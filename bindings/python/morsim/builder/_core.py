@@ -659,29 +659,85 @@ class Component(_NotSimulated):
         self.filename = filename
 
 
-class PassiveObject(_NotSimulated):
-    """``PassiveObject(filename="props/objects", prefix=None, keep_pose=False)``."""
+SHAPES = ("box", "sphere", "cylinder", "plane", "none")
+
+
+class PassiveObject(AbstractComponent):
+    """``PassiveObject(filename="props/objects", prefix=None, keep_pose=False)``.
+
+    MORSE imports the objects of a .blend file; morsim cannot read Blender
+    files, so a passive object is a marker (a pose and free properties,
+    listed by ``get_scene_objects`` and moved by ``set_object_position``)
+    until :meth:`geometry` gives it a shape. It keeps its Blender name (the
+    prefix), as in MORSE, and ``translate``/``rotate`` place it in the world.
+    """
 
     def __init__(self, filename="props/objects", prefix=None, keep_pose=False):
-        _NotSimulated.__init__(self)
+        AbstractComponent.__init__(self, raw_name=prefix or "PassiveObject")
         self.filename = filename
         self.prefix = prefix
-        if prefix:
-            self._name = _raw_name(prefix)
+        self.keep_pose = keep_pose
+        self._geometry = {"shape": "none"}
+
+    def geometry(self, shape="box", size=None, radius=None, length=None, mass=0.0,
+                 friction=None):
+        """Not in MORSE: the object's shape (``box`` with ``size=[x, y, z]``,
+        ``sphere`` with ``radius``, ``cylinder`` with ``radius`` and ``length``
+        along its z, ``plane``, or ``none``), in metres before ``scale``; a
+        ``mass`` in kg makes it a dynamic body that robots push, 0 keeps it
+        static. Returns self."""
+        if shape not in SHAPES:
+            raise ValueError("geometry: shape %r is not one of %s" % (shape, ", ".join(SHAPES)))
+        g = {"shape": shape}
+        if size is not None:
+            g["size"] = [float(v) for v in size]
+        if radius is not None:
+            g["radius"] = float(radius)
+        if length is not None:
+            g["length"] = float(length)
+        if mass:
+            g["mass"] = float(mass)
+        if friction is not None:
+            g["friction"] = float(friction)
+        self._geometry = g
+        return self
 
     def setgraspable(self):
-        self._properties["Graspable"] = True
-        self._properties["Label"] = self._name
+        """MORSE's: an active object (``Object``) that can be grasped, labelled
+        with its name unless it has a ``Label``."""
+        if "Label" not in self._properties:
+            self.properties(Object=True, Graspable=True, Label=self._name)
+        else:
+            self.properties(Object=True, Graspable=True)
+
+    def _passive_entry(self):
+        """(section, entry) of the scene document."""
+        entry = {"name": self._name}
+        g = dict(self._geometry)
+        sx, sy, sz = self._scale
+        if "size" in g:
+            g["size"] = _clean([g["size"][0] * sx, g["size"][1] * sy, g["size"][2] * sz])
+        if "radius" in g:
+            g["radius"] = g["radius"] * max(sx, sy)
+        if "length" in g:
+            g["length"] = g["length"] * sz
+        entry.update(g)
+        entry["translate"] = _clean(self._location)
+        entry["rotate"] = _clean(self._rotation)
+        if self._properties:
+            entry["properties"] = dict(self._properties)
+        return "objects", entry
 
 
-class Zone(_NotSimulated):
-    """``Zone(type)``: a 2 m cube with a ``Type`` property; ``size`` is its
-    scale."""
+class Zone(AbstractComponent):
+    """``Zone(type)``: MORSE's transparent 2 m cube with the game properties
+    ``Zone_Tag`` and ``Type``; ``size`` is its scale (a size of 1 is a 2 m
+    cube). A volume sensors ask about; nothing collides with it."""
 
     def __init__(self, type="Charging"):
-        _NotSimulated.__init__(self)
-        self._properties["Type"] = type
+        AbstractComponent.__init__(self, raw_name="xxx")  # MORSE's Cube('xxx')
         self._properties["Zone_Tag"] = True
+        self._properties["Type"] = type
 
     @property
     def size(self):
@@ -692,7 +748,16 @@ class Zone(_NotSimulated):
         self.scale = xyz
 
     def rotate(self, x=0.0, y=0.0, z=0.0):
-        logger.warning("Zone: rotation is not supported (as in MORSE)")
+        logger.warning("rotate is not supported for Zone")
+
+    def _passive_entry(self):
+        props = {k: v for k, v in self._properties.items() if k not in ("Zone_Tag", "Type")}
+        entry = {"name": self._name, "type": str(self._properties.get("Type", "")),
+                 "size": _clean([2.0 * v for v in self._scale]),
+                 "translate": _clean(self._location)}
+        if props:
+            entry["properties"] = props
+        return "zones", entry
 
 
 def _mesh_class(name):

@@ -150,9 +150,18 @@ class Environment:
                     "%s %r of robot %r has no name: assign it to a variable before "
                     "appending it, or give it one (%s('name'))"
                     % (type(c).__name__, c.name, c.robot_parent().name, type(c).__name__))
+        placed = {"objects": [], "zones": []}
         for other in _core._state.others:
-            _log_once(("dropped", id(other)), "%s %s is not simulated yet: left out of the scene",
-                      type(other).__name__, other.name)
+            place = getattr(other, "_passive_entry", None)
+            if place is None:
+                _log_once(("dropped", id(other)), "%s %s is not simulated yet: left out of the "
+                          "scene", type(other).__name__, other.name)
+            elif other.parent is None:  # under a robot: _robot_entry said it is left out
+                if other.name in names:
+                    raise MorseBuilderError("two objects are both named %r" % other.name)
+                names[other.name] = other
+                section, entry = place()
+                placed[section].append(entry)
         env = {"name": self._filename}
         env.update(self._env)
         if self._auto_tune_time and "tick_rate" not in env:
@@ -161,7 +170,9 @@ class Environment:
                 env["tick_rate"] = max(freqs)
         if self._properties:
             env["properties"] = dict(self._properties)
-        return {"morsim_scene": SCENE_VERSION, "environment": env, "robots": robots}
+        doc = {"morsim_scene": SCENE_VERSION, "environment": env, "robots": robots}
+        doc.update({k: v for k, v in placed.items() if v})
+        return doc
 
     def to_json(self, indent=2):
         return json.dumps(self.scene(), indent=indent)

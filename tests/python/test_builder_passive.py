@@ -1,0 +1,153 @@
+"""The builder's PassiveObject and Zone write the scene's `objects` and
+`zones` (doc/scene-format.md), and the library simulates them; MORSE's
+environment names and tutorial scenes (issue 10)."""
+
+import json
+
+import pytest
+
+import morsim.builder as B
+from morsim import errors
+
+
+@pytest.fixture(autouse=True)
+def fresh_scene():
+    B.reset_scene()
+    yield
+    B.reset_scene()
+
+
+@pytest.fixture
+def world(libmorsim):
+    from morsim.world import World
+
+    w = World()
+    w.set_service_port(0)
+    yield w
+    w.close()
+
+
+def payload(answer):
+    rid, status, rest = answer.rstrip("\n").split(" ", 2)
+    assert status == "SUCCESS", answer
+    return json.loads(rest)
+
+
+def test_passive_objects_and_zones_are_written():
+    box = B.PassiveObject("props/objects", "BlackVideotape")
+    box.geometry("box", size=[0.2, 0.1, 0.03], mass=0.3)
+    box.translate(1, 2, 0.015)
+    box.rotate(z=0.5)
+    box.properties(Object=True, Label="tape", Colour="black")
+    ball = B.PassiveObject("props/objects", "Ball").geometry("sphere", radius=0.1)
+    ball.scale = [2.0, 2.0, 2.0]
+    marker = B.PassiveObject("props/objects", "Chair")
+    marker.setgraspable()
+    zone = B.Zone(type="Charging")
+    zone.size = [2.0, 2.0, 1.0]
+    zone.translate(5, 0, 1)
+    zone.rotate(z=1.0)  # MORSE warns and ignores it
+    zone.properties(Battery=1)
+    env = B.Environment("empty")
+    doc = env.scene()
+    assert doc["objects"] == [
+        {"name": "BlackVideotape", "shape": "box", "size": [0.2, 0.1, 0.03], "mass": 0.3,
+         "translate": [1.0, 2.0, 0.015], "rotate": [0.0, 0.0, 0.5],
+         "properties": {"Object": True, "Label": "tape", "Colour": "black"}},
+        {"name": "Ball", "shape": "sphere", "radius": 0.2, "translate": [0.0, 0.0, 0.0],
+         "rotate": [0.0, 0.0, 0.0]},
+        {"name": "Chair", "shape": "none", "translate": [0.0, 0.0, 0.0], "rotate": [0.0, 0.0, 0.0],
+         "properties": {"Object": True, "Graspable": True, "Label": "Chair"}},
+    ]
+    # MORSE's zone is a 2 m cube scaled by `size`
+    assert doc["zones"] == [{"name": "xxx", "type": "Charging", "size": [4.0, 4.0, 2.0],
+                             "translate": [5.0, 0.0, 1.0], "properties": {"Battery": 1}}]
+
+
+def test_a_scene_without_passive_objects_has_no_sections():
+    robot = B.ATRV()
+    doc = B.Environment("empty").scene()
+    assert "objects" not in doc and "zones" not in doc
+    assert [r["name"] for r in doc["robots"]] == ["robot"]
+
+
+def test_bad_geometry_is_refused_in_python():
+    with pytest.raises(ValueError, match="cone"):
+        B.PassiveObject("props/objects", "x").geometry("cone")
+
+
+def test_the_library_simulates_what_the_builder_wrote(world):
+    robot = B.ATRV()
+    pose = B.Pose()
+    pose.add_service("socket")
+    robot.append(pose)
+    crate = B.PassiveObject("props/objects", "Crate").geometry("box", size=[1, 1, 1], mass=5)
+    crate.translate(0, 3, 2)
+    zone = B.Zone("Danger")
+    zone.translate(0, -3, 1)
+    env = B.Environment("empty")
+    world.load_scene(env.scene())
+    world.start()
+    world.step(120)  # the crate falls onto the ground
+    objs = payload(world.request("1 simulation get_scene_objects"))
+    assert set(objs) == {"robot", "Crate", "xxx"}
+    assert objs["Crate"][1] == pytest.approx([0, 3, 0.5], abs=0.01)
+    assert objs["xxx"][1] == pytest.approx([0, -3, 1])
+    p = world.get_pose("Crate")
+    assert p.z == pytest.approx(0.5, abs=0.01)
+
+
+def test_environment_names(world):
+    world.set_environment("indoors-1/boxes")
+    world.set_environment("apartment")  # MORSE shipped it: the empty ground, a warning
+    with pytest.raises(errors.MorsimError, match="Environment 'kitchen' not found"):
+        world.set_environment("kitchen")
+
+
+TUTORIAL_1_SOCKETS = """\
+from morsim.builder import *
+
+# Land robot
+atrv = ATRV()
+
+pose = Pose()
+pose.translate(z = 0.75)
+atrv.append(pose)
+
+motion = MotionVW()
+atrv.append(motion)
+
+# Scene configuration
+motion.add_service('socket')
+pose.add_service('socket')
+
+env = Environment('indoors-1/indoor-1')
+env.set_camera_location([5, -5, 6])
+env.set_camera_rotation([1.0470, 0, 0.7854])
+"""
+
+
+def test_morse_tutorial_1_sockets_starts(world):
+    """examples/tutorials/tutorial-1-sockets.py of MORSE's repository, with
+    the one changed import line."""
+    ns = {}
+    exec(compile(TUTORIAL_1_SOCKETS, "tutorial-1-sockets.py", "exec"), ns)
+    doc = ns["env"].scene()
+    assert doc["environment"]["name"] == "indoors-1/indoor-1"
+    world.load_scene(doc)
+    world.start()
+    details = payload(world.request("1 simulation details"))
+    assert details["environment"] == "indoors-1/indoor-1"
+    assert [r["name"] for r in details["robots"]] == ["atrv"]
+
+
+def test_passive_object_from_an_environment_with_boxes(world):
+    """MORSE's light_testing.py takes GreenBox out of indoors-1/boxes; in an
+    empty world it is a marker with the name MORSE gives it."""
+    block = B.PassiveObject("environments/indoors-1/boxes", "GreenBox")
+    block.translate(x=2.0)
+    env = B.Environment("empty")
+    world.load_scene(env.scene())
+    world.start()
+    objs = payload(world.request("1 simulation get_scene_objects"))
+    assert objs["GreenBox"][1] == pytest.approx([2.0, 0, 0])
