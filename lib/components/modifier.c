@@ -130,6 +130,14 @@ int morsim__object_add_modifier(morsim__object *o, const char *name, const cJSON
   return 0;
 }
 
+const morsim__field *morsim__record_double_field(const morsim__object *o, const char *name) {
+  for (int i = 0; i < o->type->nfields; i++) {
+    const morsim__field *f = &o->type->fields[i];
+    if (f->type == MORSIM__F_DOUBLE && strcmp(f->name, name) == 0) return f;
+  }
+  return NULL;
+}
+
 void morsim__object_modify(morsim__object *o, const morsim__ctx *ctx) {
   for (int i = 0; i < o->nmodifiers; i++)
     o->modifiers[i].mod->apply(o, o->modifiers[i].state, ctx);

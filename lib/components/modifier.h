@@ -62,6 +62,14 @@ const morsim__modifier *morsim__modifier_find(const char *name, const morsim__ty
 /* Writes the parameters' defaults into a fresh state. */
 void morsim__modifier_defaults(const morsim__modifier *m, void *state);
 
+/* A modifier's view of the record: the DOUBLE field `name` of `o`'s type
+ * (MORSE's `self.data[name]`), or NULL when the record has none; and where
+ * its value is in `o`'s state. */
+const morsim__field *morsim__record_double_field(const morsim__object *o, const char *name);
+static inline double *morsim__record_double(morsim__object *o, const morsim__field *f) {
+  return (double *)((char *)o->state + f->offset);
+}
+
 /* Appends modifier `name` with parameters `params` (a JSON object, or
  * NULL for all defaults) to `o`'s chain. Unknown modifier: MORSIM_EINVAL;
  * unknown parameter: MORSIM_ENOPROP; a value of the wrong type:

@@ -9,3 +9,5 @@
  * file, then undefines it. The order is the registry's index order.
  */
 MORSIM__MODIFIER(pose_noise)
+MORSIM__MODIFIER(meter_to_feet)
+MORSIM__MODIFIER(feet_to_meter)

@@ -85,30 +85,21 @@ static int noise_take(void *state, const morsim__field *f, const cJSON *v, morsi
   return rc;
 }
 
-static const morsim__field *record_field(const morsim__object *o, const char *name) {
-  for (int i = 0; i < o->type->nfields; i++) {
-    const morsim__field *f = &o->type->fields[i];
-    if (f->type == MORSIM__F_DOUBLE && strcmp(f->name, name) == 0) return f;
-  }
-  return NULL;
-}
-
 static int noise_init(void *state, const morsim__object *o, morsim__buf *err) {
   (void)err;
   noise_state *s = state;
   for (int i = 0; i < 3; i++) {
     if (!s->pos_per_axis) s->pos_axis[i] = s->pos_std;
     if (!s->rot_per_axis) s->rot_axis[i] = s->rot_std;
-    s->pos_field[i] = record_field(o, pos_keys[i]);
-    s->rot_field[i] = record_field(o, rot_keys[i]);
+    s->pos_field[i] = morsim__record_double_field(o, pos_keys[i]);
+    s->rot_field[i] = morsim__record_double_field(o, rot_keys[i]);
   }
   return 0;
 }
 
 static void add_gauss(morsim__object *o, const morsim__field *f, double sigma) {
   if (!f || !(sigma > 0)) return;
-  double *v = (double *)((char *)o->state + f->offset);
-  *v += morsim__rng_gauss(&o->rng, sigma);
+  *morsim__record_double(o, f) += morsim__rng_gauss(&o->rng, sigma);
 }
 
 static void noise_apply(morsim__object *o, void *state, const morsim__ctx *ctx) {

@@ -1,6 +1,7 @@
 /* Modifiers (components/modifier.h): the registry, parameters with their
  * defaults and ranges, clear errors for unknown names, the chain order,
- * and MORSE's Noise on a Pose (issue 10). */
+ * sensors' and actuators' hooks, MORSE's Noise on a Pose and its 'feet'
+ * (issue 10). */
 #include <check.h>
 #include <cjson/cJSON.h>
 #include <math.h>
@@ -61,6 +62,19 @@ START_TEST(test_registry_has_noise_for_pose_only) {
   ck_assert_ptr_null(morsim__modifier_find("Noise", morsim__type_find("Waypoint"), &err));
   ck_assert_msg(strstr(err.data, "does not apply to Waypoint") && strstr(err.data, "Pose"), "%s",
                 err.data);
+  /* one name, a table per type: 'feet' is MeterToFeet on a Pose, FeetToMeter on a Waypoint */
+  const morsim__modifier *out = morsim__modifier_find("feet", morsim__type_find("Pose"), &err),
+                         *in = morsim__modifier_find("feet", morsim__type_find("Waypoint"), &err);
+  ck_assert(out && in && out != in);
+  ck_assert_str_eq(out->morse_class, "morse.modifiers.feet.MeterToFeet");
+  ck_assert_str_eq(in->morse_class, "morse.modifiers.feet.FeetToMeter");
+  morsim__buf_clear(&err);
+  ck_assert_ptr_null(morsim__modifier_find("feet", morsim__type_find("MotionVW"), &err));
+  ck_assert_msg(strstr(err.data, "(it applies to: Pose Waypoint)"), "%s", err.data);
+  morsim__buf_clear(&err);
+  ck_assert_ptr_null(morsim__modifier_find("UTM", morsim__type_find("Pose"), &err));
+  /* each name once */
+  ck_assert_msg(strstr(err.data, "(morsim has: Noise feet)"), "%s", err.data);
   morsim__buf_free(&err);
 }
 END_TEST
@@ -178,6 +192,70 @@ START_TEST(test_chain_runs_in_the_order_given) {
 }
 END_TEST
 
+/* Noise then feet scales the noise; feet then Noise does not: the chain
+ * is applied in the order given, each on the previous one's output. */
+static void feet_and_noise(int feet_first) {
+  morsim_world *noisy = pose_world(3), *clean = pose_world(3);
+  if (feet_first) ck_assert_int_eq(morsim_component_add_modifier(noisy, "r.pose", "feet", NULL), 0);
+  ADD_OK(noisy, "{\"pos_std\": 0.5, \"rot_std\": 0}");
+  if (!feet_first) ck_assert_int_eq(morsim_component_add_modifier(noisy, "r.pose", "feet", NULL), 0);
+  ck_assert_int_eq(morsim__world_build(noisy), 0);
+  ck_assert_int_eq(morsim__world_build(clean), 0);
+  morsim__rng ref;
+  morsim__rng_seed(&ref, 3, "r.pose");
+  const double k = 3.2808399;
+  for (int tick = 0; tick < 5; tick++) {
+    morsim__world_tick(noisy);
+    morsim__world_tick(clean);
+    const morsim__object *a = morsim__world_find(noisy, "r.pose"), *b = morsim__world_find(clean, "r.pose");
+    for (int i = 0; i < 3; i++) {
+      double g = morsim__rng_gauss(&ref, 0.5), v = field(b, pose_keys[i]);
+      double want = feet_first ? v * k + g : (v + g) * k;
+      ck_assert_msg(fabs(field(a, pose_keys[i]) - want) < 1e-9, "%s: %.17g, expected %.17g",
+                    pose_keys[i], field(a, pose_keys[i]), want);
+    }
+    for (int i = 3; i < 6; i++) ck_assert_double_eq(field(a, pose_keys[i]), field(b, pose_keys[i]));
+  }
+  morsim_world_free(noisy);
+  morsim_world_free(clean);
+}
+
+START_TEST(test_chain_of_two_modifiers_in_either_order) {
+  feet_and_noise(0);
+  feet_and_noise(1);
+}
+END_TEST
+
+/* An actuator's modifiers run on what a stream line brought, once, before
+ * its tick (MORSE's input modifiers, only when something was received). */
+START_TEST(test_actuator_modifiers_run_on_received_input) {
+  morsim_world *w = us_world_new(1);
+  ck_assert_int_eq(morsim_robot_add(w, "ATRV", "r"), 0);
+  ck_assert_int_eq(morsim_component_add(w, "Waypoint", "r.wp"), 0);
+  ck_assert_int_eq(morsim_component_add_modifier(w, "r.wp", "feet", NULL), 0);
+  ADD_FAILS(w, "r.wp", "feet", "{\"coeff\": 2}", MORSIM_ENOPROP, "no parameter 'coeff'");
+  ck_assert_int_eq(morsim__world_build(w), 0);
+  morsim__object *wp = morsim__world_find(w, "r.wp");
+  static const char line[] = "{\"x\": 32.808399, \"y\": -6.5616798, \"z\": 0, \"speed\": 2}";
+  morsim__buf_puts(&wp->command, line);
+  wp->command_new = 1;
+  morsim__world_tick(w);
+  ck_assert_double_lt(fabs(field(wp, "x") - 10.0), 1e-9);
+  ck_assert_double_lt(fabs(field(wp, "y") + 2.0), 1e-9);
+  ck_assert_double_eq(field(wp, "speed"), 2.0); /* not a coordinate */
+  /* nothing received: nothing converted again */
+  for (int i = 0; i < 3; i++) morsim__world_tick(w);
+  ck_assert_double_lt(fabs(field(wp, "x") - 10.0), 1e-9);
+  /* a line that is not JSON is dropped: the goal stays as it was */
+  morsim__buf_clear(&wp->command);
+  morsim__buf_puts(&wp->command, "{nope");
+  wp->command_new = 1;
+  morsim__world_tick(w);
+  ck_assert_double_lt(fabs(field(wp, "x") - 10.0), 1e-9);
+  morsim_world_free(w);
+}
+END_TEST
+
 /* The record a sensor streams and get_local_data returns, after `n` ticks. */
 static void record_after(uint64_t seed, int noise, int n, char *out, size_t len) {
   morsim_world *w = pose_world(seed);
@@ -250,6 +328,8 @@ int main(void) {
   tcase_add_test(tc, test_unknown_names_and_bad_values_are_refused_by_name);
   tcase_add_test(tc, test_noise_statistics_with_a_fixed_seed);
   tcase_add_test(tc, test_chain_runs_in_the_order_given);
+  tcase_add_test(tc, test_chain_of_two_modifiers_in_either_order);
+  tcase_add_test(tc, test_actuator_modifiers_run_on_received_input);
   tcase_add_test(tc, test_same_seed_same_record_other_seed_other_record);
   tcase_add_test(tc, test_scene_modifiers_key);
   suite_add_tcase(s, tc);
