@@ -19,7 +19,7 @@
  *     words (reference §1.3);
  *   - set_property (and morsim_object_set_property) refuses a number just
  *     outside a described range and a string longer than its max_length,
- *     and takes the values at the limits. */
+ *     and takes the values at the limits; defaults lie in their ranges. */
 #include <check.h>
 #include <cjson/cJSON.h>
 #include <math.h>
@@ -255,6 +255,13 @@ static void check_record(const scene *s, const char *record, const char *level) 
                   level ? level : "-", g && g->string ? g->string : "nothing", name, record);
     ck_assert_msg(is_of_type(g, str_of(f, "type")), "%s: field %s = %s is not a %s", s->type,
                   name, cJSON_PrintUnformatted(g), str_of(f, "type"));
+    const cJSON *range = get(f, "range");
+    if (range) {
+      double def = get(f, "default")->valuedouble;
+      ck_assert_msg(def >= cJSON_GetArrayItem(range, 0)->valuedouble &&
+                        def <= cJSON_GetArrayItem(range, 1)->valuedouble,
+                    "%s: field %s's default %g is outside its range", s->type, name, def);
+    }
     g = g->next;
   }
   ck_assert_msg(g == NULL, "%s (level %s): record has %s, which the catalogue does not describe",
@@ -505,6 +512,9 @@ START_TEST(test_set_property_honours_ranges) {
       double lo = cJSON_GetArrayItem(range, 0)->valuedouble;
       double hi = cJSON_GetArrayItem(range, 1)->valuedouble;
       ck_assert_msg(lo < hi, "%s: range [%g, %g] is empty", name, lo, hi);
+      double def = get(p, "default")->valuedouble;
+      ck_assert_msg(def >= lo && def <= hi, "%s: default %g is outside its range [%g, %g]", name,
+                    def, lo, hi);
       int is_int = strcmp(type, "int") == 0;
       double below = is_int ? lo - 1 : nextafter(lo, -INFINITY);
       double above = is_int ? hi + 1 : nextafter(hi, INFINITY);
