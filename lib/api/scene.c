@@ -257,12 +257,16 @@ static int passive_properties(loader *L, const cJSON *e, morsim__passive *p) {
   return 0;
 }
 
+/* Sizes from 1 mm to 100 km: ODE aborts the process on the inertia of a
+ * body it cannot invert, which a vanishing size gives. */
+#define MIN_SIZE 1e-3
+
 static int positive_number(loader *L, const cJSON *e, const char *key, double *out) {
   int has;
   TRY(has = get_number(L, e, key, out));
   if (!has) return bad(L, "'%s' is missing", key);
-  if (!(*out > 0 && *out <= MORSIM__WORLD_LIMIT)) {
-    bad(L, "'%s' must be a number above 0 and at most 1e5 (m)", key);
+  if (!(*out >= MIN_SIZE && *out <= MORSIM__WORLD_LIMIT)) {
+    bad(L, "'%s' must be a number from 0.001 to 1e5 (m)", key);
     return MORSIM_ERANGE;
   }
   return 0;
@@ -273,8 +277,8 @@ static int positive_size(loader *L, const cJSON *e, double size[3]) {
   TRY(has = get_vec(L, e, "size", size, 3));
   if (!has) return bad(L, "'%s' is missing", "size");
   for (int i = 0; i < 3; i++)
-    if (!(size[i] > 0 && size[i] <= MORSIM__WORLD_LIMIT)) {
-      bad(L, "'%s' must hold numbers above 0 and at most 1e5 (m)", "size");
+    if (!(size[i] >= MIN_SIZE && size[i] <= MORSIM__WORLD_LIMIT)) {
+      bad(L, "'%s' must hold numbers from 0.001 to 1e5 (m)", "size");
       return MORSIM_ERANGE;
     }
   return 0;
@@ -452,6 +456,29 @@ static int load_environment(loader *L, const cJSON *e) {
   return 0;
 }
 
+/* The environment's objects come at start: a scene that takes one of
+ * their names would load and then fail to start, so it fails here. */
+static int environment_names_free(loader *L) {
+  const char *json = morsim__environment_data(L->w->environment);
+  if (!json) return 0;
+  cJSON *root = cJSON_Parse(json);
+  if (!root) return morsim__world_fail(L->w, MORSIM_ENOMEM, "out of memory");
+  int rc = 0;
+  static const char *const sections[] = {"objects", "zones"};
+  for (int i = 0; i < 2 && rc == 0; i++) {
+    const cJSON *list = cJSON_GetObjectItemCaseSensitive(root, sections[i]);
+    for (const cJSON *e = list ? list->child : NULL; e && rc == 0; e = e->next) {
+      const cJSON *name = cJSON_GetObjectItemCaseSensitive(e, "name");
+      if (cJSON_IsString(name) && morsim__world_name_taken(L->w, name->valuestring))
+        rc = morsim__world_fail(L->w, MORSIM_EEXIST,
+                                "scene: the name '%s' is already in use by the environment %s",
+                                name->valuestring, L->w->environment);
+    }
+  }
+  cJSON_Delete(root);
+  return rc;
+}
+
 /* The configuration a scene may change, kept to undo a failed load. */
 typedef struct snapshot {
   int nobjects, npassives, time_strategy, relative_time, time_sync, sync_port;
@@ -545,6 +572,7 @@ static int load(morsim_world *w, const char *json, size_t len) {
   }
   if ((rc = load_list(&L, root, "objects", load_object)) < 0) goto out;
   if ((rc = load_list(&L, root, "zones", load_zone)) < 0) goto out;
+  rc = environment_names_free(&L);
 out:
   cJSON_Delete(root);
   return rc < 0 ? rc : 0;

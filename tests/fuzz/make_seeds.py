@@ -149,6 +149,22 @@ SCENE_DEFAULT = {
 }
 
 
+SCENE_PASSIVE = {
+    "morsim_scene": 1,
+    "robots": [{"name": "robot", "type": "ATRV", "components": [
+        {"name": "robot.motion", "type": "MotionVW", "services": True}]}],
+    "objects": [
+        {"name": "crate", "shape": "box", "size": [0.6, 0.6, 0.6], "mass": 2.0, "friction": 0.4,
+         "translate": [1.5, 0, 0.3], "properties": {"Object": True, "Label": "crate"}},
+        {"name": "ball", "shape": "sphere", "radius": 0.2, "mass": 0.1, "translate": [3, 0, 1]},
+        {"name": "pillar", "shape": "cylinder", "radius": 0.3, "length": 2.0, "mass": 1e6,
+         "pose": [0, 3, 1, 1.5, 0, 0]},
+        {"name": "wall", "shape": "plane", "pose": [0, -5, 0, 1.5707963, 0, 0]},
+        {"name": "Plane.001", "shape": "none", "translate": [9, 9, 9]}],
+    "zones": [{"name": "dock", "type": "Charging", "size": [2, 2, 2], "translate": [5, 5, 1]}],
+}
+
+
 def scenes():
     out = [json.dumps(SCENE_DOC, indent=2).encode(), json.dumps(SCENE_DEFAULT).encode()]
     bad = [
@@ -174,6 +190,15 @@ def scenes():
         b'{"morsim_scene": 1, "environment": {"sync_port": 1.5}}',
         b'{"morsim_scene": 1, "robots": ' + b"[" * 1100 + b"]" * 1100 + b"}",
         b'{"morsim_scene": 1, "robots": [{"name": "\\u00e9t\\u00e9", "type": "ATRV"}]}',
+        # passive objects and zones, and environments as data
+        json.dumps(SCENE_PASSIVE).encode(),
+        b'{"morsim_scene": 1, "environment": {"name": "indoors-1/boxes"}, "robots": '
+        b'[{"name": "robot", "type": "ATRV", "translate": [-3.5, -1.5, 0]}]}',
+        b'{"morsim_scene": 1, "objects": [{"name": "a", "shape": "box", "size": [1e-300, 1, 1], '
+        b'"mass": 1e6}]}',
+        b'{"morsim_scene": 1, "environment": {"name": "indoors-1/boxes"}, "zones": '
+        b'[{"name": "RedBox", "type": "T"}]}',
+        b'{"morsim_scene": 1, "environment": {"name": "nowhere"}}',
     ]
     return out + bad
 

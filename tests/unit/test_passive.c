@@ -147,6 +147,11 @@ START_TEST(test_bad_entries_name_the_key) {
        MORSIM_ERANGE, "radius"},
       {"{\"morsim_scene\": 1, \"objects\": [{\"name\": \"a\", \"shape\": \"box\", \"size\": [1, 0, 1]}]}",
        MORSIM_ERANGE, "size"},
+      /* a vanishing size (ODE aborts on the inertia of a 1e-300 m box) */
+      {"{\"morsim_scene\": 1, \"objects\": [{\"name\": \"a\", \"shape\": \"box\", \"mass\": 1, "
+       "\"size\": [1e-300, 1, 1]}]}", MORSIM_ERANGE, "size"},
+      {"{\"morsim_scene\": 1, \"objects\": [{\"name\": \"a\", \"shape\": \"sphere\", \"mass\": 1, "
+       "\"radius\": 1e-9}]}", MORSIM_ERANGE, "radius"},
       {"{\"morsim_scene\": 1, \"objects\": [{\"name\": \"a\", \"shape\": \"box\", \"size\": [1, 1, 1], "
        "\"mass\": -2}]}", MORSIM_ERANGE, "mass"},
       {"{\"morsim_scene\": 1, \"objects\": [{\"name\": \"a\", \"shape\": \"plane\", \"mass\": 1}]}",
@@ -238,14 +243,21 @@ START_TEST(test_indoors_boxes_has_its_boxes) {
 }
 END_TEST
 
-START_TEST(test_environment_name_clash_fails_start_cleanly) {
-  ck_assert_int_eq(load("{\"morsim_scene\": 1, \"environment\": {\"name\": \"indoors-1/boxes\"},"
-                        " \"objects\": [{\"name\": \"RedBox\", \"shape\": \"none\"}]}"), 0);
+START_TEST(test_environment_name_clash) {
+  /* a scene file that takes an environment object's name fails to load */
+  load_fails("{\"morsim_scene\": 1, \"environment\": {\"name\": \"indoors-1/boxes\"},"
+             " \"objects\": [{\"name\": \"RedBox\", \"shape\": \"none\"}]}",
+             MORSIM_EEXIST, "RedBox", "indoors-1/boxes");
+  ck_assert_str_eq(w->environment, "empty");
+  /* through the C API the clash shows at start, which fails cleanly */
+  ck_assert_int_eq(morsim_world_set_environment(w, "indoors-1/boxes"), 0);
+  ck_assert_int_eq(morsim_robot_add(w, "ATRV", "RedBox"), 0);
   ck_assert_int_eq(morsim_world_start(w), MORSIM_EEXIST);
   ck_assert_ptr_nonnull(strstr(morsim_world_errmsg(w), "RedBox"));
   ck_assert_ptr_nonnull(strstr(morsim_world_errmsg(w), "indoors-1/boxes"));
-  ck_assert_int_eq(w->npassives, 1); /* the scene's own object only */
+  ck_assert_int_eq(w->npassives, 0);
   ck_assert_ptr_null(w->physics);
+  ck_assert_int_eq(w->started, 0);
 }
 END_TEST
 
@@ -346,7 +358,7 @@ static Suite *passive_suite(void) {
   tcase_add_test(tc, test_bad_entries_name_the_key);
   tcase_add_test(tc, test_environment_names);
   tcase_add_test(tc, test_indoors_boxes_has_its_boxes);
-  tcase_add_test(tc, test_environment_name_clash_fails_start_cleanly);
+  tcase_add_test(tc, test_environment_name_clash);
   tcase_add_test(tc, test_services_cover_passive_objects);
   tcase_add_test(tc, test_moving_a_component_moves_only_the_component);
   tcase_add_test(tc, test_dynamic_box_falls_and_static_stays);
