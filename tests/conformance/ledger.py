@@ -100,8 +100,9 @@ ENTRIES = [
           "not fixed yet: strings are UTF-8 inside morsim, which cannot hold a lone surrogate"),
     entry("CL-19", "not-fixed", ["comp/robi.wp/get_properties", "comp/robi.wp/get_configurations"],
           "Waypoint's `Ignore` is `[]` when unset (its default is a list, its type says string)",
-          "`\"\"`", "not fixed yet: a string property written as a list needs a field type of "
-          "its own in the component framework (lib/components, being reworked for issue 10)"),
+          "`\"\"`", "not fixed yet: writing a string property's empty value as `[]` breaks the "
+          "catalogue's rule that a value has its declared type (tests/unit/test_catalogue.c); it "
+          "needs a list-of-strings property type in the component framework"),
 ]
 
 KINDS = {"crash": "MORSE crashed", "deliberate": "deliberate", "not-fixed": "not fixed yet"}
