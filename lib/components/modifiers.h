@@ -9,5 +9,6 @@
  * file, then undefines it. The order is the registry's index order.
  */
 MORSIM__MODIFIER(pose_noise)
+MORSIM__MODIFIER(pose_noise_alias)
 MORSIM__MODIFIER(meter_to_feet)
 MORSIM__MODIFIER(feet_to_meter)

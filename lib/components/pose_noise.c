@@ -114,14 +114,19 @@ static void noise_apply(morsim__object *o, void *state, const morsim__ctx *ctx) 
 
 static const char *const noise_types[] = {"Pose", NULL};
 
-const morsim__modifier morsim__modifier_pose_noise = {
-    .name = "Noise",
-    .morse_class = "morse.modifiers.pose_noise.PoseNoiseModifier",
-    .doc = "Gaussian noise on a pose: pos_std on x, y, z and rot_std on roll, pitch, yaw",
-    .types = noise_types,
-    .state_size = sizeof(noise_state),
-    MORSIM__PARAMS(noise_params),
-    .take_param = noise_take,
-    .init = noise_init,
-    .apply = noise_apply,
-};
+/* MORSE's builder knows this modifier as 'Noise' and as 'PoseNoise'. */
+#define NOISE_TABLE(builder_name)                                                              \
+  {                                                                                            \
+      .name = builder_name,                                                                    \
+      .morse_class = "morse.modifiers.pose_noise.PoseNoiseModifier",                           \
+      .doc = "Gaussian noise on a pose: pos_std on x, y, z and rot_std on roll, pitch, yaw",   \
+      .types = noise_types,                                                                    \
+      .state_size = sizeof(noise_state),                                                       \
+      MORSIM__PARAMS(noise_params),                                                            \
+      .take_param = noise_take,                                                                \
+      .init = noise_init,                                                                      \
+      .apply = noise_apply,                                                                    \
+  }
+
+const morsim__modifier morsim__modifier_pose_noise = NOISE_TABLE("Noise");
+const morsim__modifier morsim__modifier_pose_noise_alias = NOISE_TABLE("PoseNoise");
