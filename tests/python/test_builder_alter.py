@@ -104,3 +104,17 @@ def test_bad_parameters_are_refused_when_the_scene_loads(world):
     pose.alter("Noise", pos_std=-1)
     with pytest.raises(errors.RangeError, match="pos_std"):
         world.load_scene(B.Environment("empty").scene())
+
+
+def test_the_world_api_adds_modifiers_too(world):
+    world.add_robot("ATRV", "r")
+    pose = world.add_component("Pose", "r.pose")
+    pose.add_modifier("feet")
+    with pytest.raises(errors.InvalidArgumentError, match="unknown modifier 'UTM'"):
+        pose.add_modifier("UTM")
+    with pytest.raises(errors.RangeError, match="rot_std"):
+        pose.add_modifier("Noise", rot_std=10)
+    world.start()
+    world.step(1)
+    # an ATRV rests with its origin at z = 0.10 m: 0.328 ft
+    assert abs(world.get_data("r.pose")["z"] - 0.10 * 3.2808399) < 1e-3

@@ -300,6 +300,12 @@ class Entity:
     def add_service(self):
         self.world._lib.morsim_component_add_service(self.world.handle, _b(self.name))
 
+    def add_modifier(self, modifier, **params):
+        """MORSE's ``alter(modifier, **params)`` (morsim_component_add_modifier):
+        appended to the component's chain."""
+        self.world._lib.morsim_component_add_modifier(
+            self.world.handle, _b(self.name), _b(modifier), _b(json.dumps(params)))
+
     @property
     def stream_port(self):
         return self.world.stream_port(self.name)
