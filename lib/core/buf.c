@@ -40,7 +40,9 @@ void morsim__buf_append(morsim__buf *b, const void *data, size_t len) {
 void morsim__buf_puts(morsim__buf *b, const char *s) { morsim__buf_append(b, s, strlen(s)); }
 
 void morsim__buf_putc(morsim__buf *b, char c) {
-  if (b->len + 1 < b->cap) {
+  /* The fast path too must honour a sticky oom: a failed buffer stays as it
+   * was when the failure happened. */
+  if (!b->oom && b->len + 1 < b->cap) {
     b->data[b->len++] = c;
     b->data[b->len] = '\0';
     return;
