@@ -31,6 +31,9 @@ option(MORSIM_BUILD_TESTS "Build the test suite" ON)
 option(MORSIM_BUILD_BENCH "Build the benchmarks" ON)
 # Scene queries (lib/physics/query.c) through Embree 3; OFF: ODE's rays, slower.
 option(MORSIM_EMBREE "Scene queries through Embree 3 (libembree-dev)" ON)
+# Passive objects' triangle meshes from Wavefront OBJ files (tinyobjloader's
+# header, compiled into lib/cxx/objmesh.cc).
+option(MORSIM_OBJ "Triangle meshes from OBJ files (libtinyobjloader-dev)" ON)
 
 set(MORSIM_WARNINGS -Wall -Wextra -Wshadow -Wno-unused-parameter)
 if(MORSIM_WERROR)
@@ -53,6 +56,13 @@ if(MORSIM_EMBREE)
   find_package(embree 3.13 CONFIG)
   if(NOT embree_FOUND)
     message(FATAL_ERROR "Embree 3 not found: install libembree-dev, or configure with -DMORSIM_EMBREE=OFF (scene queries then use ODE's rays)")
+  endif()
+endif()
+
+if(MORSIM_OBJ)
+  find_path(TINYOBJLOADER_INCLUDE_DIR tiny_obj_loader.h)
+  if(NOT TINYOBJLOADER_INCLUDE_DIR)
+    message(FATAL_ERROR "tiny_obj_loader.h not found: install libtinyobjloader-dev, or configure with -DMORSIM_OBJ=OFF (no mesh passive objects)")
   endif()
 endif()
 

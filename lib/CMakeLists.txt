@@ -41,6 +41,10 @@ foreach(layer IN LISTS MORSIM_LAYERS)
   if(layer STREQUAL "physics" AND MORSIM_EMBREE)
     target_compile_definitions(morsim_physics PRIVATE MORSIM_HAVE_EMBREE)
   endif()
+  if(layer STREQUAL "cxx" AND MORSIM_OBJ)
+    target_compile_definitions(morsim_cxx PRIVATE MORSIM_HAVE_OBJ)
+    target_include_directories(morsim_cxx SYSTEM PRIVATE ${TINYOBJLOADER_INCLUDE_DIR})
+  endif()
   list(APPEND MORSIM_LAYER_OBJECTS $<TARGET_OBJECTS:morsim_${layer}>)
   list(APPEND MORSIM_LAYER_DEPS ${MORSIM_DEPS_${layer}})
   set(previous morsim_${layer})
@@ -93,7 +97,9 @@ target_link_libraries(morsim PRIVATE PkgConfig::LIBUV PkgConfig::ODE PkgConfig::
 if(MORSIM_EMBREE)
   target_link_libraries(morsim PRIVATE embree)
 endif()
-target_link_options(morsim PRIVATE -Wl,--as-needed)
+target_link_options(morsim PRIVATE -Wl,--as-needed
+                    -Wl,--version-script=${CMAKE_CURRENT_SOURCE_DIR}/libmorsim.map)
+set_property(TARGET morsim APPEND PROPERTY LINK_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/libmorsim.map)
 # Every symbol resolved at link time, except in sanitized builds: clang puts
 # its sanitizer runtime into the executable, not into shared objects.
 if(NOT MORSIM_SANITIZE)

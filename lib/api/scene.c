@@ -284,6 +284,31 @@ static int positive_size(loader *L, const cJSON *e, double size[3]) {
   return 0;
 }
 
+/* Meshes beyond this many triangles are refused (a scene file is input). */
+#define MAX_MESH_TRIANGLES (1 << 20)
+
+/* A mesh: the triangles of the OBJ file `file` (a path, relative to the
+ * working directory), scaled by `scale` [x, y, z] (default 1). */
+static int passive_mesh(loader *L, const cJSON *e, morsim__passive *p) {
+  int rc, has;
+  const char *file = get_string(L, e, "file", &rc);
+  TRY(rc);
+  if (!file) return bad(L, "'%s' is missing (a mesh's Wavefront OBJ file)", "file");
+  double scale[3] = {1, 1, 1};
+  TRY(has = get_vec(L, e, "scale", scale, 3));
+  for (int i = 0; has && i < 3; i++)
+    if (!(scale[i] > 0 && scale[i] <= 1e5)) {
+      bad(L, "'%s' must hold numbers above 0 and at most 1e5", "scale");
+      return MORSIM_ERANGE;
+    }
+  char err[512];
+  if (morsim__mesh_load_obj(file, scale, MAX_MESH_TRIANGLES, &p->mesh, err, sizeof err) < 0) {
+    bad(L, "%s", err);
+    return MORSIM_ENOENT;
+  }
+  return 0;
+}
+
 /* The shape and the keys that size it: box `size`, sphere `radius`,
  * cylinder `radius` and `length` (along its local z), plane and none
  * nothing. A key of another shape is an error naming it. */
@@ -296,15 +321,16 @@ static int passive_shape(loader *L, const cJSON *e, morsim__passive *p) {
                 {"sphere", MORSIM__SHAPE_SPHERE, {"radius"}},
                 {"cylinder", MORSIM__SHAPE_CYLINDER, {"radius", "length"}},
                 {"plane", MORSIM__SHAPE_PLANE, {0}},
+                {"mesh", MORSIM__SHAPE_MESH, {0}},
                 {"none", MORSIM__SHAPE_NONE, {0}}};
   int rc;
   const char *shape = get_string(L, e, "shape", &rc);
   TRY(rc);
-  if (!shape) return bad(L, "'%s' is missing (box, sphere, cylinder, plane or none)", "shape");
+  if (!shape) return bad(L, "'%s' is missing (box, sphere, cylinder, plane, mesh or none)", "shape");
   size_t k = 0;
   while (k < sizeof shapes / sizeof shapes[0] && strcmp(shapes[k].name, shape) != 0) k++;
   if (k == sizeof shapes / sizeof shapes[0])
-    return bad(L, "shape '%s' is not box, sphere, cylinder, plane or none", shape);
+    return bad(L, "shape '%s' is not box, sphere, cylinder, plane, mesh or none", shape);
   p->shape = shapes[k].shape;
   static const char *const sizing[] = {"size", "radius", "length"};
   for (size_t i = 0; i < 3; i++) {
@@ -316,7 +342,16 @@ static int passive_shape(loader *L, const cJSON *e, morsim__passive *p) {
       return bad(L, "%s", msg);
     }
   }
+  if (p->shape != MORSIM__SHAPE_MESH)
+    for (size_t i = 0; i < 2; i++)
+      if (cJSON_GetObjectItemCaseSensitive(e, i ? "scale" : "file")) {
+        char msg[96];
+        snprintf(msg, sizeof msg, "'%s' is for a mesh, not a %s", i ? "scale" : "file", shape);
+        return bad(L, "%s", msg);
+      }
   switch (p->shape) {
+  case MORSIM__SHAPE_MESH:
+    return passive_mesh(L, e, p);
   case MORSIM__SHAPE_BOX:
     return positive_size(L, e, p->size);
   case MORSIM__SHAPE_SPHERE:
@@ -330,9 +365,9 @@ static int passive_shape(loader *L, const cJSON *e, morsim__passive *p) {
 }
 
 static int load_object(loader *L, const cJSON *e) {
-  static const char *const keys[] = {"name", "shape", "size", "radius", "length", "mass",
-                                     "friction", "pose", "translate", "rotate", "properties",
-                                     NULL};
+  static const char *const keys[] = {"name", "shape", "size", "radius", "length", "file",
+                                     "scale", "mass", "friction", "pose", "translate", "rotate",
+                                     "properties", NULL};
   if (!cJSON_IsObject(e)) return bad(L, "an %s must be an object", "object");
   int rc;
   const char *name = get_string(L, e, "name", &rc);
@@ -356,7 +391,8 @@ static int load_object(loader *L, const cJSON *e) {
     bad(L, "'%s' must be 0 (static) or from 0.001 to 1e6 kg", "mass");
     return MORSIM_ERANGE;
   }
-  if (p->mass > 0 && (p->shape == MORSIM__SHAPE_PLANE || p->shape == MORSIM__SHAPE_NONE))
+  if (p->mass > 0 && (p->shape == MORSIM__SHAPE_PLANE || p->shape == MORSIM__SHAPE_MESH ||
+                      p->shape == MORSIM__SHAPE_NONE))
     return bad(L, "'%s': only a box, a sphere or a cylinder can be dynamic", "mass");
   TRY(has = get_number(L, e, "friction", &p->friction));
   if (has && !(p->friction >= 0 && p->friction <= 1e3)) {

@@ -33,6 +33,7 @@ void morsim__passive_free(morsim__passive *p) {
   if (!p) return;
   free(p->name);
   free(p->zone_type);
+  morsim__mesh_free(&p->mesh);
   cJSON_Delete(p->properties);
   free(p);
 }
@@ -88,7 +89,11 @@ static int build_one(morsim_world *w, morsim__passive *p) {
   morsim__static_desc d = {.shape = (morsim__shape)p->shape,
                            .size = {p->size[0], p->size[1], p->size[2]},
                            .friction = p->friction,
-                           .owner = p};
+                           .owner = p,
+                           .vertices = p->mesh.vertices,
+                           .n_vertices = p->mesh.n_vertices,
+                           .triangles = p->mesh.triangles,
+                           .n_triangles = p->mesh.n_triangles};
   p->geom = morsim__physics_add_static(w->physics, &d, &p->start);
   /* The loader checked sizes and pose: only memory can fail here. */
   return p->geom ? 0 : MORSIM_ENOMEM;

@@ -1,8 +1,9 @@
 /*
  * Passive objects and zones: the scene's things that are neither robots
  * nor components (MORSE's PassiveObject and Zone, and the geometry of an
- * environment). A passive object is a box, sphere, cylinder or plane, or a
- * marker with no shape at all; with a mass it is a dynamic body that
+ * environment). A passive object is a box, sphere, cylinder, plane or
+ * triangle mesh, or a marker with no shape at all; with a mass (not a mesh
+ * or a plane) it is a dynamic body that
  * robots push, without one it is static geometry. A zone is a box-shaped
  * volume that nothing collides with, there for sensors to ask which zones
  * hold a point. Both carry free properties (name -> JSON value: `Object`,
@@ -16,6 +17,7 @@
 #define MORSIM_WORLD_PASSIVE_H
 
 #include "cxx/geom.h"
+#include "cxx/objmesh.h"
 #include "physics/physics.h"
 
 struct morsim_world;
@@ -34,6 +36,7 @@ typedef struct morsim__passive {
   char *name;
   morsim__passive_kind kind;
   int shape;               /* a morsim__shape or MORSIM__SHAPE_NONE; zones: BOX */
+  morsim__mesh mesh;       /* MORSIM__SHAPE_MESH: its triangles (static only), owned */
   double size[3];          /* as morsim__static_desc's; zones: the box's extents */
   double mass;             /* > 0: a dynamic body; 0: static geometry */
   double friction;

@@ -6,6 +6,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <unistd.h>
 
 #include "physics/query.h"
 #include "unit_support.h"
@@ -349,6 +350,86 @@ START_TEST(test_dynamic_box_falls_and_static_stays) {
 }
 END_TEST
 
+/* A 2 m cube of six quads (the loader makes them 12 triangles), centred
+ * on the origin, written to a temporary file whose path goes to `path`. */
+static void write_obj(char *path, size_t len, const char *text) {
+  snprintf(path, len, "/tmp/morsim-test-XXXXXX");
+  int fd = mkstemp(path);
+  ck_assert_int_ge(fd, 0);
+  FILE *f = fdopen(fd, "w");
+  ck_assert_ptr_nonnull(f);
+  fputs(text, f);
+  fclose(f);
+}
+
+static const char CUBE_OBJ[] =
+    "# a cube\n"
+    "v -1 -1 -1\nv 1 -1 -1\nv 1 1 -1\nv -1 1 -1\n"
+    "v -1 -1 1\nv 1 -1 1\nv 1 1 1\nv -1 1 1\n"
+    "f 1 4 3 2\nf 5 6 7 8\nf 1 2 6 5\nf 2 3 7 6\nf 3 4 8 7\nf 4 1 5 8\n";
+
+START_TEST(test_mesh_from_an_obj_file) {
+  if (!morsim__obj_supported()) return; /* built with MORSIM_OBJ=OFF */
+  char path[64], scene[1024];
+  write_obj(path, sizeof path, CUBE_OBJ);
+  /* scaled to 2 x 2 x 1 m, centred at (5, 0, 1): its top is at z = 1.5 */
+  snprintf(scene, sizeof scene,
+           "{\"morsim_scene\": 1, \"objects\": ["
+           " {\"name\": \"rock\", \"shape\": \"mesh\", \"file\": \"%s\", \"scale\": [1, 1, 0.5],"
+           "  \"translate\": [5, 0, 1], \"properties\": {\"Obstacle\": true}},"
+           " {\"name\": \"crate\", \"shape\": \"box\", \"size\": [0.5, 0.5, 0.5], \"mass\": 1,"
+           "  \"translate\": [5, 0, 3]}]}",
+           path);
+  ck_assert_msg(load(scene) == 0, "%s", morsim_world_errmsg(w));
+  morsim__passive *rock = morsim__world_find_passive(w, "rock");
+  ck_assert_int_eq(rock->shape, MORSIM__SHAPE_MESH);
+  ck_assert_int_eq(rock->mesh.n_triangles, 12);
+  ck_assert_int_eq(rock->mesh.n_vertices, 8);
+  ck_assert_double_eq(rock->mesh.vertices[2], -0.5); /* scaled */
+  ck_assert_int_eq(morsim_world_start(w), 0);
+  ck_assert_ptr_nonnull(rock->geom);
+  /* rays hit it, named by its passive */
+  morsim__query *q = morsim__query_new(w->physics, MORSIM__QUERY_DEFAULT);
+  double from[3] = {0, 0, 1}, dir[3] = {1, 0, 0};
+  morsim__ray_hit hit;
+  ck_assert_int_eq(morsim__query_ray(q, from, dir, 10, NULL, &hit), 1);
+  ck_assert_ptr_eq(hit.owner, rock);
+  ck_assert_double_eq_tol(hit.distance, 4, 1e-6);
+  morsim__query_free(q);
+  /* and a box falls onto it and stays there */
+  ck_assert_int_eq(morsim_world_step(w, 180), 0);
+  ck_assert_double_eq_tol(pose_of("crate").z, 1.75, 0.02);
+  unlink(path);
+}
+END_TEST
+
+START_TEST(test_mesh_errors) {
+  char path[64], scene[512];
+  write_obj(path, sizeof path, "v 0 0 0\nv 1 0 0\nf 1 2 7\n");
+  static const char *const fmt = "{\"morsim_scene\": 1, \"objects\": [{\"name\": \"m\", %s}]}";
+  snprintf(scene, sizeof scene, fmt, "\"shape\": \"mesh\", \"file\": \"/nonexistent/rock.obj\"");
+  load_fails(scene, MORSIM_ENOENT, "/nonexistent/rock.obj", NULL);
+  snprintf(scene, sizeof scene, fmt, "\"shape\": \"mesh\"");
+  load_fails(scene, MORSIM_EPARSE, "'file'", NULL);
+  snprintf(scene, sizeof scene, fmt, "\"shape\": \"box\", \"size\": [1, 1, 1], \"file\": \"x.obj\"");
+  load_fails(scene, MORSIM_EPARSE, "'file'", NULL);
+  if (!morsim__obj_supported()) return;
+  char inner[160];
+  snprintf(inner, sizeof inner, "\"shape\": \"mesh\", \"file\": \"%s\"", path);
+  snprintf(scene, sizeof scene, fmt, inner);
+  load_fails(scene, MORSIM_ENOENT, path, NULL); /* a face names vertex 7 of 2 */
+  unlink(path);
+  write_obj(path, sizeof path, CUBE_OBJ);
+  snprintf(inner, sizeof inner, "\"shape\": \"mesh\", \"file\": \"%s\", \"mass\": 1", path);
+  snprintf(scene, sizeof scene, fmt, inner);
+  load_fails(scene, MORSIM_EPARSE, "mass", NULL); /* static only */
+  snprintf(inner, sizeof inner, "\"shape\": \"mesh\", \"file\": \"%s\", \"scale\": [1, 0, 1]", path);
+  snprintf(scene, sizeof scene, fmt, inner);
+  load_fails(scene, MORSIM_ERANGE, "scale", NULL);
+  unlink(path);
+}
+END_TEST
+
 static Suite *passive_suite(void) {
   Suite *s = suite_create("passive");
   TCase *tc = tcase_create("core");
@@ -362,6 +443,8 @@ static Suite *passive_suite(void) {
   tcase_add_test(tc, test_services_cover_passive_objects);
   tcase_add_test(tc, test_moving_a_component_moves_only_the_component);
   tcase_add_test(tc, test_dynamic_box_falls_and_static_stays);
+  tcase_add_test(tc, test_mesh_from_an_obj_file);
+  tcase_add_test(tc, test_mesh_errors);
   suite_add_tcase(s, tc);
   return s;
 }
