@@ -92,10 +92,14 @@ static morsim__call_status statistics(morsim__call *c, morsim__object *self, con
     morsim__jw_double(jw, dt);
     morsim__jw_key(jw, "variance_time");
     morsim__jw_double(jw, 0.0);
+    /* MORSE's: ticks counted per second, their mean and variance (MORSE
+     * divided by zero for its variance while one second was counted) */
+    double fps_mean, fps_var;
+    morsim__world_fps_stats(w, &fps_mean, &fps_var);
     morsim__jw_key(jw, "mean_frame_by_sec");
-    morsim__jw_double(jw, mean > 0 ? 1.0 / mean : 0.0);
+    morsim__jw_double(jw, fps_mean);
     morsim__jw_key(jw, "variance_frame_by_sec");
-    morsim__jw_double(jw, mean > 0 ? var / pow(mean, 4) : 0.0);
+    morsim__jw_double(jw, fps_var);
   }
   /* morsim's own: simulated seconds per wall second over the last second
    * (compare with the time scale to see whether the world keeps up). */

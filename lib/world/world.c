@@ -264,6 +264,21 @@ static void record_stats(morsim__stats *s) {
     s->m2 += d * (dt - s->mean);
   }
   s->last_wall = now;
+  /* MORSE's count, as morse_time.py keeps it: a window opens on a tick, the
+   * ticks are counted until one comes more than a second after the opening,
+   * that count is a sample, and the next tick opens the next window. */
+  if (s->fps_frames == 0) {
+    s->fps_window_start = now;
+    s->fps_frames = 1;
+  } else if (now - s->fps_window_start > 1.0) {
+    double x = (double)s->fps_frames, d = x - s->fps_mean;
+    s->fps_n++;
+    s->fps_mean += d / (double)s->fps_n;
+    s->fps_m2 += d * (x - s->fps_mean);
+    s->fps_frames = 0;
+  } else {
+    s->fps_frames++;
+  }
 }
 
 static void run_actuator(morsim_world *w, morsim__object *o, morsim__ctx *ctx) {
@@ -328,6 +343,11 @@ void morsim__world_tick(morsim_world *w) {
 }
 
 /* Mean and variance of the real time between ticks. */
+void morsim__world_fps_stats(const morsim_world *w, double *mean, double *variance) {
+  *mean = w->stats.fps_n ? w->stats.fps_mean : 0.0;
+  *variance = w->stats.fps_n > 1 ? w->stats.fps_m2 / (double)(w->stats.fps_n - 1) : 0.0;
+}
+
 void morsim__world_tick_stats(const morsim_world *w, double *mean, double *variance) {
   *mean = w->stats.n ? w->stats.mean : 0.0;
   *variance = w->stats.n > 1 ? w->stats.m2 / (double)(w->stats.n - 1) : 0.0;

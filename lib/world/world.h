@@ -38,6 +38,12 @@ typedef struct morsim__stats {
   /* Simulated seconds per wall second over the last window (net/ measures
    * it while it drives the world; 0 until the first window closes). */
   double real_time_factor;
+  /* MORSE's frames per second (core/morse_time.py, Best Effort): ticks
+   * counted in windows of a little over one wall second, and the mean and
+   * variance of those counts (Welford) */
+  double fps_window_start;
+  uint64_t fps_frames, fps_n;
+  double fps_mean, fps_m2;
 } morsim__stats;
 
 struct morsim_world {
@@ -154,5 +160,8 @@ void morsim__world_tick(morsim_world *w);
 
 /* Mean and variance of the real seconds between recent ticks. */
 void morsim__world_tick_stats(const morsim_world *w, double *mean, double *variance);
+/* The mean and variance of the ticks counted per wall second (0 and 0
+ * before a window has closed; the variance 0 with one window). */
+void morsim__world_fps_stats(const morsim_world *w, double *mean, double *variance);
 
 #endif
