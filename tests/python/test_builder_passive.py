@@ -151,3 +151,28 @@ def test_passive_object_from_an_environment_with_boxes(world):
     world.start()
     objs = payload(world.request("1 simulation get_scene_objects"))
     assert objs["GreenBox"][1] == pytest.approx([2.0, 0, 0])
+
+
+CUBE_OBJ = ("v -1 -1 -1\nv 1 -1 -1\nv 1 1 -1\nv -1 1 -1\nv -1 -1 1\nv 1 -1 1\nv 1 1 1\nv -1 1 1\n"
+            "f 1 4 3 2\nf 5 6 7 8\nf 1 2 6 5\nf 2 3 7 6\nf 3 4 8 7\nf 4 1 5 8\n")
+
+
+def test_a_mesh_from_an_obj_file(world, tmp_path, monkeypatch):
+    (tmp_path / "rock.obj").write_text(CUBE_OBJ)
+    monkeypatch.chdir(tmp_path)
+    rock = B.PassiveObject("props/rocks", "Rock").geometry("mesh", file="rock.obj")
+    rock.scale = [1.0, 1.0, 0.5]
+    rock.translate(4, 0, 0.5)
+    crate = B.PassiveObject("props/objects", "Crate").geometry("box", size=[0.4] * 3, mass=1)
+    crate.translate(4, 0, 2)
+    doc = B.Environment("empty").scene()
+    entry = doc["objects"][0]
+    assert entry["file"] == str(tmp_path / "rock.obj")  # absolute: the server may run elsewhere
+    assert entry["scale"] == [1.0, 1.0, 0.5]
+    world.load_scene(doc)
+    world.start()
+    world.step(180)
+    # the crate came to rest on the rock's top face (z = 1.0), not on the ground
+    assert world.get_pose("Crate").z == pytest.approx(1.2, abs=0.02)
+    with pytest.raises(ValueError, match="needs a file"):
+        B.PassiveObject("props/rocks", "x").geometry("mesh")

@@ -659,7 +659,7 @@ class Component(_NotSimulated):
         self.filename = filename
 
 
-SHAPES = ("box", "sphere", "cylinder", "plane", "none")
+SHAPES = ("box", "sphere", "cylinder", "plane", "mesh", "none")
 
 
 class PassiveObject(AbstractComponent):
@@ -680,15 +680,20 @@ class PassiveObject(AbstractComponent):
         self._geometry = {"shape": "none"}
 
     def geometry(self, shape="box", size=None, radius=None, length=None, mass=0.0,
-                 friction=None):
+                 friction=None, file=None):
         """Not in MORSE: the object's shape (``box`` with ``size=[x, y, z]``,
         ``sphere`` with ``radius``, ``cylinder`` with ``radius`` and ``length``
-        along its z, ``plane``, or ``none``), in metres before ``scale``; a
-        ``mass`` in kg makes it a dynamic body that robots push, 0 keeps it
-        static. Returns self."""
+        along its z, ``plane``, ``mesh`` with the Wavefront OBJ ``file``
+        (static), or ``none``), in metres before ``scale``; a ``mass`` in kg
+        makes it a dynamic body that robots push, 0 keeps it static. Returns
+        self."""
         if shape not in SHAPES:
             raise ValueError("geometry: shape %r is not one of %s" % (shape, ", ".join(SHAPES)))
+        if (shape == "mesh") != (file is not None):
+            raise ValueError("geometry: a mesh needs a file, and only a mesh takes one")
         g = {"shape": shape}
+        if file is not None:
+            g["file"] = os.path.abspath(os.fspath(file))  # the server may run elsewhere
         if size is not None:
             g["size"] = [float(v) for v in size]
         if radius is not None:
@@ -721,6 +726,8 @@ class PassiveObject(AbstractComponent):
             g["radius"] = g["radius"] * max(sx, sy)
         if "length" in g:
             g["length"] = g["length"] * sz
+        if g["shape"] == "mesh" and self._scale != [1.0, 1.0, 1.0]:
+            g["scale"] = _clean(self._scale)
         entry.update(g)
         entry["translate"] = _clean(self._location)
         entry["rotate"] = _clean(self._rotation)
