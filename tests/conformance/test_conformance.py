@@ -76,6 +76,23 @@ def test_doc_section_is_the_ledger():
         "python3 tests/conformance/ledger.py --write-doc")
 
 
+def test_vendored_morse_is_unchanged():
+    """morse/MANIFEST holds the git blob id of every vendored file at the
+    pinned commit (morse/README.md): the copy must be MORSE's own code."""
+    import hashlib
+    base = os.path.join(HERE, "morse")
+    changed = []
+    with open(os.path.join(base, "MANIFEST")) as f:
+        for line in f:
+            blob, path = line.split()
+            local = path[len("src/"):] if path.startswith("src/") else path
+            with open(os.path.join(base, local), "rb") as g:
+                data = g.read()
+            if hashlib.sha1(b"blob %d\0" % len(data) + data).hexdigest() != blob:
+                changed.append(local)
+    assert not changed, f"vendored MORSE files differ from the pinned commit: {changed}"
+
+
 # The oracle itself against the reference's verified transcripts (§1.2-1.6):
 # it must be MORSE, or the comparison means nothing.
 VERIFIED = {
