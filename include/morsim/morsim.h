@@ -374,6 +374,8 @@ MORSIM_EXTERN int morsim_type_kind(int index);
  *                     "float", "int", "string", "bool", "vec3", "any"
  *     "modifiers"     the names alter() accepts on the type, each once
  *     "robot"         robots only: the body, {"mass" (kg), "friction",
+ *                     "mass_range", "friction_range" ([min, max]: what the
+ *                     "mass" and "friction" properties accept),
  *                     "size" ([x, y, z] m), "rest_height" (m: the origin's
  *                     height at rest on the ground), "ground_robot",
  *                     "no_gravity"}

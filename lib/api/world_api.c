@@ -322,12 +322,12 @@ int morsim_object_set_property(morsim_world *w, const char *name, const char *pr
 
 /* Robots keep their body settings until start builds the body. */
 int morsim__robot_set_property(morsim_world *w, morsim__object *o, const char *prop, const cJSON *v) {
-  /* Physical ranges: ODE aborts the process on masses it cannot invert
-   * (5e-324 and 1e300 kg were enough). */
+  /* Physical ranges (components/component.h says why). */
   static const struct {
     const char *name;
     double min, max;
-  } ranges[] = {{"mass", 1e-3, 1e6}, {"friction", 0.0, 1e3}};
+  } ranges[] = {{"mass", MORSIM__ROBOT_MASS_MIN, MORSIM__ROBOT_MASS_MAX},
+                {"friction", MORSIM__ROBOT_FRICTION_MIN, MORSIM__ROBOT_FRICTION_MAX}};
   for (size_t i = 0; i < sizeof ranges / sizeof ranges[0]; i++) {
     if (strcmp(prop, ranges[i].name) != 0) continue;
     if (!cJSON_IsNumber(v) || !(v->valuedouble >= ranges[i].min && v->valuedouble <= ranges[i].max))

@@ -129,6 +129,15 @@ typedef struct morsim__robot_model {
   int ground_robot;  /* MORSE's GroundRobot: keeps its vertical speed under apply_speed */
 } morsim__robot_model;
 
+/* What every robot's body takes as its "mass" (kg) and "friction"
+ * properties (the builder's set_mass, set_friction), both ends included:
+ * ODE aborts the process on masses it cannot invert (5e-324 and 1e300 kg
+ * were enough). The catalogue describes them (describe.c). */
+#define MORSIM__ROBOT_MASS_MIN 1e-3
+#define MORSIM__ROBOT_MASS_MAX 1e6
+#define MORSIM__ROBOT_FRICTION_MIN 0.0
+#define MORSIM__ROBOT_FRICTION_MAX 1e3
+
 /* Completes an object's running async request (if any) with `status`
  * (MORSIM__STATUS_*) and an optional JSON result text. */
 typedef void (*morsim__complete_fn)(struct morsim_world *w, struct morsim__object *o, int status,

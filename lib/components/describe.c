@@ -68,6 +68,12 @@ static int numeric(const morsim__field *f) {
   return f->type == MORSIM__F_DOUBLE || f->type == MORSIM__F_INT;
 }
 
+static void write_range(morsim__jw *jw, const char *key, double min, double max) {
+  double r[2] = {min, max};
+  morsim__jw_key(jw, key);
+  morsim__jw_vec(jw, r, 2);
+}
+
 /* One field or property: what get_properties and the builder need. The
  * default is the value a fresh component holds (`defaults`). */
 static void write_field(morsim__jw *jw, const morsim__field *f, const void *defaults,
@@ -83,11 +89,7 @@ static void write_field(morsim__jw *jw, const morsim__field *f, const void *defa
   } else {
     key_string(jw, "level", f->level);
   }
-  if (numeric(f) && f->min < f->max) {
-    morsim__jw_key(jw, "range");
-    double r[2] = {f->min, f->max};
-    morsim__jw_vec(jw, r, 2);
-  }
+  if (numeric(f) && f->min < f->max) write_range(jw, "range", f->min, f->max);
   if (f->type == MORSIM__F_STRING) {
     morsim__jw_key(jw, "max_length"); /* bytes, the NUL excluded */
     morsim__jw_int(jw, f->size > 0 ? (long long)f->size - 1 : 0);
@@ -126,8 +128,10 @@ static void write_robot(morsim__jw *jw, const morsim__robot_model *m) {
   morsim__jw_object_begin(jw);
   morsim__jw_key(jw, "mass");
   morsim__jw_double(jw, m->body.mass);
+  write_range(jw, "mass_range", MORSIM__ROBOT_MASS_MIN, MORSIM__ROBOT_MASS_MAX);
   morsim__jw_key(jw, "friction");
   morsim__jw_double(jw, m->body.friction);
+  write_range(jw, "friction_range", MORSIM__ROBOT_FRICTION_MIN, MORSIM__ROBOT_FRICTION_MAX);
   morsim__jw_key(jw, "size");
   morsim__jw_vec(jw, m->body.size, 3);
   morsim__jw_key(jw, "rest_height");

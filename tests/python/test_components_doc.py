@@ -178,6 +178,18 @@ def test_property_checks_come_from_the_library(builder):
     assert wp.property_value("Speed") == 2
 
 
+def test_robot_body_ranges_come_from_the_library(builder, library_catalogue):
+    atrv = next(t for t in library_catalogue["types"] if t["name"] == "ATRV")["robot"]
+    robot = builder.ATRV()
+    robot.set_mass(atrv["mass_range"][1])
+    robot.set_friction(atrv["friction_range"][0])
+    with pytest.raises(ValueError, match=r"ATRV mass must be from 0\.001 to 1000000, not 0\.0"):
+        robot.set_mass(0)
+    with pytest.raises(ValueError, match=r"ATRV friction must be from 0 to 1000, not -0\.5"):
+        robot.set_friction(-0.5)
+    assert robot.property_value("mass") == atrv["mass_range"][1]
+
+
 def test_property_ranges_come_from_the_library(monkeypatch, library_catalogue, builder):
     def ranged(d):
         speed = next(p for p in d["Waypoint"]["properties"] if p["name"] == "Speed")

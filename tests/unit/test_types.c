@@ -168,6 +168,32 @@ START_TEST(test_known_defaults_appear_with_their_values) {
 }
 END_TEST
 
+/* The described mass and friction ranges are the ones a robot enforces. */
+START_TEST(test_robot_body_ranges_are_the_enforced_ones) {
+  const cJSON *robot = item(type_entry("ATRV"), "robot");
+  static const char *const props[] = {"mass", "friction"};
+  static const char *const keys[] = {"mass_range", "friction_range"};
+  for (int i = 0; i < 2; i++) {
+    const cJSON *r = item(robot, keys[i]);
+    double lo = cJSON_GetArrayItem(r, 0)->valuedouble, hi = cJSON_GetArrayItem(r, 1)->valuedouble;
+    ck_assert_double_lt(lo, hi);
+    morsim_world *w = us_world_new(1);
+    ck_assert_int_eq(morsim_robot_add(w, "ATRV", "robot"), 0);
+    char text[64];
+    double ok[2] = {lo, hi}, bad[2] = {lo - fmax(1e-9, fabs(lo) * 1e-9), hi * (1 + 1e-9)};
+    for (int k = 0; k < 2; k++) {
+      snprintf(text, sizeof text, "%.17g", ok[k]);
+      ck_assert_msg(morsim_object_set_property(w, "robot", props[i], text) == 0, "%s = %s refused",
+                    props[i], text);
+      snprintf(text, sizeof text, "%.17g", bad[k]);
+      ck_assert_msg(morsim_object_set_property(w, "robot", props[i], text) == MORSIM_ERANGE,
+                    "%s = %s accepted", props[i], text);
+    }
+    morsim_world_free(w);
+  }
+}
+END_TEST
+
 START_TEST(test_describe_one_type_is_the_catalogue_entry) {
   for (int i = 0; i < morsim_type_count(); i++) {
     int need = morsim_type_describe(i, NULL, 0);
@@ -273,6 +299,7 @@ static Suite *types_suite(void) {
   tcase_add_test(tc, test_counts_and_names_match_the_tables);
   tcase_add_test(tc, test_modifiers_match_their_tables);
   tcase_add_test(tc, test_known_defaults_appear_with_their_values);
+  tcase_add_test(tc, test_robot_body_ranges_are_the_enforced_ones);
   tcase_add_test(tc, test_describe_one_type_is_the_catalogue_entry);
   tcase_add_test(tc, test_ranges_are_enforced_and_described);
   suite_add_tcase(s, tc);

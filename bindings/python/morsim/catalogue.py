@@ -211,6 +211,16 @@ def check_property(class_name, desc, name, value):
                                                                   len(value.encode("utf-8"))))
 
 
+def check_body(class_name, desc, name, value):
+    """Check a robot's ``mass`` or ``friction`` against the range the library
+    describes for its body ("mass_range", "friction_range"). Raises
+    ValueError naming the class."""
+    rng = desc.get("robot", {}).get(name + "_range")
+    if rng is not None and not (math.isfinite(value) and rng[0] <= value <= rng[1]):
+        raise ValueError("%s %s must be from %s to %s, not %r" % (class_name, name, _num(rng[0]),
+                                                                  _num(rng[1]), value))
+
+
 def _num(x):
     return "%d" % x if float(x).is_integer() else repr(x)
 
@@ -318,8 +328,9 @@ def _markdown_type(t):
                                                     t["default_level"]))
     if "robot" in t:
         r = t["robot"]
-        facts.append("mass %s kg, friction %s, box %s m, origin %s m above the ground at rest"
-                     % (_num(r["mass"]), _num(r["friction"]),
+        facts.append("mass %s kg%s, friction %s%s, box %s m, origin %s m above the ground at rest"
+                     % (_num(r["mass"]), _settable("set_mass", r.get("mass_range")),
+                        _num(r["friction"]), _settable("set_friction", r.get("friction_range")),
                         " x ".join(_num(v) for v in r["size"]), _num(r["rest_height"])))
         if r.get("ground_robot"):
             facts.append("ground robot")
@@ -360,6 +371,10 @@ def _markdown_modifier(m):
                         p["attribute"], p["doc"]] for p in m["params"]])
         out.append("")
     return out
+
+
+def _settable(setter, rng):
+    return " (`%s`: %s to %s)" % (setter, _num(rng[0]), _num(rng[1])) if rng else ""
 
 
 def _accepts(p):

@@ -498,10 +498,19 @@ class Robot(AbstractComponent):
         self.default_interface = stream
 
     def set_friction(self, friction):
-        self._properties["friction"] = float(friction)
+        self._properties["friction"] = self._body_setting("friction", friction)
 
     def set_mass(self, mass):
-        self._properties["mass"] = float(mass)
+        self._properties["mass"] = self._body_setting("mass", mass)
+
+    def _body_setting(self, name, value):
+        """``value`` as a float, checked against the range the library
+        describes for robot bodies (ValueError outside it)."""
+        value = float(value)
+        desc = catalogue.description(self._morsim_type) if self._morsim_type else None
+        if desc is not None:
+            catalogue.check_body(type(self).__name__, desc, name, value)
+        return value
 
     def _physics_hint(self, what):
         _log_once(what, "%s: physics hint accepted, no effect in morsim", what)
