@@ -264,9 +264,13 @@ case("comp/robot.motion/set_speed", "k13 robot.motion set_speed [0.5, 0.1]", "k1
 case("comp/robot.motion/set_speed/ints", "k15 robot.motion set_speed [0, 0]")
 case("comp/robot.motion/stop", "k16 robot.motion stop")
 case("comp/robot.pose/get_local_data/keys", "k17 robot.pose get_local_data", mask="numbers")
-# robi back on its start, its goal there (a tolerance no motion can leave)
-case("comp/robi.wp/reset", "k18a simulation set_object_position [\"robi\", [0, 5, 0.1], [0, 0, 0]]",
-     "k18b robi.wp setdest [0, 5, 0.1, 1000]")
+def reset_robi(cid):
+    """robi back on its start, its goal there (a tolerance no motion can leave)."""
+    case(cid, "rr1 simulation set_object_position [\"robi\", [0, 5, 0.1], [0, 0, 0]]",
+         "rr2 robi.wp setdest [0, 5, 0.1, 1000]")
+
+
+reset_robi("comp/robi.wp/reset")
 case("comp/robi.wp/get_status", "k18 robi.wp get_status")
 case("comp/robi.wp/setdest/here", "k19 robi.wp setdest [0, 5, 0.1]")
 case("comp/robi.wp/setdest/far-speed0", "k20 robi.wp setdest [9, 5, 0.1, 0.5, 0.0]",
@@ -275,18 +279,40 @@ case("comp/robi.wp/setdest/tolerance", "k23 robi.wp setdest [0, 5, 0.1, 1.0]")
 case("comp/robi.wp/setdest/six", "k24 robi.wp setdest [0, 5, 0.1, 1.0, 1.0, 1.0]")
 case("comp/robi.wp/stop-resume", "k25 robi.wp stop", "k26 robi.wp get_status",
      "k27 robi.wp resume", "k28 robi.wp setdest [0, 5, 0.1]")
+reset_robi("comp/robi.wp/goto/here/reset")
 case("comp/robi.wp/goto/here", "w1 robi.wp goto [0, 5, 0.1]", wait=["w1"])
+reset_robi("comp/robi.wp/goto/cancel/reset")
 case("comp/robi.wp/goto/cancel", steps=[("send", b"w2 robi.wp goto [0, 50, 0.1]\n"), ("pause", 0.05),
                                         ("send", b"w2 cancel\n"), ("await", "w2")])
+reset_robi("comp/robi.wp/goto/preempt/reset")
 case("comp/robi.wp/goto/preempt", "w3 robi.wp goto [0, 50, 0.1]", "w4 robi.wp goto [0, 5, 0.1, 1.0]",
      wait=["w3", "w4"])
+reset_robi("comp/robi.wp/goto/arity/reset")
 case("comp/robi.wp/goto/arity", "w5 robi.wp goto [0, 5]")
+reset_robi("comp/robi.wp/goto/none/reset")
 case("comp/robi.wp/goto/none", "w6 robi.wp goto")
+reset_robi("comp/robi.wp/goto/seven/reset")
 case("comp/robi.wp/goto/seven", "w7 robi.wp goto [0, 5, 0.1, 1, 1, 1]")
+reset_robi("comp/robi.wp/goto/strings/reset")
 case("comp/robi.wp/goto/strings", "w8 robi.wp goto [\"a\", \"b\", \"c\"]")
+reset_robi("comp/robi.wp/goto/setdest-while-running/reset")
 case("comp/robi.wp/goto/setdest-while-running",
      steps=[("send", b"w9 robi.wp goto [0, 50, 0.1]\n"), ("pause", 0.05),
-            ("send", b"w10 robi.wp setdest [0, 5, 0.1]\n"), ("await", "w10"), ("await", "w9")])
+            ("send", b"w10 robi.wp setdest [0, 5, 0.1]\n"), ("await", "w10"),
+            ("send", b"w9 cancel\n"), ("await", "w9")])
+reset_robi("comp/robi.wp/goto/then-get_status/reset")
+case("comp/robi.wp/goto/then-get_status", "w12 robi.wp goto [0, 5, 0.1]", "w13 robi.wp get_status",
+     wait=["w12"])
+reset_robi("comp/robi.wp/goto/stop-resume-cancel/reset")
+case("comp/robi.wp/goto/stop-resume-cancel",
+     steps=[("send", b"w14 robi.wp goto [0, 50, 0.1]\n"), ("pause", 0.05),
+            ("send", b"w15 robi.wp stop\n"), ("await", "w15"),
+            ("send", b"w16 robi.wp get_status\n"), ("await", "w16"),
+            ("send", b"w17 robi.wp resume\n"), ("await", "w17"),
+            ("send", b"w14 cancel\n"), ("await", "w14")])
+reset_robi("comp/robi.wp/goto/sleep-beside/reset")
+case("comp/robi.wp/goto/sleep-beside", "w18 robi.wp goto [0, 5, 0.1]", "w19 time sleep [0.05]",
+     "w20 time mode", wait=["w18", "w19"])
 case("comp/robi.wp/restore", "w11 robi.wp setdest [0, 5, 0.1]")
 
 # --- stream line formats (reference §2.3, §2.4) --------------------------------
