@@ -182,6 +182,11 @@ MORSIM_EXTERN int morsim_world_set_relative_time(morsim_world *w, int relative);
  * with a warning and get the empty ground; a name MORSE never shipped is
  * MORSIM_ENOENT. */
 MORSIM_EXTERN int morsim_world_set_environment(morsim_world *w, const char *name);
+/* The data of an environment morsim has geometry for ("empty",
+ * "indoors-1/boxes"): a scene fragment (doc/scene-format.md, with only
+ * `objects` and `zones`) as JSON text with static storage. NULL for any
+ * other name. */
+MORSIM_EXTERN const char *morsim_environment_json(const char *name);
 /* Gravity along -z in m/s^2. Default 9.81. */
 MORSIM_EXTERN int morsim_world_set_gravity(morsim_world *w, double g);
 /* Seeds everything random in the simulation: the physics solver's

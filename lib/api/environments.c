@@ -3,6 +3,8 @@
 #include <stddef.h>
 #include <string.h>
 
+#include "morsim/morsim.h"
+
 /* Every environment in MORSE 1.4's data/environments (without `.blend`),
  * as Environment(name) finds them. */
 static const char *const morse_environments[] = {
@@ -37,4 +39,8 @@ morsim__env_status morsim__environment_status(const char *name) {
   size_t len = strlen(name);
   if (len > 6 && strcmp(name + len - 6, ".blend") == 0) return MORSIM__ENV_FILE;
   return MORSIM__ENV_UNKNOWN;
+}
+
+const char *morsim_environment_json(const char *name) {
+  return name ? morsim__environment_data(name) : NULL;
 }

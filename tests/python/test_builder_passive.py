@@ -142,15 +142,38 @@ def test_morse_tutorial_1_sockets_starts(world):
 
 
 def test_passive_object_from_an_environment_with_boxes(world):
-    """MORSE's light_testing.py takes GreenBox out of indoors-1/boxes; in an
-    empty world it is a marker with the name MORSE gives it."""
+    """MORSE's light_testing.py takes GreenBox out of indoors-1/boxes: it is
+    that environment's box (its size, mass and properties, from the
+    library's data), placed where the script puts it."""
     block = B.PassiveObject("environments/indoors-1/boxes", "GreenBox")
-    block.translate(x=2.0)
-    env = B.Environment("empty")
-    world.load_scene(env.scene())
+    block.translate(x=2.0, z=0.9)
+    kept = B.PassiveObject("environments/indoors-1/boxes", "RedBox", keep_pose=True)
+    doc = B.Environment("empty").scene()
+    green = doc["objects"][0]
+    assert green["shape"] == "box" and green["size"] == [1.0, 1.0, 1.8]
+    assert green["mass"] == 1.0 and green["properties"] == {"Object": "GreenBox"}
+    assert doc["objects"][1]["translate"] == [-7.5, 0.0, 0.99]
+    world.load_scene(doc)
     world.start()
+    world.step(60)
     objs = payload(world.request("1 simulation get_scene_objects"))
-    assert objs["GreenBox"][1] == pytest.approx([2.0, 0, 0])
+    assert objs["GreenBox"][1] == pytest.approx([2.0, 0, 0.9], abs=0.01)
+    assert objs["RedBox"][1] == pytest.approx([-7.5, 0, 0.9], abs=0.01)
+    # an object the environment does not have stays a marker
+    other = B.PassiveObject("environments/indoors-1/boxes", "PinkBox")
+    assert other._passive_entry()[1]["shape"] == "none"
+
+
+def test_environment_json(libmorsim):
+    from morsim import _lib
+
+    lib = _lib.load()
+    boxes = json.loads(lib.morsim_environment_json(b"indoors-1/boxes"))
+    assert sorted(o["name"] for o in boxes["objects"]) == [
+        "BlueBox", "GreenBox", "Plane", "Plane.001", "RedBox"]
+    assert json.loads(lib.morsim_environment_json(b"empty"))["objects"] == []
+    assert lib.morsim_environment_json(b"indoors-1/indoor-1") is None  # no data yet
+    assert lib.morsim_environment_json(b"kitchen") is None
 
 
 CUBE_OBJ = ("v -1 -1 -1\nv 1 -1 -1\nv 1 1 -1\nv -1 1 -1\nv -1 -1 1\nv 1 -1 1\nv 1 1 1\nv -1 1 1\n"

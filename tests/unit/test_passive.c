@@ -209,6 +209,16 @@ START_TEST(test_environment_names) {
   ck_assert_int_eq(morsim_world_set_environment(w, ""), MORSIM_ENOENT);
   load_fails("{\"morsim_scene\": 1, \"environment\": {\"name\": \"moon\"}}", MORSIM_ENOENT, "moon",
              NULL);
+  /* the data, public: a scene fragment for the environments that have it */
+  const char *boxes = morsim_environment_json("indoors-1/boxes");
+  ck_assert_ptr_nonnull(boxes);
+  cJSON *doc = cJSON_Parse(boxes);
+  ck_assert_int_eq(cJSON_GetArraySize(cJSON_GetObjectItemCaseSensitive(doc, "objects")), 5);
+  cJSON_Delete(doc);
+  ck_assert_ptr_nonnull(morsim_environment_json("empty"));
+  ck_assert_ptr_null(morsim_environment_json("indoors-1/indoor-1"));
+  ck_assert_ptr_null(morsim_environment_json("moon"));
+  ck_assert_ptr_null(morsim_environment_json(NULL));
 }
 END_TEST
 

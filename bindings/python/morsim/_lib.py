@@ -80,6 +80,7 @@ PROTOTYPES = {
     "morsim_world_set_time_sync": (_i, [_w, _i, _i], "err"),
     "morsim_world_set_relative_time": (_i, [_w, _i], "err"),
     "morsim_world_set_environment": (_i, [_w, _s], "err"),
+    "morsim_environment_json": (_s, [_s], None),
     "morsim_world_set_gravity": (_i, [_w, _d], "err"),
     "morsim_world_set_seed": (_i, [_w, ctypes.c_uint64], "err"),
     "morsim_world_set_max_connections": (_i, [_w, _i], "err"),

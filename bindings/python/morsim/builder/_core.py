@@ -687,6 +687,44 @@ class PassiveObject(AbstractComponent):
         self.prefix = prefix
         self.keep_pose = keep_pose
         self._geometry = {"shape": "none"}
+        if prefix and str(filename).startswith("environments/"):
+            self._from_environment(str(filename)[len("environments/"):], prefix, keep_pose)
+
+    def _from_environment(self, environment, name, keep_pose):
+        """MORSE's tests take objects out of an environment's .blend
+        (``PassiveObject('environments/indoors-1/boxes', 'GreenBox')``):
+        where the library has that environment as data, the object gets its
+        shape, mass and properties (and, with ``keep_pose``, its pose)."""
+        if environment.endswith(".blend"):
+            environment = environment[:-len(".blend")]
+        import json
+
+        from .. import _lib
+        from ..errors import LibraryNotFoundError
+
+        try:
+            text = _lib.load().morsim_environment_json(environment.encode("utf-8"))
+        except (LibraryNotFoundError, AttributeError) as e:  # no library, or an older one
+            logger.debug("PassiveObject(%r): no environment data (%s)", environment, e)
+            return
+        if not text:
+            return
+        for entry in json.loads(text.decode("utf-8")).get("objects", []):
+            if entry.get("name") != name:
+                continue
+            entry = dict(entry)
+            for key in ("name", "pose"):
+                entry.pop(key, None)
+            translate = entry.pop("translate", None)
+            rotate = entry.pop("rotate", None)
+            props = entry.pop("properties", None)
+            self._geometry = entry
+            if props:
+                self.properties(**props)
+            if keep_pose:
+                self._location = [float(v) for v in (translate or [0, 0, 0])]
+                self._rotation = [float(v) for v in (rotate or [0, 0, 0])]
+            return
 
     def geometry(self, shape="box", size=None, radius=None, length=None, mass=0.0,
                  friction=None, file=None):
