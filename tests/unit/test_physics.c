@@ -3,7 +3,10 @@
  * reached exactly at any tick rate, a robot that is no longer driven
  * (Waypoint stop, Waypoint arrival, an actuator that stopped commanding)
  * is stopped or braked by its friction against the ground, never left to
- * coast, and the `empty` ground has no edge. */
+ * coast, and the `empty` ground has no edge. And physics/ on its own,
+ * without a world: bodies falling and resting on the ground, positions
+ * outside the world refused or parked, sleep and what wakes a body, reset,
+ * suspension and per-body dynamics, the same seed giving the same bits. */
 #include <check.h>
 #include <math.h>
 #include <stdio.h>
@@ -221,6 +224,278 @@ START_TEST(test_drive_30_m_straight) {
 }
 END_TEST
 
+/* ------------------------------------------------ physics/ on its own */
+
+/* A scene with gravity `g` and one 1 x 1 x 1 m box of 1 kg at (x, y, z). */
+static morsim__physics *box_scene(double g, double x, double y, double z, morsim__body **out) {
+  morsim__physics *p = morsim__physics_new(g, 7, 1);
+  ck_assert_ptr_nonnull(p);
+  morsim__body_desc d = {.mass = 1.0, .shape = MORSIM__SHAPE_BOX, .size = {1, 1, 1},
+                         .friction = 0.5};
+  morsim__xform at;
+  morsim__xform_from_euler(&at, (double[3]){x, y, z}, 0, 0, 0);
+  *out = morsim__physics_add_body(p, &d, &at);
+  ck_assert_ptr_nonnull(*out);
+  return p;
+}
+
+static void body_at(const morsim__body *b, double *x, double *y, double *z) {
+  morsim__xform t;
+  morsim__body_get_xform(b, &t);
+  *x = t.p[0];
+  *y = t.p[1];
+  *z = t.p[2];
+}
+
+static void steps(morsim__physics *p, int n, double dt) {
+  for (int i = 0; i < n; i++) ck_assert_int_eq(morsim__physics_step(p, dt), 0);
+}
+
+START_TEST(test_body_falls_and_rests_on_the_ground) {
+  morsim__body *b;
+  morsim__physics *p = box_scene(9.81, 0, 0, 5, &b);
+  /* free fall, semi-implicit Euler: after n steps z = z0 - g dt^2 n(n+1)/2 */
+  const double dt = 1.0 / 60;
+  steps(p, 30, dt);
+  double x, y, z;
+  body_at(b, &x, &y, &z);
+  ck_assert_double_eq_tol(z, 5 - 9.81 * dt * dt * 30 * 31 / 2, 1e-9);
+  ck_assert_double_eq_tol(x, 0, 1e-12);
+  /* then on the plane z = 0, its centre half a metre up, at rest */
+  steps(p, 300, dt);
+  body_at(b, &x, &y, &z);
+  ck_assert_double_eq_tol(z, 0.5, 0.002);
+  double lin[3], ang[3];
+  morsim__body_get_velocity(b, lin, ang);
+  ck_assert_double_lt(fabs(lin[2]), 1e-3);
+  morsim__physics_free(p);
+
+  /* without gravity it stays where it was put; so does a NoGravity body
+   * under gravity */
+  p = box_scene(0, 0, 0, 5, &b);
+  steps(p, 60, dt);
+  body_at(b, &x, &y, &z);
+  ck_assert_double_eq(z, 5);
+  morsim__physics_free(p);
+  p = morsim__physics_new(9.81, 7, 1);
+  morsim__body_desc d = {.mass = 2, .size = {1, 1, 1}, .no_gravity = 1};
+  morsim__xform at;
+  morsim__xform_from_euler(&at, (double[3]){0, 0, 5}, 0, 0, 0);
+  b = morsim__physics_add_body(p, &d, &at);
+  ck_assert_ptr_nonnull(b);
+  ck_assert_double_eq(morsim__body_mass(b), 2);
+  steps(p, 60, dt);
+  body_at(b, &x, &y, &z);
+  ck_assert_double_eq_tol(z, 5, 1e-9);
+  morsim__physics_free(p);
+}
+END_TEST
+
+START_TEST(test_set_xform_refuses_positions_outside_the_world) {
+  const double L = MORSIM__WORLD_LIMIT;
+  ck_assert(morsim__physics_in_world((double[3]){L, -L, 0}));
+  ck_assert(!morsim__physics_in_world((double[3]){nextafter(L, 2 * L), 0, 0}));
+  ck_assert(!morsim__physics_in_world((double[3]){0, 0, -1.5 * L}));
+  ck_assert(!morsim__physics_in_world((double[3]){0, NAN, 0}));
+  ck_assert(!morsim__physics_in_world((double[3]){INFINITY, 0, 0}));
+
+  morsim__body *b;
+  morsim__physics *p = box_scene(9.81, 1, 2, 3, &b);
+  morsim__xform t;
+  morsim__xform_from_euler(&t, (double[3]){10, 20, 30}, 0, 0, 0.5);
+  ck_assert_int_eq(morsim__body_set_xform(b, &t), 0);
+  double x, y, z;
+  body_at(b, &x, &y, &z);
+  ck_assert_double_eq(x, 10);
+  ck_assert_double_eq(z, 30);
+  /* refused: nothing moves */
+  const double bad[][3] = {{2 * L, 0, 1}, {0, -2 * L, 1}, {0, 0, NAN}, {INFINITY, 0, 0}};
+  for (size_t i = 0; i < sizeof bad / sizeof bad[0]; i++) {
+    morsim__xform_from_euler(&t, bad[i], 0, 0, 0);
+    ck_assert_int_eq(morsim__body_set_xform(b, &t), -1);
+    body_at(b, &x, &y, &z);
+    ck_assert_double_eq(x, 10);
+    ck_assert_double_eq(y, 20);
+    ck_assert_double_eq(z, 30);
+  }
+  /* at the limit is inside */
+  morsim__xform_from_euler(&t, (double[3]){L, 0, 1}, 0, 0, 0);
+  ck_assert_int_eq(morsim__body_set_xform(b, &t), 0);
+  morsim__physics_free(p);
+}
+END_TEST
+
+START_TEST(test_body_leaving_the_world_is_parked) {
+  morsim__body *b;
+  morsim__physics *p = morsim__physics_new(0, 7, 1);
+  morsim__body_desc d = {.mass = 1, .size = {1, 1, 1}};
+  morsim__xform at;
+  morsim__xform_from_euler(&at, (double[3]){MORSIM__WORLD_LIMIT - 1, 0, 10}, 0, 0, 0);
+  b = morsim__physics_add_body(p, &d, &at);
+  /* flung outward (speeds are capped at 1 km/s): out within a step */
+  morsim__body_set_velocity(b, (double[3]){1e9, 0, 0}, NULL);
+  double lin[3];
+  morsim__body_get_velocity(b, lin, NULL);
+  ck_assert_double_eq(lin[0], 1e3);
+  ck_assert_int_eq(morsim__physics_step(p, 1.0 / 60), 1);
+  double x, y, z;
+  body_at(b, &x, &y, &z);
+  ck_assert_double_eq(x, MORSIM__WORLD_LIMIT);
+  morsim__body_get_velocity(b, lin, NULL);
+  ck_assert_double_eq(lin[0], 0);
+  /* parked: kinematic, and a velocity no longer takes */
+  morsim__body_set_velocity(b, (double[3]){-5, 0, 0}, NULL);
+  ck_assert_int_eq(morsim__physics_step(p, 1.0 / 60), 0);
+  body_at(b, &x, &y, &z);
+  ck_assert_double_eq(x, MORSIM__WORLD_LIMIT);
+  morsim__physics_free(p);
+}
+END_TEST
+
+START_TEST(test_body_at_rest_sleeps_and_wakes) {
+  morsim__body *b;
+  morsim__physics *p = box_scene(9.81, 0, 0, 0.5, &b);
+  ck_assert(morsim__body_awake(b));
+  int t = 0;
+  while (morsim__body_awake(b) && t < 600) {
+    ck_assert_int_eq(morsim__physics_step(p, 1.0 / 60), 0);
+    t++;
+  }
+  ck_assert_msg(!morsim__body_awake(b), "still awake after %d steps at rest", t);
+  /* asleep, it costs no moves: the queries' copy stays valid */
+  unsigned long moves = morsim__physics_moves(p);
+  steps(p, 10, 1.0 / 60);
+  ck_assert_uint_eq(morsim__physics_moves(p), moves);
+  /* holding a sleeping body does not wake it */
+  morsim__body_hold(b, 0);
+  ck_assert(!morsim__body_awake(b));
+  /* a velocity, a force, a teleport each wake it */
+  morsim__body_set_velocity(b, (double[3]){0.5, 0, 0}, NULL);
+  ck_assert(morsim__body_awake(b));
+  ck_assert_int_eq(morsim__physics_step(p, 1.0 / 60), 0);
+  ck_assert_uint_gt(morsim__physics_moves(p), moves);
+  morsim__physics_free(p);
+
+  p = box_scene(9.81, 0, 0, 0.5, &b);
+  for (int i = 0; i < 600 && morsim__body_awake(b); i++) morsim__physics_step(p, 1.0 / 60);
+  ck_assert(!morsim__body_awake(b));
+  morsim__body_add_force(b, (double[3]){10, 0, 0}, NULL);
+  ck_assert(morsim__body_awake(b));
+  morsim__physics_free(p);
+
+  p = box_scene(9.81, 0, 0, 0.5, &b);
+  for (int i = 0; i < 600 && morsim__body_awake(b); i++) morsim__physics_step(p, 1.0 / 60);
+  ck_assert(!morsim__body_awake(b));
+  morsim__xform at;
+  morsim__xform_from_euler(&at, (double[3]){0, 0, 2}, 0, 0, 0);
+  ck_assert_int_eq(morsim__body_set_xform(b, &at), 0);
+  ck_assert(morsim__body_awake(b));
+  morsim__physics_free(p);
+}
+END_TEST
+
+START_TEST(test_reset_puts_a_body_back_at_rest) {
+  morsim__body *b;
+  morsim__physics *p = box_scene(9.81, 1, 2, 0.5, &b);
+  morsim__xform start;
+  morsim__body_get_xform(b, &start);
+  morsim__body_drive(b, (double[3]){1, 0, 0}, (double[3]){0, 0, 0.5}, 1000);
+  steps(p, 90, 1.0 / 60);
+  double x, y, z;
+  body_at(b, &x, &y, &z);
+  ck_assert_double_gt(fabs(x - 1) + fabs(y - 2), 0.5); /* it went somewhere */
+  morsim__body_reset(b);
+  morsim__xform now;
+  morsim__body_get_xform(b, &now);
+  ck_assert_int_eq(memcmp(now.p, start.p, sizeof now.p), 0);
+  for (int i = 0; i < 9; i++) ck_assert_double_eq_tol(now.R[i], start.R[i], 1e-15);
+  double lin[3], ang[3];
+  morsim__body_get_velocity(b, lin, ang);
+  for (int i = 0; i < 3; i++) {
+    ck_assert_double_eq(lin[i], 0);
+    ck_assert_double_eq(ang[i], 0);
+  }
+  /* the drive ended with it: it stays */
+  steps(p, 60, 1.0 / 60);
+  body_at(b, &x, &y, &z);
+  ck_assert_double_eq_tol(x, 1, 1e-3);
+  ck_assert_double_eq_tol(y, 2, 1e-3);
+  morsim__physics_free(p);
+}
+END_TEST
+
+START_TEST(test_suspended_and_per_body_dynamics) {
+  morsim__physics *p = morsim__physics_new(9.81, 7, 2);
+  morsim__body_desc d = {.mass = 1, .size = {1, 1, 1}};
+  morsim__xform at;
+  morsim__xform_from_euler(&at, (double[3]){0, 0, 5}, 0, 0, 0);
+  morsim__body *a = morsim__physics_add_body(p, &d, &at);
+  morsim__xform_from_euler(&at, (double[3]){5, 0, 5}, 0, 0, 0);
+  morsim__body *b = morsim__physics_add_body(p, &d, &at);
+  double x, y, za, zb;
+  /* suspended, the scene does not step */
+  morsim__physics_set_suspended(p, 1);
+  ck_assert_int_eq(morsim__physics_suspended(p), 1);
+  steps(p, 30, 1.0 / 60);
+  body_at(a, &x, &y, &za);
+  ck_assert_double_eq(za, 5);
+  morsim__physics_set_suspended(p, 0);
+  ck_assert_int_eq(morsim__physics_suspended(p), 0);
+  /* one body without dynamics hangs where it is while the other falls */
+  morsim__body_set_dynamics(b, 0);
+  steps(p, 30, 1.0 / 60);
+  body_at(a, &x, &y, &za);
+  body_at(b, &x, &y, &zb);
+  ck_assert_double_lt(za, 4);
+  ck_assert_double_eq(zb, 5);
+  morsim__body_set_dynamics(b, 1);
+  steps(p, 30, 1.0 / 60);
+  body_at(b, &x, &y, &zb);
+  ck_assert_double_lt(zb, 4.9);
+  morsim__physics_free(p);
+}
+END_TEST
+
+START_TEST(test_same_seed_same_bits) {
+  /* two scenes of a few boxes in a heap, stepped alike, give the same bits */
+  morsim__xform out[2][4];
+  for (int run = 0; run < 2; run++) {
+    morsim__physics *p = morsim__physics_new(9.81, 42, 4);
+    morsim__body *b[4];
+    for (int i = 0; i < 4; i++) {
+      morsim__body_desc d = {.mass = 1 + i, .size = {1, 0.8, 0.6}, .friction = 0.5};
+      morsim__xform at;
+      morsim__xform_from_euler(&at, (double[3]){0.3 * i, 0.2 * i, 0.5 + 0.7 * i}, 0.1 * i, 0, 0.2);
+      b[i] = morsim__physics_add_body(p, &d, &at);
+    }
+    steps(p, 120, 1.0 / 60);
+    for (int i = 0; i < 4; i++) morsim__body_get_xform(b[i], &out[run][i]);
+    morsim__physics_free(p);
+  }
+  ck_assert_int_eq(memcmp(out[0], out[1], sizeof out[0]), 0);
+}
+END_TEST
+
+START_TEST(test_mass_friction_and_owner) {
+  morsim__body *b;
+  morsim__physics *p = box_scene(9.81, 0, 0, 0.5, &b);
+  ck_assert_double_eq(morsim__body_mass(b), 1);
+  morsim__body_set_mass(b, 3.5);
+  ck_assert_double_eq(morsim__body_mass(b), 3.5);
+  /* bad masses are ignored */
+  morsim__body_set_mass(b, 0);
+  morsim__body_set_mass(b, -1);
+  morsim__body_set_mass(b, NAN);
+  morsim__body_set_mass(b, INFINITY);
+  ck_assert_double_eq(morsim__body_mass(b), 3.5);
+  ck_assert_ptr_null(morsim__body_owner(b));
+  int tag;
+  morsim__body_set_owner(b, &tag);
+  ck_assert_ptr_eq(morsim__body_owner(b), &tag);
+  morsim__physics_free(p);
+}
+END_TEST
+
 static Suite *physics_suite(void) {
   Suite *s = suite_create("physics");
   TCase *tc = tcase_create("stopping");
@@ -241,6 +516,17 @@ static Suite *physics_suite(void) {
   tcase_add_test(tg, test_drive_30_m_straight);
   tcase_add_test(tg, test_ten_thousand_robots_fit);
   suite_add_tcase(s, tg);
+
+  TCase *tb = tcase_create("bodies");
+  tcase_add_test(tb, test_body_falls_and_rests_on_the_ground);
+  tcase_add_test(tb, test_set_xform_refuses_positions_outside_the_world);
+  tcase_add_test(tb, test_body_leaving_the_world_is_parked);
+  tcase_add_test(tb, test_body_at_rest_sleeps_and_wakes);
+  tcase_add_test(tb, test_reset_puts_a_body_back_at_rest);
+  tcase_add_test(tb, test_suspended_and_per_body_dynamics);
+  tcase_add_test(tb, test_same_seed_same_bits);
+  tcase_add_test(tb, test_mass_friction_and_owner);
+  suite_add_tcase(s, tb);
   return s;
 }
 
