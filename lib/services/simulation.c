@@ -124,9 +124,14 @@ static morsim__call_status details(morsim__call *c, morsim__object *self, const 
 
 static morsim__call_status reset_objects(morsim__call *c, morsim__object *self, const morsim__arg *a) {
   morsim_world *w = c->world;
-  for (int i = 0; i < w->nobjects; i++)
-    if (w->objects[i]->body) morsim__body_reset(w->objects[i]->body);
-  /* MORSE resets every object without a parent: passive objects too. */
+  /* MORSE resets every object without a parent (passive objects too): its
+   * start pose at rest, its dynamics suspended and then restored, so one
+   * that set_object_dynamics had switched off moves again. */
+  for (int i = 0; i < w->nobjects; i++) {
+    if (!w->objects[i]->body) continue;
+    morsim__body_set_dynamics(w->objects[i]->body, 1);
+    morsim__body_reset(w->objects[i]->body);
+  }
   for (int i = 0; i < w->npassives; i++) morsim__passive_reset(w->passives[i]);
   morsim__jw_string(&c->result, "Objects restored to initial position");
   return MORSIM__CALL_DONE;

@@ -124,8 +124,12 @@ int morsim__passive_set_xform(morsim__passive *p, const morsim__xform *pose) {
 }
 
 void morsim__passive_reset(morsim__passive *p) {
-  if (p->body) morsim__body_reset(p->body);
-  else morsim__passive_set_xform(p, &p->start);
+  if (p->body) {
+    morsim__body_set_dynamics(p->body, 1); /* MORSE restores dynamics too */
+    morsim__body_reset(p->body);
+  } else {
+    morsim__passive_set_xform(p, &p->start);
+  }
 }
 
 void morsim__passive_set_dynamics(morsim__passive *p, int enabled) {

@@ -73,7 +73,7 @@ int morsim__passives_build(struct morsim_world *w);
  * is outside the world). Moving a dynamic object wakes it. */
 void morsim__passive_get_xform(const morsim__passive *p, morsim__xform *out);
 int morsim__passive_set_xform(morsim__passive *p, const morsim__xform *pose);
-/* Back to the start pose, at rest (reset_objects). */
+/* Back to the start pose, at rest, with dynamics on (reset_objects). */
 void morsim__passive_reset(morsim__passive *p);
 /* Dynamic objects only: physics on or off (set_object_dynamics). */
 void morsim__passive_set_dynamics(morsim__passive *p, int enabled);

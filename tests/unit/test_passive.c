@@ -316,6 +316,16 @@ START_TEST(test_services_cover_passive_objects) {
   ck_assert_double_eq_tol(p.yaw, 0, 1e-9);
   ck_assert_double_eq_tol(pose_of("pillar").x, 0, 1e-9);
   ck_assert_double_eq_tol(pose_of("dock").x, 10, 1e-9);
+  /* and, as in MORSE, with its dynamics restored: a held box falls again,
+   * a held robot too */
+  US_REQ_EQ(w, "10 simulation set_object_dynamics [\"crate\", false]", "10 SUCCESS\n");
+  US_REQ_EQ(w, "11 simulation set_object_dynamics [\"robot\", false]", "11 SUCCESS\n");
+  US_REQ_EQ(w, "12 simulation reset_objects", "12 SUCCESS \"Objects restored to initial position\"\n");
+  US_REQ_EQ(w, "13 simulation set_object_position [\"crate\", [3, 0, 2]]", "13 SUCCESS\n");
+  US_REQ_EQ(w, "14 simulation set_object_position [\"robot\", [0, 0, 1]]", "14 SUCCESS\n");
+  ck_assert_int_eq(morsim_world_step(w, 120), 0);
+  ck_assert_double_eq_tol(pose_of("crate").z, 0.5, 0.01);
+  ck_assert_double_eq_tol(pose_of("robot").z, 0.1, 0.02);
 }
 END_TEST
 
