@@ -331,3 +331,4 @@ case("sim/set_object_position/component-back", mask="round", steps=[
 
 # --- the end: quit answers, then the server exits -----------------------------
 case("sim/quit", "q1 simulation quit")
+CASES[-1]["quits"] = True  # the server exits (with status 0, nothing alarming)

@@ -270,7 +270,17 @@ class Outcome:
         return any(line.startswith(CRASH) for line in self.morse)
 
 
-def run_corpus(binary, workdir, cases=None, log=None):
+def _stop(srv, problems):
+    """Stops a morsim-server; what went wrong with it (a crash, a sanitizer
+    report, a bad exit) goes to `problems`."""
+    problem = srv.stop()
+    if problem:
+        problems.append(f"{srv.name}: {problem}\n{srv.log()[-2000:]}")
+
+
+def run_corpus(binary, workdir, cases=None, log=None, problems=None):
+    """Outcomes of the corpus; morsim-server's own trouble goes to `problems`."""
+    problems = [] if problems is None else problems
     import corpus
     scene = load_scene()
     cases = corpus.CASES if cases is None else cases
@@ -289,6 +299,8 @@ def run_corpus(binary, workdir, cases=None, log=None):
                 b = [read_stream_line(morsim.stream_ports[name])]
             else:
                 a = run_case(oracle.service_port, case)
+                if case.get("quits"):
+                    morsim.expect_exit = True
                 b = run_case(morsim.service_port, case)
             a = mask(a, case.get("mask"), oracle.stream_ports)
             b = mask(b, case.get("mask"), morsim.stream_ports)
@@ -297,13 +309,13 @@ def run_corpus(binary, workdir, cases=None, log=None):
                 # MORSE exited: the user starts it again, from the scene. So
                 # does the comparison, for both, or their states part ways.
                 oracle.proc.wait(10)  # it exits after saying so
-                morsim.stop()
+                _stop(morsim, problems)
                 morsim = start_morsim(binary, workdir, scene)
             if log:
                 log(outcomes[-1])
     finally:
         if morsim is not None:
-            morsim.stop()
+            _stop(morsim, problems)
         oracle.stop()
     return outcomes
 

@@ -25,7 +25,11 @@ def outcomes(tmp_path_factory):
     binary = harness.support.server_path()
     if not binary:
         pytest.skip("morsim-server not found: set MORSIM_SERVER (ctest does)")
-    outs = harness.run_corpus(binary, str(tmp_path_factory.mktemp("conformance")))
+    problems = []
+    outs = harness.run_corpus(binary, str(tmp_path_factory.mktemp("conformance")),
+                              problems=problems)
+    outs = Outcomes(outs)
+    outs.problems = problems
     unlisted, used = ledger.classify(outs)
     same = sum(o.same for o in outs)
     by_kind = {}
@@ -42,6 +46,14 @@ def show(o):
     return "\n".join([f"case {o.case['id']}: sent {sent[:300]!r}"]
                      + [f"  MORSE  {line[:400]!r}" for line in o.morse]
                      + [f"  morsim {line[:400]!r}" for line in o.morsim])
+
+
+class Outcomes(list):
+    """The outcomes, and what went wrong with the morsim-servers."""
+
+
+def test_morsim_server_stayed_well(outcomes):
+    assert not outcomes.problems, "\n".join(outcomes.problems)
 
 
 def test_corpus_ran_whole(outcomes):
