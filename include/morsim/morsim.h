@@ -223,7 +223,8 @@ MORSIM_EXTERN int morsim_robot_add(morsim_world *w, const char *type, const char
 MORSIM_EXTERN int morsim_component_add(morsim_world *w, const char *type, const char *name);
 
 /* Sets the pose of a robot (world frame) or of a component (relative to its
- * robot), as the builder's translate()/rotate() end up. Before start. */
+ * robot), as the builder's translate()/rotate() end up, or the start pose of
+ * a passive object or zone (world frame). Before start. */
 MORSIM_EXTERN int morsim_object_set_pose(morsim_world *w, const char *name,
                                          const morsim_pose *pose);
 

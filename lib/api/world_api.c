@@ -280,8 +280,9 @@ static int finite_pose(const morsim_pose *p) {
 
 int morsim_object_set_pose(morsim_world *w, const char *name, const morsim_pose *pose) {
   CHECK_CONFIG(w);
-  morsim__object *o = need_object(w, name);
-  if (!o) return MORSIM_ENOENT;
+  morsim__passive *passive = name ? morsim__world_find_passive(w, name) : NULL;
+  morsim__object *o = passive ? NULL : need_object(w, name);
+  if (!o && !passive) return MORSIM_ENOENT;
   if (!pose) return morsim__world_fail(w, MORSIM_EINVAL, "pose of %s is NULL", name);
   if (!finite_pose(pose)) return morsim__world_fail(w, MORSIM_EINVAL, "pose of %s must be finite", name);
   double at[3] = {pose->x, pose->y, pose->z};
@@ -289,6 +290,11 @@ int morsim_object_set_pose(morsim_world *w, const char *name, const morsim_pose 
     return morsim__world_fail(w, MORSIM_ERANGE, "position of %s out of range (+-%g m)", name,
                               MORSIM__WORLD_LIMIT);
   double p[3] = {pose->x, pose->y, pose->z};
+  if (passive) { /* its start pose: reset_objects goes back to it */
+    morsim__xform_from_euler(&passive->start, p, pose->roll, pose->pitch, pose->yaw);
+    passive->pose = passive->start;
+    return 0;
+  }
   morsim__xform_from_euler(&o->local, p, pose->roll, pose->pitch, pose->yaw);
   return 0;
 }

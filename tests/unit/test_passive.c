@@ -95,6 +95,14 @@ START_TEST(test_objects_and_zones_load) {
                    "Charging");
   /* a zone without a size is MORSE's 2 m cube */
   ck_assert_double_eq(morsim__world_find_passive(w, "field")->size[0], 2);
+  /* the C API places them too, before start */
+  morsim_pose at = {7, 8, 9, 0, 0, 0.25};
+  ck_assert_int_eq(morsim_object_set_pose(w, "crate", &at), 0);
+  ck_assert_double_eq_tol(pose_of("crate").y, 8, 1e-12);
+  ck_assert_double_eq_tol(pose_of("crate").yaw, 0.25, 1e-12);
+  ck_assert_int_eq(morsim_world_start(w), 0);
+  ck_assert_double_eq_tol(pose_of("crate").x, 7, 1e-9); /* built where it was put */
+  ck_assert_int_eq(morsim_object_set_pose(w, "crate", &at), MORSIM_ESTATE);
 }
 END_TEST
 
