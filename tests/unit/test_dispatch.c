@@ -5,7 +5,9 @@
  * Synchronous behaviour goes through the public morsim_world_request() on a
  * started world; async behaviour goes through morsim__dispatch() with fake
  * connection ids, and later answers are caught by a reply hook installed in
- * the world's io table (after start, since net/ installs its own then). */
+ * the world's io table (after start, since net/ installs its own then):
+ * the fixture in unit_support.h (US_DISPATCH_FIXTURE), which
+ * test_type_waypoint.c shares for Waypoint's own services. */
 #include <check.h>
 #include <cjson/cJSON.h>
 #include <math.h>
@@ -18,153 +20,12 @@
 #include "core/buf.h"
 #include "proto/request.h"
 #include "services/services.h"
+#define US_DISPATCH_FIXTURE /* the world, the capture and the helpers: unit_support.h */
 #include "unit_support.h"
 #include "world/world.h"
 
 #define MANAGER "morse.middleware.socket_request_manager.SocketRequestManager"
 #define DATASTREAM "morse.middleware.socket_datastream.SocketDatastreamManager"
-
-/* Stream port hints for this file (away from MORSE's 60000). */
-#define POSE_PORT 47311
-#define MOTION_PORT 47312
-
-enum { C1 = 1001, C2 = 1002, C3 = 1003 };
-
-/* ------------------------------------------------------------ capture */
-
-typedef struct captured {
-  uint64_t conn;
-  char line[512];
-} captured;
-
-static captured cap[256];
-static int ncap;
-static void (*saved_reply)(void *, uint64_t, const char *, size_t);
-
-static void capture_reply(void *ctx, uint64_t conn, const char *line, size_t len) {
-  (void)ctx;
-  ck_assert_int_lt(ncap, 256);
-  cap[ncap].conn = conn;
-  ck_assert_uint_lt(len, sizeof cap[ncap].line);
-  memcpy(cap[ncap].line, line, len);
-  cap[ncap].line[len] = '\0';
-  ncap++;
-}
-
-/* Asserts the next captured answer. */
-static int cap_seen;
-#define EXPECT_CAPTURED(c, text)                                                           \
-  do {                                                                                     \
-    ck_assert_msg(cap_seen < ncap, "no answer captured, expected '%s' for %d", (text), (c)); \
-    ck_assert_msg(cap[cap_seen].conn == (uint64_t)(c) && strcmp(cap[cap_seen].line, (text)) == 0, \
-                  "captured '%s' for %llu, expected '%s' for %d", cap[cap_seen].line,       \
-                  (unsigned long long)cap[cap_seen].conn, (text), (c));                     \
-    cap_seen++;                                                                            \
-  } while (0)
-
-#define EXPECT_NOTHING_MORE() \
-  ck_assert_msg(cap_seen == ncap, "unexpected answer '%s'", cap_seen < ncap ? cap[cap_seen].line : "")
-
-/* ------------------------------------------------------------ fixture */
-
-static morsim_world *w;
-
-static void build(morsim_world *wd) {
-  morsim_pose p;
-  ck_assert_int_eq(morsim_robot_add(wd, "ATRV", "robot"), 0);
-  ck_assert_int_eq(morsim_component_add_service(wd, "robot"), 0);
-  ck_assert_int_eq(morsim_component_add(wd, "Pose", "robot.pose"), 0);
-  ck_assert_int_eq(morsim_component_add_stream(wd, "robot.pose", POSE_PORT), 0);
-  ck_assert_int_eq(morsim_component_add_service(wd, "robot.pose"), 0);
-  ck_assert_int_eq(morsim_component_add(wd, "MotionVW", "robot.motion"), 0);
-  ck_assert_int_eq(morsim_component_add_stream(wd, "robot.motion", MOTION_PORT), 0);
-  ck_assert_int_eq(morsim_component_add_service(wd, "robot.motion"), 0);
-  ck_assert_int_eq(morsim_component_add(wd, "Pose", "robot.bare"), 0);
-
-  ck_assert_int_eq(morsim_robot_add(wd, "ATRV", "wpbot"), 0);
-  p = (morsim_pose){0, 5, 0.10, 0, 0, 0};
-  ck_assert_int_eq(morsim_object_set_pose(wd, "wpbot", &p), 0);
-  ck_assert_int_eq(morsim_component_add(wd, "Waypoint", "wpbot.wp"), 0);
-  ck_assert_int_eq(morsim_component_add_service(wd, "wpbot.wp"), 0);
-
-  ck_assert_int_eq(morsim_robot_add(wd, "ATRV", "other"), 0);
-  p = (morsim_pose){0, -5, 0.10, 0, 0, 0};
-  ck_assert_int_eq(morsim_object_set_pose(wd, "other", &p), 0);
-  ck_assert_int_eq(morsim_component_add(wd, "MotionVW", "other.motion"), 0);
-}
-
-static void install_capture(morsim_world *wd) {
-  saved_reply = wd->io.reply;
-  wd->io.reply = capture_reply;
-  ncap = cap_seen = 0;
-}
-
-static void setup(void) {
-  w = us_world_new(1);
-  build(w);
-  ck_assert_int_eq(morsim_world_start(w), 0);
-  ck_assert_ptr_nonnull(w->io.reply); /* net/ installed its hook */
-  install_capture(w);
-}
-
-static void teardown(void) {
-  if (w) {
-    w->io.reply = saved_reply;
-    morsim_world_free(w);
-    w = NULL;
-  }
-}
-
-/* Dispatches one line from connection `conn`; returns its immediate answer
- * ("" when none). Static storage. */
-static const char *disp(uint64_t conn, const char *line) {
-  static char text[4096];
-  morsim__request r;
-  morsim__request_parse_line(line, strlen(line), &r);
-  morsim__buf out = MORSIM__BUF_INIT;
-  morsim__dispatch(w, conn, &r, &out);
-  ck_assert_uint_lt(out.len, sizeof text);
-  memcpy(text, out.data ? out.data : "", out.len);
-  text[out.len] = '\0';
-  morsim__buf_free(&out);
-  return text;
-}
-
-#define DISP_EQ(conn, line, expected)                                                      \
-  do {                                                                                     \
-    const char *d_ = disp((conn), (line));                                                 \
-    ck_assert_msg(strcmp(d_, (expected)) == 0, "%s\n  got      '%s'\n  expected '%s'", (line), d_, \
-                  (expected));                                                             \
-  } while (0)
-
-static int starts(const char *s, const char *prefix) {
-  return strncmp(s, prefix, strlen(prefix)) == 0;
-}
-
-static void step(int n) { ck_assert_int_eq(morsim_world_step(w, n), 0); }
-
-static morsim_pose pose_of(const char *name) {
-  morsim_pose p;
-  ck_assert_int_eq(morsim_object_get_pose(w, name, &p), 0);
-  return p;
-}
-
-static int npending(void) {
-  int n = 0;
-  for (morsim__pending *p = w->pending; p; p = p->next) n++;
-  return n;
-}
-
-/* Steps until `count` answers are captured or `max_ticks` pass; returns the
- * ticks stepped. */
-static int step_until_captured(int count, int max_ticks) {
-  int t = 0;
-  while (ncap < count && t < max_ticks) {
-    step(1);
-    t++;
-  }
-  return t;
-}
 
 /* ----------------------------------------------------- status, errors */
 
@@ -899,158 +760,6 @@ START_TEST(test_cancel_id_used_twice_on_one_connection) {
 }
 END_TEST
 
-/* ------------------------------------------------------------ waypoint */
-
-START_TEST(test_goto_arrives) {
-  DISP_EQ(C1, "g1 wpbot.wp goto [3.0, 5.0, 0.1]", "");
-  ck_assert_int_eq(npending(), 1);
-  step(10);
-  US_REQ_EQ(w, "s wpbot.wp get_status", "s SUCCESS \"Transit\"\n");
-  int t = step_until_captured(1, 600);
-  EXPECT_CAPTURED(C1, "g1 SUCCESS \"Arrived\"\n");
-  EXPECT_NOTHING_MORE();
-  ck_assert_int_lt(t, 600);
-  US_REQ_EQ(w, "s wpbot.wp get_status", "s SUCCESS \"Arrived\"\n");
-  morsim_pose p = pose_of("wpbot.wp");
-  ck_assert_double_le(hypot(p.x - 3.0, p.y - 5.0), 0.5 + 0.05);
-  ck_assert_int_eq(npending(), 0);
-  ck_assert_ptr_null(morsim__world_find(w, "wpbot.wp")->running);
-  /* it took about (3 - 0.5) m / 1 m/s */
-  ck_assert_msg(t > 100 && t < 250, "arrived after %d ticks", t);
-}
-END_TEST
-
-START_TEST(test_goto_preempts_goto) {
-  DISP_EQ(C1, "g1 wpbot.wp goto [10, 5, 0.1]", "");
-  step(30);
-  /* the running goto is interruptible: the old request answers PREEMPTED
-   * (on its own connection) before the new one starts */
-  DISP_EQ(C2, "g2 wpbot.wp goto [-2, 5, 0.1]", "");
-  EXPECT_CAPTURED(C1, "g1 PREEMPTED\n");
-  EXPECT_NOTHING_MORE();
-  ck_assert_int_eq(npending(), 1);
-  int t = step_until_captured(2, 900);
-  ck_assert_int_lt(t, 900);
-  EXPECT_CAPTURED(C2, "g2 SUCCESS \"Arrived\"\n");
-  EXPECT_NOTHING_MORE();
-  morsim_pose p = pose_of("wpbot.wp");
-  ck_assert_double_le(hypot(p.x + 2.0, p.y - 5.0), 0.55);
-}
-END_TEST
-
-START_TEST(test_goto_preempts_on_same_connection) {
-  DISP_EQ(C1, "a2 wpbot.wp goto [10, 5, 0.1]", "");
-  step(5);
-  DISP_EQ(C1, "a3 wpbot.wp goto [1.5, 5, 0.1]", "");
-  EXPECT_CAPTURED(C1, "a2 PREEMPTED\n");
-  step_until_captured(2, 900);
-  EXPECT_CAPTURED(C1, "a3 SUCCESS \"Arrived\"\n");
-  EXPECT_NOTHING_MORE();
-}
-END_TEST
-
-START_TEST(test_goto_parameter_errors_leave_nothing_pending) {
-  const char *a = disp(C1, "g1 wpbot.wp goto [1, 2]");
-  ck_assert_msg(starts(a, "g1 FAILED \"Socket service manager: wrong # of parameters for service "
-                           "goto. goto() missing 1 required positional argument: 'z'\"\n"),
-                "%s", a);
-  a = disp(C1, "g2 wpbot.wp goto [1, 2, 3, 4, 5, 6]");
-  ck_assert_str_eq(a, "g2 FAILED \"Socket service manager: wrong # of parameters for service goto. "
-                      "goto() takes from 4 to 6 positional arguments but 7 were given\"\n");
-  a = disp(C1, "g3 wpbot.wp goto");
-  ck_assert_msg(starts(a, "g3 FAILED \"Socket service manager: parameters expected for service "
-                           "goto! "),
-                "%s", a);
-  ck_assert_int_eq(npending(), 0);
-  ck_assert_ptr_null(morsim__world_find(w, "wpbot.wp")->running);
-  step(30);
-  EXPECT_NOTHING_MORE();
-  US_REQ_EQ(w, "s wpbot.wp get_status", "s SUCCESS \"Arrived\"\n");
-}
-END_TEST
-
-START_TEST(test_goto_bad_params_do_not_preempt) {
-  /* a refused request must not interrupt the running one */
-  DISP_EQ(C1, "g1 wpbot.wp goto [3, 5, 0.1]", "");
-  step(5);
-  const char *a = disp(C2, "g2 wpbot.wp goto [1]");
-  ck_assert_msg(starts(a, "g2 FAILED "), "%s", a);
-  EXPECT_NOTHING_MORE();
-  step_until_captured(1, 600);
-  EXPECT_CAPTURED(C1, "g1 SUCCESS \"Arrived\"\n");
-}
-END_TEST
-
-START_TEST(test_cancel_goto) {
-  DISP_EQ(C1, "g1 wpbot.wp goto [10, 5, 0.1]", "");
-  step(60);
-  morsim_pose before = pose_of("wpbot");
-  ck_assert_double_gt(before.x, 0.3);
-  DISP_EQ(C1, "g1 cancel", "");
-  EXPECT_CAPTURED(C1, "g1 PREEMPTED\n");
-  EXPECT_NOTHING_MORE();
-  ck_assert_int_eq(npending(), 0);
-  DISP_EQ(C1, "g1 cancel", "");
-  step(120);
-  EXPECT_NOTHING_MORE();
-  /* interrupt() set the goal to where it was, with speed 0: it stopped */
-  morsim_pose after = pose_of("wpbot");
-  ck_assert_msg(after.x - before.x < 0.3, "kept going after cancel: %g -> %g", before.x, after.x);
-  const char *a = us_req(w, "s wpbot.wp get_status");
-  ck_assert_msg(strcmp(a, "s SUCCESS \"Transit\"\n") != 0, "still in transit after cancel");
-}
-END_TEST
-
-START_TEST(test_cancel_goto_from_other_connection_ignored) {
-  DISP_EQ(C1, "g1 wpbot.wp goto [2.5, 5, 0.1]", "");
-  step(10);
-  DISP_EQ(C2, "g1 cancel", "");
-  EXPECT_NOTHING_MORE();
-  step_until_captured(1, 600);
-  EXPECT_CAPTURED(C1, "g1 SUCCESS \"Arrived\"\n");
-}
-END_TEST
-
-START_TEST(test_setdest) {
-  US_REQ_EQ(w, "s1 wpbot.wp setdest [0, 5, 0.1]", "s1 SUCCESS\n");
-  US_REQ_EQ(w, "s wpbot.wp get_status", "s SUCCESS \"Arrived\"\n");
-  US_REQ_EQ(w, "s2 wpbot.wp setdest [2.5, 5, 0.1]", "s2 SUCCESS true\n");
-  US_REQ_EQ(w, "s wpbot.wp get_status", "s SUCCESS \"Transit\"\n");
-  /* with tolerance and speed */
-  US_REQ_EQ(w, "s3 wpbot.wp setdest [2.5, 5, 0.1, 0.3, 2.0]", "s3 SUCCESS true\n");
-  step(240);
-  US_REQ_EQ(w, "s wpbot.wp get_status", "s SUCCESS \"Arrived\"\n");
-  morsim_pose p = pose_of("wpbot.wp");
-  ck_assert_double_le(hypot(p.x - 2.5, p.y - 5.0), 0.35);
-  /* a goal within tolerance in 3-D returns false */
-  US_REQ_EQ(w, "s4 wpbot.wp setdest [2.6, 5, 0.1]", "s4 SUCCESS\n");
-}
-END_TEST
-
-START_TEST(test_stop_resume_get_status) {
-  DISP_EQ(C1, "g1 wpbot.wp goto [4, 5, 0.1]", "");
-  step(30);
-  US_REQ_EQ(w, "1 wpbot.wp stop", "1 SUCCESS \"Stop\"\n");
-  US_REQ_EQ(w, "2 wpbot.wp get_status", "2 SUCCESS \"Stop\"\n");
-  step(30); /* let it coast to rest */
-  morsim_pose p0 = pose_of("wpbot");
-  step(120);
-  morsim_pose p1 = pose_of("wpbot");
-  /* MORSE test: after stop() a running goto stays running */
-  EXPECT_NOTHING_MORE();
-  ck_assert_int_eq(npending(), 1);
-  ck_assert_msg(fabs(p1.x - p0.x) < 0.05, "moved while stopped: %g -> %g", p0.x, p1.x);
-  US_REQ_EQ(w, "2 wpbot.wp get_status", "2 SUCCESS \"Stop\"\n");
-  US_REQ_EQ(w, "3 wpbot.wp resume", "3 SUCCESS \"Transit\"\n");
-  US_REQ_EQ(w, "4 wpbot.wp get_status", "4 SUCCESS \"Transit\"\n");
-  /* ... and after resume() it completes */
-  int t = step_until_captured(1, 600);
-  ck_assert_int_lt(t, 600);
-  EXPECT_CAPTURED(C1, "g1 SUCCESS \"Arrived\"\n");
-  US_REQ_EQ(w, "5 wpbot.wp get_status", "5 SUCCESS \"Arrived\"\n");
-}
-END_TEST
-
 /* ------------------------------------------------- component services */
 
 START_TEST(test_get_properties) {
@@ -1326,20 +1035,6 @@ static Suite *dispatch_suite(void) {
   tcase_add_test(tt, test_cancel_is_keyed_by_connection_and_id);
   tcase_add_test(tt, test_cancel_id_used_twice_on_one_connection);
   suite_add_tcase(s, tt);
-
-  TCase *tw = tcase_create("waypoint");
-  tcase_add_checked_fixture(tw, setup, teardown);
-  tcase_set_timeout(tw, 60);
-  tcase_add_test(tw, test_goto_arrives);
-  tcase_add_test(tw, test_goto_preempts_goto);
-  tcase_add_test(tw, test_goto_preempts_on_same_connection);
-  tcase_add_test(tw, test_goto_parameter_errors_leave_nothing_pending);
-  tcase_add_test(tw, test_goto_bad_params_do_not_preempt);
-  tcase_add_test(tw, test_cancel_goto);
-  tcase_add_test(tw, test_cancel_goto_from_other_connection_ignored);
-  tcase_add_test(tw, test_setdest);
-  tcase_add_test(tw, test_stop_resume_get_status);
-  suite_add_tcase(s, tw);
 
   TCase *tc = tcase_create("component");
   tcase_add_checked_fixture(tc, setup, teardown);

@@ -303,40 +303,6 @@ START_TEST(test_after_start_refused) {
 }
 END_TEST
 
-START_TEST(test_translate_adds_to_atrv_rest_z) {
-  ck_assert_int_eq(load("{\"morsim_scene\": 1, \"robots\": ["
-                        "{\"name\": \"up\", \"type\": \"ATRV\", \"translate\": [1, 2, 0.5]},"
-                        "{\"name\": \"flat\", \"type\": \"ATRV\", \"translate\": [4, 0, -0.10]},"
-                        "{\"name\": \"rot\", \"type\": \"ATRV\", \"rotate\": [0, 0, 1.0]},"
-                        "{\"name\": \"abs\", \"type\": \"ATRV\", \"pose\": [-4, 0, 0.5, 0, 0, 0],"
-                        " \"components\": [{\"name\": \"abs.p\", \"type\": \"Pose\","
-                        " \"translate\": [0.5, 0, 0.2]}]}]}"),
-                   0);
-  morsim_pose p;
-  ck_assert_int_eq(morsim_object_get_pose(w, "up", &p), 0);
-  ck_assert_double_eq_tol(p.x, 1.0, 1e-12);
-  ck_assert_double_eq_tol(p.y, 2.0, 1e-12);
-  ck_assert_double_eq_tol(p.z, 0.60, 1e-12); /* 0.10 + 0.5 */
-  ck_assert_int_eq(morsim_object_get_pose(w, "flat", &p), 0);
-  ck_assert_double_eq_tol(p.z, 0.0, 1e-12); /* MORSE tests' translate(z=-0.10) */
-  ck_assert_int_eq(morsim_object_get_pose(w, "rot", &p), 0);
-  ck_assert_double_eq_tol(p.z, 0.10, 1e-12); /* rotate alone keeps the rest z */
-  ck_assert_double_eq_tol(p.yaw, 1.0, 1e-12);
-  ck_assert_int_eq(morsim_object_get_pose(w, "abs", &p), 0);
-  ck_assert_double_eq_tol(p.z, 0.5, 1e-12); /* pose is absolute */
-  /* a component's translate is relative to its robot, not added to 0.10 */
-  ck_assert_int_eq(morsim_object_get_pose(w, "abs.p", &p), 0);
-  ck_assert_double_eq_tol(p.x, -3.5, 1e-12);
-  ck_assert_double_eq_tol(p.z, 0.7, 1e-12);
-
-  /* after a second of physics the raised robot has fallen to its rest z */
-  ck_assert_int_eq(morsim_world_step(w, 60), 0);
-  ck_assert_int_eq(morsim_object_get_pose(w, "up", &p), 0);
-  ck_assert_double_eq_tol(p.z, 0.10, 0.005);
-  ck_assert_double_eq_tol(p.x, 1.0, 0.01);
-}
-END_TEST
-
 START_TEST(test_nan_is_a_non_finite_number) {
   /* json.loads reads NaN; the scene then refuses it as it refuses Infinity,
    * naming the key (it was a bogus "Extra data" before) */
@@ -498,7 +464,6 @@ static Suite *scene_suite(void) {
   tcase_add_test(tc, test_world_errors_propagate);
   tcase_add_test(tc, test_failed_load_keeps_nothing);
   tcase_add_test(tc, test_after_start_refused);
-  tcase_add_test(tc, test_translate_adds_to_atrv_rest_z);
   tcase_add_test(tc, test_nan_is_a_non_finite_number);
   tcase_add_test(tc, test_repeated_keys_last_wins);
   tcase_add_test(tc, test_components_added_later_are_listed_with_their_robot);

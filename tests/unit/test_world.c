@@ -1,7 +1,8 @@
 /* Unit tests for the public world API (include/morsim/morsim.h): defaults,
  * setters and their range checks, naming rules, the catalogue, the state
- * machine around start, physics facts from the MORSE reference (§4.1, §4.2,
- * §4.4) and determinism, and the error-code helpers. */
+ * machine around start, determinism, and the error-code helpers. (ATRV's
+ * and MotionVW's physics facts, reference §4.1 and §4.2, are in
+ * test_type_atrv.c and test_type_motion_vw.c.) */
 #include <check.h>
 #include <cjson/cJSON.h>
 #include <math.h>
@@ -12,6 +13,7 @@
 #include <strings.h>
 #include <uv.h>
 
+#define US_DRIVE_FIXTURE /* drive_world, pose_data: unit_support.h */
 #include "unit_support.h"
 #include "world/world.h"
 
@@ -456,96 +458,7 @@ START_TEST(test_type_catalogue) {
 }
 END_TEST
 
-/* ------------------------------------------------------------- physics */
-
-static morsim_world *drive_world(double hz) {
-  morsim_world *d = us_world_new(1);
-  if (hz > 0) ck_assert_int_eq(morsim_world_set_tick_rate(d, hz), 0);
-  ck_assert_int_eq(morsim_robot_add(d, "ATRV", "robot"), 0);
-  ck_assert_int_eq(morsim_component_add(d, "Pose", "robot.pose"), 0);
-  ck_assert_int_eq(morsim_component_add(d, "MotionVW", "robot.motion"), 0);
-  ck_assert_int_eq(morsim_component_add_service(d, "robot.motion"), 0);
-  ck_assert_int_eq(morsim_world_start(d), 0);
-  return d;
-}
-
-static cJSON *pose_data(morsim_world *d) {
-  char buf[512];
-  int n = morsim_component_get_data(d, "robot.pose", buf, sizeof buf);
-  ck_assert_int_gt(n, 0);
-  cJSON *j = cJSON_ParseWithLength(buf, (size_t)n);
-  ck_assert_ptr_nonnull(j);
-  return j;
-}
-
-START_TEST(test_atrv_rests_at_z_0_10) {
-  morsim_world *d = drive_world(0);
-  ck_assert_int_eq(morsim_world_step(d, 60), 0);
-  cJSON *j = pose_data(d);
-  double z = us_num(j, "z");
-  ck_assert_msg(fabs(z - 0.10) <= 0.002, "ATRV Pose z = %.5f after 1 s, expected 0.10", z);
-  ck_assert_double_eq_tol(us_num(j, "x"), 0.0, 0.002);
-  ck_assert_double_eq_tol(us_num(j, "roll"), 0.0, 0.01);
-  ck_assert_double_eq_tol(us_num(j, "pitch"), 0.0, 0.01);
-  ck_assert_double_eq_tol(us_num(j, "timestamp"), 1.0, 1e-9);
-  cJSON_Delete(j);
-  /* and it stays there */
-  ck_assert_int_eq(morsim_world_step(d, 240), 0);
-  j = pose_data(d);
-  ck_assert_double_eq_tol(us_num(j, "z"), 0.10, 0.002);
-  cJSON_Delete(j);
-  morsim_world_free(d);
-}
-END_TEST
-
-static void drive_check(double hz, const char *cmd, double seconds, double *x, double *yaw) {
-  morsim_world *d = drive_world(hz);
-  US_REQ_EQ(d, cmd, "1 SUCCESS\n");
-  int ticks = (int)lround(seconds * (hz > 0 ? hz : 60));
-  ck_assert_int_eq(morsim_world_step(d, ticks), 0);
-  ck_assert_double_eq_tol(morsim_world_time(d), seconds, 1e-9);
-  morsim_pose p;
-  ck_assert_int_eq(morsim_object_get_pose(d, "robot", &p), 0);
-  *x = p.x;
-  *yaw = p.yaw;
-  /* the Pose sensor agrees with the body */
-  cJSON *j = pose_data(d);
-  ck_assert_double_eq_tol(us_num(j, "x"), p.x, 1e-9);
-  ck_assert_double_eq_tol(us_num(j, "yaw"), p.yaw, 1e-9);
-  cJSON_Delete(j);
-  morsim_world_free(d);
-}
-
-START_TEST(test_motion_vw_forward_60hz) {
-  double x, yaw;
-  drive_check(60, "1 robot.motion set_speed [1.0, 0.0]", 2.0, &x, &yaw);
-  ck_assert_msg(fabs(x - 2.0) <= 0.1, "x = %.4f after 2 s at 1 m/s (60 Hz)", x);
-  ck_assert_double_eq_tol(yaw, 0.0, 0.01);
-}
-END_TEST
-
-START_TEST(test_motion_vw_forward_10hz) {
-  double x, yaw;
-  drive_check(10, "1 robot.motion set_speed [1.0, 0.0]", 2.0, &x, &yaw);
-  ck_assert_msg(fabs(x - 2.0) <= 0.1, "x = %.4f after 2 s at 1 m/s (10 Hz)", x);
-  ck_assert_double_eq_tol(yaw, 0.0, 0.01);
-}
-END_TEST
-
-START_TEST(test_motion_vw_turn_60hz) {
-  double x, yaw;
-  drive_check(60, "1 robot.motion set_speed [0.0, 0.5]", 2.0, &x, &yaw);
-  ck_assert_msg(fabs(yaw - 1.0) <= 0.05, "yaw = %.4f after 2 s at 0.5 rad/s (60 Hz)", yaw);
-  ck_assert_double_eq_tol(x, 0.0, 0.05);
-}
-END_TEST
-
-START_TEST(test_motion_vw_turn_10hz) {
-  double x, yaw;
-  drive_check(10, "1 robot.motion set_speed [0.0, 0.5]", 2.0, &x, &yaw);
-  ck_assert_msg(fabs(yaw - 1.0) <= 0.05, "yaw = %.4f after 2 s at 0.5 rad/s (10 Hz)", yaw);
-}
-END_TEST
+/* --------------------------------------------------------- determinism */
 
 static void run_script(morsim_world *d, int phase) {
   /* a fixed command sequence, interleavable one phase at a time */
@@ -880,11 +793,6 @@ static Suite *world_suite(void) {
 
   TCase *tp = tcase_create("physics");
   tcase_set_timeout(tp, 60);
-  tcase_add_test(tp, test_atrv_rests_at_z_0_10);
-  tcase_add_test(tp, test_motion_vw_forward_60hz);
-  tcase_add_test(tp, test_motion_vw_forward_10hz);
-  tcase_add_test(tp, test_motion_vw_turn_60hz);
-  tcase_add_test(tp, test_motion_vw_turn_10hz);
   tcase_add_test(tp, test_determinism_sequential);
   tcase_add_test(tp, test_determinism_interleaved);
   tcase_add_test(tp, test_determinism_after_other_world);
