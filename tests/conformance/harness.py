@@ -96,10 +96,21 @@ class Oracle:
              "--stream-base", str(self.base)],
             stdin=subprocess.DEVNULL, stdout=self.err, stderr=self.err, env=env)
         deadline = time.monotonic() + 15
-        while "now listening on port" not in self.log():
+        while not re.search(r"now listening on port \d+", self.log()):
             if self.proc.poll() is not None or time.monotonic() > deadline:
                 raise RuntimeError("the oracle did not start:\n" + self.log())
             time.sleep(0.02)
+        # MORSE moves up to the next port when the one asked for was taken
+        # meanwhile (a test running alongside): use the ports it says.
+        while True:
+            log = self.log()
+            ports = dict(re.findall(r"stream (\S+) on port (\d+)", log))
+            if len(ports) >= len(self.stream_ports) or self.proc.poll() is not None:
+                break
+            time.sleep(0.02)
+        self.service_port = int(re.search(r"now listening on port (\d+)", log).group(1))
+        for name, port in ports.items():
+            self.stream_ports[name] = int(port)
 
     def log(self):
         with open(self.log_path, "rb") as f:
