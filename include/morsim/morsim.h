@@ -228,13 +228,29 @@ MORSIM_EXTERN int morsim_component_add(morsim_world *w, const char *type, const 
 MORSIM_EXTERN int morsim_object_set_pose(morsim_world *w, const char *name,
                                          const morsim_pose *pose);
 
-/* Sets a property (a MORSE builder `properties(**kw)` entry, by its Blender
- * name, e.g. "ControlType") from JSON text (`1.5`, `true`, `"Position"`).
- * Robots take "mass" (1e-3 to 1e6 kg) and "friction" (0 to 1000). An
- * unknown name gives MORSIM_ENOPROP, a value of the wrong type
+/* Sets a property the object's type declares (a MORSE builder
+ * `properties(**kw)` entry, by its Blender name, e.g. "ControlType") from
+ * JSON text (`1.5`, `true`, `"Position"`). Every robot has "NoGravity"
+ * and "GroundRobot" (MORSE's Robot properties), "mass" (1e-3 to 1e6 kg)
+ * and "friction" (0 to 1000; the builder's set_mass()/set_friction()).
+ * An unknown name gives MORSIM_ENOPROP, a value of the wrong type
  * MORSIM_EINVAL, a number out of range MORSIM_ERANGE. Before start. */
 MORSIM_EXTERN int morsim_object_set_property(morsim_world *w, const char *name,
                                              const char *prop, const char *json_value);
+/* MORSE's builder `properties(**kw)` as it is: a name the type declares is
+ * set as morsim_object_set_property sets it; any other name is kept as a
+ * free game property (any JSON value: `Obstacle`, `Catch_me`, `Label`...),
+ * which sensors filter on and morsim_object_get_game_property reads back.
+ * MORSE's get_properties does not list free properties, and neither does
+ * morsim's. Before start. */
+MORSIM_EXTERN int morsim_object_set_game_property(morsim_world *w, const char *name,
+                                                  const char *prop, const char *json_value);
+/* Writes free game property `prop` of object `name` as JSON text (as
+ * json.dumps writes it) and a NUL into `buf`; returns its length (without
+ * the NUL). (NULL, 0) returns the length only; a buffer too small gives
+ * MORSIM_ESHORT, no such free property MORSIM_ENOPROP. */
+MORSIM_EXTERN int morsim_object_get_game_property(morsim_world *w, const char *name,
+                                                  const char *prop, char *buf, size_t len);
 
 /* The component's frequency in Hz (sensors and actuators; default 60 or the
  * type's own). Before start. */
@@ -365,13 +381,19 @@ MORSIM_EXTERN int morsim_type_kind(int index);
  *     "default_level" the first of them, or null
  *     "fields"        the record (get_local_data) in MORSE's order, sensors
  *                     starting with "timestamp"; each {"name", "type",
- *                     "default", "doc", "level"} where "type" is the Python
- *                     type name get_properties uses ("float", "int", "bool",
- *                     "string", "list", "dict") and "level" the only level
- *                     the field belongs to, or null for all
- *     "properties"    builder properties (Blender names), each {"name",
+ *                     "default", "doc", "level", "levels"} where "type" is
+ *                     the Python type name get_properties uses ("float",
+ *                     "int", "bool", "string", "list", "dict"), "levels" the
+ *                     levels the field belongs to ([] for all) and "level"
+ *                     them joined by ", " (null for all). Lists and maps
+ *                     add "items" ("float", "vec3" or "record": what they
+ *                     hold) and "max_items"; lists of records add "record",
+ *                     the fields of one element (as fields are described)
+ *     "properties"    MORSE's properties (Blender names; a robot's start with
+ *                     every robot's NoGravity and GroundRobot), each {"name",
  *                     "type", "default", "doc", "attribute"}: "attribute" is
- *                     MORSE's Python attribute name
+ *                     MORSE's Python attribute name. A robot's "mass" and
+ *                     "friction" (builder-only) are in its "robot" entry
  *     "services"      the type's own services (not those every component
  *                     has), each {"name", "async", "policy", "params"}:
  *                     "policy" is null for synchronous services, else "none",
@@ -387,7 +409,8 @@ MORSIM_EXTERN int morsim_type_kind(int index);
  *                     "no_gravity"}
  *
  * Fields and properties may also carry "range" ([min, max], both included:
- * other numbers are refused with MORSIM_ERANGE) and, for strings,
+ * other numbers, or each number of a list or map, are refused with
+ * MORSIM_ERANGE) and, for strings,
  * "max_length" (bytes).
  *
  * <modifier> is {"name" (as alter() spells it), "morse_class" (MORSE's

@@ -105,7 +105,8 @@ static int load_properties(loader *L, const cJSON *obj, const char *name) {
   for (const cJSON *p = props->child; p; p = p->next) {
     char *text = cJSON_PrintUnformatted(p);
     if (!text) return morsim__world_fail(L->w, MORSIM_ENOMEM, "out of memory");
-    int rc = morsim_object_set_property(L->w, name, p->string, text);
+    /* As MORSE's builder: declared names are checked, others kept free. */
+    int rc = morsim_object_set_game_property(L->w, name, p->string, text);
     cJSON_free(text);
     if (rc < 0) return rc;
   }

@@ -211,8 +211,12 @@ static int add_object(morsim_world *w, const morsim__type *type, const char *nam
   morsim__object *o = calloc(1, sizeof *o);
   if (!o) return MORSIM_ENOMEM;
   o->name = strdup(name);
-  o->state = type->state_size ? calloc(1, type->state_size) : NULL;
-  if (!o->name || (type->state_size && !o->state)) {
+  /* A robot's state starts with what every robot has (its properties). */
+  size_t state_size = type->state_size;
+  if (type->kind == MORSIM_KIND_ROBOT && state_size < sizeof(morsim__robot_state))
+    state_size = sizeof(morsim__robot_state);
+  o->state = state_size ? calloc(1, state_size) : NULL;
+  if (!o->name || (state_size && !o->state)) {
     morsim__object_free(o);
     return MORSIM_ENOMEM;
   }
@@ -221,7 +225,6 @@ static int add_object(morsim_world *w, const morsim__type *type, const char *nam
   o->active = 1;
   o->frequency = type->frequency;
   o->level = type->levels ? type->levels[0] : NULL;
-  o->body_mass = o->body_friction = -1;
   morsim__xform_identity(&o->local);
   if (type->kind == MORSIM_KIND_ROBOT) o->local.p[2] = type->robot->rest_z;
   morsim__object_apply_defaults(o);
@@ -299,7 +302,26 @@ int morsim_object_set_pose(morsim_world *w, const char *name, const morsim_pose 
   return 0;
 }
 
-int morsim__robot_set_property(morsim_world *w, morsim__object *o, const char *prop, const cJSON *v);
+/* Parses a property's JSON text, or fails naming it. */
+static cJSON *property_value(morsim_world *w, const char *prop, const char *json_value) {
+  morsim__json_error jerr;
+  cJSON *v = morsim__json_parse(json_value, strlen(json_value), &jerr);
+  if (!v)
+    morsim__world_fail(w, MORSIM_EPARSE, "property %s: '%s' is not JSON (%s)", prop, json_value,
+                       jerr.what);
+  return v;
+}
+
+/* A declared property (the type's table, a robot's included), as the
+ * scene sets it: builder-only ones (a robot's mass) too. */
+static int configure_property(morsim_world *w, morsim__object *o, const char *prop,
+                              const cJSON *v) {
+  morsim__buf err = MORSIM__BUF_INIT;
+  int rc = morsim__object_configure_property(o, prop, v, &err);
+  if (rc) morsim__world_fail(w, rc, "%s", err.data ? err.data : "");
+  morsim__buf_free(&err);
+  return rc;
+}
 
 int morsim_object_set_property(morsim_world *w, const char *name, const char *prop,
                                const char *json_value) {
@@ -308,43 +330,60 @@ int morsim_object_set_property(morsim_world *w, const char *name, const char *pr
   if (!o) return MORSIM_ENOENT;
   if (!prop || !json_value)
     return morsim__world_fail(w, MORSIM_EINVAL, "property name or value of %s is NULL", name);
-  morsim__json_error jerr;
-  cJSON *v = morsim__json_parse(json_value, strlen(json_value), &jerr);
-  if (!v)
-    return morsim__world_fail(w, MORSIM_EPARSE, "property %s: '%s' is not JSON (%s)", prop,
-                              json_value, jerr.what);
+  cJSON *v = property_value(w, prop, json_value);
+  if (!v) return MORSIM_EPARSE;
+  int rc = configure_property(w, o, prop, v);
+  cJSON_Delete(v);
+  return rc;
+}
+
+int morsim_object_set_game_property(morsim_world *w, const char *name, const char *prop,
+                                    const char *json_value) {
+  CHECK_CONFIG(w);
+  morsim__object *o = need_object(w, name);
+  if (!o) return MORSIM_ENOENT;
+  if (!prop || !json_value)
+    return morsim__world_fail(w, MORSIM_EINVAL, "property name or value of %s is NULL", name);
+  cJSON *v = property_value(w, prop, json_value);
+  if (!v) return MORSIM_EPARSE;
   int rc;
-  if (o->type->kind == MORSIM_KIND_ROBOT) {
-    rc = morsim__robot_set_property(w, o, prop, v);
+  if (morsim__object_find_property(o, prop)) {
+    rc = configure_property(w, o, prop, v); /* MORSE reads it at init */
   } else {
-    morsim__buf err = MORSIM__BUF_INIT;
-    rc = morsim__object_set_property(o, prop, v, &err);
-    if (rc) morsim__world_fail(w, rc, "%s", err.data ? err.data : "");
-    morsim__buf_free(&err);
+    rc = morsim__object_set_game_property(o, prop, v);
+    if (rc) morsim__world_fail(w, rc, "out of memory");
   }
   cJSON_Delete(v);
   return rc;
 }
 
-/* Robots keep their body settings until start builds the body. */
-int morsim__robot_set_property(morsim_world *w, morsim__object *o, const char *prop, const cJSON *v) {
-  /* Physical ranges (components/component.h says why). */
-  static const struct {
-    const char *name;
-    double min, max;
-  } ranges[] = {{"mass", MORSIM__ROBOT_MASS_MIN, MORSIM__ROBOT_MASS_MAX},
-                {"friction", MORSIM__ROBOT_FRICTION_MIN, MORSIM__ROBOT_FRICTION_MAX}};
-  for (size_t i = 0; i < sizeof ranges / sizeof ranges[0]; i++) {
-    if (strcmp(prop, ranges[i].name) != 0) continue;
-    if (!cJSON_IsNumber(v) || !(v->valuedouble >= ranges[i].min && v->valuedouble <= ranges[i].max))
-      return morsim__world_fail(w, cJSON_IsNumber(v) ? MORSIM_ERANGE : MORSIM_EINVAL,
-                                "%s of %s must be a number from %g to %g", prop, o->name,
-                                ranges[i].min, ranges[i].max);
-    if (i == 0) o->body_mass = v->valuedouble;
-    else o->body_friction = v->valuedouble;
-    return 0;
+int morsim_object_get_game_property(morsim_world *w, const char *name, const char *prop,
+                                    char *buf, size_t len) {
+  CHECK_WORLD(w);
+  morsim__object *o = need_object(w, name);
+  if (!o) return MORSIM_ENOENT;
+  if (!prop) return morsim__world_fail(w, MORSIM_EINVAL, "property name of %s is NULL", name);
+  morsim__buf out = MORSIM__BUF_INIT;
+  morsim__jw jw;
+  morsim__jw_init(&jw, &out);
+  if (morsim__object_write_game_property(&jw, o, prop) < 0) {
+    morsim__buf_free(&out);
+    return morsim__world_fail(w, MORSIM_ENOPROP, "%s has no game property %s", name, prop);
   }
-  return morsim__world_fail(w, MORSIM_ENOPROP, "Property %s does not exist for object %s", prop, o->name);
+  int rc = out.oom || jw.error || !out.data ? morsim__world_fail(w, MORSIM_ENOMEM, "out of memory")
+                                            : (int)out.len;
+  if (rc >= 0) {
+    if (!buf) {
+      if (len) rc = morsim__world_fail(w, MORSIM_EINVAL, "buffer is NULL");
+    } else if (len > out.len) {
+      memcpy(buf, out.data, out.len + 1);
+    } else {
+      rc = morsim__world_fail(w, MORSIM_ESHORT, "game property %s of %s needs %zu bytes", prop,
+                              name, out.len + 1);
+    }
+  }
+  morsim__buf_free(&out);
+  return rc;
 }
 
 int morsim_component_set_frequency(morsim_world *w, const char *name, double hz) {

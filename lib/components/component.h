@@ -50,28 +50,114 @@ typedef enum {
   MORSIM__F_STRING,     /* char[size], NUL-terminated */
   MORSIM__F_VEC3,       /* double[3], JSON [a, b, c] */
   MORSIM__F_EULER,      /* double[3] roll, pitch, yaw; JSON {"yaw","pitch","roll"} */
-  MORSIM__F_QUAT        /* double[4] x, y, z, w; JSON {"x","y","z","w"} */
+  MORSIM__F_QUAT,       /* double[4] x, y, z, w; JSON {"x","y","z","w"} */
+  /* Lists and maps: MORSIM__LIST(T, capacity) storage (`n` used of the
+   * array `v`), declared with MORSIM__LIST_F. A value with more elements
+   * than the capacity is refused. */
+  MORSIM__F_NUMBERS,    /* double v[]: JSON [1.0, 2.5], e.g. a scan's range_list */
+  MORSIM__F_POINTS,     /* morsim__point v[]: JSON [[x, y, z], ...], e.g. point_list */
+  MORSIM__F_NAMED,      /* morsim__named_value v[]: JSON {"name": 1.5, ...}, e.g. near_objects */
+  MORSIM__F_RECORDS,    /* a struct v[] described by `record`: JSON [{...}, ...] */
+  MORSIM__F__COUNT
 } morsim__ftype;
 
-/* One entry of a record or of the property list, stored in the type's
- * state struct at `offset`. */
+/* Storage of a list or map field: `n` elements used of `v`. */
+#define MORSIM__LIST(T, capacity) \
+  struct {                        \
+    int n;                        \
+    T v[capacity];                \
+  }
+
+/* One entry of a MORSIM__F_POINTS list. */
+typedef double morsim__point[3];
+
+/* One entry of a MORSIM__F_NAMED map. */
+typedef struct morsim__named_value {
+  char name[64];
+  double value;
+} morsim__named_value;
+
+struct morsim__object;
+
+/* One entry of a record, of the property list or of a record element,
+ * stored at `offset` in the type's state struct (or in the element).
+ * Write tables with MORSIM__F / MORSIM__P / MORSIM__LIST_F below, which
+ * take the offset, size and capacity from the struct itself. */
 typedef struct morsim__field {
   const char *name;     /* JSON key (record) or Blender name (property) */
   morsim__ftype type;
-  size_t offset;
-  size_t size;          /* STRING: buffer size; otherwise unused */
-  double def;           /* numeric / bool default */
+  size_t offset;        /* the value; lists: the first element */
+  size_t size;          /* STRING: buffer bytes; lists and maps: capacity (elements) */
+  size_t count;         /* lists and maps: where the int count of used elements is */
+  double def;           /* numeric / bool default (lists start empty) */
   const char *def_str;  /* STRING default */
   const char *doc;
-  const char *level;    /* record fields: the abstraction level, NULL = all */
+  /* Record fields: the abstraction levels the field belongs to (MORSE's
+   * add_data(..., level=[...])), NULL-terminated; NULL: every level.
+   * MORSIM__LEVELS("raw", "extended") writes one. */
+  const char *const *levels;
   const char *attr;     /* properties: MORSE's Python attribute name */
-  /* DOUBLE, INT: the accepted values when min < max (both ends included);
-   * a value outside is refused with MORSIM_ERANGE. Both 0: any value. */
+  /* DOUBLE, INT, and each number of NUMBERS, POINTS and NAMED: the
+   * accepted values when min < max (both ends included); a value outside
+   * is refused with MORSIM_ERANGE. Both 0: any value. */
   double min, max;
+  /* RECORDS: the fields of one element (offsets inside it) and its size. */
+  const struct morsim__field *record;
+  int nrecord;
+  size_t stride;
+  /* Optional: MORSE's own layout of the value, when it is not the type's
+   * (`base` is the state, or the element, the offset is relative to). */
+  void (*encode)(morsim__jw *jw, const struct morsim__field *f, const void *base);
+  /* Properties: set by the scene only (the builder's set_mass(), say), not
+   * one of MORSE's component properties, so get_properties,
+   * get_configurations and set_property do not know it. */
+  int builder_only;
+  /* Properties: called after set_property changed the value, so that its
+   * effect follows (a robot's NoGravity on its body). */
+  void (*changed)(struct morsim__object *o, const struct morsim__field *f);
 } morsim__field;
 
-#define MORSIM__FIELD(st, member, t, dflt, docstr) \
-  {.name = #member, .type = t, .offset = offsetof(st, member), .def = dflt, .doc = docstr}
+/* A field of state struct `st` named after its member, of type `t`; the
+ * rest are designated initialisers: .def, .def_str, .doc, .levels, .attr,
+ * .min/.max, .encode. The size (a string's buffer) comes from the member.
+ *
+ *     MORSIM__F(pose_state, x, MORSIM__F_DOUBLE, .doc = "x, in meter"),
+ */
+#define MORSIM__F(st, member, t, ...)                                                 \
+  {.name = #member, .type = (t), .offset = offsetof(st, member),                      \
+   .size = sizeof(((st *)0)->member), __VA_ARGS__}
+/* A property: its Blender name `bname` for member `member`. */
+#define MORSIM__P(st, member, bname, t, ...)                                          \
+  {.name = (bname), .type = (t), .offset = offsetof(st, member),                      \
+   .size = sizeof(((st *)0)->member), __VA_ARGS__}
+/* A list or map field over a MORSIM__LIST member: offset, count and
+ * capacity from the member. RECORDS add .record/.nrecord with
+ * MORSIM__RECORD(element_fields) and .stride = sizeof(element). */
+#define MORSIM__LIST_F(st, member, t, ...)                                            \
+  {.name = #member, .type = (t), .offset = offsetof(st, member.v),                    \
+   .count = offsetof(st, member.n), .size = MORSIM__COUNT(((st *)0)->member.v),       \
+   __VA_ARGS__}
+#define MORSIM__RECORD(elem_type, a) \
+  .record = (a), .nrecord = (int)MORSIM__COUNT(a), .stride = sizeof(elem_type)
+/* The levels a record field belongs to. */
+#define MORSIM__LEVELS(...) .levels = (const char *const[]){__VA_ARGS__, NULL}
+
+/* What the framework does with each field type (object.c): one row per
+ * type, so a new type is a row there and nothing else. */
+typedef struct morsim__ftype_ops {
+  const char *name;   /* the Python type (get_properties, describe, messages) */
+  const char *expect; /* what a value must be, for messages ("a list of numbers") */
+  int ranged;         /* min/max apply (to the value, or to each of its numbers) */
+  void (*set_default)(void *base, const morsim__field *f);
+  /* 1 taken; 0 the wrong shape; -1 a number out of range (*bad = it);
+   * -2 more elements than the capacity (*bad = how many). Nothing is
+   * changed unless it returns 1. */
+  int (*take)(void *base, const morsim__field *f, const struct cJSON *v, double *bad);
+  void (*write)(morsim__jw *jw, const morsim__field *f, const void *base);
+} morsim__ftype_ops;
+
+/* The row of `t` (never NULL for a valid type). */
+const morsim__ftype_ops *morsim__ftype_ops_of(morsim__ftype t);
 
 /* ----------------------------------------------------------- services */
 
@@ -122,7 +208,10 @@ typedef struct morsim__call {
 
 /* -------------------------------------------------------------- types */
 
-/* The rigid body of a robot type. */
+/* The rigid body of a robot type. Its mass, friction, no_gravity and
+ * ground_robot are the defaults of the robot's properties (mass,
+ * friction, NoGravity, GroundRobot: morsim__robot_props); the world builds
+ * the body from the properties' values. */
 typedef struct morsim__robot_model {
   morsim__body_desc body;
   double rest_z;     /* where the origin rests on the ground (Pose reads this) */
@@ -137,6 +226,21 @@ typedef struct morsim__robot_model {
 #define MORSIM__ROBOT_MASS_MAX 1e6
 #define MORSIM__ROBOT_FRICTION_MIN 0.0
 #define MORSIM__ROBOT_FRICTION_MAX 1e3
+
+/* The first member of every robot type's state: what MORSE's Robot class
+ * (core/robot.py) and the builder's set_mass()/set_friction() set. */
+typedef struct morsim__robot_state {
+  int no_gravity;   /* NoGravity: gravity compensated */
+  int ground_robot; /* GroundRobot: no control of z, roll and pitch */
+  double mass;      /* kg */
+  double friction;  /* against the ground */
+} morsim__robot_state;
+
+/* Every robot's properties, before its type's own (MORSE's class order:
+ * Robot's first): NoGravity and GroundRobot as MORSE's Robot has them,
+ * then mass and friction, set by the builder only. */
+extern const morsim__field morsim__robot_props[];
+extern const int morsim__robot_nprops;
 
 /* Completes an object's running async request (if any) with `status`
  * (MORSIM__STATUS_*) and an optional JSON result text. */
@@ -222,8 +326,7 @@ typedef struct morsim__object {
   int index;                       /* in world->objects */
   morsim__xform local;             /* robots: start pose; components: pose in the robot */
   morsim__body *body;              /* robots */
-  double body_mass, body_friction; /* robots: overrides of the type's model, < 0 = none */
-  void *state;                     /* the type's state struct */
+  void *state;                     /* the type's state struct (robots: morsim__robot_state first) */
   double frequency;
   const char *level;               /* one of type->levels, or NULL */
   int services;                    /* add_service('socket') */
@@ -243,6 +346,9 @@ typedef struct morsim__object {
   /* alter(...): the modifier chain, in the order given (modifier.h). */
   struct morsim__modifier_inst *modifiers;
   int nmodifiers;
+  /* Free game properties (the builder's properties(Obstacle=True) on a
+   * name the type does not declare): a JSON object, owned; NULL if none. */
+  struct cJSON *game_props;
 } morsim__object;
 
 #define MORSIM__STATE(obj, T) ((T *)(obj)->state)
@@ -258,22 +364,56 @@ const morsim__type *morsim__type_at(int i);
  * text). */
 int morsim__type_describe_json(morsim__jw *jw, const morsim__type *t);
 
-/* Applies field and property defaults into a fresh state. */
+/* A type's properties in MORSE's order: a robot's morsim__robot_props,
+ * then the type's own table. */
+int morsim__type_nprops(const morsim__type *t);
+const morsim__field *morsim__type_prop(const morsim__type *t, int i);
+
+/* Applies field and property defaults into a fresh state (a robot's from
+ * its model). A robot's state is at least a morsim__robot_state. */
 void morsim__object_apply_defaults(morsim__object *o);
-/* Sets a property by Blender name from a JSON value; errors go to `err`. */
+/* Sets a property by Blender name from a JSON value; errors go to `err`:
+ * MORSIM_ENOPROP (no such property, in MORSE's words), MORSIM_EINVAL (the
+ * wrong type), MORSIM_ERANGE (out of range, too many elements). The
+ * set_property service's: builder-only properties are unknown to it.
+ * morsim__object_configure_property is the scene's and the API's, which
+ * reaches them too. */
 int morsim__object_set_property(morsim__object *o, const char *prop, const struct cJSON *value,
                                 morsim__buf *err);
+int morsim__object_configure_property(morsim__object *o, const char *prop,
+                                      const struct cJSON *value, morsim__buf *err);
 const morsim__field *morsim__object_find_property(const morsim__object *o, const char *name);
+/* A free game property: kept as given (a copy), replacing one of that
+ * name. 0 or MORSIM_ENOMEM. */
+int morsim__object_set_game_property(morsim__object *o, const char *prop,
+                                     const struct cJSON *value);
+/* A free game property's value, or NULL when `o` has none of that name
+ * (what sensors filter on: Obstacle, Catch_me...). */
+const struct cJSON *morsim__object_game_property(const morsim__object *o, const char *prop);
+/* Writes it as json.dumps would: 0, or MORSIM_ENOPROP when there is none. */
+int morsim__object_write_game_property(morsim__jw *jw, const morsim__object *o, const char *prop);
+/* A robot's state (NULL for components). */
+morsim__robot_state *morsim__object_robot_state(const morsim__object *o);
 /* The Python type name of a field type ("float", "int", "bool", "string",
  * "list", "dict"), as get_properties reports it and messages use it. */
 const char *morsim__ftype_name(morsim__ftype t);
 /* A field's default into `state`, and a JSON value into it if its type
  * fits: 1 taken, 0 refused (the wrong type), -1 refused (a number out of
- * the field's range). For tables other than a type's (modifier.h). */
+ * the field's range), -2 (too many elements). For tables other than a
+ * type's (modifier.h). */
 void morsim__field_set_default(void *state, const morsim__field *f);
 int morsim__field_take(void *state, const morsim__field *f, const struct cJSON *v);
-/* Writes a field's or property's value as JSON. */
+/* Takes a JSON value into a field; on refusal appends why ("must be a
+ * float, not string", "must be from 0 to 1, not 2", "holds at most 8
+ * elements, not 9") to `err` and returns MORSIM_EINVAL or MORSIM_ERANGE. */
+int morsim__field_parse(void *state, const morsim__field *f, const struct cJSON *v,
+                        morsim__buf *err);
+/* Writes a field's or property's value as JSON (its own encoder if it has
+ * one). */
 void morsim__field_write(morsim__jw *jw, const morsim__field *f, const void *state);
+/* Is the record field `f` part of abstraction level `level` (NULL: the
+ * type has no levels)? */
+int morsim__field_in_level(const morsim__field *f, const char *level);
 
 /* The record (`local_data`) in MORSE's order: timestamp first for sensors. */
 void morsim__object_encode(const morsim__object *o, morsim__jw *jw);

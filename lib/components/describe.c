@@ -4,6 +4,7 @@
  * builder classes from this text, and doc/components.md is generated from
  * it, so neither can drift from the C tables. */
 #include <pthread.h>
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -64,8 +65,20 @@ static void key_string(morsim__jw *jw, const char *key, const char *value) {
   }
 }
 
-static int numeric(const morsim__field *f) {
-  return f->type == MORSIM__F_DOUBLE || f->type == MORSIM__F_INT;
+static int ranged(const morsim__field *f) { return morsim__ftype_ops_of(f->type)->ranged; }
+
+/* What a list holds and how many at most (lists, maps and records). */
+static void write_shape(morsim__jw *jw, const morsim__field *f) {
+  static const char *const items[MORSIM__F__COUNT] = {
+      [MORSIM__F_NUMBERS] = "float",
+      [MORSIM__F_POINTS] = "vec3",
+      [MORSIM__F_NAMED] = "float",
+      [MORSIM__F_RECORDS] = "record",
+  };
+  if ((unsigned)f->type >= MORSIM__F__COUNT || !items[f->type]) return;
+  key_string(jw, "items", items[f->type]);
+  morsim__jw_key(jw, "max_items");
+  morsim__jw_int(jw, (long long)f->size);
 }
 
 static void write_range(morsim__jw *jw, const char *key, double min, double max) {
@@ -77,6 +90,22 @@ static void write_range(morsim__jw *jw, const char *key, double min, double max)
 /* One field or property: what get_properties and the builder need. The
  * default is the value a fresh component holds (`defaults`). */
 static void write_field(morsim__jw *jw, const morsim__field *f, const void *defaults,
+                        int is_property);
+
+/* A record element's fields, each with its default. */
+static void write_record(morsim__jw *jw, const morsim__field *f) {
+  void *elem = calloc(1, f->stride ? f->stride : 1);
+  morsim__jw_key(jw, "record");
+  morsim__jw_array_begin(jw);
+  for (int i = 0; elem && i < f->nrecord; i++) {
+    morsim__field_set_default(elem, &f->record[i]);
+    write_field(jw, &f->record[i], elem, 0);
+  }
+  morsim__jw_array_end(jw);
+  free(elem);
+}
+
+static void write_field(morsim__jw *jw, const morsim__field *f, const void *defaults,
                         int is_property) {
   morsim__jw_object_begin(jw);
   key_string(jw, "name", f->name);
@@ -87,9 +116,21 @@ static void write_field(morsim__jw *jw, const morsim__field *f, const void *defa
   if (is_property) {
     key_string(jw, "attribute", f->attr ? f->attr : f->name);
   } else {
-    key_string(jw, "level", f->level);
+    /* "level": null for every level, else the names joined by ", ";
+     * "levels": the names ([] for every level). */
+    char joined[256] = "";
+    for (const char *const *l = f->levels; l && *l; l++)
+      snprintf(joined + strlen(joined), sizeof joined - strlen(joined), "%s%s",
+               l == f->levels ? "" : ", ", *l);
+    key_string(jw, "level", f->levels ? joined : NULL);
+    morsim__jw_key(jw, "levels");
+    morsim__jw_array_begin(jw);
+    for (const char *const *l = f->levels; l && *l; l++) morsim__jw_string(jw, *l);
+    morsim__jw_array_end(jw);
   }
-  if (numeric(f) && f->min < f->max) write_range(jw, "range", f->min, f->max);
+  write_shape(jw, f);
+  if (f->type == MORSIM__F_RECORDS) write_record(jw, f);
+  if (ranged(f) && f->min < f->max) write_range(jw, "range", f->min, f->max);
   if (f->type == MORSIM__F_STRING) {
     morsim__jw_key(jw, "max_length"); /* bytes, the NUL excluded */
     morsim__jw_int(jw, f->size > 0 ? (long long)f->size - 1 : 0);
@@ -145,7 +186,10 @@ static void write_robot(morsim__jw *jw, const morsim__robot_model *m) {
 
 int morsim__type_describe_json(morsim__jw *jw, const morsim__type *t) {
   morsim__object fresh = {.type = t};
-  fresh.state = calloc(1, t->state_size ? t->state_size : 1);
+  size_t state_size = t->state_size;
+  if (t->kind == MORSIM_KIND_ROBOT && state_size < sizeof(morsim__robot_state))
+    state_size = sizeof(morsim__robot_state);
+  fresh.state = calloc(1, state_size ? state_size : 1);
   if (!fresh.state) return MORSIM_ENOMEM;
   morsim__object_apply_defaults(&fresh);
 
@@ -177,7 +221,11 @@ int morsim__type_describe_json(morsim__jw *jw, const morsim__type *t) {
 
   morsim__jw_key(jw, "properties");
   morsim__jw_array_begin(jw);
-  for (int i = 0; i < t->nprops; i++) write_field(jw, &t->props[i], fresh.state, 1);
+  /* MORSE's properties, in its order. Builder-only ones are not among
+   * them (a robot's mass and friction: its "robot" entry). */
+  for (int i = 0; i < morsim__type_nprops(t); i++)
+    if (!morsim__type_prop(t, i)->builder_only)
+      write_field(jw, morsim__type_prop(t, i), fresh.state, 1);
   morsim__jw_array_end(jw);
 
   morsim__jw_key(jw, "services");

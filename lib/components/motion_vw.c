@@ -10,14 +10,15 @@ typedef struct motion_vw_state {
 } motion_vw_state;
 
 static const morsim__field motion_vw_fields[] = {
-    MORSIM__FIELD(motion_vw_state, v, MORSIM__F_DOUBLE, 0.0, "linear velocity in x direction (forward movement) (m/s)"),
-    MORSIM__FIELD(motion_vw_state, w, MORSIM__F_DOUBLE, 0.0, "angular velocity (rad/s)"),
+    MORSIM__F(motion_vw_state, v, MORSIM__F_DOUBLE,
+              .doc = "linear velocity in x direction (forward movement) (m/s)"),
+    MORSIM__F(motion_vw_state, w, MORSIM__F_DOUBLE, .doc = "angular velocity (rad/s)"),
 };
 
 static const morsim__field motion_vw_props[] = {
-    {.name = "ControlType", .type = MORSIM__F_STRING, .offset = offsetof(motion_vw_state, control_type),
-     .size = sizeof(((motion_vw_state *)0)->control_type), .def_str = "Velocity",
-     .doc = "Kind of control, can be one of ['Velocity', 'Position']", .attr = "_type"},
+    MORSIM__P(motion_vw_state, control_type, "ControlType", MORSIM__F_STRING,
+              .def_str = "Velocity", .attr = "_type",
+              .doc = "Kind of control, can be one of ['Velocity', 'Position']"),
 };
 
 static const morsim__param set_speed_params[] = {

@@ -3,54 +3,18 @@
 #include <cjson/cJSON.h>
 #include <math.h>
 #include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
 
 #include "components/component.h"
 #include "proto/jsonin.h"
 
-static void *at(const void *state, const morsim__field *f) {
-  return (char *)state + f->offset;
+static void *at(const void *base, const morsim__field *f) {
+  return (char *)base + f->offset;
 }
 
-static void set_default(void *state, const morsim__field *f) {
-  void *p = at(state, f);
-  switch (f->type) {
-    case MORSIM__F_DOUBLE:
-      *(double *)p = f->def;
-      break;
-    case MORSIM__F_INT:
-      *(long long *)p = (long long)f->def;
-      break;
-    case MORSIM__F_BOOL:
-      *(int *)p = f->def != 0;
-      break;
-    case MORSIM__F_STRING: {
-      char *s = p;
-      snprintf(s, f->size, "%s", f->def_str ? f->def_str : "");
-      break;
-    }
-    case MORSIM__F_VEC3:
-    case MORSIM__F_EULER:
-      memset(p, 0, 3 * sizeof(double));
-      break;
-    case MORSIM__F_QUAT: {
-      double *q = p;
-      q[0] = q[1] = q[2] = 0;
-      q[3] = 1;
-      break;
-    }
-  }
-}
-
-void morsim__object_apply_defaults(morsim__object *o) {
-  for (int i = 0; i < o->type->nfields; i++) set_default(o->state, &o->type->fields[i]);
-  for (int i = 0; i < o->type->nprops; i++) set_default(o->state, &o->type->props[i]);
-}
-
-const morsim__field *morsim__object_find_property(const morsim__object *o, const char *name) {
-  for (int i = 0; i < o->type->nprops; i++)
-    if (strcmp(o->type->props[i].name, name) == 0) return &o->type->props[i];
-  return NULL;
+static int *count_at(const void *base, const morsim__field *f) {
+  return (int *)(void *)((char *)base + f->count);
 }
 
 static int has_range(const morsim__field *f) { return f->min < f->max; }
@@ -59,157 +23,503 @@ static int in_range(const morsim__field *f, double v) {
   return !has_range(f) || (v >= f->min && v <= f->max);
 }
 
-/* Takes a JSON value into a field if its type fits. 1 taken, 0 refused
- * (the wrong type), -1 refused (a number out of the field's range). */
-static int take(void *state, const morsim__field *f, const cJSON *v) {
-  void *p = at(state, f);
-  switch (f->type) {
-    case MORSIM__F_DOUBLE:
-      /* Infinity and NaN (1e999 parses to inf) never reach physics. */
-      if (!cJSON_IsNumber(v) || !isfinite(v->valuedouble)) return 0;
-      if (!in_range(f, v->valuedouble)) return -1;
-      *(double *)p = v->valuedouble;
-      return 1;
-    case MORSIM__F_INT:
-      if (!cJSON_IsNumber(v) || v->valuedouble != floor(v->valuedouble) ||
-          fabs(v->valuedouble) > 9007199254740992.0)
-        return 0;
-      if (!in_range(f, v->valuedouble)) return -1;
-      *(long long *)p = (long long)v->valuedouble;
-      return 1;
-    case MORSIM__F_BOOL:
-      if (cJSON_IsBool(v)) {
-        *(int *)p = cJSON_IsTrue(v);
-        return 1;
-      }
-      if (cJSON_IsNumber(v) && isfinite(v->valuedouble)) {
-        *(int *)p = v->valuedouble != 0;
-        return 1;
-      }
-      return 0;
-    case MORSIM__F_STRING:
-      if (!cJSON_IsString(v) || strlen(v->valuestring) >= f->size) return 0;
-      strcpy(p, v->valuestring);
-      return 1;
-    case MORSIM__F_VEC3: {
-      if (!cJSON_IsArray(v) || cJSON_GetArraySize(v) != 3) return 0;
-      double tmp[3];
-      int i = 0;
-      for (const cJSON *e = v->child; e; e = e->next, i++) {
-        if (!cJSON_IsNumber(e) || !isfinite(e->valuedouble)) return 0;
-        tmp[i] = e->valuedouble;
-      }
-      memcpy(p, tmp, sizeof tmp);
-      return 1;
-    }
-    case MORSIM__F_EULER: {
-      if (!cJSON_IsObject(v)) return 0;
-      static const char *keys[3] = {"roll", "pitch", "yaw"};
-      double *e = p, tmp[3] = {e[0], e[1], e[2]};
-      for (int i = 0; i < 3; i++) {
-        const cJSON *c = cJSON_GetObjectItemCaseSensitive(v, keys[i]);
-        if (!c) continue;
-        if (!cJSON_IsNumber(c) || !isfinite(c->valuedouble)) return 0;
-        tmp[i] = c->valuedouble;
-      }
-      memcpy(e, tmp, sizeof tmp);
-      return 1;
-    }
-    case MORSIM__F_QUAT: {
-      if (!cJSON_IsObject(v)) return 0;
-      static const char *keys[4] = {"x", "y", "z", "w"};
-      double *q = p, tmp[4] = {q[0], q[1], q[2], q[3]};
-      for (int i = 0; i < 4; i++) {
-        const cJSON *c = cJSON_GetObjectItemCaseSensitive(v, keys[i]);
-        if (!c) continue;
-        if (!cJSON_IsNumber(c) || !isfinite(c->valuedouble)) return 0;
-        tmp[i] = c->valuedouble;
-      }
-      memcpy(q, tmp, sizeof tmp);
-      return 1;
-    }
+/* A finite JSON number in the field's range: 1, 0 (not one), -1 (out of
+ * range, *bad = it). Infinity and NaN (1e999 parses to inf) never reach
+ * physics: out of a range, or not a number where there is none. */
+static int take_number(const morsim__field *f, const cJSON *v, double *out, double *bad) {
+  if (!cJSON_IsNumber(v)) return 0;
+  if (!isfinite(v->valuedouble) && !has_range(f)) return 0;
+  if (!isfinite(v->valuedouble) || !in_range(f, v->valuedouble)) {
+    *bad = v->valuedouble;
+    return -1;
+  }
+  *out = v->valuedouble;
+  return 1;
+}
+
+/* ------------------------------------------------------ scalar types */
+
+static void double_default(void *base, const morsim__field *f) { *(double *)at(base, f) = f->def; }
+
+static int double_take(void *base, const morsim__field *f, const cJSON *v, double *bad) {
+  double d;
+  int rc = take_number(f, v, &d, bad);
+  if (rc == 1) *(double *)at(base, f) = d;
+  return rc;
+}
+
+static void double_write(morsim__jw *jw, const morsim__field *f, const void *base) {
+  morsim__jw_double(jw, *(const double *)at(base, f));
+}
+
+static void int_default(void *base, const morsim__field *f) {
+  *(long long *)at(base, f) = (long long)f->def;
+}
+
+static int int_take(void *base, const morsim__field *f, const cJSON *v, double *bad) {
+  if (!cJSON_IsNumber(v) || v->valuedouble != floor(v->valuedouble) ||
+      fabs(v->valuedouble) > 9007199254740992.0)
+    return 0;
+  if (!in_range(f, v->valuedouble)) {
+    *bad = v->valuedouble;
+    return -1;
+  }
+  *(long long *)at(base, f) = (long long)v->valuedouble;
+  return 1;
+}
+
+static void int_write(morsim__jw *jw, const morsim__field *f, const void *base) {
+  morsim__jw_int(jw, *(const long long *)at(base, f));
+}
+
+static void bool_default(void *base, const morsim__field *f) { *(int *)at(base, f) = f->def != 0; }
+
+/* A boolean is a number in Python (and MORSE's bool() takes any). */
+static int bool_take(void *base, const morsim__field *f, const cJSON *v, double *bad) {
+  (void)bad;
+  if (cJSON_IsBool(v)) {
+    *(int *)at(base, f) = cJSON_IsTrue(v);
+    return 1;
+  }
+  if (cJSON_IsNumber(v) && isfinite(v->valuedouble)) {
+    *(int *)at(base, f) = v->valuedouble != 0;
+    return 1;
   }
   return 0;
 }
 
-void morsim__field_set_default(void *state, const morsim__field *f) { set_default(state, f); }
+static void bool_write(morsim__jw *jw, const morsim__field *f, const void *base) {
+  morsim__jw_bool(jw, *(const int *)at(base, f) != 0);
+}
 
-int morsim__field_take(void *state, const morsim__field *f, const cJSON *v) {
-  return take(state, f, v);
+static void string_default(void *base, const morsim__field *f) {
+  if (f->size) snprintf(at(base, f), f->size, "%s", f->def_str ? f->def_str : "");
+}
+
+static int string_take(void *base, const morsim__field *f, const cJSON *v, double *bad) {
+  if (!cJSON_IsString(v)) return 0;
+  size_t len = strlen(v->valuestring);
+  if (len >= f->size) {
+    *bad = (double)len;
+    return -2;
+  }
+  memcpy(at(base, f), v->valuestring, len + 1);
+  return 1;
+}
+
+static void string_write(morsim__jw *jw, const morsim__field *f, const void *base) {
+  morsim__jw_string(jw, at(base, f));
+}
+
+/* [a, b, c]: all of them or nothing. */
+static int take_vec(const cJSON *v, double *out, int n) {
+  if (!cJSON_IsArray(v) || cJSON_GetArraySize(v) != n) return 0;
+  int i = 0;
+  for (const cJSON *e = v->child; e; e = e->next, i++) {
+    if (!cJSON_IsNumber(e) || !isfinite(e->valuedouble)) return 0;
+    out[i] = e->valuedouble;
+  }
+  return 1;
+}
+
+static void vec3_default(void *base, const morsim__field *f) {
+  memset(at(base, f), 0, 3 * sizeof(double));
+}
+
+static int vec3_take(void *base, const morsim__field *f, const cJSON *v, double *bad) {
+  (void)bad;
+  double tmp[3];
+  if (!take_vec(v, tmp, 3)) return 0;
+  memcpy(at(base, f), tmp, sizeof tmp);
+  return 1;
+}
+
+static void vec3_write(morsim__jw *jw, const morsim__field *f, const void *base) {
+  morsim__jw_vec(jw, at(base, f), 3);
+}
+
+/* {"k": number, ...} onto `vals`: keys left out keep their value. */
+static int take_keyed(const cJSON *v, const char *const *keys, int n, double *vals) {
+  if (!cJSON_IsObject(v)) return 0;
+  double tmp[4];
+  memcpy(tmp, vals, (size_t)n * sizeof(double));
+  for (int i = 0; i < n; i++) {
+    const cJSON *c = cJSON_GetObjectItemCaseSensitive(v, keys[i]);
+    if (!c) continue;
+    if (!cJSON_IsNumber(c) || !isfinite(c->valuedouble)) return 0;
+    tmp[i] = c->valuedouble;
+  }
+  memcpy(vals, tmp, (size_t)n * sizeof(double));
+  return 1;
+}
+
+static int euler_take(void *base, const morsim__field *f, const cJSON *v, double *bad) {
+  (void)bad;
+  static const char *const keys[3] = {"roll", "pitch", "yaw"};
+  return take_keyed(v, keys, 3, at(base, f));
+}
+
+static void euler_write(morsim__jw *jw, const morsim__field *f, const void *base) {
+  const double *e = at(base, f);
+  morsim__jw_euler(jw, e[2], e[1], e[0]);
+}
+
+static void quat_default(void *base, const morsim__field *f) {
+  double *q = at(base, f);
+  q[0] = q[1] = q[2] = 0;
+  q[3] = 1;
+}
+
+static int quat_take(void *base, const morsim__field *f, const cJSON *v, double *bad) {
+  (void)bad;
+  static const char *const keys[4] = {"x", "y", "z", "w"};
+  return take_keyed(v, keys, 4, at(base, f));
+}
+
+static void quat_write(morsim__jw *jw, const morsim__field *f, const void *base) {
+  morsim__jw_quat(jw, at(base, f));
+}
+
+/* ----------------------------------------------------- lists and maps */
+
+/* Lists start empty. */
+static void list_default(void *base, const morsim__field *f) { *count_at(base, f) = 0; }
+
+/* A list value replaces the whole list, or nothing when any element is
+ * refused. Elements are checked before anything is written. */
+static int list_length(const morsim__field *f, const cJSON *v, double *bad) {
+  int n = cJSON_GetArraySize(v);
+  if ((size_t)n > f->size) {
+    *bad = n;
+    return -2;
+  }
+  return 1;
+}
+
+static int numbers_take(void *base, const morsim__field *f, const cJSON *v, double *bad) {
+  if (!cJSON_IsArray(v)) return 0;
+  int rc = list_length(f, v, bad);
+  if (rc != 1) return rc;
+  double d;
+  for (const cJSON *e = v->child; e; e = e->next)
+    if ((rc = take_number(f, e, &d, bad)) != 1) return rc;
+  double *out = at(base, f);
+  int i = 0;
+  for (const cJSON *e = v->child; e; e = e->next) out[i++] = e->valuedouble;
+  *count_at(base, f) = i;
+  return 1;
+}
+
+static void numbers_write(morsim__jw *jw, const morsim__field *f, const void *base) {
+  morsim__jw_vec(jw, at(base, f), (size_t)*count_at(base, f));
+}
+
+static int points_take(void *base, const morsim__field *f, const cJSON *v, double *bad) {
+  if (!cJSON_IsArray(v)) return 0;
+  int rc = list_length(f, v, bad);
+  if (rc != 1) return rc;
+  double p[3];
+  for (const cJSON *e = v->child; e; e = e->next) {
+    if (!take_vec(e, p, 3)) return 0;
+    for (const cJSON *c = e->child; c; c = c->next)
+      if ((rc = take_number(f, c, p, bad)) != 1) return rc;
+  }
+  double(*out)[3] = at(base, f);
+  int i = 0;
+  for (const cJSON *e = v->child; e; e = e->next) take_vec(e, out[i++], 3);
+  *count_at(base, f) = i;
+  return 1;
+}
+
+static void points_write(morsim__jw *jw, const morsim__field *f, const void *base) {
+  const double(*p)[3] = at(base, f);
+  morsim__jw_array_begin(jw);
+  for (int i = 0; i < *count_at(base, f); i++) morsim__jw_vec(jw, p[i], 3);
+  morsim__jw_array_end(jw);
+}
+
+static int named_take(void *base, const morsim__field *f, const cJSON *v, double *bad) {
+  if (!cJSON_IsObject(v)) return 0;
+  int rc = list_length(f, v, bad);
+  if (rc != 1) return rc;
+  double d;
+  for (const cJSON *e = v->child; e; e = e->next) {
+    if (strlen(e->string) >= sizeof ((morsim__named_value *)0)->name) return 0;
+    if ((rc = take_number(f, e, &d, bad)) != 1) return rc;
+  }
+  morsim__named_value *out = at(base, f);
+  int i = 0;
+  for (const cJSON *e = v->child; e; e = e->next, i++) {
+    strcpy(out[i].name, e->string);
+    out[i].value = e->valuedouble;
+  }
+  *count_at(base, f) = i;
+  return 1;
+}
+
+static void named_write(morsim__jw *jw, const morsim__field *f, const void *base) {
+  const morsim__named_value *nv = at(base, f);
+  morsim__jw_object_begin(jw);
+  for (int i = 0; i < *count_at(base, f); i++) {
+    morsim__jw_key(jw, nv[i].name);
+    morsim__jw_double(jw, nv[i].value);
+  }
+  morsim__jw_object_end(jw);
+}
+
+static char *element(const void *base, const morsim__field *f, int i) {
+  return (char *)at(base, f) + (size_t)i * f->stride;
+}
+
+/* One record: its fields' defaults, then what the object gives (keys it
+ * does not have are ignored, as in a stream line). An element refused for
+ * any reason is the wrong shape: the ranges and sizes in messages are the
+ * list's. */
+static int record_take(void *elem, const morsim__field *f, const cJSON *v, double *bad) {
+  if (!cJSON_IsObject(v)) return 0;
+  for (int k = 0; k < f->nrecord; k++) morsim__field_set_default(elem, &f->record[k]);
+  for (int k = 0; k < f->nrecord; k++) {
+    const morsim__field *rf = &f->record[k];
+    const cJSON *c = cJSON_GetObjectItemCaseSensitive(v, rf->name);
+    if (!c) continue;
+    if (morsim__ftype_ops_of(rf->type)->take(elem, rf, c, bad) != 1) return 0;
+  }
+  return 1;
+}
+
+static int records_take(void *base, const morsim__field *f, const cJSON *v, double *bad) {
+  if (!cJSON_IsArray(v)) return 0;
+  int rc = list_length(f, v, bad);
+  if (rc != 1) return rc;
+  int n = cJSON_GetArraySize(v);
+  /* Built aside, so that a refused element changes nothing. */
+  char *tmp = n ? malloc((size_t)n * f->stride) : NULL;
+  if (n && !tmp) return 0;
+  int i = 0;
+  for (const cJSON *e = v->child; e && rc == 1; e = e->next, i++)
+    rc = record_take(tmp + (size_t)i * f->stride, f, e, bad);
+  if (rc == 1) {
+    if (n) memcpy(at(base, f), tmp, (size_t)n * f->stride);
+    *count_at(base, f) = n;
+  }
+  free(tmp);
+  return rc;
+}
+
+static void records_write(morsim__jw *jw, const morsim__field *f, const void *base) {
+  morsim__jw_array_begin(jw);
+  for (int i = 0; i < *count_at(base, f); i++) {
+    const char *e = element(base, f, i);
+    morsim__jw_object_begin(jw);
+    for (int k = 0; k < f->nrecord; k++) {
+      morsim__jw_key(jw, f->record[k].name);
+      morsim__field_write(jw, &f->record[k], e);
+    }
+    morsim__jw_object_end(jw);
+  }
+  morsim__jw_array_end(jw);
+}
+
+static const morsim__ftype_ops ftype_ops[MORSIM__F__COUNT] = {
+    [MORSIM__F_DOUBLE] = {"float", "a float", 1, double_default, double_take, double_write},
+    [MORSIM__F_INT] = {"int", "an int", 1, int_default, int_take, int_write},
+    [MORSIM__F_BOOL] = {"bool", "a bool", 0, bool_default, bool_take, bool_write},
+    [MORSIM__F_STRING] = {"string", "a string", 0, string_default, string_take, string_write},
+    [MORSIM__F_VEC3] = {"list", "a list of 3 numbers", 0, vec3_default, vec3_take, vec3_write},
+    [MORSIM__F_EULER] = {"dict", "a dict of roll, pitch, yaw", 0, vec3_default, euler_take,
+                         euler_write},
+    [MORSIM__F_QUAT] = {"dict", "a dict of x, y, z, w", 0, quat_default, quat_take, quat_write},
+    [MORSIM__F_NUMBERS] = {"list", "a list of numbers", 1, list_default, numbers_take,
+                           numbers_write},
+    [MORSIM__F_POINTS] = {"list", "a list of [x, y, z]", 1, list_default, points_take,
+                          points_write},
+    [MORSIM__F_NAMED] = {"dict", "a dict of names to numbers", 1, list_default, named_take,
+                         named_write},
+    [MORSIM__F_RECORDS] = {"list", "a list of records", 0, list_default, records_take,
+                           records_write},
+};
+
+const morsim__ftype_ops *morsim__ftype_ops_of(morsim__ftype t) {
+  return (unsigned)t < MORSIM__F__COUNT ? &ftype_ops[t] : &ftype_ops[MORSIM__F_DOUBLE];
 }
 
 const char *morsim__ftype_name(morsim__ftype t) {
-  switch (t) {
-    case MORSIM__F_DOUBLE:
-      return "float";
-    case MORSIM__F_INT:
-      return "int";
-    case MORSIM__F_BOOL:
-      return "bool";
-    case MORSIM__F_STRING:
-      return "string";
-    case MORSIM__F_VEC3:
-      return "list";
-    case MORSIM__F_EULER:
-    case MORSIM__F_QUAT:
-      return "dict";
+  return (unsigned)t < MORSIM__F__COUNT ? ftype_ops[t].name : "?";
+}
+
+void morsim__field_set_default(void *state, const morsim__field *f) {
+  morsim__ftype_ops_of(f->type)->set_default(state, f);
+}
+
+int morsim__field_take(void *state, const morsim__field *f, const cJSON *v) {
+  double bad = 0;
+  return morsim__ftype_ops_of(f->type)->take(state, f, v, &bad);
+}
+
+int morsim__field_parse(void *state, const morsim__field *f, const cJSON *v, morsim__buf *err) {
+  const morsim__ftype_ops *ops = morsim__ftype_ops_of(f->type);
+  double bad = 0;
+  int rc = ops->take(state, f, v, &bad);
+  if (rc == 1) return 0;
+  if (rc == -1) {
+    morsim__buf_printf(err, "must be from %g to %g, not %g", f->min, f->max, bad);
+    return MORSIM_ERANGE;
   }
-  return "?";
+  if (rc == -2 && f->type == MORSIM__F_STRING) {
+    morsim__buf_printf(err, "is at most %zu bytes long, not %.0f", f->size ? f->size - 1 : 0, bad);
+    return MORSIM_ERANGE;
+  }
+  if (rc == -2) {
+    morsim__buf_printf(err, "holds at most %zu elements, not %.0f", f->size, bad);
+    return MORSIM_ERANGE;
+  }
+  morsim__buf_printf(err, "must be %s, not %s", ops->expect, morsim__json_type_name(v));
+  return MORSIM_EINVAL;
+}
+
+void morsim__field_write(morsim__jw *jw, const morsim__field *f, const void *state) {
+  if (f->encode) {
+    f->encode(jw, f, state);
+  } else {
+    morsim__ftype_ops_of(f->type)->write(jw, f, state);
+  }
+}
+
+int morsim__field_in_level(const morsim__field *f, const char *level) {
+  if (!f->levels) return 1;
+  for (const char *const *l = f->levels; *l; l++)
+    if (level && strcmp(*l, level) == 0) return 1;
+  return 0;
+}
+
+/* ------------------------------------------------------- properties */
+
+int morsim__type_nprops(const morsim__type *t) {
+  return (t->kind == MORSIM_KIND_ROBOT ? morsim__robot_nprops : 0) + t->nprops;
+}
+
+const morsim__field *morsim__type_prop(const morsim__type *t, int i) {
+  if (t->kind == MORSIM_KIND_ROBOT) {
+    if (i < morsim__robot_nprops) return &morsim__robot_props[i];
+    i -= morsim__robot_nprops;
+  }
+  return i >= 0 && i < t->nprops ? &t->props[i] : NULL;
+}
+
+morsim__robot_state *morsim__object_robot_state(const morsim__object *o) {
+  return o->type->kind == MORSIM_KIND_ROBOT ? o->state : NULL;
+}
+
+void morsim__object_apply_defaults(morsim__object *o) {
+  const morsim__type *t = o->type;
+  for (int i = 0; i < t->nfields; i++) morsim__field_set_default(o->state, &t->fields[i]);
+  for (int i = 0; i < morsim__type_nprops(t); i++)
+    morsim__field_set_default(o->state, morsim__type_prop(t, i));
+  morsim__robot_state *rs = morsim__object_robot_state(o);
+  if (rs && t->robot) {
+    /* The robot's model gives its properties' defaults. */
+    rs->mass = t->robot->body.mass;
+    rs->friction = t->robot->body.friction;
+    rs->no_gravity = t->robot->body.no_gravity != 0;
+    rs->ground_robot = t->robot->ground_robot != 0;
+  }
+}
+
+const morsim__field *morsim__object_find_property(const morsim__object *o, const char *name) {
+  for (int i = 0; i < morsim__type_nprops(o->type); i++) {
+    const morsim__field *f = morsim__type_prop(o->type, i);
+    if (strcmp(f->name, name) == 0) return f;
+  }
+  return NULL;
+}
+
+static int set_property(morsim__object *o, const char *prop, const cJSON *value, morsim__buf *err,
+                        int builder) {
+  const morsim__field *f = morsim__object_find_property(o, prop);
+  if (!f || (f->builder_only && !builder)) {
+    morsim__buf_printf(err, "Property %s does not exist for object %s", prop, o->name);
+    return MORSIM_ENOPROP;
+  }
+  size_t mark = err->len;
+  morsim__buf_printf(err, "Property %s of %s ", prop, o->name);
+  int rc = morsim__field_parse(o->state, f, value, err);
+  if (rc < 0) return rc;
+  err->len = mark; /* taken: nothing to say */
+  if (err->data) err->data[mark] = '\0';
+  if (f->changed) f->changed(o, f);
+  return 0;
 }
 
 int morsim__object_set_property(morsim__object *o, const char *prop, const cJSON *value,
                                 morsim__buf *err) {
-  const morsim__field *f = morsim__object_find_property(o, prop);
-  if (!f) {
-    morsim__buf_printf(err, "Property %s does not exist for object %s", prop, o->name);
-    return MORSIM_ENOPROP;
-  }
-  int taken = take(o->state, f, value);
-  if (taken < 0) {
-    morsim__buf_printf(err, "Property %s of %s must be from %g to %g, not %g", prop, o->name,
-                       f->min, f->max, value->valuedouble);
-    return MORSIM_ERANGE;
-  }
-  if (!taken) {
-    morsim__buf_printf(err, "Property %s of %s must be a %s, not %s", prop, o->name,
-                       morsim__ftype_name(f->type), morsim__json_type_name(value));
-    return MORSIM_EINVAL;
+  return set_property(o, prop, value, err, 0);
+}
+
+int morsim__object_configure_property(morsim__object *o, const char *prop, const cJSON *value,
+                                      morsim__buf *err) {
+  return set_property(o, prop, value, err, 1);
+}
+
+int morsim__object_set_game_property(morsim__object *o, const char *prop, const cJSON *value) {
+  if (!o->game_props && !(o->game_props = cJSON_CreateObject())) return MORSIM_ENOMEM;
+  cJSON *copy = cJSON_Duplicate(value, 1);
+  if (!copy) return MORSIM_ENOMEM;
+  if (cJSON_GetObjectItemCaseSensitive(o->game_props, prop)) {
+    cJSON_ReplaceItemInObjectCaseSensitive(o->game_props, prop, copy);
+  } else if (!cJSON_AddItemToObject(o->game_props, prop, copy)) {
+    cJSON_Delete(copy);
+    return MORSIM_ENOMEM;
   }
   return 0;
 }
 
-void morsim__field_write(morsim__jw *jw, const morsim__field *f, const void *state) {
-  const void *p = at(state, f);
-  switch (f->type) {
-    case MORSIM__F_DOUBLE:
-      morsim__jw_double(jw, *(const double *)p);
-      break;
-    case MORSIM__F_INT:
-      morsim__jw_int(jw, *(const long long *)p);
-      break;
-    case MORSIM__F_BOOL:
-      morsim__jw_bool(jw, *(const int *)p != 0);
-      break;
-    case MORSIM__F_STRING:
-      morsim__jw_string(jw, p);
-      break;
-    case MORSIM__F_VEC3:
-      morsim__jw_vec(jw, p, 3);
-      break;
-    case MORSIM__F_EULER: {
-      const double *e = p;
-      morsim__jw_euler(jw, e[2], e[1], e[0]);
-      break;
+const cJSON *morsim__object_game_property(const morsim__object *o, const char *prop) {
+  return o->game_props ? cJSON_GetObjectItemCaseSensitive(o->game_props, prop) : NULL;
+}
+
+/* A JSON value as json.dumps writes it (integral numbers as ints, as
+ * Python kept them). */
+static void write_json(morsim__jw *jw, const cJSON *v) {
+  if (cJSON_IsBool(v)) {
+    morsim__jw_bool(jw, cJSON_IsTrue(v));
+  } else if (cJSON_IsNumber(v)) {
+    double d = v->valuedouble;
+    if (d == floor(d) && fabs(d) <= 9007199254740992.0) {
+      morsim__jw_int(jw, (long long)d);
+    } else {
+      morsim__jw_double(jw, d);
     }
-    case MORSIM__F_QUAT:
-      morsim__jw_quat(jw, p);
-      break;
+  } else if (cJSON_IsString(v)) {
+    morsim__jw_string(jw, v->valuestring);
+  } else if (cJSON_IsArray(v) || cJSON_IsObject(v)) {
+    int obj = cJSON_IsObject(v);
+    if (obj) {
+      morsim__jw_object_begin(jw);
+    } else {
+      morsim__jw_array_begin(jw);
+    }
+    for (const cJSON *c = v->child; c; c = c->next) {
+      if (obj) morsim__jw_key(jw, c->string);
+      write_json(jw, c);
+    }
+    if (obj) {
+      morsim__jw_object_end(jw);
+    } else {
+      morsim__jw_array_end(jw);
+    }
+  } else {
+    morsim__jw_null(jw);
   }
 }
 
-static int level_matches(const morsim__object *o, const morsim__field *f) {
-  return f->level == NULL || (o->level && strcmp(o->level, f->level) == 0);
+int morsim__object_write_game_property(morsim__jw *jw, const morsim__object *o, const char *prop) {
+  const cJSON *v = morsim__object_game_property(o, prop);
+  if (!v) return MORSIM_ENOPROP;
+  write_json(jw, v);
+  return 0;
 }
+
+/* ------------------------------------------------------------ record */
 
 void morsim__object_encode(const morsim__object *o, morsim__jw *jw) {
   morsim__jw_object_begin(jw);
@@ -219,7 +529,7 @@ void morsim__object_encode(const morsim__object *o, morsim__jw *jw) {
   }
   for (int i = 0; i < o->type->nfields; i++) {
     const morsim__field *f = &o->type->fields[i];
-    if (!level_matches(o, f)) continue;
+    if (!morsim__field_in_level(f, o->level)) continue;
     morsim__jw_key(jw, f->name);
     morsim__field_write(jw, f, o->state);
   }
@@ -242,27 +552,22 @@ int morsim__object_merge(morsim__object *o, const char *line, size_t len, morsim
   int taken = 0;
   for (const cJSON *item = root->child; item; item = item->next) {
     const morsim__field *f = NULL;
-    for (int i = 0; i < o->type->nfields; i++) {
-      if (level_matches(o, &o->type->fields[i]) &&
-          strcmp(o->type->fields[i].name, item->string) == 0) {
+    for (int i = 0; i < o->type->nfields && !f; i++) {
+      if (morsim__field_in_level(&o->type->fields[i], o->level) &&
+          strcmp(o->type->fields[i].name, item->string) == 0)
         f = &o->type->fields[i];
-        break;
-      }
     }
     if (!f) continue; /* unknown keys are ignored, as documented */
-    int ok = take(o->state, f, item);
-    if (ok > 0) {
+    size_t mark = err->len;
+    if (mark) morsim__buf_puts(err, "; ");
+    morsim__buf_printf(err, "'%s' ", f->name);
+    if (morsim__field_parse(o->state, f, item, err) == 0) {
+      err->len = mark; /* taken: nothing to say */
+      if (err->data) err->data[mark] = '\0';
       taken++;
       continue;
     }
-    if (err->len) morsim__buf_puts(err, "; ");
-    if (ok < 0) {
-      morsim__buf_printf(err, "'%s' must be from %g to %g, not %g (ignored)", f->name, f->min,
-                         f->max, item->valuedouble);
-    } else {
-      morsim__buf_printf(err, "'%s' must be a %s, not %s (ignored)", f->name,
-                         morsim__ftype_name(f->type), morsim__json_type_name(item));
-    }
+    morsim__buf_puts(err, " (ignored)");
   }
   cJSON_Delete(root);
   return taken;
@@ -309,12 +614,7 @@ void morsim__robot_apply_speed(morsim__object *self, const morsim__ctx *ctx, con
                                const double ang[3]) {
   morsim__object *robot = self->robot;
   if (!robot || !robot->body) return;
-  /* MORSE's GroundRobot property when the type has it (set_property
-   * changes it), otherwise the robot model's */
-  const morsim__field *gp = morsim__object_find_property(robot, "GroundRobot");
-  int ground = gp && gp->type == MORSIM__F_BOOL && robot->state
-                   ? *(const int *)(const void *)((const char *)robot->state + gp->offset) != 0
-                   : robot->type->robot && robot->type->robot->ground_robot;
+  int ground = morsim__object_robot_state(robot)->ground_robot;
   if (lin[0] == 0 && lin[1] == 0 && lin[2] == 0 && ang[0] == 0 && ang[1] == 0 && ang[2] == 0) {
     morsim__body_hold(robot->body, ground);
     return;

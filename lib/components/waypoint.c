@@ -21,29 +21,65 @@ typedef struct waypoint_state {
 } waypoint_state;
 
 static const morsim__field waypoint_fields[] = {
-    MORSIM__FIELD(waypoint_state, x, MORSIM__F_DOUBLE, 0.0, "X coordinate of the destination, in world frame, in meter"),
-    MORSIM__FIELD(waypoint_state, y, MORSIM__F_DOUBLE, 0.0, "Y coordinate of the destination, in world frame, in meter"),
-    MORSIM__FIELD(waypoint_state, z, MORSIM__F_DOUBLE, 0.0, "Z coordinate of the destination, in world frame, in meter"),
-    MORSIM__FIELD(waypoint_state, tolerance, MORSIM__F_DOUBLE, 0.5, "Tolerance, in meter, to consider the destination as reached."),
-    MORSIM__FIELD(waypoint_state, speed, MORSIM__F_DOUBLE, 1.0, "If the robot is far from the destination, it will move at this speed (m/s)"),
+    MORSIM__F(waypoint_state, x, MORSIM__F_DOUBLE,
+              .doc = "X coordinate of the destination, in world frame, in meter"),
+    MORSIM__F(waypoint_state, y, MORSIM__F_DOUBLE,
+              .doc = "Y coordinate of the destination, in world frame, in meter"),
+    MORSIM__F(waypoint_state, z, MORSIM__F_DOUBLE,
+              .doc = "Z coordinate of the destination, in world frame, in meter"),
+    MORSIM__F(waypoint_state, tolerance, MORSIM__F_DOUBLE, .def = 0.5,
+              .doc = "Tolerance, in meter, to consider the destination as reached."),
+    MORSIM__F(waypoint_state, speed, MORSIM__F_DOUBLE, .def = 1.0,
+              .doc = "If the robot is far from the destination, it will move at this speed (m/s)"),
 };
 
-#define PROP(bname, t, member, dflt, dstr, docstr, attr_name)                                 \
-  {.name = bname, .type = t, .offset = offsetof(waypoint_state, member),                       \
-   .size = sizeof(((waypoint_state *)0)->member), .def = dflt, .def_str = dstr, .doc = docstr, \
-   .attr = attr_name}
+/* MORSE's default for Ignore is a list ([]) while a builder value is a
+ * string ("Robot,Obstacle"): unset, it reads as MORSE's. */
+static void encode_ignore(morsim__jw *jw, const morsim__field *f, const void *base) {
+  const char *s = (const char *)base + f->offset;
+  if (*s) {
+    morsim__jw_string(jw, s);
+  } else {
+    morsim__jw_array_begin(jw);
+    morsim__jw_array_end(jw);
+  }
+}
 
 /* The doc strings are MORSE's, byte for byte (get_properties shows them),
  * the runs of spaces its backslash-continued Python strings left included. */
 static const morsim__field waypoint_props[] = {
-    PROP("ObstacleAvoidance", MORSIM__F_BOOL, obstacle_avoidance, 1, NULL, "if true (default), will activate obstacle avoidance if the radars are present", "_obstacle_avoidance"),
-    PROP("FreeZ", MORSIM__F_BOOL, free_z, 0, NULL, "if false (default), the robot is only controlled on 'X' and heading; if true, 'Z' is also controlled (for aerial or submarine robots)", "_free_z"),
-    PROP("AngleTolerance", MORSIM__F_DOUBLE, angle_tolerance, 10.0 * M_PI / 180.0, NULL, "Tolerance in radian regarding the final heading of the robot", "_angle_tolerance"),
-    PROP("Speed", MORSIM__F_DOUBLE, speed_default, 1.0, NULL, "movement speed for the robot, given in m/s", "_speed"),
-    PROP("Target", MORSIM__F_STRING, target, 0, "", "name of a blender object in the scene. When specified, this             object will be placed at the coordinates given to the             actuator, to indicate the expected destination of the             robot", "_target"),
-    PROP("Ignore", MORSIM__F_STRING, ignore, 0, "", "List of property names. If the object detected by the             radars has any of these properties defined, it will be             ignored by the obstacle avoidance, and will not make the             robot change its trajectory. Useful when trying to move             close to an object of a certain kind", "_ignore"),
-    PROP("ControlType", MORSIM__F_STRING, control_type, 0, "Velocity", "Kind of control, can be one of ['Velocity', 'Position']", "_type"),
-    PROP("RemainAtDestination", MORSIM__F_BOOL, remain_at_destination, 0, NULL, "If true (default: false), the robot actively attempts to                 remain at the waypoint once reached. This is especially                 useful for flying robots that would otherwise typically fall.", "_remain_at_destination"),
+    MORSIM__P(waypoint_state, obstacle_avoidance, "ObstacleAvoidance", MORSIM__F_BOOL, .def = 1,
+              .attr = "_obstacle_avoidance",
+              .doc = "if true (default), will activate obstacle avoidance if the radars are "
+                     "present"),
+    MORSIM__P(waypoint_state, free_z, "FreeZ", MORSIM__F_BOOL, .attr = "_free_z",
+              .doc = "if false (default), the robot is only controlled on 'X' and heading; if "
+                     "true, 'Z' is also controlled (for aerial or submarine robots)"),
+    MORSIM__P(waypoint_state, angle_tolerance, "AngleTolerance", MORSIM__F_DOUBLE,
+              .def = 10.0 * M_PI / 180.0, .attr = "_angle_tolerance",
+              .doc = "Tolerance in radian regarding the final heading of the robot"),
+    MORSIM__P(waypoint_state, speed_default, "Speed", MORSIM__F_DOUBLE, .def = 1.0,
+              .attr = "_speed", .doc = "movement speed for the robot, given in m/s"),
+    MORSIM__P(waypoint_state, target, "Target", MORSIM__F_STRING, .def_str = "",
+              .attr = "_target",
+              .doc = "name of a blender object in the scene. When specified, this             "
+                     "object will be placed at the coordinates given to the             actuator, "
+                     "to indicate the expected destination of the             robot"),
+    MORSIM__P(waypoint_state, ignore, "Ignore", MORSIM__F_STRING, .def_str = "",
+              .attr = "_ignore", .encode = encode_ignore,
+              .doc = "List of property names. If the object detected by the             radars "
+                     "has any of these properties defined, it will be             ignored by the "
+                     "obstacle avoidance, and will not make the             robot change its "
+                     "trajectory. Useful when trying to move             close to an object of "
+                     "a certain kind"),
+    MORSIM__P(waypoint_state, control_type, "ControlType", MORSIM__F_STRING,
+              .def_str = "Velocity", .attr = "_type",
+              .doc = "Kind of control, can be one of ['Velocity', 'Position']"),
+    MORSIM__P(waypoint_state, remain_at_destination, "RemainAtDestination", MORSIM__F_BOOL,
+              .attr = "_remain_at_destination",
+              .doc = "If true (default: false), the robot actively attempts to                 "
+                     "remain at the waypoint once reached. This is especially                 "
+                     "useful for flying robots that would otherwise typically fall."),
 };
 
 static void set_status(waypoint_state *s, const char *status) {

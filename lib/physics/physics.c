@@ -204,6 +204,13 @@ void morsim__body_set_friction(morsim__body *b, double friction) {
   if (friction >= 0 && isfinite(friction)) b->friction = friction;
 }
 
+void morsim__body_set_flags(morsim__body *b, int no_gravity, int ground_robot) {
+  b->no_gravity = no_gravity != 0;
+  b->ground_robot = ground_robot != 0;
+  dBodySetGravityMode(b->body, !b->no_gravity);
+  dBodyEnable(b->body);
+}
+
 /* Contact friction directions chosen so that the driven body's surface
  * velocity at the contact equals its commanded one (ODE's motion1/2: the
  * velocity of body1 relative to body2 along fdir1/fdir2). */

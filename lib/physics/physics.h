@@ -90,6 +90,9 @@ void morsim__body_reset(morsim__body *b);
 void morsim__body_set_dynamics(morsim__body *b, int enabled);
 void morsim__body_set_mass(morsim__body *b, double mass);
 void morsim__body_set_friction(morsim__body *b, double friction);
+/* MORSE's NoGravity and GroundRobot, changed after the body was made (as
+ * in its morsim__body_desc). */
+void morsim__body_set_flags(morsim__body *b, int no_gravity, int ground_robot);
 double morsim__body_mass(const morsim__body *b);
 
 

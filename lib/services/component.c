@@ -8,8 +8,9 @@ static morsim__call_status get_properties(morsim__call *c, morsim__object *o, co
   morsim__jw_object_begin(jw);
   morsim__jw_key(jw, "properties");
   morsim__jw_object_begin(jw);
-  for (int i = 0; i < o->type->nprops; i++) {
-    const morsim__field *f = &o->type->props[i];
+  for (int i = 0; i < morsim__type_nprops(o->type); i++) {
+    const morsim__field *f = morsim__type_prop(o->type, i);
+    if (f->builder_only) continue; /* not one of MORSE's properties */
     morsim__jw_key(jw, f->name);
     morsim__jw_array_begin(jw);
     morsim__field_write(jw, f, o->state);
@@ -35,9 +36,11 @@ static morsim__call_status get_configurations(morsim__call *c, morsim__object *o
   morsim__jw_object_begin(jw);
   morsim__jw_key(jw, "configurations");
   morsim__jw_object_begin(jw);
-  for (int i = 0; i < o->type->nprops; i++) {
-    morsim__jw_key(jw, o->type->props[i].name);
-    morsim__field_write(jw, &o->type->props[i], o->state);
+  for (int i = 0; i < morsim__type_nprops(o->type); i++) {
+    const morsim__field *f = morsim__type_prop(o->type, i);
+    if (f->builder_only) continue;
+    morsim__jw_key(jw, f->name);
+    morsim__field_write(jw, f, o->state);
   }
   /* MORSE crashed here on robots; a robot's pose in itself is the identity. */
   morsim__xform rel;

@@ -43,6 +43,7 @@ void morsim__object_free(morsim__object *o) {
   free(o->state);
   morsim__object_free_modifiers(o);
   morsim__buf_free(&o->command);
+  cJSON_Delete(o->game_props);
   free(o);
 }
 
@@ -177,10 +178,14 @@ int morsim__world_build(morsim_world *w) {
   for (int i = 0; i < w->nobjects; i++) {
     morsim__object *o = w->objects[i];
     if (o->type->kind != MORSIM_KIND_ROBOT) continue;
+    /* The model's shape, the robot's properties (its defaults or the
+     * scene's values). */
+    const morsim__robot_state *rs = morsim__object_robot_state(o);
     morsim__body_desc desc = o->type->robot->body;
-    if (o->body_mass > 0) desc.mass = o->body_mass;
-    if (o->body_friction >= 0) desc.friction = o->body_friction;
-    desc.ground_robot = o->type->robot->ground_robot;
+    desc.mass = rs->mass;
+    desc.friction = rs->friction;
+    desc.no_gravity = rs->no_gravity;
+    desc.ground_robot = rs->ground_robot;
     o->body = morsim__physics_add_body(w->physics, &desc, &o->local);
     if (!o->body) return morsim__world_fail(w, MORSIM_ENOMEM, "cannot create body for %s", o->name);
     morsim__body_set_owner(o->body, o); /* what a ray cast reports it hit */

@@ -98,11 +98,6 @@ ENTRIES = [
           "a lone surrogate (`\"\\ud800\"`) is a valid JSON string",
           "refused as invalid JSON",
           "not fixed yet: strings are UTF-8 inside morsim, which cannot hold a lone surrogate"),
-    entry("CL-19", "not-fixed", ["comp/robi.wp/get_properties", "comp/robi.wp/get_configurations"],
-          "Waypoint's `Ignore` is `[]` when unset (its default is a list, its type says string)",
-          "`\"\"`", "not fixed yet: writing a string property's empty value as `[]` breaks the "
-          "catalogue's rule that a value has its declared type (tests/unit/test_catalogue.c); it "
-          "needs a list-of-strings property type in the component framework"),
 ]
 
 KINDS = {"crash": "MORSE crashed", "deliberate": "deliberate", "not-fixed": "not fixed yet"}

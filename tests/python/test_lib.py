@@ -177,6 +177,41 @@ def test_builder_scene_round_trips_through_the_library(lib, tmp_path, ports):
     assert "services" not in comps["robot.pose"]
 
 
+def test_builder_robot_properties_reach_the_library(lib, tmp_path):
+    """robot.properties(Obstacle=True) is a free game property the library
+    keeps (MORSE's get_properties does not list it); GroundRobot and
+    set_mass() are the robot's declared properties."""
+    import morsim.builder as B
+
+    B.reset_scene()
+    robot = B.ATRV()
+    robot.properties(Obstacle=True, Catch_me="yes", GroundRobot=False)
+    robot.set_mass(30)
+    pose = B.Pose()
+    pose.properties(Label="front")
+    robot.append(pose)
+    robot.add_service("socket")
+    env = B.Environment("empty")
+    path = tmp_path / "scene.json"
+    env.save_scene(str(path))
+    B.reset_scene()
+
+    from morsim.world import World
+
+    with World() as w:
+        w.load_scene_file(str(path))
+        w.set_service_port(0)
+        w.start()
+        assert w.robot("robot").game_property("Obstacle") is True
+        assert w.robot("robot").game_property("Catch_me") == "yes"
+        assert w.robot("robot.pose").game_property("Label") == "front"
+        with pytest.raises(errors.NoPropertyError):
+            w.robot("robot").game_property("GroundRobot")  # declared, not free
+        props = json.loads(w.request("1 robot get_properties").split(" ", 2)[2])["properties"]
+    assert list(props) == ["NoGravity", "GroundRobot"]
+    assert props["GroundRobot"][:2] == [False, "bool"]
+
+
 def test_busy_service_ports_raise_port_error(lib, ports):
     from morsim.world import World
 

@@ -170,8 +170,10 @@ static void check_default(const char *type, const cJSON *p, const cJSON *value) 
   const char *name = str_of(p, "name");
   const cJSON *def = get(p, "default");
   ck_assert_msg(value != NULL, "%s: property %s has no value", type, name);
-  ck_assert_msg(is_of_type(value, str_of(p, "type")), "%s: property %s is not a %s", type, name,
-                str_of(p, "type"));
+  /* the default itself may have a type of its own, as MORSE's Ignore
+   * ([] for a string property) */
+  ck_assert_msg(is_of_type(value, str_of(p, "type")) || cJSON_Compare(value, def, 1),
+                "%s: property %s is not a %s", type, name, str_of(p, "type"));
   if (cJSON_IsNumber(def)) {
     ck_assert_msg(cJSON_IsNumber(value) && value->valuedouble == def->valuedouble,
                   "%s: property %s = %s, default %.17g", type, name, cJSON_PrintUnformatted(value),
@@ -533,7 +535,8 @@ START_TEST(test_set_property_honours_ranges) {
       ck_assert_int_lt(n, (int)sizeof json - 4);
       /* the default is a value of the property, so its first letter is
        * one the property can take, repeated */
-      const char *def = str_of(p, "default");
+      const cJSON *dv = get(p, "default");
+      const char *def = cJSON_IsString(dv) ? dv->valuestring : "";
       char c = def[0] ? def[0] : 'a';
       json[0] = '"';
       memset(json + 1, c, (size_t)n);

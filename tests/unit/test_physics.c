@@ -51,6 +51,41 @@ START_TEST(test_frictionless_robot_coasts) {
 }
 END_TEST
 
+static double robot_z(morsim_world *w) {
+  morsim_pose p;
+  ck_assert_int_eq(morsim_object_get_pose(w, "robot", &p), 0);
+  return p.z;
+}
+
+START_TEST(test_body_properties_reach_the_body) {
+  /* mass and friction are the robot's properties (set by the scene), and
+   * NoGravity holds a robot in the air, from the scene and from
+   * set_property at run time, as MORSE's setattr did. */
+  morsim_world *w = us_world_new(1);
+  ck_assert_int_eq(morsim_robot_add(w, "ATRV", "robot"), 0);
+  ck_assert_int_eq(morsim_component_add_service(w, "robot"), 0);
+  morsim_pose up = {0, 0, 3.0, 0, 0, 0};
+  ck_assert_int_eq(morsim_object_set_pose(w, "robot", &up), 0);
+  ck_assert_int_eq(morsim_object_set_property(w, "robot", "mass", "35"), 0);
+  ck_assert_int_eq(morsim_object_set_property(w, "robot", "NoGravity", "true"), 0);
+  ck_assert_int_eq(morsim_world_start(w), 0);
+  ck_assert_double_eq(morsim__body_mass(robot_body(w)), 35.0);
+  ck_assert_int_eq(morsim_world_step(w, 60), 0);
+  ck_assert_double_eq_tol(robot_z(w), 3.0, 1e-9);
+  US_REQ_EQ(w, "1 robot set_property [\"NoGravity\", false]", "1 SUCCESS\n");
+  ck_assert_int_eq(morsim_world_step(w, 30), 0);
+  ck_assert_msg(robot_z(w) < 2.0, "with gravity the robot is still at z = %.3f", robot_z(w));
+  US_REQ_EQ(w, "2 robot set_property [\"NoGravity\", true]", "2 SUCCESS\n");
+  double lin[3], ang[3];
+  morsim__body_get_velocity(robot_body(w), lin, ang);
+  double vz = lin[2];
+  ck_assert_int_eq(morsim_world_step(w, 1), 0);
+  morsim__body_get_velocity(robot_body(w), lin, ang);
+  ck_assert_msg(lin[2] >= vz - 1e-9, "still accelerating down: %g then %g m/s", vz, lin[2]);
+  morsim_world_free(w);
+}
+END_TEST
+
 START_TEST(test_stopped_robot_sleeps) {
   /* Stopped, the robot falls asleep: it costs nothing until touched. */
   morsim_world *w = robot_world(60, "Waypoint");
@@ -385,6 +420,7 @@ static Suite *physics_suite(void) {
   tcase_set_timeout(tc, 60);
   tcase_add_test(tc, test_undriven_robot_brakes);
   tcase_add_test(tc, test_frictionless_robot_coasts);
+  tcase_add_test(tc, test_body_properties_reach_the_body);
   tcase_add_test(tc, test_stopped_robot_sleeps);
   suite_add_tcase(s, tc);
   TCase *td = tcase_create("driving");

@@ -88,7 +88,7 @@ START_TEST(test_valid_scene) {
   ck_assert_str_eq(w->objects[1]->name, "robot.pose");
   ck_assert_str_eq(w->objects[2]->name, "robot.motion");
   ck_assert_str_eq(w->objects[3]->name, "second");
-  ck_assert_double_eq(w->objects[0]->body_mass, 25.0);
+  ck_assert_double_eq(morsim__object_robot_state(w->objects[0])->mass, 25.0);
   ck_assert_int_eq(w->objects[0]->services, 1);
   ck_assert_int_eq(w->objects[1]->services, 1);
   ck_assert_int_eq(w->objects[1]->stream, 1);
@@ -266,9 +266,11 @@ START_TEST(test_world_errors_propagate) {
              NULL);
   load_fails("{\"morsim_scene\": 1, \"robots\": [{\"name\": \"a.b\", \"type\": \"ATRV\"}]}",
              MORSIM_ENAME, "a.b", NULL);
+  /* a declared property is checked (a name it does not declare is a free
+   * game property: test_fields.c) */
   load_fails("{\"morsim_scene\": 1, \"robots\": [{\"name\": \"r\", \"type\": \"ATRV\", "
-             "\"properties\": {\"colour\": 1}}]}",
-             MORSIM_ENOPROP, "colour", NULL);
+             "\"properties\": {\"mass\": \"heavy\"}}]}",
+             MORSIM_EINVAL, "mass", NULL);
   morsim_world_free(w);
   w = us_world_new(1);
   load_fails("{\"morsim_scene\": 1, \"robots\": [{\"name\": \"r\", \"type\": \"ATRV\", "

@@ -76,9 +76,15 @@ START_TEST(test_counts_and_names_match_the_tables) {
     for (int f = 0; f < t->nfields; f++)
       ck_assert_str_eq(item(cJSON_GetArrayItem(fields, f + extra), "name")->valuestring,
                        t->fields[f].name);
-    ck_assert_int_eq(cJSON_GetArraySize(props), t->nprops);
-    for (int p = 0; p < t->nprops; p++)
-      ck_assert_str_eq(item(cJSON_GetArrayItem(props, p), "name")->valuestring, t->props[p].name);
+    /* MORSE's properties in order (a robot's own after every robot's);
+     * builder-only ones (a robot's mass) are described under "robot" */
+    int described = 0;
+    for (int p = 0; p < morsim__type_nprops(t); p++) {
+      const morsim__field *f = morsim__type_prop(t, p);
+      if (f->builder_only) continue;
+      ck_assert_str_eq(item(cJSON_GetArrayItem(props, described++), "name")->valuestring, f->name);
+    }
+    ck_assert_int_eq(cJSON_GetArraySize(props), described);
     ck_assert_int_eq(cJSON_GetArraySize(services), t->nservices);
     for (int s = 0; s < t->nservices; s++) {
       const cJSON *sd = cJSON_GetArrayItem(services, s);

@@ -92,6 +92,7 @@ PROTOTYPES = {
     "morsim_component_add": (_i, [_w, _s, _s], "err"),
     "morsim_object_set_pose": (_i, [_w, _s, ctypes.POINTER(Pose)], "err"),
     "morsim_object_set_property": (_i, [_w, _s, _s, _s], "err"),
+    "morsim_object_set_game_property": (_i, [_w, _s, _s, _s], "err"),
     "morsim_component_set_frequency": (_i, [_w, _s, _d], "err"),
     "morsim_component_set_level": (_i, [_w, _s, _s], "err"),
     "morsim_component_add_stream": (_i, [_w, _s, _i], "err"),
@@ -115,6 +116,7 @@ PROTOTYPES = {
     "morsim_object_get_pose": (_i, [_w, _s, ctypes.POINTER(Pose)], "err"),
     "morsim_world_request": (_i, [_w, _s, _z, _buf, _z], "len"),
     "morsim_component_get_data": (_i, [_w, _s, _buf, _z], "len"),
+    "morsim_object_get_game_property": (_i, [_w, _s, _s, _buf, _z], "len"),
     # catalogue
     "morsim_type_count": (_i, [], None),
     "morsim_type_name": (_s, [_i], None),

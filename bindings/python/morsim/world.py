@@ -288,6 +288,19 @@ class Entity:
         self.world._lib.morsim_object_set_property(
             self.world.handle, _b(self.name), _b(prop), _b(json.dumps(value)))
 
+    def set_game_property(self, prop, value):
+        """MORSE's builder properties(): a declared property is checked, any
+        other name kept as a free game property (``Obstacle=True``)."""
+        self.world._lib.morsim_object_set_game_property(
+            self.world.handle, _b(self.name), _b(prop), _b(json.dumps(value)))
+
+    def game_property(self, prop):
+        """A free game property's value (NoPropertyError when there is none)."""
+        w = self.world
+        text = w._grow(lambda buf, size: w._lib.morsim_object_get_game_property(
+            w.handle, _b(self.name), _b(prop), buf, size))
+        return json.loads(text)
+
     def set_frequency(self, hz):
         self.world._lib.morsim_component_set_frequency(self.world.handle, _b(self.name), float(hz))
 
