@@ -33,7 +33,8 @@ const morsim__field morsim__robot_props[] = {
               .builder_only = 1, .attr = "mass",
               .doc = "mass of the robot's body, in kg (the builder's set_mass())"),
     MORSIM__P(morsim__robot_state, friction, "friction", MORSIM__F_DOUBLE,
-              .min = MORSIM__ROBOT_FRICTION_MIN, .max = MORSIM__ROBOT_FRICTION_MAX, .builder_only = 1, .attr = "friction",
+              .min = MORSIM__ROBOT_FRICTION_MIN, .max = MORSIM__ROBOT_FRICTION_MAX,
+              .builder_only = 1, .attr = "friction",
               .doc = "friction of the robot's body against the ground (the builder's "
                      "set_friction())"),
 };
