@@ -19,7 +19,11 @@
  *     words (reference §1.3);
  *   - set_property (and morsim_object_set_property) refuses a number just
  *     outside a described range and a string longer than its max_length,
- *     and takes the values at the limits; defaults lie in their ranges. */
+ *     and takes the values at the limits; defaults lie in their ranges;
+ *   - the modifiers the type lists are those whose types name it: each is
+ *     taken with its defaults (the record keeps its layout), refuses an
+ *     unknown parameter and honours its parameters' ranges; the others are
+ *     refused. */
 #include <check.h>
 #include <cjson/cJSON.h>
 #include <math.h>
@@ -551,6 +555,80 @@ START_TEST(test_set_property_honours_ranges) {
 }
 END_TEST
 
+/* ----------------------------------------------------------- modifiers */
+
+/* The catalogue's modifiers that name type `type`. */
+static int applies(const cJSON *m, const char *type) {
+  const cJSON *t;
+  cJSON_ArrayForEach(t, get(m, "types")) if (strcmp(t->valuestring, type) == 0) return 1;
+  return 0;
+}
+
+/* morsim_component_add_modifier on a fresh scene of type `i`. */
+static int try_modifier(int i, const char *name, const char *params) {
+  scene s = scene_new(i, NULL);
+  int rc = morsim_component_add_modifier(s.w, s.obj, name, params);
+  scene_free(&s);
+  return rc;
+}
+
+START_TEST(test_modifiers_apply_where_described) {
+  const cJSON *desc = type_desc(_i), *mods = get(catalogue, "modifiers"), *m, *n;
+  const char *type = str_of(desc, "name");
+  const cJSON *names = get(desc, "modifiers");
+  ck_assert_msg(cJSON_IsArray(names), "%s: no modifiers array", type);
+  /* the type's list is the modifiers whose types name it */
+  cJSON_ArrayForEach(n, names) {
+    int found = 0;
+    cJSON_ArrayForEach(m, mods) found |= strcmp(str_of(m, "name"), n->valuestring) == 0 && applies(m, type);
+    ck_assert_msg(found, "%s lists modifier %s, which no modifier of that name applies to", type,
+                  n->valuestring);
+  }
+  cJSON_ArrayForEach(m, mods) {
+    const char *name = str_of(m, "name");
+    if (!applies(m, type)) {
+      if (!listed(names, name))
+        ck_assert_msg(try_modifier(_i, name, NULL) == MORSIM_EINVAL,
+                      "%s takes modifier %s, which the catalogue does not give it", type, name);
+      continue;
+    }
+    ck_assert_msg(listed(names, name), "%s: modifier %s applies to it but is not listed", type,
+                  name);
+    /* taken with its defaults; the record keeps the described layout */
+    scene s = scene_new(_i, NULL);
+    ck_assert_msg(morsim_component_add_modifier(s.w, s.obj, name, NULL) == 0, "%s alter(%s): %s",
+                  type, name, morsim_world_errmsg(s.w));
+    scene_start(&s);
+    check_records(&s, NULL);
+    scene_free(&s);
+    /* an unknown parameter is refused by name */
+    ck_assert_int_eq(try_modifier(_i, name, "{\"no_such_parameter\": 1}"), MORSIM_ENOPROP);
+    /* ranges, as for properties: the limits taken, just outside refused */
+    const cJSON *p;
+    cJSON_ArrayForEach(p, get(m, "params")) {
+      const cJSON *range = get(p, "range");
+      if (!range) continue;
+      const char *pname = str_of(p, "name");
+      double lo = cJSON_GetArrayItem(range, 0)->valuedouble;
+      double hi = cJSON_GetArrayItem(range, 1)->valuedouble;
+      double def = get(p, "default")->valuedouble;
+      ck_assert_msg(def >= lo && def <= hi, "%s.%s: default %g outside [%g, %g]", name, pname, def,
+                    lo, hi);
+      int is_int = strcmp(str_of(p, "type"), "int") == 0;
+      const double values[] = {lo, hi, is_int ? lo - 1 : nextafter(lo, -INFINITY),
+                               is_int ? hi + 1 : nextafter(hi, INFINITY)};
+      for (int k = 0; k < 4; k++) {
+        char json[128];
+        snprintf(json, sizeof json, "{\"%s\": %.17g}", pname, values[k]);
+        int rc = try_modifier(_i, name, json);
+        ck_assert_msg(rc == (k < 2 ? 0 : MORSIM_ERANGE), "%s alter(%s, %s) = %s", type, name, json,
+                      morsim_err_name(rc));
+      }
+    }
+  }
+}
+END_TEST
+
 static Suite *catalogue_suite(void) {
   Suite *s = suite_create("catalogue");
   int n = morsim_type_count();
@@ -562,6 +640,7 @@ static Suite *catalogue_suite(void) {
   tcase_add_loop_test(tc, test_record_fields_in_order, 0, n);
   tcase_add_loop_test(tc, test_services_answer_arity_errors, 0, n);
   tcase_add_loop_test(tc, test_set_property_honours_ranges, 0, n);
+  tcase_add_loop_test(tc, test_modifiers_apply_where_described, 0, n);
   suite_add_tcase(s, tc);
   return s;
 }
