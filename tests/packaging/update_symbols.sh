@@ -19,9 +19,13 @@ fi
 mapfile -t declared < <(grep -h '^MORSIM_EXTERN' "$src"/include/morsim/*.h | grep -o '^MORSIM_EXTERN[^(]*(' |
   sed -E 's/.*[ *]([A-Za-z_0-9]+)\($/\1/' | sort -u)
 
+# A set, not `printf | grep -q`: under pipefail, grep -q quitting early made
+# printf die of SIGPIPE now and then, and a declared symbol looked removed.
+declare -A is_declared=()
+for s in "${declared[@]}"; do is_declared[$s]=1; done
 removed=()
 for s in "${!known[@]}"; do
-  printf '%s\n' "${declared[@]}" | grep -qx "$s" || removed+=("$s")
+  [[ -n ${is_declared[$s]:-} ]] || removed+=("$s")
 done
 if [[ ${#removed[@]} -gt 0 ]]; then
   echo "update_symbols: symbols removed from the headers (an ABI break): ${removed[*]}" >&2
