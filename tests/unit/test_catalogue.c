@@ -122,6 +122,8 @@ static cJSON *call_json(const scene *s, const char *service, const char *params)
   return us_payload(call(s, service, params), "1");
 }
 
+static int listed(const cJSON *list, const char *name);
+
 /* A JSON value is of the Python type name the catalogue gives. */
 static int is_of_type(const cJSON *v, const char *type) {
   if (strcmp(type, "float") == 0) return cJSON_IsNumber(v);
@@ -244,17 +246,31 @@ static void check_record(const scene *s, const char *record, const char *level) 
   int first = 1;
   cJSON_ArrayForEach(f, fields) {
     const char *name = str_of(f, "name");
-    const cJSON *fl = get(f, "level");
+    /* "levels": the levels the field belongs to, [] for all ("level" says
+     * the same as one text, null for all) */
+    const cJSON *fl = get(f, "levels");
+    ck_assert_msg(cJSON_IsArray(fl), "%s: field %s has no levels array", s->type, name);
+    int nl = cJSON_GetArraySize(fl);
+    ck_assert_msg(cJSON_IsNull(get(f, "level")) == (nl == 0),
+                  "%s: field %s's level and levels disagree", s->type, name);
     if (first && strcmp(s->kind, "sensor") == 0)
-      ck_assert_msg(strcmp(name, "timestamp") == 0 && cJSON_IsNull(fl),
+      ck_assert_msg(strcmp(name, "timestamp") == 0 && nl == 0,
                     "%s: a sensor's first field is %s, not timestamp", s->type, name);
     first = 0;
-    if (!cJSON_IsNull(fl)) {
-      ck_assert_msg(cJSON_IsString(fl), "%s: field %s has a level that is not a name", s->type,
+    if (nl > 0) {
+      ck_assert_msg(level != NULL, "%s: field %s has levels but the type has none", s->type,
                     name);
-      ck_assert_msg(level != NULL, "%s: field %s has level %s but the type has no levels",
-                    s->type, name, fl->valuestring);
-      if (strcmp(fl->valuestring, level) != 0) continue;
+      int in = 0;
+      const cJSON *l;
+      cJSON_ArrayForEach(l, fl) {
+        ck_assert_msg(cJSON_IsString(l), "%s: field %s has a level that is not a name", s->type,
+                      name);
+        ck_assert_msg(listed(get(s->desc, "levels"), l->valuestring),
+                      "%s: field %s's level %s is not one of the type's", s->type, name,
+                      l->valuestring);
+        in |= strcmp(l->valuestring, level) == 0;
+      }
+      if (!in) continue;
     }
     ck_assert_msg(g && g->string && strcmp(g->string, name) == 0,
                   "%s (level %s): record has %s where the catalogue has %s: %s", s->type,
@@ -599,7 +615,8 @@ START_TEST(test_modifiers_apply_where_described) {
     ck_assert_msg(morsim_component_add_modifier(s.w, s.obj, name, NULL) == 0, "%s alter(%s): %s",
                   type, name, morsim_world_errmsg(s.w));
     scene_start(&s);
-    check_records(&s, NULL);
+    const cJSON *dl = get(desc, "default_level");
+    check_records(&s, cJSON_IsString(dl) ? dl->valuestring : NULL);
     scene_free(&s);
     /* an unknown parameter is refused by name */
     ck_assert_int_eq(try_modifier(_i, name, "{\"no_such_parameter\": 1}"), MORSIM_ENOPROP);
