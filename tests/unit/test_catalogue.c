@@ -23,7 +23,10 @@
  *   - the modifiers the type lists are those whose types name it: each is
  *     taken with its defaults (the record keeps its layout), refuses an
  *     unknown parameter and honours its parameters' ranges; the others are
- *     refused. */
+ *     refused;
+ *   - a robot's body is as described: GroundRobot and NoGravity agree with
+ *     it, it rests at its rest height with its mass, and mass and friction
+ *     honour their ranges (the body built with the mass given). */
 #include <check.h>
 #include <cjson/cJSON.h>
 #include <math.h>
@@ -32,6 +35,7 @@
 #include <string.h>
 
 #include "unit_support.h"
+#include "world/world.h"
 
 /* ---------------------------------------------------------- catalogue */
 
@@ -646,6 +650,74 @@ START_TEST(test_modifiers_apply_where_described) {
 }
 END_TEST
 
+/* --------------------------------------------------------------- robots */
+
+static const cJSON *property_desc(const cJSON *desc, const char *name) {
+  const cJSON *p;
+  cJSON_ArrayForEach(p, get(desc, "properties")) if (strcmp(str_of(p, "name"), name) == 0) return p;
+  return NULL;
+}
+
+START_TEST(test_robot_body_as_described) {
+  const cJSON *desc = type_desc(_i);
+  if (strcmp(str_of(desc, "kind"), "robot") != 0) return;
+  const char *type = str_of(desc, "name");
+  const cJSON *body = get(desc, "robot");
+  ck_assert_msg(cJSON_IsObject(body), "%s: no robot description", type);
+  /* MORSE's Robot properties say what the body does */
+  const cJSON *ground = property_desc(desc, "GroundRobot"), *nograv = property_desc(desc, "NoGravity");
+  ck_assert_msg(ground && nograv, "%s: GroundRobot and NoGravity are not among its properties",
+                type);
+  ck_assert_int_eq(cJSON_IsTrue(get(ground, "default")), cJSON_IsTrue(get(body, "ground_robot")));
+  ck_assert_int_eq(cJSON_IsTrue(get(nograv, "default")), cJSON_IsTrue(get(body, "no_gravity")));
+
+  /* it rests at its rest height with its described mass */
+  scene s = scene_new(_i, NULL);
+  scene_start(&s);
+  ck_assert_int_eq(morsim_world_step(s.w, 60), 0);
+  morsim_pose p;
+  ck_assert_int_eq(morsim_object_get_pose(s.w, "robot", &p), 0);
+  double rest = get(body, "rest_height")->valuedouble;
+  if (!cJSON_IsTrue(get(body, "no_gravity")))
+    ck_assert_msg(fabs(p.z - rest) < 0.005, "%s rests at z = %.4f, described %.4f", type, p.z,
+                  rest);
+  morsim__object *o = morsim__world_find(s.w, "robot");
+  ck_assert_ptr_nonnull(o);
+  ck_assert_ptr_nonnull(o->body);
+  ck_assert_double_eq(morsim__body_mass(o->body), get(body, "mass")->valuedouble);
+  scene_free(&s);
+
+  /* mass and friction (builder properties) honour their ranges */
+  static const char *const keys[] = {"mass", "friction"};
+  for (int k = 0; k < 2; k++) {
+    char rkey[32];
+    snprintf(rkey, sizeof rkey, "%s_range", keys[k]);
+    const cJSON *range = get(body, rkey);
+    ck_assert_msg(cJSON_IsArray(range), "%s: no %s", type, rkey);
+    double lo = cJSON_GetArrayItem(range, 0)->valuedouble;
+    double hi = cJSON_GetArrayItem(range, 1)->valuedouble;
+    double def = get(body, keys[k])->valuedouble;
+    ck_assert_msg(lo <= def && def <= hi, "%s: %s %g outside [%g, %g]", type, keys[k], def, lo, hi);
+    const double values[] = {lo, hi, nextafter(lo, -INFINITY), nextafter(hi, INFINITY)};
+    for (int v = 0; v < 4; v++) {
+      char json[64];
+      snprintf(json, sizeof json, "%.17g", values[v]);
+      s = scene_new(_i, NULL);
+      int rc = morsim_object_set_property(s.w, "robot", keys[k], json);
+      ck_assert_msg(rc == (v < 2 ? 0 : MORSIM_ERANGE), "%s: %s = %s gives %s", type, keys[k],
+                    json, morsim_err_name(rc));
+      if (v < 2 && k == 0 && values[v] > 0) {
+        /* and the body is built with it */
+        scene_start(&s);
+        o = morsim__world_find(s.w, "robot");
+        ck_assert_double_eq(morsim__body_mass(o->body), values[v]);
+      }
+      scene_free(&s);
+    }
+  }
+}
+END_TEST
+
 static Suite *catalogue_suite(void) {
   Suite *s = suite_create("catalogue");
   int n = morsim_type_count();
@@ -658,6 +730,7 @@ static Suite *catalogue_suite(void) {
   tcase_add_loop_test(tc, test_services_answer_arity_errors, 0, n);
   tcase_add_loop_test(tc, test_set_property_honours_ranges, 0, n);
   tcase_add_loop_test(tc, test_modifiers_apply_where_described, 0, n);
+  tcase_add_loop_test(tc, test_robot_body_as_described, 0, n);
   suite_add_tcase(s, tc);
   return s;
 }
