@@ -70,8 +70,9 @@ def _in_builder(frame):
 
 
 def _frame_namespace(frame):
-    """The caller's locals, plus ``self.__dict__`` when the caller is a method
-    (MORSE: "some silly guy decided to write a class to describe a robot")."""
+    """The caller's locals, plus ``self.__dict__`` when the caller is a method,
+    the attributes first (MORSE's ``append``: "some silly guy decided to write
+    a class to describe a robot")."""
     names = dict(frame.f_locals)
     me = names.get("self")
     if me is not None and hasattr(me, "__dict__"):
@@ -81,15 +82,47 @@ def _frame_namespace(frame):
     return names
 
 
-def _name_from(namespace, only=None):
-    """Give every unnamed component bound in ``namespace`` its variable name."""
+def _name_from(namespace, only=None, among=None):
+    """Give every unnamed component bound in ``namespace`` (or only ``only``,
+    or only those in ``among``) its variable name, the first binding winning."""
     for var, value in namespace.items():
         if isinstance(value, AbstractComponent) and not value.basename:
             if only is not None and value is not only:
                 continue
+            if among is not None and value not in among:
+                continue
             if var.startswith("__") or "." in var:
                 continue
             value.basename = var
+
+
+def _close(namespace):
+    """MORSE's ``close_context``: every component bound in ``namespace`` that
+    was never appended to another and has no name yet is named after its
+    variable, as ``obj.name = var`` would (so a second robot bound to ``m``
+    is ``m.001`` until the Environment makes it ``m_001``). Appended
+    components are left alone: ``append`` named them, or nothing will."""
+    for var, value in namespace.items():
+        if not isinstance(value, AbstractComponent) or value._kind is None:
+            continue
+        if value.parent is not None or value.basename:
+            continue
+        if var.startswith("__"):
+            continue
+        value.name = var
+
+
+# MORSE's middlewares with a service manager (builder/data.py,
+# MORSE_SERVICE_DICT); morsim has the socket one.
+SERVICE_MIDDLEWARES = ("socket", "ros", "yarp", "yarp_json", "pocolibs")
+
+
+def check_service_middleware(call, interface):
+    """MORSE looked ``interface`` up in its table and failed with a KeyError
+    on a name it did not know; say which names it knows instead."""
+    if interface not in SERVICE_MIDDLEWARES:
+        raise MorseBuilderError("%s(%r): MORSE has no service middleware %r (it has: %s)"
+                                % (call, interface, interface, ", ".join(SERVICE_MIDDLEWARES)))
 
 
 # ------------------------------------------------------------------ poses
@@ -195,11 +228,13 @@ class AbstractComponent:
 
     @staticmethod
     def close_context(level=1):
-        """Name every unnamed component bound to a local variable of the
-        frame ``level`` levels up (1: the caller) after that variable."""
+        """Name every component of the frame ``level`` levels up (1: the
+        caller) that is bound to one of its local variables, was never
+        appended and has no name yet, after that variable (MORSE's rule:
+        locals only, not ``self``'s attributes)."""
         frame = sys._getframe(level)
         try:
-            _name_from(_frame_namespace(frame))
+            _close(dict(frame.f_locals))
         finally:
             del frame
 
@@ -340,6 +375,8 @@ class AbstractComponent:
     def add_service(self, interface, component=None, config=None):
         """``add_service('socket')``: expose the component's services."""
         target = component if isinstance(component, AbstractComponent) else self
+        if config is None:
+            check_service_middleware("%s.add_service" % type(self).__name__, interface)
         if interface != "socket":
             logger.warning("%s: '%s' services are not supported by morsim (socket only); "
                            "ignored", target._name, interface)
@@ -516,7 +553,14 @@ class Robot(AbstractComponent):
         _log_once(what, "%s: physics hint accepted, no effect in morsim", what)
 
     def make_ghost(self, alpha=0.3):
-        self._physics_hint("make_ghost()")
+        """MORSE makes the robot and its parts transparent with no collision:
+        it passes through everything and range sensors do not see it.
+        morsim's robots always collide and are seen, so a ghost would push
+        the robot it shadows: refused rather than ignored."""
+        raise NotSupportedError(
+            "%s.make_ghost(): morsim cannot simulate a ghost robot yet (MORSE's ghost has no "
+            "collisions and is invisible to range sensors; morsim's %s would still collide and "
+            "be seen)" % (type(self).__name__, self._name))
 
     def set_rigid_body(self):
         self._physics_hint("set_rigid_body()")
@@ -543,8 +587,13 @@ class Robot(AbstractComponent):
         raise NotSupportedError("Robot.make_grasper(): grasping is not supported yet by morsim")
 
     def make_external(self):
-        raise NotSupportedError("Robot.make_external(): multi-node simulation is not supported "
-                                "by morsim")
+        """MORSE hands an external robot to another simulation node (its
+        ``Robot_Tag`` becomes ``External_Robot_Tag``: no streams of its own,
+        its pose set by the node that simulates it). morsim has one node."""
+        raise NotSupportedError(
+            "%s.make_external(): multi-node simulation is not supported by morsim: no other "
+            "node would move %s (remove the call to simulate the robot here)"
+            % (type(self).__name__, self._name))
 
     def _robot_entry(self):
         entry = {

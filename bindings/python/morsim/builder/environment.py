@@ -9,7 +9,7 @@ import sys
 
 from ..errors import MorseBuilderError
 from . import _core
-from ._core import Robot, _frame_namespace, _in_builder, _log_once, _name_from
+from ._core import Robot, _close, _in_builder, _log_once, _name_from
 
 logger = logging.getLogger("morsim.builder")
 
@@ -51,14 +51,14 @@ class Environment:
         if main_scene is not None:
             _log_once("main_scene", "Environment(main_scene=...) accepted, no effect in morsim")
 
+        # What exists now is named here; the runner names later objects.
+        self._created_before = len(_core._state.components)
         self._handle_default_interface()
         if component_renaming:
-            frame = sys._getframe(1)
-            while frame is not None and _in_builder(frame):
-                frame = frame.f_back
+            frame = _naming_frame(sys._getframe(0))
             try:
                 if frame is not None:
-                    _name_from(_frame_namespace(frame))
+                    _close(dict(frame.f_locals))
             finally:
                 del frame
             self._rename_components()
@@ -81,13 +81,16 @@ class Environment:
     def _rename_components():
         """robot.child.grandchild names from the basenames; a clash with any
         other component's current name gets ``_001``, ``_002``... on its last
-        segment. A subtree without basename keeps its raw names."""
+        segment. A subtree without basename keeps its raw names. Passive
+        objects' names are taken too (Blender names are unique)."""
         comps = _core._state.components
+        others = _core._state.others
 
         def rename(cmpt, prefix):
             if not cmpt.basename:
                 return
             taken = {c._name for c in comps if c is not cmpt}
+            taken.update(o._name for o in others)
             fqn = prefix + [cmpt.basename]
             new = ".".join(fqn)
             i = 1
@@ -104,10 +107,12 @@ class Environment:
                 rename(c, [])
 
     def name_from_namespace(self, namespace):
-        """Name unnamed components bound in ``namespace`` (e.g. a script's
-        globals) and rebuild the names. ``morsim run`` calls it with the
-        script's globals, for components created after the Environment."""
-        _name_from(namespace)
+        """Name the unnamed components created after the Environment that
+        are bound in ``namespace`` (e.g. a script's globals) and rebuild the
+        names. ``morsim run`` calls it with the script's globals. Components
+        created before are named as MORSE names them, by the Environment
+        alone."""
+        _name_from(namespace, among=_core._state.components[self._created_before:])
         if self._component_renaming:
             self._rename_components()
 
@@ -243,12 +248,28 @@ class Environment:
                            ", ".join(sorted(kwargs)))
 
     def add_service(self, interface, *args, **kwargs):
+        """Expose the simulator's own services (``simulation``, ``time``)
+        through ``interface``. They are always on the socket, in MORSE and in
+        morsim; another MORSE middleware is ignored with a warning (the
+        scene runs as it would, without that way in), and a name MORSE does
+        not know is an error, as it was in MORSE."""
+        _core.check_service_middleware("Environment.add_service", interface)
         if interface != "socket":
-            logger.warning("Environment.add_service(%r): only 'socket' is supported; ignored",
-                           interface)
-        # The socket service manager is always attached.
+            logger.warning("Environment.add_service(%r): morsim serves the simulator's services "
+                           "on the socket only; %r ignored", interface, interface)
 
     configure_service = add_service
+
+    def add_interface(self, interface, **kwargs):
+        """MORSE's ``AbstractComponent.add_interface`` on the Environment:
+        ``add_service(interface)`` (the simulator's services), then a stream,
+        which the Environment does not have (MORSE logs that it has no
+        classpath and carries on); stream options are ignored."""
+        _core.check_service_middleware("Environment.add_interface", interface)
+        self.add_service(interface)
+        if kwargs:
+            logger.debug("Environment.add_interface(%r): the environment has no stream; "
+                         "options ignored: %s", interface, ", ".join(sorted(kwargs)))
 
     def configure_multinode(self, *args, **kwargs):
         logger.warning("configure_multinode(): multi-node simulation is not supported by "
@@ -300,6 +321,23 @@ def _viewer_method(name):
 for _n in _VIEWER_OPTIONS:
     setattr(Environment, _n, _viewer_method(_n))
 del _n
+
+
+def _naming_frame(frame):
+    """The frame whose local variables name the robots, found as MORSE's
+    ``Environment._rename_components`` finds it: the caller of the outermost
+    ``__init__`` on the stack, which is ``Environment.__init__`` itself unless
+    a subclass's ``__init__`` (or any other) encloses the call. The search
+    ends at the script's top level, where MORSE's stack ended; ``frame`` is
+    ``Environment.__init__``'s."""
+    frames = []
+    while frame is not None:
+        frames.append(frame)
+        if frame.f_code.co_name == "<module>" and not _in_builder(frame):
+            break
+        frame = frame.f_back
+    outermost = max(i for i, f in enumerate(frames) if f.f_code.co_name == "__init__")
+    return frames[outermost + 1] if outermost + 1 < len(frames) else None
 
 
 def _named_path(c):
