@@ -455,7 +455,7 @@ static int load_environment(loader *L, const cJSON *e) {
   snprintf(L->where, sizeof L->where, "environment");
   if (!cJSON_IsObject(e)) return bad(L, "'%s' must be an object", "environment");
   TRY(only_keys(L, e, keys));
-  int rc, has, flag;
+  int rc, has, flag = 0; /* set before use whenever `has`: gcc -O3 cannot see it */
   double v;
   const char *name = get_string(L, e, "name", &rc);
   TRY(rc);
