@@ -506,8 +506,9 @@ static void try_value(int type_index, const char *name, const char *json, int ta
   cJSON *old = property_now(&s, name);
   char params[512];
   snprintf(params, sizeof params, "[\"%s\", %s]", name, json);
-  char a[4096];
-  snprintf(a, sizeof a, "%s", call(&s, "set_property", params));
+  /* A copy, as large as an answer can be (the call's buffer is reused). */
+  char *a = strdup(call(&s, "set_property", params));
+  ck_assert_ptr_nonnull(a);
   cJSON *now = property_now(&s, name), *want = cJSON_Parse(json);
   if (taken) {
     ck_assert_msg(strcmp(a, "1 SUCCESS\n") == 0, "%s: set_property %s answered %s", s.type, params,
@@ -520,6 +521,7 @@ static void try_value(int type_index, const char *name, const char *json, int ta
     ck_assert_msg(cJSON_Compare(now, old, 1), "%s: %s changed to %s on a refused set_property",
                   s.type, name, cJSON_PrintUnformatted(now));
   }
+  free(a);
   cJSON_Delete(old);
   cJSON_Delete(now);
   cJSON_Delete(want);
