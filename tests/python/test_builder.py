@@ -447,9 +447,9 @@ def test_passive_objects_and_zones_are_not_robots():
     scene = env.scene()
     assert [r["name"] for r in scene["robots"]] == ["robot"]
     assert zone.size == [2.0, 2.0, 1.0]
-    assert box.name == "BlackVideotape"
+    assert box.name == "box"  # named after its variable, as in MORSE
     # written in sections of their own (tests/python/test_builder_passive.py)
-    assert [o["name"] for o in scene["objects"]] == ["BlackVideotape"]
+    assert [o["name"] for o in scene["objects"]] == ["box"]
     assert scene["zones"][0]["type"] == "Charging"
 
 

@@ -264,11 +264,46 @@ def test_the_same_variable_in_a_loop_of_calls():
 
 
 def test_a_robot_may_not_take_a_passive_objects_name():
-    box = B.PassiveObject("props/objects", "Crate")
+    def furnish():
+        B.PassiveObject("props/objects", "Crate")  # bound to no variable: keeps its prefix
+
+    furnish()
     robot = B.ATRV("Crate")
     doc = B.Environment("empty").scene()
     assert robot_names(doc) == ["Crate_001"]
-    assert [o["name"] for o in doc["objects"]] == [box.name]
+    assert [o["name"] for o in doc["objects"]] == ["Crate"]
+    assert robot.basename == "Crate"
+
+
+# ------------------------------------------------ passive objects
+
+
+def test_passive_objects_and_zones_are_named_after_their_variables():
+    """MORSE's gripper_testing.py grabs `tape1` and ptu_testing.py looks at
+    `chair`: the Environment renames passive objects as it names robots."""
+    robot = B.ATRV("robot")
+    tape1 = B.PassiveObject(prefix="BlackVideotape")
+    tape1.properties(Object=True, Graspable=True, Label="BlackTape")
+    tape1.translate(x=5, y=5, z=0)
+    chair = B.PassiveObject(prefix="RollingChair")
+    chair.setgraspable()  # the Label is the name it has now, as in MORSE
+    B.PassiveObject(prefix="Table")  # no variable: keeps the prefix
+    labelled = B.PassiveObject(prefix="Lamp")
+    labelled.name = "lamp_1"  # an explicit name wins
+    charging = B.Zone(type="Charging")
+
+    def helper():
+        inner = B.PassiveObject(prefix="Shelf")  # a local of another frame
+        return inner
+
+    shelf = helper()
+    env = B.Environment("empty")
+    doc = env.scene()
+    assert [o["name"] for o in doc["objects"]] == ["tape1", "chair", "Table", "lamp_1", "shelf"]
+    assert doc["objects"][1]["properties"]["Label"] == "RollingChair"
+    assert [z["name"] for z in doc["zones"]] == ["charging"]
+    assert robot_names(doc) == ["robot"]
+    assert shelf.name == "shelf"
 
 
 # --------------------------------------------------- environment API

@@ -51,16 +51,16 @@ def test_passive_objects_and_zones_are_written():
     env = B.Environment("empty")
     doc = env.scene()
     assert doc["objects"] == [
-        {"name": "BlackVideotape", "shape": "box", "size": [0.2, 0.1, 0.03], "mass": 0.3,
+        {"name": "box", "shape": "box", "size": [0.2, 0.1, 0.03], "mass": 0.3,
          "translate": [1.0, 2.0, 0.015], "rotate": [0.0, 0.0, 0.5],
          "properties": {"Object": True, "Label": "tape", "Colour": "black"}},
-        {"name": "Ball", "shape": "sphere", "radius": 0.2, "translate": [0.0, 0.0, 0.0],
+        {"name": "ball", "shape": "sphere", "radius": 0.2, "translate": [0.0, 0.0, 0.0],
          "rotate": [0.0, 0.0, 0.0]},
-        {"name": "Chair", "shape": "none", "translate": [0.0, 0.0, 0.0], "rotate": [0.0, 0.0, 0.0],
+        {"name": "marker", "shape": "none", "translate": [0.0, 0.0, 0.0], "rotate": [0.0, 0.0, 0.0],
          "properties": {"Object": True, "Graspable": True, "Label": "Chair"}},
     ]
     # MORSE's zone is a 2 m cube scaled by `size`
-    assert doc["zones"] == [{"name": "xxx", "type": "Charging", "size": [4.0, 4.0, 2.0],
+    assert doc["zones"] == [{"name": "zone", "type": "Charging", "size": [4.0, 4.0, 2.0],
                              "translate": [5.0, 0.0, 1.0], "properties": {"Battery": 1}}]
 
 
@@ -90,10 +90,10 @@ def test_the_library_simulates_what_the_builder_wrote(world):
     world.start()
     world.step(120)  # the crate falls onto the ground
     objs = payload(world.request("1 simulation get_scene_objects"))
-    assert set(objs) == {"robot", "Crate", "xxx"}
-    assert objs["Crate"][1] == pytest.approx([0, 3, 0.5], abs=0.01)
-    assert objs["xxx"][1] == pytest.approx([0, -3, 1])
-    p = world.get_pose("Crate")
+    assert set(objs) == {"robot", "crate", "zone"}  # MORSE names them after their variables
+    assert objs["crate"][1] == pytest.approx([0, 3, 0.5], abs=0.01)
+    assert objs["zone"][1] == pytest.approx([0, -3, 1])
+    p = world.get_pose("crate")
     assert p.z == pytest.approx(0.5, abs=0.01)
 
 
@@ -157,8 +157,8 @@ def test_passive_object_from_an_environment_with_boxes(world):
     world.start()
     world.step(60)
     objs = payload(world.request("1 simulation get_scene_objects"))
-    assert objs["GreenBox"][1] == pytest.approx([2.0, 0, 0.9], abs=0.01)
-    assert objs["RedBox"][1] == pytest.approx([-7.5, 0, 0.9], abs=0.01)
+    assert objs["block"][1] == pytest.approx([2.0, 0, 0.9], abs=0.01)
+    assert objs["kept"][1] == pytest.approx([-7.5, 0, 0.9], abs=0.01)
     # an object the environment does not have stays a marker
     other = B.PassiveObject("environments/indoors-1/boxes", "PinkBox")
     assert other._passive_entry()[1]["shape"] == "none"
@@ -196,6 +196,6 @@ def test_a_mesh_from_an_obj_file(world, tmp_path, monkeypatch):
     world.start()
     world.step(180)
     # the crate came to rest on the rock's top face (z = 1.0), not on the ground
-    assert world.get_pose("Crate").z == pytest.approx(1.2, abs=0.02)
+    assert world.get_pose("crate").z == pytest.approx(1.2, abs=0.02)
     with pytest.raises(ValueError, match="needs a file"):
         B.PassiveObject("props/rocks", "x").geometry("mesh")

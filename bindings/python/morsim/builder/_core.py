@@ -97,13 +97,15 @@ def _name_from(namespace, only=None, among=None):
 
 
 def _close(namespace):
-    """MORSE's ``close_context``: every component bound in ``namespace`` that
-    was never appended to another and has no name yet is named after its
-    variable, as ``obj.name = var`` would (so a second robot bound to ``m``
-    is ``m.001`` until the Environment makes it ``m_001``). Appended
+    """MORSE's ``close_context``: every builder object bound in ``namespace``
+    that was never appended to another and has no name yet is named after
+    its variable, as ``obj.name = var`` would (so a second robot bound to
+    ``m`` is ``m.001`` until the Environment makes it ``m_001``). Passive
+    objects and zones too: MORSE's gripper test grabs ``tape1 =
+    PassiveObject(prefix='BlackVideotape')`` as ``'tape1'``. Appended
     components are left alone: ``append`` named them, or nothing will."""
     for var, value in namespace.items():
-        if not isinstance(value, AbstractComponent) or value._kind is None:
+        if not isinstance(value, AbstractComponent):
             continue
         if value.parent is not None or value.basename:
             continue
