@@ -440,3 +440,74 @@ def test_names_and_free_properties_reach_the_library(libmorsim):
         assert world.robot("explorer.arm.tip").game_property("Label") == "tip"
         props = payload(world.request("1 explorer get_properties"))["properties"]
         assert "Obstacle" not in props and "GroundRobot" in props
+
+
+# ------------------------------------------------------- morsim run
+
+MORSE_STYLE_SCRIPT = '''\
+from morsim.builder import *
+
+
+class Explorer(ATRV):
+    def __init__(self, name=None):
+        ATRV.__init__(self, name)
+        self.pose = Pose()
+        self.append(self.pose)
+        self.pose.add_service('socket')
+
+
+def make_rover(x):
+    rover = ATRV()
+    rover.translate(x=x)
+    motion = MotionVW()
+    rover.append(motion)
+    motion.add_interface('socket')
+    return rover
+
+
+class MyEnv():
+    def setUpEnv(self):
+        explorer = Explorer()
+        explorer.properties(Obstacle=True)
+        left = make_rover(3)
+        right = make_rover(-3)
+        crate = PassiveObject(prefix='Crate')
+        crate.translate(y=4)
+        env = Environment('empty', fastmode=True)
+        env.add_interface('socket')
+
+
+MyEnv().setUpEnv()
+'''
+
+
+def ask(port, line):
+    import socket
+
+    with socket.create_connection(("127.0.0.1", port), timeout=10) as s:
+        s.sendall(line.encode() + b"\n")
+        data = b""
+        while not data.endswith(b"\n"):
+            chunk = s.recv(65536)
+            if not chunk:
+                break
+            data += chunk
+    return data.decode()
+
+
+def test_a_morse_style_script_under_morsim_run(morsim_run, tmp_path):
+    """The shape of MORSE's test harness (a class's setUpEnv), a robot class,
+    a function that returns robots, a passive object, env.add_interface: the
+    names a client sees are MORSE's."""
+    script = tmp_path / "scene.py"
+    script.write_text(MORSE_STYLE_SCRIPT)
+    run = morsim_run(str(script), ["--port", "0"])
+    ports = run.started()
+    assert payload(ask(ports["service"], "1 simulation list_robots")) == [
+        "explorer", "left", "right"]
+    objs = payload(ask(ports["service"], "2 simulation get_scene_objects"))
+    assert set(objs) == {"explorer", "left", "right", "crate"}
+    details = payload(ask(ports["service"], "3 simulation details"))
+    comps = {c for r in details["robots"] for c in r["components"]}
+    assert comps == {"explorer.pose", "left.motion", "right.motion"}
+    assert ask(ports["service"], "4 explorer.pose get_local_data").split(" ")[1] == "SUCCESS"
