@@ -223,6 +223,7 @@ static int add_object(morsim_world *w, const morsim__type *type, const char *nam
   o->type = type;
   o->robot = robot;
   o->active = 1;
+  o->entity = (morsim__entity){MORSIM__ENTITY_OBJECT, &o->name, &o->game_props};
   o->frequency = type->frequency;
   o->level = type->levels ? type->levels[0] : NULL;
   morsim__xform_identity(&o->local);

@@ -316,6 +316,26 @@ typedef struct morsim__type {
 
 /* ------------------------------------------------------------ objects */
 
+/* What a scene query reports it hit (morsim__ray_hit.owner,
+ * morsim__near.owner): every robot (a morsim__object) and every passive
+ * object or zone (world/'s morsim__passive) carries one, and physics owns
+ * their geoms through it. Sensors read the hit's name and free properties
+ * (`Object`, `Label`, `Obstacle`, ...) from it whatever it is; the ground
+ * has no entity (NULL). */
+typedef enum { MORSIM__ENTITY_OBJECT = 1, MORSIM__ENTITY_PASSIVE = 2 } morsim__entity_kind;
+
+typedef struct morsim__entity {
+  morsim__entity_kind kind;
+  char *const *name;                /* the owner's own name field */
+  struct cJSON *const *properties;  /* the owner's free properties (an object, or NULL) */
+} morsim__entity;
+
+static inline const char *morsim__entity_name(const morsim__entity *e) { return *e->name; }
+/* Free properties: a JSON object, or NULL when there are none. */
+static inline const struct cJSON *morsim__entity_properties(const morsim__entity *e) {
+  return *e->properties;
+}
+
 struct morsim__pending;
 
 /* A robot or component instance inside a world. */
@@ -349,9 +369,16 @@ typedef struct morsim__object {
   /* Free game properties (the builder's properties(Obstacle=True) on a
    * name the type does not declare): a JSON object, owned; NULL if none. */
   struct cJSON *game_props;
+  morsim__entity entity;           /* robots: what scene queries report (see above) */
 } morsim__object;
 
 #define MORSIM__STATE(obj, T) ((T *)(obj)->state)
+
+/* The robot or component an entity belongs to, or NULL for a passive one. */
+static inline morsim__object *morsim__entity_object(const morsim__entity *e) {
+  if (!e || e->kind != MORSIM__ENTITY_OBJECT) return NULL;
+  return (morsim__object *)((char *)e - offsetof(morsim__object, entity));
+}
 
 /* --------------------------------------------------------- framework */
 

@@ -21,6 +21,7 @@ morsim__passive *morsim__passive_new(const char *name, morsim__passive_kind kind
     return NULL;
   }
   p->kind = kind;
+  p->entity = (morsim__entity){MORSIM__ENTITY_PASSIVE, &p->name, &p->properties};
   p->shape = kind == MORSIM__PASSIVE_ZONE ? MORSIM__SHAPE_BOX : MORSIM__SHAPE_NONE;
   p->friction = 0.5;
   p->visible = 1;
@@ -83,13 +84,13 @@ static int build_one(morsim_world *w, morsim__passive *p) {
                            .ang_damping = PASSIVE_ANG_DAMPING};
     p->body = morsim__physics_add_body(w->physics, &d, &p->start);
     if (!p->body) return MORSIM_ENOMEM;
-    morsim__body_set_owner(p->body, p);
+    morsim__body_set_owner(p->body, &p->entity);
     return 0;
   }
   morsim__static_desc d = {.shape = (morsim__shape)p->shape,
                            .size = {p->size[0], p->size[1], p->size[2]},
                            .friction = p->friction,
-                           .owner = p,
+                           .owner = &p->entity,
                            .vertices = p->mesh.vertices,
                            .n_vertices = p->mesh.n_vertices,
                            .triangles = p->mesh.triangles,

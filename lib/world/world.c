@@ -188,7 +188,7 @@ int morsim__world_build(morsim_world *w) {
     desc.ground_robot = rs->ground_robot;
     o->body = morsim__physics_add_body(w->physics, &desc, &o->local);
     if (!o->body) return morsim__world_fail(w, MORSIM_ENOMEM, "cannot create body for %s", o->name);
-    morsim__body_set_owner(o->body, o); /* what a ray cast reports it hit */
+    morsim__body_set_owner(o->body, &o->entity); /* what a ray cast reports it hit */
   }
   int built = morsim__passives_build(w);
   if (built < 0) return built;

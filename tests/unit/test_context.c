@@ -134,6 +134,7 @@ START_TEST(test_scene_queries_see_robots_by_their_object) {
   morsim_world *w = us_world_new(1);
   ck_assert_int_eq(morsim_robot_add(w, "ATRV", "r"), 0);
   ck_assert_int_eq(morsim_component_add(w, "Pose", "r.pose"), 0);
+  ck_assert_int_eq(morsim_object_set_game_property(w, "r", "Obstacle", "true"), 0);
   ck_assert_int_eq(morsim__world_build(w), 0);
   morsim__ctx ctx = morsim__world_ctx(w);
   ck_assert_ptr_nonnull(ctx.scene);
@@ -141,14 +142,19 @@ START_TEST(test_scene_queries_see_robots_by_their_object) {
   const double down[3] = {0, 0, -1}, above[3] = {0, 0, 5}, aside[3] = {10, 0, 5};
   morsim__ray_hit hit;
   ck_assert_int_eq(morsim__query_ray(ctx.scene, above, down, 20, NULL, &hit), 1);
-  ck_assert_ptr_eq(hit.owner, robot);
+  ck_assert_ptr_eq(hit.owner, &robot->entity);
+  ck_assert_ptr_eq(morsim__entity_object(hit.owner), robot);
+  ck_assert_str_eq(morsim__entity_name(hit.owner), "r");
+  /* and the free properties sensors filter on */
+  const cJSON *obstacle = cJSON_GetObjectItemCaseSensitive(morsim__entity_properties(hit.owner), "Obstacle");
+  ck_assert(cJSON_IsTrue(obstacle));
   ck_assert_int_eq(hit.is_body, 1);
   /* Beside the robot the ray meets the ground, which has no owner. */
   ck_assert_int_eq(morsim__query_ray(ctx.scene, aside, down, 20, NULL, &hit), 1);
   ck_assert_ptr_null(hit.owner);
   ck_assert_double_lt(fabs(hit.distance - 5.0), 1e-9);
   /* A sensor looks through its own robot. */
-  void *self[] = {robot};
+  void *self[] = {&robot->entity};
   morsim__query_filter mine = {self, 1};
   ck_assert_int_eq(morsim__query_ray(ctx.scene, above, down, 20, &mine, &hit), 1);
   ck_assert_ptr_null(hit.owner);

@@ -128,7 +128,8 @@ START_TEST(test_zones_containing_a_point) {
   double dir2[3] = {1, 0, 0};
   double from3[3] = {-2, 4, 1};
   ck_assert_int_eq(morsim__query_ray(q, from3, dir2, 5, NULL, &hit), 1);
-  ck_assert_ptr_eq(hit.owner, morsim__world_find_passive(w, "pillar"));
+  ck_assert_ptr_eq(hit.owner, &morsim__world_find_passive(w, "pillar")->entity);
+  ck_assert_str_eq(morsim__entity_name(hit.owner), "pillar");
   ck_assert_double_eq_tol(hit.distance, 1.8, 1e-9);
   morsim__query_free(q);
 }
@@ -421,7 +422,8 @@ START_TEST(test_mesh_from_an_obj_file) {
   double from[3] = {0, 0, 1}, dir[3] = {1, 0, 0};
   morsim__ray_hit hit;
   ck_assert_int_eq(morsim__query_ray(q, from, dir, 10, NULL, &hit), 1);
-  ck_assert_ptr_eq(hit.owner, rock);
+  ck_assert_ptr_eq(hit.owner, &rock->entity);
+  ck_assert_ptr_null(morsim__entity_object(hit.owner)); /* a passive object, not a robot */
   ck_assert_double_eq_tol(hit.distance, 4, 1e-6);
   morsim__query_free(q);
   /* and a box falls onto it and stays there */
