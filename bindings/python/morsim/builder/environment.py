@@ -142,8 +142,10 @@ class Environment:
             if isinstance(c, Robot):
                 if not c.basename:
                     raise MorseBuilderError(
-                        "the %s robot %r has no name: assign it to a variable before the "
-                        "Environment is created, or give it one (%s('name'))"
+                        "the %s robot %r has no name: assign it to a local variable of the "
+                        "function or script that creates the Environment, before creating it "
+                        "(MORSE does not look at attributes or other functions), or give it "
+                        "one (%s('name'))"
                         % (type(c).__name__, c.name, type(c).__name__))
                 robots.append(c._robot_entry())
             elif c.robot_parent() is None:
