@@ -381,7 +381,10 @@ MORSIM_EXTERN int morsim_type_kind(int index);
  *     "default_level" the first of them, or null
  *     "fields"        the record (get_local_data) in MORSE's order, sensors
  *                     starting with "timestamp"; each {"name", "type",
- *                     "default", "doc", "level", "levels"} where "type" is
+ *                     "default", "doc", "unit", "level", "levels"}: "unit"
+ *                     is a number's SI unit ("m", "rad", "m/s", "s"...) or
+ *                     null (properties and modifier parameters have it
+ *                     too), and "type" is
  *                     the Python type name get_properties uses ("float",
  *                     "int", "bool", "string", "list", "dict"), "levels" the
  *                     levels the field belongs to ([] for all) and "level"

@@ -92,6 +92,9 @@ typedef struct morsim__field {
   double def;           /* numeric / bool default (lists start empty) */
   const char *def_str;  /* STRING default */
   const char *doc;
+  /* The unit of a number (SI symbols: "m", "rad", "m/s", "rad/s", "kg",
+   * "s"), NULL when it has none; described, never sent on the wire. */
+  const char *unit;
   /* Record fields: the abstraction levels the field belongs to (MORSE's
    * add_data(..., level=[...])), NULL-terminated; NULL: every level.
    * MORSIM__LEVELS("raw", "extended") writes one. */

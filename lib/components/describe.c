@@ -113,6 +113,7 @@ static void write_field(morsim__jw *jw, const morsim__field *f, const void *defa
   morsim__jw_key(jw, "default");
   morsim__field_write(jw, f, defaults);
   key_string(jw, "doc", f->doc ? f->doc : "");
+  key_string(jw, "unit", f->unit);
   if (is_property) {
     key_string(jw, "attribute", f->attr ? f->attr : f->name);
   } else {
@@ -212,7 +213,8 @@ int morsim__type_describe_json(morsim__jw *jw, const morsim__type *t) {
   morsim__jw_array_begin(jw);
   if (t->kind == MORSIM_KIND_SENSOR) {
     static const morsim__field timestamp = {
-        .name = "timestamp", .type = MORSIM__F_DOUBLE, .doc = "number of seconds in simulated time"};
+        .name = "timestamp", .type = MORSIM__F_DOUBLE, .doc = "number of seconds in simulated time",
+        .unit = "s"};
     static const double zero = 0.0;
     write_field(jw, &timestamp, &zero, 0);
   }

@@ -10,9 +10,9 @@ typedef struct motion_vw_state {
 } motion_vw_state;
 
 static const morsim__field motion_vw_fields[] = {
-    MORSIM__F(motion_vw_state, v, MORSIM__F_DOUBLE,
+    MORSIM__F(motion_vw_state, v, MORSIM__F_DOUBLE, .unit = "m/s",
               .doc = "linear velocity in x direction (forward movement) (m/s)"),
-    MORSIM__F(motion_vw_state, w, MORSIM__F_DOUBLE, .doc = "angular velocity (rad/s)"),
+    MORSIM__F(motion_vw_state, w, MORSIM__F_DOUBLE, .unit = "rad/s", .doc = "angular velocity (rad/s)"),
 };
 
 static const morsim__field motion_vw_props[] = {

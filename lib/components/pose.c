@@ -6,12 +6,12 @@ typedef struct pose_state {
 } pose_state;
 
 static const morsim__field pose_fields[] = {
-    MORSIM__F(pose_state, x, MORSIM__F_DOUBLE, .doc = "x coordinate of the sensor, in world coordinate, in meter"),
-    MORSIM__F(pose_state, y, MORSIM__F_DOUBLE, .doc = "y coordinate of the sensor, in world coordinate, in meter"),
-    MORSIM__F(pose_state, z, MORSIM__F_DOUBLE, .doc = "z coordinate of the sensor, in world coordinate, in meter"),
-    MORSIM__F(pose_state, yaw, MORSIM__F_DOUBLE, .doc = "rotation around the Z axis of the sensor, in radian"),
-    MORSIM__F(pose_state, pitch, MORSIM__F_DOUBLE, .doc = "rotation around the Y axis of the sensor, in radian"),
-    MORSIM__F(pose_state, roll, MORSIM__F_DOUBLE, .doc = "rotation around the X axis of the sensor, in radian"),
+    MORSIM__F(pose_state, x, MORSIM__F_DOUBLE, .unit = "m", .doc = "x coordinate of the sensor, in world coordinate, in meter"),
+    MORSIM__F(pose_state, y, MORSIM__F_DOUBLE, .unit = "m", .doc = "y coordinate of the sensor, in world coordinate, in meter"),
+    MORSIM__F(pose_state, z, MORSIM__F_DOUBLE, .unit = "m", .doc = "z coordinate of the sensor, in world coordinate, in meter"),
+    MORSIM__F(pose_state, yaw, MORSIM__F_DOUBLE, .unit = "rad", .doc = "rotation around the Z axis of the sensor, in radian"),
+    MORSIM__F(pose_state, pitch, MORSIM__F_DOUBLE, .unit = "rad", .doc = "rotation around the Y axis of the sensor, in radian"),
+    MORSIM__F(pose_state, roll, MORSIM__F_DOUBLE, .unit = "rad", .doc = "rotation around the X axis of the sensor, in radian"),
 };
 
 static void pose_tick(morsim__object *self, morsim__ctx *ctx) {

@@ -27,11 +27,11 @@ static const char *const rot_keys[3] = {"roll", "pitch", "yaw"};
 
 static const morsim__field noise_params[] = {
     {.name = "pos_std", .type = MORSIM__F_DOUBLE, .offset = offsetof(noise_state, pos_std),
-     .def = 0.05, .attr = "_pos_std_dev", .min = 0.0, .max = 1e3,
+     .def = 0.05, .attr = "_pos_std_dev", .min = 0.0, .max = 1e3, .unit = "m",
      .doc = "Standard deviation of the position noise (m) on x, y and z; or a dictionary "
             "{x, y, z} per axis (an axis left out gets none)"},
     {.name = "rot_std", .type = MORSIM__F_DOUBLE, .offset = offsetof(noise_state, rot_std),
-     .def = DEG5, .attr = "_rot_std_dev", .min = 0.0, .max = 2 * M_PI,
+     .def = DEG5, .attr = "_rot_std_dev", .min = 0.0, .max = 2 * M_PI, .unit = "rad",
      .doc = "Standard deviation of the rotation noise (rad) on roll, pitch and yaw; or a "
             "dictionary {roll, pitch, yaw} per axis (an axis left out gets none)"},
     {.name = "_2D", .type = MORSIM__F_BOOL, .offset = offsetof(noise_state, two_d), .def = 0,

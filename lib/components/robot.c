@@ -28,7 +28,7 @@ const morsim__field morsim__robot_props[] = {
               .doc = "Indicate if the robot is a ground robot, i.e.                   basically "
                      "if it has no way to control its position on the                   Z axis, "
                      "nor this X and Y rotation axis"),
-    MORSIM__P(morsim__robot_state, mass, "mass", MORSIM__F_DOUBLE,
+    MORSIM__P(morsim__robot_state, mass, "mass", MORSIM__F_DOUBLE, .unit = "kg",
               .min = MORSIM__ROBOT_MASS_MIN, .max = MORSIM__ROBOT_MASS_MAX,
               .builder_only = 1, .attr = "mass",
               .doc = "mass of the robot's body, in kg (the builder's set_mass())"),

@@ -21,15 +21,15 @@ typedef struct waypoint_state {
 } waypoint_state;
 
 static const morsim__field waypoint_fields[] = {
-    MORSIM__F(waypoint_state, x, MORSIM__F_DOUBLE,
+    MORSIM__F(waypoint_state, x, MORSIM__F_DOUBLE, .unit = "m",
               .doc = "X coordinate of the destination, in world frame, in meter"),
-    MORSIM__F(waypoint_state, y, MORSIM__F_DOUBLE,
+    MORSIM__F(waypoint_state, y, MORSIM__F_DOUBLE, .unit = "m",
               .doc = "Y coordinate of the destination, in world frame, in meter"),
-    MORSIM__F(waypoint_state, z, MORSIM__F_DOUBLE,
+    MORSIM__F(waypoint_state, z, MORSIM__F_DOUBLE, .unit = "m",
               .doc = "Z coordinate of the destination, in world frame, in meter"),
-    MORSIM__F(waypoint_state, tolerance, MORSIM__F_DOUBLE, .def = 0.5,
+    MORSIM__F(waypoint_state, tolerance, MORSIM__F_DOUBLE, .def = 0.5, .unit = "m",
               .doc = "Tolerance, in meter, to consider the destination as reached."),
-    MORSIM__F(waypoint_state, speed, MORSIM__F_DOUBLE, .def = 1.0,
+    MORSIM__F(waypoint_state, speed, MORSIM__F_DOUBLE, .def = 1.0, .unit = "m/s",
               .doc = "If the robot is far from the destination, it will move at this speed (m/s)"),
 };
 
@@ -55,10 +55,10 @@ static const morsim__field waypoint_props[] = {
     MORSIM__P(waypoint_state, free_z, "FreeZ", MORSIM__F_BOOL, .attr = "_free_z",
               .doc = "if false (default), the robot is only controlled on 'X' and heading; if "
                      "true, 'Z' is also controlled (for aerial or submarine robots)"),
-    MORSIM__P(waypoint_state, angle_tolerance, "AngleTolerance", MORSIM__F_DOUBLE,
+    MORSIM__P(waypoint_state, angle_tolerance, "AngleTolerance", MORSIM__F_DOUBLE, .unit = "rad",
               .def = 10.0 * M_PI / 180.0, .attr = "_angle_tolerance",
               .doc = "Tolerance in radian regarding the final heading of the robot"),
-    MORSIM__P(waypoint_state, speed_default, "Speed", MORSIM__F_DOUBLE, .def = 1.0,
+    MORSIM__P(waypoint_state, speed_default, "Speed", MORSIM__F_DOUBLE, .def = 1.0, .unit = "m/s",
               .attr = "_speed", .doc = "movement speed for the robot, given in m/s"),
     MORSIM__P(waypoint_state, target, "Target", MORSIM__F_STRING, .def_str = "",
               .attr = "_target",

@@ -67,7 +67,7 @@ def test_markdown_documents_a_type_from_its_description():
     desc = {"name": "Gadget", "kind": "sensor", "frequency": 10.0, "levels": ["raw", "cooked"],
             "default_level": "raw",
             "fields": [{"name": "reading", "type": "float", "default": 0.5, "doc": "a | b",
-                        "level": "cooked"}],
+                        "unit": "m/s", "level": "cooked"}],
             "properties": [{"name": "Gain", "type": "int", "default": 3, "doc": "gain",
                             "attribute": "_gain", "range": [1, 5]}],
             "services": [{"name": "poke", "async": True, "policy": "interruptible",
@@ -80,13 +80,13 @@ def test_markdown_documents_a_type_from_its_description():
                         "attribute": "_sigma", "range": [0, 3]}]}
     text = catalogue.markdown({"version": "9.9.9", "types": [desc], "modifiers": [blur]})
     assert "### Gadget" in text
-    assert "| reading | float | 0.5 | cooked | a \\| b |" in text
-    assert "| Gain | int | 3 | 1 to 5 | _gain | gain |" in text
+    assert "| reading | float | m/s | 0.5 | cooked | a \\| b |" in text
+    assert "| Gain | int |  | 3 | 1 to 5 | _gain | gain |" in text
     assert "* `poke(n: int = 2) [async, interruptible]`" in text
     assert "levels `raw`, `cooked` (default `raw`)" in text
     assert "Modifiers: `Blur`." in text
     assert "### Blur (Gadget)" in text and "MORSE's `morse.modifiers.blur.Blur`" in text
-    assert "| sigma | float | 1.0 | 0 to 3 | _sigma | width |" in text
+    assert "| sigma | float |  | 1.0 | 0 to 3 | _sigma | width |" in text
     assert "9.9.9" in text
 
 

@@ -175,6 +175,21 @@ START_TEST(test_known_defaults_appear_with_their_values) {
 END_TEST
 
 /* The described mass and friction ranges are the ones a robot enforces. */
+START_TEST(test_numbers_carry_their_units) {
+  const cJSON *pose = item(type_entry("Pose"), "fields");
+  ck_assert_str_eq(item(by_name(pose, "timestamp"), "unit")->valuestring, "s");
+  ck_assert_str_eq(item(by_name(pose, "x"), "unit")->valuestring, "m");
+  ck_assert_str_eq(item(by_name(pose, "yaw"), "unit")->valuestring, "rad");
+  const cJSON *mvw = type_entry("MotionVW");
+  ck_assert_str_eq(item(by_name(item(mvw, "fields"), "w"), "unit")->valuestring, "rad/s");
+  /* A string has no unit: null, not a missing key. */
+  ck_assert(cJSON_IsNull(item(by_name(item(mvw, "properties"), "ControlType"), "unit")));
+  const cJSON *wp = item(type_entry("Waypoint"), "properties");
+  ck_assert_str_eq(item(by_name(wp, "Speed"), "unit")->valuestring, "m/s");
+  ck_assert_str_eq(item(by_name(wp, "AngleTolerance"), "unit")->valuestring, "rad");
+}
+END_TEST
+
 START_TEST(test_robot_body_ranges_are_the_enforced_ones) {
   const cJSON *robot = item(type_entry("ATRV"), "robot");
   static const char *const props[] = {"mass", "friction"};
@@ -305,6 +320,7 @@ static Suite *types_suite(void) {
   tcase_add_test(tc, test_counts_and_names_match_the_tables);
   tcase_add_test(tc, test_modifiers_match_their_tables);
   tcase_add_test(tc, test_known_defaults_appear_with_their_values);
+  tcase_add_test(tc, test_numbers_carry_their_units);
   tcase_add_test(tc, test_robot_body_ranges_are_the_enforced_ones);
   tcase_add_test(tc, test_describe_one_type_is_the_catalogue_entry);
   tcase_add_test(tc, test_ranges_are_enforced_and_described);

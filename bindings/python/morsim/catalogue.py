@@ -340,16 +340,17 @@ def _markdown_type(t):
         out += [t["kind"].capitalize() + ": " + "; ".join(facts) + ".", ""]
     if t["fields"]:
         out += ["Data fields:", ""]
-        out += _table(["name", "type", "default", "level", "description"],
-                      [[f["name"], f["type"], json.dumps(f["default"]), f["level"] or "all",
-                        f["doc"]]
+        out += _table(["name", "type", "unit", "default", "level", "description"],
+                      [[f["name"], f["type"], f.get("unit") or "", json.dumps(f["default"]),
+                        f["level"] or "all", f["doc"]]
                        for f in t["fields"]])
         out.append("")
     if t["properties"]:
         out += ["Properties:", ""]
-        out += _table(["name", "type", "default", "accepts", "MORSE attribute", "description"],
-                      [[p["name"], p["type"], json.dumps(p["default"]), _accepts(p), p["attribute"],
-                        p["doc"]]
+        out += _table(["name", "type", "unit", "default", "accepts", "MORSE attribute",
+                       "description"],
+                      [[p["name"], p["type"], p.get("unit") or "", json.dumps(p["default"]),
+                        _accepts(p), p["attribute"], p["doc"]]
                        for p in t["properties"]])
         out.append("")
     if t["services"]:
@@ -365,10 +366,10 @@ def _markdown_modifier(m):
     out = ["### %s (%s)" % (m["name"], ", ".join(m["types"])), "",
            "%s (MORSE's `%s`)." % (m["doc"].rstrip("."), m["morse_class"]), ""]
     if m["params"]:
-        out += _table(["parameter", "type", "default", "accepts", "MORSE attribute",
+        out += _table(["parameter", "type", "unit", "default", "accepts", "MORSE attribute",
                        "description"],
-                      [[p["name"], p["type"], json.dumps(p["default"]), _accepts(p),
-                        p["attribute"], p["doc"]] for p in m["params"]])
+                      [[p["name"], p["type"], p.get("unit") or "", json.dumps(p["default"]),
+                        _accepts(p), p["attribute"], p["doc"]] for p in m["params"]])
         out.append("")
     return out
 
