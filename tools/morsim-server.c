@@ -49,6 +49,15 @@ static void usage(FILE *f) {
           "  --version           show the version\n");
 }
 
+static int fail(morsim_world *w, int rc, const char *what);
+
+/* A bad command-line option: say which, free the world, exit status 1. */
+static int bad_option(morsim_world *w, int rc, const char *what) {
+  fail(w, rc, what);
+  morsim_world_free(w);
+  return 1;
+}
+
 static int fail(morsim_world *w, int rc, const char *what) {
   fprintf(stderr, "morsim-server: %s: %s (%s)\n", what, w ? morsim_world_errmsg(w) : "",
           morsim_strerror(rc));
@@ -170,10 +179,10 @@ int main(int argc, char **argv) {
     switch (opt) {
       case O_PORT:
         if (!parse_port(optarg, &port) || (rc = morsim_world_set_service_port(w, port)) < 0)
-          return fail(w, rc ? rc : MORSIM_EINVAL, "--port");
+          return bad_option(w, rc ? rc : MORSIM_EINVAL, "--port");
         break;
       case O_BIND:
-        if ((rc = morsim_world_set_bind_address(w, optarg)) < 0) return fail(w, rc, "--bind");
+        if ((rc = morsim_world_set_bind_address(w, optarg)) < 0) return bad_option(w, rc, "--bind");
         break;
       case O_FAST:
         morsim_world_set_time_strategy(w, MORSIM_TIME_FAST);
@@ -184,27 +193,27 @@ int main(int argc, char **argv) {
       case O_BUDGET: {
         size_t bytes;
         if (!parse_size(optarg, &bytes) || (rc = morsim_world_set_memory_budget(w, bytes)) < 0)
-          return fail(w, rc ? rc : MORSIM_EINVAL, "--memory-budget");
+          return bad_option(w, rc ? rc : MORSIM_EINVAL, "--memory-budget");
         break;
       }
       case O_SEED: {
         uint64_t seed;
-        if (!parse_seed(optarg, &seed)) return fail(w, MORSIM_EINVAL, "--seed");
+        if (!parse_seed(optarg, &seed)) return bad_option(w, MORSIM_EINVAL, "--seed");
         morsim_world_set_seed(w, seed);
         break;
       }
       case O_SCALE:
         if (!parse_double(optarg, &v) || (rc = morsim_world_set_time_scale(w, v)) < 0)
-          return fail(w, rc ? rc : MORSIM_EINVAL, "--time-scale");
+          return bad_option(w, rc ? rc : MORSIM_EINVAL, "--time-scale");
         break;
       case O_RATE:
         if (!parse_double(optarg, &v) || (rc = morsim_world_set_tick_rate(w, v)) < 0)
-          return fail(w, rc ? rc : MORSIM_EINVAL, "--tick-rate");
+          return bad_option(w, rc ? rc : MORSIM_EINVAL, "--tick-rate");
         break;
       case O_SYNC:
         port = 0;
-        if (optarg && !parse_port(optarg, &port)) return fail(w, MORSIM_EINVAL, "--time-sync");
-        if ((rc = morsim_world_set_time_sync(w, 1, port)) < 0) return fail(w, rc, "--time-sync");
+        if (optarg && !parse_port(optarg, &port)) return bad_option(w, MORSIM_EINVAL, "--time-sync");
+        if ((rc = morsim_world_set_time_sync(w, 1, port)) < 0) return bad_option(w, rc, "--time-sync");
         break;
       case O_REL:
         morsim_world_set_relative_time(w, 1);
@@ -212,7 +221,7 @@ int main(int argc, char **argv) {
       case O_MAXCONN:
         if (!parse_double(optarg, &v) || !(v >= 1 && v <= 1e6) || v != (double)(long)v ||
             (rc = morsim_world_set_max_connections(w, (int)v)) < 0)
-          return fail(w, rc ? rc : MORSIM_EINVAL, "--max-connections");
+          return bad_option(w, rc ? rc : MORSIM_EINVAL, "--max-connections");
         break;
       case O_LOG: {
         static const char *const names[] = {"error", "warning", "info", "debug"};
@@ -221,6 +230,7 @@ int main(int argc, char **argv) {
           if (strcmp(optarg, names[i]) == 0) level = i;
         if (level < 0) {
           fprintf(stderr, "morsim-server: unknown log level '%s'\n", optarg);
+          morsim_world_free(w);
           return 2;
         }
         morsim_world_set_log_level(w, level);
@@ -247,6 +257,7 @@ int main(int argc, char **argv) {
   if (optind < argc) {
     fprintf(stderr, "morsim-server: unexpected argument '%s'\n", argv[optind]);
     usage(stderr);
+    morsim_world_free(w);
     return 2;
   }
   if ((scene ? load_scene_file(w, scene) : default_scene(w)) < 0) {
