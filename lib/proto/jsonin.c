@@ -201,9 +201,23 @@ static void put_rewrite(prepared *p, size_t in, size_t in_len, const char *with)
   morsim__buf_append(&p->rewrites, &r, sizeof r);
 }
 
+/* The value of four hex digits at s, or 0x10000 if they are not. */
+static unsigned hex4(const char *s, const char *end) {
+  if (end - s < 4) return 0x10000;
+  unsigned v = 0;
+  for (int k = 0; k < 4; k++) {
+    unsigned char c = (unsigned char)s[k];
+    int d = py_digit(c) ? c - '0' : (c >= 'a' && c <= 'f') ? c - 'a' + 10 : (c >= 'A' && c <= 'F') ? c - 'A' + 10 : -1;
+    if (d < 0) return 0x10000;
+    v = v << 4 | (unsigned)d;
+  }
+  return v;
+}
+
 /* One pass: reject what Python rejects, and rewrite Python's non-finite
  * tokens into something cJSON reads: NaN into null (turned back into a NaN
- * number after parsing), the infinities into numbers that overflow. */
+ * number after parsing), the infinities into numbers that overflow, a lone
+ * surrogate escape into its WTF-8 bytes. */
 static int prepare(const char *text, size_t len, prepared *p, morsim__json_error *err) {
   const char *s = text, *end = text + len;
   morsim__buf *out = &p->text;
@@ -218,6 +232,24 @@ static int prepare(const char *text, size_t len, prepared *p, morsim__json_error
           err->offset = (size_t)(s - text);
           err->what = "NUL characters (\\u0000) are not supported in strings";
           return -1;
+        }
+        unsigned u = s + 1 < end && s[1] == 'u' ? hex4(s + 2, end) : 0x10000;
+        unsigned low = end - s >= 12 && s[6] == '\\' && s[7] == 'u' ? hex4(s + 8, end) : 0x10000;
+        if (u >= 0xd800 && u <= 0xdbff && low >= 0xdc00 && low <= 0xdfff) {
+          morsim__buf_append(out, s, 12); /* a pair: cJSON decodes it */
+          s += 12;
+          continue;
+        }
+        if (u >= 0xd800 && u <= 0xdfff) {
+          /* A lone surrogate, valid for json.loads but not for cJSON: it
+           * becomes its generalized-UTF-8 bytes (WTF-8), which jsonw writes
+           * back as this escape. Raw such bytes were refused before (the
+           * request must be UTF-8), so they mean this escape only. */
+          char wtf8[4] = {(char)(0xe0 | u >> 12), (char)(0x80 | (u >> 6 & 0x3f)),
+                          (char)(0x80 | (u & 0x3f)), 0};
+          put_rewrite(p, (size_t)(s - text), 6, wtf8);
+          s += 6;
+          continue;
         }
         if (s + 1 < end) {
           morsim__buf_append(out, s, 2);

@@ -22,7 +22,10 @@ typedef struct morsim__json_error {
  * -Infinity are accepted wherever json.loads accepts them (as numbers: NaN,
  * +inf and -inf), so that lines MORSE itself wrote parse; whoever needs a
  * finite number checks isfinite(). A key repeated in an object keeps its
- * first place and its last value, as in a Python dict. Returns the tree
+ * first place and its last value, as in a Python dict. A lone surrogate
+ * escape (`"\ud800"`, valid for json.loads) becomes the surrogate's three
+ * generalized-UTF-8 bytes in the string (WTF-8), which the JSON writer
+ * (jsonw.h) writes back as the same escape. Returns the tree
  * (free it with cJSON_Delete) or NULL with `err` filled in. */
 struct cJSON *morsim__json_parse(const char *text, size_t len, morsim__json_error *err);
 

@@ -7,10 +7,12 @@
  *     (including 0x7f, DEL) as \u00XX / \uXXXX in lowercase hex, code points
  *     above U+FFFF as a surrogate pair;
  *   * floats as repr() (cxx/numfmt.h), with Infinity, -Infinity and NaN.
- * Input strings are UTF-8; an ill-formed sequence becomes one \ufffd per
+ * Input strings are UTF-8, or WTF-8: an encoded surrogate (ED A0..BF 80..BF,
+ * how morsim carries the lone surrogates of a JSON string) is written as
+ * its \udXXX escape. Any other ill-formed sequence becomes one \ufffd per
  * "maximal subpart" (Unicode §3.9, the policy of Python's
  * bytes.decode('utf-8', 'replace')), so the text equals
- * json.dumps(data.decode('utf-8', 'replace')).
+ * json.dumps(data.decode('utf-8', 'surrogatepass, else replace')).
  *
  * Performance: a value is written with one capacity check on the shared
  * buffer (amortised doubling growth, no other allocation); string bodies
@@ -200,6 +202,14 @@ static inline char *put_u(char *p, unsigned cp) {
  * U+FFFD for a maximal ill-formed subpart. */
 static inline size_t decode_utf8(const unsigned char *s, size_t len, unsigned *cp) {
   unsigned c = s[0];
+  /* A surrogate's three bytes (generalized UTF-8, as WTF-8 carries the lone
+   * surrogates a JSON string may hold, see jsonin.h) are that code point,
+   * which put_u writes as \udXXX, as json.dumps writes a lone surrogate.
+   * Anything short of the three bytes is ill-formed as below. */
+  if (c == 0xed && len >= 3 && s[1] >= 0xa0 && s[1] <= 0xbf && s[2] >= 0x80 && s[2] <= 0xbf) {
+    *cp = 0xd000u | ((unsigned)(s[1] & 0x3f) << 6) | (s[2] & 0x3fu);
+    return 3;
+  }
   unsigned lo = 0x80, hi = 0xbf;
   size_t need;
   unsigned v;

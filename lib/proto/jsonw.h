@@ -41,7 +41,8 @@ void morsim__jw_int(morsim__jw *jw, long long v);
 void morsim__jw_bool(morsim__jw *jw, bool v);
 void morsim__jw_null(morsim__jw *jw);
 void morsim__jw_string(morsim__jw *jw, const char *s);
-/* A string of `len` bytes of UTF-8; invalid sequences become \ufffd. */
+/* A string of `len` bytes of UTF-8 (or WTF-8: an encoded surrogate is written as
+ * its \udXXX escape); other invalid sequences become \ufffd. */
 void morsim__jw_stringn(morsim__jw *jw, const char *s, size_t len);
 /* Pre-encoded JSON text inserted as one value (the caller vouches for it). */
 void morsim__jw_raw(morsim__jw *jw, const char *json, size_t len);

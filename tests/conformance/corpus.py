@@ -112,6 +112,10 @@ for pid, text in [
 case("params/lone-surrogate-kept", "p-ls1 robot.motion set_property [\"ControlType\", \"\\ud800\"]",
      "p-ls2 robot.motion get_properties",
      "p-ls3 robot.motion set_property [\"ControlType\", \"Velocity\"]")
+case("params/lone-surrogates-mixed", "p-ls4 robot.motion set_property [\"ControlType\", \"a\\udc00b\\ud800\\u0041\\uDBFF\\uDBFF\"]",
+     "p-ls5 robot.motion get_properties",
+     "p-ls6 robot.motion set_property [\"ControlType\", \"Velocity\"]")
+case("params/lone-surrogate-in-error", "p-ls7 simulation get_stream_port [\"x\\ud800\"]")
 case("params/stop-after", "p-stop robot.motion stop")
 
 # --- arity and types on every signature shape (reference §1.3) ---------------

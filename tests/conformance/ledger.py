@@ -94,10 +94,6 @@ ENTRIES = [
           "the CameraFP services (they fail in the oracle's scene, which has no CameraFP; a "
           "MORSE scene had one)",
           "not registered", "not fixed yet: the camera services come with cameras"),
-    entry("CL-11", "not-fixed", ["params/lone-surrogate-kept"],
-          "a lone surrogate (`\"\\ud800\"`) is a valid JSON string",
-          "refused as invalid JSON",
-          "not fixed yet: strings are UTF-8 inside morsim, which cannot hold a lone surrogate"),
 ]
 
 KINDS = {"crash": "MORSE crashed", "deliberate": "deliberate", "not-fixed": "not fixed yet"}

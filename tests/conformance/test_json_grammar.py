@@ -6,8 +6,8 @@ json.loads refuses the text, morsim must answer MORSE's exact message
 <Python's message with its line, column and char>`); where it accepts it,
 morsim must not call it a syntax error.
 
-Two refusals are morsim's own and expected (ledger CL-11, and
-lib/proto/jsonin.h): a lone surrogate escape, and \\u0000 in a string.
+One refusal is morsim's own and expected (lib/proto/jsonin.h): \\u0000
+in a string. A lone surrogate escape is accepted, as json.loads does.
 """
 
 import json
@@ -29,6 +29,7 @@ SEEDS = [
     "[01]", "[1.]", "[.5]", "[1e]", "{\"a\" 1}", "{a: 1}", "[1,]", "[\"abc", "[\"\\x\"]",
     "[\"\\u12\"]", "[\"\\ud800\\uZZZZ\"]", "(1, 2)", "['a']", "[True]", "[1 2]", "{\"a\": 1,}",
     "[-]", "[--1]", "[+1]", "[0x1]", "nul", "tru", "[1]]", "[[1]", "{\"a\"}", "[\"\t\"]",
+    "[\"\\ud800\"]", "[\"a\\udc00b\"]", "[\"\\ud800\\u0041\"]", "[\"\\uDBFF\\uDBFF\"]", "{\"\\ud800\": 1}",
 ]
 ALPHABET = list("[]{}\",:0123456789-+.eE tfnulraseINiyx\\u/ab\t\x01") + ["\u00e9", "NaN", "true", "\"\\u"]
 
@@ -67,8 +68,7 @@ def morsim_own_refusal(text):
         value = json.loads(text)
     except json.JSONDecodeError:
         return False
-    flat = json.dumps(value)
-    return "\\u0000" in flat or any(0xd800 <= ord(c) <= 0xdfff for c in json.dumps(value, ensure_ascii=False))
+    return "\\u0000" in json.dumps(value)
 
 
 @pytest.fixture(scope="module")

@@ -10,6 +10,7 @@ The seed is fixed so that a failure reproduces; set MORSIM_TEST_SEED to try
 others.
 """
 
+import codecs
 import json
 import math
 import os
@@ -177,15 +178,29 @@ def test_integers(filter_path):
 
 # ------------------------------------------------------------ JSON writer
 
+def _surrogatepass_else_replace(err):
+    try:
+        return codecs.lookup_error("surrogatepass")(err)
+    except UnicodeDecodeError:
+        return codecs.lookup_error("replace")(err)
+
+
+# The writer's policy (lib/proto/jsonw.c): an encoded surrogate (WTF-8, how
+# morsim carries a JSON string's lone surrogate) is that surrogate, which
+# json.dumps escapes; any other ill-formed sequence is 'replace'.
+codecs.register_error("morsim-wtf8", _surrogatepass_else_replace)
+WTF8 = "morsim-wtf8"
+
+
 class Raw:
     """A string given to the writer as raw bytes (maybe invalid UTF-8); in
-    Python it stands for bytes.decode('utf-8', 'replace')."""
+    Python it stands for bytes.decode('utf-8', WTF8)."""
 
     def __init__(self, data):
         self.data = data
 
     def py(self):
-        return self.data.decode("utf-8", "replace")
+        return self.data.decode("utf-8", WTF8)
 
 
 class Shape:
@@ -323,7 +338,7 @@ def test_writer_matches_json_dumps(filter_path):
 def test_utf8_edges_match_python_replace(filter_path):
     # Every lead byte followed by continuation candidates at each range edge
     # of the UTF-8 table (overlongs, surrogates, > U+10FFFF, truncation),
-    # against json.dumps(b.decode('utf-8', 'replace')).
+    # against json.dumps(b.decode('utf-8', WTF8)).
     edges = [0x00, 0x7f, 0x80, 0x8f, 0x90, 0x9f, 0xa0, 0xbf, 0xc0, 0xff]
     cont = [0x80, 0xbf, 0x41, 0xc3]
     samples = []
@@ -335,8 +350,8 @@ def test_utf8_edges_match_python_replace(filter_path):
                 for b4 in cont:
                     samples.append(bytes([lead, b2, b3, b4]))
     out = run_filter(filter_path, ["w s:" + s.hex() for s in samples])
-    bad = [(s.hex(), t, json.dumps(s.decode("utf-8", "replace")))
-           for s, t in zip(samples, out) if t != json.dumps(s.decode("utf-8", "replace"))]
+    bad = [(s.hex(), t, json.dumps(s.decode("utf-8", WTF8)))
+           for s, t in zip(samples, out) if t != json.dumps(s.decode("utf-8", WTF8))]
     assert not bad, f"{len(bad)} of {len(samples)} differ: {bad[:10]}"
 
 

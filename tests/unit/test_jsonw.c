@@ -266,14 +266,31 @@ START_TEST(test_jw_string_unicode) {
 }
 END_TEST
 
-/* Expected values are json.dumps(b.decode('utf-8', 'replace')). */
+/* An encoded surrogate (WTF-8, how jsonin carries a lone "\ud800") is
+ * written as json.dumps writes the lone surrogate: its escape. Only the
+ * complete three bytes are; a shorter prefix is ill-formed as below. */
+START_TEST(test_jw_string_wtf8_surrogates) {
+  ck_assert_str_eq(DUMP_LIT("\xed\xa0\x80"), "\"\\ud800\"");
+  ck_assert_str_eq(DUMP_LIT("\xed\xbf\xbf"), "\"\\udfff\"");
+  ck_assert_str_eq(DUMP_LIT("a\xed\xb0\x80z"), "\"a\\udc00z\"");
+  /* a high then a low, each alone: as json.dumps("\ud83d" "\ude00") */
+  ck_assert_str_eq(DUMP_LIT("\xed\xa0\xbd\xed\xb8\x80"), "\"\\ud83d\\ude00\"");
+  ck_assert_str_eq(DUMP_LIT("\xed\x9f\xbf"), "\"\\ud7ff\"");                  /* below them */
+  ck_assert_str_eq(DUMP_LIT("\xed\xa0"), "\"\\ufffd\\ufffd\"");              /* truncated */
+  ck_assert_str_eq(DUMP_LIT("\xed\xa0z"), "\"\\ufffd\\ufffdz\"");
+  ck_assert_str_eq(DUMP_LIT("\xed\xa0\xc3\xa9"), "\"\\ufffd\\ufffd\\u00e9\"");
+}
+END_TEST
+
+/* Expected values are json.dumps(b.decode('utf-8', 'replace')), except for
+ * an encoded surrogate (above). */
 START_TEST(test_jw_string_invalid_utf8) {
   ck_assert_str_eq(DUMP_LIT("\xff"), "\"\\ufffd\"");
   ck_assert_str_eq(DUMP_LIT("a\x80z"), "\"a\\ufffdz\"");           /* lone continuation */
   ck_assert_str_eq(DUMP_LIT("\xc0\xaf"), "\"\\ufffd\\ufffd\"");    /* overlong '/' */
   ck_assert_str_eq(DUMP_LIT("\xc1\xbf"), "\"\\ufffd\\ufffd\"");
   ck_assert_str_eq(DUMP_LIT("\xe0\x80\x80"), "\"\\ufffd\\ufffd\\ufffd\""); /* overlong */
-  ck_assert_str_eq(DUMP_LIT("\xed\xa0\x80"), "\"\\ufffd\\ufffd\\ufffd\""); /* surrogate */
+  ck_assert_str_eq(DUMP_LIT("\xed\xa0"), "\"\\ufffd\\ufffd\""); /* a surrogate's prefix */
   ck_assert_str_eq(DUMP_LIT("\xf4\x90\x80\x80"),
                    "\"\\ufffd\\ufffd\\ufffd\\ufffd\""); /* > U+10FFFF */
   ck_assert_str_eq(DUMP_LIT("\xf5\x80"), "\"\\ufffd\\ufffd\"");
@@ -662,6 +679,7 @@ static Suite *jsonw_suite(void) {
   tcase_add_test(tw, test_jw_string_escapes);
   tcase_add_test(tw, test_jw_string_unicode);
   tcase_add_test(tw, test_jw_string_invalid_utf8);
+  tcase_add_test(tw, test_jw_string_wtf8_surrogates);
   tcase_add_test(tw, test_jw_string_fast_path_positions);
   tcase_add_test(tw, test_jw_string_long);
   tcase_add_test(tw, test_jw_key_escaped);

@@ -210,6 +210,29 @@ START_TEST(test_escaped_nul_in_string_not_truncated) {
 }
 END_TEST
 
+/* json.loads takes a lone surrogate escape; morsim keeps it as the
+ * surrogate's WTF-8 bytes (jsonin.h), a pair as its UTF-8 character, and
+ * reports errors after one at the input's own offsets. */
+START_TEST(test_lone_surrogates_kept_as_wtf8) {
+  static const morsim__param spec[] = {{"a", MORSIM__P_STRING, NULL}, {"b", MORSIM__P_STRING, NULL},
+                                       {"c", MORSIM__P_STRING, NULL}, {"d", MORSIM__P_STRING, NULL}};
+  ck_assert_int_eq(call("[\"\\ud800\", \"x\\uDFFFy\", \"\\ud83d\\ude00\", \"\\ud800\\u0041\\ud800\\ud800\"]",
+                        "s", spec, 4), MORSIM__PARAMS_OK);
+  ck_assert_str_eq(args[0].str, "\xed\xa0\x80");
+  ck_assert_str_eq(args[1].str, "x\xed\xbf\xbfy");
+  ck_assert_str_eq(args[2].str, "\xf0\x9f\x98\x80");
+  ck_assert_str_eq(args[3].str, "\xed\xa0\x80" "A" "\xed\xa0\x80\xed\xa0\x80");
+  /* an error after a rewritten escape: Python's column, in characters */
+  ck_assert_int_eq(parse("[\"\\ud800\" 1]"), MORSIM__PARAMS_SYNTAX);
+  ck_assert_msg(strstr(errtext(), "Expecting ',' delimiter: line 1 column 11 (char 10)") != NULL, "%s",
+                errtext());
+  /* a bad escape after a high surrogate is still Python's error */
+  ck_assert_int_eq(parse("[\"\\udc00\", \"\\ud800\\u12\"]"), MORSIM__PARAMS_SYNTAX);
+  ck_assert_msg(strstr(errtext(), "Invalid \\uXXXX escape: line 1 column 20 (char 19)") != NULL, "%s",
+                errtext());
+}
+END_TEST
+
 START_TEST(test_nesting_10000_deep_fails_cleanly) {
   size_t depth = 10000;
   char *t = malloc(2 * depth + 1);
@@ -699,6 +722,7 @@ static Suite *params_suite(void) {
   tcase_add_test(tj, test_repeated_keys_last_wins);
   tcase_add_test(tj, test_many_repeated_keys);
   tcase_add_test(tj, test_nan_parameter_refused_as_infinity_is);
+  tcase_add_test(tj, test_lone_surrogates_kept_as_wtf8);
   suite_add_tcase(s, tj);
   return s;
 }
