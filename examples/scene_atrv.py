@@ -59,4 +59,4 @@ env = Environment('empty', fastmode=True)
 # the simulation runs free, as in MORSE.
 env.configure_stream_manager('socket', time_sync=True,
                              sync_port=int(os.environ.get("MORSIM_SYNC_PORT", "6000")))
-env.set_camera_location([10.0, -10.0, 10.0])  # viewer option: accepted, no effect
+env.set_camera_location([10.0, -10.0, 10.0])  # the CameraFP (simulation get_camarafp_position)

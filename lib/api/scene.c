@@ -448,10 +448,41 @@ static int load_list(loader *L, const cJSON *root, const char *key, int (*fn)(lo
   return 0;
 }
 
+/* MORSE's CameraFP as the builder's Environment placed it (set_camera_*);
+ * what is not given keeps MORSE's default (world/camera.h). */
+static int load_camera(loader *L, const cJSON *cam) {
+  static const char *const keys[] = {"location", "rotation", "clip_start", "clip_end",
+                                     "focal_length", NULL};
+  snprintf(L->where, sizeof L->where, "environment.camera");
+  if (!cJSON_IsObject(cam)) return bad(L, "'%s' must be an object", "camera");
+  TRY(only_keys(L, cam, keys));
+  morsim__camera c = L->w->camera;
+  double p[3], e[3];
+  int has;
+  TRY(has = get_vec(L, cam, "location", p, 3));
+  if (has) {
+    memcpy(c.p, p, sizeof p);
+    memcpy(c.start_p, p, sizeof p);
+  }
+  TRY(has = get_vec(L, cam, "rotation", e, 3));
+  if (has) {
+    morsim__camera_euler_to_R(e, c.R);
+    memcpy(c.start_R, c.R, sizeof c.R);
+  }
+  TRY(get_number(L, cam, "clip_start", &c.near));
+  TRY(get_number(L, cam, "clip_end", &c.far));
+  TRY(get_number(L, cam, "focal_length", &c.lens));
+  if (!(c.near > 0)) return bad(L, "'%s' must be positive", "clip_start");
+  if (!(c.far > c.near)) return bad(L, "'%s' must be greater than clip_start", "clip_end");
+  if (!(c.lens > 0)) return bad(L, "'%s' must be positive", "focal_length");
+  L->w->camera = c;
+  return 0;
+}
+
 static int load_environment(loader *L, const cJSON *e) {
   static const char *const keys[] = {"name", "time_strategy", "tick_rate", "time_scale",
                                      "relative_time", "gravity", "time_sync", "sync_port",
-                                     "properties", NULL};
+                                     "properties", "camera", NULL};
   snprintf(L->where, sizeof L->where, "environment");
   if (!cJSON_IsObject(e)) return bad(L, "'%s' must be an object", "environment");
   TRY(only_keys(L, e, keys));
@@ -490,6 +521,8 @@ static int load_environment(loader *L, const cJSON *e) {
   /* Geodetic origin and friends: kept for the components that need them. */
   if (cJSON_IsObject(props) && morsim__world_set_env_properties(L->w, props) < 0)
     return bad(L, "%s", morsim_world_errmsg(L->w));
+  const cJSON *cam = cJSON_GetObjectItemCaseSensitive(e, "camera");
+  if (cam && !cJSON_IsNull(cam)) TRY(load_camera(L, cam));
   return 0;
 }
 
@@ -520,6 +553,7 @@ static int environment_names_free(loader *L) {
 typedef struct snapshot {
   int nobjects, npassives, time_strategy, relative_time, time_sync, sync_port;
   double tick_rate, time_scale, gravity;
+  morsim__camera camera;
   char environment[sizeof ((morsim_world *)0)->environment];
   cJSON *env_props; /* a copy */
 } snapshot;
@@ -534,6 +568,7 @@ static void take_snapshot(const morsim_world *w, snapshot *s) {
   s->tick_rate = w->tick_rate;
   s->time_scale = w->time_scale;
   s->gravity = w->gravity;
+  s->camera = w->camera;
   memcpy(s->environment, w->environment, sizeof s->environment);
   s->env_props = w->env_props ? cJSON_Duplicate(w->env_props, 1) : NULL;
 }
@@ -548,6 +583,7 @@ static void restore(morsim_world *w, const snapshot *s) {
   w->tick_rate = s->tick_rate;
   w->time_scale = s->time_scale;
   w->gravity = s->gravity;
+  w->camera = s->camera;
   memcpy(w->environment, s->environment, sizeof s->environment);
   char msg[512];
   snprintf(msg, sizeof msg, "%s", morsim_world_errmsg(w)); /* the load's error is the one to keep */

@@ -42,6 +42,7 @@ int morsim_world_new(morsim_world **out) {
   w->sync_port_cfg = 6000;
   strcpy(w->environment, "empty");
   w->gravity = 9.81;
+  morsim__camera_default(&w->camera);
   w->max_connections = 4096;
   w->memory_budget = MORSIM_DEFAULT_MEMORY_BUDGET;
   w->complete = morsim__object_complete;

@@ -133,6 +133,9 @@ static morsim__call_status reset_objects(morsim__call *c, morsim__object *self, 
     morsim__body_reset(w->objects[i]->body);
   }
   for (int i = 0; i < w->npassives; i++) morsim__passive_reset(w->passives[i]);
+  /* the CameraFP is one of them (it has no parent) */
+  memcpy(w->camera.p, w->camera.start_p, sizeof w->camera.p);
+  memcpy(w->camera.R, w->camera.start_R, sizeof w->camera.R);
   morsim__jw_string(&c->result, "Objects restored to initial position");
   return MORSIM__CALL_DONE;
 }
@@ -340,6 +343,114 @@ static morsim__call_status set_object_visibility(morsim__call *c, morsim__object
   return MORSIM__CALL_DONE;
 }
 
+/* ---- MORSE's CameraFP (world/camera.h; supervision_services.py) ---- */
+
+static void put_matrix(morsim__jw *jw, const double m[16]) {
+  morsim__jw_array_begin(jw);
+  for (int i = 0; i < 4; i++) morsim__jw_vec(jw, m + 4 * i, 4);
+  morsim__jw_array_end(jw);
+}
+
+/* A 4x4 list of lists of numbers (booleans count, as Python's do) into m;
+ * MORSE's text otherwise, for any shape (Blender refused other sizes with
+ * it; morsim also for what mathutils refused as a TypeError). */
+static int get_matrix(morsim__call *c, const cJSON *v, double m[16]) {
+  int i = 0;
+  if (!cJSON_IsArray(v) || cJSON_GetArraySize(v) != 4) goto bad;
+  for (const cJSON *row = v->child; row; row = row->next) {
+    if (!cJSON_IsArray(row) || cJSON_GetArraySize(row) != 4) goto bad;
+    for (const cJSON *e = row->child; e; e = e->next, i++) {
+      if (cJSON_IsBool(e)) m[i] = cJSON_IsTrue(e);
+      else if (cJSON_IsNumber(e) && isfinite(e->valuedouble)) m[i] = e->valuedouble;
+      else goto bad;
+    }
+  }
+  return 1;
+bad:
+  morsim__buf_puts(c->error, "The Matrix must be 4x4 [[float]]");
+  return 0;
+}
+
+/* MORSE returns the matrix it was given, as given. */
+static void echo_matrix(morsim__jw *jw, const cJSON *v) {
+  morsim__jw_array_begin(jw);
+  for (const cJSON *row = v->child; row; row = row->next) {
+    morsim__jw_array_begin(jw);
+    for (const cJSON *e = row->child; e; e = e->next) echo_flag(jw, e);
+    morsim__jw_array_end(jw);
+  }
+  morsim__jw_array_end(jw);
+}
+
+static morsim__call_status set_camarafp_far_clip(morsim__call *c, morsim__object *self,
+                                                 const morsim__arg *a) {
+  /* MORSE: `if far_clip > 0`, else it answers 0 (a bare SUCCESS) */
+  if (a[0].num > 0) {
+    c->world->camera.far = a[0].num;
+    c->world->camera.proj_set = 0; /* the game engine computes it anew */
+    echo_flag(&c->result, a[0].json);
+  } else {
+    morsim__jw_int(&c->result, 0);
+  }
+  return MORSIM__CALL_DONE;
+}
+
+static morsim__call_status set_camarafp_position(morsim__call *c, morsim__object *self,
+                                                 const morsim__arg *a) {
+  memcpy(c->world->camera.p, a[0].vec, sizeof c->world->camera.p);
+  morsim__jw_array_begin(&c->result);
+  for (const cJSON *e = a[0].json->child; e; e = e->next) echo_flag(&c->result, e);
+  morsim__jw_array_end(&c->result);
+  return MORSIM__CALL_DONE;
+}
+
+static morsim__call_status get_camarafp_position(morsim__call *c, morsim__object *self,
+                                                 const morsim__arg *a) {
+  morsim__jw_vec(&c->result, c->world->camera.p, 3);
+  return MORSIM__CALL_DONE;
+}
+
+static morsim__call_status get_camarafp_transform(morsim__call *c, morsim__object *self,
+                                                  const morsim__arg *a) {
+  double m[16];
+  morsim__camera_transform(&c->world->camera, m);
+  put_matrix(&c->result, m);
+  return MORSIM__CALL_DONE;
+}
+
+static morsim__call_status set_camarafp_transform(morsim__call *c, morsim__object *self,
+                                                  const morsim__arg *a) {
+  double m[16];
+  if (!get_matrix(c, a[0].json, m)) return MORSIM__CALL_FAILED;
+  /* The position is the last column, the orientation the 3x3 block as
+   * given; the bottom row means nothing for a pose. */
+  morsim__camera *cam = &c->world->camera;
+  for (int i = 0; i < 3; i++) {
+    for (int j = 0; j < 3; j++) cam->R[3 * i + j] = m[4 * i + j];
+    cam->p[i] = m[4 * i + 3];
+  }
+  echo_matrix(&c->result, a[0].json);
+  return MORSIM__CALL_DONE;
+}
+
+static morsim__call_status set_camarafp_projection_matrix(morsim__call *c, morsim__object *self,
+                                                          const morsim__arg *a) {
+  double m[16];
+  if (!get_matrix(c, a[0].json, m)) return MORSIM__CALL_FAILED;
+  memcpy(c->world->camera.proj, m, sizeof m);
+  c->world->camera.proj_set = 1;
+  echo_matrix(&c->result, a[0].json);
+  return MORSIM__CALL_DONE;
+}
+
+static morsim__call_status get_camarafp_projection_matrix(morsim__call *c, morsim__object *self,
+                                                          const morsim__arg *a) {
+  double m[16];
+  morsim__camera_projection(&c->world->camera, m);
+  put_matrix(&c->result, m);
+  return MORSIM__CALL_DONE;
+}
+
 static morsim__call_status set_log_level(morsim__call *c, morsim__object *self, const morsim__arg *a) {
   /* Python logging's level names, as MORSE passed them to setLevel. */
   static const struct {
@@ -454,6 +565,10 @@ static const morsim__param visibility_params[] = {
     {"visible", MORSIM__P_BOOL, NULL},
     {"do_children", MORSIM__P_BOOL, NULL},
 };
+static const morsim__param far_clip_param[] = {{"far_clip", MORSIM__P_NUMBER, NULL}};
+static const morsim__param camera_position_param[] = {{"position", MORSIM__P_VEC3, NULL}};
+static const morsim__param transform_param[] = {{"transform", MORSIM__P_ANY, NULL}};
+static const morsim__param projection_param[] = {{"projection_matrix", MORSIM__P_ANY, NULL}};
 static const morsim__param log_params[] = {
     {"component", MORSIM__P_STRING, NULL},
     {"level", MORSIM__P_ANY, NULL},
@@ -467,6 +582,9 @@ static const morsim__service simulation_services[] = {
     SYNC("deactivate", deactivate, name_param),
     SYNC0("details", details),
     SYNC0("get_all_stream_ports", get_all_stream_ports),
+    SYNC0("get_camarafp_position", get_camarafp_position),
+    SYNC0("get_camarafp_projection_matrix", get_camarafp_projection_matrix),
+    SYNC0("get_camarafp_transform", get_camarafp_transform),
     SYNC0("get_scene_objects", get_scene_objects),
     SYNC("get_stream_port", get_stream_port, stream_param),
     SYNC0("list_robots", list_robots),
@@ -474,6 +592,10 @@ static const morsim__service simulation_services[] = {
     SYNC0("quit", quit),
     SYNC0("reset_objects", reset_objects),
     SYNC0("restore_dynamics", restore_dynamics),
+    SYNC("set_camarafp_far_clip", set_camarafp_far_clip, far_clip_param),
+    SYNC("set_camarafp_position", set_camarafp_position, camera_position_param),
+    SYNC("set_camarafp_projection_matrix", set_camarafp_projection_matrix, projection_param),
+    SYNC("set_camarafp_transform", set_camarafp_transform, transform_param),
     SYNC("set_log_level", set_log_level, log_params),
     SYNC("set_object_dynamics", set_object_dynamics, dynamics_params),
     SYNC("set_object_position", set_object_position, position_params),

@@ -13,6 +13,7 @@
 #include "core/buf.h"
 #include "morsim/morsim.h"
 #include "physics/physics.h"
+#include "world/camera.h"
 
 struct morsim__net;
 struct morsim__pending;
@@ -60,6 +61,7 @@ struct morsim_world {
   struct cJSON *env_props;  /* the environment's properties from the scene, or NULL */
   morsim__geo_origin geo;   /* read from them */
   double gravity;
+  morsim__camera camera;    /* MORSE's CameraFP (world/camera.h) */
   int max_connections;
   size_t memory_budget;  /* bytes of queued output + partial input, all connections */
   uint64_t seed;

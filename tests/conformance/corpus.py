@@ -135,6 +135,7 @@ for comp, svc, good in [("robot.motion", "set_speed", [0, 0]),
                         ("simulation", "set_object_visibility", ["robot", True, False]),
                         ("simulation", "set_object_position", ["robi", [0, 5, 0.1]]),
                         ("simulation", "get_stream_port", ["robot.pose"]),
+                        ("simulation", "set_camarafp_far_clip", [100]),
                         ("simulation", "list_robots", None),
                         ("time", "mode", None),
                         ("time", "set_time_scale", [1.0])]:
@@ -163,7 +164,8 @@ for comp, svc, good in [("robot.motion", "set_speed", [0, 0]),
 case("arity/restore", "r1 robot.motion stop", "r2 simulation activate [\"robot.pose\"]",
      "r3 simulation set_object_visibility [\"robot\", true, false]",
      "r4 robot.motion set_property [\"ControlType\", \"Velocity\"]",
-     "r5 robi.wp setdest [0, 5, 0.1, 1000]", "r6 time set_time_scale [1.0]")
+     "r5 robi.wp setdest [0, 5, 0.1, 1000]", "r6 time set_time_scale [1.0]",
+     "r7 simulation set_camarafp_far_clip [100]")
 
 # --- simulation services (reference §3.1, §3.2, §2.7) -------------------------
 case("sim/list_robots", "s1 simulation list_robots")
@@ -219,6 +221,25 @@ for svc in ["get_camarafp_position", "get_camarafp_transform", "get_camarafp_pro
 case("sim/set_camarafp_far_clip", "s44 simulation set_camarafp_far_clip [100]")
 case("sim/set_camarafp_far_clip/zero", "s45 simulation set_camarafp_far_clip [0]")
 case("sim/set_camarafp_position", "s46 simulation set_camarafp_position [[1, 2, 3]]")
+case("sim/get_camarafp_position/moved", "s46a simulation get_camarafp_position",
+     "s46b simulation get_camarafp_transform")
+case("sim/set_camarafp_transform",
+     "s46c simulation set_camarafp_transform [[[1, 0, 0, 0.5], [0, 0, -1, 2], [0, 1, 0, 3.25], [0, 0, 0, 1]]]",
+     "s46d simulation get_camarafp_transform", "s46e simulation get_camarafp_position")
+case("sim/set_camarafp_transform/2x2", "s46f simulation set_camarafp_transform [[[1, 0], [0, 1]]]")
+case("sim/set_camarafp_transform/4x3",
+     "s46g simulation set_camarafp_transform [[[1, 0, 0], [0, 1, 0], [0, 0, 1], [0, 0, 0]]]")
+case("sim/set_camarafp_projection_matrix",
+     "s46h simulation set_camarafp_projection_matrix [[[2, 0, 0, 0], [0, 2.5, 0, 0], [0, 0, -1, -0.5], [0, 0, -1, 0]]]",
+     "s46i simulation get_camarafp_projection_matrix",
+     "s46j simulation set_camarafp_far_clip [250.5]", "s46k simulation get_camarafp_projection_matrix",
+     "s46l simulation set_camarafp_far_clip [100]", "s46m simulation get_camarafp_projection_matrix")
+case("sim/set_camarafp_projection_matrix/1x4",
+     "s46n simulation set_camarafp_projection_matrix [[[1, 2, 3, 4]]]")
+case("sim/set_camarafp_far_clip/negative", "s46o simulation set_camarafp_far_clip [-1]",
+     "s46p simulation get_camarafp_projection_matrix")
+# the CameraFP is one of the objects reset_objects puts back
+case("sim/camarafp/reset", "s46q simulation reset_objects", "s46r simulation get_camarafp_transform")
 case("sim/terminate-params", "s47 simulation terminate [1]")
 case("sim/quit-params", "s48 simulation quit [1]")
 case("sim/communication", "s49 communication distance_and_view [\"robot\", \"robi\"]")

@@ -194,6 +194,77 @@ class GameObject:
             self._local_rot = self._local_rot * Euler(list(w)).to_matrix()
 
 
+# MORSE's defaults for the CameraFP (src/morse/builder/environment.py) and
+# Blender's for what MORSE leaves alone; lib/world/camera.h has the same.
+CAMERA_LOCATION = (5.0, -5.0, 5.0)
+CAMERA_ROTATION = (0.7854, 0.0, 0.7854)
+CAMERA_CLIP = (0.1, 100.0)
+CAMERA_LENS = 20.0          # mm
+CAMERA_SENSOR_WIDTH = 32.0  # mm, sensor fit AUTO
+CAMERA_ASPECT = 800.0 / 600.0  # the render resolution MORSE's Environment sets
+
+
+class Camera(GameObject):
+    """KX_Camera as far as the CameraFP services use it: near, far, the
+    projection matrix and the world transform. Nothing is rendered: the
+    projection matrix is the game engine's perspective frustum for the lens,
+    sensor, clip and aspect (as glFrustum writes it), until one is set; a
+    new far clip drops the set one (KX_Camera invalidates it). Blender
+    computed in single precision; these are doubles (stubs/mathutils.py)."""
+
+    def __init__(self, name, location=CAMERA_LOCATION, rotation=CAMERA_ROTATION,
+                 clip=CAMERA_CLIP, lens=CAMERA_LENS):
+        super().__init__(name, position=location, rotation=rotation)
+        self.near, self._far = clip
+        self.lens = lens
+        self._projection = None
+
+    @property
+    def far(self):
+        return self._far
+
+    @far.setter
+    def far(self, value):
+        self._far = float(value)
+        self._projection = None
+
+    @staticmethod
+    def _check_4x4(m):
+        # What MORSE's supervision_services says Blender did with another size.
+        if len(m) != 4 or any(len(row) != 4 for row in m):
+            raise SystemError("the matrix must be 4x4")
+
+    @property
+    def projection_matrix(self):
+        if self._projection is not None:
+            return self._projection.copy()
+        half = (CAMERA_SENSOR_WIDTH / 2.0) * self.near / self.lens
+        right, left = half, -half
+        top = half / CAMERA_ASPECT
+        bottom = -top
+        n, f = self.near, self._far
+        return Matrix([[2.0 * n / (right - left), 0.0, (right + left) / (right - left), 0.0],
+                       [0.0, 2.0 * n / (top - bottom), (top + bottom) / (top - bottom), 0.0],
+                       [0.0, 0.0, -(f + n) / (f - n), -2.0 * f * n / (f - n)],
+                       [0.0, 0.0, -1.0, 0.0]])
+
+    @projection_matrix.setter
+    def projection_matrix(self, m):
+        self._check_4x4(m)
+        self._projection = Matrix([list(row) for row in m])
+
+    @property
+    def worldTransform(self):
+        R, p = self.worldOrientation, self.worldPosition
+        return Matrix([list(R[i]) + [p[i]] for i in range(3)] + [[0.0, 0.0, 0.0, 1.0]])
+
+    @worldTransform.setter
+    def worldTransform(self, m):
+        self._check_4x4(m)
+        self._local_rot = Matrix([list(m[i])[:3] for i in range(3)])
+        self._local_pos = Vector([m[i][3] for i in range(3)])
+
+
 class ObjectList:
     """bge's CListValue: iterable, indexable by name, `name in`."""
 

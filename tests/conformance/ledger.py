@@ -87,13 +87,6 @@ ENTRIES = [
     entry("CL-09", "deliberate", ["time/statistics"],
           "four keys", "the same four keys, then `real_time_factor`",
           "an added key (doc/compatibility.md, Time strategies)"),
-    entry("CL-10", "not-fixed",
-          ["sim/get_camarafp_position", "sim/get_camarafp_transform",
-           "sim/get_camarafp_projection_matrix", "sim/set_camarafp_far_clip",
-           "sim/set_camarafp_far_clip/zero", "sim/set_camarafp_position"],
-          "the CameraFP services (they fail in the oracle's scene, which has no CameraFP; a "
-          "MORSE scene had one)",
-          "not registered", "not fixed yet: the camera services come with cameras"),
 ]
 
 KINDS = {"crash": "MORSE crashed", "deliberate": "deliberate", "not-fixed": "not fixed yet"}

@@ -138,6 +138,15 @@ class Oracle:
             "use_relative_time": env.get("relative_time", False)})
         STATE.scene.objects.append(ssr)
         STATE.scene.objects.append(fake_blender.GameObject("__morse_dt_analyser"))
+        # The viewer's camera, as the builder's Environment placed it.
+        cam = env.get("camera", {})
+        self.camera = fake_blender.Camera(
+            "CameraFP", location=cam.get("location", fake_blender.CAMERA_LOCATION),
+            rotation=cam.get("rotation", fake_blender.CAMERA_ROTATION),
+            clip=(cam.get("clip_start", fake_blender.CAMERA_CLIP[0]),
+                  cam.get("clip_end", fake_blender.CAMERA_CLIP[1])),
+            lens=cam.get("focal_length", fake_blender.CAMERA_LENS))
+        STATE.scene.objects.append(self.camera)
 
         st.morse_initialised = False
         st.time = TimeStrategies.make(ssr["time_management"], ssr["use_relative_time"])
@@ -151,6 +160,9 @@ class Oracle:
         st.internal_syncer = None
         st.morse_services = morse_services_mod.MorseServices()
 
+        # create_dictionaries(): every object without a parent is reset by
+        # reset_objects (the robots are added below)
+        st.blender_objects[self.camera] = (self.camera.worldPosition, self.camera.worldOrientation)
         # create_dictionaries(): robots, then their components
         self.robots, self.components = [], []
         for r in scene.get("robots", []):

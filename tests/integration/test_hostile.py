@@ -582,9 +582,10 @@ SIMULATION_SERVICES = ["activate", "deactivate", "details", "get_all_stream_port
                        "get_scene_objects", "get_stream_port", "list_robots", "list_streams",
                        "quit", "reset_objects", "restore_dynamics", "set_log_level",
                        "set_object_dynamics", "set_object_position", "set_object_visibility",
-                       "suspend_dynamics", "terminate",
-                       # MORSE services morsim may lack: must fail cleanly either way
-                       "set_camarafp_far_clip", "get_camarafp_position"]
+                       "suspend_dynamics", "terminate", "set_camarafp_far_clip",
+                       "set_camarafp_position", "get_camarafp_position", "get_camarafp_transform",
+                       "set_camarafp_transform", "get_camarafp_projection_matrix",
+                       "set_camarafp_projection_matrix"]
 TIME_SERVICES = ["now", "mode", "statistics", "set_time_scale", "sleep"]
 NEVER_RUN = {("simulation", "quit"), ("simulation", "terminate")}
 MAX_ARITY = 7
@@ -608,8 +609,7 @@ def test_every_service_with_every_wrong_arity(start_server):
             for s in comp.get("services", []):
                 targets.append((fqn, s))
     assert len(targets) > 30
-    registered = set(targets) - {("simulation", "set_camarafp_far_clip"),
-                                 ("simulation", "get_camarafp_position")}
+    registered = set(targets)
     lines, keys = [], []
     for comp, svc in targets:
         for k in range(MAX_ARITY + 1):

@@ -380,15 +380,31 @@ def test_environment_options():
     env.configure_stream_manager("socket", time_sync=True, sync_port=6123)
     env.properties(longitude=43.6, latitude=1.43, altitude=135.0)
     env.set_gravity(3.7)
-    env.set_camera_location([1, 2, 3])  # viewer: no effect
+    env.set_camera_location([1, 2, 3])  # the CameraFP (the camarafp services)
     env.show_framerate(True)
     env.add_service("socket")
     e = env.scene()["environment"]
     assert e == {"name": "indoors-1/boxes", "time_strategy": "fast", "tick_rate": 120,
                  "time_scale": 2.0, "relative_time": True, "time_sync": True, "sync_port": 6123,
-                 "gravity": 3.7,
+                 "gravity": 3.7, "camera": {"location": [1.0, 2.0, 3.0]},
                  "properties": {"longitude": 43.6, "latitude": 1.43, "altitude": 135.0}}
     assert robot.name == "robot"
+
+
+def test_camera_options_place_the_camerafp(caplog):
+    env = B.Environment("empty")
+    env.set_camera_rotation((1.3300, 0, 0.7854))
+    env.set_camera_clip(clip_end=250)
+    env.set_camera_focal_length(35)
+    env.place_camera([10, -10, 3])  # MORSE's deprecated name, with its warning
+    assert "deprecated" in caplog.text
+    assert env.scene()["environment"]["camera"] == {
+        "rotation": [1.33, 0.0, 0.7854], "clip_start": 0.1, "clip_end": 250.0,
+        "focal_length": 35.0, "location": [10.0, -10.0, 3.0]}
+    with pytest.raises(TypeError):
+        env.set_camera_location([1, 2])
+    with pytest.raises(TypeError):
+        env.set_camera_rotation("abc")
 
 
 def test_time_scale_needs_exactly_one_factor():
@@ -430,8 +446,8 @@ def test_viewer_options_log_one_line_each(caplog):
 
     caplog.set_level(logging.INFO, logger="morsim.builder")
     env = B.Environment("empty")
-    env.set_camera_location([1, 2, 3])
-    env.set_camera_location([4, 5, 6])
+    env.set_camera_speed(1.0)
+    env.set_camera_speed(3.0)
     env.set_horizon_color((0, 0, 0))
     msgs = [r.message for r in caplog.records if "viewer option" in r.message]
     assert len(msgs) == 2

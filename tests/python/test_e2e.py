@@ -4,6 +4,7 @@ Needs libmorsim (MORSIM_LIBRARY); everything stays on 127.0.0.1 with ports
 from a free block, and every wait is bounded."""
 
 import json
+import math
 import os
 import signal
 import socket
@@ -366,5 +367,10 @@ def test_morse_test_harness_style_script(morsim_run, ports, tmp_path):
     assert rpc(ports, '2 simulation get_stream_port ["robot.pose"]') == "2 SUCCESS %d\n" % (
         ports + 1)
     assert rpc(ports, "3 time mode") == '3 SUCCESS "Fixed Simulation Step"\n'
+    # the script's set_camera_rotation reached the CameraFP, at MORSE's default place
+    m = json.loads(rpc(ports, "4 simulation get_camarafp_transform").split(" ", 2)[2])
+    assert [row[3] for row in m] == [5.0, -5.0, 5.0, 1.0]
+    assert m[2][:3] == pytest.approx([0.0, math.sin(math.pi / 3), math.cos(math.pi / 3)])
+    assert m[0][0] == pytest.approx(math.cos(-math.pi / 4))
     assert rpc(ports, "id1 simulation quit") == "id1 SUCCESS\n"  # the harness's stopmorse()
     assert_clean_exit(p)

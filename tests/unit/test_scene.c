@@ -299,6 +299,49 @@ START_TEST(test_failed_load_keeps_nothing) {
 }
 END_TEST
 
+/* MORSE's CameraFP: the builder's defaults, or what environment.camera
+ * sets; a failed load keeps the camera of before. */
+START_TEST(test_environment_camera) {
+  ck_assert_double_eq(w->camera.p[0], 5.0);
+  ck_assert_double_eq(w->camera.p[1], -5.0);
+  ck_assert_double_eq(w->camera.far, 100.0);
+  ck_assert_double_eq(w->camera.lens, 20.0);
+  double R[9];
+  morsim__camera_euler_to_R((const double[3]){0.7854, 0.0, 0.7854}, R);
+  ck_assert_mem_eq(w->camera.R, R, sizeof R);
+  load_fails("{\"morsim_scene\": 1, \"environment\": {\"camera\": {\"location\": [1, 2]}}}",
+             MORSIM_EPARSE, "environment.camera", "'location' has the wrong shape");
+  load_fails("{\"morsim_scene\": 1, \"environment\": {\"camera\": {\"clip_start\": 0}}}",
+             MORSIM_EPARSE, "'clip_start' must be positive", NULL);
+  load_fails("{\"morsim_scene\": 1, \"environment\": {\"camera\": {\"clip_end\": 0.05}}}",
+             MORSIM_EPARSE, "'clip_end' must be greater than clip_start", NULL);
+  load_fails("{\"morsim_scene\": 1, \"environment\": {\"camera\": {\"lens\": 50}}}",
+             MORSIM_EPARSE, "unknown key 'lens'", NULL);
+  /* a good camera, then a failing robot: nothing of the scene is kept */
+  load_fails("{\"morsim_scene\": 1, \"environment\": {\"camera\": {\"location\": [1, 2, 3]}}, "
+             "\"robots\": [{\"name\": \"r\", \"type\": \"ATRV\", \"colour\": 1}]}",
+             MORSIM_EPARSE, "colour", NULL);
+  ck_assert_double_eq(w->camera.p[0], 5.0);
+  ck_assert_int_eq(load("{\"morsim_scene\": 1, \"environment\": {\"camera\": {"
+                        "\"location\": [1, 2, 3], \"rotation\": [0, 0, 1.5], \"clip_start\": 0.5, "
+                        "\"clip_end\": 250, \"focal_length\": 35}}}"),
+                   0);
+  ck_assert_double_eq(w->camera.p[2], 3.0);
+  ck_assert_double_eq(w->camera.start_p[2], 3.0);
+  morsim__camera_euler_to_R((const double[3]){0.0, 0.0, 1.5}, R);
+  ck_assert_mem_eq(w->camera.R, R, sizeof R);
+  ck_assert_mem_eq(w->camera.start_R, R, sizeof R);
+  ck_assert_double_eq(w->camera.near, 0.5);
+  ck_assert_double_eq(w->camera.far, 250.0);
+  ck_assert_double_eq(w->camera.lens, 35.0);
+  double m[16];
+  morsim__camera_projection(&w->camera, m);
+  ck_assert_double_eq_tol(m[0], 35.0 / 16.0, 1e-12);            /* 2 lens / sensor width */
+  ck_assert_double_eq_tol(m[5], 35.0 / 16.0 * 4.0 / 3.0, 1e-12); /* times the 4:3 aspect */
+  ck_assert_double_eq(m[14], -1.0);
+}
+END_TEST
+
 START_TEST(test_after_start_refused) {
   ck_assert_int_eq(morsim_world_start(w), 0);
   load_fails("{\"morsim_scene\": 1}", MORSIM_ESTATE, NULL, NULL);
@@ -469,6 +512,7 @@ static Suite *scene_suite(void) {
   tcase_add_test(tc, test_nan_is_a_non_finite_number);
   tcase_add_test(tc, test_repeated_keys_last_wins);
   tcase_add_test(tc, test_components_added_later_are_listed_with_their_robot);
+  tcase_add_test(tc, test_environment_camera);
   suite_add_tcase(s, tc);
   TCase *tl = tcase_create("large");
   tcase_add_checked_fixture(tl, setup, teardown);

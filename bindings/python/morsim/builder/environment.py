@@ -296,14 +296,54 @@ class Environment:
         _log_once("set_log_level", "Environment.set_log_level() accepted, no effect (use "
                   "morsim run --log-level)")
 
+    # ------------------------------------------------------------ CameraFP
+    # MORSE's viewer camera: nothing is drawn, but the `simulation`
+    # camarafp services read and write it (scene "environment.camera").
+    def _camera(self, key, value):
+        self._env.setdefault("camera", {})[key] = value
+
+    @staticmethod
+    def _camera_vec(name, value):
+        try:
+            vals = [float(v) for v in value]
+        except (TypeError, ValueError):
+            vals = None
+        if vals is None or len(vals) != 3:
+            raise TypeError("%s expects a list of 3 numbers, got %r" % (name, value))
+        return vals
+
+    def set_camera_location(self, location):
+        """Where the CameraFP is, [x, y, z] (MORSE's default [5, -5, 5])."""
+        self._camera("location", self._camera_vec("set_camera_location", location))
+
+    def set_camera_rotation(self, rotation):
+        """The CameraFP's Euler XYZ rotation in radians (default [0.7854, 0, 0.7854])."""
+        self._camera("rotation", self._camera_vec("set_camera_rotation", rotation))
+
+    def set_camera_clip(self, clip_start=0.1, clip_end=100):
+        """The CameraFP's near and far clip distances, in metres."""
+        self._camera("clip_start", float(clip_start))
+        self._camera("clip_end", float(clip_end))
+
+    def set_camera_focal_length(self, focal_length=20.0):
+        """The CameraFP's focal length in mm (its projection matrix)."""
+        self._camera("focal_length", float(focal_length))
+
+    def place_camera(self, location):
+        logger.warning("`place_camera` is deprecated, use `set_camera_location` instead")
+        self.set_camera_location(location)
+
+    def aim_camera(self, rotation):
+        logger.warning("`aim_camera` is deprecated, use `set_camera_rotation` instead")
+        self.set_camera_rotation(rotation)
+
     # Viewer and Blender options: accepted, one log line each, no effect.
     def _viewer(self, name):
         _log_once(name, "%s() is a viewer option: accepted, no effect (morsim is headless)", name)
 
 
 _VIEWER_OPTIONS = [
-    "set_camera_location", "set_camera_rotation", "set_camera_clip", "set_camera_speed",
-    "set_camera_focal_length", "place_camera", "aim_camera", "show_framerate", "show_physics",
+    "set_camera_speed", "show_framerate", "show_physics",
     "show_debug_properties", "set_horizon_color", "set_ambient_color", "enable_mist",
     "set_mist_settings", "set_material_mode", "set_viewport", "fullscreen", "set_stereo",
     "set_animation_record", "select_display_camera", "set_background_scene", "set_auto_start",
