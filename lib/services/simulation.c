@@ -233,12 +233,16 @@ static const char NOT_IN_SCENE[] = "Object '%s' does not appear in the scene.";
 typedef struct scene_thing {
   morsim__object *o;
   morsim__passive *p;
+  morsim__camera *cam; /* MORSE's CameraFP is a scene object too */
 } scene_thing;
+
+#define CAMERA_FP "CameraFP"
 
 static int find_thing(morsim__call *c, const char *name, scene_thing *t) {
   t->o = morsim__world_find(c->world, name);
   t->p = t->o ? NULL : morsim__world_find_passive(c->world, name);
-  if (t->o || t->p) return 1;
+  t->cam = !t->o && !t->p && strcmp(name, CAMERA_FP) == 0 ? &c->world->camera : NULL;
+  if (t->o || t->p || t->cam) return 1;
   morsim__buf_printf(c->error, NOT_IN_SCENE, name);
   return 0;
 }
@@ -270,17 +274,25 @@ static morsim__call_status set_object_position(morsim__call *c, morsim__object *
     return MORSIM__CALL_FAILED;
   }
   morsim__xform t;
-  thing_xform(&thing, &t);
+  if (!thing.cam) thing_xform(&thing, &t);
   memcpy(t.p, a[1].vec, sizeof t.p);
   const cJSON *orient = a[2].json;
-  if (orient && !cJSON_IsNull(orient)) {
-    double e[3];
+  double e[3];
+  int has_orient = orient && !cJSON_IsNull(orient);
+  if (has_orient) {
     int i = 0;
     if (!cJSON_IsArray(orient) || cJSON_GetArraySize(orient) != 3) goto bad;
     for (const cJSON *v = orient->child; v; v = v->next, i++) {
       if (!cJSON_IsNumber(v) || !isfinite(v->valuedouble)) goto bad;
       e[i] = v->valuedouble;
     }
+  }
+  if (thing.cam) { /* no physics: anywhere finite, Blender's Euler XYZ */
+    memcpy(thing.cam->p, a[1].vec, sizeof thing.cam->p);
+    if (has_orient) morsim__camera_euler_to_R(e, thing.cam->R);
+    return MORSIM__CALL_DONE;
+  }
+  if (has_orient) {
     double p[3];
     memcpy(p, t.p, sizeof p);
     morsim__xform_from_euler(&t, p, e[0], e[1], e[2]);
@@ -314,7 +326,7 @@ static morsim__call_status set_object_dynamics(morsim__call *c, morsim__object *
   if (!find_thing(c, a[0].str, &thing)) return MORSIM__CALL_FAILED;
   if (thing.p) {
     morsim__passive_set_dynamics(thing.p, a[1].num != 0); /* static geometry: nothing to do */
-  } else {
+  } else if (thing.o) { /* the CameraFP has no dynamics */
     morsim__object *robot = thing.o->robot ? thing.o->robot : thing.o;
     if (robot->body) morsim__body_set_dynamics(robot->body, a[1].num != 0);
   }

@@ -238,6 +238,15 @@ case("sim/set_camarafp_projection_matrix/1x4",
      "s46n simulation set_camarafp_projection_matrix [[[1, 2, 3, 4]]]")
 case("sim/set_camarafp_far_clip/negative", "s46o simulation set_camarafp_far_clip [-1]",
      "s46p simulation get_camarafp_projection_matrix")
+# the CameraFP is a scene object for the other services too
+case("sim/set_object_position/camerafp",
+     "s46s simulation set_object_position [\"CameraFP\", [1, 2.5, 3], [0.1, 0.2, 0.3]]",
+     "s46t simulation get_camarafp_transform")
+case("sim/set_object_visibility/camerafp",
+     "s46u simulation set_object_visibility [\"CameraFP\", false, false]",
+     "s46v simulation set_object_visibility [\"CameraFP\", true, false]")
+case("sim/set_object_dynamics/camerafp", "s46w simulation set_object_dynamics [\"CameraFP\", false]",
+     "s46x simulation set_object_dynamics [\"CameraFP\", true]")
 # the CameraFP is one of the objects reset_objects puts back
 case("sim/camarafp/reset", "s46q simulation reset_objects", "s46r simulation get_camarafp_transform")
 case("sim/terminate-params", "s47 simulation terminate [1]")
