@@ -74,7 +74,9 @@ static void check_arg(const morsim__service *svc, int i, const morsim__arg *a) {
   FUZZ_CHECK(a->json, "%s argument %d bound to nothing", svc->name, i);
   switch (p->type) {
     case MORSIM__P_NUMBER:
-      FUZZ_CHECK(isfinite(a->num) && cJSON_IsNumber(a->json), "%s %s not a finite number", svc->name, p->name);
+      /* Python's bool is an int: true and false are numbers as MORSE took them. */
+      FUZZ_CHECK(isfinite(a->num) && (cJSON_IsNumber(a->json) || cJSON_IsBool(a->json)),
+                 "%s %s not a finite number", svc->name, p->name);
       break;
     case MORSIM__P_INT:
       FUZZ_CHECK(isfinite(a->num) && a->num == floor(a->num), "%s %s not an integer", svc->name, p->name);
