@@ -183,14 +183,22 @@ typedef struct rewrite {
 } rewrite;
 
 /* What prepare() learnt besides the text: the rewrites (to map cJSON's
- * error offsets back to the input exactly) and which `null` tokens, counted
- * in document order, were a NaN. */
+ * error offsets back to the input exactly), which `null` tokens, counted
+ * in document order, were a NaN, and which number tokens (NaN and the
+ * infinities included) were Python floats. */
 typedef struct prepared {
   morsim__buf text;
   morsim__buf rewrites; /* rewrite[] */
   morsim__buf nans;     /* size_t[]: ordinals among the null tokens, ascending */
   size_t nulls;
+  morsim__buf floats;   /* size_t[]: ordinals among the number tokens, ascending */
+  size_t numbers;
 } prepared;
+
+static void count_number(prepared *p, int is_float) {
+  if (is_float) morsim__buf_append(&p->floats, &p->numbers, sizeof p->numbers);
+  p->numbers++;
+}
 
 /* The rewrites are padded with spaces so that a token glued to its
  * neighbour (`1Infinity`, `Infinity1`) stays an error, as in Python, rather
@@ -279,16 +287,29 @@ static int prepare(const char *text, size_t len, prepared *p, morsim__json_error
     } else if (c == 'N' && starts(s, end, "NaN")) {
       morsim__buf_append(&p->nans, &p->nulls, sizeof p->nulls);
       p->nulls++;
+      count_number(p, 1);
       put_rewrite(p, at, 3, " null ");
       s += 3;
       continue;
     } else if (c == 'I' && starts(s, end, "Infinity")) {
+      count_number(p, 1);
       put_rewrite(p, at, 8, " 1e999 ");
       s += 8;
       continue;
     } else if (c == '-' && starts(s, end, "-Infinity")) {
+      count_number(p, 1);
       put_rewrite(p, at, 9, " -1e999 ");
       s += 9;
+      continue;
+    } else if (c == '-' || py_digit(c)) {
+      /* a number (the grammar was checked): a fraction or an exponent
+       * makes it a float for Python, `1.0` rather than `1` when echoed */
+      const char *t = s;
+      int is_float = 0;
+      for (; t < end && memchr("0123456789.eE+-", *t, 15); t++) is_float |= *t == '.' || *t == 'e' || *t == 'E';
+      count_number(p, is_float);
+      morsim__buf_append(out, s, (size_t)(t - s));
+      s = t;
       continue;
     }
     morsim__buf_putc(out, (char)c);
@@ -365,11 +386,14 @@ typedef struct fixup {
   const size_t *nans;
   size_t nnans, next_nan; /* index into nans */
   size_t null_ordinal;    /* null tokens seen so far, in document order */
+  const size_t *floats;
+  size_t nfloats, next_float; /* index into floats */
+  size_t number_ordinal;      /* number tokens seen so far */
 } fixup;
 
 /* In document order (the order of the tokens prepare() counted): NaNs back
- * into numbers, then repeated keys dropped. Depth is bounded by cJSON's
- * nesting limit. */
+ * into numbers, floats marked, then repeated keys dropped. Depth is bounded
+ * by cJSON's nesting limit. */
 static int finish(cJSON *v, fixup *f) {
   if (cJSON_IsNull(v)) {
     if (f->next_nan < f->nnans && f->nans[f->next_nan] == f->null_ordinal) {
@@ -379,8 +403,16 @@ static int finish(cJSON *v, fixup *f) {
       f->next_nan++;
     }
     f->null_ordinal++;
+  }
+  if (cJSON_IsNumber(v)) {
+    if (f->next_float < f->nfloats && f->floats[f->next_float] == f->number_ordinal) {
+      v->type |= MORSIM__JSON_FLOAT_TEXT;
+      f->next_float++;
+    }
+    f->number_ordinal++;
     return 0;
   }
+  if (cJSON_IsNull(v)) return 0;
   for (cJSON *c = v->child; c; c = c->next)
     if (finish(c, f) < 0) return -1;
   return cJSON_IsObject(v) ? drop_repeated_keys(v) : 0;
@@ -390,6 +422,7 @@ static void prepared_free(prepared *p) {
   morsim__buf_free(&p->text);
   morsim__buf_free(&p->rewrites);
   morsim__buf_free(&p->nans);
+  morsim__buf_free(&p->floats);
 }
 
 static cJSON *fail(prepared *p, cJSON *root, morsim__json_error *err, size_t offset, const char *what) {
@@ -401,7 +434,7 @@ static cJSON *fail(prepared *p, cJSON *root, morsim__json_error *err, size_t off
 }
 
 cJSON *morsim__json_parse(const char *text, size_t len, morsim__json_error *err) {
-  prepared p = {MORSIM__BUF_INIT, MORSIM__BUF_INIT, MORSIM__BUF_INIT, 0};
+  prepared p = {MORSIM__BUF_INIT, MORSIM__BUF_INIT, MORSIM__BUF_INIT, 0, MORSIM__BUF_INIT, 0};
   err->offset = 0;
   err->what = NULL;
   if (python_check(text, len, err) < 0) return NULL;
@@ -409,7 +442,7 @@ cJSON *morsim__json_parse(const char *text, size_t len, morsim__json_error *err)
     prepared_free(&p);
     return NULL;
   }
-  if (p.text.oom || p.rewrites.oom || p.nans.oom) return fail(&p, NULL, err, 0, "out of memory");
+  if (p.text.oom || p.rewrites.oom || p.nans.oom || p.floats.oom) return fail(&p, NULL, err, 0, "out of memory");
   const char *data = p.text.data ? p.text.data : "";
   const char *end = NULL;
   cJSON *root = cJSON_ParseWithLengthOpts(data, p.text.len, &end, 0);
@@ -418,11 +451,14 @@ cJSON *morsim__json_parse(const char *text, size_t len, morsim__json_error *err)
   if (!root) return fail(&p, NULL, err, input_offset(&p, off), off == 0 ? "Expecting value" : "Invalid JSON");
   while (off < p.text.len && is_json_ws((unsigned char)data[off])) off++;
   if (off < p.text.len) return fail(&p, root, err, input_offset(&p, off), "Extra data");
-  fixup f = {(const size_t *)(const void *)p.nans.data, p.nans.len / sizeof(size_t), 0, 0};
+  fixup f = {(const size_t *)(const void *)p.nans.data, p.nans.len / sizeof(size_t), 0, 0,
+             (const size_t *)(const void *)p.floats.data, p.floats.len / sizeof(size_t), 0, 0};
   if (finish(root, &f) < 0) return fail(&p, root, err, 0, "out of memory");
   prepared_free(&p);
   return root;
 }
+int morsim__json_float_text(const cJSON *v) { return (v->type & MORSIM__JSON_FLOAT_TEXT) != 0; }
+
 void morsim__json_where(morsim__buf *out, const char *text, size_t len, size_t offset) {
   size_t line = 1, col = 1, chars = 0;
   if (offset > len) offset = len;

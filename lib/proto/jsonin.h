@@ -29,6 +29,12 @@ typedef struct morsim__json_error {
  * (free it with cJSON_Delete) or NULL with `err` filled in. */
 struct cJSON *morsim__json_parse(const char *text, size_t len, morsim__json_error *err);
 
+/* Set in a parsed number's `type` (above cJSON's own bits) when its text
+ * had a fraction or an exponent, or was NaN or an infinity: a float for
+ * Python, which echoes `1.0` where it was given `1.0` and `1` for `1`. */
+#define MORSIM__JSON_FLOAT_TEXT (1 << 12)
+int morsim__json_float_text(const struct cJSON *v);
+
 /* Appends " line L column C (char N)" for a byte offset, counting
  * characters (code points) as Python does. */
 void morsim__json_where(morsim__buf *out, const char *text, size_t len, size_t offset);

@@ -11,6 +11,7 @@ static const char PREFIX[] = "Socket service manager: ";
 const char *morsim__json_type_name(const cJSON *v) {
   /* Python's names, since the messages imitate CPython's TypeError texts. */
   if (!v) return "nothing";
+  if (cJSON_IsNumber(v) && morsim__json_float_text(v)) return "float"; /* 2.0, 1e3 */
   if (cJSON_IsNumber(v))
     return isfinite(v->valuedouble) && v->valuedouble == floor(v->valuedouble) &&
                    fabs(v->valuedouble) < 1e16

@@ -4,6 +4,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "proto/jsonin.h"
 #include "services/services.h"
 #include "world/passive.h"
 
@@ -309,11 +310,13 @@ bad:
   return MORSIM__CALL_FAILED;
 }
 
-/* MORSE answers with the argument as it was given: `1` echoes 1, not true. */
+/* MORSE answers with the argument as it was given: `1` echoes 1, not true,
+ * and `1.0` echoes 1.0. */
 static void echo_flag(morsim__jw *jw, const cJSON *v) {
   if (cJSON_IsBool(v)) {
     morsim__jw_bool(jw, cJSON_IsTrue(v));
-  } else if (v->valuedouble == floor(v->valuedouble) && fabs(v->valuedouble) < 9007199254740992.0) {
+  } else if (!morsim__json_float_text(v) && v->valuedouble == floor(v->valuedouble) &&
+             fabs(v->valuedouble) < 9007199254740992.0) {
     morsim__jw_int(jw, (long long)v->valuedouble);
   } else {
     morsim__jw_double(jw, v->valuedouble);
@@ -340,11 +343,11 @@ static morsim__call_status set_object_visibility(morsim__call *c, morsim__object
    * object remembers it for the sensors that will look. */
   scene_thing thing;
   if (!find_thing(c, a[0].str, &thing)) return MORSIM__CALL_FAILED;
-  /* BGE's setVisible takes integers (booleans) only: a fraction is refused,
-   * with the text its argument parser gave MORSE. */
+  /* BGE's setVisible takes integers (booleans) only: a float (1.0 too) is
+   * refused, with the text its argument parser gave MORSE. */
   for (int i = 1; i <= 2; i++) {
     const cJSON *v = a[i].json;
-    if (cJSON_IsNumber(v) && v->valuedouble != floor(v->valuedouble)) {
+    if (cJSON_IsNumber(v) && (morsim__json_float_text(v) || v->valuedouble != floor(v->valuedouble))) {
       morsim__buf_puts(c->error, "Socket service manager: wrong parameter type for service "
                                  "set_object_visibility. integer argument expected, got float");
       return MORSIM__CALL_FAILED;
@@ -482,8 +485,9 @@ static morsim__call_status set_log_level(morsim__call *c, morsim__object *self, 
       return MORSIM__CALL_FAILED;
     }
   } else if (cJSON_IsBool(v) ||
-             (cJSON_IsNumber(v) && v->valuedouble == floor(v->valuedouble) && fabs(v->valuedouble) < 1e15)) {
-    /* setLevel takes any integer (a bool is one): Python's numeric levels */
+             (cJSON_IsNumber(v) && !morsim__json_float_text(v) && v->valuedouble == floor(v->valuedouble) &&
+              fabs(v->valuedouble) < 1e15)) {
+    /* setLevel takes any integer (a bool is one, 30.0 is not): Python's numeric levels */
     double n = cJSON_IsBool(v) ? cJSON_IsTrue(v) : v->valuedouble;
     level = n >= 40 ? MORSIM_LOG_ERROR : n >= 30 ? MORSIM_LOG_WARNING : n >= 20 ? MORSIM_LOG_INFO
                                                                               : MORSIM_LOG_DEBUG;

@@ -195,6 +195,7 @@ case("sim/set_log_level/bad", "s22 simulation set_log_level [\"robot.pose\", \"L
 case("sim/set_log_level/lowercase", "s23 simulation set_log_level [\"robot.pose\", \"debug\"]")
 case("sim/set_log_level/null", "s24 simulation set_log_level [\"robot.pose\", null]")
 case("sim/set_log_level/float", "s25 simulation set_log_level [\"robot.pose\", 1.5]")
+case("sim/set_log_level/integral-float", "s25b simulation set_log_level [\"robot.pose\", 30.0]")
 case("sim/set_log_level/unknown-logger", "s26 simulation set_log_level [\"nope\", \"INFO\"]")
 for vis, label in [("true", "true"), ("false", "false"), ("1", "one"), ("0", "zero"),
                    ("\"yes\"", "string"), ("null", "null"), ("2.5", "float")]:
@@ -238,6 +239,14 @@ case("sim/set_camarafp_projection_matrix/1x4",
      "s46n simulation set_camarafp_projection_matrix [[[1, 2, 3, 4]]]")
 case("sim/set_camarafp_far_clip/negative", "s46o simulation set_camarafp_far_clip [-1]",
      "s46p simulation get_camarafp_projection_matrix")
+# arguments echoed as given: a float stays a float
+case("sim/set_camarafp_far_clip/float", "s46y simulation set_camarafp_far_clip [100.0]",
+     "s46z simulation set_camarafp_far_clip [1e2]")
+case("sim/set_camarafp_position/floats", "s47a simulation set_camarafp_position [[5.0, -5, 5e0]]")
+case("sim/set_object_dynamics/float", "s47b simulation set_object_dynamics [\"robot\", 1.0]")
+case("sim/set_object_visibility/one-point-zero",
+     "s47c simulation set_object_visibility [\"robot\", 1.0, true]",
+     "s47d simulation set_object_visibility [\"robot\", true, 0.0]")
 # the CameraFP is a scene object for the other services too
 case("sim/set_object_position/camerafp",
      "s46s simulation set_object_position [\"CameraFP\", [1, 2.5, 3], [0.1, 0.2, 0.3]]",

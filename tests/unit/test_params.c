@@ -233,6 +233,29 @@ START_TEST(test_lone_surrogates_kept_as_wtf8) {
 }
 END_TEST
 
+/* Which numbers Python reads as floats (a fraction, an exponent, NaN or an
+ * infinity), so that an echo writes `1.0` back for `1.0` and `1` for `1`;
+ * counted in document order across nesting, strings and repeated keys. */
+START_TEST(test_float_text_marked) {
+  ck_assert_int_eq(parse("[1, 1.0, 1e0, -2, -0.5, NaN, Infinity, -Infinity, \"9.5\", "
+                         "{\"a\": [3, 3.5], \"b\": 4, \"a\": 5.0}, null, 2, 0E1]"),
+                   MORSIM__PARAMS_OK);
+  static const int want[] = {0, 1, 1, 0, 1, 1, 1, 1, -1, -1, -1, 0, 1};
+  int i = 0;
+  for (const cJSON *v = params.root->child; v; v = v->next, i++) {
+    if (want[i] < 0) continue;
+    ck_assert_msg(morsim__json_float_text(v) == want[i], "item %d: float_text %d", i,
+                  morsim__json_float_text(v));
+    ck_assert(cJSON_IsNumber(v));
+  }
+  ck_assert_int_eq(i, 13);
+  const cJSON *obj = cJSON_GetArrayItem(params.root, 9);
+  ck_assert_int_eq(morsim__json_float_text(cJSON_GetObjectItem(obj, "b")), 0);
+  ck_assert_int_eq(morsim__json_float_text(cJSON_GetObjectItem(obj, "a")), 1); /* the last a, 5.0 */
+  ck_assert_double_eq(cJSON_GetObjectItem(obj, "a")->valuedouble, 5.0);
+}
+END_TEST
+
 START_TEST(test_nesting_10000_deep_fails_cleanly) {
   size_t depth = 10000;
   char *t = malloc(2 * depth + 1);
@@ -499,11 +522,21 @@ START_TEST(test_json_type_names) {
 }
 END_TEST
 
+START_TEST(test_json_type_name_of_integral_float_literals) {
+  /* 2.0 and 1e3 are floats in Python too: the parser marks how a number
+   * was written (morsim__json_float_text) */
+  const char *texts[] = {"[2.0]", "[1e3]", "[-0.0]", "[2]", "[-0]"};
+  const char *names[] = {"float", "float", "float", "int", "int"};
+  for (size_t i = 0; i < sizeof texts / sizeof texts[0]; i++) {
+    ck_assert_int_eq(parse(texts[i]), MORSIM__PARAMS_OK);
+    ck_assert_str_eq(morsim__json_type_name(params.root->child), names[i]);
+  }
+}
+END_TEST
+
 START_TEST(test_json_type_name_of_float_literals) {
-  /* Non-integral and non-finite numbers are Python floats. (Integral
-   * literals such as 2.0 or 1e3 are floats in Python too, but cJSON keeps
-   * no trace of how a number was written, so they are named "int": a
-   * documented limitation of the message text only.) */
+  /* Non-integral and non-finite numbers are Python floats, however they
+   * were parsed. */
   const char *floats[] = {"2.5", "-1e-3", "1e999", "-1e999", "1e300"};
   for (size_t i = 0; i < sizeof floats / sizeof floats[0]; i++) {
     cJSON *v = cJSON_Parse(floats[i]);
@@ -723,6 +756,8 @@ static Suite *params_suite(void) {
   tcase_add_test(tj, test_many_repeated_keys);
   tcase_add_test(tj, test_nan_parameter_refused_as_infinity_is);
   tcase_add_test(tj, test_lone_surrogates_kept_as_wtf8);
+  tcase_add_test(tj, test_float_text_marked);
+  tcase_add_test(tj, test_json_type_name_of_integral_float_literals);
   suite_add_tcase(s, tj);
   return s;
 }
