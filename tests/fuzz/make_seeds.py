@@ -199,6 +199,11 @@ def scenes():
         b'{"morsim_scene": 1, "environment": {"name": "indoors-1/boxes"}, "zones": '
         b'[{"name": "RedBox", "type": "T"}]}',
         b'{"morsim_scene": 1, "environment": {"name": "nowhere"}}',
+        # MORSE's CameraFP
+        b'{"morsim_scene": 1, "environment": {"camera": {"location": [1, 2, 3], "rotation": '
+        b'[0.1, 0.2, 0.3], "clip_start": 0.5, "clip_end": 250.0, "focal_length": 35}}}',
+        b'{"morsim_scene": 1, "environment": {"camera": {"clip_start": 5, "clip_end": 1}}}',
+        b'{"morsim_scene": 1, "environment": {"camera": {"location": [1e999, 0, 0]}}}',
     ]
     return out + bad
 
