@@ -325,16 +325,26 @@ static int configure_property(morsim_world *w, morsim__object *o, const char *pr
   return rc;
 }
 
+/* The object and the parsed value of a property call: 0 with both set
+ * (free *v), or an error with the world's message saying why. */
+static int property_call(morsim_world *w, const char *name, const char *prop, const char *json_value,
+                         morsim__object **o, cJSON **v) {
+  *o = need_object(w, name);
+  if (!*o) return MORSIM_ENOENT;
+  if (!prop || !json_value)
+    return morsim__world_fail(w, MORSIM_EINVAL, "property name or value of %s is NULL", name);
+  *v = property_value(w, prop, json_value);
+  return *v ? 0 : MORSIM_EPARSE;
+}
+
 int morsim_object_set_property(morsim_world *w, const char *name, const char *prop,
                                const char *json_value) {
   CHECK_CONFIG(w);
-  morsim__object *o = need_object(w, name);
-  if (!o) return MORSIM_ENOENT;
-  if (!prop || !json_value)
-    return morsim__world_fail(w, MORSIM_EINVAL, "property name or value of %s is NULL", name);
-  cJSON *v = property_value(w, prop, json_value);
-  if (!v) return MORSIM_EPARSE;
-  int rc = configure_property(w, o, prop, v);
+  morsim__object *o;
+  cJSON *v;
+  int rc = property_call(w, name, prop, json_value, &o, &v);
+  if (rc) return rc;
+  rc = configure_property(w, o, prop, v);
   cJSON_Delete(v);
   return rc;
 }
@@ -342,13 +352,10 @@ int morsim_object_set_property(morsim_world *w, const char *name, const char *pr
 int morsim_object_set_game_property(morsim_world *w, const char *name, const char *prop,
                                     const char *json_value) {
   CHECK_CONFIG(w);
-  morsim__object *o = need_object(w, name);
-  if (!o) return MORSIM_ENOENT;
-  if (!prop || !json_value)
-    return morsim__world_fail(w, MORSIM_EINVAL, "property name or value of %s is NULL", name);
-  cJSON *v = property_value(w, prop, json_value);
-  if (!v) return MORSIM_EPARSE;
-  int rc;
+  morsim__object *o;
+  cJSON *v;
+  int rc = property_call(w, name, prop, json_value, &o, &v);
+  if (rc) return rc;
   if (morsim__object_find_property(o, prop)) {
     rc = configure_property(w, o, prop, v); /* MORSE reads it at init */
   } else {
