@@ -329,6 +329,7 @@ static int configure_property(morsim_world *w, morsim__object *o, const char *pr
  * (free *v), or an error with the world's message saying why. */
 static int property_call(morsim_world *w, const char *name, const char *prop, const char *json_value,
                          morsim__object **o, cJSON **v) {
+  *v = NULL;
   *o = need_object(w, name);
   if (!*o) return MORSIM_ENOENT;
   if (!prop || !json_value)
@@ -340,8 +341,8 @@ static int property_call(morsim_world *w, const char *name, const char *prop, co
 int morsim_object_set_property(morsim_world *w, const char *name, const char *prop,
                                const char *json_value) {
   CHECK_CONFIG(w);
-  morsim__object *o;
-  cJSON *v;
+  morsim__object *o = NULL;
+  cJSON *v = NULL;
   int rc = property_call(w, name, prop, json_value, &o, &v);
   if (rc) return rc;
   rc = configure_property(w, o, prop, v);
@@ -352,8 +353,8 @@ int morsim_object_set_property(morsim_world *w, const char *name, const char *pr
 int morsim_object_set_game_property(morsim_world *w, const char *name, const char *prop,
                                     const char *json_value) {
   CHECK_CONFIG(w);
-  morsim__object *o;
-  cJSON *v;
+  morsim__object *o = NULL;
+  cJSON *v = NULL;
   int rc = property_call(w, name, prop, json_value, &o, &v);
   if (rc) return rc;
   if (morsim__object_find_property(o, prop)) {
