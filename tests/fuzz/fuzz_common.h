@@ -32,6 +32,26 @@
     }                                                                      \
   } while (0)
 
+/* 1 when `s` is one JSON string as json.loads reads it and as the JSON
+ * writer (ensure_ascii) writes it: quotes, printable ASCII, and the escapes
+ * \" \\ \/ \b \f \n \r \t \uXXXX (any code unit: Python takes \u0000 and
+ * lone surrogates, which neither cJSON nor the library's reader keeps). */
+static inline int fuzz_json_string_ok(const char *s, size_t n) {
+  if (n < 2 || s[0] != '"' || s[n - 1] != '"') return 0;
+  for (size_t i = 1; i < n - 1; i++) {
+    unsigned char c = (unsigned char)s[i];
+    if (c < 0x20 || c >= 0x7f || c == '"') return 0;
+    if (c != '\\') continue;
+    if (++i >= n - 1) return 0;
+    if (strchr("\"\\/bfnrt", s[i])) continue;
+    if (s[i] != 'u' || i + 4 >= n - 1) return 0;
+    for (int k = 1; k <= 4; k++)
+      if (!strchr("0123456789abcdefABCDEF", s[i + k])) return 0;
+    i += 4;
+  }
+  return 1;
+}
+
 static inline void fuzz_quiet_log(void *ud, int level, const char *msg) {
   (void)ud;
   (void)level;

@@ -63,9 +63,10 @@ static void check_encodable(const morsim__buf *err) {
   for (size_t i = 0; i < out.len; i++)
     FUZZ_CHECK((unsigned char)out.data[i] >= 0x20 && (unsigned char)out.data[i] < 0x80,
                "byte %02x in an encoded error", (unsigned char)out.data[i]);
-  cJSON *v = cJSON_ParseWithLength(out.data, out.len);
-  FUZZ_CHECK(v && cJSON_IsString(v), "the encoded error is not a JSON string: %s", out.data);
-  cJSON_Delete(v);
+  /* One string as json.loads reads it (\u0000 and lone surrogates
+   * included, which a text can carry since issue 16). */
+  FUZZ_CHECK(fuzz_json_string_ok(out.data, out.len), "the encoded error is not a JSON string: %s",
+             out.data);
   morsim__buf_free(&out);
 }
 

@@ -17,6 +17,7 @@
 #include <cjson/cJSON.h>
 
 #include "fuzz_common.h"
+#include "proto/jsonin.h"
 #include "services/services.h"
 
 typedef struct rec {
@@ -181,17 +182,26 @@ static int check_answer(const char *line, size_t len, const char *id, size_t id_
   for (size_t i = 0; i < jlen; i++)
     FUZZ_CHECK((unsigned char)json[i] < 0x80 && (unsigned char)json[i] >= 0x20,
                "non-ASCII or control byte %02x in a payload", (unsigned char)json[i]);
+  if (status == MORSIM__STATUS_FAILED) {
+    FUZZ_CHECK(fuzz_json_string_ok(json, jlen), "a FAILED text that is not a JSON string: %.*s",
+               (int)jlen, json);
+    return status;
+  }
+  /* A result, read as a MORSE client's json.loads would: cJSON (it keeps
+   * \u0000), else the library's reader (Infinity/NaN, lone surrogate
+   * escapes); trailing bytes are an error for both. */
   const char *end = NULL;
   cJSON *v = cJSON_ParseWithLengthOpts(json, jlen, &end, 0);
-  if (v) {
-    FUZZ_CHECK(end == json + jlen, "trailing bytes after the JSON payload: %.*s", (int)jlen, json);
-    if (status == MORSIM__STATUS_FAILED) FUZZ_CHECK(cJSON_IsString(v), "a FAILED text that is not a string");
+  if (v && end != json + jlen) {
     cJSON_Delete(v);
-  } else {
-    /* cJSON does not know Python's bare Infinity/NaN tokens. */
-    FUZZ_CHECK(memmem(json, jlen, "Infinity", 8) || memmem(json, jlen, "NaN", 3),
-               "payload is not JSON: %.*s", (int)jlen, json);
+    v = NULL;
   }
+  if (!v) {
+    morsim__json_error jerr;
+    v = morsim__json_parse(json, jlen, &jerr);
+  }
+  FUZZ_CHECK(v, "payload is not JSON: %.*s", (int)jlen, json);
+  cJSON_Delete(v);
   return status;
 }
 

@@ -16,6 +16,7 @@
 #include <math.h>
 
 #include "fuzz_common.h"
+#include "proto/jsonin.h"
 
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size) {
   morsim_world *w = NULL;
@@ -48,7 +49,8 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size) {
   if (n > 0) {
     FUZZ_CHECK(strncmp(answer, "1 SUCCESS ", 10) == 0 && answer[n - 1] == '\n', "details: %s", answer);
     FUZZ_CHECK(memchr(answer, '\n', (size_t)n - 1) == NULL, "a newline inside details");
-    cJSON *v = cJSON_ParseWithLength(answer + 10, (size_t)n - 11);
+    morsim__json_error jerr; /* as json.loads reads it (surrogate escapes, Infinity) */
+    cJSON *v = morsim__json_parse(answer + 10, (size_t)n - 11, &jerr);
     FUZZ_CHECK(v && cJSON_IsObject(v), "details is not a JSON object: %s", answer);
     cJSON_Delete(v);
   }
