@@ -374,11 +374,15 @@ MORSIM_EXTERN int morsim_type_kind(int index);
  *
  * <type> is the object morsim_type_describe() writes:
  *
- *     "name"          MORSE's class name ("MotionVW"), as `details` reports it
+ *     "name"          the builder's class name ("MotionVW", "Sick")
  *     "kind"          "robot", "sensor" or "actuator"
  *     "frequency"     default Hz (sensors and actuators only)
  *     "levels"        abstraction levels, [] when the type has none;
  *     "default_level" the first of them, or null
+ *     "morse_class"   the class MORSE instantiates, which `details` reports
+ *                     ("LaserScanner" for a Sick; usually "name")
+ *     "level_classes" {level: class} where a level instantiates another
+ *                     class ({"integrated": "IntegratedOdometry", ...}), {}
  *     "fields"        the record (get_local_data) in MORSE's order, sensors
  *                     starting with "timestamp"; each {"name", "type",
  *                     "default", "doc", "unit", "level", "levels"}: "unit"

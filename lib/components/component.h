@@ -237,6 +237,12 @@ typedef struct morsim__robot_state {
   int ground_robot; /* GroundRobot: no control of z, roll and pitch */
   double mass;      /* kg */
   double friction;  /* against the ground */
+  /* Not properties: set by morsim__robot_force_pose, the tick it forced
+   * the robot's pose on (ctx->tick + 1; 0: never) and what it forced
+   * (MORSIM__FORCED_*), so that a speed command of the same tick does
+   * not move a pinned robot, whichever actuator runs first. */
+  uint64_t forced_tick;
+  int forced;
 } morsim__robot_state;
 
 /* Every robot's properties, before its type's own (MORSE's class order:
@@ -300,6 +306,13 @@ typedef struct morsim__type {
   int nservices;
   double frequency;                 /* default Hz (sensors/actuators) */
   const char *const *levels;        /* NULL-terminated, first = default; or NULL */
+  /* The Python class MORSE instantiates, which `details` reports, when it
+   * is not `name`: a builder preset (Sick is a LaserScanner) or a level
+   * (Odometry's integrated level is an IntegratedOdometry). `morse_class`
+   * NULL: `name`; `level_classes` parallel to `levels` (an entry NULL, or
+   * the array NULL: `morse_class`). morsim__object_class_name reads them. */
+  const char *morse_class;
+  const char *const *level_classes;
   const morsim__robot_model *robot; /* robots only */
   /* After defaults and properties are applied, before the first tick. */
   int (*init)(struct morsim__object *self, morsim__ctx *ctx);
@@ -361,6 +374,12 @@ typedef struct morsim__object {
   uint64_t first_tick;
   morsim__rng rng;                 /* this object's noise: world seed + its name */
   int has_run;
+  /* Sensors: set to 1 by the framework before each due tick. A tick that
+   * clears it (morsim__object_skip_publish) has produced no record: that
+   * tick runs no modifiers, streams nothing and leaves `timestamp` and
+   * get_local_data as they were (MORSE's components that run only while a
+   * logic brick fires, such as Collision's touch sensor). */
+  int publish;
   struct morsim__pending *running; /* the one async request of MORSE's model */
   /* Actuator input: the newest complete line from the stream (latest wins). */
   morsim__buf command;
@@ -376,6 +395,9 @@ typedef struct morsim__object {
 } morsim__object;
 
 #define MORSIM__STATE(obj, T) ((T *)(obj)->state)
+
+/* From a sensor's tick: this tick publishes nothing (see `publish`). */
+static inline void morsim__object_skip_publish(morsim__object *o) { o->publish = 0; }
 
 /* The robot or component an entity belongs to, or NULL for a passive one. */
 static inline morsim__object *morsim__entity_object(const morsim__entity *e) {
@@ -445,6 +467,10 @@ void morsim__field_write(morsim__jw *jw, const morsim__field *f, const void *sta
  * type has no levels)? */
 int morsim__field_in_level(const morsim__field *f, const char *level);
 
+/* The class MORSE would have instantiated for `o` (its type's
+ * morse_class, or its level's): what `simulation details` reports. */
+const char *morsim__object_class_name(const morsim__object *o);
+
 /* The record (`local_data`) in MORSE's order: timestamp first for sensors. */
 void morsim__object_encode(const morsim__object *o, morsim__jw *jw);
 /* Merges one JSON line into an actuator's record: known keys of the right
@@ -468,6 +494,37 @@ void morsim__object_velocity(const morsim__object *o, double lin[3], double ang[
  * robot. */
 void morsim__robot_apply_speed(morsim__object *self, const morsim__ctx *ctx, const double lin[3],
                                const double ang[3]);
+
+/* The rest of MORSE's apply_speed and force_pose (core/robot.py,
+ * reference 4.2), shared by MotionVW, MotionXYW, Destination,
+ * Orientation and Teleport (components/apply.c).
+ *
+ * MORSE's Position kind: the robot is moved kinematically by the given
+ * per-call amounts in its own frame (the caller divides its speeds by its
+ * frequency), the translation first, then the rotation (Euler XYZ, roll
+ * about x, pitch about y, yaw about z); a NoGravity robot's linear
+ * velocity is zeroed, as MORSE's was. */
+void morsim__robot_apply_move(morsim__object *self, const morsim__ctx *ctx, const double dlin[3],
+                              const double dang[3]);
+/* apply_speed(kind, lin, ang) with MORSE's ControlType string: "Position"
+ * is morsim__robot_apply_move (lin and ang already per call), anything
+ * else the Velocity kind (morsim__robot_apply_speed). */
+void morsim__robot_apply_kind(morsim__object *self, const morsim__ctx *ctx, const char *kind,
+                              const double lin[3], const double ang[3]);
+/* MORSE's force_pose(position, rotation): the robot's world position
+ * and/or rotation (row-major 3x3) set (NULL: kept), its velocity zeroed,
+ * any drive ended and, for a dynamic body, its weight cancelled for the
+ * next step, so a robot forced on every tick is pinned where it is put.
+ * A speed command of the same tick (apply_speed, apply_move, whichever
+ * actuator runs first) does not move a robot whose position was forced.
+ * A robot without a body gets its pose (its `local`) set. Returns 0, or
+ * -1 when the position is outside the world (nothing moves). */
+enum { MORSIM__FORCED_POSITION = 1, MORSIM__FORCED_ROTATION = 2 };
+int morsim__robot_force_pose(morsim__object *self, const morsim__ctx *ctx, const double p[3],
+                             const double R[9]);
+/* What morsim__robot_force_pose forced on `robot` in the current tick
+ * (MORSIM__FORCED_* bits; 0: nothing). */
+int morsim__robot_forced(const morsim__object *robot, const morsim__ctx *ctx);
 
 
 /* Logging for components (implemented by world/). */

@@ -206,6 +206,16 @@ int morsim__type_describe_json(morsim__jw *jw, const morsim__type *t) {
   for (const char *const *l = t->levels; l && *l; l++) morsim__jw_string(jw, *l);
   morsim__jw_array_end(jw);
   key_string(jw, "default_level", t->levels ? t->levels[0] : NULL);
+  /* What `details` reports for an instance: MORSE's class, per level. */
+  key_string(jw, "morse_class", t->morse_class ? t->morse_class : t->name);
+  morsim__jw_key(jw, "level_classes");
+  morsim__jw_object_begin(jw);
+  for (int i = 0; t->level_classes && t->levels && t->levels[i]; i++)
+    if (t->level_classes[i]) {
+      morsim__jw_key(jw, t->levels[i]);
+      morsim__jw_string(jw, t->level_classes[i]);
+    }
+  morsim__jw_object_end(jw);
 
   /* The record as get_local_data writes it: sensors start with the
    * timestamp the framework adds (morsim__object_encode). */

@@ -406,6 +406,15 @@ const morsim__field *morsim__type_prop(const morsim__type *t, int i) {
   return i >= 0 && i < t->nprops ? &t->props[i] : NULL;
 }
 
+const char *morsim__object_class_name(const morsim__object *o) {
+  const morsim__type *t = o->type;
+  if (t->level_classes && t->levels && o->level)
+    for (int i = 0; t->levels[i]; i++)
+      if (t->levels[i] == o->level || strcmp(t->levels[i], o->level) == 0)
+        return t->level_classes[i] ? t->level_classes[i] : t->morse_class ? t->morse_class : t->name;
+  return t->morse_class ? t->morse_class : t->name;
+}
+
 morsim__robot_state *morsim__object_robot_state(const morsim__object *o) {
   return o->type->kind == MORSIM_KIND_ROBOT ? o->state : NULL;
 }

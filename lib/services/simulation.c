@@ -88,7 +88,7 @@ static morsim__call_status details(morsim__call *c, morsim__object *self, const 
     morsim__jw_key(jw, "name");
     morsim__jw_string(jw, r->name);
     morsim__jw_key(jw, "type");
-    morsim__jw_string(jw, r->type->name);
+    morsim__jw_string(jw, morsim__object_class_name(r));
     morsim__jw_key(jw, "components");
     morsim__jw_object_begin(jw);
     for (int j = ch.start[r->index]; j < ch.start[r->index + 1]; j++) {
@@ -96,7 +96,7 @@ static morsim__call_status details(morsim__call *c, morsim__object *self, const 
       morsim__jw_key(jw, o->name);
       morsim__jw_object_begin(jw);
       morsim__jw_key(jw, "type");
-      morsim__jw_string(jw, o->type->name);
+      morsim__jw_string(jw, morsim__object_class_name(o));
       /* note the spelling: `service_interfaces` for components */
       service_keys(jw, o, "services", "service_interfaces");
       if (o->stream) {
