@@ -100,6 +100,10 @@ typedef struct morsim__field {
    * MORSIM__LEVELS("raw", "extended") writes one. */
   const char *const *levels;
   const char *attr;     /* properties: MORSE's Python attribute name */
+  /* Properties: the type text MORSE's add_property declared, which its
+   * get_properties shows, when it is not the Python type's name (MORSE's
+   * Destination gave none: ""); NULL: morsim__ftype_name. */
+  const char *pytype;
   /* DOUBLE, INT, and each number of NUMBERS, POINTS and NAMED: the
    * accepted values when min < max (both ends included); a value outside
    * is refused with MORSIM_ERANGE. Both 0: any value. */

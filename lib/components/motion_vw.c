@@ -47,21 +47,14 @@ static const morsim__service motion_vw_services[] = {
 
 static void motion_vw_tick(morsim__object *self, morsim__ctx *ctx) {
   motion_vw_state *s = MORSIM__STATE(self, motion_vw_state);
-  morsim__object *robot = self->robot;
-  if (!robot || !robot->body) return;
+  double lin[3] = {s->v, 0, 0}, ang[3] = {0, 0, s->w};
   if (strcmp(s->control_type, "Position") == 0) {
     /* Position control moves the robot by v/f and w/f each call. */
     double f = self->frequency > 0 ? self->frequency : 1.0 / ctx->dt;
-    morsim__xform t, step, out;
-    morsim__body_get_xform(robot->body, &t);
-    double d[3] = {s->v / f, 0, 0};
-    morsim__xform_from_euler(&step, d, 0, 0, s->w / f);
-    morsim__xform_compose(&t, &step, &out);
-    morsim__body_set_xform(robot->body, &out);
-    return;
+    lin[0] /= f;
+    ang[2] /= f;
   }
-  double lin[3] = {s->v, 0, 0}, ang[3] = {0, 0, s->w};
-  morsim__robot_apply_speed(self, ctx, lin, ang);
+  morsim__robot_apply_kind(self, ctx, s->control_type, lin, ang);
 }
 
 const morsim__type morsim__type_motion_vw = {

@@ -634,7 +634,9 @@ void morsim__robot_apply_speed(morsim__object *self, const morsim__ctx *ctx, con
   morsim__rotate(t.R, lin, wl);
   morsim__rotate(t.R, ang, wa);
   if (ground) {
-    morsim__body_get_velocity(robot->body, cur, NULL);
+    /* MORSE: a ground robot cannot command its world vz, wx and wy. */
+    double cur_ang[3];
+    morsim__body_get_velocity(robot->body, cur, cur_ang);
     wl[2] = cur[2];
   }
   /* The command lasts until the actuator's next run: a 60 Hz actuator in a
@@ -643,3 +645,7 @@ void morsim__robot_apply_speed(morsim__object *self, const morsim__ctx *ctx, con
   int steps = ticks > 1.0 ? (int)ceil(fmin(ticks, 1e9) - 1e-9) : 1;
   morsim__body_drive(robot->body, wl, wa, steps);
 }
+  /* A robot pinned on this tick (Teleport) is not driven. */
+  if (morsim__robot_forced(robot, ctx) & MORSIM__FORCED_POSITION) return;
+    wa[0] = cur_ang[0];
+    wa[1] = cur_ang[1];

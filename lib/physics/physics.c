@@ -30,6 +30,7 @@ struct morsim__body {
    * turns with it. */
   int drive_steps;
   double drive_lin[3], drive_ang[3];
+  int lift; /* morsim__body_cancel_gravity: weight cancelled in the next step */
   morsim__xform start;
   void *owner_obj; /* the world's object, for queries */
   morsim__body *next;
@@ -302,6 +303,11 @@ static void substep(morsim__physics *p, double dt) {
     double kl = pow(1.0 - b->lin_damping, dt), ka = pow(1.0 - b->ang_damping, dt);
     dBodySetLinearVel(b->body, v[0] * kl, v[1] * kl, v[2] * kl);
     dBodySetAngularVel(b->body, w[0] * ka, w[1] * ka, w[2] * ka);
+    if (b->lift && !b->no_gravity) {
+      dMass m;
+      dBodyGetMass(b->body, &m);
+      dBodyAddForce(b->body, 0, 0, m.mass * p->gravity);
+    }
   }
   dSpaceCollide(p->space, p, near_cb);
   dWorldQuickStep(p->world, dt);
@@ -327,6 +333,7 @@ int morsim__physics_step(morsim__physics *p, double dt) {
   int trouble = 0;
   for (morsim__body *b = p->bodies; b; b = b->next) {
     if (b->drive_steps > 0) b->drive_steps--;
+    b->lift = 0;
     const dReal *pos = dBodyGetPosition(b->body);
     if (!finite3(pos) || !finite3(dBodyGetLinearVel(b->body)) ||
         !finite3(dBodyGetAngularVel(b->body))) {
@@ -420,6 +427,11 @@ void morsim__body_add_force(morsim__body *b, const double f[3], const double t[3
   if (f) dBodyAddForce(b->body, clamp(f[0], 1e7), clamp(f[1], 1e7), clamp(f[2], 1e7));
   if (t) dBodyAddTorque(b->body, clamp(t[0], 1e7), clamp(t[1], 1e7), clamp(t[2], 1e7));
   dBodyEnable(b->body);
+}
+
+void morsim__body_cancel_gravity(morsim__body *b) {
+  if (!b->dynamics || b->owner->suspended) return;
+  b->lift = 1;
 }
 
 void morsim__body_reset(morsim__body *b) {

@@ -84,6 +84,11 @@ void morsim__body_drive(morsim__body *b, const double lin[3], const double ang[3
 void morsim__body_hold(morsim__body *b, int keep_vertical);
 /* World-frame force (N) and torque (N m) for the next step only. */
 void morsim__body_add_force(morsim__body *b, const double force[3], const double torque[3]);
+/* Gravity cancelled on the body for the next step only, every substep of
+ * it included (MORSE's applyForce(-gravity) in force_pose and in a
+ * NoGravity robot's apply_speed); nothing for a NoGravity body, whose
+ * gravity is off anyway. */
+void morsim__body_cancel_gravity(morsim__body *b);
 /* Back to the start pose at rest (reset_objects). */
 void morsim__body_reset(morsim__body *b);
 /* Per-body dynamics on/off (set_object_dynamics). */

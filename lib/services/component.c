@@ -14,7 +14,7 @@ static morsim__call_status get_properties(morsim__call *c, morsim__object *o, co
     morsim__jw_key(jw, f->name);
     morsim__jw_array_begin(jw);
     morsim__field_write(jw, f, o->state);
-    morsim__jw_string(jw, morsim__ftype_name(f->type));
+    morsim__jw_string(jw, f->pytype ? f->pytype : morsim__ftype_name(f->type));
     morsim__jw_string(jw, f->doc ? f->doc : "");
     morsim__jw_string(jw, f->attr ? f->attr : f->name);
     morsim__jw_array_end(jw);
