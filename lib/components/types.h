@@ -9,7 +9,10 @@
  * then undefines it. The order is the registry's index order.
  */
 MORSIM__TYPE(atrv)
+MORSIM__TYPE(victim)
 MORSIM__TYPE(pose)
+MORSIM__TYPE(collision)
+MORSIM__TYPE(search_and_rescue)
 MORSIM__TYPE(motion_vw)
 MORSIM__TYPE(waypoint)
 MORSIM__TYPE(clock)

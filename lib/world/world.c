@@ -303,8 +303,14 @@ static void run_actuator(morsim_world *w, morsim__object *o, morsim__ctx *ctx) {
 }
 
 static void run_sensor(morsim_world *w, morsim__object *o, morsim__ctx *ctx) {
+  double last = o->timestamp;
   o->timestamp = ctx->now;
+  o->publish = 1;
   if (o->type->tick) o->type->tick(o, ctx);
+  if (!o->publish) { /* no record this tick (morsim__object_skip_publish) */
+    o->timestamp = last;
+    return;
+  }
   /* Output modifiers change the record itself: get_local_data sees it too. */
   morsim__object_modify(o, ctx);
   if (o->stream && w->io.stream_wanted && w->io.stream_wanted(w->io.ctx, o)) {
