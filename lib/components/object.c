@@ -623,6 +623,8 @@ void morsim__robot_apply_speed(morsim__object *self, const morsim__ctx *ctx, con
                                const double ang[3]) {
   morsim__object *robot = self->robot;
   if (!robot || !robot->body) return;
+  /* A robot pinned on this tick (Teleport) is not driven. */
+  if (morsim__robot_forced(robot, ctx) & MORSIM__FORCED_POSITION) return;
   int ground = morsim__object_robot_state(robot)->ground_robot;
   if (lin[0] == 0 && lin[1] == 0 && lin[2] == 0 && ang[0] == 0 && ang[1] == 0 && ang[2] == 0) {
     morsim__body_hold(robot->body, ground);
@@ -638,6 +640,8 @@ void morsim__robot_apply_speed(morsim__object *self, const morsim__ctx *ctx, con
     double cur_ang[3];
     morsim__body_get_velocity(robot->body, cur, cur_ang);
     wl[2] = cur[2];
+    wa[0] = cur_ang[0];
+    wa[1] = cur_ang[1];
   }
   /* The command lasts until the actuator's next run: a 60 Hz actuator in a
    * 120 Hz world drives on every tick, not every other one. */
@@ -645,7 +649,3 @@ void morsim__robot_apply_speed(morsim__object *self, const morsim__ctx *ctx, con
   int steps = ticks > 1.0 ? (int)ceil(fmin(ticks, 1e9) - 1e-9) : 1;
   morsim__body_drive(robot->body, wl, wa, steps);
 }
-  /* A robot pinned on this tick (Teleport) is not driven. */
-  if (morsim__robot_forced(robot, ctx) & MORSIM__FORCED_POSITION) return;
-    wa[0] = cur_ang[0];
-    wa[1] = cur_ang[1];
