@@ -384,12 +384,6 @@ typedef struct morsim__object {
    * get_local_data as they were (MORSE's components that run only while a
    * logic brick fires, such as Collision's touch sensor). */
   int publish;
-  /* Sensors: set to 1 by the framework before each due tick. A tick that
-   * clears it (morsim__object_skip_publish) has produced no record: that
-   * tick runs no modifiers, streams nothing and leaves `timestamp` and
-   * get_local_data as they were (MORSE's components that run only while a
-   * logic brick fires, such as Collision's touch sensor). */
-  int publish;
   struct morsim__pending *running; /* the one async request of MORSE's model */
   /* Actuator input: the newest complete line from the stream (latest wins). */
   morsim__buf command;
@@ -405,9 +399,6 @@ typedef struct morsim__object {
 } morsim__object;
 
 #define MORSIM__STATE(obj, T) ((T *)(obj)->state)
-
-/* From a sensor's tick: this tick publishes nothing (see `publish`). */
-static inline void morsim__object_skip_publish(morsim__object *o) { o->publish = 0; }
 
 /* From a sensor's tick: this tick publishes nothing (see `publish`). */
 static inline void morsim__object_skip_publish(morsim__object *o) { o->publish = 0; }
