@@ -85,6 +85,18 @@ void morsim__rot_from_quat(const double q[4], double R[9]) {
   mat(R) = Q.normalized().toRotationMatrix();
 }
 
+void morsim__rot_log(const double R[9], double w[3]) {
+  Eigen::AngleAxisd aa{Mat3(mat(R))};
+  Vec3 r = aa.axis() * aa.angle();
+  if (!r.allFinite()) r.setZero();
+  vec(w) = r;
+}
+
+void morsim__cross(const double a[3], const double b[3], double out[3]) {
+  Vec3 c = vec(a).cross(vec(b));
+  vec(out) = c;
+}
+
 double morsim__angle_normalize(double a) {
   if (!std::isfinite(a)) return a;
   a = std::fmod(a, 2 * M_PI);

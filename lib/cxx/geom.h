@@ -31,6 +31,13 @@ void morsim__rotate_inv(const double R[9], const double v[3], double out[3]);
 void morsim__quat_from_rot(const double R[9], double q[4]);
 void morsim__rot_from_quat(const double q[4], double R[9]);
 
+/* The rotation vector of R (its axis times its angle in [0, pi], radians):
+ * the log map, so R = exp([w]x). A relative rotation over dt seconds,
+ * divided by dt, is the angular velocity in the frame it is expressed in. */
+void morsim__rot_log(const double R[9], double w[3]);
+/* out = a x b (out may alias a or b). */
+void morsim__cross(const double a[3], const double b[3], double out[3]);
+
 /* Angle normalised to (-pi, pi]. */
 double morsim__angle_normalize(double a);
 
