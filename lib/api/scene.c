@@ -4,6 +4,7 @@
 #include <cjson/cJSON.h>
 #include <math.h>
 #include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
 
 #include "morsim/morsim.h"
@@ -288,13 +289,57 @@ static int positive_size(loader *L, const cJSON *e, double size[3]) {
 /* Meshes beyond this many triangles are refused (a scene file is input). */
 #define MAX_MESH_TRIANGLES (1 << 20)
 
+/* A mesh given inline (what the shipped environments hold, tools/blend2env.py):
+ * `vertices` [x0, y0, z0, x1, ...] (m, in the object's frame) and `triangles`
+ * [a0, b0, c0, a1, ...] (indices into the vertices, from 0). */
+static int passive_mesh_inline(loader *L, const cJSON *e, morsim__passive *p) {
+  const cJSON *v = cJSON_GetObjectItemCaseSensitive(e, "vertices");
+  const cJSON *t = cJSON_GetObjectItemCaseSensitive(e, "triangles");
+  if (!cJSON_IsArray(v) || !cJSON_IsArray(t))
+    return bad(L, "'%s' and 'triangles' must both be lists", "vertices");
+  int nv = cJSON_GetArraySize(v), nt = cJSON_GetArraySize(t);
+  if (nv < 9 || nv % 3 != 0) return bad(L, "'%s' must hold x, y, z of 3 vertices or more", "vertices");
+  if (nt < 3 || nt % 3 != 0 || nt / 3 > MAX_MESH_TRIANGLES)
+    return bad(L, "'%s' must hold 3 indices per triangle, 1 to 1048576 triangles", "triangles");
+  morsim__mesh m = {malloc(sizeof(double) * (size_t)nv), nv / 3, malloc(sizeof(unsigned) * (size_t)nt), nt / 3};
+  if (!m.vertices || !m.triangles) {
+    morsim__mesh_free(&m);
+    return morsim__world_fail(L->w, MORSIM_ENOMEM, "out of memory");
+  }
+  int i = 0, rc = 0;
+  for (const cJSON *x = v->child; x && rc == 0; x = x->next, i++) {
+    if (!cJSON_IsNumber(x) || !(fabs(x->valuedouble) <= MORSIM__WORLD_LIMIT))
+      rc = bad(L, "'%s' must hold finite numbers within +-1e5 m", "vertices");
+    else m.vertices[i] = x->valuedouble;
+  }
+  i = 0;
+  for (const cJSON *x = t->child; x && rc == 0; x = x->next, i++) {
+    if (!cJSON_IsNumber(x) || x->valuedouble != floor(x->valuedouble) || x->valuedouble < 0 ||
+        x->valuedouble >= m.n_vertices)
+      rc = bad(L, "'%s' must hold indices of the vertices (integers from 0)", "triangles");
+    else m.triangles[i] = (unsigned)x->valuedouble;
+  }
+  if (rc < 0) {
+    morsim__mesh_free(&m);
+    return rc;
+  }
+  p->mesh = m;
+  return 0;
+}
+
 /* A mesh: the triangles of the OBJ file `file` (a path, relative to the
- * working directory), scaled by `scale` [x, y, z] (default 1). */
+ * working directory), scaled by `scale` [x, y, z] (default 1), or given
+ * inline. */
 static int passive_mesh(loader *L, const cJSON *e, morsim__passive *p) {
   int rc, has;
   const char *file = get_string(L, e, "file", &rc);
   TRY(rc);
-  if (!file) return bad(L, "'%s' is missing (a mesh's Wavefront OBJ file)", "file");
+  int inline_mesh = cJSON_GetObjectItemCaseSensitive(e, "vertices") ||
+                    cJSON_GetObjectItemCaseSensitive(e, "triangles");
+  if (inline_mesh && (file || cJSON_GetObjectItemCaseSensitive(e, "scale")))
+    return bad(L, "give '%s' (and scale) or vertices and triangles, not both", "file");
+  if (inline_mesh) return passive_mesh_inline(L, e, p);
+  if (!file) return bad(L, "'%s' is missing (a mesh's Wavefront OBJ file, or vertices and triangles)", "file");
   double scale[3] = {1, 1, 1};
   TRY(has = get_vec(L, e, "scale", scale, 3));
   for (int i = 0; has && i < 3; i++)
@@ -343,11 +388,12 @@ static int passive_shape(loader *L, const cJSON *e, morsim__passive *p) {
       return bad(L, "%s", msg);
     }
   }
+  static const char *const mesh_keys[] = {"file", "scale", "vertices", "triangles"};
   if (p->shape != MORSIM__SHAPE_MESH)
-    for (size_t i = 0; i < 2; i++)
-      if (cJSON_GetObjectItemCaseSensitive(e, i ? "scale" : "file")) {
+    for (size_t i = 0; i < 4; i++)
+      if (cJSON_GetObjectItemCaseSensitive(e, mesh_keys[i])) {
         char msg[96];
-        snprintf(msg, sizeof msg, "'%s' is for a mesh, not a %s", i ? "scale" : "file", shape);
+        snprintf(msg, sizeof msg, "'%s' is for a mesh, not a %s", mesh_keys[i], shape);
         return bad(L, "%s", msg);
       }
   switch (p->shape) {
@@ -367,8 +413,8 @@ static int passive_shape(loader *L, const cJSON *e, morsim__passive *p) {
 
 static int load_object(loader *L, const cJSON *e) {
   static const char *const keys[] = {"name", "shape", "size", "radius", "length", "file",
-                                     "scale", "mass", "friction", "pose", "translate", "rotate",
-                                     "properties", NULL};
+                                     "scale", "vertices", "triangles", "mass", "friction", "pose",
+                                     "translate", "rotate", "properties", NULL};
   if (!cJSON_IsObject(e)) return bad(L, "an %s must be an object", "object");
   int rc;
   const char *name = get_string(L, e, "name", &rc);

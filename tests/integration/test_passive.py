@@ -139,11 +139,11 @@ def test_indoors_boxes_has_its_three_boxes(start_server):
 
 
 def test_morse_environments_without_data_start_with_one_warning(start_server):
-    """MORSE's tutorial-1-sockets.py uses indoors-1/indoor-1."""
-    s = scene([component("robot.pose", "Pose")], environment={"name": "indoors-1/indoor-1"})
+    """MORSE's laas/grande_salle.blend does not read: the empty ground."""
+    s = scene([component("robot.pose", "Pose")], environment={"name": "laas/grande_salle"})
     srv = start_server(s)
     svc = srv.client()
-    assert svc.call_ok("d", "simulation", "details")["environment"] == "indoors-1/indoor-1"
+    assert svc.call_ok("d", "simulation", "details")["environment"] == "laas/grande_salle"
     assert srv.log().count("has no geometry in morsim yet") == 1
 
 

@@ -172,7 +172,8 @@ def test_environment_json(libmorsim):
     assert sorted(o["name"] for o in boxes["objects"]) == [
         "BlueBox", "GreenBox", "Plane", "Plane.001", "RedBox"]
     assert json.loads(lib.morsim_environment_json(b"empty"))["objects"] == []
-    assert lib.morsim_environment_json(b"indoors-1/indoor-1") is None  # no data yet
+    assert json.loads(lib.morsim_environment_json(b"indoors-1/indoor-1"))["objects"]
+    assert lib.morsim_environment_json(b"laas/grande_salle") is None  # its .blend does not read
     assert lib.morsim_environment_json(b"kitchen") is None
 
 

@@ -204,10 +204,10 @@ START_TEST(test_environment_names) {
   ck_assert_int_eq(log_lines.count, 0);
   ck_assert_int_eq(morsim_world_set_environment(w, "indoors-1/boxes"), 0);
   ck_assert_int_eq(log_lines.count, 0); /* it has its geometry */
-  /* MORSE shipped it, morsim has no geometry: one warning */
-  ck_assert_int_eq(morsim_world_set_environment(w, "indoors-1/indoor-1"), 0);
+  /* MORSE shipped it, morsim has no geometry (its .blend does not read): one warning */
+  ck_assert_int_eq(morsim_world_set_environment(w, "laas/grande_salle"), 0);
   ck_assert_int_eq(log_lines.count, 1);
-  ck_assert_ptr_nonnull(strstr(log_lines.last, "indoors-1/indoor-1"));
+  ck_assert_ptr_nonnull(strstr(log_lines.last, "laas/grande_salle"));
   ck_assert_int_eq(morsim_world_set_environment(w, "tum_kitchen/tum_kitchen"), 0);
   ck_assert_int_eq(morsim_world_set_environment(w, "/home/me/my_world.blend"), 0);
   ck_assert_int_eq(log_lines.count, 3);
@@ -225,7 +225,8 @@ START_TEST(test_environment_names) {
   ck_assert_int_eq(cJSON_GetArraySize(cJSON_GetObjectItemCaseSensitive(doc, "objects")), 5);
   cJSON_Delete(doc);
   ck_assert_ptr_nonnull(morsim_environment_json("empty"));
-  ck_assert_ptr_null(morsim_environment_json("indoors-1/indoor-1"));
+  ck_assert_ptr_nonnull(morsim_environment_json("indoors-1/indoor-1"));
+  ck_assert_ptr_null(morsim_environment_json("laas/grande_salle"));
   ck_assert_ptr_null(morsim_environment_json("moon"));
   ck_assert_ptr_null(morsim_environment_json(NULL));
 }
