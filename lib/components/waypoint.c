@@ -1,9 +1,28 @@
 /* Waypoint: drives a ground robot to a goal, turning on the spot when the
  * goal is far off its heading (MORSE actuators/waypoint.py, reference §4.2).
- * Obstacle avoidance needs scene objects and comes with them. */
+ *
+ * Obstacle avoidance: MORSE's builder gives every Waypoint two Radar logic
+ * sensors, Radar.L and Radar.R, at (0.7, +-0.4, 0.8) on the actuator,
+ * looking along its +X with a 5 degree cone 3 m long, evaluated every 21st
+ * tick (tick_skip 20) and holding their answer in between. Here each radar
+ * is 9 ray casts through the scene (ctx->scene): its axis and 8 rays on
+ * the cone's edge, 2.5 degrees off it. A radar fires when one of them hits
+ * a robot or a passive object (not the ground, not its own robot) that
+ * has none of the game properties listed in `Ignore` (comma-separated).
+ * While the robot moves and the goal is farther than the radar's range
+ * (distance + tolerance > 3 m), Radar.R firing turns it left, else Radar.L
+ * firing turns it right, at half its speed in rad/s; otherwise it steers
+ * to the goal. `ObstacleAvoidance` false switches the radars off.
+ * Unlike MORSE, the turn away is always speed / 2 (MORSE turned at the
+ * heading error's rate, which is 0 when the robot heads straight at its
+ * goal, so an obstacle right on the path made it turn hardly at all), and
+ * a radar that fires near the goal or at an ignored object leaves the
+ * heading control on (MORSE then drove straight on). */
 #include <math.h>
 #include <stdio.h>
 #include <string.h>
+
+#include <cjson/cJSON.h>
 
 #include "components/component.h"
 
@@ -18,7 +37,17 @@ typedef struct waypoint_state {
   int halt; /* stop() was called: command zero speed once, so the robot stops */
   double saved_speed;
   double last_goal[3];
+  int radar_l, radar_r; /* the radars' answers, held between evaluations */
+  int radar_skip;       /* ticks until the radars look again */
 } waypoint_state;
+
+/* MORSE's builder's radars (builder/actuators.py add_lr_radars). */
+#define RADAR_X 0.7
+#define RADAR_Y 0.4
+#define RADAR_Z 0.8
+#define RADAR_RANGE 3.0
+#define RADAR_HALF_ANGLE (2.5 * M_PI / 180.0)
+#define RADAR_TICK_SKIP 20
 
 static const morsim__field waypoint_fields[] = {
     MORSIM__F(waypoint_state, x, MORSIM__F_DOUBLE, .unit = "m",
@@ -113,6 +142,66 @@ static double distance_to(const morsim__object *self, const waypoint_state *s, i
   return sqrt(dx * dx + dy * dy + dz * dz);
 }
 
+/* Does the entity carry one of the comma-separated property names? */
+static int ignored(const waypoint_state *s, const morsim__entity *e) {
+  const struct cJSON *props = morsim__entity_properties(e);
+  if (!props || !s->ignore[0]) return 0;
+  const char *p = s->ignore;
+  while (*p) {
+    const char *end = strchr(p, ',');
+    size_t len = end ? (size_t)(end - p) : strlen(p);
+    char name[sizeof s->ignore];
+    memcpy(name, p, len);
+    name[len] = '\0';
+    if (len && cJSON_GetObjectItemCaseSensitive(props, name)) return 1;
+    p += len + (end ? 1 : 0);
+  }
+  return 0;
+}
+
+/* Radar.L (side +1) or Radar.R (side -1): does it see an obstacle? */
+static int radar_fires(const morsim__object *self, const morsim__ctx *ctx,
+                       const waypoint_state *s, const morsim__xform *t, int side) {
+  const double local[3] = {RADAR_X, side * RADAR_Y, RADAR_Z};
+  double origin[3], dirs[9 * 3];
+  morsim__rotate(t->R, local, origin);
+  for (int i = 0; i < 3; i++) origin[i] += t->p[i];
+  const double c = cos(RADAR_HALF_ANGLE), sn = sin(RADAR_HALF_ANGLE);
+  for (int k = 0; k < 9; k++) {
+    double phi = (k - 1) * M_PI / 4.0;
+    double d[3] = {1.0, 0.0, 0.0};
+    if (k > 0) {
+      d[0] = c;
+      d[1] = sn * cos(phi);
+      d[2] = sn * sin(phi);
+    }
+    morsim__rotate(t->R, d, dirs + 3 * k);
+  }
+  void *ignore[1] = {self->robot ? (void *)&self->robot->entity : NULL};
+  morsim__query_filter filter = {ignore, ignore[0] ? 1 : 0};
+  morsim__ray_hit hits[9];
+  if (morsim__query_rays(ctx->scene, 9, origin, 1, dirs, RADAR_RANGE, &filter, hits) <= 0) return 0;
+  for (int k = 0; k < 9; k++)
+    if (hits[k].hit && hits[k].owner && !ignored(s, hits[k].owner)) return 1;
+  return 0;
+}
+
+/* The radars look every RADAR_TICK_SKIP + 1 ticks, as MORSE's did. */
+static void update_radars(const morsim__object *self, const morsim__ctx *ctx, waypoint_state *s,
+                          const morsim__xform *t) {
+  if (!s->obstacle_avoidance || !ctx->scene) {
+    s->radar_l = s->radar_r = 0;
+    return;
+  }
+  if (s->radar_skip > 0) {
+    s->radar_skip--;
+    return;
+  }
+  s->radar_skip = RADAR_TICK_SKIP;
+  s->radar_l = radar_fires(self, ctx, s, t, +1);
+  s->radar_r = radar_fires(self, ctx, s, t, -1);
+}
+
 static void waypoint_tick(morsim__object *self, morsim__ctx *ctx) {
   waypoint_state *s = MORSIM__STATE(self, waypoint_state);
   morsim__object *robot = self->robot;
@@ -155,6 +244,12 @@ static void waypoint_tick(morsim__object *self, morsim__ctx *ctx) {
     w = fabs(angle) / dt / 2.0 < rate ? angle / dt / 2.0 : copysign(rate, angle);
   }
   if (fabs(angle) >= 60.0 * M_PI / 180.0) v = 0.0; /* turn on the spot */
+  update_radars(self, ctx, s, &t);
+  /* obstacle avoidance, only while moving and far from the goal */
+  if (v != 0 && dist + s->tolerance > RADAR_RANGE) {
+    if (s->radar_r) w = s->speed / 2.0;       /* obstacle on the right: turn left */
+    else if (s->radar_l) w = -s->speed / 2.0; /* on the left: turn right */
+  }
 
   double lin[3] = {v, 0, 0}, ang[3] = {0, 0, w};
   if (s->free_z) {

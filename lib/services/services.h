@@ -26,7 +26,7 @@ typedef struct morsim__pending {
   struct morsim__pending *next;
 } morsim__pending;
 
-/* A pseudo-component's services (`simulation`, `time`). */
+/* A pseudo-component's services (`simulation`, `time`, `communication`). */
 typedef struct morsim__builtin {
   const char *name;
   const morsim__service *services;
@@ -35,6 +35,8 @@ typedef struct morsim__builtin {
 
 extern const morsim__builtin morsim__svc_simulation;
 extern const morsim__builtin morsim__svc_time;
+/* distance_and_view (communication.c). */
+extern const morsim__builtin morsim__svc_communication;
 /* get_properties, set_property, get_configurations, get_local_data. */
 extern const morsim__builtin morsim__svc_component;
 
