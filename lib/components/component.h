@@ -13,8 +13,10 @@
 #ifndef MORSIM_COMPONENTS_COMPONENT_H
 #define MORSIM_COMPONENTS_COMPONENT_H
 
+#include <stdarg.h>
 #include <stddef.h>
 #include <stdint.h>
+#include <stdio.h>
 
 #include "core/buf.h"
 #include "core/rng.h"
@@ -223,6 +225,15 @@ typedef struct morsim__robot_model {
   morsim__body_desc body;
   double rest_z;     /* where the origin rests on the ground (Pose reads this) */
   int ground_robot;  /* MORSE's GroundRobot: keeps its vertical speed under apply_speed */
+  /* No body at all (FakeRobot, an Empty in MORSE): no collision, no
+   * physics. Its pose is its builder pose (morsim__object.local), which
+   * only set_object_position moves; actuators that drive or force a body
+   * do nothing to it. `body` is then unused. */
+  int no_body;
+  /* MORSE's PhysicsDifferentialRobot (Pioneer3DX, SegwayRMP400,
+   * PatrolBot): the wheel geometry that MotionVWDiff drives
+   * (components/wheeled.h); NULL for robots without driven wheels. */
+  const struct morsim__wheels *wheels;
 } morsim__robot_model;
 
 /* What every robot's body takes as its "mass" (kg) and "friction"
@@ -268,6 +279,31 @@ typedef struct morsim__geo_origin {
   double longitude, latitude, altitude, angle_against_north;
 } morsim__geo_origin;
 
+/* Passive objects (world/passive.h) as a component may handle them: the
+ * Gripper carries one. Installed by world/ (ctx->passives); each function
+ * takes the entity a scene query reported and answers -1, doing nothing,
+ * for one that is not a passive object (a robot, a zone). */
+struct morsim__entity;
+typedef struct morsim__passive_ops {
+  /* Its world pose now. */
+  int (*get_xform)(struct morsim_world *w, const struct morsim__entity *e, morsim__xform *out);
+  /* Carried: put at `pose` with its dynamics suspended (it neither falls
+   * nor is pushed) until dropped; called again on every tick it moves.
+   * -1 also when `pose` is outside the world. */
+  int (*carry)(struct morsim_world *w, const struct morsim__entity *e, const morsim__xform *pose);
+  /* Let go where it is: dynamics back on, at rest (a dynamic one falls). */
+  int (*drop)(struct morsim_world *w, const struct morsim__entity *e);
+  /* The world pose of whatever the scene has by that exact name: a robot,
+   * a component, a passive object or a zone (MORSE's scene.objects[name]).
+   * 0, or -1 when there is none. */
+  int (*find)(struct morsim_world *w, const char *name, morsim__xform *out);
+  /* The passive objects (not zones) that have the free property `prop`
+   * and whose origin is within `radius` m of `point`, shapeless ones
+   * included, in scene order: fills at most `max` and returns how many. */
+  int (*within)(struct morsim_world *w, const double point[3], double radius, const char *prop,
+                const struct morsim__entity **out, int max);
+} morsim__passive_ops;
+
 /* Everything a component's init, tick and service functions may use, and
  * nothing else: time, its async completion, the scene to query, where the
  * scene is on Earth. Its own and its robot's pose and velocities come from
@@ -290,7 +326,38 @@ typedef struct morsim__ctx {
   /* The environment's properties as the scene gave them (a JSON object),
    * or NULL. */
   const struct cJSON *env;
+  /* Passive objects, to move or carry (see above); NULL in a bare context. */
+  const morsim__passive_ops *passives;
+  /* Zones (world/passive.h, MORSE's Zone): how many of the scene's zones
+   * of type `type` (NULL: of any type) hold the world point `point`,
+   * boundary included. Installed by world/; NULL in a bare context (then
+   * no zone holds anything). Call it through morsim__ctx_zones_at. */
+  int (*zones_at)(const struct morsim_world *w, const double point[3], const char *type);
+  /* The world's log (its callback or stderr, at its log level), installed
+   * by world/; NULL in a bare context (silent). Components log through
+   * morsim__ctx_log: morsim__log is world/'s, a call up a layer. */
+  void (*log)(struct morsim_world *w, int level, const char *msg);
 } morsim__ctx;
+
+/* Logs one line (MORSIM_LOG_*) through the context's hook, if any. */
+static inline void morsim__ctx_log(const morsim__ctx *ctx, int level, const char *fmt, ...)
+    __attribute__((format(printf, 3, 4)));
+static inline void morsim__ctx_log(const morsim__ctx *ctx, int level, const char *fmt, ...) {
+  if (!ctx || !ctx->log) return;
+  char msg[1024];
+  va_list ap;
+  va_start(ap, fmt);
+  vsnprintf(msg, sizeof msg, fmt, ap);
+  va_end(ap);
+  ctx->log(ctx->world, level, msg);
+}
+
+/* MORSE's in_zones(type=...) for a point: how many zones hold it (0 when
+ * the context has no zones hook). Battery's Charging zones. */
+static inline int morsim__ctx_zones_at(const morsim__ctx *ctx, const double point[3],
+                                       const char *type) {
+  return ctx->zones_at ? ctx->zones_at(ctx->world, point, type) : 0;
+}
 
 /* Completes `self`'s running async request, as MORSE's completed(). */
 static inline void morsim__ctx_complete(const morsim__ctx *ctx, struct morsim__object *self,
@@ -325,6 +392,12 @@ typedef struct morsim__type {
   /* Preempt or cancel: stop what the running async service was doing.
    * The framework then answers the request PREEMPTED. */
   void (*interrupt)(struct morsim__object *self, morsim__ctx *ctx);
+  /* Optional, for a type that other components are mounted on (a PTU's
+   * tilt head, an armature's end effector): where that mount is now
+   * relative to where it is at rest, in the type's own frame (identity at
+   * rest). A component whose `parent` is one of this type moves with it:
+   * morsim__object_world_xform composes it in. */
+  void (*child_xform)(const struct morsim__object *self, morsim__xform *out);
 } morsim__type;
 
 /* Designated initializers of a table and its count, from one array:
@@ -363,6 +436,11 @@ typedef struct morsim__object {
   char *name;                      /* fully qualified */
   const morsim__type *type;
   struct morsim__object *robot;    /* owning robot; NULL for robots */
+  /* The component this one is mounted on (MORSE's ptu.append(camera),
+   * arm.append(gripper)), of the same robot, or NULL: on the robot itself.
+   * `local` stays the pose in the robot at rest; the parent's type's
+   * child_xform moves it. Set by the scene ("parent"), before the build. */
+  struct morsim__object *parent;
   int index;                       /* in world->objects */
   morsim__xform local;             /* robots: start pose; components: pose in the robot */
   morsim__body *body;              /* robots */
@@ -396,6 +474,9 @@ typedef struct morsim__object {
    * name the type does not declare): a JSON object, owned; NULL if none. */
   struct cJSON *game_props;
   morsim__entity entity;           /* robots: what scene queries report (see above) */
+  /* Robots without a body (morsim__robot_model.no_body): the builder pose,
+   * which reset_objects puts back (a body keeps its own start). */
+  morsim__xform start;
 } morsim__object;
 
 #define MORSIM__STATE(obj, T) ((T *)(obj)->state)
@@ -486,7 +567,9 @@ int morsim__object_merge(morsim__object *o, const char *line, size_t len, morsim
  * tick rate, drift-free)? */
 int morsim__object_due(morsim__object *o, uint64_t tick, double tick_rate);
 
-/* World pose of a robot (its body) or of a component (robot * local). */
+/* World pose of a robot (its body) or of a component: robot * mounts *
+ * local, where each parent up the chain whose type has a child_xform adds
+ * its motion (parent.local * child_xform * parent.local^-1). */
 void morsim__object_world_xform(const morsim__object *o, morsim__xform *out);
 /* Linear and angular velocity in the world frame of a robot, or of a
  * component's robot (zero before the world is built). */

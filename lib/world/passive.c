@@ -159,3 +159,72 @@ int morsim__world_zones_at(const morsim_world *w, const double point[3], const c
   }
   return n;
 }
+
+int morsim__world_zones_hook(const morsim_world *w, const double point[3], const char *type) {
+  return morsim__world_zones_at(w, point, type, NULL, 0);
+}
+
+/* ------------------------------------------- the components' passive hooks */
+
+/* The passive object an entity names, or NULL (a robot, a zone). */
+static morsim__passive *entity_passive(const morsim__entity *e) {
+  if (!e || e->kind != MORSIM__ENTITY_PASSIVE) return NULL;
+  morsim__passive *p = (morsim__passive *)((char *)e - offsetof(morsim__passive, entity));
+  return p->kind == MORSIM__PASSIVE_OBJECT ? p : NULL;
+}
+
+static int ops_get_xform(morsim_world *w, const morsim__entity *e, morsim__xform *out) {
+  (void)w;
+  morsim__passive *p = entity_passive(e);
+  if (!p) return -1;
+  morsim__passive_get_xform(p, out);
+  return 0;
+}
+
+static int ops_carry(morsim_world *w, const morsim__entity *e, const morsim__xform *pose) {
+  (void)w;
+  morsim__passive *p = entity_passive(e);
+  if (!p) return -1;
+  if (p->body) morsim__body_set_dynamics(p->body, 0); /* kinematic: pushes, is not pushed */
+  return morsim__passive_set_xform(p, pose);
+}
+
+static int ops_drop(morsim_world *w, const morsim__entity *e) {
+  (void)w;
+  morsim__passive *p = entity_passive(e);
+  if (!p) return -1;
+  if (p->body) morsim__body_set_dynamics(p->body, 1);
+  return 0;
+}
+
+static int ops_find(morsim_world *w, const char *name, morsim__xform *out) {
+  const morsim__object *o = morsim__world_find(w, name);
+  if (o) {
+    morsim__object_world_xform(o, out);
+    return 0;
+  }
+  const morsim__passive *p = morsim__world_find_passive(w, name);
+  if (!p) return -1;
+  morsim__passive_get_xform(p, out);
+  return 0;
+}
+
+static int ops_within(morsim_world *w, const double point[3], double radius, const char *prop,
+                      const morsim__entity **out, int max) {
+  int n = 0;
+  for (int i = 0; i < w->npassives; i++) {
+    morsim__passive *p = w->passives[i];
+    if (p->kind != MORSIM__PASSIVE_OBJECT) continue;
+    if (!cJSON_GetObjectItemCaseSensitive(p->properties, prop)) continue;
+    morsim__xform t;
+    morsim__passive_get_xform(p, &t);
+    double d[3] = {t.p[0] - point[0], t.p[1] - point[1], t.p[2] - point[2]};
+    if (!(sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]) <= radius)) continue;
+    if (n < max) out[n] = &p->entity;
+    n++;
+  }
+  return n;
+}
+
+const morsim__passive_ops morsim__world_passive_ops = {ops_get_xform, ops_carry, ops_drop,
+                                                       ops_find, ops_within};

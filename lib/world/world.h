@@ -110,9 +110,21 @@ static inline double morsim__world_now(const morsim_world *w) {
 }
 
 /* The context handed to components for the current tick. */
+/* The passive objects' hooks of every context (passive.c). */
+extern const morsim__passive_ops morsim__world_passive_ops;
+
+/* The components' zones hook (morsim__ctx.zones_at, passive.c). */
+int morsim__world_zones_hook(const morsim_world *w, const double point[3], const char *type);
+
+/* The components' log hook (morsim__ctx.log). */
+static inline void morsim__world_log_hook(struct morsim_world *w, int level, const char *msg) {
+  morsim__log(w, level, "%s", msg);
+}
+
 static inline morsim__ctx morsim__world_ctx(const morsim_world *w) {
   morsim__ctx ctx = {(morsim_world *)w, morsim__world_now(w), 1.0 / w->tick_rate, w->ticks,
-                     w->complete, w->query, &w->geo, w->env_props};
+                     w->complete, w->query, &w->geo, w->env_props, &morsim__world_passive_ops,
+                     morsim__world_zones_hook, morsim__world_log_hook};
   return ctx;
 }
 
