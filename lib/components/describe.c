@@ -116,6 +116,9 @@ static void write_field(morsim__jw *jw, const morsim__field *f, const void *defa
   key_string(jw, "unit", f->unit);
   if (is_property) {
     key_string(jw, "attribute", f->attr ? f->attr : f->name);
+    /* What MORSE's get_properties shows as the type, when it is not
+     * `type` (morsim__field.pytype); absent otherwise. */
+    if (f->pytype) key_string(jw, "morse_type", f->pytype);
   } else {
     /* "level": null for every level, else the names joined by ", ";
      * "levels": the names ([] for every level). */

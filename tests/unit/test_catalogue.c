@@ -44,7 +44,7 @@ static cJSON *catalogue;
 static void load_catalogue(void) {
   const char *text = morsim_types_json();
   ck_assert_ptr_nonnull(text);
-  catalogue = cJSON_Parse(text);
+  catalogue = us_json_loads(text, strlen(text));
   ck_assert_msg(catalogue != NULL, "morsim_types_json() is not JSON");
 }
 
@@ -160,9 +160,9 @@ START_TEST(test_description_matches_registry) {
     ck_assert_ptr_nonnull(buf);
     ck_assert_int_eq(morsim_type_describe(i, buf, (size_t)len), MORSIM_ESHORT);
     ck_assert_int_eq(morsim_type_describe(i, buf, (size_t)len + 1), len);
-    cJSON *one = cJSON_Parse(buf);
+    cJSON *one = us_json_loads(buf, strlen(buf));
     ck_assert_msg(one != NULL, "morsim_type_describe(%d) is not JSON", i);
-    ck_assert_msg(cJSON_Compare(one, t, 1), "morsim_type_describe(%d) differs from the catalogue",
+    ck_assert_msg(us_json_equal(one, t), "morsim_type_describe(%d) differs from the catalogue",
                   i);
     cJSON_Delete(one);
     free(buf);
@@ -215,7 +215,9 @@ START_TEST(test_properties_have_their_defaults) {
     ck_assert_msg(cJSON_IsArray(g) && cJSON_GetArraySize(g) == 4,
                   "%s: property %s is not [value, type, doc, attribute]", s.type, name);
     check_default(s.type, p, cJSON_GetArrayItem(g, 0));
-    ck_assert_str_eq(cJSON_GetArrayItem(g, 1)->valuestring, str_of(p, "type"));
+    /* MORSE's declared type text where it is not the Python type's */
+    const char *shown = get(p, "morse_type") ? str_of(p, "morse_type") : str_of(p, "type");
+    ck_assert_str_eq(cJSON_GetArrayItem(g, 1)->valuestring, shown);
     ck_assert_str_eq(cJSON_GetArrayItem(g, 2)->valuestring, str_of(p, "doc"));
     ck_assert_str_eq(cJSON_GetArrayItem(g, 3)->valuestring, str_of(p, "attribute"));
     g = g->next;
@@ -244,7 +246,7 @@ END_TEST
  * levels), in order, each of its described type. (Not their defaults: a
  * type's init may set them, as Waypoint's sets its robot's position.) */
 static void check_record(const scene *s, const char *record, const char *level) {
-  cJSON *r = cJSON_Parse(record);
+  cJSON *r = us_json_loads(record, strlen(record));
   ck_assert_msg(cJSON_IsObject(r), "%s: record '%s' is not an object", s->type, record);
   const cJSON *fields = get(s->desc, "fields"), *f, *g = r->child;
   int first = 1;

@@ -26,7 +26,8 @@ START_TEST(test_clock_is_registered_as_a_sensor) {
     }
   ck_assert(found);
   /* It describes itself like every type: a sensor with no field of its own. */
-  cJSON *all = cJSON_Parse(morsim_types_json());
+  const char *text = morsim_types_json();
+  cJSON *all = us_json_loads(text, strlen(text)); /* Orientation's default is Infinity */
   ck_assert_ptr_nonnull(all);
   const cJSON *types = cJSON_GetObjectItemCaseSensitive(all, "types"), *t;
   int described = 0;

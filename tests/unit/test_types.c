@@ -18,7 +18,7 @@ static cJSON *catalogue;
 static void setup(void) {
   const char *text = morsim_types_json();
   ck_assert_ptr_nonnull(text);
-  catalogue = cJSON_Parse(text);
+  catalogue = us_json_loads(text, strlen(text));
   ck_assert_msg(catalogue != NULL, "morsim_types_json() is not JSON: %.200s", text);
 }
 
@@ -222,9 +222,9 @@ START_TEST(test_describe_one_type_is_the_catalogue_entry) {
     char *buf = malloc((size_t)need + 1);
     ck_assert_int_eq(morsim_type_describe(i, buf, (size_t)need + 1), need);
     ck_assert_int_eq((int)strlen(buf), need);
-    cJSON *one = cJSON_Parse(buf);
+    cJSON *one = us_json_loads(buf, strlen(buf));
     ck_assert_ptr_nonnull(one);
-    ck_assert(cJSON_Compare(one, cJSON_GetArrayItem(item(catalogue, "types"), i), 1));
+    ck_assert(us_json_equal(one, cJSON_GetArrayItem(item(catalogue, "types"), i)));
     cJSON_Delete(one);
     /* No room for the NUL: too short, and nothing promised in buf. */
     ck_assert_int_eq(morsim_type_describe(i, buf, (size_t)need), MORSIM_ESHORT);

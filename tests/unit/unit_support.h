@@ -11,6 +11,7 @@
 #include <string.h>
 
 #include "morsim/morsim.h"
+#include "proto/jsonin.h"
 
 /* A (pointer, length) view equals a C string, with a readable failure. */
 #define US_VIEW_EQ(ptr, len, expected)                                                        \
@@ -73,6 +74,25 @@ static inline const char *us_req(morsim_world *w, const char *line) {
                   (line), us_a_, (expected));                                          \
   } while (0)
 
+/* JSON the library wrote, read as Python's json.loads reads it (MORSE's
+ * wire carries Infinity, e.g. Orientation's default speed, reference §8
+ * item 11, which cJSON_Parse refuses); NULL if it is not. */
+static inline cJSON *us_json_loads(const char *text, size_t len) {
+  morsim__json_error e;
+  return morsim__json_parse(text, len, &e);
+}
+
+/* Two JSON trees are equal (cJSON_Compare, whose number comparison says
+ * inf differs from inf, or else the same text, which writes both null). */
+static inline int us_json_equal(const cJSON *a, const cJSON *b) {
+  if (cJSON_Compare(a, b, 1)) return 1;
+  char *ta = cJSON_PrintUnformatted(a), *tb = cJSON_PrintUnformatted(b);
+  int same = ta && tb && strcmp(ta, tb) == 0;
+  cJSON_free(ta);
+  cJSON_free(tb);
+  return same;
+}
+
 /* Parses the JSON payload of a `<id> SUCCESS <json>\n` answer; the caller
  * deletes it. Fails the test if the answer is not such a line. */
 static inline cJSON *us_payload(const char *answer, const char *id) {
@@ -83,7 +103,7 @@ static inline cJSON *us_payload(const char *answer, const char *id) {
   size_t len = strlen(answer);
   ck_assert_msg(len > pl && answer[len - 1] == '\n', "answer '%s' has no payload or newline",
                 answer);
-  cJSON *j = cJSON_ParseWithLength(answer + pl, len - pl - 1);
+  cJSON *j = us_json_loads(answer + pl, len - pl - 1);
   ck_assert_msg(j != NULL, "payload of '%s' is not JSON", answer);
   return j;
 }
