@@ -154,14 +154,32 @@ static int load_modifiers(loader *L, const cJSON *c, const char *name) {
   return 0;
 }
 
+/* "parent": the component `name` is mounted on (MORSE's ptu.append(camera)),
+ * one given before it on the same robot; the robot's own name means none. */
+static int load_parent(loader *L, const cJSON *c, const char *name) {
+  int rc;
+  const char *parent = get_string(L, c, "parent", &rc);
+  TRY(rc);
+  if (!parent) return 0;
+  morsim__object *o = morsim__world_find(L->w, name);
+  morsim__object *p = morsim__world_find(L->w, parent);
+  if (p && p == o->robot) return 0;
+  if (!p || p == o || p->robot != o->robot)
+    return bad(L, "'parent' must name a component given before it on the same robot, not '%s'",
+               parent);
+  o->parent = p;
+  return 0;
+}
+
 static int load_component(loader *L, const cJSON *c) {
-  static const char *const keys[] = {"name", "type", "pose", "translate", "rotate", "frequency",
-                                     "level", "properties", "stream", "services", "modifiers",
-                                     NULL};
+  static const char *const keys[] = {"name", "type", "parent", "pose", "translate", "rotate",
+                                     "frequency", "level", "properties", "stream", "services",
+                                     "modifiers", NULL};
   const char *name, *type;
   int rc;
   TRY(entry_head(L, c, "component", keys, &name, &type));
   TRY(morsim_component_add(L->w, type, name));
+  TRY(load_parent(L, c, name));
   TRY(load_pose(L, c, name, 0.0));
   double f;
   int has;

@@ -596,18 +596,44 @@ int morsim__object_due(morsim__object *o, uint64_t tick, double tick_rate) {
   return (uint64_t)floor((double)i * f / tick_rate) != (uint64_t)floor((double)(i - 1) * f / tick_rate);
 }
 
+/* What the mounts of `o` (its parent chain) do to it, in the robot's
+ * frame: identity when it sits on the robot or every mount is at rest. */
+static void mount_xform(const morsim__object *o, morsim__xform *out) {
+  morsim__xform_identity(out);
+  /* bounded: a chain longer than the world's objects would be a cycle */
+  int depth = 0;
+  for (const morsim__object *p = o->parent; p && depth < 64; p = p->parent, depth++) {
+    if (!p->type->child_xform) continue;
+    morsim__xform m, id, at_rest_inv, a, b, moved;
+    p->type->child_xform(p, &m);
+    /* p.local * m * p.local^-1, then the mounts below p apply after */
+    morsim__xform_identity(&id);
+    morsim__xform_relative(&p->local, &id, &at_rest_inv);
+    morsim__xform_compose(&p->local, &m, &a);
+    morsim__xform_compose(&a, &at_rest_inv, &b);
+    morsim__xform_compose(&b, out, &moved);
+    *out = moved;
+  }
+}
+
 void morsim__object_world_xform(const morsim__object *o, morsim__xform *out) {
   if (o->body) {
     morsim__body_get_xform(o->body, out);
     return;
   }
+  morsim__xform local = o->local;
+  if (o->parent) {
+    morsim__xform mount;
+    mount_xform(o, &mount);
+    morsim__xform_compose(&mount, &o->local, &local);
+  }
   if (o->robot && o->robot->body) {
     morsim__xform r;
     morsim__body_get_xform(o->robot->body, &r);
-    morsim__xform_compose(&r, &o->local, out);
+    morsim__xform_compose(&r, &local, out);
     return;
   }
-  *out = o->local;
+  *out = local;
 }
 
 void morsim__object_velocity(const morsim__object *o, double lin[3], double ang[3]) {

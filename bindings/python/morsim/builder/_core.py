@@ -489,6 +489,9 @@ class AbstractComponent:
     def _component_entry(self):
         t, r = self._pose_in_robot()
         entry = {"name": self._name, "type": self._morsim_type, "translate": t, "rotate": r}
+        if self.parent is not None and not isinstance(self.parent, Robot):
+            # mounted on another component (ptu.append(camera)): moves with its joints
+            entry["parent"] = self.parent._name
         if self._frequency is not None:
             entry["frequency"] = self._frequency
         if self._level is not None:
