@@ -247,6 +247,17 @@ def modifiers(ob):
         md = md.get_pointer((b"modifier", b"next"))
 
 
+def mirror(verts, polys, axes):
+    """Blender's Mirror modifier (no merge, no clipping): a mirrored copy per axis, in x, y, z
+    order, each mirroring what the previous ones made."""
+    for axis in range(3):
+        if axes[axis]:
+            n = len(verts)
+            verts = verts + [[-c if k == axis else c for k, c in enumerate(v)] for v in verts]
+            polys = polys + [[i + n for i in reversed(p)] for p in polys]
+    return verts, polys
+
+
 def apply_modifiers(ob, verts, polys, report):
     for md in modifiers(ob):
         kind = md.dna_type_name
@@ -257,11 +268,7 @@ def apply_modifiers(ob, verts, polys, report):
                 report.append(f"{obname(ob)}: Mirror about another object not applied")
                 continue
             flag = md.get(b"flag")
-            for axis in range(3):
-                if flag & MOD_MIR_AXIS[axis]:
-                    n = len(verts)
-                    verts = verts + [[-c if k == axis else c for k, c in enumerate(v)] for v in verts]
-                    polys = polys + [[i + n for i in reversed(p)] for p in polys]
+            verts, polys = mirror(verts, polys, [bool(flag & MOD_MIR_AXIS[a]) for a in range(3)])
         else:
             report.append(f"{obname(ob)}: {kind.replace('ModifierData', '')} not applied (base mesh used)")
     return verts, polys
@@ -374,8 +381,8 @@ def is_cuboid(points, lo, hi):
 class Placed:
     """An object's geometry in its pose frame: pose (position, rotation) and local points."""
 
-    def __init__(self, ob):
-        self.m3, self.t = mat_from_obmat(ob.get(b"obmat"))
+    def __init__(self, obmat):
+        self.m3, self.t = mat_from_obmat(obmat)
         self.R = rotation_of(self.m3)
         self.RtM = matmul(transpose(self.R), self.m3)  # mesh local -> pose frame (scale, shear)
 
@@ -419,8 +426,28 @@ def above_ground(points_world):
     return any(p[2] > GROUND_Z for p in points_world)
 
 
-def convert(bf, name):
-    report = []
+class Obj:
+    """What the conversion needs of one Blender object (read_scene makes them from the file;
+    tests make them by hand)."""
+
+    def __init__(self, name, kind=OB_MESH, gameflag=0, bounds=BOUND_BOX, obmat=None, mass=1.0,
+                 inertia=1.0, props=None, verts=None, polys=None, parent=None, friction=None):
+        self.name = name
+        self.kind = kind              # OB_MESH, OB_EMPTY, ...
+        self.gameflag = gameflag
+        self.bounds = bounds          # the collision bound type (used with OB_BOUNDS)
+        self.obmat = obmat or [1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1]
+        self.mass = mass
+        self.inertia = inertia        # BGE's "Radius"
+        self.props = props or {}
+        self.verts = verts or []      # the mesh in the object's frame, modifiers applied
+        self.polys = polys or []
+        self.parent = parent          # the parent's name (an object of the list) or None
+        self.friction = friction      # its first material's, or None
+
+
+def read_scene(bf, report):
+    """The Obj of every object of the file's (first) scene on its visible layers."""
     scenes = bf.find_blocks_from_code(b"SC")
     if not scenes:
         raise ValueError("no scene")
@@ -428,63 +455,81 @@ def convert(bf, name):
     lay = sc.get(b"lay")
     obs = [b.get_pointer(b"object") for b in listbase(sc, (b"base", b"first"))]
     obs = [o for o in obs if o and o.get(b"lay") & lay]
-    children = {}
+    names = {o.id_name for o in obs}
+    out = []
     for o in obs:
+        me = o.get_pointer(b"data") if o.get(b"type") == OB_MESH else None
+        verts, polys = mesh_faces(me) if me else ([], [])
+        if me:
+            verts, polys = apply_modifiers(o, verts, polys, report)
         par = o.get_pointer(b"parent")
-        if par:
-            children.setdefault(par.id_name, []).append(o)
-    by_id = {o.id_name: o for o in obs}
+        out.append(Obj(obname(o), kind=o.get(b"type"), gameflag=o.get(b"gameflag"),
+                       bounds=bound_type(o), obmat=o.get(b"obmat"), mass=o.get(b"mass"),
+                       inertia=o.get(b"inertia"), props=game_properties(o), verts=verts,
+                       polys=polys, parent=obname(par) if par and par.id_name in names else None,
+                       friction=material_friction(me) if me else None))
+    return out
 
-    def flags(o):
-        return o.get(b"gameflag")
+
+def convert(bf, name):
+    report = []
+    doc = convert_objects(read_scene(bf, report), report)
+    return doc, report
+
+
+def convert_objects(objs, report):
+    """The scene fragment of a list of Obj (BGE's rules: the module's docstring)."""
+    by_name = {o.name: o for o in objs}
+    children = {}
+    for o in objs:
+        if o.parent:
+            children.setdefault(o.parent, []).append(o)
+
+    def root_of(o):
+        while o.parent:
+            o = by_name[o.parent]
+        return o
 
     def compound_root(o):
         """The compound body `o`'s shape belongs to (BGE's rule), or None."""
-        par = o.get_pointer(b"parent")
-        if not par or par.id_name not in by_id:
+        if not o.parent:
             return None
-        root = par
-        while root.get_pointer(b"parent") and root.get_pointer(b"parent").id_name in by_id:
-            root = root.get_pointer(b"parent")
-        if par.id_name != root.id_name:
+        root = root_of(o)
+        if o.parent != root.name:
             return None
-        if (flags(root) & (OB_DYNAMIC | OB_COLLISION)) and (flags(root) & OB_CHILD) and (flags(o) & OB_CHILD):
+        f = root.gameflag
+        if (f & (OB_DYNAMIC | OB_COLLISION)) and (f & OB_CHILD) and (o.gameflag & OB_CHILD):
             return root
         return None
 
     def geometry(o, frame):
-        """(points in `frame`, triangles) of a mesh object, modifiers applied."""
-        me = o.get_pointer(b"data")
-        if o.get(b"type") != OB_MESH or not me:
-            return [], []
-        verts, polys = mesh_faces(me)
-        verts, polys = apply_modifiers(o, verts, polys, report)
-        if frame is None:
-            return verts, triangles_of(polys)
-        # vertices into `frame`'s pose frame, through the world
-        own = Placed(o)
+        """(points of o's mesh in `frame`'s pose frame, triangles)."""
+        own = Placed(o.obmat)
         pts = []
-        for v in verts:
+        for v in o.verts:
             w = mul3(own.m3, v)
             w = [w[i] + own.t[i] - frame.t[i] for i in range(3)]
             pts.append(mul3(transpose(frame.R), w))
-        return pts, triangles_of(polys)
+        return pts, triangles_of(o.polys)
+
+    def marker(entry, placed, props):
+        entry["shape"] = "none"
+        pose_entry(entry, placed.R, placed.t)
+        if props:
+            entry["properties"] = props
+        return entry
 
     objects, zones = [], []
-    for o in obs:
-        f = flags(o)
-        props = game_properties(o)
-        oname = obname(o)
-        entry = {"name": oname}
-        if "Zone_Tag" in props:
-            placed = Placed(o)
-            verts, _ = geometry(o, None)
-            if not verts:
-                report.append(f"{oname}: a zone without a mesh, left out")
+    for o in objs:
+        f, props, placed = o.gameflag, o.props, Placed(o.obmat)
+        entry = {"name": o.name}
+        if "Zone_Tag" in props:  # MORSE's ZoneManager: the world box of its vertices
+            if not o.verts:
+                report.append(f"{o.name}: a zone without a mesh, left out")
                 continue
-            world = [[placed.t[i] + mul3(placed.m3, v)[i] for i in range(3)] for v in verts]
+            world = [[placed.t[i] + mul3(placed.m3, v)[i] for i in range(3)] for v in o.verts]
             lo, hi = bbox(world)
-            z = {"name": oname, "type": str(props.get("Type", ""))}
+            z = {"name": o.name, "type": str(props.get("Type", ""))}
             z["size"] = [rnd(max(hi[i] - lo[i], 0.001), POSE_DECIMALS) for i in range(3)]
             z["translate"] = [rnd((hi[i] + lo[i]) / 2, POSE_DECIMALS) for i in range(3)]
             rest = {k: v for k, v in props.items() if k not in ("Zone_Tag", "Type")}
@@ -494,57 +539,38 @@ def convert(bf, name):
             continue
         if compound_root(o) is not None:
             continue  # part of its root's body
-        placed = Placed(o)
-        collides = (f & OB_COLLISION) and not (f & (OB_GHOST | OB_SENSOR))
-        parent = o.get_pointer(b"parent")
-        dynamic = collides and (f & OB_DYNAMIC) and not (f & OB_SOFT_BODY)
-        if dynamic and parent and parent.id_name in by_id:
-            dynamic = False
-            report.append(f"{oname}: a body parented to {obname(parent)} (not a compound): static, as BGE made it")
-        compound = dynamic and (f & OB_CHILD)
-        if not collides and not (f & OB_COLLISION and f & (OB_GHOST | OB_SENSOR)):
-            if props:  # no physics: a name and properties only
-                entry["shape"] = "none"
-                pose_entry(entry, placed.R, placed.t)
-                entry["properties"] = props
-                objects.append(entry)
-            continue
-        if not collides:  # ghost or sensor: BGE's rays saw it, nothing collided with it
-            entry["shape"] = "none"
-            pose_entry(entry, placed.R, placed.t)
+        if not f & OB_COLLISION:  # no physics: a name and properties only, if it has any
             if props:
-                entry["properties"] = props
-            objects.append(entry)
-            report.append(f"{oname}: ghost/sensor, written without geometry")
+                objects.append(marker(entry, placed, props))
             continue
+        if f & (OB_GHOST | OB_SENSOR):  # BGE's rays saw it, nothing collided with it
+            objects.append(marker(entry, placed, props))
+            report.append(f"{o.name}: ghost/sensor, written without geometry")
+            continue
+        dynamic = bool(f & OB_DYNAMIC) and not f & OB_SOFT_BODY
+        if dynamic and o.parent:
+            dynamic = False
+            report.append(f"{o.name}: a body parented to {o.parent} (not a compound): static, as BGE made it")
+        compound = dynamic and bool(f & OB_CHILD)
         pts, tris = geometry(o, placed)
         if compound:
-            for c in children.get(o.id_name, []):
-                if compound_root(c) is not None and flags(c) & OB_COLLISION:
-                    cp, _ = geometry(c, placed)
-                    pts = pts + cp
-        me = o.get_pointer(b"data") if o.get(b"type") == OB_MESH else None
-        world_pts = [placed.to_world(p) for p in pts]
+            for c in children.get(o.name, []):
+                if compound_root(c) is not None and c.gameflag & OB_COLLISION:
+                    pts = pts + geometry(c, placed)[0]
         if not pts:
             if props:
-                entry["shape"] = "none"
-                pose_entry(entry, placed.R, placed.t)
-                entry["properties"] = props
-                objects.append(entry)
+                objects.append(marker(entry, placed, props))
             continue
-        if not dynamic and not above_ground(world_pts):
+        if not dynamic and not above_ground([placed.to_world(p) for p in pts]):
             if props:
-                entry["shape"] = "none"
-                pose_entry(entry, placed.R, placed.t)
-                entry["properties"] = props
-                objects.append(entry)
+                objects.append(marker(entry, placed, props))
             continue  # the ground's
-        bounds = bound_type(o) if f & OB_BOUNDS else None
+        bounds = o.bounds if f & OB_BOUNDS else None
         lo, hi = bbox(pts)
         if dynamic:
             if compound or bounds in (BOUND_BOX, BOUND_CONVEX_HULL, BOUND_TRIANGLE_MESH):
                 if bounds in (BOUND_CONVEX_HULL, BOUND_TRIANGLE_MESH) or compound:
-                    report.append(f"{oname}: a dynamic {'compound' if compound else 'hull/mesh'} as the box of its bounds")
+                    report.append(f"{o.name}: a dynamic {'compound' if compound else 'hull/mesh'} as the box of its bounds")
                 primitive(entry, "box", lo, hi, placed, placed.R)
             elif bounds == BOUND_SPHERE:
                 primitive(entry, "sphere", lo, hi, placed, placed.R)
@@ -552,40 +578,38 @@ def convert(bf, name):
                 primitive(entry, "cylinder", lo, hi, placed, placed.R)
             else:  # no bounds: BGE's sphere of the object's radius, at its origin
                 scale = max(math.sqrt(sum(placed.m3[r][c] ** 2 for r in range(3))) for c in range(3))
-                r = o.get(b"inertia") * scale
+                r = o.inertia * scale
                 primitive(entry, "sphere", [-r] * 3, [r] * 3, placed, placed.R)
-            entry["mass"] = rnd(o.get(b"mass"), POSE_DECIMALS)
+            entry["mass"] = rnd(o.mass, POSE_DECIMALS)
+        elif bounds == BOUND_BOX:
+            primitive(entry, "box", lo, hi, placed, placed.R)
+        elif bounds == BOUND_SPHERE:
+            primitive(entry, "sphere", lo, hi, placed, placed.R)
+        elif bounds in (BOUND_CYLINDER, BOUND_CONE, BOUND_CAPSULE):
+            primitive(entry, "cylinder", lo, hi, placed, placed.R)
         else:
-            if bounds == BOUND_BOX:
+            if bounds == BOUND_CONVEX_HULL:
+                pts, tris = convex_hull(pts)
+            if is_cuboid(pts, lo, hi):
                 primitive(entry, "box", lo, hi, placed, placed.R)
-            elif bounds == BOUND_SPHERE:
-                primitive(entry, "sphere", lo, hi, placed, placed.R)
-            elif bounds in (BOUND_CYLINDER, BOUND_CONE, BOUND_CAPSULE):
-                primitive(entry, "cylinder", lo, hi, placed, placed.R)
             else:
-                if bounds == BOUND_CONVEX_HULL:
-                    pts, tris = convex_hull(pts)
-                if is_cuboid(pts, lo, hi):
-                    primitive(entry, "box", lo, hi, placed, placed.R)
-                else:
-                    # triangles at or below the ground are the ground's
-                    keep = [t for t in tris if any(placed.to_world(pts[i])[2] > GROUND_Z for i in t)]
-                    v, t = weld(pts, keep)
-                    if not t:
-                        continue
-                    entry["shape"] = "mesh"
-                    pose_entry(entry, placed.R, placed.t)
-                    entry["vertices"] = [c for p in v for c in p]
-                    entry["triangles"] = [i for tri in t for i in tri]
-        fr = material_friction(me) if me else None
-        if fr is not None and abs(fr - 0.5) > 1e-6:
-            entry["friction"] = fr
+                # triangles at or below the ground are the ground's
+                keep = [t for t in tris if any(placed.to_world(pts[i])[2] > GROUND_Z for i in t)]
+                v, t = weld(pts, keep)
+                if not t:
+                    continue
+                entry["shape"] = "mesh"
+                pose_entry(entry, placed.R, placed.t)
+                entry["vertices"] = [c for p in v for c in p]
+                entry["triangles"] = [i for tri in t for i in tri]
+        if o.friction is not None and abs(o.friction - 0.5) > 1e-6:
+            entry["friction"] = o.friction
         if props:
             entry["properties"] = props
         objects.append(entry)
     objects.sort(key=lambda e: e["name"])  # Blender's outliner order, stable across saves
     zones.sort(key=lambda e: e["name"])
-    return {"morsim_scene": 1, "objects": objects, "zones": zones}, report
+    return {"morsim_scene": 1, "objects": objects, "zones": zones}
 
 
 # ---------------------------------------------------------------------------------------------

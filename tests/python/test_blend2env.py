@@ -144,3 +144,121 @@ def test_converter_regenerates_the_shipped_data(tmp_path):
     assert proc.returncode == 0, proc.stderr
     for n in names:
         assert (tmp_path / (n + ".json")).read_text() == (ENVS / (n + ".json")).read_text(), n
+
+
+# --- the conversion rules on objects made by hand (no .blend needed) -------------------------
+
+COLLIDES = b2e.OB_COLLISION
+RIGID = b2e.OB_COLLISION | b2e.OB_DYNAMIC | b2e.OB_RIGID_BODY | b2e.OB_BOUNDS
+
+
+def cube(h=(0.5, 0.5, 0.5), c=(0, 0, 0)):
+    verts = [[c[0] + x * h[0], c[1] + y * h[1], c[2] + z * h[2]] for x in (-1, 1) for y in (-1, 1) for z in (-1, 1)]
+    polys = [[0, 1, 3, 2], [4, 6, 7, 5], [0, 4, 5, 1], [2, 3, 7, 6], [0, 2, 6, 4], [1, 5, 7, 3]]
+    return verts, polys
+
+
+def obmat(t=(0, 0, 0), yaw=0.0, scale=(1, 1, 1)):
+    c, s = math.cos(yaw), math.sin(yaw)
+    cols = [[c * scale[0], s * scale[0], 0, 0], [-s * scale[1], c * scale[1], 0, 0], [0, 0, scale[2], 0],
+            [t[0], t[1], t[2], 1]]
+    return [x for col in cols for x in col]
+
+
+def convert(*objs):
+    report = []
+    doc = b2e.convert_objects(list(objs), report)
+    return objects(doc), doc["zones"], report
+
+
+def test_rules_static_geometry():
+    v, p = cube()
+    tri_v = [[0, 0, 0], [1, 0, 0], [0, 0, 1]]
+    objs, _, _ = convert(
+        b2e.Obj("crate", gameflag=COLLIDES, verts=v, polys=p, obmat=obmat((1, 2, 0.5))),
+        # a rotated, scaled triangle: world vertices are kept through translate/rotate
+        b2e.Obj("sail", gameflag=COLLIDES, verts=tri_v, polys=[[0, 1, 2]],
+                obmat=obmat((3, 0, 0), math.pi / 2, (2, 1, 1))),
+        # flat at z = 0: the ground's
+        b2e.Obj("Ground", gameflag=COLLIDES, verts=[[-1, -1, 0], [1, -1, 0], [1, 1, 0], [-1, 1, 0]],
+                polys=[[0, 1, 2, 3]]),
+        b2e.Obj("Floor", gameflag=COLLIDES, verts=[[-1, -1, 0], [1, -1, 0], [1, 1, 0]], polys=[[0, 1, 2]],
+                props={"Label": "floor"}),
+        # visuals: no collision
+        b2e.Obj("mesh_visual", gameflag=0, verts=v, polys=p),
+        b2e.Obj("marker", gameflag=0, kind=b2e.OB_EMPTY, props={"Object": True}),
+        b2e.Obj("ghost", gameflag=COLLIDES | b2e.OB_GHOST, verts=v, polys=p),
+        # collision bounds on a static object
+        b2e.Obj("ball", gameflag=COLLIDES | b2e.OB_BOUNDS, bounds=b2e.BOUND_SPHERE, verts=v, polys=p,
+                obmat=obmat((0, 5, 1), 0, (1, 2, 1))),
+        b2e.Obj("post", gameflag=COLLIDES | b2e.OB_BOUNDS, bounds=b2e.BOUND_CYLINDER, verts=v, polys=p,
+                obmat=obmat((0, 6, 1), 0, (0.2, 0.2, 4))),
+    )
+    assert objs["crate"] == {"name": "crate", "shape": "box", "size": [1.0, 1.0, 1.0], "translate": [1.0, 2.0, 0.5]}
+    sail = objs["sail"]
+    assert sail["shape"] == "mesh" and sail["triangles"] == [0, 1, 2]
+    assert sail["rotate"] == pytest.approx([0, 0, math.pi / 2], abs=1e-6)
+    assert world_vertices(sail) == [pytest.approx(x, abs=1e-4) for x in ([3, 0, 0], [3, 2, 0], [3, 0, 1])]
+    assert "Ground" not in objs
+    assert objs["Floor"] == {"name": "Floor", "shape": "none", "translate": [0.0, 0.0, 0.0], "properties": {"Label": "floor"}}
+    assert "mesh_visual" not in objs and objs["marker"]["shape"] == "none"
+    assert objs["ghost"]["shape"] == "none"
+    assert objs["ball"]["shape"] == "sphere" and objs["ball"]["radius"] == 1.0
+    assert objs["post"]["shape"] == "cylinder" and objs["post"]["radius"] == pytest.approx(0.1)
+    assert objs["post"]["length"] == pytest.approx(4.0)
+    assert "mass" not in objs["crate"] and "mass" not in objs["ball"]
+
+
+def test_rules_bodies_compounds_zones():
+    v, p = cube()
+    objs, zones, report = convert(
+        b2e.Obj("box", gameflag=RIGID, verts=v, polys=p, mass=2.0, obmat=obmat((0, 0, 1), 0.5, (1, 2, 3)),
+                props={"Object": True}),
+        # no bounds: BGE's sphere of radius `inertia` (times the scale)
+        b2e.Obj("pebble", gameflag=RIGID & ~b2e.OB_BOUNDS, verts=v, polys=p, inertia=0.3,
+                obmat=obmat((2, 0, 1), 0, (2, 2, 2))),
+        b2e.Obj("hull", gameflag=RIGID, bounds=b2e.BOUND_CONVEX_HULL, verts=v, polys=p),
+        # a compound body: the root's mass, one box round its children's shapes
+        b2e.Obj("cart", kind=b2e.OB_EMPTY, gameflag=RIGID | b2e.OB_CHILD, mass=3.0, obmat=obmat((10, 0, 0))),
+        b2e.Obj("cart_a", gameflag=RIGID | b2e.OB_CHILD, verts=cube(c=(0, 0, 0.5))[0], polys=p, parent="cart",
+                obmat=obmat((10, 0, 0))),
+        b2e.Obj("cart_b", gameflag=RIGID | b2e.OB_CHILD, verts=v, polys=p, parent="cart", obmat=obmat((12, 0, 1))),
+        # a body under a parent that is no compound: static
+        b2e.Obj("ramp", kind=b2e.OB_EMPTY, gameflag=0, props={"Object": True}),
+        b2e.Obj("ramp_bb", gameflag=RIGID, verts=v, polys=p, parent="ramp", obmat=obmat((0, -5, 1))),
+        b2e.Obj("dock", gameflag=0, verts=v, polys=p, obmat=obmat((5, 0, 1), 0, (2, 2, 2)),
+                props={"Zone_Tag": True, "Type": "Charging", "Rate": 2}),
+    )
+    box = objs["box"]
+    assert box["shape"] == "box" and box["size"] == [1.0, 2.0, 3.0] and box["mass"] == 2.0
+    assert box["rotate"] == pytest.approx([0, 0, 0.5]) and box["properties"] == {"Object": True}
+    assert objs["pebble"]["shape"] == "sphere" and objs["pebble"]["radius"] == pytest.approx(0.6)
+    assert objs["hull"]["shape"] == "box"
+    assert objs["cart"]["shape"] == "box" and objs["cart"]["mass"] == 3.0
+    assert objs["cart"]["size"] == [3.0, 1.0, 1.5] and objs["cart"]["translate"] == [11.0, 0.0, 0.75]
+    assert "cart_a" not in objs and "cart_b" not in objs
+    assert "mass" not in objs["ramp_bb"] and objs["ramp"]["shape"] == "none"
+    assert zones == [{"name": "dock", "type": "Charging", "size": [2.0, 2.0, 2.0], "translate": [5.0, 0.0, 1.0],
+                      "properties": {"Rate": 2}}]
+    assert "dock" not in objs
+    assert any("cart" in line and "compound" in line for line in report)
+
+
+@pytest.mark.skipif(importlib.util.find_spec("scipy") is None, reason="convex hulls need scipy")
+def test_rules_static_convex_hull():
+    # an L-shaped prism: its hull fills the notch
+    verts = [[x, y, z] for z in (0.5, 1.5) for x, y in ((0, 0), (2, 0), (2, 1), (1, 1), (1, 2), (0, 2))]
+    polys = [[0, 1, 2, 3, 4, 5], [6, 7, 8, 9, 10, 11]] + [[i, (i + 1) % 6, (i + 1) % 6 + 6, i + 6] for i in range(6)]
+    objs, _, _ = convert(b2e.Obj("desk", gameflag=COLLIDES | b2e.OB_BOUNDS, bounds=b2e.BOUND_CONVEX_HULL,
+                                 verts=verts, polys=polys))
+    desk = objs["desk"]
+    assert desk["shape"] == "mesh"
+    pts = {tuple(p) for p in world_vertices(desk)}
+    assert (1.0, 1.0, 0.5) not in pts and len(pts) == 10  # the notch's corner is inside the hull
+    assert len(desk["triangles"]) // 3 == 16  # 10 points in convex position: 2 * 10 - 4 faces
+
+
+def test_mirror():
+    v, p = b2e.mirror([[1, 2, 3]], [[0, 0, 0]], [True, False, True])
+    assert v == [[1, 2, 3], [-1, 2, 3], [1, 2, -3], [-1, 2, -3]]
+    assert len(p) == 4
