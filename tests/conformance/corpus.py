@@ -260,7 +260,18 @@ case("sim/set_object_dynamics/camerafp", "s46w simulation set_object_dynamics [\
 case("sim/camarafp/reset", "s46q simulation reset_objects", "s46r simulation get_camarafp_transform")
 case("sim/terminate-params", "s47 simulation terminate [1]")
 case("sim/quit-params", "s48 simulation quit [1]")
-case("sim/communication", "s49 communication distance_and_view [\"robot\", \"robi\"]")
+# communication (reference §3.3): the distance depends on where physics put
+# the robots, the visibility (nothing stands between them) does not
+case("sim/communication", "s49 communication distance_and_view [\"robot\", \"robi\"]",
+     mask="numbers")
+case("sim/communication/reverse", "s49b communication distance_and_view [\"robi\", \"robot\"]",
+     mask="numbers")
+case("sim/communication/unknown", "s49c communication distance_and_view [\"robot\", \"nobody\"]",
+     "s49d communication distance_and_view [\"nobody\", \"robot\"]")
+case("sim/communication/component", "s49e communication distance_and_view [\"robot\", \"robot.pose\"]")
+case("sim/communication/no-params", "s49f communication distance_and_view")
+case("sim/communication/one-param", "s49g communication distance_and_view [\"robot\"]")
+case("sim/communication/unknown-service", "s49h communication get_distance [\"robot\", \"robi\"]")
 
 # --- time services (reference §3.4) ------------------------------------------
 case("time/mode", "t1 time mode")

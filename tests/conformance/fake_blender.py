@@ -123,6 +123,12 @@ class GameObject:
         glob = d / dist if dist > 0 else Vector()
         return dist, glob, self.worldOrientation.transposed() * glob
 
+    def rayCastTo(self, other, dist=0.0, prop=""):
+        """The first object on the way to `other` (communication's
+        distance_and_view): the scene has no geometry, and no robot of the
+        conformance scene stands between two others, so it is `other`."""
+        return other
+
     # physics, as far as actuators touch it
     def getPhysicsId(self):
         return id(self) if self._physics else 0

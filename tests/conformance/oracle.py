@@ -195,9 +195,10 @@ class Oracle:
 
         # init_supervision_services(): the socket manager binds the port
         srm.SERVER_PORT = port
+        from morse.services.communication_services import Communication
         from morse.services.supervision_services import Supervision
         from morse.services.time_services import TimeServices
-        for svc in (Supervision(), TimeServices()):
+        for svc in (Supervision(), TimeServices(), Communication()):
             st.serviceObjectDict[svc.name()] = svc
             if not st.morse_services.add_request_manager(SOCKET_RM):
                 raise SystemExit("the socket request manager did not start")
