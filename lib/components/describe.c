@@ -185,6 +185,11 @@ static void write_robot(morsim__jw *jw, const morsim__robot_model *m) {
   morsim__jw_bool(jw, m->ground_robot != 0);
   morsim__jw_key(jw, "no_gravity");
   morsim__jw_bool(jw, m->body.no_gravity != 0);
+  /* a FakeRobot has no body; a PhysicsDifferentialRobot has driven wheels */
+  morsim__jw_key(jw, "body");
+  morsim__jw_bool(jw, !m->no_body);
+  morsim__jw_key(jw, "wheeled");
+  morsim__jw_bool(jw, m->wheels != NULL);
   morsim__jw_object_end(jw);
 }
 

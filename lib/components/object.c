@@ -633,6 +633,12 @@ void morsim__object_world_xform(const morsim__object *o, morsim__xform *out) {
     morsim__xform_compose(&r, &local, out);
     return;
   }
+  /* A robot without a body (FakeRobot, or before the world is built) is
+   * at its builder pose, and its components ride on it. */
+  if (o->robot) {
+    morsim__xform_compose(&o->robot->local, &local, out);
+    return;
+  }
   *out = local;
 }
 

@@ -31,6 +31,9 @@ struct morsim__body {
   int drive_steps;
   double drive_lin[3], drive_ang[3];
   int lift; /* morsim__body_cancel_gravity: weight cancelled in the next step */
+  /* It touched static geometry (the ground included) in its last step
+   * awake: a drive slips on it (drive_slip). Kept while it sleeps. */
+  int on_ground;
   morsim__xform start;
   void *owner_obj; /* the world's object, for queries */
   morsim__body *next;
@@ -278,6 +281,8 @@ static void near_cb(void *data, dGeomID g1, dGeomID g2) {
     drv = m2;
     sign = -1.0;
   }
+  if (n > 0 && m1 && !b2) m1->on_ground = 1;
+  if (n > 0 && m2 && !b1) m2->on_ground = 1;
   for (int i = 0; i < n; i++) {
     /* Approx1: mu is a coefficient scaling the normal force. */
     c[i].surface.mode = dContactApprox1 | dContactSoftERP | dContactSoftCFM;
@@ -323,6 +328,8 @@ int morsim__physics_step(morsim__physics *p, double dt) {
       p->moves++;
       break;
     }
+  for (morsim__body *b = p->bodies; b; b = b->next)
+    if (dBodyIsEnabled(b->body)) b->on_ground = 0; /* near_cb sets it again */
   int n = (int)ceil(dt / MAX_SUBSTEP - 1e-9);
   if (n < 1) n = 1;
   /* QuickStep shuffles constraints with ODE's process-wide RNG: give each
@@ -403,9 +410,27 @@ static void to_body(const dReal *R, const dReal *world, double out[3]) {
   for (int i = 0; i < 3; i++) out[i] = R[i] * world[0] + R[4 + i] * world[1] + R[8 + i] * world[2];
 }
 
+/* What a drive keeps of its command on the ground, by the body's friction
+ * (the builder's set_friction). MORSE set the commanded velocity on a body
+ * that slid on the ground, whose friction braked it within each step: its
+ * tests drive an ATRV at 1 m/s for 2 s to 2.0 m with friction 0 and with
+ * the default material's 0.5, and to 1.4 m with friction 5 (reference
+ * 4.4). Here a body that touches static geometry keeps all of its
+ * horizontal command (and its turn rate about the vertical) up to
+ * DRIVE_GRIP, and 1 / (1 + (f - DRIVE_GRIP) / DRIVE_SLIP) of it above:
+ * 0.7 at friction 5, 0.5 at 11, a tenth at 95. In the air, all of it. */
+#define DRIVE_GRIP 0.5
+#define DRIVE_SLIP 10.5
+static double drive_slip(const morsim__body *b) {
+  if (!b->on_ground || !(b->friction > DRIVE_GRIP)) return 1.0;
+  return 1.0 / (1.0 + (b->friction - DRIVE_GRIP) / DRIVE_SLIP);
+}
+
 void morsim__body_drive(morsim__body *b, const double lin[3], const double ang[3], int steps) {
   if (!b->dynamics || b->owner->suspended) return;
-  morsim__body_set_velocity(b, lin, ang);
+  double k = drive_slip(b);
+  double l[3] = {lin[0] * k, lin[1] * k, lin[2]}, a[3] = {ang[0], ang[1], ang[2] * k};
+  morsim__body_set_velocity(b, l, a);
   const dReal *R = dBodyGetRotation(b->body);
   to_body(R, dBodyGetLinearVel(b->body), b->drive_lin);
   to_body(R, dBodyGetAngularVel(b->body), b->drive_ang);

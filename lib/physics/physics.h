@@ -76,7 +76,10 @@ void morsim__body_set_velocity(morsim__body *b, const double lin[3], const doubl
 /* Like set_velocity, and for the next `steps` steps (until the actuator
  * commands again) the body's contacts carry that velocity, in the body's
  * own frame (a wheeled drive with traction, limited by friction), instead
- * of braking it. Motion actuators use this. */
+ * of braking it. Motion actuators use this. On the ground, a body whose
+ * friction is above the default material's 0.5 slips, keeping a part of
+ * its horizontal command (MORSE's set_friction: 1.4 m instead of 2.0 at
+ * friction 5; physics.c, drive_slip). */
 void morsim__body_drive(morsim__body *b, const double lin[3], const double ang[3], int steps);
 /* Stops the body's motion (keeping its vertical speed if asked) and ends
  * any drive, without waking it if it sleeps: what a zero speed command

@@ -129,6 +129,8 @@ static morsim__call_status reset_objects(morsim__call *c, morsim__object *self, 
    * start pose at rest, its dynamics suspended and then restored, so one
    * that set_object_dynamics had switched off moves again. */
   for (int i = 0; i < w->nobjects; i++) {
+    morsim__object *o = w->objects[i];
+    if (!o->robot && !o->body && o->type->robot && o->type->robot->no_body) o->local = o->start;
     if (!w->objects[i]->body) continue;
     morsim__body_set_dynamics(w->objects[i]->body, 1);
     morsim__body_reset(w->objects[i]->body);
@@ -258,6 +260,11 @@ static void thing_xform(const scene_thing *t, morsim__xform *out) {
  * relative to its robot, which stays where it is. */
 static int move_thing(const scene_thing *t, const morsim__xform *to) {
   if (t->p) return morsim__passive_set_xform(t->p, to);
+  if (!t->o->robot && !t->o->body) { /* FakeRobot: no body, its pose is its own */
+    if (!morsim__physics_in_world(to->p)) return -1;
+    t->o->local = *to;
+    return 0;
+  }
   if (!t->o->robot) return morsim__body_set_xform(t->o->body, to);
   if (!morsim__physics_in_world(to->p)) return -1;
   morsim__xform robot;
@@ -270,7 +277,7 @@ static morsim__call_status set_object_position(morsim__call *c, morsim__object *
                                                const morsim__arg *a) {
   scene_thing thing;
   if (!find_thing(c, a[0].str, &thing)) return MORSIM__CALL_FAILED;
-  if (thing.o && !thing.o->robot && !thing.o->body) {
+  if (thing.o && !thing.o->robot && !thing.o->body && !thing.o->type->robot->no_body) {
     morsim__buf_printf(c->error, "Object '%s' has no body to move.", a[0].str);
     return MORSIM__CALL_FAILED;
   }

@@ -178,6 +178,10 @@ int morsim__world_build(morsim_world *w) {
   for (int i = 0; i < w->nobjects; i++) {
     morsim__object *o = w->objects[i];
     if (o->type->kind != MORSIM_KIND_ROBOT) continue;
+    if (o->type->robot->no_body) { /* FakeRobot: its builder pose is its pose */
+      o->start = o->local;
+      continue;
+    }
     /* The model's shape, the robot's properties (its defaults or the
      * scene's values). */
     const morsim__robot_state *rs = morsim__object_robot_state(o);

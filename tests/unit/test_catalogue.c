@@ -73,7 +73,8 @@ static const cJSON *type_desc(int i) {
 /* ---------------------------------------------------------- one world */
 
 /* A started world with one object of type `i`, services on, named `obj`:
- * "robot" for a robot type, "robot.c" under an ATRV otherwise. `level`
+ * "robot" for a robot type, "robot.c" under an ATRV otherwise (a Pioneer3DX
+ * for MotionVWDiff). `level`
  * (NULL: the default) is set before start. */
 typedef struct scene {
   morsim_world *w;
@@ -92,7 +93,9 @@ static scene scene_new(int i, const char *level) {
     ck_assert_int_eq(morsim_robot_add(s.w, s.type, "robot"), 0);
     s.obj = "robot";
   } else {
-    ck_assert_int_eq(morsim_robot_add(s.w, "ATRV", "robot"), 0);
+    /* MotionVWDiff drives wheels: it refuses to start on an ATRV */
+    const char *host = strcmp(s.type, "MotionVWDiff") == 0 ? "Pioneer3DX" : "ATRV";
+    ck_assert_int_eq(morsim_robot_add(s.w, host, "robot"), 0);
     ck_assert_msg(morsim_component_add(s.w, s.type, "robot.c") == 0, "%s: %s", s.type,
                   morsim_world_errmsg(s.w));
     s.obj = "robot.c";
@@ -687,8 +690,12 @@ START_TEST(test_robot_body_as_described) {
                   rest);
   morsim__object *o = morsim__world_find(s.w, "robot");
   ck_assert_ptr_nonnull(o);
-  ck_assert_ptr_nonnull(o->body);
-  ck_assert_double_eq(morsim__body_mass(o->body), get(body, "mass")->valuedouble);
+  if (cJSON_IsFalse(get(body, "body"))) { /* FakeRobot: no body, no physics */
+    ck_assert_ptr_null(o->body);
+  } else {
+    ck_assert_ptr_nonnull(o->body);
+    ck_assert_double_eq(morsim__body_mass(o->body), get(body, "mass")->valuedouble);
+  }
   scene_free(&s);
 
   /* mass and friction (builder properties) honour their ranges */
@@ -710,7 +717,7 @@ START_TEST(test_robot_body_as_described) {
       int rc = morsim_object_set_property(s.w, "robot", keys[k], json);
       ck_assert_msg(rc == (v < 2 ? 0 : MORSIM_ERANGE), "%s: %s = %s gives %s", type, keys[k],
                     json, morsim_err_name(rc));
-      if (v < 2 && k == 0 && values[v] > 0) {
+      if (v < 2 && k == 0 && values[v] > 0 && !cJSON_IsFalse(get(body, "body"))) {
         /* and the body is built with it */
         scene_start(&s);
         o = morsim__world_find(s.w, "robot");

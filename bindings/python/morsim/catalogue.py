@@ -39,7 +39,7 @@ ROBOTS = {
     "SegwayRMP400": "wheeled",
     "Submarine": "robot",
     "Victim": "ground",
-    "PatrolBot": "robot",
+    "PatrolBot": "wheeled",
     "Human": "robot",
     "BarePR2": "robot",
     "BasePR2": "robot",
@@ -142,6 +142,8 @@ def robot_base(class_name):
     d = description(ALIASES.get(class_name, class_name))
     if d is None or "robot" not in d:
         return hand
+    if d["robot"].get("wheeled"):  # MORSE's WheeledRobot: a GroundRobot class, no GroundRobot flag
+        return "wheeled"
     if not d["robot"].get("ground_robot"):
         return "robot"
     return "wheeled" if hand == "wheeled" else "ground"

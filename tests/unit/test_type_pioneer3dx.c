@@ -1,0 +1,147 @@
+/* Pioneer3DX (reference §4.4): MORSE's 9 kg differential-drive robot. Its
+ * model's numbers, its rest at z = 0.10, its properties (WheeledRobot:
+ * HasSuspension False and FixTurningSpeed 0.52 listed, GroundRobot false,
+ * the builder's wheel names builder-only), and MotionVWDiff driving it:
+ * 0.5 m/s for 2 s is 1 m, 0.5 rad/s for 2 s is 1 rad. */
+#include <check.h>
+
+#include "robot_support.h"
+#include "components/wheeled.h"
+
+#define DIFF "{\"name\": \"robot.motion\", \"type\": \"MotionVWDiff\", \"services\": true}"
+
+START_TEST(test_model_numbers) {
+  const morsim__type *t = rs_type("Pioneer3DX");
+  ck_assert_int_eq(t->kind, MORSIM_KIND_ROBOT);
+  const morsim__robot_model *m = t->robot;
+  ck_assert_double_eq(m->body.mass, 9.0);
+  ck_assert_double_eq_tol(m->body.size[0], 0.456, 1e-3);
+  ck_assert_double_eq_tol(m->body.size[1], 0.367, 1e-3);
+  ck_assert_double_eq(m->rest_z, 0.10);
+  ck_assert_double_eq_tol(rs_model_bottom(m), 0.0, 1e-9); /* it stands on the ground */
+  ck_assert_int_eq(m->ground_robot, 0);
+  ck_assert_int_eq(m->no_body, 0);
+  ck_assert_ptr_nonnull(m->wheels);
+  ck_assert_double_eq_tol(m->wheels->radius, 0.0977, 1e-3);
+  ck_assert_double_eq_tol(m->wheels->track, 0.341, 1e-3);
+}
+END_TEST
+
+START_TEST(test_rests_at_z_0_10) {
+  morsim_world *w = rs_world("Pioneer3DX", "", "", 0);
+  ck_assert_int_eq(morsim_world_step(w, 120), 0);
+  cJSON *j = rs_pose_data(w);
+  ck_assert_msg(fabs(us_num(j, "z") - 0.10) < 0.002, "z = %.4f", us_num(j, "z"));
+  ck_assert_double_eq_tol(us_num(j, "x"), 0.0, 1e-3);
+  ck_assert_double_eq_tol(us_num(j, "pitch"), 0.0, 0.01);
+  ck_assert_double_eq_tol(us_num(j, "roll"), 0.0, 0.01);
+  cJSON_Delete(j);
+  morsim_world_free(w);
+}
+END_TEST
+
+START_TEST(test_properties_as_morse_lists_them) {
+  morsim_world *w = rs_world("Pioneer3DX", "", "", 0);
+  cJSON *answer;
+  const cJSON *props = rs_properties(w, &answer);
+  /* Robot's, PhysicsWheelRobot's, PhysicsDifferentialRobot's: nothing else */
+  us_keys_exactly(props, "NoGravity,GroundRobot,HasSuspension,FixTurningSpeed");
+  ck_assert(cJSON_IsFalse(rs_prop_value(props, "GroundRobot")));
+  ck_assert(cJSON_IsFalse(rs_prop_value(props, "HasSuspension")));
+  ck_assert_double_eq(rs_prop_value(props, "FixTurningSpeed")->valuedouble, 0.52);
+  const cJSON *fix = cJSON_GetObjectItemCaseSensitive(props, "FixTurningSpeed");
+  ck_assert_str_eq(cJSON_GetArrayItem(fix, 1)->valuestring, "double");
+  ck_assert_str_eq(cJSON_GetArrayItem(fix, 3)->valuestring, "_fix_turning");
+  cJSON_Delete(answer);
+  /* the builder's game properties are its own, not set_property's */
+  morsim__object *r = morsim__world_find(w, "robot");
+  const morsim__wheeled_state *s = (const morsim__wheeled_state *)r->state;
+  ck_assert_str_eq(s->wheel_fl, "Wheel_L");
+  ck_assert_str_eq(s->wheel_fr, "Wheel_R");
+  ck_assert_str_eq(s->wheel_rl, "None");
+  ck_assert_str_eq(s->caster, "CasterWheel");
+  ck_assert_double_eq(s->friction, 0.8);
+  ck_assert_double_eq(s->influence, 0.1);
+  ck_assert_ptr_nonnull(strstr(us_req(w, "s robot set_property [\"Influence\", 1.0]"), "FAILED"));
+  morsim_world_free(w);
+}
+END_TEST
+
+START_TEST(test_wheel_speeds_are_morses) {
+  const morsim__wheels *wh = rs_type("Pioneer3DX")->robot->wheels;
+  double l, r;
+  /* forward: both wheels -v/R (negative is forward) */
+  ck_assert_int_eq(morsim__wheels_speeds(wh, 0.52, 1.0, 0.0, &l, &r), 1);
+  ck_assert_double_eq_tol(l, -1.0 / 0.09775, 1e-9);
+  ck_assert_double_eq_tol(r, -1.0 / 0.09775, 1e-9);
+  /* turning left on the spot over FixTurningSpeed's 0.52 m */
+  ck_assert_int_eq(morsim__wheels_speeds(wh, 0.52, 0.0, 1.0, &l, &r), 1);
+  ck_assert_double_eq_tol(l, 0.26 / 0.09775, 1e-9);
+  ck_assert_double_eq_tol(r, -0.26 / 0.09775, 1e-9);
+  double v, om;
+  morsim__wheels_body_speed(wh, 0.52, l, r, &v, &om);
+  ck_assert_double_eq_tol(v, 0.0, 1e-12);
+  ck_assert_double_eq_tol(om, 1.0, 1e-12);
+  /* below 0.001 on both: the wheels stop */
+  ck_assert_int_eq(morsim__wheels_speeds(wh, 0.52, 0.0009, -0.0009, &l, &r), 0);
+  ck_assert_double_eq(l, 0.0);
+  ck_assert_double_eq(r, 0.0);
+}
+END_TEST
+
+START_TEST(test_motion_vw_diff_forward_1m) {
+  morsim_world *w = rs_world("Pioneer3DX", "", DIFF, 0);
+  ck_assert_int_eq(morsim_world_step(w, 30), 0); /* settled */
+  US_REQ_EQ(w, "1 robot.motion set_speed [0.5, 0.0]", "1 SUCCESS\n");
+  ck_assert_int_eq(morsim_world_step(w, 120), 0);
+  morsim_pose p = rs_pose(w, "robot");
+  ck_assert_msg(fabs(p.x - 1.0) < 0.02, "x = %.4f after 2 s at 0.5 m/s", p.x);
+  ck_assert_double_eq_tol(p.y, 0.0, 0.01);
+  ck_assert_double_eq_tol(p.yaw, 0.0, 0.01);
+  ck_assert_double_eq_tol(p.z, 0.10, 0.005);
+  /* the wheels turned at MORSE's speed: -v/R */
+  morsim__object *m = morsim__world_find(w, "robot.motion");
+  ck_assert_double_eq_tol(((double *)m->state)[2], -0.5 / 0.09775, 1e-9);
+  /* stop holds it */
+  US_REQ_EQ(w, "2 robot.motion stop", "2 SUCCESS\n");
+  ck_assert_int_eq(morsim_world_step(w, 60), 0);
+  morsim_pose q = rs_pose(w, "robot");
+  ck_assert_msg(fabs(q.x - p.x) < 0.02, "slid %.4f m after stop", q.x - p.x);
+  morsim_world_free(w);
+}
+END_TEST
+
+START_TEST(test_motion_vw_diff_turn_1rad) {
+  morsim_world *w = rs_world("Pioneer3DX", "", DIFF, 0);
+  ck_assert_int_eq(morsim_world_step(w, 30), 0);
+  US_REQ_EQ(w, "1 robot.motion set_speed [0.0, 0.5]", "1 SUCCESS\n");
+  ck_assert_int_eq(morsim_world_step(w, 120), 0);
+  morsim_pose p = rs_pose(w, "robot");
+  ck_assert_msg(fabs(p.yaw - 1.0) < 0.02, "yaw = %.4f after 2 s at 0.5 rad/s", p.yaw);
+  ck_assert_double_eq_tol(p.x, 0.0, 0.01);
+  ck_assert_double_eq_tol(p.y, 0.0, 0.01);
+  morsim_world_free(w);
+}
+END_TEST
+
+static Suite *pioneer_suite(void) {
+  Suite *s = suite_create("pioneer3dx");
+  TCase *tc = tcase_create("pioneer3dx");
+  tcase_set_timeout(tc, 60);
+  tcase_add_test(tc, test_model_numbers);
+  tcase_add_test(tc, test_rests_at_z_0_10);
+  tcase_add_test(tc, test_properties_as_morse_lists_them);
+  tcase_add_test(tc, test_wheel_speeds_are_morses);
+  tcase_add_test(tc, test_motion_vw_diff_forward_1m);
+  tcase_add_test(tc, test_motion_vw_diff_turn_1rad);
+  suite_add_tcase(s, tc);
+  return s;
+}
+
+int main(void) {
+  SRunner *sr = srunner_create(pioneer_suite());
+  srunner_run_all(sr, CK_NORMAL);
+  int failed = srunner_ntests_failed(sr);
+  srunner_free(sr);
+  return failed ? EXIT_FAILURE : EXIT_SUCCESS;
+}
