@@ -217,3 +217,23 @@ def test_set_mass_changes_what_a_force_does(start_server):
     d = {n: pose(srv, f"{n}.pose")["x"] - x0[n] for n in x0}
     assert d["light"] > 0.3, d  # about a = 1 m/s^2 (damping takes a little)
     assert abs(d["light"] / d["heavy"] - 2.0) < 0.1, d
+
+
+def test_fakerobot_in_scene_services(start_server):
+    """Services that read a robot's body take a FakeRobot's builder pose:
+    get_scene_objects, distance_and_view (it sees an ATRV; nothing sees it,
+    it has no collision shape), set_object_dynamics answers as on any
+    robot."""
+    srv = start(start_server, [
+        robot("fake", "FakeRobot", [], pose=[0.0, 0.0, 0.3, 0, 0, 0]),
+        robot("robot", "ATRV", [component("robot.pose", "Pose")], translate=[3.0, 0, 0])])
+    srv.sync.step(ticks(0.5))
+    objs = srv.svc.call_ok("1", "simulation", "get_scene_objects")
+    assert objs["fake"][1] == [0.0, 0.0, 0.3] and objs["fake"][2] == [0.0, 0.0, 0.0, 1.0], objs
+    d, seen = srv.svc.call_ok("2", "communication", "distance_and_view", ["fake", "robot"])
+    assert abs(d - math.hypot(3.0, 0.2)) < 0.01 and seen is True, (d, seen)
+    d2, seen2 = srv.svc.call_ok("3", "communication", "distance_and_view", ["robot", "fake"])
+    assert abs(d2 - d) < 1e-9 and seen2 is False, (d2, seen2)
+    assert (srv.svc.call("4", "simulation", "set_object_dynamics", ["fake", False])
+            == srv.svc.call("4", "simulation", "set_object_dynamics", ["robot", False]))
+    assert "fake" in srv.svc.call_ok("5", "simulation", "list_robots")
