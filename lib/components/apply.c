@@ -1,8 +1,10 @@
 /* The rest of MORSE's Robot.apply_speed and Robot.force_pose (core/robot.py,
  * reference 4.2), for the motion actuators: the Position kind (the robot
  * moved by per-call amounts), the choice by ControlType, and force_pose
- * (Teleport, Orientation at infinite speed). The Velocity kind is
- * morsim__robot_apply_speed (object.c). component.h documents each. */
+ * (Teleport, Orientation at infinite speed); forces held until the
+ * actuator runs again (ForceTorque, ExternalForce, Drag). The Velocity kind
+ * is morsim__robot_apply_speed (object.c). component.h documents each. */
+#include <math.h>
 #include <string.h>
 
 #include "components/component.h"
@@ -69,4 +71,14 @@ int morsim__robot_force_pose(morsim__object *self, const morsim__ctx *ctx, const
   rs->forced = rs->forced_tick == now ? rs->forced | what : what;
   rs->forced_tick = now;
   return 0;
+}
+
+void morsim__robot_apply_force(morsim__object *self, const morsim__ctx *ctx, const double f[3],
+                               const double t[3]) {
+  morsim__object *robot = self->robot;
+  if (!robot || !robot->body) return;
+  /* Held until the actuator runs again, as a drive is (apply_speed). */
+  double ticks = self->frequency > 0 ? 1.0 / (self->frequency * ctx->dt) : 1.0;
+  int steps = ticks > 1.0 ? (int)ceil(fmin(ticks, 1e9) - 1e-9) : 1;
+  morsim__body_hold_force(robot->body, self, f, t, steps);
 }

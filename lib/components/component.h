@@ -612,6 +612,13 @@ int morsim__robot_force_pose(morsim__object *self, const morsim__ctx *ctx, const
 /* What morsim__robot_force_pose forced on `robot` in the current tick
  * (MORSIM__FORCED_* bits; 0: nothing). */
 int morsim__robot_forced(const morsim__object *robot, const morsim__ctx *ctx);
+/* A world-frame force (N) and torque (N m) on `self`'s robot, at its
+ * centre of mass, from now until the actuator runs again (every tick of a
+ * world faster than its frequency, every substep of a slower one),
+ * replacing what `self` applied before and adding to other actuators'
+ * (physics: morsim__body_hold_force). Nothing on a robot without a body. */
+void morsim__robot_apply_force(morsim__object *self, const morsim__ctx *ctx, const double f[3],
+                               const double t[3]);
 
 
 /* Logging for components (implemented by world/). */

@@ -31,7 +31,6 @@ static const morsim__field drag_props[] = {
 };
 
 static void drag_tick(morsim__object *self, morsim__ctx *ctx) {
-  (void)ctx;
   drag_state *s = MORSIM__STATE(self, drag_state);
   morsim__object *robot = self->robot;
   if (!robot || !robot->body) return;
@@ -42,7 +41,7 @@ static void drag_tick(morsim__object *self, morsim__ctx *ctx) {
   morsim__rotate_inv(r.R, vw, v);
   for (int i = 0; i < 3; i++) drag[i] = -copysign(1.0, v[i]) * v[i] * v[i] * s->coeff[i];
   morsim__rotate(r.R, drag, fw);
-  morsim__body_add_force(robot->body, fw, NULL);
+  morsim__robot_apply_force(self, ctx, fw, NULL);
 }
 
 const morsim__type morsim__type_drag = {

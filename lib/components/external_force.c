@@ -1,7 +1,7 @@
 /* ExternalForce: a force and a torque from the environment (wind, a
  * current), in the world frame, every tick (MORSE
  * actuators/external_force.py, reference §4.2). Applied at the robot's
- * centre of mass, for the physics step that follows. */
+ * centre of mass until it runs again (morsim__robot_apply_force). */
 #include "components/component.h"
 
 typedef struct external_force_state {
@@ -16,10 +16,9 @@ static const morsim__field external_force_fields[] = {
 };
 
 static void external_force_tick(morsim__object *self, morsim__ctx *ctx) {
-  (void)ctx;
   external_force_state *s = MORSIM__STATE(self, external_force_state);
   if (!self->robot || !self->robot->body) return;
-  morsim__body_add_force(self->robot->body, s->force, s->torque);
+  morsim__robot_apply_force(self, ctx, s->force, s->torque);
 }
 
 const morsim__type morsim__type_external_force = {

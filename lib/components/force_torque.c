@@ -3,7 +3,7 @@
  * are in the robot's frame; otherwise (the default) in the actuator's:
  * rotated into the robot's frame, plus the lever-arm torque of the force
  * applied at the actuator's position (loc x force). Applied at the robot's
- * centre of mass, for the physics step that follows. */
+ * centre of mass until it runs again (morsim__robot_apply_force). */
 #include "components/component.h"
 
 typedef struct force_torque_state {
@@ -26,7 +26,6 @@ static const morsim__field force_torque_props[] = {
 };
 
 static void force_torque_tick(morsim__object *self, morsim__ctx *ctx) {
-  (void)ctx;
   force_torque_state *s = MORSIM__STATE(self, force_torque_state);
   morsim__object *robot = self->robot;
   if (!robot || !robot->body) return;
@@ -50,7 +49,7 @@ static void force_torque_tick(morsim__object *self, morsim__ctx *ctx) {
   double fw[3], tw[3];
   morsim__rotate(r.R, f, fw);
   morsim__rotate(r.R, t, tw);
-  morsim__body_add_force(robot->body, fw, tw);
+  morsim__robot_apply_force(self, ctx, fw, tw);
 }
 
 const morsim__type morsim__type_force_torque = {

@@ -31,6 +31,13 @@ struct morsim__body {
   int drive_steps;
   double drive_lin[3], drive_ang[3];
   int lift; /* morsim__body_cancel_gravity: weight cancelled in the next step */
+  /* morsim__body_hold_force: forces and torques held for their steps left,
+   * one slot per source (an actuator), applied on every substep. */
+  struct {
+    const void *source;
+    double f[3], t[3];
+    int steps;
+  } held[MORSIM__BODY_FORCE_SOURCES];
   /* It touched static geometry (the ground included) in its last step
    * awake: a drive slips on it (drive_slip). Kept while it sleeps. */
   int on_ground;
@@ -313,6 +320,11 @@ static void substep(morsim__physics *p, double dt) {
       dBodyGetMass(b->body, &m);
       dBodyAddForce(b->body, 0, 0, m.mass * p->gravity);
     }
+    for (int k = 0; k < MORSIM__BODY_FORCE_SOURCES; k++)
+      if (b->held[k].steps > 0) {
+        dBodyAddForce(b->body, b->held[k].f[0], b->held[k].f[1], b->held[k].f[2]);
+        dBodyAddTorque(b->body, b->held[k].t[0], b->held[k].t[1], b->held[k].t[2]);
+      }
   }
   dSpaceCollide(p->space, p, near_cb);
   dWorldQuickStep(p->world, dt);
@@ -341,6 +353,8 @@ int morsim__physics_step(morsim__physics *p, double dt) {
   for (morsim__body *b = p->bodies; b; b = b->next) {
     if (b->drive_steps > 0) b->drive_steps--;
     b->lift = 0;
+    for (int k = 0; k < MORSIM__BODY_FORCE_SOURCES; k++)
+      if (b->held[k].steps > 0) b->held[k].steps--;
     const dReal *pos = dBodyGetPosition(b->body);
     if (!finite3(pos) || !finite3(dBodyGetLinearVel(b->body)) ||
         !finite3(dBodyGetAngularVel(b->body))) {
@@ -454,6 +468,32 @@ void morsim__body_add_force(morsim__body *b, const double f[3], const double t[3
   dBodyEnable(b->body);
 }
 
+static void release_forces(morsim__body *b) {
+  for (int k = 0; k < MORSIM__BODY_FORCE_SOURCES; k++) b->held[k].steps = 0;
+}
+
+int morsim__body_hold_force(morsim__body *b, const void *source, const double f[3],
+                            const double t[3], int steps) {
+  if (!b->dynamics || b->owner->suspended) return 0;
+  int slot = -1, unused = -1;
+  for (int k = 0; k < MORSIM__BODY_FORCE_SOURCES && slot < 0; k++) {
+    if (b->held[k].steps > 0 && b->held[k].source == source) slot = k;
+    else if (b->held[k].steps <= 0 && unused < 0) unused = k;
+  }
+  if (slot < 0) slot = unused;
+  if (slot < 0) return -1;
+  int any = 0;
+  for (int i = 0; i < 3; i++) {
+    b->held[slot].f[i] = f ? clamp(f[i], 1e7) : 0.0;
+    b->held[slot].t[i] = t ? clamp(t[i], 1e7) : 0.0;
+    any |= b->held[slot].f[i] != 0 || b->held[slot].t[i] != 0;
+  }
+  b->held[slot].source = source;
+  b->held[slot].steps = any ? (steps > 1 ? steps : 1) : 0;
+  if (any) dBodyEnable(b->body);
+  return 0;
+}
+
 void morsim__body_cancel_gravity(morsim__body *b) {
   if (!b->dynamics || b->owner->suspended) return;
   b->lift = 1;
@@ -461,6 +501,7 @@ void morsim__body_cancel_gravity(morsim__body *b) {
 
 void morsim__body_reset(morsim__body *b) {
   b->drive_steps = 0;
+  release_forces(b);
   b->owner->moves++;
   set_ode_pose(b->body, &b->start);
   dBodySetLinearVel(b->body, 0, 0, 0);
@@ -473,6 +514,7 @@ void morsim__body_reset(morsim__body *b) {
 void morsim__body_set_dynamics(morsim__body *b, int enabled) {
   b->dynamics = enabled != 0;
   b->drive_steps = 0;
+  release_forces(b);
   if (b->dynamics) {
     dBodySetDynamic(b->body);
     dBodyEnable(b->body);

@@ -92,6 +92,17 @@ void morsim__body_add_force(morsim__body *b, const double force[3], const double
  * NoGravity robot's apply_speed); nothing for a NoGravity body, whose
  * gravity is off anyway. */
 void morsim__body_cancel_gravity(morsim__body *b);
+/* A world-frame force (N) and torque (N m) held on the body for the next
+ * `steps` steps (at least one), on every substep of them, replacing what
+ * `source` held before: an actuator's force lasting until it runs again
+ * (ForceTorque, ExternalForce, Drag), so that a 60 Hz actuator in a 120 Hz
+ * world pushes on every tick. Forces of different sources add; a zero
+ * force and torque releases the source's. Up to MORSIM__BODY_FORCE_SOURCES
+ * sources at once: -1 (nothing held) for one more; 0 otherwise. Reset,
+ * and dynamics switched off, release them all. */
+#define MORSIM__BODY_FORCE_SOURCES 8
+int morsim__body_hold_force(morsim__body *b, const void *source, const double force[3],
+                            const double torque[3], int steps);
 /* Back to the start pose at rest (reset_objects). */
 void morsim__body_reset(morsim__body *b);
 /* Per-body dynamics on/off (set_object_dynamics). */

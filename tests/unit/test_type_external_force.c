@@ -84,12 +84,39 @@ START_TEST(test_world_frame) {
 }
 END_TEST
 
+START_TEST(test_same_push_at_any_tick_rate) {
+  /* The 60 Hz actuator's force lasts until it runs again: in a 120 Hz
+   * world it pushes on both ticks of its period, in a 30 Hz one (two
+   * physics substeps a tick) on both substeps. 20 N on 20 kg for 1 s. */
+  static const double hz[] = {60, 120, 30, 240, 10};
+  for (int i = 0; i < 5; i++) {
+    morsim_world *w = us_world_new(1);
+    ck_assert_int_eq(morsim_world_set_tick_rate(w, hz[i]), 0);
+    add_flyer(w, "robot", 0.0, 0.0);
+    ck_assert_int_eq(morsim_world_start(w), 0);
+    send_line(w, "robot.wind", "{\"force\": [20.0, 0.0, 0.0]}");
+    ck_assert_int_eq(morsim_world_step(w, (int)hz[i]), 0);
+    double v = vx(w, "robot");
+    ck_assert_msg(fabs(v - 1.0) < 0.02, "vx %.4f after 1 s of 1 m/s^2 in a %g Hz world", v, hz[i]);
+    /* two actuators' forces add: the ForceTorque against the wind */
+    send_line(w, "robot.force", "{\"force\": [-20.0, 0.0, 0.0]}");
+    ck_assert_int_eq(morsim_world_step(w, 1), 0);
+    double v0 = vx(w, "robot");
+    ck_assert_int_eq(morsim_world_step(w, (int)hz[i]), 0);
+    ck_assert_msg(fabs(vx(w, "robot") - v0) < 0.03, "%g Hz: vx %.4f then %.4f with no net force",
+                  hz[i], v0, vx(w, "robot"));
+    morsim_world_free(w);
+  }
+}
+END_TEST
+
 static Suite *external_force_suite(void) {
   Suite *s = suite_create("external_force");
   TCase *tc = tcase_create("forces");
   tcase_set_timeout(tc, 60);
   tcase_add_test(tc, test_wind_lowers_acceleration);
   tcase_add_test(tc, test_world_frame);
+  tcase_add_test(tc, test_same_push_at_any_tick_rate);
   suite_add_tcase(s, tc);
   return s;
 }
