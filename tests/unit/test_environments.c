@@ -231,6 +231,36 @@ START_TEST(test_tutorial_scene_and_sandbox_are_closed) {
 }
 END_TEST
 
+/* An ATRV at the origin of the tutorial scene, facing -x, driven at 1 m/s for
+ * `seconds`: where it ends (x). */
+static double drive_west(const char *env, double seconds) {
+  morsim_world *d = us_world_new(1);
+  ck_assert_int_eq(morsim_world_set_environment(d, env), 0);
+  ck_assert_int_eq(morsim_robot_add(d, "ATRV", "robot"), 0);
+  ck_assert_int_eq(morsim_component_add(d, "MotionVW", "robot.motion"), 0);
+  ck_assert_int_eq(morsim_component_add_service(d, "robot.motion"), 0);
+  morsim_pose start = {0, 0, 0.1, 0, 0, M_PI};
+  ck_assert_int_eq(morsim_object_set_pose(d, "robot", &start), 0);
+  ck_assert_int_eq(morsim_world_start(d), 0);
+  us_req(d, "m robot.motion set_speed [1.0, 0.0]");
+  ck_assert_int_eq(morsim_world_step(d, (int)(seconds * 60)), 0);
+  morsim_pose p;
+  ck_assert_int_eq(morsim_object_get_pose(d, "robot", &p), 0);
+  morsim_world_free(d);
+  return p.x;
+}
+
+START_TEST(test_robots_collide_with_the_walls) {
+  /* on the empty ground the robot drives 8 m; in the tutorial's room its
+   * west wall (a triangle mesh, inner face at x = -4.0) stops it, the
+   * ATRV's front (0.57 m ahead of its origin) against the wall */
+  double free_x = drive_west("empty", 8);
+  ck_assert_double_lt(free_x, -7);
+  double x = drive_west("human_tut/tutorial_scene", 8);
+  ck_assert_msg(x > -4.0 + 0.55 && x < -4.0 + 0.6, "the robot stopped at x = %g", x);
+}
+END_TEST
+
 START_TEST(test_inline_mesh) {
   /* a tetrahedron given inline, as the shipped data gives meshes */
   static const char scene[] =
@@ -292,6 +322,7 @@ static Suite *environments_suite(void) {
   tcase_add_test(tc, test_indoor_1_furniture);
   tcase_add_test(tc, test_apartment_walls);
   tcase_add_test(tc, test_tutorial_scene_and_sandbox_are_closed);
+  tcase_add_test(tc, test_robots_collide_with_the_walls);
   tcase_add_test(tc, test_inline_mesh);
   tcase_add_test(tc, test_inline_mesh_errors);
   suite_add_tcase(s, tc);
