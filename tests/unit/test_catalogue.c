@@ -303,7 +303,7 @@ static void check_record(const scene *s, const char *record, const char *level) 
 /* The record of the scene, checked both ways it can be read. */
 static void check_records(scene *s, const char *level) {
   ck_assert_int_eq(morsim_world_step(s->w, 2), 0);
-  char record[1 << 16];
+  static char record[1 << 20]; /* a SickLDMRS's 1604 rays take 85 kB */
   int n = morsim_component_get_data(s->w, s->obj, record, sizeof record);
   if (strcmp(s->kind, "robot") == 0) {
     /* robots have no record of their own */
@@ -316,7 +316,7 @@ static void check_records(scene *s, const char *level) {
   if (strcmp(s->kind, "sensor") == 0) {
     /* get_local_data answers the same record (sensors only, §3.5) */
     const char *a = call(s, "get_local_data", NULL);
-    char expected[(1 << 16) + 32];
+    static char expected[(1 << 20) + 32];
     snprintf(expected, sizeof expected, "1 SUCCESS %s\n", record);
     ck_assert_str_eq(a, expected);
   }

@@ -60,7 +60,7 @@ static inline morsim_world *us_world_new(int relative_time) {
 /* Sends one request line in process; returns the answer (static storage,
  * overwritten by the next call). Fails the test on an API error. */
 static inline const char *us_req(morsim_world *w, const char *line) {
-  static char answer[1 << 16];
+  static char answer[1 << 20]; /* a multi-layer scan's record is 100 kB */
   int n = morsim_world_request(w, line, strlen(line), answer, sizeof answer);
   ck_assert_msg(n >= 0, "morsim_world_request(%s) = %d (%s)", line, n, morsim_world_errmsg(w));
   return answer;
