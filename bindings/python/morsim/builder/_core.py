@@ -657,6 +657,27 @@ class _CameraRotate:
         AbstractComponent.rotate(self, y, z, x)
 
 
+class _LaserArc:
+    """MORSE's LaserSensorWithArc (Sick, Hokuyo, SickLDMRS, Infrared)."""
+
+    def create_laser_arc(self):
+        """MORSE made the arc of rays, a child mesh ``Arc_<window>``, from the
+        scanner's properties (resolution, scan_window and, when all three are
+        set, layers, layer_separation and layer_offset). morsim builds the same
+        rays from the same properties when the scene starts, so this does
+        nothing and may be called any number of times, before or after
+        ``properties(...)``. Returns None (MORSE returned the arc's Blender
+        object)."""
+        return None
+
+
+def _is_laser(name):
+    """A builder class of the library's LaserScanner family (its type
+    reports MORSE's class LaserScanner)."""
+    d = catalogue.description(catalogue.ALIASES.get(name, name))
+    return d is not None and d.get("morse_class") == "LaserScanner"
+
+
 def _make_class(name, base_cls, kind, extra_bases=()):
     type_name = catalogue.ALIASES.get(name, name)
     attrs = {
@@ -694,6 +715,8 @@ def build_catalogue():
             out[name] = _robot_class(name, catalogue.robot_base(name))
         elif kind == catalogue.SENSOR:
             extra = (_CameraRotate,) if name in catalogue.CAMERAS else ()
+            if _is_laser(name):
+                extra += (_LaserArc,)
             out[name] = _make_class(name, SensorCreator, kind, extra)
         elif kind == catalogue.ACTUATOR:
             out[name] = _make_class(name, ActuatorCreator, kind)
