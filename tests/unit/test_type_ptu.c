@@ -172,6 +172,51 @@ START_TEST(test_parent_checked) {
 }
 END_TEST
 
+/* Mounts compose: a Pose on a PTU on the KUKA arm's end effector turns
+ * with the arm's joints first, then with the unit's pan. */
+static const char *arm_scene =
+    "{\"morsim_scene\": 1, \"robots\": [{\"name\": \"robot\", \"type\": \"ATRV\", "
+    "\"components\": ["
+    "{\"name\": \"robot.arm\", \"type\": \"KukaLWR\", \"translate\": [0.5, 0, 0.9], "
+    " \"services\": true},"
+    "{\"name\": \"robot.arm.ptu\", \"type\": \"PTU\", \"parent\": \"robot.arm\", "
+    " \"translate\": [0.5, 0, 2.2105], \"services\": true},"
+    "{\"name\": \"robot.arm.ptu.cam\", \"type\": \"Pose\", \"parent\": \"robot.arm.ptu\", "
+    " \"translate\": [0.5, 0, 2.2105]}]}]}";
+
+START_TEST(test_nested_mounts) {
+  teardown();
+  joints_start(arm_scene);
+  morsim_pose arm = pose_of("robot.arm");
+  /* kuka_2 at -90 degrees lays the arm along +x, kuka_1 at 0.5 turns it
+   * about the vertical: the tip is 1 m from kuka_2's pivot */
+  US_REQ_EQ(w, "a robot.arm set_rotations [[0.5, -1.5707963267948966]]", "a SUCCESS\n");
+  DISP_EQ(C1, "p robot.arm.ptu set_pan_tilt [0.3, 0.0]", "");
+  step_until_captured(1, 600);
+  EXPECT_CAPTURED(C1, "p SUCCESS\n");
+  cJSON *pt = us_req_json(w, "g", "g robot.arm.ptu get_pan_tilt");
+  double pan = cJSON_GetArrayItem(pt, 0)->valuedouble;
+  cJSON_Delete(pt);
+  ck_assert_double_eq_tol(pan, 0.3, 0.01);
+  cJSON *c = joints_data("robot.arm.ptu.cam");
+  ck_assert_double_eq_tol(us_num(c, "x") - arm.x, cos(0.5) * 1.0, 0.01);
+  ck_assert_double_eq_tol(us_num(c, "y") - arm.y, sin(0.5) * 1.0, 0.01);
+  ck_assert_double_eq_tol(us_num(c, "z") - arm.z, 0.3105, 0.01);
+  /* the unit's z now points along the arm: R = Rz(0.5) Ry(pi/2) Rz(pan),
+   * whose R[2][0] is -cos(pan), so pitch = asin(cos(pan)) */
+  ck_assert_double_eq_tol(us_num(c, "pitch"), asin(cos(pan)), 1e-3);
+  cJSON_Delete(c);
+  /* with the arm upright again the pan is a yaw on top of kuka_1's */
+  US_REQ_EQ(w, "b robot.arm set_rotations [[0.5, 0.0]]", "b SUCCESS\n");
+  step(1);
+  c = joints_data("robot.arm.ptu.cam");
+  ck_assert_double_eq_tol(us_num(c, "yaw"), 0.5 + pan, 1e-3);
+  ck_assert_double_eq_tol(us_num(c, "x") - arm.x, 0.0, 0.01);
+  ck_assert_double_eq_tol(us_num(c, "z") - arm.z, 1.3105, 0.01);
+  cJSON_Delete(c);
+}
+END_TEST
+
 int main(void) {
   Suite *s = suite_create("type_ptu");
   TCase *tc = tcase_create("ptu");
@@ -185,6 +230,7 @@ int main(void) {
   tcase_add_test(tc, test_preempt);
   tcase_add_test(tc, test_stream_target);
   tcase_add_test(tc, test_parent_checked);
+  tcase_add_test(tc, test_nested_mounts);
   suite_add_tcase(s, tc);
   SRunner *sr = srunner_create(s);
   srunner_run_all(sr, CK_NORMAL);
