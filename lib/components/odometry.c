@@ -30,6 +30,7 @@
 #include "components/component.h"
 
 #include <math.h>
+#include <string.h>
 
 typedef struct odometry_state {
   double dS;
@@ -121,10 +122,10 @@ static void odometry_tick(morsim__object *self, morsim__ctx *ctx) {
   morsim__xform_relative(&s->origin, &now, &cur);
   morsim__xform_relative(&s->origin, &s->prev, &prev);
   const char *level = self->level ? self->level : odometry_levels[0];
-  if (level[0] == 'r') { /* raw */
+  if (strcmp(level, "raw") == 0) {
     double d[3] = {cur.p[0] - prev.p[0], cur.p[1] - prev.p[1], cur.p[2] - prev.p[2]};
     s->dS = sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
-  } else if (level[0] == 'd') { /* differential */
+  } else if (strcmp(level, "differential") == 0) {
     double cy, cp, cr, py, pp, pr;
     euler(&cur, &cy, &cp, &cr);
     euler(&prev, &py, &pp, &pr);
