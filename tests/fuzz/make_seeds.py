@@ -204,6 +204,13 @@ def scenes():
         b'[0.1, 0.2, 0.3], "clip_start": 0.5, "clip_end": 250.0, "focal_length": 35}}}',
         b'{"morsim_scene": 1, "environment": {"camera": {"clip_start": 5, "clip_end": 1}}}',
         b'{"morsim_scene": 1, "environment": {"camera": {"location": [1e999, 0, 0]}}}',
+        # inline meshes (what the shipped environments hold), and one of those environments
+        b'{"morsim_scene": 1, "objects": [{"name": "t", "shape": "mesh", "translate": [0, 0, 1], '
+        b'"vertices": [0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0, 1], "triangles": [0, 2, 1, 0, 1, 3, 0, 3, 2, 1, 2, 3]}]}',
+        b'{"morsim_scene": 1, "objects": [{"name": "t", "shape": "mesh", '
+        b'"vertices": [0, 0, 0, 1, 0, 0, 0, 1, 0], "triangles": [0, 1, 3]}]}',
+        b'{"morsim_scene": 1, "environment": {"name": "indoors-1/indoor-1"}, "robots": '
+        b'[{"name": "robot", "type": "ATRV", "components": [{"name": "robot.pose", "type": "Pose"}]}]}',
     ]
     return out + bad
 
