@@ -139,8 +139,27 @@ def test_gripper_testing_scene(world):
     assert payload(world.request("8 robot.arm.gripper release")) is True
 
 
-def test_plain_armature_is_not_supported(libmorsim):
+def test_armature_of_the_kuka_model(world):
+    """MORSE's Armature(model_name="kuka_lwr") is what KukaLWR() builds; no
+    other armature model exists in morsim."""
     from morsim import errors
 
-    with pytest.raises(errors.NotSupportedError):
+    ns = {}
+    exec(compile("from morsim.builder import *\n"
+                 "robot = ATRV()\n"
+                 "arm = Armature(model_name='kuka_lwr')\n"
+                 "robot.append(arm)\n"
+                 "arm.add_service('socket')\n"
+                 "env = Environment('empty')\n", "armature.py", "exec"), ns)
+    doc = ns["env"].scene()
+    assert doc["robots"][0]["components"][0]["type"] == "KukaLWR"
+    assert doc["robots"][0]["components"][0]["name"] == "robot.arm"
+    world.load_scene(doc)
+    world.start()
+    assert payload(world.request("1 robot.arm get_joints"))[0] == "kuka_1"
+    with pytest.raises(errors.NotSupportedError, match="kuka_lwr"):
         B.Armature(model_name="my_arm")
+    with pytest.raises(errors.NotSupportedError):
+        B.Armature(armature_name="my_armature")
+    with pytest.raises(errors.MorseBuilderError, match="either the name of an armature"):
+        B.Armature()

@@ -704,6 +704,27 @@ def _robot_class(name, base):
     return cls
 
 
+class _ArmatureModel:
+    """MORSE's ``Armature(name=None, armature_name=None, model_name=None)``.
+
+    morsim has no Blender models and one armature, MORSE's ``kuka_lwr``
+    (what ``KukaLWR()`` builds), so ``Armature(model_name="kuka_lwr")`` is a
+    KukaLWR and any other armature is not supported."""
+
+    def __init__(self, name=None, armature_name=None, model_name=None):
+        if not armature_name and not model_name:
+            raise MorseBuilderError("You need to specify either the name of an armature or a "
+                                    "Blender model in order to create an armature actuator.")
+        if model_name != "kuka_lwr" or armature_name:
+            raise NotSupportedError(
+                "Armature(armature_name=%r, model_name=%r): morsim has no Blender models; the "
+                "one armature it simulates is MORSE's kuka_lwr (KukaLWR(), or "
+                "Armature(model_name='kuka_lwr'))" % (armature_name, model_name))
+        catalogue.require_supported("KukaLWR", "KukaLWR", catalogue.ACTUATOR)
+        self._morsim_type = "KukaLWR"
+        AbstractComponent.__init__(self, name, raw_name="Armature")
+
+
 def build_catalogue():
     """{name: class} for every class of MORSE's catalogue and every type the
     library implements; kinds, robot bases and docstrings come from the
@@ -719,7 +740,8 @@ def build_catalogue():
                 extra += (_LaserArc,)
             out[name] = _make_class(name, SensorCreator, kind, extra)
         elif kind == catalogue.ACTUATOR:
-            out[name] = _make_class(name, ActuatorCreator, kind)
+            extra = (_ArmatureModel,) if name == "Armature" else ()
+            out[name] = _make_class(name, ActuatorCreator, kind, extra)
     return out
 
 
