@@ -621,7 +621,8 @@ void morsim__robot_apply_force(morsim__object *self, const morsim__ctx *ctx, con
                                const double t[3]);
 
 
-/* Logging for components (implemented by world/). */
+/* The world's log (implemented by world/). Components log through
+ * morsim__ctx_log: a call from components/ fails the layer check. */
 void morsim__log(struct morsim_world *w, int level, const char *fmt, ...)
     __attribute__((format(printf, 3, 4)));
 
