@@ -248,11 +248,21 @@ static void sar_tick(morsim__object *self, morsim__ctx *ctx) {
   if (ctx->scene && s->distance > 0) {
     morsim__xform t;
     morsim__object_world_xform(self, &t);
-    morsim__near near[64];
+    morsim__near local_near[64], *near = local_near;
     void *ignore[1] = {self->robot ? (void *)&self->robot->entity : NULL};
     morsim__query_filter filter = {ignore, ignore[0] ? 1 : 0};
     int n = morsim__query_radius(ctx->scene, t.p, s->distance, &filter, near, 64);
-    if (n > 64) n = 64;
+    if (n > 64) { /* a furnished environment: every shape in reach, victims among them */
+      morsim__near *all = malloc(sizeof *all * (size_t)n);
+      int got = all ? morsim__query_radius(ctx->scene, t.p, s->distance, &filter, all, n) : -1;
+      if (got > 0) {
+        near = all;
+        if (got < n) n = got;
+      } else {
+        free(all);
+        n = 64;
+      }
+    }
     double cos_half = cos(s->angle * M_PI / 360.0);
     for (int i = 0; i < n; i++) {
       morsim__object *v = morsim__entity_object(near[i].owner);
@@ -281,6 +291,7 @@ static void sar_tick(morsim__object *self, morsim__ctx *ctx) {
         s->nearest_distance = dist;
       }
     }
+    if (near != local_near) free(near);
   }
   if (found) {
     if (s->healing) heal_victim(self, ctx, s);

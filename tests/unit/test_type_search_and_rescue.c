@@ -277,6 +277,39 @@ START_TEST(test_heal_cancelled) {
 }
 END_TEST
 
+START_TEST(test_victim_among_many_shapes) {
+  /* 100 small posts above the robot, nearer to the sensor (about 1 m) than
+   * the victim's body (1.75 m): it is still seen
+   * (the scene query is not cut at a fixed number of shapes) */
+  size_t size = 64 * 1024, len = 0;
+  char *text = malloc(size);
+  ck_assert_ptr_nonnull(text);
+  len += (size_t)snprintf(text + len, size - len,
+                          "{\"morsim_scene\": 1, \"robots\": [{\"name\": \"robot\", \"type\": \"ATRV\","
+                          " \"pose\": [8, 0, 0.1, 0, 0, 0], \"components\": [{\"name\": \"robot.sar\","
+                          " \"type\": \"SearchAndRescue\", \"services\": true, \"properties\": {\"Angle\":"
+                          " 90.0, \"Distance\": 2.0}}]}, {\"name\": \"Victim\", \"type\": \"Victim\","
+                          " \"pose\": [10, 0, 0, 0, 0, 0]}], \"objects\": [");
+  for (int i = 0; i < 100; i++)
+    len += (size_t)snprintf(text + len, size - len,
+                            "%s{\"name\": \"post%d\", \"shape\": \"box\", \"size\": [0.02, 0.02, 0.02],"
+                            " \"translate\": [%.3f, %.3f, 1.0]}",
+                            i ? ", " : "", i, 7.5 + 0.01 * (i % 10), -0.5 + 0.1 * (i / 10));
+  len += (size_t)snprintf(text + len, size - len, "]}");
+  ck_assert_uint_lt(len, size);
+  morsim_world *w = us_world_new(1);
+  ck_assert_msg(morsim_world_load_scene(w, text, len) == 0, "%s", morsim_world_errmsg(w));
+  free(text);
+  ck_assert_int_eq(morsim_world_start(w), 0);
+  ck_assert_int_eq(morsim_world_step(w, 1), 0);
+  cJSON *v = victims(w);
+  ck_assert_int_eq(cJSON_GetArraySize(v), 1);
+  ck_assert_ptr_nonnull(cJSON_GetObjectItem(v, "Victim"));
+  cJSON_Delete(v);
+  morsim_world_free(w);
+}
+END_TEST
+
 static Suite *sar_suite(void) {
   Suite *s = suite_create("type_search_and_rescue");
   TCase *tc = tcase_create("sar");
@@ -285,6 +318,7 @@ static Suite *sar_suite(void) {
   tcase_add_test(tc, test_heal_in_ten_sensor_ticks);
   tcase_add_test(tc, test_partial_heal_and_not_equipped);
   tcase_add_test(tc, test_heal_cancelled);
+  tcase_add_test(tc, test_victim_among_many_shapes);
   suite_add_tcase(s, tc);
   return s;
 }
