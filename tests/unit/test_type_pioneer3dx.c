@@ -124,6 +124,31 @@ START_TEST(test_motion_vw_diff_turn_1rad) {
 }
 END_TEST
 
+START_TEST(test_set_property_fix_turning_speed) {
+  morsim_world *w = rs_world("Pioneer3DX", "", DIFF, 0);
+  morsim__object *m = morsim__world_find(w, "robot.motion");
+  US_REQ_EQ(w, "1 robot.motion set_speed [0.0, 1.0]", "1 SUCCESS\n");
+  ck_assert_int_eq(morsim_world_step(w, 1), 0);
+  ck_assert_double_eq_tol(((double *)m->state)[2], 0.26 / 0.09775, 1e-9); /* over 0.52 m */
+  /* 0.0: the real track, as MORSE's PhysicsDifferentialRobot */
+  US_REQ_EQ(w, "2 robot set_property [\"FixTurningSpeed\", 0.0]", "2 SUCCESS\n");
+  ck_assert_int_eq(morsim_world_step(w, 1), 0);
+  ck_assert_double_eq_tol(((double *)m->state)[2], 0.3412 / 2 / 0.09775, 1e-9);
+  /* the robot still turns at the commanded rate */
+  ck_assert_int_eq(morsim_world_step(w, 59), 0);
+  morsim_pose p0 = rs_pose(w, "robot");
+  ck_assert_int_eq(morsim_world_step(w, 60), 0);
+  morsim_pose p1 = rs_pose(w, "robot");
+  ck_assert_msg(fabs(p1.yaw - p0.yaw - 1.0) < 0.02, "turned %.4f rad in 1 s at 1 rad/s",
+                p1.yaw - p0.yaw);
+  /* HasSuspension is taken (and drives as False: MORSE crashed on True) */
+  US_REQ_EQ(w, "3 robot set_property [\"HasSuspension\", true]", "3 SUCCESS\n");
+  ck_assert_ptr_nonnull(strstr(us_req(w, "4 robot set_property [\"FixTurningSpeed\", -1.0]"),
+                               "4 FAILED"));
+  morsim_world_free(w);
+}
+END_TEST
+
 static Suite *pioneer_suite(void) {
   Suite *s = suite_create("pioneer3dx");
   TCase *tc = tcase_create("pioneer3dx");
@@ -134,6 +159,7 @@ static Suite *pioneer_suite(void) {
   tcase_add_test(tc, test_wheel_speeds_are_morses);
   tcase_add_test(tc, test_motion_vw_diff_forward_1m);
   tcase_add_test(tc, test_motion_vw_diff_turn_1rad);
+  tcase_add_test(tc, test_set_property_fix_turning_speed);
   suite_add_tcase(s, tc);
   return s;
 }
