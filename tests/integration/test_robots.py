@@ -237,3 +237,20 @@ def test_fakerobot_in_scene_services(start_server):
     assert (srv.svc.call("4", "simulation", "set_object_dynamics", ["fake", False])
             == srv.svc.call("4", "simulation", "set_object_dynamics", ["robot", False]))
     assert "fake" in srv.svc.call_ok("5", "simulation", "list_robots")
+
+
+def test_pioneer3dx_arc_as_morses_test(start_server):
+    """MORSE's pionner3dx_testing.py: v = 1, w = -pi/4 for 2 s ends at
+    (4/pi, -4/pi) heading -pi/2 (a quarter circle of radius 4/pi)."""
+    srv = start(start_server, [robot("robot", "Pioneer3DX",
+                                     [component("robot.pose", "Pose"),
+                                      component("robot.motion", "MotionVWDiff")])])
+    srv.sync.step(ticks(0.5))
+    assert srv.svc.call_ok("1", "robot.motion", "set_speed", [1.0, -math.pi / 4]) is None
+    srv.sync.step(ticks(2.0))
+    assert srv.svc.call_ok("2", "robot.motion", "stop") is None
+    srv.sync.step(ticks(0.5))
+    p = pose(srv, "robot.pose")
+    assert abs(p["x"] - 4 / math.pi) < 0.1 and abs(p["y"] + 4 / math.pi) < 0.1, p
+    assert abs(p["yaw"] + math.pi / 2) < 0.1, p
+    assert abs(p["z"] - 0.10) < 0.005, p
