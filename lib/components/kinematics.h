@@ -75,7 +75,10 @@ typedef struct morsim__kin_sample {
 morsim__kin_mode morsim__kin_resolve(const morsim__object *self, const char *computation_mode);
 
 /* From the sensor's init: the first sample (pose and velocities at start,
- * nothing published). Also what restarts the history. */
+ * nothing published). Also what restarts the history. The property keeps
+ * the word it was given: MORSE's init overwrote an "Automatic" `_type`
+ * with the mode it chose, so its get_properties answered "Velocity" or
+ * "Position" there (doc/compatibility.md). */
 void morsim__kin_start(morsim__kin *k, const morsim__object *self, const morsim__ctx *ctx,
                        const char *computation_mode);
 

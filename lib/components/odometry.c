@@ -14,7 +14,8 @@
  * Integrated, x..roll: MORSE changed their meaning in 2017 (bad1831b,
  * "odometry is given in robot coordinates": the absolute world pose),
  * while its own tests still expect the pose relative to the start. morsim
- * gives, by the property `absolute`:
+ * gives, by the scene's (the builder's) property `absolute`, which MORSE
+ * has not and get_properties does not list:
  *   false (the default)  the sensor's pose relative to its pose at init,
  *                        in its frame at init (world pose minus start
  *                        pose rotated into the start frame): what MORSE's
@@ -89,8 +90,11 @@ static const morsim__field odometry_fields[] = {
 };
 
 static const morsim__field odometry_props[] = {
-    /* morsim's (MORSE has no such property; see above) */
+    /* morsim's, set by the scene or the builder's properties(absolute=True)
+     * only: MORSE's Odometry has no property, so get_properties,
+     * get_configurations and set_property do not know it (see above) */
     MORSIM__P(odometry_state, absolute, "absolute", MORSIM__F_BOOL, .def = 0, .attr = "_absolute",
+              .builder_only = 1,
               .doc = "integrated level: x, y, z, yaw, pitch, roll are the absolute world pose "
                      "(MORSE since 2017) instead of the pose relative to the sensor's pose at "
                      "start (the default, which MORSE's tests expect)"),

@@ -67,12 +67,10 @@ START_TEST(test_levels_records_and_classes) {
   ck_assert_str_eq(cJSON_GetObjectItem(cJSON_GetObjectItem(comps, "robot.raw"), "type")->valuestring,
                    "RawOdometry");
   cJSON_Delete(det);
-  /* the property and its default */
-  cJSON *props = us_req_json(w, "2", "2 robot.integ get_properties");
-  const cJSON *abs_prop = cJSON_GetObjectItem(cJSON_GetObjectItem(props, "properties"), "absolute");
-  ck_assert_ptr_nonnull(abs_prop);
-  ck_assert(cJSON_IsFalse(cJSON_GetArrayItem(abs_prop, 0)));
-  cJSON_Delete(props);
+  /* `absolute` is the scene's only: MORSE's Odometry has no property */
+  US_REQ_EQ(w, "2 robot.integ get_properties", "2 SUCCESS {\"properties\": {}}\n");
+  US_REQ_EQ(w, "3 robot.integ set_property [\"absolute\", true]",
+            "3 FAILED \"Property absolute does not exist for object robot.integ\"\n");
   morsim_world_free(w);
 }
 END_TEST
