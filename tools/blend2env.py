@@ -24,7 +24,8 @@ read too as long as the fields below exist.
 
 What is extracted, object by object of the scene (its ``base`` list, objects on the scene's
 visible layers; BGE leaves the others out), with the object's world matrix (``obmat``, which
-Blender stores: parents, parent-inverse, location, rotation, scale):
+Blender stores: parents, parent-inverse, location, rotation, scale; checked against those,
+a difference is reported):
 
 * Physics comes from ``Object.gameflag`` (what BGE reads; ``body_type`` is the UI's cache of
   it): no ``OB_COLLISION`` is no collision (a visual: skipped); ``OB_GHOST``/``OB_SENSOR``
@@ -32,13 +33,17 @@ Blender stores: parents, parent-inverse, location, rotation, scale):
   ``OB_DYNAMIC`` an object is a body (``mass``), else static geometry.
 * The collision shape is BGE's: with ``OB_BOUNDS`` the bound type (``collision_boundtype``,
   ``boundtype`` before 2.61) gives a box, sphere, cylinder (cone and capsule: a cylinder),
-  convex hull or triangle mesh over the mesh's bounding box or vertices; without it a static
-  object is its triangle mesh and a dynamic one a sphere of its ``inertia`` radius. A static
-  triangle mesh that is a cuboid is written as a box. Dynamic shapes morsim cannot have
-  (convex hulls, meshes) become the box of their bounds.
-* Compound bodies (``OB_CHILD`` on a dynamic root and its children): one body, the root, with
-  the box bounding its children's shapes. A dynamic object parented to a non-compound parent
-  is static (BGE suspends a parented body's dynamics).
+  convex hull or triangle mesh; without it a static object is its triangle mesh and a dynamic
+  one a sphere. As in BGE (its 2.6 manual: "All Collision Bounds are centered on this
+  origin"), a primitive is centred on the object's origin: a box with the half-extents of the
+  mesh's bounding box, a cylinder with the larger x/y one as radius, a sphere with the
+  object's Radius (``inertia``) times its scale. A static triangle mesh that is a cuboid is
+  written as a box. Dynamic shapes morsim cannot have (convex hulls, meshes) become the box
+  of their vertices.
+* Compound bodies (``OB_CHILD`` on a dynamic root and its children): one body, the root's
+  name and mass, with its one child's shape, or the box round its children's shapes. A
+  dynamic object parented to a non-compound parent is static (BGE suspends a parented body's
+  dynamics).
 * Meshes: ``mpoly``/``mloop`` (Blender >= 2.63) or ``mface``, polygons split in fans; the
   Mirror modifier is applied (BGE's physics used the modified mesh); other modifiers
   (Subsurf, Bevel) are not, the base mesh stands for them (reported).
@@ -404,10 +409,12 @@ def pose_entry(entry, R, t):
         entry["rotate"] = [rnd(a, POSE_DECIMALS) for a in e]
 
 
-def primitive(entry, kind, lo, hi, frame, R):
-    """A box/sphere/cylinder over [lo, hi] of `frame`'s coordinates, centred there."""
+def primitive(entry, kind, lo, hi, frame, R, centre=None):
+    """A box/sphere/cylinder of half-extents (hi - lo) / 2 in `frame`'s coordinates, centred on
+    `centre` of that frame (default: the middle of [lo, hi]). A sphere's radius is the largest
+    half-extent, a cylinder's the larger of x and y; its length is along z."""
     half = [(hi[i] - lo[i]) / 2 for i in range(3)]
-    centre = frame.to_world([(hi[i] + lo[i]) / 2 for i in range(3)])
+    centre = frame.to_world(centre if centre is not None else [(hi[i] + lo[i]) / 2 for i in range(3)])
     mn = 0.0005  # the format's smallest size is 1 mm: a flat box gets that thickness
     if kind == "box":
         entry["shape"] = "box"
@@ -420,6 +427,25 @@ def primitive(entry, kind, lo, hi, frame, R):
         entry["radius"] = rnd(max(max(half[0], half[1]), mn), POSE_DECIMALS)
         entry["length"] = rnd(max(2 * half[2], 2 * mn), POSE_DECIMALS)
     pose_entry(entry, R, centre)
+
+
+def bound_primitive(o, placed, pts, bounds):
+    """BGE's primitive bounds of an object (the 2.6 manual: "All Collision Bounds are centered
+    on [the object's] origin"): (kind, lo, hi) in its pose frame, centred on 0. A box has the
+    half-extents of its mesh's bounding box, a cylinder (cone, capsule) the larger of the x and
+    y ones as radius and the z one as half its length, a sphere (and a body with no bounds) the
+    object's Radius times its scale. None for hulls and meshes."""
+    if bounds in (BOUND_BOX, BOUND_CYLINDER, BOUND_CONE, BOUND_CAPSULE):
+        lo, hi = bbox(pts)
+        half = [(hi[i] - lo[i]) / 2 for i in range(3)]
+        if bounds != BOUND_BOX:
+            half[0] = half[1] = max(half[0], half[1])
+        return ("box" if bounds == BOUND_BOX else "cylinder"), [-h for h in half], half
+    if bounds == BOUND_SPHERE or bounds is None:
+        scale = max(math.sqrt(sum(placed.m3[r][c] ** 2 for r in range(3))) for c in range(3))
+        r = o.inertia * scale
+        return "sphere", [-r] * 3, [r] * 3
+    return None
 
 
 def above_ground(points_world):
@@ -446,6 +472,38 @@ class Obj:
         self.friction = friction      # its first material's, or None
 
 
+def euler_matrix(rot):
+    """R = Rz Ry Rx of Blender's Euler XYZ."""
+    cx, sx, cy, sy, cz, sz = (math.cos(rot[0]), math.sin(rot[0]), math.cos(rot[1]), math.sin(rot[1]),
+                              math.cos(rot[2]), math.sin(rot[2]))
+    return [[cz * cy, cz * sy * sx - sz * cx, cz * sy * cx + sz * sx],
+            [sz * cy, sz * sy * sx + cz * cx, sz * sy * cx - cz * sx],
+            [-sy, cy * sx, cy * cx]]
+
+
+def check_obmat(o, report):
+    """Blender saves each object's world matrix (obmat); this checks it against what its
+    parent's, its parent-inverse and its own location, rotation (Euler XYZ only) and scale
+    give, so that a stale one would be reported."""
+    if not has_field(o, b"rotmode") or o.get(b"rotmode") != 1:
+        return
+
+    def m4(flat):  # column-major, flat -> rows
+        return [[flat[4 * c + r] for c in range(4)] for r in range(4)]
+
+    def mul4(a, b):
+        return [[sum(a[r][k] * b[k][c] for k in range(4)) for c in range(4)] for r in range(4)]
+
+    R = euler_matrix(o.get(b"rot"))
+    size, loc, dloc = o.get(b"size"), o.get(b"loc"), o.get(b"dloc")
+    local = [[R[r][c] * size[c] for c in range(3)] + [loc[r] + dloc[r]] for r in range(3)] + [[0, 0, 0, 1]]
+    par = o.get_pointer(b"parent")
+    world = mul4(mul4(m4(par.get(b"obmat")), m4(o.get(b"parentinv"))), local) if par else local
+    saved = m4(o.get(b"obmat"))
+    if max(abs(world[r][c] - saved[r][c]) for r in range(4) for c in range(4)) > 1e-3:
+        report.append(f"{obname(o)}: its saved world matrix differs from its transforms' (used as saved)")
+
+
 def read_scene(bf, report):
     """The Obj of every object of the file's (first) scene on its visible layers."""
     scenes = bf.find_blocks_from_code(b"SC")
@@ -462,6 +520,7 @@ def read_scene(bf, report):
         verts, polys = mesh_faces(me) if me else ([], [])
         if me:
             verts, polys = apply_modifiers(o, verts, polys, report)
+        check_obmat(o, report)
         par = o.get_pointer(b"parent")
         out.append(Obj(obname(o), kind=o.get(b"type"), gameflag=o.get(b"gameflag"),
                        bounds=bound_type(o), obmat=o.get(b"obmat"), mass=o.get(b"mass"),
@@ -553,10 +612,34 @@ def convert_objects(objs, report):
             report.append(f"{o.name}: a body parented to {o.parent} (not a compound): static, as BGE made it")
         compound = dynamic and bool(f & OB_CHILD)
         pts, tris = geometry(o, placed)
-        if compound:
-            for c in children.get(o.name, []):
-                if compound_root(c) is not None and c.gameflag & OB_COLLISION:
-                    pts = pts + geometry(c, placed)[0]
+        bounds = o.bounds if f & OB_BOUNDS else None
+        parts = [c for c in children.get(o.name, []) if compound_root(c) is not None and c.gameflag & OB_COLLISION]
+        if compound and not pts and len(parts) == 1 and parts[0].verts:
+            # a compound of one shape (apartment's IKEAShelf): that shape, with the root's mass
+            c = parts[0]
+            cpl = Placed(c.obmat)
+            prim = bound_primitive(c, cpl, [cpl.to_frame(v) for v in c.verts],
+                                   c.bounds if c.gameflag & OB_BOUNDS else None)
+            if prim:
+                primitive(entry, prim[0], prim[1], prim[2], cpl, cpl.R, centre=[0, 0, 0])
+                entry["mass"] = rnd(o.mass, POSE_DECIMALS)
+                if props:
+                    entry["properties"] = props
+                objects.append(entry)
+                report.append(f"{o.name}: a compound of one shape, {c.name}'s")
+                continue
+        if compound:  # the root's own mesh and every child's shape, in the root's frame
+            for c in parts:
+                cp, _ = geometry(c, Placed(c.obmat))
+                prim = bound_primitive(c, Placed(c.obmat), cp, c.bounds if c.gameflag & OB_BOUNDS else None) if cp else None
+                if prim:  # its primitive's corners, through the world into the root's frame
+                    lo, hi = prim[1], prim[2]
+                    cp = [[(lo, hi)[i >> k & 1][k] for k in range(3)] for i in range(8)]
+                    cpl = Placed(c.obmat)
+                    cp = [mul3(transpose(placed.R), [w - t for w, t in zip(cpl.to_world(q), placed.t)]) for q in cp]
+                else:
+                    cp = geometry(c, placed)[0]
+                pts = pts + cp
         if not pts:
             if props:
                 objects.append(marker(entry, placed, props))
@@ -565,28 +648,18 @@ def convert_objects(objs, report):
             if props:
                 objects.append(marker(entry, placed, props))
             continue  # the ground's
-        bounds = o.bounds if f & OB_BOUNDS else None
         lo, hi = bbox(pts)
         if dynamic:
-            if compound or bounds in (BOUND_BOX, BOUND_CONVEX_HULL, BOUND_TRIANGLE_MESH):
-                if bounds in (BOUND_CONVEX_HULL, BOUND_TRIANGLE_MESH) or compound:
-                    report.append(f"{o.name}: a dynamic {'compound' if compound else 'hull/mesh'} as the box of its bounds")
+            prim = None if compound else bound_primitive(o, placed, pts, bounds)
+            if prim:
+                primitive(entry, prim[0], prim[1], prim[2], placed, placed.R, centre=[0, 0, 0])
+            else:  # morsim's bodies are primitives: the box round it
+                report.append(f"{o.name}: a dynamic {'compound' if compound else 'hull/mesh'} as the box of its bounds")
                 primitive(entry, "box", lo, hi, placed, placed.R)
-            elif bounds == BOUND_SPHERE:
-                primitive(entry, "sphere", lo, hi, placed, placed.R)
-            elif bounds in (BOUND_CYLINDER, BOUND_CONE, BOUND_CAPSULE):
-                primitive(entry, "cylinder", lo, hi, placed, placed.R)
-            else:  # no bounds: BGE's sphere of the object's radius, at its origin
-                scale = max(math.sqrt(sum(placed.m3[r][c] ** 2 for r in range(3))) for c in range(3))
-                r = o.inertia * scale
-                primitive(entry, "sphere", [-r] * 3, [r] * 3, placed, placed.R)
             entry["mass"] = rnd(o.mass, POSE_DECIMALS)
-        elif bounds == BOUND_BOX:
-            primitive(entry, "box", lo, hi, placed, placed.R)
-        elif bounds == BOUND_SPHERE:
-            primitive(entry, "sphere", lo, hi, placed, placed.R)
-        elif bounds in (BOUND_CYLINDER, BOUND_CONE, BOUND_CAPSULE):
-            primitive(entry, "cylinder", lo, hi, placed, placed.R)
+        elif bounds in (BOUND_BOX, BOUND_SPHERE, BOUND_CYLINDER, BOUND_CONE, BOUND_CAPSULE):
+            prim = bound_primitive(o, placed, pts, bounds)
+            primitive(entry, prim[0], prim[1], prim[2], placed, placed.R, centre=[0, 0, 0])
         else:
             if bounds == BOUND_CONVEX_HULL:
                 pts, tris = convex_hull(pts)

@@ -189,8 +189,12 @@ def test_rules_static_geometry():
         b2e.Obj("marker", gameflag=0, kind=b2e.OB_EMPTY, props={"Object": True}),
         b2e.Obj("ghost", gameflag=COLLIDES | b2e.OB_GHOST, verts=v, polys=p),
         # collision bounds on a static object
+        # (sphere: BGE's Radius times the scale, whatever the mesh)
         b2e.Obj("ball", gameflag=COLLIDES | b2e.OB_BOUNDS, bounds=b2e.BOUND_SPHERE, verts=v, polys=p,
-                obmat=obmat((0, 5, 1), 0, (1, 2, 1))),
+                obmat=obmat((0, 5, 1), 0, (1, 2, 1)), inertia=0.5),
+        # primitive bounds are centred on the object's origin, not on its mesh
+        b2e.Obj("shelf", gameflag=COLLIDES | b2e.OB_BOUNDS, bounds=b2e.BOUND_BOX,
+                verts=cube(c=(0, 0, 0.5))[0], polys=p, obmat=obmat((4, 0, 0))),
         b2e.Obj("post", gameflag=COLLIDES | b2e.OB_BOUNDS, bounds=b2e.BOUND_CYLINDER, verts=v, polys=p,
                 obmat=obmat((0, 6, 1), 0, (0.2, 0.2, 4))),
     )
@@ -206,6 +210,7 @@ def test_rules_static_geometry():
     assert objs["ball"]["shape"] == "sphere" and objs["ball"]["radius"] == 1.0
     assert objs["post"]["shape"] == "cylinder" and objs["post"]["radius"] == pytest.approx(0.1)
     assert objs["post"]["length"] == pytest.approx(4.0)
+    assert objs["shelf"] == {"name": "shelf", "shape": "box", "size": [1.0, 1.0, 1.0], "translate": [4.0, 0.0, 0.0]}
     assert "mass" not in objs["crate"] and "mass" not in objs["ball"]
 
 
@@ -223,6 +228,11 @@ def test_rules_bodies_compounds_zones():
         b2e.Obj("cart_a", gameflag=RIGID | b2e.OB_CHILD, verts=cube(c=(0, 0, 0.5))[0], polys=p, parent="cart",
                 obmat=obmat((10, 0, 0))),
         b2e.Obj("cart_b", gameflag=RIGID | b2e.OB_CHILD, verts=v, polys=p, parent="cart", obmat=obmat((12, 0, 1))),
+        # a compound of one child: that child's shape and place, the root's mass
+        b2e.Obj("crate", kind=b2e.OB_EMPTY, gameflag=RIGID | b2e.OB_CHILD, mass=4.0, obmat=obmat((0, 9, 0)),
+                props={"Object": True}),
+        b2e.Obj("crate_bb", gameflag=RIGID | b2e.OB_CHILD, verts=v, polys=p, parent="crate",
+                obmat=obmat((0, 9, 0.5), 0.3, (2, 1, 1))),
         # a body under a parent that is no compound: static
         b2e.Obj("ramp", kind=b2e.OB_EMPTY, gameflag=0, props={"Object": True}),
         b2e.Obj("ramp_bb", gameflag=RIGID, verts=v, polys=p, parent="ramp", obmat=obmat((0, -5, 1))),
@@ -235,8 +245,12 @@ def test_rules_bodies_compounds_zones():
     assert objs["pebble"]["shape"] == "sphere" and objs["pebble"]["radius"] == pytest.approx(0.6)
     assert objs["hull"]["shape"] == "box"
     assert objs["cart"]["shape"] == "box" and objs["cart"]["mass"] == 3.0
-    assert objs["cart"]["size"] == [3.0, 1.0, 1.5] and objs["cart"]["translate"] == [11.0, 0.0, 0.75]
+    # cart_a's box is centred on its origin (BGE's bounds), not on its mesh: z from -0.5 to 1.5
+    assert objs["cart"]["size"] == [3.0, 1.0, 2.0] and objs["cart"]["translate"] == [11.0, 0.0, 0.5]
     assert "cart_a" not in objs and "cart_b" not in objs
+    assert objs["crate"]["size"] == [2.0, 1.0, 1.0] and objs["crate"]["translate"] == [0.0, 9.0, 0.5]
+    assert objs["crate"]["rotate"] == pytest.approx([0, 0, 0.3]) and objs["crate"]["mass"] == 4.0
+    assert objs["crate"]["properties"] == {"Object": True} and "crate_bb" not in objs
     assert "mass" not in objs["ramp_bb"] and objs["ramp"]["shape"] == "none"
     assert zones == [{"name": "dock", "type": "Charging", "size": [2.0, 2.0, 2.0], "translate": [5.0, 0.0, 1.0],
                       "properties": {"Rate": 2}}]

@@ -159,13 +159,15 @@ START_TEST(test_indoor_1_furniture) {
   ck_assert_ptr_nonnull(box->body);
   ck_assert_double_eq(box->mass, 5);
   ck_assert_str_eq(cJSON_GetObjectItemCaseSensitive(box->properties, "Object")->valuestring, "Box");
-  /* a ray down onto the shelf's top: its box, at its height */
+  /* a ray down onto the shelf's top: its box, 1.51 m high, centred on the
+   * object's origin (BGE's bounds), which stands 0.48 m below the middle
+   * of its mesh: the top at 1.04 m, the box's bottom under the ground */
   morsim__query *q = morsim__query_new(w->physics, MORSIM__QUERY_DEFAULT);
   morsim__ray_hit h;
-  double from[3] = {-12.2, 11.3, 5}, down[3] = {0, 0, -1};
+  double from[3] = {-12.2, 11.4, 5}, down[3] = {0, 0, -1};
   ck_assert_int_eq(morsim__query_ray(q, from, down, 10, NULL, &h), 1);
   ck_assert_str_eq(owner_name(&h), "Shelf_1.001");
-  ck_assert_double_eq_tol(h.point[2], 0.771459 + 1.506968 / 2, 1e-6);
+  ck_assert_double_eq_tol(h.point[2], 0.289783 + 1.506968 / 2, 1e-6);
   morsim__query_free(q);
 }
 END_TEST
