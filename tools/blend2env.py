@@ -51,8 +51,9 @@ a difference is reported):
   the infinite plane z = 0, which stands for MORSE's ground objects (an object left with no
   geometry and no game property is not written at all, e.g. ``Ground``).
 * Game properties (``Object.prop``: bool, int, float, string, timer) as ``properties``.
-* Zones: objects with the game property ``Zone_Tag`` (MORSE's ZoneManager), as an axis-aligned
-  box over their world vertices (as MORSE's Zone computed it), ``type`` their ``Type``.
+* Zones: objects with the game property ``Zone_Tag`` (MORSE's ZoneManager), as the axis-aligned
+  box MORSE's Zone computed: its vertices times the object's scale plus its position (the
+  rotation ignored); ``type`` their ``Type``.
 * Lamps, cameras, empties without properties: nothing (no physics in BGE).
 
 The output keeps positions to 1e-6 m and mesh vertices to 1e-4 m; meshes are written inline
@@ -582,11 +583,14 @@ def convert_objects(objs, report):
     for o in objs:
         f, props, placed = o.gameflag, o.props, Placed(o.obmat)
         entry = {"name": o.name}
-        if "Zone_Tag" in props:  # MORSE's ZoneManager: the world box of its vertices
+        if "Zone_Tag" in props:
+            # MORSE's Zone: its vertices times the object's scale plus its position, the
+            # rotation ignored ("we assume there is no rotation"), an axis-aligned box
             if not o.verts:
                 report.append(f"{o.name}: a zone without a mesh, left out")
                 continue
-            world = [[placed.t[i] + mul3(placed.m3, v)[i] for i in range(3)] for v in o.verts]
+            scale = [math.sqrt(sum(placed.m3[r][c] ** 2 for r in range(3))) for c in range(3)]
+            world = [[placed.t[i] + v[i] * scale[i] for i in range(3)] for v in o.verts]
             lo, hi = bbox(world)
             z = {"name": o.name, "type": str(props.get("Type", ""))}
             z["size"] = [rnd(max(hi[i] - lo[i], 0.001), POSE_DECIMALS) for i in range(3)]

@@ -236,7 +236,8 @@ def test_rules_bodies_compounds_zones():
         # a body under a parent that is no compound: static
         b2e.Obj("ramp", kind=b2e.OB_EMPTY, gameflag=0, props={"Object": True}),
         b2e.Obj("ramp_bb", gameflag=RIGID, verts=v, polys=p, parent="ramp", obmat=obmat((0, -5, 1))),
-        b2e.Obj("dock", gameflag=0, verts=v, polys=p, obmat=obmat((5, 0, 1), 0, (2, 2, 2)),
+        # (MORSE's Zone ignores the rotation: a 2 x 4 x 2 box, turned, is still 2 x 4 x 2)
+        b2e.Obj("dock", gameflag=0, verts=v, polys=p, obmat=obmat((5, 0, 1), 0.7, (2, 4, 2)),
                 props={"Zone_Tag": True, "Type": "Charging", "Rate": 2}),
     )
     box = objs["box"]
@@ -252,7 +253,7 @@ def test_rules_bodies_compounds_zones():
     assert objs["crate"]["rotate"] == pytest.approx([0, 0, 0.3]) and objs["crate"]["mass"] == 4.0
     assert objs["crate"]["properties"] == {"Object": True} and "crate_bb" not in objs
     assert "mass" not in objs["ramp_bb"] and objs["ramp"]["shape"] == "none"
-    assert zones == [{"name": "dock", "type": "Charging", "size": [2.0, 2.0, 2.0], "translate": [5.0, 0.0, 1.0],
+    assert zones == [{"name": "dock", "type": "Charging", "size": [2.0, 4.0, 2.0], "translate": [5.0, 0.0, 1.0],
                       "properties": {"Rate": 2}}]
     assert "dock" not in objs
     assert any("cart" in line and "compound" in line for line in report)
