@@ -102,6 +102,11 @@ MORSE_ENVIRONMENTS = [
 ]
 
 
+# What MORSE's builder adds to every scene and get_scene_objects leaves out (supervision_services).
+MORSE_OWN = {"Scene_Script_Holder", "CameraFP", "__default__cam__", "MORSE.Properties",
+             "__morse_dt_analyser"}
+
+
 def warn(msg):
     print("blend2env: " + msg, file=sys.stderr)
 
@@ -581,6 +586,9 @@ def convert_objects(objs, report):
 
     objects, zones = [], []
     for o in objs:
+        if o.name in MORSE_OWN:
+            report.append(f"{o.name}: MORSE's own object, left out (morsim makes its own)")
+            continue
         f, props, placed = o.gameflag, o.props, Placed(o.obmat)
         entry = {"name": o.name}
         if "Zone_Tag" in props:

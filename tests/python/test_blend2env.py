@@ -187,6 +187,7 @@ def test_rules_static_geometry():
         # visuals: no collision
         b2e.Obj("mesh_visual", gameflag=0, verts=v, polys=p),
         b2e.Obj("marker", gameflag=0, kind=b2e.OB_EMPTY, props={"Object": True}),
+        b2e.Obj("Scene_Script_Holder", gameflag=0, kind=b2e.OB_EMPTY, props={"environment_file": "x"}),
         b2e.Obj("ghost", gameflag=COLLIDES | b2e.OB_GHOST, verts=v, polys=p),
         # collision bounds on a static object
         # (sphere: BGE's Radius times the scale, whatever the mesh)
@@ -206,6 +207,7 @@ def test_rules_static_geometry():
     assert "Ground" not in objs
     assert objs["Floor"] == {"name": "Floor", "shape": "none", "translate": [0.0, 0.0, 0.0], "properties": {"Label": "floor"}}
     assert "mesh_visual" not in objs and objs["marker"]["shape"] == "none"
+    assert "Scene_Script_Holder" not in objs  # MORSE's own, which morsim makes itself
     assert objs["ghost"]["shape"] == "none"
     assert objs["ball"]["shape"] == "sphere" and objs["ball"]["radius"] == 1.0
     assert objs["post"]["shape"] == "cylinder" and objs["post"]["radius"] == pytest.approx(0.1)
