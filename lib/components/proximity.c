@@ -15,8 +15,8 @@
  * origin (its distance is to an object's nearest shape, never more than
  * the distance to an origin that lies inside the shape), then the origin
  * distance decides. So an object without geometry (a scene object of
- * shape "none") or whose origin lies outside its own shape farther than
- * Range from it is not seen. Entries are listed nearest first (MORSE's
+ * shape "none", a zone) or whose origin lies outside its own shape farther
+ * than Range from it is not seen. Entries are listed nearest first (MORSE's
  * came in Blender's scene order).
  *
  * `Range` defaults to 30.0, what the builder's Proximity() sets and so
