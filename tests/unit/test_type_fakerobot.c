@@ -97,6 +97,20 @@ START_TEST(test_set_object_position_and_reset) {
 }
 END_TEST
 
+START_TEST(test_scene_queries_do_not_see_it) {
+  morsim_world *w = rs_world("FakeRobot", FAKE_POSE, SENSORS, 0);
+  ck_assert_int_eq(morsim_world_step(w, 1), 0);
+  /* straight down through its origin: the ground, 3 m below it */
+  double from[3] = {1, 2, 10}, down[3] = {0, 0, -1};
+  morsim__ray_hit hit;
+  ck_assert_int_eq(morsim__query_ray(w->query, from, down, 20.0, NULL, &hit), 1);
+  ck_assert_ptr_null(hit.owner);
+  ck_assert_int_eq(hit.is_body, 0);
+  ck_assert_double_eq_tol(hit.distance, 10.0, 1e-9);
+  morsim_world_free(w);
+}
+END_TEST
+
 static Suite *make_suite(void) {
   Suite *s = suite_create("fakerobot");
   TCase *tc = tcase_create("fakerobot");
@@ -105,6 +119,7 @@ static Suite *make_suite(void) {
   tcase_add_test(tc, test_sensors_read_the_builder_pose);
   tcase_add_test(tc, test_motion_vw_does_nothing);
   tcase_add_test(tc, test_set_object_position_and_reset);
+  tcase_add_test(tc, test_scene_queries_do_not_see_it);
   suite_add_tcase(s, tc);
   return s;
 }
