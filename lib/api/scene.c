@@ -104,11 +104,18 @@ static int load_properties(loader *L, const cJSON *obj, const char *name) {
   if (!props || cJSON_IsNull(props)) return 0;
   if (!cJSON_IsObject(props)) return bad(L, "'%s' must be an object", "properties");
   for (const cJSON *p = props->child; p; p = p->next) {
-    char *text = cJSON_PrintUnformatted(p);
+    /* cJSON prints a non-finite number as null: an Infinity (Orientation's
+     * speed, as json.dumps writes float('inf')) stays one. */
+    int nonfinite = cJSON_IsNumber(p) && !isfinite(p->valuedouble);
+    const char *word = isnan(p->valuedouble) ? "NaN" : p->valuedouble > 0 ? "Infinity" : "-Infinity";
+    char *text = nonfinite ? strdup(word) : cJSON_PrintUnformatted(p);
     if (!text) return morsim__world_fail(L->w, MORSIM_ENOMEM, "out of memory");
     /* As MORSE's builder: declared names are checked, others kept free. */
     int rc = morsim_object_set_game_property(L->w, name, p->string, text);
-    cJSON_free(text);
+    if (nonfinite)
+      free(text);
+    else
+      cJSON_free(text);
     if (rc < 0) return rc;
   }
   return 0;

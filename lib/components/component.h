@@ -106,6 +106,10 @@ typedef struct morsim__field {
    * get_properties shows, when it is not the Python type's name (MORSE's
    * Destination gave none: ""); NULL: morsim__ftype_name. */
   const char *pytype;
+  /* DOUBLE: +Infinity is a value too (MORSE's Orientation `speed`, whose
+   * default it is: an infinite speed is instantaneous). NaN and -Infinity
+   * are still refused. */
+  int infinite;
   /* DOUBLE, INT, and each number of NUMBERS, POINTS and NAMED: the
    * accepted values when min < max (both ends included); a value outside
    * is refused with MORSIM_ERANGE. Both 0: any value. */

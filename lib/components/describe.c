@@ -119,6 +119,11 @@ static void write_field(morsim__jw *jw, const morsim__field *f, const void *defa
     /* What MORSE's get_properties shows as the type, when it is not
      * `type` (morsim__field.pytype); absent otherwise. */
     if (f->pytype) key_string(jw, "morse_type", f->pytype);
+    /* +Infinity is a value (morsim__field.infinite); absent otherwise. */
+    if (f->infinite) {
+      morsim__jw_key(jw, "infinite");
+      morsim__jw_bool(jw, true);
+    }
   } else {
     /* "level": null for every level, else the names joined by ", ";
      * "levels": the names ([] for every level). */

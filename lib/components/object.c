@@ -25,9 +25,14 @@ static int in_range(const morsim__field *f, double v) {
 
 /* A finite JSON number in the field's range: 1, 0 (not one), -1 (out of
  * range, *bad = it). Infinity and NaN (1e999 parses to inf) never reach
- * physics: out of a range, or not a number where there is none. */
+ * physics: out of a range, or not a number where there is none; only a
+ * field marked `infinite` takes +Infinity. */
 static int take_number(const morsim__field *f, const cJSON *v, double *out, double *bad) {
   if (!cJSON_IsNumber(v)) return 0;
+  if (f->infinite && isinf(v->valuedouble) && v->valuedouble > 0) {
+    *out = v->valuedouble;
+    return 1;
+  }
   if (!isfinite(v->valuedouble) && !has_range(f)) return 0;
   if (!isfinite(v->valuedouble) || !in_range(f, v->valuedouble)) {
     *bad = v->valuedouble;

@@ -36,7 +36,8 @@ static const morsim__field orientation_fields[] = {
 
 static const morsim__field orientation_props[] = {
     MORSIM__P(orientation_state, speed, "speed", MORSIM__F_DOUBLE, .def = INFINITY,
-              .unit = "rad/s", .attr = "_speed", .doc = "Rotation speed, in radian by sec"),
+              .infinite = 1, .unit = "rad/s", .attr = "_speed",
+              .doc = "Rotation speed, in radian by sec"),
     MORSIM__P(orientation_state, tolerance, "tolerance", MORSIM__F_DOUBLE, .def = 0.02,
               .unit = "rad", .attr = "_tolerance",
               .doc = "Tolerance in radian to decide if the robot has reached the goal"),

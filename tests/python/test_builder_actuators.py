@@ -203,6 +203,23 @@ def test_drag_testing_scene(world):
     world.step(10)
 
 
+def test_orientation_speed_infinity_from_the_builder(world):
+    """MORSE's default, float('inf'), can be given back (json.dumps writes
+    Infinity; the library takes it for this property only)."""
+    robot = B.ATRV()
+    orientation = B.Orientation()
+    orientation.properties(speed=float("inf"), tolerance=0.05)
+    robot.append(orientation)
+    orientation.add_service("socket")
+    env = B.Environment("empty")
+    world.load_scene(env.scene())
+    world.start()
+    props = payload(world.request("1 robot.orientation get_properties"))["properties"]
+    assert props["speed"][0] == float("inf") and props["tolerance"][0] == 0.05
+    with pytest.raises(TypeError):
+        B.Orientation().properties(speed=float("nan"))
+
+
 def test_drag_cannot_be_streamed():
     robot = B.ATRV()
     drag = B.Drag()

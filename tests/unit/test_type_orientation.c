@@ -133,6 +133,33 @@ START_TEST(test_position_control) {
 }
 END_TEST
 
+START_TEST(test_speed_back_to_infinite) {
+  /* set_property takes Infinity for speed (its default), as MORSE's
+   * setattr did: the orientation is forced again from the next tick */
+  morsim_world *w = or_world(0.0, "0.5", NULL, NULL);
+  send_goal(w, 2.0, 0.0, 0.0);
+  ck_assert_int_eq(morsim_world_step(w, 30), 0);
+  ck_assert_double_eq_tol(robot_pose(w).yaw, 0.25, 0.02);
+  US_REQ_EQ(w, "1 robot.orientation set_property [\"speed\", Infinity]", "1 SUCCESS\n");
+  ck_assert_int_eq(morsim_world_step(w, 1), 0);
+  ck_assert_double_eq_tol(robot_pose(w).yaw, 2.0, 1e-9);
+  const char *a = us_req(w, "2 robot.orientation get_properties");
+  ck_assert_msg(strstr(a, "\"speed\": [Infinity,") != NULL, "%s", a);
+  /* NaN and -Infinity are not speeds */
+  a = us_req(w, "3 robot.orientation set_property [\"speed\", NaN]");
+  ck_assert_msg(strncmp(a, "3 FAILED", 8) == 0, "%s", a);
+  a = us_req(w, "4 robot.orientation set_property [\"speed\", -Infinity]");
+  ck_assert_msg(strncmp(a, "4 FAILED", 8) == 0, "%s", a);
+  morsim_world_free(w);
+  /* and a scene may give it */
+  w = or_world(0.0, "Infinity", NULL, NULL);
+  send_goal(w, -1.0, 0.0, 0.0);
+  ck_assert_int_eq(morsim_world_step(w, 1), 0);
+  ck_assert_double_eq_tol(robot_pose(w).yaw, -1.0, 1e-9);
+  morsim_world_free(w);
+}
+END_TEST
+
 static Suite *orientation_suite(void) {
   Suite *s = suite_create("orientation");
   TCase *tc = tcase_create("turning");
@@ -142,6 +169,7 @@ static Suite *orientation_suite(void) {
   tcase_add_test(tc, test_short_way_round);
   tcase_add_test(tc, test_close_below_goal_keeps_its_sign);
   tcase_add_test(tc, test_position_control);
+  tcase_add_test(tc, test_speed_back_to_infinite);
   suite_add_tcase(s, tc);
   return s;
 }

@@ -187,7 +187,8 @@ def check_property(class_name, desc, name, value):
     t = prop["type"]
     where = "%s property %s" % (class_name, name)
     if t == "float":
-        ok = isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value)
+        ok = isinstance(value, (int, float)) and not isinstance(value, bool) and (
+            math.isfinite(value) or (prop.get("infinite") and value == math.inf))
     elif t == "int":
         ok = ((isinstance(value, int) and not isinstance(value, bool)) or (
             isinstance(value, float) and value.is_integer())) and abs(value) <= 2 ** 53
