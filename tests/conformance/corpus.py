@@ -6,7 +6,8 @@ request id) and ("pause", seconds), run on a fresh connection (harness.py).
 only for answers whose values depend on timing or physics, which the
 oracle does not model (the stubs in fake_blender.py); the shape, keys,
 order and every other byte are still compared. `mask="round"` rounds them
-to two decimals instead, for poses of robots at rest. Stream port numbers are
+to two decimals instead, for poses of robots at rest; `mask="data"` masks a
+record's `timestamp` and rounds the other numbers (a sensor at rest). Stream port numbers are
 always replaced by the stream's name (the two servers listen on different
 ports).
 
@@ -368,6 +369,102 @@ reset_robi("comp/robi.wp/goto/sleep-beside/reset")
 case("comp/robi.wp/goto/sleep-beside", "w18 robi.wp goto [0, 5, 0.1]", "w19 time sleep [0.05]",
      "w20 time mode", wait=["w18", "w19"])
 case("comp/robi.wp/restore", "w11 robi.wp setdest [0, 5, 0.1]")
+
+# --- the catalogue's types (issue 11): their component services ---------------
+# Per type: get_properties, get_configurations, get_local_data (sensors; numbers
+# masked where they follow motion or time), set_property of each property with
+# a good value and a bad one (then get_properties, then the default back), and
+# the type's simple services with good and bad arguments.
+def component(comp, sensor=True, data_mask="data"):
+    case(f"comp/{comp}/get_properties", f"t1 {comp} get_properties")
+    case(f"comp/{comp}/get_configurations", f"t2 {comp} get_configurations", mask="round")
+    if sensor:
+        case(f"comp/{comp}/get_local_data", f"t3 {comp} get_local_data", mask=data_mask)
+
+
+def prop(comp, name, good, bad, default):
+    """set_property with a good and a bad value, each shown and undone."""
+    for label, value in (("good", good), ("bad", bad)):
+        case(f"comp/{comp}/set_property/{name}/{label}",
+             f"t4 {comp} set_property {p([name, value])}", f"t5 {comp} get_properties",
+             f"t6 {comp} set_property {p([name, default])}")
+
+
+def robot(name):
+    case(f"comp/{name}/get_properties", f"t7 {name} get_properties")
+    case(f"comp/{name}/get_configurations", f"t8 {name} get_configurations")
+
+
+# Teleport (actuators/teleport.py): translate/rotate move the target; the
+# Pose on the same robot shows where the robot is pinned, a tick later.
+component("tele.tp", sensor=False)
+case("comp/tele.tp/set_property/unknown", "t9 tele.tp set_property [\"Nope\", 1]")
+case("comp/tele.pose/get_local_data/pinned", "t10 tele.pose get_local_data", mask="data")
+for label, steps, undo in [
+        ("translate/one", ["translate [1.5]"], ["translate [-1.5]"]),
+        ("translate/three", ["translate [1, -2, 0.5]"], ["translate [-1, 2, -0.5]"]),
+        # lifted first: a roll would put the body into the ground (physics)
+        ("rotate/one", ["translate [0, 0, 1]", "rotate [0.25]"],
+         ["rotate [-0.25]", "translate [0, 0, -1]"]),
+        ("rotate/three", ["rotate [0, 0, 1.5]"], ["rotate [0, 0, -1.5]"])]:
+    seq = []
+    for i, call in enumerate(steps + ["get"] + undo + ["get"]):
+        rid = f"t1{i}"
+        if call == "get":  # 0.1 s of simulated time on each server, then the pose
+            seq += [("send", f"{rid}s time sleep [0.1]\n".encode()), ("await", f"{rid}s"),
+                    ("send", f"{rid} tele.pose get_local_data\n".encode())]
+        else:
+            seq += [("send", f"{rid} tele.tp {call}\n".encode())]
+        seq.append(("await", rid))
+    case(f"comp/tele.tp/{label}", mask="data", steps=seq)
+for svc in ["translate", "rotate"]:
+    case(f"comp/tele.tp/{svc}/none", f"t15 tele.tp {svc}")
+    case(f"comp/tele.tp/{svc}/four", f"t16 tele.tp {svc} [0, 0, 0, 0]")
+    case(f"comp/tele.tp/{svc}/bad-type", f"t17 tele.tp {svc} [\"x\"]")
+    case(f"comp/tele.tp/{svc}/null", f"t18 tele.tp {svc} [null]")
+
+# MotionXYW, Destination, Orientation, ForceTorque, ExternalForce, Drag (at rest)
+component("mover.xyw", sensor=False)
+prop("mover.xyw", "ControlType", "Position", 5, "Velocity")
+component("mover.dest", sensor=False)
+prop("mover.dest", "Tolerance", 0.25, "x", 0.5)
+prop("mover.dest", "Speed", 2.5, "x", 5.0)
+prop("mover.dest", "ControlType", "Position", 5, "Velocity")
+prop("mover.dest", "RemainAtDestination", True, "yes", False)
+case("comp/mover.dest/get_status", "t31 mover.dest get_status")
+component("mover.orient", sensor=False)
+prop("mover.orient", "tolerance", 0.05, "x", 0.02)
+prop("mover.orient", "ControlType", "Position", 5, "Velocity")
+prop("mover.orient", "speed", 1.5, "x", float("inf"))  # last: its default is Infinity
+component("mover.ft", sensor=False)
+prop("mover.ft", "RobotFrame", True, "yes", False)
+component("mover.ef", sensor=False)
+case("comp/mover.ef/set_property/unknown", "t19 mover.ef set_property [\"Nope\", 1]")
+component("mover.drag", sensor=False)
+prop("mover.drag", "DragCoeffX", 0.5, "x", 0.09)
+prop("mover.drag", "DragCoeffZ", 1.0, [], 0.5)
+
+# SearchAndRescue, Collision (no victim in reach, nothing touching)
+component("rescuer.sar")
+case("comp/rescuer.sar/get_robot_abilities", "t20 rescuer.sar get_robot_abilities")
+case("comp/rescuer.sar/get_robot_abilities/extra", "t21 rescuer.sar get_robot_abilities [1]")
+case("comp/rescuer.sar/get_victim_requirements", "t22 rescuer.sar get_victim_requirements")
+case("comp/rescuer.sar/get_victim_severity", "t23 rescuer.sar get_victim_severity")
+case("comp/rescuer.sar/heal", "t24 rescuer.sar heal", wait=["t24"])
+case("comp/rescuer.sar/heal/extra", "t25 rescuer.sar heal [1]")
+prop("rescuer.sar", "Heal_range", 3.5, "x", 2.0)
+prop("rescuer.sar", "Abilities", "1,2,3", 5, "1,2")
+prop("rescuer.sar", "Angle", 45.0, "x", 60.0)
+prop("rescuer.sar", "Freq", 2.0, None, 3.0)
+component("rescuer.col")
+prop("rescuer.col", "only_objects_with_property", "Object", 5, "")
+
+# Victim (a pseudo-robot): heal lowers its Severity
+robot("victim")
+case("comp/victim/set_property/NoGravity", "t26 victim set_property [\"NoGravity\", true]",
+     "t27 victim get_properties", "t28 victim set_property [\"NoGravity\", false]")
+case("comp/victim/heal", "t29 victim heal")
+case("comp/victim/heal/extra", "t30 victim heal [1]")
 
 # --- stream line formats (reference §2.3, §2.4) --------------------------------
 stream("stream/robot.pose/line", "robot.pose")

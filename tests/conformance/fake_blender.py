@@ -42,6 +42,89 @@ def _as_rotation(value):
     return Matrix([list(r) for r in vals]).to_3x3()
 
 
+class _LiveVector(Vector):
+    """BGE's callback Vector (worldLinearVelocity, localAngularVelocity...):
+    it reads the object's current value whenever it is used, so a reference
+    kept by a component (Velocity, Accelerometer, Drag) follows the body."""
+
+    def __init__(self, getter):  # noqa: super().__init__ not called: no storage
+        self._getter = getter
+
+    @property
+    def _v(self):
+        return list(self._getter())
+
+    @_v.setter
+    def _v(self, value):
+        raise AttributeError("a velocity callback vector is read-only here")
+
+
+class Constraint:
+    """A 6DoF rigid body joint (Joint6DoF): its parameters, nothing simulated."""
+
+    def __init__(self, *args):
+        self.args = args
+        self.params = {}
+
+    def setParam(self, i, a, b):
+        self.params[i] = (a, b)
+
+    def getParam(self, i):
+        return self.params.get(i, (0.0, 0.0))[0]
+
+
+class Constraints:
+    def createConstraint(self, *args):
+        return Constraint(*args)
+
+
+class ObjectData:
+    """bpy.data.objects[name] as far as components read it: `dimensions` (a
+    wheel's radius), `data.vertices` (a laser arc's rays, as the builder's
+    create_laser_arc() made them)."""
+
+    class _Vertex:
+        def __init__(self, index, co):
+            self.index = index
+            self.co = Vector(co)
+
+    def __init__(self, dimensions=(0.0, 0.0, 0.0), vertices=()):
+        self.dimensions = Vector(dimensions)
+        self.data = types.SimpleNamespace(
+            vertices=[ObjectData._Vertex(i, co) for i, co in enumerate(vertices)])
+
+
+class LogicSensor:
+    """A BGE logic sensor (SCA_ISensor): a Collision or Radar sensor that
+    never fires (no physics: nothing touches, nothing is in the cone)."""
+
+    def __init__(self, name, **attrs):
+        self.name = name
+        self.positive = False
+        self.hitObjectList = []
+        self.__dict__.update(attrs)
+
+
+class SensorList(list):
+    """SCA_PythonController.sensors: by index or by name."""
+
+    def __getitem__(self, key):
+        if isinstance(key, str):
+            for s in self:
+                if s.name == key:
+                    return s
+            raise KeyError('requested item "%s" does not exist' % key)
+        return list.__getitem__(self, key)
+
+
+class Controller:
+    """The Python controller whose script is running (blenderapi.controller())."""
+
+    def __init__(self, owner, sensors=()):
+        self.owner = owner
+        self.sensors = SensorList(sensors)
+
+
 class GameObject:
     def __init__(self, name, props=None, parent=None, position=(0.0, 0.0, 0.0),
                  rotation=(0.0, 0.0, 0.0), physics=False):
@@ -58,6 +141,9 @@ class GameObject:
         self.visible = True
         self.lin_vel = Vector()  # local frame
         self.ang_vel = Vector()  # local frame
+        self.color = [1.0, 1.0, 1.0, 1.0]
+        self.worldScale = Vector((1.0, 1.0, 1.0))
+        self.controller = Controller(self)
 
     def __repr__(self):
         return self.name
@@ -116,6 +202,25 @@ class GameObject:
 
     position = worldPosition  # KX_GameObject's old alias
 
+    @property
+    def orientation(self):  # KX_GameObject's old alias: reads the world one
+        return self.worldOrientation
+
+    def removeParent(self):
+        if self.parent is not None:
+            pos, rot = self.worldPosition, self.worldOrientation
+            self.parent.children.remove(self)
+            self.parent = None
+            self._local_pos, self._local_rot = pos, rot
+
+    def getDistanceTo(self, other):
+        target = other.worldPosition if isinstance(other, GameObject) else Vector(other)
+        return (target - self.worldPosition).length
+
+    def rayCast(self, to, frm=None, dist=0.0, *args):
+        """Nothing to hit: the scene has no geometry (no ground, no walls)."""
+        return (None, None, None) if len(args) < 3 else (None, None, None, None)
+
     def getVectTo(self, other):
         target = other.worldPosition if isinstance(other, GameObject) else Vector(other)
         d = target - self.worldPosition
@@ -145,6 +250,9 @@ class GameObject:
     def applyTorque(self, torque, local=False):
         pass
 
+    def applyImpulse(self, point, impulse, local=False):
+        pass
+
     def setLinearVelocity(self, v, local=False):
         v = Vector(v)
         self.lin_vel = v if local else self.worldOrientation.transposed() * v
@@ -155,7 +263,7 @@ class GameObject:
 
     @property
     def worldLinearVelocity(self):
-        return self.worldOrientation * self.lin_vel
+        return _LiveVector(lambda: self.worldOrientation * self.lin_vel)
 
     @worldLinearVelocity.setter
     def worldLinearVelocity(self, v):
@@ -163,11 +271,20 @@ class GameObject:
 
     @property
     def worldAngularVelocity(self):
-        return self.worldOrientation * self.ang_vel
+        return _LiveVector(lambda: self.worldOrientation * self.ang_vel)
 
     @worldAngularVelocity.setter
     def worldAngularVelocity(self, v):
         self.setAngularVelocity(v, False)
+
+    # BGE returns callback vectors: they follow the body when kept
+    @property
+    def localLinearVelocity(self):
+        return _LiveVector(lambda: self.lin_vel)
+
+    @property
+    def localAngularVelocity(self):
+        return _LiveVector(lambda: self.ang_vel)
 
     def applyMovement(self, dv, local=False):
         dv = Vector(dv)
@@ -276,9 +393,16 @@ class ObjectList:
 
     def __init__(self):
         self._objs = []
+        self._unlisted = []
 
     def append(self, obj):
         self._objs.append(obj)
+
+    def add_unlisted(self, obj):
+        """An object found by name but not iterated: a robot's wheels, parts
+        of its model that MORSE's .blend files hold (no other model part is
+        modelled at all; README "What the oracle cannot model")."""
+        self._unlisted.append(obj)
 
     def __iter__(self):
         return iter(list(self._objs))
@@ -290,7 +414,7 @@ class ObjectList:
         return any(o.name == name for o in self._objs)
 
     def __getitem__(self, name):
-        for o in self._objs:
+        for o in self._objs + self._unlisted:
             if o.name == name:
                 return o
         raise KeyError('requested item "%s" does not exist' % name)
@@ -318,6 +442,8 @@ class BlenderState:
         self.time_scale = 1.0
         self.frame_time = 0.0
         self.quit_requested = False
+        self.objectdata = {}
+        self.controller = None  # the running component's (oracle.py sets it)
 
 
 def make_blenderapi(state):
@@ -328,7 +454,10 @@ def make_blenderapi(state):
     api.PersistantStorage = PersistantStorage
     api.persistantstorage = lambda: state.storage
     api.scene = lambda: state.scene
-    api.controller = lambda: None
+    api.controller = lambda: state.controller
+    api.objectdata = lambda name: state.objectdata[name]
+    _constraints = Constraints()
+    api.constraints = lambda: _constraints
     api.getssr = lambda: state.scene.objects["Scene_Script_Holder"]
     api.getalwayssensors = lambda obj: []
     api.getfrequency = lambda: state.tick_rate

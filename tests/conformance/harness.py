@@ -13,16 +13,19 @@ the sentinel's own answer is not part of the transcript. A connection the
 oracle closes because MORSE would have exited ends the transcript with
 MORSE's `!MORSE-CRASHED ...` line; then both servers start afresh (MORSE
 would have been restarted, from the scene). Cases run one at a time, in corpus
-order, on the same two servers: a case that changes the scene (set_speed,
+order, on the same two servers (each case on both at once): a case that changes the scene (set_speed,
 deactivate, ...) is followed by one that restores it.
 """
 
 import argparse
+import concurrent.futures
 import copy
 import importlib.util
 import json
 import os
 import re
+import select
+import signal
 import socket
 import subprocess
 import sys
@@ -66,7 +69,10 @@ def streamed(scene):
 class Oracle:
     """oracle.py in a subprocess, on free ports."""
 
-    def __init__(self, workdir, scene):
+    def __init__(self, workdir, scene, wait=True, standby=False):
+        """Started on its own free ports. A spare (standby=True, wait=False) is
+        only spawned: it gets ready and listens but does not tick until
+        activate() (so it is a fresh MORSE whenever a crash needs one)."""
         self.workdir = workdir
         names = streamed(scene)
         # the oracle takes consecutive stream ports: find a free run
@@ -79,22 +85,38 @@ class Oracle:
         self.stream_ports = {n: base + i for i, n in enumerate(names)}
         self.base = base
         self.scene_path = os.path.join(workdir, "oracle-scene.json")
-        with open(self.scene_path, "w") as f:
-            json.dump(scene, f)
-        self.starts = 0
-        self.start()
+        if not os.path.exists(self.scene_path):  # spares read it meanwhile
+            with open(self.scene_path + ".tmp", "w") as f:
+                json.dump(scene, f)
+            os.replace(self.scene_path + ".tmp", self.scene_path)
+        self.standby = standby
+        self.spawn()
+        if wait:
+            self.wait_ready()
+
+    _starts = 0
+
+    def activate(self):
+        self.wait_ready()
+        self.proc.send_signal(signal.SIGUSR1)
 
     def start(self):
         """A fresh MORSE (also after a crash: MORSE exited, the user restarts it)."""
-        self.starts += 1
-        self.log_path = os.path.join(self.workdir, f"oracle-{self.starts}.stderr")
+        self.spawn()
+        self.wait_ready()
+
+    def spawn(self):
+        Oracle._starts += 1
+        self.log_path = os.path.join(self.workdir, f"oracle-{Oracle._starts}.stderr")
         self.err = open(self.log_path, "wb")
         env = dict(os.environ, PYTHONDONTWRITEBYTECODE="1")
         self.proc = subprocess.Popen(
-            [sys.executable, "-W", "ignore::SyntaxWarning", os.path.join(HERE, "oracle.py"),
+            [sys.executable, "-S", "-W", "ignore::SyntaxWarning", os.path.join(HERE, "oracle.py"),
              "--scene", self.scene_path, "--port", str(self.service_port),
-             "--stream-base", str(self.base)],
+             "--stream-base", str(self.base)] + (["--standby"] if self.standby else []),
             stdin=subprocess.DEVNULL, stdout=self.err, stderr=self.err, env=env)
+
+    def wait_ready(self):
         deadline = time.monotonic() + 15
         while not re.search(r"now listening on port \d+", self.log()):
             if self.proc.poll() is not None or time.monotonic() > deadline:
@@ -209,7 +231,14 @@ def run_case(port, case, timeout=3.0):
                 want = arg.encode()
                 read_until(lambda line: _id_of(line) == want)
         if not eof:
-            time.sleep(0.02)  # the case's bytes in their own read (MORSE: one recv a tick)
+            # The case's bytes in their own read (MORSE: one recv a tick), and
+            # read before the sentinel is sent: once something answered them
+            # (or 0.3 s passed: some requests answer nothing), so that what
+            # they do in the next tick (a component choking on a value: MORSE
+            # crashes) comes before the sentinel's answer even on a loaded machine.
+            if case["steps"] and case["steps"][-1][0] == "send" and not buf:
+                select.select([sock], [], [], 0.3)
+            time.sleep(0.005)
             if send(SENTINEL):
                 read_until(lambda line: line.startswith(b"zz "))
             if lines and lines[-1].startswith(b"zz "):
@@ -219,6 +248,7 @@ def run_case(port, case, timeout=3.0):
     return lines
 
 
+TIMESTAMP = re.compile(rb'"timestamp": (?:-?\d+\.?\d*(?:[eE][+-]?\d+)?)')
 NUMBER = re.compile(rb"-?(?:\d+\.?\d*(?:[eE][+-]?\d+)?|Infinity)|NaN")
 
 
@@ -237,13 +267,18 @@ def mask(lines, how, ports):
     for line in lines:
         for name, port in ports.items():
             line = re.sub(rb"\b%d\b" % port, b"<port " + name.encode() + b">", line)
-        if how == "round":
+        if how == "data":  # a sensor at rest: its timestamp masked, the rest rounded
+            line = TIMESTAMP.sub(b'"timestamp": #', line)
+            how_line = "round"
+        else:
+            how_line = how
+        if how_line == "round":
             head, sep, payload = line.partition(b" ")
             st, sep2, rest = payload.partition(b" ")
             line = head + sep + st + sep2 + NUMBER.sub(_rounded, rest)
-        elif how == "all-numbers":
+        elif how_line == "all-numbers":
             line = NUMBER.sub(b"#", line)
-        elif how == "numbers":
+        elif how_line == "numbers":
             head, sep, payload = line.partition(b" ")
             st, sep2, rest = payload.partition(b" ")
             line = head + sep + st + sep2 + NUMBER.sub(b"#", rest)
@@ -296,8 +331,11 @@ def run_corpus(binary, workdir, cases=None, log=None, problems=None):
     scene = load_scene()
     cases = corpus.CASES if cases is None else cases
     oracle = Oracle(workdir, scene)
+    # fresh MORSEs, ready to take over when one crashes (crashes come in runs)
+    spares = [Oracle(workdir, scene, wait=False, standby=True) for _ in range(3)]
     morsim = None
     outcomes = []
+    pool = concurrent.futures.ThreadPoolExecutor(1)
     try:
         morsim = start_morsim(binary, workdir, scene)
         for case in cases:
@@ -309,10 +347,12 @@ def run_corpus(binary, workdir, cases=None, log=None, problems=None):
                 a = [read_stream_line(oracle.stream_ports[name])]
                 b = [read_stream_line(morsim.stream_ports[name])]
             else:
-                a = run_case(oracle.service_port, case)
                 if case.get("quits"):
                     morsim.expect_exit = True
+                # both at once: the servers are independent (halves the wall time)
+                fa = pool.submit(run_case, oracle.service_port, case)
                 b = run_case(morsim.service_port, case)
+                a = fa.result()
             a = mask(a, case.get("mask"), oracle.stream_ports)
             b = mask(b, case.get("mask"), morsim.stream_ports)
             outcomes.append(Outcome(case, a, b))
@@ -320,14 +360,21 @@ def run_corpus(binary, workdir, cases=None, log=None, problems=None):
                 # MORSE exited: the user starts it again, from the scene. So
                 # does the comparison, for both, or their states part ways.
                 oracle.proc.wait(10)  # it exits after saying so
+                oracle.err.close()
+                oracle = spares.pop(0)
+                oracle.activate()
+                spares.append(Oracle(workdir, scene, wait=False, standby=True))
                 _stop(morsim, problems)
                 morsim = start_morsim(binary, workdir, scene)
             if log:
                 log(outcomes[-1])
     finally:
+        pool.shutdown()
         if morsim is not None:
             _stop(morsim, problems)
         oracle.stop()
+        for spare in spares:
+            spare.stop()
     return outcomes
 
 

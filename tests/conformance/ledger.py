@@ -59,7 +59,7 @@ ENTRIES = [
            "sim/set_object_visibility/string", "sim/set_object_visibility/null",
            "sim/set_log_level/null", "sim/set_log_level/float", "time/set_time_scale/string",
            "sim/set_object_position/strings",
-           "time/sleep/null"],
+           "time/sleep/null", "comp/*/bad-type", "comp/*/null"],
           "the service runs with whatever it was given: a non-string name is looked up and not "
           "found (`Component 5 not found`), or a Python error inside it is reported as an "
           "argument error, with CPython's text (`unhashable type: 'list'`, `'>=' not supported "
@@ -76,17 +76,40 @@ ENTRIES = [
           "a negative scale is accepted (and sets a negative tick rate)",
           "`time scale must be in [0.001, 1000]`",
           "MORSE was ambiguous: a negative time scale means nothing"),
-    entry("CL-07", "deliberate", ["comp/robi/get_configurations"],
+    entry("CL-07", "deliberate", ["comp/robi/get_configurations", "comp/victim/get_configurations"],
           "`wrong parameter type ... 'NoneType' object has no attribute 'position_3d'`",
           "the robot's configurations with the identity pose",
           "documented MORSE bug (reference §3.5, §8 item 14)"),
-    entry("CL-08", "deliberate", ["comp/robot.motion/set_property/wrong-type"],
-          "`set_property` stores a value of any type (`ControlType` 5)",
+    entry("CL-08", "deliberate", ["comp/robot.motion/set_property/wrong-type",
+                                  "comp/*/set_property/*/bad"],
+          "`set_property` stores a value of any type (`ControlType` 5, `Tolerance` \"x\", "
+          "`RobotFrame` \"yes\")",
           "`Property ControlType of robot.motion must be a string, not int`",
           "MORSE behaved by accident: the component then misbehaves (doc/compatibility.md)"),
     entry("CL-09", "deliberate", ["time/statistics"],
           "four keys", "the same four keys, then `real_time_factor`",
           "an added key (doc/compatibility.md, Time strategies)"),
+]
+
+ENTRIES += [
+    entry("CL-20", "deliberate", ["sim/details", "comp/mover.dest/get_status"],
+          "Destination has no services",
+          "Destination answers `get_status` (the robot's move status, `Stop` or `Transit`), "
+          "which `details` lists",
+          "an added service (doc/compatibility.md, Actuators)"),
+    entry("CL-21", "deliberate", ["comp/rescuer.sar/get_properties",
+                                  "comp/rescuer.sar/get_configurations",
+                                  "comp/rescuer.sar/set_property/Heal_range/good"],
+          "SearchAndRescue's constructor replaces its `Abilities` property by the parsed list "
+          "(`[1, 2]`, shown with type `string`); after a `set_property` it holds the string given",
+          "`Abilities` stays the string it was given (`\"1,2\"`); `get_robot_abilities` "
+          "answers the parsed list in both",
+          "MORSE behaved by accident: the declared type is a string"),
+    entry("CL-22", "not-fixed", ["comp/mover.orient/set_property/speed/*"],
+          "`set_property [\"speed\", Infinity]` puts Orientation's default back",
+          "`Property speed of mover.orient must be a float, not float`: the field tables refuse "
+          "a non-finite value for a property without a range, though Infinity is its default",
+          "morsim bug (lib/components/object.c), reported"),
 ]
 
 KINDS = {"crash": "MORSE crashed", "deliberate": "deliberate", "not-fixed": "not fixed yet"}

@@ -31,6 +31,7 @@ import inspect
 import json
 import logging
 import os
+import signal
 import socket as _socket
 import sys
 import time
@@ -52,11 +53,33 @@ if not hasattr(inspect, "getargspec"):
 
 import re  # noqa: E402
 
+# helpers/components.py finds the class being defined (add_data, add_property,
+# add_level) with inspect.getouterframes(frame, 3), which reads three lines of
+# source for every frame of the stack: most of the oracle's start-up time. The
+# copy it sees returns the same frames without the source lines (it only uses
+# the frame objects).
+import morse.helpers.components as _morse_components  # noqa: E402
+
+
+def _outer_frames(frame, context=1):
+    out = []
+    while frame is not None:
+        out.append((frame,))
+        frame = frame.f_back
+    return out
+
+
+_inspect_fast = types.ModuleType("inspect")
+_inspect_fast.__dict__.update(inspect.__dict__)
+_inspect_fast.getouterframes = _outer_frames
+_morse_components.inspect = _inspect_fast
+
 from morse.core import exceptions as morse_exceptions  # noqa: E402
 from morse.core import request_manager as morse_request_manager  # noqa: E402
 from morse.core import services as morse_services_mod  # noqa: E402
 from morse.core.morse_time import TimeStrategies  # noqa: E402
-from morse.helpers.loading import create_instance  # noqa: E402
+from morse.helpers.loading import create_instance, create_instance_level, get_class  # noqa: E402
+from morse.core.zone import ZoneManager  # noqa: E402
 import morse.middleware.socket_request_manager as srm  # noqa: E402
 import morse.middleware.socket_datastream as sds  # noqa: E402
 
@@ -65,15 +88,100 @@ WALL_PERIOD = 0.002
 HOST = "127.0.0.1"
 
 CLASSES = {
+    # robots
     "ATRV": "morse.robots.atrv.ATRV",
+    "B21": "morse.robots.b21.B21",
+    "FakeRobot": "morse.robots.fakerobot.FakeRobot",
+    "Jido": "morse.robots.jido.Jido",
+    "Morsy": "morse.robots.morsy.Morsy",
+    "PatrolBot": "morse.robots.patrolbot.PatrolBot",
+    "Pioneer3DX": "morse.robots.pioneer3dx.Pioneer3DX",
+    "SegwayRMP400": "morse.robots.segwayrmp400.SegwayRMP400",
+    "Victim": "morse.robots.victim.Victim",
+    # sensors
+    "Accelerometer": "morse.sensors.accelerometer.Accelerometer",
+    "Battery": "morse.sensors.battery.Battery",
+    "Clock": "morse.sensors.clock.Clock",
+    "Collision": "morse.sensors.collision.Collision",
+    "Gyroscope": "morse.sensors.gyroscope.Gyroscope",
+    "Odometry": "morse.sensors.odometry.Odometry",
     "Pose": "morse.sensors.pose.Pose",
+    "Proximity": "morse.sensors.proximity.Proximity",
+    "RadarAltimeter": "morse.sensors.radar_altimeter.RadarAltimeter",
+    "SearchAndRescue": "morse.sensors.search_and_rescue.SearchAndRescue",
+    "Velocity": "morse.sensors.velocity.Velocity",
+    # actuators
+    "Destination": "morse.actuators.destination.Destination",
+    "Drag": "morse.actuators.drag.Drag",
+    "ExternalForce": "morse.actuators.external_force.ExternalForce",
+    "ForceTorque": "morse.actuators.force_torque.ForceTorque",
     "MotionVW": "morse.actuators.v_omega.MotionVW",
+    "MotionVWDiff": "morse.actuators.v_omega_diff_drive.MotionVWDiff",
+    "MotionXYW": "morse.actuators.xy_omega.MotionXYW",
+    "Orientation": "morse.actuators.orientation.Orientation",
+    "Teleport": "morse.actuators.teleport.Teleport",
     "Waypoint": "morse.actuators.waypoint.Waypoint",
 }
-# What the builder class sets on the Blender object (builder/morsebuilder.py:
-# GroundRobot sets GroundRobot = True; every component gets frequency 60).
-ROBOT_PROPS = {"ATRV": {"GroundRobot": True}}
-REST_Z = {"ATRV": 0.10}  # the root's z in atrv.blend (reference §4.4)
+# What the builder class sets on the Blender object (builder/morsebuilder.py,
+# robots/morserobots.py, sensors.py, actuators.py): GroundRobot (and
+# WheeledRobot) sets GroundRobot = True; every component gets its builder
+# class's properties and frequency (60 unless the class sets another).
+_WHEELED = {"HasSuspension": False, "Influence": 0.1, "Friction": 0.8}
+ROBOT_PROPS = {
+    "ATRV": {"GroundRobot": True},
+    "B21": {"GroundRobot": True},
+    "Jido": {"GroundRobot": True},
+    "Morsy": {"GroundRobot": True},
+    "Pioneer3DX": dict(_WHEELED, GroundRobot=True, WheelFLName="Wheel_L", WheelFRName="Wheel_R",
+                       WheelRLName="None", WheelRRName="None", CasterWheelName="CasterWheel",
+                       FixTurningSpeed=0.52),
+    "PatrolBot": dict(_WHEELED, GroundRobot=True, WheelFLName="Wheel_L", WheelFRName="Wheel_R",
+                      WheelRLName="None", WheelRRName="None", CasterWheelName="CasterWheel"),
+    "SegwayRMP400": dict(_WHEELED, GroundRobot=True, FixTurningSpeed=1.16, WheelFLName="wheel1",
+                         WheelFRName="wheel2", WheelRLName="wheel3", WheelRRName="wheel4"),
+    "Victim": {"GroundRobot": True, "Victim_Tag": True, "Requirements": "1,2,3",
+               "Injured": True, "Severity": 10},
+}
+NO_PHYSICS = {"FakeRobot"}  # the builder's set_no_collision(): no physics id
+# The wheels of a wheeled robot's .blend (name: position in the robot, x, y,
+# z dimensions). Only the track width and the radius matter to the class
+# (PhysicsDifferentialRobot); they are morsim's (lib/components/<robot>.c),
+# approximations of MORSE's models.
+WHEELS = {
+    "Pioneer3DX": {"Wheel_L": ((0.0, 0.165, 0.0), (0.19, 0.19, 0.05)),
+                   "Wheel_R": ((0.0, -0.165, 0.0), (0.19, 0.19, 0.05)),
+                   "CasterWheel": ((-0.2, 0.0, -0.04), (0.07, 0.07, 0.03))},
+    "PatrolBot": {"Wheel_L": ((0.0, 0.2, 0.0), (0.25, 0.25, 0.07)),
+                  "Wheel_R": ((0.0, -0.2, 0.0), (0.25, 0.25, 0.07)),
+                  "CasterWheel": ((-0.25, 0.0, -0.05), (0.1, 0.1, 0.05))},
+    "SegwayRMP400": {"wheel1": ((0.3, 0.35, 0.0), (0.53, 0.53, 0.2)),
+                     "wheel2": ((0.3, -0.35, 0.0), (0.53, 0.53, 0.2)),
+                     "wheel3": ((-0.3, 0.35, 0.0), (0.53, 0.53, 0.2)),
+                     "wheel4": ((-0.3, -0.35, 0.0), (0.53, 0.53, 0.2))},
+}
+COMPONENT_PROPS = {
+    "Battery": {"DischargingRate": 0.05},
+    "Proximity": {"Range": 30.0, "Track": "Robot_Tag"},
+    "SearchAndRescue": {"Heal_range": 2.0, "Abilities": "1,2"},
+}
+FREQUENCY = {"Proximity": 12, "SearchAndRescue": 6}
+# The logic sensors a builder class puts on the component's object (the
+# controller's sensors, blenderapi.controller() in the component's action):
+# Collision replaces the Always sensor by a Collision sensor; SearchAndRescue
+# adds a Radar (60 degrees, 10 m). Neither ever fires here (no physics).
+LOGIC_SENSORS = {
+    "Collision": lambda: [fake_blender.LogicSensor("Collision")],
+    "SearchAndRescue": lambda: [fake_blender.LogicSensor("Always"),
+                                fake_blender.LogicSensor("Radar", angle=60.0, distance=10.0)],
+}
+# Components whose Python controller only the builder's own logic sensor
+# triggers (not an Always sensor): their action() runs when that sensor
+# fires, which nothing makes it do here. So a Collision keeps its initial
+# record (timestamp 0.0) while nothing touches it, as in MORSE.
+TRIGGERED = {"Collision"}
+# The root's z at rest in MORSE's .blend files (reference §4.4; morsim's
+# rest_z in lib/components/<robot>.c)
+REST_Z = {"ATRV": 0.10, "Pioneer3DX": 0.10, "SegwayRMP400": 0.20, "PatrolBot": 0.17}
 SOCKET_RM = "morse.middleware.socket_request_manager.SocketRequestManager"
 SOCKET_DSM = "morse.middleware.socket_datastream.SocketDatastreamManager"
 
@@ -159,6 +267,7 @@ class Oracle:
         st.blender_objects = {}
         st.internal_syncer = None
         st.morse_services = morse_services_mod.MorseServices()
+        st.zone_manager = ZoneManager()
 
         # create_dictionaries(): every object without a parent is reset by
         # reset_objects (the robots are added below)
@@ -172,23 +281,44 @@ class Oracle:
             props.update(ROBOT_PROPS.get(r["type"], {}))
             props.update(r.get("properties", {}))
             obj = fake_blender.GameObject(r["name"], props, position=pos,
-                                          rotation=r.get("rotate", [0.0, 0.0, 0.0]), physics=True)
+                                          rotation=r.get("rotate", [0.0, 0.0, 0.0]),
+                                          physics=r["type"] not in NO_PHYSICS)
             STATE.scene.objects.append(obj)
             st.blender_objects[obj] = (obj.worldPosition, obj.worldOrientation)
+            for wname, (wpos, dims) in WHEELS.get(r["type"], {}).items():
+                wheel = fake_blender.GameObject(wname, parent=obj, position=wpos, physics=True)
+                STATE.scene.objects.add_unlisted(wheel)
+                STATE.objectdata[wname] = fake_blender.ObjectData(dimensions=dims)
             for c in r.get("components", []):
                 cprops = {"Component_Tag": True, "classpath": CLASSES[c["type"]],
-                          "frequency": c.get("frequency", 60)}
+                          "frequency": c.get("frequency", FREQUENCY.get(c["type"], 60))}
+                cprops.update(COMPONENT_PROPS.get(c["type"], {}))
+                level = c.get("level")
+                klass = get_class(CLASSES[c["type"]])
+                if level is None and c.get("stream") is not None and hasattr(klass, "_levels"):
+                    # the builder's add_stream() sets the class's default level
+                    level = [k for k, v in klass._levels.items() if v[2]][0]
+                if level is not None:
+                    cprops["abstraction_level"] = level
                 cprops.update(c.get("properties", {}))
                 cobj = fake_blender.GameObject(c["name"], cprops, parent=obj,
                                                position=c.get("translate", [0.0, 0.0, 0.0]),
                                                rotation=c.get("rotate", [0.0, 0.0, 0.0]))
+                if c["type"] in LOGIC_SENSORS:
+                    cobj.controller = fake_blender.Controller(cobj, LOGIC_SENSORS[c["type"]]())
+                cobj.controller.triggered = c["type"] in TRIGGERED
                 STATE.scene.objects.append(cobj)
+            STATE.controller = obj.controller
             robot = create_instance(props["classpath"], obj, None)
             st.robotDict[obj] = robot
             robot.components = []
             for cobj in obj.childrenRecursive:
+                if "Component_Tag" not in cobj:
+                    continue
                 robot.components.append(cobj)
-                inst = create_instance(cobj["classpath"], cobj, robot)
+                STATE.controller = cobj.controller
+                inst = create_instance_level(cobj["classpath"], cobj.get("abstraction_level"),
+                                             cobj, robot)
                 st.componentDict[cobj.name] = inst
                 self.components.append(inst)
             self.robots.append(robot)
@@ -242,9 +372,15 @@ class Oracle:
         STATE.frame_time += TICK
         st.time.update()
         for r in self.robots:
+            STATE.controller = r.bge_object.controller
             r.action()
         for c in self.components:
+            contr = c.bge_object.controller
+            if getattr(contr, "triggered", False) and not contr.sensors[-1].positive:
+                continue  # its logic sensor did not fire
+            STATE.controller = contr
             c.action()
+        STATE.controller = None
         for obj in STATE.scene.objects:
             obj.step(TICK)
         for svc in st.serviceObjectDict.values():
@@ -263,15 +399,19 @@ class Oracle:
             s.close()
             rm._client_sockets.remove(s)
             rm._results_to_output.pop(s, None)
-        logging.getLogger("morse.oracle").warning("MORSE crashed: %s", text)
+        logging.getLogger("morse.oracle").warning("MORSE crashed: %s\n%s", text,
+                                                  "".join(traceback.format_exception(exc)))
 
-    def run(self):
+    def run(self, standby=False):
+        if standby:  # a spare (harness.py): listening, not ticking until woken
+            signal.sigwait([signal.SIGUSR1])
         while not STATE.quit_requested:
             try:
                 self.tick()
             except Exception as exc:  # noqa: BLE001 (MORSE's excepthook exits)
                 self.crashed(exc)
-                sys.exit(70)
+                sys.stderr.flush()
+                os._exit(70)  # as MORSE's excepthook did (and at once)
             time.sleep(WALL_PERIOD)
         # the answer to `quit` went out in the last process(); finalise
         self.request_manager.finalization()
@@ -284,19 +424,23 @@ def main(argv=None):
     ap.add_argument("--stream-base", type=int, default=0,
                     help="first stream port (one per streamed component, in sorted-name order)")
     ap.add_argument("--log-level", default="WARNING")
+    ap.add_argument("--standby", action="store_true",
+                    help="once ready, wait for SIGUSR1 before the first tick (a spare MORSE)")
     args = ap.parse_args(argv)
     logging.basicConfig(stream=sys.stderr, level=getattr(logging, args.log_level.upper()),
                         format="[%(levelname)s] %(name)s: %(message)s")
     logging.getLogger("morse").setLevel(getattr(logging, args.log_level.upper()))
     with open(args.scene) as f:
         scene = json.load(f)
+    if args.standby:  # SIGUSR1 must wait for sigwait, not kill the process
+        signal.pthread_sigmask(signal.SIG_BLOCK, [signal.SIGUSR1])
     oracle = Oracle(scene, args.port, args.stream_base)
     # The ready line (MORSE logs it at INFO, which the oracle keeps quiet).
     print("Socket service manager now listening on port %d." % srm.SERVER_PORT, file=sys.stderr)
     for name, port in sorted(oracle.stream_ports.items()):
         print("stream %s on port %d" % (name, port), file=sys.stderr)
     sys.stderr.flush()
-    oracle.run()
+    oracle.run(standby=args.standby)
 
 
 if __name__ == "__main__":

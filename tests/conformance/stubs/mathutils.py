@@ -22,7 +22,7 @@ def _real(x):
 
 class Vector:
     def __init__(self, seq=(0.0, 0.0, 0.0)):
-        self._v = [_real(x) for x in seq]
+        self._v = [x if type(x) is float else _real(x) for x in seq]
 
     # sequence protocol
     def __len__(self):
@@ -32,6 +32,8 @@ class Vector:
         return iter(self._v)
 
     def __getitem__(self, i):
+        if type(i) is int:
+            return self._v[i]
         if isinstance(i, slice):
             return tuple(self._v[i])  # Blender returns a tuple for slices
         return self._v[i]
@@ -92,6 +94,11 @@ class Vector:
 
     def dot(self, other):
         return sum(a * b for a, b in zip(self._v, other))
+
+    def cross(self, other):
+        a, b = self._v, list(other)
+        return Vector((a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2],
+                       a[0] * b[1] - a[1] * b[0]))
 
     @property
     def length(self):
@@ -154,30 +161,35 @@ class Matrix:
 
     def __mul__(self, other):  # Blender 2.7x: `*` is the matrix product
         n = self._n
+        a = [r._v for r in self._rows]
         if isinstance(other, Matrix):
-            return Matrix([[sum(self._rows[i][k] * other._rows[k][j] for k in range(n))
-                            for j in range(n)] for i in range(n)])
+            b = [r._v for r in other._rows]
+            cols = list(zip(*b))
+            return Matrix([[sum(x * y for x, y in zip(row, col)) for col in cols] for row in a])
         if isinstance(other, (Vector, list, tuple)):
             v = list(other)
             if len(v) == n - 1:  # a 3-vector times a 4x4: affine point
                 v = v + [1.0]
-                return Vector(sum(self._rows[i][k] * v[k] for k in range(n)) for i in range(n - 1))
-            return Vector(sum(self._rows[i][k] * v[k] for k in range(n)) for i in range(n))
+                return Vector([sum(x * y for x, y in zip(a[i], v)) for i in range(n - 1)])
+            return Vector([sum(x * y for x, y in zip(row, v)) for row in a])
         return NotImplemented
 
     def to_3x3(self):
         return Matrix([self._rows[i][0:3] for i in range(3)])
 
+    def decompose(self):
+        """(translation, rotation quaternion, scale) of an affine 4x4."""
+        cols = [Vector([self._rows[i][j] for i in range(3)]) for j in range(3)]
+        scale = Vector([c.length for c in cols])
+        rot = Matrix([[self._rows[i][j] / (scale[j] or 1.0) for j in range(3)] for i in range(3)])
+        return self.translation, rot.to_quaternion(), scale
+
     def to_4x4(self):
-        m = Matrix.Identity(4)
-        for i in range(min(3, self._n)):
-            for j in range(min(3, self._n)):
-                m._rows[i][j] = self._rows[i][j]
         if self._n == 4:
-            for i in range(4):
-                m._rows[i][3] = self._rows[i][3]
-                m._rows[3][i] = self._rows[3][i]
-        return m
+            return self.copy()
+        a = [r._v for r in self._rows]
+        return Matrix([a[0][:3] + [0.0], a[1][:3] + [0.0], a[2][:3] + [0.0],
+                       [0.0, 0.0, 0.0, 1.0]])
 
     @property
     def translation(self):
@@ -271,6 +283,23 @@ class Quaternion:
 
     def __iter__(self):
         return iter((self.w, self.x, self.y, self.z))
+
+    def conjugated(self):
+        return Quaternion((self.w, -self.x, -self.y, -self.z))
+
+    def to_euler(self, order="XYZ"):
+        return self.to_matrix().to_euler(order)
+
+    def __mul__(self, other):
+        if isinstance(other, Quaternion):
+            return Quaternion((
+                self.w * other.w - self.x * other.x - self.y * other.y - self.z * other.z,
+                self.w * other.x + self.x * other.w + self.y * other.z - self.z * other.y,
+                self.w * other.y - self.x * other.z + self.y * other.w + self.z * other.x,
+                self.w * other.z + self.x * other.y - self.y * other.x + self.z * other.w))
+        if isinstance(other, (Vector, list, tuple)):
+            return self.to_matrix() * Vector(other)
+        return NotImplemented
 
     def to_matrix(self):
         w, x, y, z = self.w, self.x, self.y, self.z
