@@ -164,6 +164,38 @@ START_TEST(test_target_starts_at_the_actuator) {
 }
 END_TEST
 
+START_TEST(test_robot_without_a_body) {
+  /* A FakeRobot (MORSE's Empty, no physics): the Teleport sets its pose,
+   * its components ride on it; the motion actuators do not crash on it. */
+  morsim_world *w = us_world_new(1);
+  ck_assert_int_eq(morsim_robot_add(w, "FakeRobot", "fake"), 0);
+  morsim_pose at = {1.0, 2.0, 3.0, 0, 0, 0};
+  ck_assert_int_eq(morsim_object_set_pose(w, "fake", &at), 0);
+  static const char *const types[] = {"Pose", "Teleport", "MotionXYW", "Destination",
+                                      "Orientation", "ForceTorque", "ExternalForce", "Drag"};
+  static const char *const names[] = {"fake.pose", "fake.tp", "fake.xyw", "fake.dest",
+                                      "fake.orient", "fake.ft", "fake.ef", "fake.drag"};
+  for (int i = 0; i < 8; i++) {
+    ck_assert_int_eq(morsim_component_add(w, types[i], names[i]), 0);
+    ck_assert_int_eq(morsim_component_add_service(w, names[i]), 0);
+  }
+  /* (at its default infinite speed the Orientation would pin the yaw) */
+  ck_assert_int_eq(morsim_object_set_property(w, "fake.orient", "speed", "0.5"), 0);
+  ck_assert_int_eq(morsim_world_start(w), 0);
+  ck_assert_int_eq(morsim_world_step(w, 10), 0);
+  morsim_pose p = pose_of(w, "fake.pose");
+  POSE_EQ(p, 1.0, 2.0, 3.0, 0.0, 1e-9);
+  US_REQ_EQ(w, "1 fake.tp translate [1.0, -1.0, 2.0]", "1 SUCCESS\n");
+  US_REQ_EQ(w, "2 fake.tp rotate [0.0, 0.0, 0.5]", "2 SUCCESS\n");
+  ck_assert_int_eq(morsim_world_step(w, 1), 0);
+  p = pose_of(w, "fake.pose");
+  POSE_EQ(p, 2.0, 1.0, 5.0, 0.5, 1e-9);
+  p = pose_of(w, "fake");
+  POSE_EQ(p, 2.0, 1.0, 5.0, 0.5, 1e-9);
+  morsim_world_free(w);
+}
+END_TEST
+
 static Suite *teleport_suite(void) {
   Suite *s = suite_create("teleport");
   TCase *tc = tcase_create("pinning");
@@ -173,6 +205,7 @@ static Suite *teleport_suite(void) {
   tcase_add_test(tc, test_rotate_and_stream_pose);
   tcase_add_test(tc, test_mounted_off_origin);
   tcase_add_test(tc, test_target_starts_at_the_actuator);
+  tcase_add_test(tc, test_robot_without_a_body);
   suite_add_tcase(s, tc);
   return s;
 }
