@@ -386,6 +386,8 @@ def _accepts(p):
         return "%s to %s" % (_num(p["range"][0]), _num(p["range"][1]))
     if "max_length" in p:
         return "up to %d bytes" % p["max_length"]
+    if p.get("infinite"):
+        return "any %s or Infinity" % p["type"]
     return "any %s" % p["type"]
 
 
