@@ -51,6 +51,13 @@ int morsim__robot_force_pose(morsim__object *self, const morsim__ctx *ctx, const
   morsim__object *robot = self->robot;
   if (!robot) return 0;
   morsim__robot_state *rs = morsim__object_robot_state(robot);
+  /* The first actuator to force a part of the pose on a tick holds it:
+   * a second Teleport on the robot waits until the first is deactivated
+   * (MORSE's feet_testing has two). */
+  int already = morsim__robot_forced(robot, ctx);
+  if (already & MORSIM__FORCED_POSITION) p = NULL;
+  if (already & MORSIM__FORCED_ROTATION) R = NULL;
+  if (!p && !R) return 0;
   morsim__xform t;
   morsim__object_world_xform(robot, &t);
   if (p) memcpy(t.p, p, sizeof t.p);

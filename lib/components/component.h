@@ -607,7 +607,9 @@ void morsim__robot_apply_kind(morsim__object *self, const morsim__ctx *ctx, cons
  * any drive ended and, for a dynamic body, its weight cancelled for the
  * next step, so a robot forced on every tick is pinned where it is put.
  * A speed command of the same tick (apply_speed, apply_move, whichever
- * actuator runs first) does not move a robot whose position was forced.
+ * actuator runs first) does not move a robot whose position was forced,
+ * and the first actuator to force the position (the rotation) on a tick
+ * holds it: a later force_pose of that tick leaves that part alone.
  * A robot without a body gets its pose (its `local`) set. Returns 0, or
  * -1 when the position is outside the world (nothing moves). */
 enum { MORSIM__FORCED_POSITION = 1, MORSIM__FORCED_ROTATION = 2 };

@@ -196,6 +196,53 @@ START_TEST(test_robot_without_a_body) {
 }
 END_TEST
 
+START_TEST(test_feet_testing) {
+  /* MORSE's feet_testing: two Teleports on one robot, the second with
+   * alter('feet'). The first holds the robot while both are active; once
+   * it is deactivated the second takes over, its goal given in feet. */
+  morsim_world *w = us_world_new(1);
+  ck_assert_int_eq(morsim_robot_add(w, "ATRV", "robot"), 0);
+  morsim_pose at = {10.0, 8.0, 0.1, 0, 0, 0};
+  ck_assert_int_eq(morsim_object_set_pose(w, "robot", &at), 0);
+  ck_assert_int_eq(morsim_component_add(w, "Pose", "robot.pose"), 0);
+  ck_assert_int_eq(morsim_component_add(w, "Pose", "robot.pose_mod"), 0);
+  ck_assert_int_eq(morsim_component_add_modifier(w, "robot.pose_mod", "feet", NULL), 0);
+  ck_assert_int_eq(morsim_component_add(w, "Teleport", "robot.teleport"), 0);
+  ck_assert_int_eq(morsim_component_add(w, "Teleport", "robot.teleport_mod"), 0);
+  ck_assert_int_eq(morsim_component_add_modifier(w, "robot.teleport_mod", "feet", NULL), 0);
+  ck_assert_int_eq(morsim_component_add_service(w, "robot"), 0);
+  ck_assert_int_eq(morsim_world_start(w), 0);
+  ck_assert_int_eq(morsim_world_step(w, 5), 0);
+  char buf[512];
+  /* what a stream line does: merged, then the input modifiers */
+  morsim__object *tp = morsim__world_find(w, "robot.teleport");
+  const char *line = "{\"x\": 100.0, \"y\": 200.0, \"z\": 50.0, \"yaw\": 0.0, \"pitch\": 0.0, "
+                     "\"roll\": 0.0}";
+  morsim__buf_clear(&tp->command);
+  morsim__buf_append(&tp->command, line, strlen(line));
+  tp->command_new = 1;
+  ck_assert_int_eq(morsim_world_step(w, 1), 0);
+  morsim_pose p = pose_of(w, "robot.pose");
+  POSE_EQ(p, 100.0, 200.0, 50.0, 0.0, 1e-9);
+  ck_assert_int_gt(morsim_component_get_data(w, "robot.pose_mod", buf, sizeof buf), 0);
+  cJSON *d = cJSON_Parse(buf);
+  ck_assert_double_eq_tol(us_num(d, "x"), 328.084, 0.001);
+  ck_assert_double_eq_tol(us_num(d, "z"), 164.042, 0.001);
+  cJSON_Delete(d);
+  US_REQ_EQ(w, "1 simulation deactivate [\"robot.teleport\"]", "1 SUCCESS\n");
+  morsim__object *tm = morsim__world_find(w, "robot.teleport_mod");
+  line = "{\"x\": 32.8084, \"y\": 26.246, \"z\": 0.3280, \"yaw\": 0.0, \"pitch\": 0.0, "
+         "\"roll\": 0.0}";
+  morsim__buf_clear(&tm->command);
+  morsim__buf_append(&tm->command, line, strlen(line));
+  tm->command_new = 1;
+  ck_assert_int_eq(morsim_world_step(w, 2), 0);
+  p = pose_of(w, "robot.pose");
+  POSE_EQ(p, 10.0, 8.0, 0.1, 0.0, 1e-3); /* 26.246 ft is 7.99978 m */
+  morsim_world_free(w);
+}
+END_TEST
+
 static Suite *teleport_suite(void) {
   Suite *s = suite_create("teleport");
   TCase *tc = tcase_create("pinning");
@@ -206,6 +253,7 @@ static Suite *teleport_suite(void) {
   tcase_add_test(tc, test_mounted_off_origin);
   tcase_add_test(tc, test_target_starts_at_the_actuator);
   tcase_add_test(tc, test_robot_without_a_body);
+  tcase_add_test(tc, test_feet_testing);
   suite_add_tcase(s, tc);
   return s;
 }
