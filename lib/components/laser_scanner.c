@@ -137,10 +137,10 @@ static void layers_changed(morsim__object *o, const morsim__field *f) {
                 .doc = "The full angle covered by the sensor. Expressed in degrees             " \
                        "      in decimal format. Used when creating the arc object."),            \
       MORSIM__P(laser_state, visible_arc, "Visible_arc", MORSIM__F_BOOL, .def = (visible),        \
-                .attr = "visible_arc",                                                            \
+                .attr = "visible_arc", .pytype = "boolean",                                       \
                 .doc = "if the laser arc should be displayed during the simulation"),             \
       MORSIM__P(laser_state, layers, "layers", MORSIM__F_INT, .def = (nlayers),                   \
-                .attr = "layers", .changed = layers_changed,                                      \
+                .attr = "layers", .pytype = "integer", .changed = layers_changed,                 \
                 .doc = "Number of scanning planes used by the sensor."),                          \
       MORSIM__P(laser_state, layer_separation, "layer_separation", MORSIM__F_DOUBLE, .def = 0.8,  \
                 .unit = "deg", .attr = "layer_separation", .changed = layers_changed,             \
