@@ -466,6 +466,79 @@ case("comp/victim/set_property/NoGravity", "t26 victim set_property [\"NoGravity
 case("comp/victim/heal", "t29 victim heal")
 case("comp/victim/heal/extra", "t30 victim heal [1]")
 
+# Pioneer3DX: MotionVWDiff and the motion sensors, at rest
+def sleep_then(cid, calls, mask="data"):
+    """Each call, then 0.25 s of simulated time (every sensor of the scene
+    ticks at least twice), then the next: awaited one by one."""
+    seq = []
+    for i, call in enumerate(calls):
+        if call == "sleep":
+            seq += [("send", f"ts{i} time sleep [0.25]\n".encode()), ("await", f"ts{i}")]
+        else:
+            seq += [("send", f"tc{i} {call}\n".encode()), ("await", f"tc{i}")]
+    case(cid, mask=mask, steps=seq)
+
+
+robot("p3dx")
+prop("p3dx", "FixTurningSpeed", 0.6, "x", 0.52)
+prop("p3dx", "HasSuspension", True, "yes", False)
+component("p3dx.motion", sensor=False)
+case("comp/p3dx.motion/set_speed", "t40 p3dx.motion set_speed [0, 0]",
+     "t41 p3dx.motion set_speed [0.0, 0.0]")
+case("comp/p3dx.motion/set_speed/one", "t42 p3dx.motion set_speed [0]")
+case("comp/p3dx.motion/set_speed/none", "t43 p3dx.motion set_speed")
+case("comp/p3dx.motion/stop", "t44 p3dx.motion stop")
+case("comp/p3dx.motion/stop/extra", "t45 p3dx.motion stop [1]")
+case("comp/p3dx.motion/set_speed/bad-type", "t46 p3dx.motion set_speed [\"x\", 0]")
+for comp in ["p3dx.odo", "p3dx.odoraw", "p3dx.ododiff", "p3dx.gyro", "p3dx.clock"]:
+    component(comp)
+component("p3dx.vel")
+prop("p3dx.vel", "ComputationMode", "Position", 5, "Velocity")
+component("p3dx.acc")
+prop("p3dx.acc", "ComputationMode", "Velocity", 5, "Velocity")
+case("comp/p3dx.acc/set_property/ComputationMode/position",
+     "t47 p3dx.acc set_property [\"ComputationMode\", \"Position\"]",
+     "t48 p3dx.acc get_properties")
+case("comp/p3dx.acc/set_property/ComputationMode/restore",
+     "t49 p3dx.acc set_property [\"ComputationMode\", \"Velocity\"]")
+component("p3dx.bat", data_mask="numbers")
+prop("p3dx.bat", "DischargingRate", 0.5, "x", 0.05)
+# Proximity: the robots within its range, by name
+component("p3dx.prox")
+prop("p3dx.prox", "Range", 10.5, "x", 30.0)
+prop("p3dx.prox", "Track", "Victim_Tag", 5, "Robot_Tag")
+sleep_then("comp/p3dx.prox/set_range", ["p3dx.prox set_range [12.5]", "sleep",
+                                        "p3dx.prox get_local_data", "p3dx.prox set_range [30]",
+                                        "sleep", "p3dx.prox get_local_data"])
+case("comp/p3dx.prox/set_range/string", "t50 p3dx.prox set_range [\"30\"]",
+     "t51 p3dx.prox get_properties", "t52 p3dx.prox set_range [30.0]")
+case("comp/p3dx.prox/set_range/bad-type", "t53 p3dx.prox set_range [\"x\"]")
+case("comp/p3dx.prox/set_range/none", "t54 p3dx.prox set_range")
+sleep_then("comp/p3dx.prox/set_tracked_tag", [
+    "p3dx.prox set_tracked_tag [\"Victim_Tag\"]", "sleep", "p3dx.prox get_local_data",
+    "p3dx.prox set_tracked_tag [\"Robot_Tag\"]", "sleep", "p3dx.prox get_local_data"])
+case("comp/p3dx.prox/set_tracked_tag/number", "t55 p3dx.prox set_tracked_tag [5]",
+     "t56 p3dx.prox get_properties", "t57 p3dx.prox set_tracked_tag [\"Robot_Tag\"]")
+case("comp/p3dx.prox/set_tracked_tag/none", "t58 p3dx.prox set_tracked_tag")
+
+# the other robots
+for name in ["b21", "morsy", "jido", "segway", "patrol", "fake"]:
+    robot(name)
+prop("segway", "FixTurningSpeed", 1.5, "x", 1.16)
+prop("patrol", "FixTurningSpeed", 0.5, "x", 0.0)
+
+# the laser family on the FakeRobot, 40 m up (nothing in reach), and the altimeter
+for comp in ["fake.sick", "fake.hokuyo", "fake.ldmrs", "fake.ir", "fake.laser"]:
+    component(comp)
+prop("fake.sick", "laser_range", 20.5, "x", 30.0)
+prop("fake.sick", "resolution", 2.0, "x", 1.0)
+prop("fake.sick", "Visible_arc", True, "yes", False)
+prop("fake.ldmrs", "layers", 2, "x", 4)
+prop("fake.ldmrs", "layer_offset", 0.25, [], 0.125)
+prop("fake.ir", "laser_range", 1.5, None, 2.0)
+component("fake.radar")
+prop("fake.radar", "MaxRange", 10.5, "x", 30.0)
+
 # --- stream line formats (reference §2.3, §2.4) --------------------------------
 stream("stream/robot.pose/line", "robot.pose")
 

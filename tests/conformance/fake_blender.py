@@ -9,6 +9,8 @@ Installed into sys.modules by oracle.py before any MORSE module is imported:
 * ``morse.blender.main``: reset_objects, close_all and quit, the three
   functions supervision_services imports (main.py itself is the BGE glue).
 * ``bge``: not needed (only MORSE's blenderapi.py imports it).
+* ``morse.builder.bpymorse``: its get_material (laserscanner.py's RSSI level),
+  which finds no material.
 
 GameObject models a KX_GameObject: name, game properties, parent and
 children, world pose, and velocities set by the actuators. What it cannot
@@ -142,6 +144,7 @@ class GameObject:
         self.lin_vel = Vector()  # local frame
         self.ang_vel = Vector()  # local frame
         self.color = [1.0, 1.0, 1.0, 1.0]
+        self.meshes = []  # no mesh is modelled (a visible laser arc deforms none)
         self.worldScale = Vector((1.0, 1.0, 1.0))
         self.controller = Controller(self)
 
@@ -218,7 +221,10 @@ class GameObject:
         return (target - self.worldPosition).length
 
     def rayCast(self, to, frm=None, dist=0.0, *args):
-        """Nothing to hit: the scene has no geometry (no ground, no walls)."""
+        """Nothing to hit: the scene has no geometry (no ground, no walls).
+        The distance is parsed as BGE's PyArg_ParseTuple "f" did."""
+        if not isinstance(dist, (int, float)):
+            raise TypeError("must be real number, not %s" % type(dist).__name__)
         return (None, None, None) if len(args) < 3 else (None, None, None, None)
 
     def getVectTo(self, other):
@@ -508,6 +514,15 @@ def install(state):
     import morse.core
     morse.core.blenderapi = sys.modules["morse.core.blenderapi"]
     morse.core.mathutils = mathutils
+    # laserscanner.py imports the builder's bpymorse for RSSILaserScanner's
+    # material lookup (a hit's specular intensity): no materials here
+    builder_pkg = types.ModuleType("morse.builder")
+    builder_pkg.__path__ = []
+    bpymorse = types.ModuleType("morse.builder.bpymorse")
+    bpymorse.get_material = lambda name: None
+    builder_pkg.bpymorse = bpymorse
+    sys.modules["morse.builder"] = builder_pkg
+    sys.modules["morse.builder.bpymorse"] = bpymorse
     blender_pkg = types.ModuleType("morse.blender")
     blender_pkg.__path__ = []
     sys.modules["morse.blender"] = blender_pkg

@@ -99,6 +99,7 @@ class Oracle:
     def activate(self):
         self.wait_ready()
         self.proc.send_signal(signal.SIGUSR1)
+        time.sleep(0.1)  # a few ticks, as a restarted MORSE had run before a client came
 
     def start(self):
         """A fresh MORSE (also after a crash: MORSE exited, the user restarts it)."""

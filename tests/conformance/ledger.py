@@ -59,7 +59,8 @@ ENTRIES = [
            "sim/set_object_visibility/string", "sim/set_object_visibility/null",
            "sim/set_log_level/null", "sim/set_log_level/float", "time/set_time_scale/string",
            "sim/set_object_position/strings",
-           "time/sleep/null", "comp/*/bad-type", "comp/*/null"],
+           "time/sleep/null", "comp/*/bad-type", "comp/*/null",
+           "comp/p3dx.prox/set_range/string", "comp/p3dx.prox/set_tracked_tag/number"],
           "the service runs with whatever it was given: a non-string name is looked up and not "
           "found (`Component 5 not found`), or a Python error inside it is reported as an "
           "argument error, with CPython's text (`unhashable type: 'list'`, `'>=' not supported "
@@ -76,7 +77,8 @@ ENTRIES = [
           "a negative scale is accepted (and sets a negative tick rate)",
           "`time scale must be in [0.001, 1000]`",
           "MORSE was ambiguous: a negative time scale means nothing"),
-    entry("CL-07", "deliberate", ["comp/robi/get_configurations", "comp/victim/get_configurations"],
+    entry("CL-07", "deliberate", ["comp/%s/get_configurations" % r for r in [
+        "robi", "victim", "p3dx", "b21", "morsy", "jido", "segway", "patrol", "fake"]],
           "`wrong parameter type ... 'NoneType' object has no attribute 'position_3d'`",
           "the robot's configurations with the identity pose",
           "documented MORSE bug (reference §3.5, §8 item 14)"),
@@ -105,11 +107,23 @@ ENTRIES += [
           "`Abilities` stays the string it was given (`\"1,2\"`); `get_robot_abilities` "
           "answers the parsed list in both",
           "MORSE behaved by accident: the declared type is a string"),
-    entry("CL-22", "not-fixed", ["comp/mover.orient/set_property/speed/*"],
-          "`set_property [\"speed\", Infinity]` puts Orientation's default back",
-          "`Property speed of mover.orient must be a float, not float`: the field tables refuse "
-          "a non-finite value for a property without a range, though Infinity is its default",
-          "morsim bug (lib/components/object.c), reported"),
+    entry("CL-23", "deliberate", ["comp/p3dx.vel/get_properties", "comp/p3dx.vel/get_configurations",
+                                  "comp/p3dx.acc/get_properties", "comp/p3dx.acc/get_configurations"],
+          "Velocity's and Accelerometer's init replace `ComputationMode` `Automatic` by the mode "
+          "they chose (`Velocity` for a robot with physics)",
+          "`ComputationMode` keeps `Automatic`, read anew each tick",
+          "MORSE behaved by accident (doc/compatibility.md, Motion sensors)"),
+    entry("CL-24", "deliberate", ["comp/p3dx.odo/get_local_data"],
+          "the integrated level's `x, y, z, yaw, pitch, roll` are the sensor's world pose "
+          "(MORSE's 2017 change)",
+          "relative to the sensor's start pose (what MORSE's own tests expect; `absolute` in the "
+          "scene gives the world pose)",
+          "MORSE was ambiguous (reference §4.1; doc/compatibility.md, Motion sensors)"),
+    entry("CL-25", "deliberate", ["comp/p3dx.prox/get_local_data", "comp/p3dx.prox/set_range",
+                                  "comp/p3dx.prox/set_tracked_tag"],
+          "Proximity's `near_objects` in Blender's scene order",
+          "nearest first",
+          "MORSE's order was the scene's, an accident (doc/compatibility.md, Proximity)"),
 ]
 
 KINDS = {"crash": "MORSE crashed", "deliberate": "deliberate", "not-fixed": "not fixed yet"}

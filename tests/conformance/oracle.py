@@ -30,6 +30,7 @@ import argparse
 import inspect
 import json
 import logging
+import math
 import os
 import signal
 import socket as _socket
@@ -104,11 +105,16 @@ CLASSES = {
     "Clock": "morse.sensors.clock.Clock",
     "Collision": "morse.sensors.collision.Collision",
     "Gyroscope": "morse.sensors.gyroscope.Gyroscope",
+    "Hokuyo": "morse.sensors.laserscanner.LaserScanner",
+    "Infrared": "morse.sensors.laserscanner.LaserScanner",
+    "LaserScanner": "morse.sensors.laserscanner.LaserScanner",
     "Odometry": "morse.sensors.odometry.Odometry",
     "Pose": "morse.sensors.pose.Pose",
     "Proximity": "morse.sensors.proximity.Proximity",
     "RadarAltimeter": "morse.sensors.radar_altimeter.RadarAltimeter",
     "SearchAndRescue": "morse.sensors.search_and_rescue.SearchAndRescue",
+    "Sick": "morse.sensors.laserscanner.LaserScanner",
+    "SickLDMRS": "morse.sensors.laserscanner.LaserScanner",
     "Velocity": "morse.sensors.velocity.Velocity",
     # actuators
     "Destination": "morse.actuators.destination.Destination",
@@ -126,18 +132,19 @@ CLASSES = {
 # robots/morserobots.py, sensors.py, actuators.py): GroundRobot (and
 # WheeledRobot) sets GroundRobot = True; every component gets its builder
 # class's properties and frequency (60 unless the class sets another).
+# (WheeledRobot's __init__ calls Robot's, not GroundRobot's: no GroundRobot.)
 _WHEELED = {"HasSuspension": False, "Influence": 0.1, "Friction": 0.8}
 ROBOT_PROPS = {
     "ATRV": {"GroundRobot": True},
     "B21": {"GroundRobot": True},
     "Jido": {"GroundRobot": True},
     "Morsy": {"GroundRobot": True},
-    "Pioneer3DX": dict(_WHEELED, GroundRobot=True, WheelFLName="Wheel_L", WheelFRName="Wheel_R",
+    "Pioneer3DX": dict(_WHEELED, WheelFLName="Wheel_L", WheelFRName="Wheel_R",
                        WheelRLName="None", WheelRRName="None", CasterWheelName="CasterWheel",
                        FixTurningSpeed=0.52),
-    "PatrolBot": dict(_WHEELED, GroundRobot=True, WheelFLName="Wheel_L", WheelFRName="Wheel_R",
+    "PatrolBot": dict(_WHEELED, WheelFLName="Wheel_L", WheelFRName="Wheel_R",
                       WheelRLName="None", WheelRRName="None", CasterWheelName="CasterWheel"),
-    "SegwayRMP400": dict(_WHEELED, GroundRobot=True, FixTurningSpeed=1.16, WheelFLName="wheel1",
+    "SegwayRMP400": dict(_WHEELED, FixTurningSpeed=1.16, WheelFLName="wheel1",
                          WheelFRName="wheel2", WheelRLName="wheel3", WheelRRName="wheel4"),
     "Victim": {"GroundRobot": True, "Victim_Tag": True, "Requirements": "1,2,3",
                "Injured": True, "Severity": 10},
@@ -161,10 +168,44 @@ WHEELS = {
 }
 COMPONENT_PROPS = {
     "Battery": {"DischargingRate": 0.05},
+    "Sick": {"Visible_arc": False, "laser_range": 30.0, "scan_window": 180.0, "resolution": 1.0},
+    "Hokuyo": {"Visible_arc": False, "laser_range": 30.0, "scan_window": 270.0,
+               "resolution": 0.25},
+    "SickLDMRS": {"Visible_arc": False, "laser_range": 30.0, "scan_window": 100.0,
+                  "resolution": 0.25, "layers": 4, "layer_separation": 0.8, "layer_offset": 0.125},
+    "Infrared": {"Visible_arc": True, "laser_range": 2.0, "scan_window": 20.0, "resolution": 1.0},
     "Proximity": {"Range": 30.0, "Track": "Robot_Tag"},
     "SearchAndRescue": {"Heal_range": 2.0, "Abilities": "1,2"},
 }
-FREQUENCY = {"Proximity": 12, "SearchAndRescue": 6}
+FREQUENCY = {"Proximity": 12, "SearchAndRescue": 6, "Sick": 10, "Hokuyo": 10, "SickLDMRS": 4,
+             "Infrared": 10}
+LASERS = {"LaserScanner", "Sick", "Hokuyo", "SickLDMRS", "Infrared"}
+
+
+def laser_arc(props):
+    """The vertices of the arc the builder's create_laser_arc() makes from the
+    laser's properties (builder/sensors.py, LaserSensorWithArc): the centre,
+    then per layer the rays from -window/2 (+ offset on even layers) every
+    `resolution` degrees, the layers from the top down."""
+    resolution, window = props.get("resolution", 1.0), props.get("scan_window", 180.0)
+    if "layers" in props:
+        layers, sep, offset = props["layers"], props["layer_separation"], props["layer_offset"]
+    else:
+        layers, sep, offset = 1, 0.0, 0.0
+    verts = [[0.0, 0.0, 0.0]]
+    v_angle = sep * (layers - 1) / 2.0 if layers > 1 else 0.0
+    for layer in range(layers):
+        start, end = -window / 2.0, window / 2.0
+        if layer % 2 == 0:
+            start += offset
+            end += offset
+        angle = start
+        while angle <= end:
+            verts.append([math.cos(math.radians(angle)), math.sin(math.radians(angle)),
+                          math.sin(math.radians(v_angle))])
+            angle = angle + resolution
+        v_angle -= sep
+    return verts
 # The logic sensors a builder class puts on the component's object (the
 # controller's sensors, blenderapi.controller() in the component's action):
 # Collision replaces the Always sensor by a Collision sensor; SearchAndRescue
@@ -285,10 +326,20 @@ class Oracle:
                                           physics=r["type"] not in NO_PHYSICS)
             STATE.scene.objects.append(obj)
             st.blender_objects[obj] = (obj.worldPosition, obj.worldOrientation)
+            wheels = []
             for wname, (wpos, dims) in WHEELS.get(r["type"], {}).items():
-                wheel = fake_blender.GameObject(wname, parent=obj, position=wpos, physics=True)
+                name, n = wname, 0  # a second robot's wheels: Blender's .001 names
+                while name in STATE.objectdata:
+                    n += 1
+                    name = "%s.%03d" % (wname, n)
+                for key in ["WheelFLName", "WheelFRName", "WheelRLName", "WheelRRName",
+                            "CasterWheelName"]:
+                    if obj.get(key) == wname:
+                        obj[key] = name
+                wheel = fake_blender.GameObject(name, parent=obj, position=wpos, physics=True)
                 STATE.scene.objects.add_unlisted(wheel)
-                STATE.objectdata[wname] = fake_blender.ObjectData(dimensions=dims)
+                STATE.objectdata[name] = fake_blender.ObjectData(dimensions=dims)
+                wheels.append(wheel)
             for c in r.get("components", []):
                 cprops = {"Component_Tag": True, "classpath": CLASSES[c["type"]],
                           "frequency": c.get("frequency", FREQUENCY.get(c["type"], 60))}
@@ -304,6 +355,15 @@ class Oracle:
                 cobj = fake_blender.GameObject(c["name"], cprops, parent=obj,
                                                position=c.get("translate", [0.0, 0.0, 0.0]),
                                                rotation=c.get("rotate", [0.0, 0.0, 0.0]))
+                if c["type"] in LASERS:
+                    # its arc (a mesh child), named as Blender names a second one
+                    name = "Arc_%d" % cprops.get("scan_window", 180.0)
+                    base, n = name, 0
+                    while name in STATE.objectdata:
+                        n += 1
+                        name = "%s.%03d" % (base, n)
+                    arc = fake_blender.GameObject(name, parent=cobj)
+                    STATE.objectdata[name] = fake_blender.ObjectData(vertices=laser_arc(cprops))
                 if c["type"] in LOGIC_SENSORS:
                     cobj.controller = fake_blender.Controller(cobj, LOGIC_SENSORS[c["type"]]())
                 cobj.controller.triggered = c["type"] in TRIGGERED
@@ -311,6 +371,8 @@ class Oracle:
             STATE.controller = obj.controller
             robot = create_instance(props["classpath"], obj, None)
             st.robotDict[obj] = robot
+            for wheel in wheels:  # the builder's unparent_wheels() (the caster too)
+                wheel.removeParent()
             robot.components = []
             for cobj in obj.childrenRecursive:
                 if "Component_Tag" not in cobj:
@@ -319,6 +381,10 @@ class Oracle:
                 STATE.controller = cobj.controller
                 inst = create_instance_level(cobj["classpath"], cobj.get("abstraction_level"),
                                              cobj, robot)
+                for child in list(cobj.children):
+                    if child.name.startswith("Arc_"):  # a model part: not listed
+                        child.removeParent()
+                        STATE.scene.objects.add_unlisted(child)
                 st.componentDict[cobj.name] = inst
                 self.components.append(inst)
             self.robots.append(robot)

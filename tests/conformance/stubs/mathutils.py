@@ -168,6 +168,12 @@ class Matrix:
             return Matrix([[sum(x * y for x, y in zip(row, col)) for col in cols] for row in a])
         if isinstance(other, (Vector, list, tuple)):
             v = list(other)
+            if len(v) == 3:  # the common cases, unrolled
+                x, y, z = v
+                if n == 4:  # a 3-vector times a 4x4: affine point
+                    return Vector([r[0] * x + r[1] * y + r[2] * z + r[3] for r in a[:3]])
+                if n == 3:
+                    return Vector([r[0] * x + r[1] * y + r[2] * z for r in a])
             if len(v) == n - 1:  # a 3-vector times a 4x4: affine point
                 v = v + [1.0]
                 return Vector([sum(x * y for x, y in zip(a[i], v)) for i in range(n - 1)])
