@@ -50,6 +50,8 @@ find_package(PkgConfig REQUIRED)
 pkg_check_modules(LIBUV REQUIRED IMPORTED_TARGET libuv>=1.44)
 pkg_check_modules(ODE REQUIRED IMPORTED_TARGET ode>=0.16)
 pkg_check_modules(CJSON REQUIRED IMPORTED_TARGET libcjson>=1.7.15)
+# WGS-84 geodesy (lib/cxx/geodesy.cc): Debian 12's libgeographiclib-dev 2.1 ships geographiclib.pc.
+pkg_check_modules(GEOGRAPHICLIB REQUIRED IMPORTED_TARGET geographiclib>=2.1)
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(double-conversion REQUIRED)
 if(MORSIM_EMBREE)

@@ -9,7 +9,7 @@ set(MORSIM_LAYERS ${MORSIM_LAYERS} PARENT_SCOPE) # tests/fuzz instruments each l
 
 # What each layer uses from outside (its headers and libraries).
 set(MORSIM_DEPS_core "")
-set(MORSIM_DEPS_cxx Eigen3::Eigen double-conversion::double-conversion)
+set(MORSIM_DEPS_cxx Eigen3::Eigen double-conversion::double-conversion PkgConfig::GEOGRAPHICLIB)
 set(MORSIM_DEPS_proto PkgConfig::CJSON)
 set(MORSIM_DEPS_physics PkgConfig::ODE)
 if(MORSIM_EMBREE)
@@ -93,7 +93,8 @@ target_include_directories(morsim PUBLIC
   $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(morsim PRIVATE PkgConfig::LIBUV PkgConfig::ODE PkgConfig::CJSON
-                                     double-conversion::double-conversion m)
+                                     double-conversion::double-conversion
+                                     PkgConfig::GEOGRAPHICLIB m)
 if(MORSIM_EMBREE)
   target_link_libraries(morsim PRIVATE embree)
 endif()

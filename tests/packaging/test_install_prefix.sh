@@ -100,15 +100,16 @@ for f in "$L/pkgconfig/morsim.pc" "$L"/cmake/morsim/*.cmake; do
 done
 check "morsim.pc has no absolute path" \
   bash -c "! grep -Eq '(=|-I|-L)/' '$L/pkgconfig/morsim.pc'"
-check "morsim.pc Requires.private: libuv ode libcjson" \
+check "morsim.pc Requires.private: libuv ode libcjson geographiclib" \
   bash -c "grep -E '^Requires.private:' '$L/pkgconfig/morsim.pc' | grep -q libuv &&
            grep -E '^Requires.private:' '$L/pkgconfig/morsim.pc' | grep -q 'ode' &&
-           grep -E '^Requires.private:' '$L/pkgconfig/morsim.pc' | grep -q libcjson"
+           grep -E '^Requires.private:' '$L/pkgconfig/morsim.pc' | grep -q libcjson &&
+           grep -E '^Requires.private:' '$L/pkgconfig/morsim.pc' | grep -q geographiclib"
 check "morsim.pc Libs.private has -ldouble-conversion" \
   grep -Eq '^Libs.private:.*-ldouble-conversion' "$L/pkgconfig/morsim.pc"
 check "the exported target's interface names no private dependency" \
   bash -c "! grep -E 'INTERFACE_LINK_LIBRARIES' '$L'/cmake/morsim/morsimTargets*.cmake |
-           grep -Eq 'PkgConfig::|double-conversion|Eigen|uv|ode|cjson'"
+           grep -Eq 'PkgConfig::|double-conversion|Eigen|uv|ode|cjson|GeographicLib'"
 check "the config calls no find_dependency for the shared library" \
   bash -c "grep -q 'if(0)' '$L/cmake/morsim/morsimConfig.cmake'"
 
