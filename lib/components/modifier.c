@@ -138,6 +138,34 @@ const morsim__field *morsim__record_double_field(const morsim__object *o, const 
   return NULL;
 }
 
+void *morsim__object_modifier_state(const morsim__object *o, const morsim__modifier *m) {
+  for (int i = 0; i < o->nmodifiers; i++)
+    if (o->modifiers[i].mod == m) return o->modifiers[i].state;
+  return NULL;
+}
+
+const morsim__service *morsim__object_modifier_service(const morsim__object *o, const char *name,
+                                                       size_t len) {
+  for (int i = 0;; i++) {
+    const morsim__service *s = morsim__object_modifier_service_at(o, i);
+    if (!s) return NULL;
+    if (strlen(s->name) == len && memcmp(s->name, name, len) == 0) return s;
+  }
+}
+
+const morsim__service *morsim__object_modifier_service_at(const morsim__object *o, int i) {
+  for (int k = 0; k < o->nmodifiers && i >= 0; k++) {
+    const morsim__modifier *m = o->modifiers[k].mod;
+    /* a modifier attached twice adds its services once */
+    int again = 0;
+    for (int j = 0; j < k; j++) again |= o->modifiers[j].mod == m;
+    if (again) continue;
+    if (i < m->nservices) return &m->services[i];
+    i -= m->nservices;
+  }
+  return NULL;
+}
+
 void morsim__object_modify(morsim__object *o, const morsim__ctx *ctx) {
   for (int i = 0; i < o->nmodifiers; i++)
     o->modifiers[i].mod->apply(o, o->modifiers[i].state, ctx);

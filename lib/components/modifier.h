@@ -39,6 +39,13 @@ typedef struct morsim__modifier {
   int (*init)(void *state, const morsim__object *o, morsim__buf *err);
   /* Changes `o`'s record in place. Noise comes from o->rng. */
   void (*apply)(morsim__object *o, void *state, const morsim__ctx *ctx);
+  /* Optional: services the modifier adds to its component (MORSE's
+   * do_service_registration from a modifier, OdometryNoise's
+   * reset_noise), answered as the type's own are when the component has a
+   * service interface (the type's own win on a name both have). A service
+   * function finds its state with morsim__object_modifier_state. */
+  const morsim__service *services;
+  int nservices;
 } morsim__modifier;
 
 #define MORSIM__PARAMS(a) .params = (a), .nparams = (int)MORSIM__COUNT(a)
@@ -77,6 +84,14 @@ static inline double *morsim__record_double(morsim__object *o, const morsim__fie
  * Nothing is added on error. */
 int morsim__object_add_modifier(morsim__object *o, const char *name, const struct cJSON *params,
                                 morsim__buf *err);
+/* The state of the first modifier `m` in `o`'s chain, or NULL. */
+void *morsim__object_modifier_state(const morsim__object *o, const morsim__modifier *m);
+/* The service called `name` (`len` bytes) that one of `o`'s modifiers
+ * adds, or NULL; and the i-th of all of them (NULL past the end), for
+ * listing. */
+const morsim__service *morsim__object_modifier_service(const morsim__object *o, const char *name,
+                                                       size_t len);
+const morsim__service *morsim__object_modifier_service_at(const morsim__object *o, int i);
 /* Runs `o`'s chain in order (no-op without modifiers). */
 void morsim__object_modify(morsim__object *o, const morsim__ctx *ctx);
 /* Frees `o`'s chain. */

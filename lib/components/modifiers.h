@@ -10,5 +10,9 @@
  */
 MORSIM__MODIFIER(pose_noise)
 MORSIM__MODIFIER(pose_noise_alias)
+MORSIM__MODIFIER(orientation_noise)
+MORSIM__MODIFIER(orientation_noise_alias)
+MORSIM__MODIFIER(velocity_noise)
+MORSIM__MODIFIER(odometry_noise)
 MORSIM__MODIFIER(meter_to_feet)
 MORSIM__MODIFIER(feet_to_meter)

@@ -1,13 +1,22 @@
-/* Noise on a pose: MORSE's PoseNoiseModifier (src/morse/modifiers/
- * pose_noise.py), what alter('Noise') gives a Pose sensor. Gaussian noise
- * of standard deviation pos_std on x, y and z and of rot_std on roll,
- * pitch and yaw, each added to the value (random.gauss(value, std)); with
- * _2D only x, y and yaw. Angles are not wrapped, as in MORSE. */
+/* Noise on a pose: MORSE's src/morse/modifiers/pose_noise.py, what
+ * alter('Noise') (or 'PoseNoise') gives a Pose or an Odometry
+ * (PoseNoiseModifier), a GPS (PositionNoiseModifier: x, y, z only) and a
+ * Gyroscope (OrientationNoiseModifier: roll, pitch, yaw only). Gaussian
+ * noise of standard deviation pos_std on x, y and z and of rot_std on
+ * roll, pitch and yaw, each added to the value (random.gauss(value, std));
+ * with _2D only x, y and yaw. A field the record does not have at the
+ * component's level gets none (MORSE's `if variable in self.data`: an
+ * Odometry's integrated level, a GPS's simple level). Angles are not
+ * wrapped, as in MORSE. None of these records has MORSE's `orientation`
+ * quaternion, so MORSE's rotation-vector branch (and its _2D bug, the yaw
+ * deviation on the vector's x) does not arise. The draws come from the
+ * component's generator, seeded by the world's seed and its name. */
 #include <cjson/cJSON.h>
 #include <math.h>
 #include <string.h>
 
 #include "components/modifier.h"
+#include "components/noise.h"
 
 typedef struct noise_state {
   double pos_std, rot_std; /* parameters: one deviation for every axis */
@@ -38,32 +47,9 @@ static const morsim__field noise_params[] = {
      .attr = "_2D", .doc = "If True, noise is only applied to 2D pose attributes (x, y and yaw)"},
 };
 
-/* MORSE's dictionary form {"x": .., "y": ..} of pos_std / rot_std. */
 static int take_axes(const morsim__field *f, const cJSON *v, const char *const keys[3],
                      double out[3], morsim__buf *err) {
-  double axes[3] = {0, 0, 0};
-  for (const cJSON *c = v->child; c; c = c->next) {
-    int k = 0;
-    while (k < 3 && strcmp(keys[k], c->string) != 0) k++;
-    if (k == 3) {
-      morsim__buf_printf(err, "Noise: %s has no axis '%s' (it has %s, %s, %s)", f->name, c->string,
-                         keys[0], keys[1], keys[2]);
-      return MORSIM_EINVAL;
-    }
-    if (!cJSON_IsNumber(c) || !isfinite(c->valuedouble)) {
-      morsim__buf_printf(err, "Noise: %s['%s'] must be a float, not %s", f->name, c->string,
-                         morsim__json_type_name(c));
-      return MORSIM_EINVAL;
-    }
-    if (c->valuedouble < f->min || c->valuedouble > f->max) {
-      morsim__buf_printf(err, "Noise: %s['%s'] must be from %g to %g, not %g", f->name, c->string,
-                         f->min, f->max, c->valuedouble);
-      return MORSIM_ERANGE;
-    }
-    axes[k] = c->valuedouble;
-  }
-  memcpy(out, axes, sizeof axes);
-  return 1;
+  return morsim__noise_take_axes("Noise", f, v, keys, out, err);
 }
 
 static int noise_take(void *state, const morsim__field *f, const cJSON *v, morsim__buf *err) {
@@ -98,35 +84,65 @@ static int noise_init(void *state, const morsim__object *o, morsim__buf *err) {
 }
 
 static void add_gauss(morsim__object *o, const morsim__field *f, double sigma) {
-  if (!f || !(sigma > 0)) return;
-  *morsim__record_double(o, f) += morsim__rng_gauss(&o->rng, sigma);
+  if (!morsim__noise_has(o, f)) return;
+  morsim__noise_add(o, morsim__record_double(o, f), sigma);
 }
 
-static void noise_apply(morsim__object *o, void *state, const morsim__ctx *ctx) {
+/* PositionNoiseModifier.modify: x, y (and z unless _2D). */
+static void position_apply(morsim__object *o, void *state, const morsim__ctx *ctx) {
   (void)ctx;
   const noise_state *s = state;
-  /* MORSE's order: x, y, z, then roll, pitch, yaw. */
   for (int i = 0; i < 3; i++)
     if (!(s->two_d && i == 2)) add_gauss(o, s->pos_field[i], s->pos_axis[i]);
+}
+
+/* OrientationNoiseModifier.modify on Euler angles: roll, pitch (unless
+ * _2D), yaw. */
+static void orientation_apply(morsim__object *o, void *state, const morsim__ctx *ctx) {
+  (void)ctx;
+  const noise_state *s = state;
   for (int i = 0; i < 3; i++)
     if (!(s->two_d && i < 2)) add_gauss(o, s->rot_field[i], s->rot_axis[i]);
 }
 
-static const char *const noise_types[] = {"Pose", NULL};
+/* PoseNoiseModifier.modify: MORSE's order, x, y, z, then roll, pitch, yaw. */
+static void noise_apply(morsim__object *o, void *state, const morsim__ctx *ctx) {
+  position_apply(o, state, ctx);
+  orientation_apply(o, state, ctx);
+}
 
-/* MORSE's builder knows this modifier as 'Noise' and as 'PoseNoise'. */
-#define NOISE_TABLE(builder_name)                                                              \
+static const char *const noise_types[] = {"Pose", "Odometry", NULL};
+static const char *const position_types[] = {"GPS", NULL};
+static const char *const orientation_types[] = {"Gyroscope", NULL};
+
+/* MORSE's builder knows these modifiers as 'Noise' and as 'PoseNoise'. */
+#define NOISE_TABLE(builder_name, cls, what, on, fn)                                           \
   {                                                                                            \
       .name = builder_name,                                                                    \
-      .morse_class = "morse.modifiers.pose_noise.PoseNoiseModifier",                           \
-      .doc = "Gaussian noise on a pose: pos_std on x, y, z and rot_std on roll, pitch, yaw",   \
-      .types = noise_types,                                                                    \
+      .morse_class = "morse.modifiers.pose_noise." cls,                                       \
+      .doc = "Gaussian noise on " what,                                                        \
+      .types = on,                                                                             \
       .state_size = sizeof(noise_state),                                                       \
       MORSIM__PARAMS(noise_params),                                                            \
       .take_param = noise_take,                                                                \
       .init = noise_init,                                                                      \
-      .apply = noise_apply,                                                                    \
+      .apply = fn,                                                                             \
   }
 
-const morsim__modifier morsim__modifier_pose_noise = NOISE_TABLE("Noise");
-const morsim__modifier morsim__modifier_pose_noise_alias = NOISE_TABLE("PoseNoise");
+#define POSE_WHAT "a pose: pos_std on x, y, z and rot_std on roll, pitch, yaw"
+#define POSITION_WHAT "a position: pos_std on x, y, z"
+#define ORIENTATION_WHAT "an orientation: rot_std on roll, pitch, yaw"
+
+const morsim__modifier morsim__modifier_pose_noise =
+    NOISE_TABLE("Noise", "PoseNoiseModifier", POSE_WHAT, noise_types, noise_apply);
+const morsim__modifier morsim__modifier_pose_noise_alias =
+    NOISE_TABLE("PoseNoise", "PoseNoiseModifier", POSE_WHAT, noise_types, noise_apply);
+const morsim__modifier morsim__modifier_position_noise =
+    NOISE_TABLE("Noise", "PositionNoiseModifier", POSITION_WHAT, position_types, position_apply);
+const morsim__modifier morsim__modifier_position_noise_alias = NOISE_TABLE(
+    "PoseNoise", "PositionNoiseModifier", POSITION_WHAT, position_types, position_apply);
+const morsim__modifier morsim__modifier_orientation_noise = NOISE_TABLE(
+    "Noise", "OrientationNoiseModifier", ORIENTATION_WHAT, orientation_types, orientation_apply);
+const morsim__modifier morsim__modifier_orientation_noise_alias =
+    NOISE_TABLE("PoseNoise", "OrientationNoiseModifier", ORIENTATION_WHAT, orientation_types,
+                orientation_apply);

@@ -2,6 +2,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "components/modifier.h"
 #include "proto/jsonw.h"
 #include "proto/params.h"
 #include "services/services.h"
@@ -177,6 +178,9 @@ static const morsim__service *find_service(morsim_world *w, const morsim__reques
   *obj = o;
   const morsim__service *s = find_in(o->type->services, o->type->nservices, r->service, r->service_len);
   if (s) return s;
+  /* services a modifier added (OdometryNoise's reset_noise) */
+  s = morsim__object_modifier_service(o, r->service, r->service_len);
+  if (s) return s;
   s = find_in(morsim__svc_component.services, morsim__svc_component.nservices, r->service,
               r->service_len);
   if (s && strcmp(s->name, "get_local_data") == 0 && o->type->kind != MORSIM_KIND_SENSOR) return NULL;
@@ -186,6 +190,10 @@ static const morsim__service *find_service(morsim_world *w, const morsim__reques
 int morsim__services_list(const morsim__object *o, const char **names, int max) {
   int n = 0;
   for (int i = 0; i < o->type->nservices && n < max; i++) names[n++] = o->type->services[i].name;
+  for (int i = 0; morsim__object_modifier_service_at(o, i) && n < max; i++) {
+    const char *m = morsim__object_modifier_service_at(o, i)->name;
+    if (!find_in(o->type->services, o->type->nservices, m, strlen(m))) names[n++] = m;
+  }
   for (int i = 0; i < morsim__svc_component.nservices && n < max; i++) {
     const char *g = morsim__svc_component.services[i].name;
     if (strcmp(g, "get_local_data") == 0 && o->type->kind != MORSIM_KIND_SENSOR) continue;

@@ -367,7 +367,8 @@ def _markdown_type(t):
 
 def _markdown_modifier(m):
     out = ["### %s (%s)" % (m["name"], ", ".join(m["types"])), "",
-           "%s (MORSE's `%s`)." % (m["doc"].rstrip("."), m["morse_class"]), ""]
+           ("%s (MORSE's `%s`)." % (m["doc"].rstrip("."), m["morse_class"])
+            if m["morse_class"] else "%s." % m["doc"].rstrip(".")), ""]
     if m["params"]:
         out += _table(["parameter", "type", "unit", "default", "accepts", "MORSE attribute",
                        "description"],
