@@ -25,6 +25,10 @@ typedef struct prim {
   double half[3];  /* box: half extents; sphere: [0] radius; cylinder: [0] radius, [1] half length */
   double plane[4]; /* n . x = d */
   double tri[9];   /* a mesh's triangle: its vertices in world coordinates */
+  /* ... its edges v1 - v0 and v2 - v0 and its unit normal, computed once
+   * when the prim is made (a scan tests a wall's triangles hundreds of
+   * times). */
+  double e1[3], e2[3], tn[3];
   void *owner;
   int is_body;
 } prim;
@@ -69,6 +73,15 @@ static void prim_from_triangle(dGeomID g, int i, prim *out) {
   dGeomTriMeshGetTriangle(g, i, &v[0], &v[1], &v[2]);
   for (int k = 0; k < 3; k++)
     for (int j = 0; j < 3; j++) out->tri[3 * k + j] = v[k][j];
+  for (int j = 0; j < 3; j++) {
+    out->e1[j] = out->tri[3 + j] - out->tri[j];
+    out->e2[j] = out->tri[6 + j] - out->tri[j];
+  }
+  out->tn[0] = out->e1[1] * out->e2[2] - out->e1[2] * out->e2[1];
+  out->tn[1] = out->e1[2] * out->e2[0] - out->e1[0] * out->e2[2];
+  out->tn[2] = out->e1[0] * out->e2[1] - out->e1[1] * out->e2[0];
+  double l = sqrt(out->tn[0] * out->tn[0] + out->tn[1] * out->tn[1] + out->tn[2] * out->tn[2]);
+  for (int j = 0; j < 3; j++) out->tn[j] = l > 0 ? out->tn[j] / l : 0.0;
 }
 
 static void sub3(const double a[3], const double b[3], double out[3]) {
@@ -141,10 +154,8 @@ static int ray_prim(const prim *s, const double o[3], const double d[3], double 
                     double n[3]) {
   if (s->shape == MORSIM__SHAPE_MESH) {
     /* Moller-Trumbore, both sides. */
-    const double *v0 = s->tri, *v1 = s->tri + 3, *v2 = s->tri + 6;
-    double e1[3], e2[3], pv[3], tv[3], qv[3];
-    sub3(v1, v0, e1);
-    sub3(v2, v0, e2);
+    const double *v0 = s->tri, *e1 = s->e1, *e2 = s->e2;
+    double pv[3], tv[3], qv[3];
     cross3(d, e2, pv);
     double det = dot3(e1, pv);
     if (det == 0) return 0;
@@ -156,11 +167,9 @@ static int ray_prim(const prim *s, const double o[3], const double d[3], double 
     if (bv < 0 || bu + bv > 1) return 0;
     double th = dot3(e2, qv) / det;
     if (!(th >= 0 && th <= tmax)) return 0;
-    double fn[3];
-    cross3(e1, e2, fn);
-    double l = sqrt(dot3(fn, fn)), sg = dot3(fn, d) > 0 ? -1.0 : 1.0;
+    double sg = dot3(s->tn, d) > 0 ? -1.0 : 1.0;
     *t = th;
-    for (int i = 0; i < 3; i++) n[i] = sg * fn[i] / l;
+    for (int i = 0; i < 3; i++) n[i] = sg * s->tn[i];
     return 1;
   }
   if (s->shape == MORSIM__SHAPE_PLANE) {
@@ -343,13 +352,22 @@ static int ignored(const morsim__query_filter *f, const void *owner) {
   return 0;
 }
 
-static int ray_args_ok(const double o[3], const double d[3], double max_range, double u[3]) {
-  if (!o || !d || !morsim__physics_in_world(o)) return 0;
-  if (!(max_range > 0) || !(max_range <= MAX_RANGE)) return 0;
+/* The direction of one ray, made unit (the origin and range are checked
+ * by ray_args_ok, once for the rays of a scan that share them). */
+static int ray_dir_ok(const double d[3], double u[3]) {
+  if (!d) return 0;
   double l = sqrt(dot3(d, d));
   if (!(l > 0) || !isfinite(l)) return 0;
   for (int i = 0; i < 3; i++) u[i] = d[i] / l;
   return 1;
+}
+
+static int ray_origin_ok(const double o[3], double max_range) {
+  return o && morsim__physics_in_world(o) && max_range > 0 && max_range <= MAX_RANGE;
+}
+
+static int ray_args_ok(const double o[3], const double d[3], double max_range, double u[3]) {
+  return ray_origin_ok(o, max_range) && ray_dir_ok(d, u);
 }
 
 static void miss(const double o[3], const double u[3], double max_range, morsim__ray_hit *h) {
@@ -884,12 +902,13 @@ int morsim__query_rays(morsim__query *q, int n, const double *origins, int share
     double *u = (double *)mem, *best_t = u + 3 * (size_t)n;
     double(*best_n)[3] = (double(*)[3])(best_t + n);
     const prim **best_prim = (const prim **)(best_n + n);
-    for (int i = 0; i < n; i++) {
-      const double *o = origins + (shared_origin ? 0 : 3 * (size_t)i);
-      if (!ray_args_ok(o, dirs + 3 * (size_t)i, max_range, u + 3 * (size_t)i)) {
-        free(mem);
-        return MORSIM_EINVAL;
-      }
+    int ok = !shared_origin || ray_origin_ok(origins, max_range);
+    for (int i = 0; i < n && ok; i++)
+      ok = (shared_origin || ray_origin_ok(origins + 3 * (size_t)i, max_range)) &&
+           ray_dir_ok(dirs + 3 * (size_t)i, u + 3 * (size_t)i);
+    if (!ok) {
+      free(mem);
+      return MORSIM_EINVAL;
     }
     emb_ctx c;
     emb_ctx_init(&c, q, origins, shared_origin, u, max_range, filter, best_t, best_prim, best_n, n);
