@@ -92,3 +92,37 @@ def test_morse_rescue_script_builds_and_runs(world):
     world.step(240)
     rec = payload(world.request("5 robot.collision get_local_data"))
     assert rec["collision"] is True and rec["objects"] == "dala", rec
+
+
+LATE_VICTIM = """\
+from morsim.builder import *
+
+class Env:
+    def setUpEnv(self):
+        robot = ATRV()
+        victim_detector = SearchAndRescue()
+        robot.append(victim_detector)
+        victim_detector.add_service('socket')
+        env = Environment('empty', fastmode=True)
+        # after the Environment, as MORSE's search_and_rescue_testing.py does
+        victim = Victim()
+        victim.translate(x=1.5, y=0.0)
+        return env
+
+env = Env().setUpEnv()
+"""
+
+
+def test_victim_created_after_the_environment_keeps_its_blender_name(world):
+    """MORSE's own rescue test finds ``victim = Victim()``, created after the
+    Environment inside setUpEnv, as "Victim" (its Blender name)."""
+    g = {}
+    exec(compile(LATE_VICTIM, "late_victim.py", "exec"), g)
+    scene = g["env"].scene()
+    assert [(r["name"], r["type"]) for r in scene["robots"]] == \
+        [("robot", "ATRV"), ("Victim", "Victim")]
+    world.load_scene(scene)
+    world.start()
+    world.step(30)
+    seen = payload(world.request("1 robot.victim_detector get_local_data"))["victim_dict"]
+    assert list(seen) == ["Victim"], seen

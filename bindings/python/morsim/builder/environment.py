@@ -138,8 +138,14 @@ class Environment:
             if c.name in names and names[c.name] is not c:
                 raise MorseBuilderError("two components are both named %r" % c.name)
             names[c.name] = c
+        late = set(map(id, _core._state.components[self._created_before:]))
         for c in _core._state.components:
             if isinstance(c, Robot):
+                if not c.basename and id(c) in late and "." not in c.name:
+                    # Created after the Environment and never named: MORSE
+                    # kept its Blender name (MORSE's search-and-rescue test
+                    # finds `victim = Victim()` as "Victim").
+                    c.basename = c.name
                 if not c.basename:
                     raise MorseBuilderError(
                         "the %s robot %r has no name: assign it to a local variable of the "
