@@ -32,12 +32,12 @@ static const morsim__field gripper_fields[] = {
 static const morsim__field gripper_props[] = {
     MORSIM__P(gripper_state, angle, "Angle", MORSIM__F_DOUBLE, .def = 60.0, .unit = "deg",
               .min = 0.0, .max = 360.0, .attr = "_angle",
-              .doc = "Aperture angle of the radar capable to detecting the               "
+              .doc = "Aperture angle of the radar capable to detecting the                   "
                      "graspable objects (in degree)"),
     MORSIM__P(gripper_state, distance, "Distance", MORSIM__F_DOUBLE, .def = 0.5, .unit = "m",
               .min = 0.0, .max = 1e3, .attr = "_distance",
-              .doc = "Detection distance in meter. Graspable objects further              way "
-                     "from the gripper than this distance cannot be               held"),
+              .doc = "Detection distance in meter. Graspable objects further                  way "
+                     "from the gripper than this distance cannot be                   held"),
 };
 
 static int gripper_init(morsim__object *self, morsim__ctx *ctx) {
