@@ -539,6 +539,39 @@ prop("fake.ir", "laser_range", 1.5, None, 2.0)
 component("fake.radar")
 prop("fake.radar", "MaxRange", 10.5, "x", 30.0)
 
+# PTU and Gripper on the B21 (a PTU turns its bases kinematically in the
+# oracle: where it stops within its tolerance is not compared)
+component("b21.ptu", sensor=False)
+prop("b21.ptu", "Manual", True, "yes", False)
+case("comp/b21.ptu/get_pan_tilt", "t60 b21.ptu get_pan_tilt", mask="round")
+case("comp/b21.ptu/set_pan_tilt/here", "t61 b21.ptu set_pan_tilt [0, 0]", wait=["t61"])
+case("comp/b21.ptu/set_pan_tilt", "t62 b21.ptu set_pan_tilt [0.2, -0.1]", "t63 b21.ptu get_pan_tilt",
+     wait=["t62"], mask="numbers")
+case("comp/b21.ptu/set_pan_tilt/back", "t64 b21.ptu set_pan_tilt [0, 0]", wait=["t64"])
+case("comp/b21.ptu/set_pan_tilt/one", "t65 b21.ptu set_pan_tilt [0]")
+case("comp/b21.ptu/set_pan_tilt/none", "t66 b21.ptu set_pan_tilt")
+case("comp/b21.ptu/look_at_point", "t67 b21.ptu look_at_point [12, -10, 1.3]", wait=["t67"])
+case("comp/b21.ptu/look_at_object", "t68 b21.ptu look_at_object [\"jido\"]", wait=["t68"],
+     mask="numbers")
+case("comp/b21.ptu/look_at_object/back", "t69 b21.ptu set_pan_tilt [0, 0]", wait=["t69"])
+case("comp/b21.ptu/look_at_object/unknown", "t70 b21.ptu look_at_object [\"nope\"]", wait=["t70"])
+case("comp/b21.ptu/look_at_point/two", "t71 b21.ptu look_at_point [1, 2]")
+prop("b21.ptu", "Speed", 2.0, "x", 1.0)
+prop("b21.ptu", "Tolerance", 0.05, "x", 0.01)
+component("b21.posture")
+case("comp/b21.posture/after-set_pan_tilt", mask="numbers", steps=[
+    ("send", b"t75 b21.ptu set_pan_tilt [0.2, -0.1]\n"), ("await", "t75"),
+    ("send", b"t76 b21.posture get_local_data\n"), ("await", "t76"),
+    ("send", b"t77 b21.ptu set_pan_tilt [0, 0]\n"), ("await", "t77"),
+    ("send", b"t78 time sleep [0.1]\n"), ("await", "t78"),
+    ("send", b"t79 b21.posture get_local_data\n"), ("await", "t79")])
+component("b21.gripper", sensor=False)
+case("comp/b21.gripper/grab", "t72 b21.gripper grab")
+case("comp/b21.gripper/release", "t73 b21.gripper release")
+case("comp/b21.gripper/grab/extra", "t74 b21.gripper grab [1]")
+prop("b21.gripper", "Distance", 1.0, "x", 0.5)
+prop("b21.gripper", "Angle", 30.0, [], 60.0)
+
 # --- stream line formats (reference §2.3, §2.4) --------------------------------
 stream("stream/robot.pose/line", "robot.pose")
 

@@ -61,6 +61,23 @@ class _LiveVector(Vector):
         raise AttributeError("a velocity callback vector is read-only here")
 
 
+class _LiveMatrix(Matrix):
+    """BGE's callback Matrix (localOrientation): reads the object's current
+    rotation whenever it is used (a PTU keeps its bases' and reads them on
+    every tick)."""
+
+    def __init__(self, getter):  # noqa: super().__init__ not called: no storage
+        self._getter = getter
+
+    @property
+    def _rows(self):
+        return self._getter()._rows
+
+    @_rows.setter
+    def _rows(self, value):
+        raise AttributeError("an orientation callback matrix is read-only here")
+
+
 class Constraint:
     """A 6DoF rigid body joint (Joint6DoF): its parameters, nothing simulated."""
 
@@ -120,11 +137,18 @@ class SensorList(list):
 
 
 class Controller:
-    """The Python controller whose script is running (blenderapi.controller())."""
+    """The Python controller whose script is running (blenderapi.controller()),
+    with the logic sensors and actuators wired to it (a Gripper's
+    `Close_anim`/`Open_anim` animations, which play nothing here)."""
 
-    def __init__(self, owner, sensors=()):
+    def __init__(self, owner, sensors=(), actuators=()):
         self.owner = owner
         self.sensors = SensorList(sensors)
+        self.actuators = {name: types.SimpleNamespace(name=name) for name in actuators}
+        self.activated = []
+
+    def activate(self, actuator):
+        self.activated.append(actuator.name)
 
 
 class GameObject:
@@ -208,6 +232,23 @@ class GameObject:
     @property
     def orientation(self):  # KX_GameObject's old alias: reads the world one
         return self.worldOrientation
+
+    @property
+    def localOrientation(self):
+        return _LiveMatrix(lambda: self._local_rot)
+
+    @property
+    def controllers(self):
+        return [self.controller]
+
+    def setParent(self, parent):
+        """Keeps the world pose, as BGE's setParent does."""
+        pos, rot = self.worldPosition, self.worldOrientation
+        if self.parent is not None:
+            self.parent.children.remove(self)
+        self.parent = parent
+        parent.children.append(self)
+        self.worldPosition, self.worldOrientation = pos, rot
 
     def removeParent(self):
         if self.parent is not None:

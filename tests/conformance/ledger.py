@@ -124,6 +124,16 @@ ENTRIES += [
           "Proximity's `near_objects` in Blender's scene order",
           "nearest first",
           "MORSE's order was the scene's, an accident (doc/compatibility.md, Proximity)"),
+    entry("CL-26", "deliberate", ["comp/b21.ptu/look_at_object/unknown"],
+          "`look_at_object` of an unknown name logs an error and answers `SUCCESS` (the unit "
+          "is already where it was told to be)",
+          "`FAILED \"Object 'nope' not found in scene. Can not look at it\"`",
+          "MORSE behaved by accident (doc/compatibility.md, Jointed components)"),
+    entry("CL-27", "not-fixed", ["sim/get_scene_objects", "sim/get_scene_objects/after"],
+          "a component mounted on another (`ptu.append(posture)`: the scene's `parent`) is "
+          "listed among its mount's children (under the PTU's TiltBase, in Blender)",
+          "listed among the robot's children",
+          "morsim's get_scene_objects does not nest mounted components; reported"),
 ]
 
 KINDS = {"crash": "MORSE crashed", "deliberate": "deliberate", "not-fixed": "not fixed yet"}

@@ -110,6 +110,7 @@ CLASSES = {
     "LaserScanner": "morse.sensors.laserscanner.LaserScanner",
     "Odometry": "morse.sensors.odometry.Odometry",
     "Pose": "morse.sensors.pose.Pose",
+    "PTUPosture": "morse.sensors.ptu_posture.PTUPosture",
     "Proximity": "morse.sensors.proximity.Proximity",
     "RadarAltimeter": "morse.sensors.radar_altimeter.RadarAltimeter",
     "SearchAndRescue": "morse.sensors.search_and_rescue.SearchAndRescue",
@@ -124,7 +125,9 @@ CLASSES = {
     "MotionVW": "morse.actuators.v_omega.MotionVW",
     "MotionVWDiff": "morse.actuators.v_omega_diff_drive.MotionVWDiff",
     "MotionXYW": "morse.actuators.xy_omega.MotionXYW",
+    "Gripper": "morse.actuators.gripper.Gripper",
     "Orientation": "morse.actuators.orientation.Orientation",
+    "PTU": "morse.actuators.ptu.PTU",
     "Teleport": "morse.actuators.teleport.Teleport",
     "Waypoint": "morse.actuators.waypoint.Waypoint",
 }
@@ -168,6 +171,8 @@ WHEELS = {
 }
 COMPONENT_PROPS = {
     "Battery": {"DischargingRate": 0.05},
+    "PTU": {"Speed": 1.0, "Manual": False, "Tolerance": 0.01},
+    "Gripper": {"Angle": 60.0, "Distance": 0.5},
     "Sick": {"Visible_arc": False, "laser_range": 30.0, "scan_window": 180.0, "resolution": 1.0},
     "Hokuyo": {"Visible_arc": False, "laser_range": 30.0, "scan_window": 270.0,
                "resolution": 0.25},
@@ -214,7 +219,16 @@ LOGIC_SENSORS = {
     "Collision": lambda: [fake_blender.LogicSensor("Collision")],
     "SearchAndRescue": lambda: [fake_blender.LogicSensor("Always"),
                                 fake_blender.LogicSensor("Radar", angle=60.0, distance=10.0)],
+    # gripper.blend's bricks: a Radar (Angle, Distance; property Graspable) and
+    # the two animation actuators
+    "Gripper": lambda: [fake_blender.LogicSensor("Always"),
+                        fake_blender.LogicSensor("Radar", angle=60.0, distance=0.5,
+                                                 triggered=False)],
 }
+LOGIC_ACTUATORS = {"Gripper": ["Close_anim", "Open_anim"]}
+# ptu.blend's meshes, the PTU's children the class turns: PanBase, and
+# TiltBase on it (model parts: not listed once the class has them)
+PTU_BASES = {"PanBase": (None, (0.0, 0.0, 0.0)), "TiltBase": ("PanBase", (0.0, 0.0, 0.1))}
 # Components whose Python controller only the builder's own logic sensor
 # triggers (not an Always sensor): their action() runs when that sensor
 # fires, which nothing makes it do here. So a Collision keeps its initial
@@ -364,10 +378,20 @@ class Oracle:
                         name = "%s.%03d" % (base, n)
                     arc = fake_blender.GameObject(name, parent=cobj)
                     STATE.objectdata[name] = fake_blender.ObjectData(vertices=laser_arc(cprops))
+                if c["type"] == "PTU":
+                    made = {}
+                    for bname, (bparent, bpos) in PTU_BASES.items():
+                        made[bname] = fake_blender.GameObject(
+                            bname, parent=made[bparent] if bparent else cobj, position=bpos)
                 if c["type"] in LOGIC_SENSORS:
-                    cobj.controller = fake_blender.Controller(cobj, LOGIC_SENSORS[c["type"]]())
+                    cobj.controller = fake_blender.Controller(
+                        cobj, LOGIC_SENSORS[c["type"]](), LOGIC_ACTUATORS.get(c["type"], ()))
                 cobj.controller.triggered = c["type"] in TRIGGERED
                 STATE.scene.objects.append(cobj)
+                if c.get("parent") not in (None, r["name"]):
+                    # mounted on another component (ptu.append(sensor)): its
+                    # pose given in the robot's frame, kept
+                    cobj.setParent(STATE.scene.objects[c["parent"]])
             STATE.controller = obj.controller
             robot = create_instance(props["classpath"], obj, None)
             st.robotDict[obj] = robot
@@ -387,6 +411,15 @@ class Oracle:
                         STATE.scene.objects.add_unlisted(child)
                 st.componentDict[cobj.name] = inst
                 self.components.append(inst)
+            for inst in self.components:
+                base = getattr(inst, "_pan_base", None)
+                if base is not None and base.parent is inst.bge_object:
+                    # a PTU's bases are model parts, not listed; what it carries
+                    # (put on its TiltBase by its init) is listed under it
+                    tilt = inst._tilt_base
+                    base.removeParent()
+                    for child in list(tilt.children):
+                        child.setParent(inst.bge_object)
             self.robots.append(robot)
 
         # init_supervision_services(): the socket manager binds the port
