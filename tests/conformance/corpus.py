@@ -521,6 +521,12 @@ case("comp/p3dx.prox/set_tracked_tag/number", "t55 p3dx.prox set_tracked_tag [5]
      "t56 p3dx.prox get_properties", "t57 p3dx.prox set_tracked_tag [\"Robot_Tag\"]")
 case("comp/p3dx.prox/set_tracked_tag/none", "t58 p3dx.prox set_tracked_tag")
 
+# a Battery inside the Charging zone: full, so "Charged"
+component("morsy.bat")
+sleep_then("comp/morsy.bat/set_property/DischargingRate", [
+    "morsy.bat set_property [\"DischargingRate\", 0.5]", "sleep", "morsy.bat get_local_data",
+    "morsy.bat set_property [\"DischargingRate\", 0.05]"])
+
 # the other robots
 for name in ["b21", "morsy", "jido", "segway", "patrol", "fake"]:
     robot(name)
@@ -574,6 +580,8 @@ prop("b21.gripper", "Angle", 30.0, [], 60.0)
 
 # --- stream line formats (reference §2.3, §2.4) --------------------------------
 stream("stream/robot.pose/line", "robot.pose")
+for name in ["p3dx.odo", "p3dx.vel", "p3dx.bat", "p3dx.prox", "p3dx.clock", "fake.sick", "fake.ir"]:
+    stream(f"stream/{name}/line", name)
 
 # --- a component moved on its robot (last: it leaves rounding noise in the
 # component's offset, which get_configurations would show) -------------------

@@ -113,6 +113,19 @@ class ObjectData:
             vertices=[ObjectData._Vertex(i, co) for i, co in enumerate(vertices)])
 
 
+class Mesh:
+    """A KX_MeshProxy as far as MORSE's Zone reads it: getVertex(0, i) for the
+    24 vertices of Blender's cube (each corner of the 2 m cube, three times)."""
+
+    def __init__(self):
+        corners = [(x, y, z) for x in (-1.0, 1.0) for y in (-1.0, 1.0) for z in (-1.0, 1.0)]
+        self._verts = [corners[i % 8] for i in range(24)]
+
+    def getVertex(self, material, index):
+        xyz = self._verts[index]
+        return types.SimpleNamespace(getXYZ=lambda: Vector(xyz))
+
+
 class LogicSensor:
     """A BGE logic sensor (SCA_ISensor): a Collision or Radar sensor that
     never fires (no physics: nothing touches, nothing is in the cone)."""

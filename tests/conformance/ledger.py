@@ -120,7 +120,7 @@ ENTRIES += [
           "scene gives the world pose)",
           "MORSE was ambiguous (reference §4.1; doc/compatibility.md, Motion sensors)"),
     entry("CL-25", "deliberate", ["comp/p3dx.prox/get_local_data", "comp/p3dx.prox/set_range",
-                                  "comp/p3dx.prox/set_tracked_tag"],
+                                  "comp/p3dx.prox/set_tracked_tag", "stream/p3dx.prox/line"],
           "Proximity's `near_objects` in Blender's scene order",
           "nearest first",
           "MORSE's order was the scene's, an accident (doc/compatibility.md, Proximity)"),

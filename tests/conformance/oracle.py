@@ -422,6 +422,20 @@ class Oracle:
                         child.setParent(inst.bge_object)
             self.robots.append(robot)
 
+        # Zones (the builder's Zone: a 2 m cube scaled by size / 2; main.py adds
+        # every object with Zone_Tag to the zone manager)
+        for z in scene.get("zones", []):
+            zprops = {"Zone_Tag": True, "Type": z["type"]}
+            zprops.update(z.get("properties", {}))
+            zobj = fake_blender.GameObject(z["name"], zprops,
+                                           position=z.get("translate", [0.0, 0.0, 0.0]),
+                                           rotation=z.get("rotate", [0.0, 0.0, 0.0]))
+            zobj.worldScale = fake_blender.Vector([v / 2.0 for v in z.get("size", [2.0, 2.0, 2.0])])
+            zobj.meshes = [fake_blender.Mesh()]
+            STATE.scene.objects.append(zobj)
+            st.blender_objects[zobj] = (zobj.worldPosition, zobj.worldOrientation)
+            st.zone_manager.add(zobj)
+
         # init_supervision_services(): the socket manager binds the port
         srm.SERVER_PORT = port
         from morse.services.communication_services import Communication
