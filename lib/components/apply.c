@@ -35,6 +35,12 @@ void morsim__robot_apply_move(morsim__object *self, const morsim__ctx *ctx, cons
   if (rs->no_gravity) {
     static const double zero[3] = {0, 0, 0};
     morsim__body_set_velocity(robot->body, zero, NULL);
+    /* MORSE's compensation, until the actuator's next run (a lift_only
+     * body: the RMax, the Submarine; physics.h) */
+    if (robot->type->robot->body.lift_only) {
+      double ticks = self->frequency > 0 ? 1.0 / (self->frequency * ctx->dt) : 1.0;
+      morsim__body_lift(robot->body, ticks > 1.0 ? (int)ceil(fmin(ticks, 1e9) - 1e-9) : 1);
+    }
   }
 }
 

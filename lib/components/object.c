@@ -662,7 +662,15 @@ void morsim__robot_apply_speed(morsim__object *self, const morsim__ctx *ctx, con
   if (!robot || !robot->body) return;
   /* A robot pinned on this tick (Teleport) is not driven. */
   if (morsim__robot_forced(robot, ctx) & MORSIM__FORCED_POSITION) return;
-  int ground = morsim__object_robot_state(robot)->ground_robot;
+  const morsim__robot_state *rs = morsim__object_robot_state(robot);
+  int ground = rs->ground_robot;
+  /* The command lasts until the actuator's next run: a 60 Hz actuator in a
+   * 120 Hz world drives on every tick, not every other one. */
+  double ticks = self->frequency > 0 ? 1.0 / (self->frequency * ctx->dt) : 1.0;
+  int steps = ticks > 1.0 ? (int)ceil(fmin(ticks, 1e9) - 1e-9) : 1;
+  /* MORSE's NoGravity compensation, for as long as the command lasts
+   * (a lift_only body: the RMax, the Submarine; physics.h). */
+  if (rs->no_gravity && robot->type->robot->body.lift_only) morsim__body_lift(robot->body, steps);
   if (lin[0] == 0 && lin[1] == 0 && lin[2] == 0 && ang[0] == 0 && ang[1] == 0 && ang[2] == 0) {
     morsim__body_hold(robot->body, ground);
     return;
@@ -680,9 +688,5 @@ void morsim__robot_apply_speed(morsim__object *self, const morsim__ctx *ctx, con
     wa[0] = cur_ang[0];
     wa[1] = cur_ang[1];
   }
-  /* The command lasts until the actuator's next run: a 60 Hz actuator in a
-   * 120 Hz world drives on every tick, not every other one. */
-  double ticks = self->frequency > 0 ? 1.0 / (self->frequency * ctx->dt) : 1.0;
-  int steps = ticks > 1.0 ? (int)ceil(fmin(ticks, 1e9) - 1e-9) : 1;
   morsim__body_drive(robot->body, wl, wa, steps);
 }

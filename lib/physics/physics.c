@@ -20,7 +20,8 @@ struct morsim__body {
   dGeomID geom;
   double friction;
   double lin_damping, ang_damping;
-  int no_gravity;
+  int no_gravity; /* gravity off (NoGravity, unless lift_only) */
+  int lift_only;  /* morsim__body_desc.lift_only */
   int ground_robot;
   int dynamics;  /* per-body switch */
   /* Steps left of the last drive command (a motion actuator's, lasting
@@ -30,7 +31,7 @@ struct morsim__body {
    * turns with it. */
   int drive_steps;
   double drive_lin[3], drive_ang[3];
-  int lift; /* morsim__body_cancel_gravity: weight cancelled in the next step */
+  int lift; /* steps left with the weight cancelled (morsim__body_cancel_gravity, _lift) */
   /* morsim__body_hold_force: forces and torques held for their steps left,
    * one slot per source (an actuator), applied on every substep. */
   struct {
@@ -166,12 +167,13 @@ morsim__body *morsim__physics_add_body(morsim__physics *p, const morsim__body_de
   b->friction = d->friction;
   b->lin_damping = d->lin_damping;
   b->ang_damping = d->ang_damping;
-  b->no_gravity = d->no_gravity;
+  b->lift_only = d->lift_only != 0;
+  b->no_gravity = d->no_gravity && !b->lift_only;
   b->ground_robot = d->ground_robot;
   b->dynamics = 1;
   b->start = *pose;
   morsim__body_set_mass(b, d->mass);
-  if (d->no_gravity) dBodySetGravityMode(b->body, 0);
+  if (b->no_gravity) dBodySetGravityMode(b->body, 0);
   /* Exact rotation integration: fast spins cannot break orthogonality. */
   dBodySetFiniteRotationMode(b->body, 1);
   set_ode_pose(b->body, pose);
@@ -216,7 +218,7 @@ void morsim__body_set_friction(morsim__body *b, double friction) {
 }
 
 void morsim__body_set_flags(morsim__body *b, int no_gravity, int ground_robot) {
-  b->no_gravity = no_gravity != 0;
+  b->no_gravity = no_gravity && !b->lift_only;
   b->ground_robot = ground_robot != 0;
   dBodySetGravityMode(b->body, !b->no_gravity);
   dBodyEnable(b->body);
@@ -352,7 +354,7 @@ int morsim__physics_step(morsim__physics *p, double dt) {
   int trouble = 0;
   for (morsim__body *b = p->bodies; b; b = b->next) {
     if (b->drive_steps > 0) b->drive_steps--;
-    b->lift = 0;
+    if (b->lift > 0) b->lift--;
     for (int k = 0; k < MORSIM__BODY_FORCE_SOURCES; k++)
       if (b->held[k].steps > 0) b->held[k].steps--;
     const dReal *pos = dBodyGetPosition(b->body);
@@ -470,6 +472,7 @@ void morsim__body_add_force(morsim__body *b, const double f[3], const double t[3
 
 static void release_forces(morsim__body *b) {
   for (int k = 0; k < MORSIM__BODY_FORCE_SOURCES; k++) b->held[k].steps = 0;
+  b->lift = 0;
 }
 
 int morsim__body_hold_force(morsim__body *b, const void *source, const double f[3],
@@ -496,7 +499,22 @@ int morsim__body_hold_force(morsim__body *b, const void *source, const double f[
 
 void morsim__body_cancel_gravity(morsim__body *b) {
   if (!b->dynamics || b->owner->suspended) return;
-  b->lift = 1;
+  if (b->lift < 1) b->lift = 1;
+}
+
+void morsim__body_lift(morsim__body *b, int steps) {
+  if (!b->dynamics || b->owner->suspended) return;
+  if (steps < 1) steps = 1;
+  if (b->lift < steps) b->lift = steps;
+  /* awake, so that it falls once nothing lifts it any more */
+  dBodyEnable(b->body);
+}
+
+void morsim__body_inertia(const morsim__body *b, double I[9]) {
+  dMass m;
+  dBodyGetMass(b->body, &m);
+  for (int i = 0; i < 3; i++)
+    for (int j = 0; j < 3; j++) I[i * 3 + j] = m.I[i * 4 + j];
 }
 
 void morsim__body_reset(morsim__body *b) {

@@ -40,6 +40,11 @@ typedef struct morsim__body_desc {
   double lin_damping;     /* Bullet-style: v *= (1 - d)^dt each step */
   double ang_damping;
   int no_gravity;         /* compensate gravity (MORSE's NoGravity) */
+  /* With no_gravity, MORSE's own compensation: the body keeps its gravity
+   * and only morsim__body_lift (or _cancel_gravity) cancels it, on the
+   * ticks an actuator commands it (components/apply.c; the RMax and the
+   * Submarine). Without: no_gravity switches its gravity off for good. */
+  int lift_only;
   /* A wheeled robot (MORSE's GroundRobot): its wheels grip the ground with
    * the body's own `friction`, so an undriven one brakes (its motors hold
    * the wheels) instead of coasting; other contacts use the product. */
@@ -92,6 +97,16 @@ void morsim__body_add_force(morsim__body *b, const double force[3], const double
  * NoGravity robot's apply_speed); nothing for a NoGravity body, whose
  * gravity is off anyway. */
 void morsim__body_cancel_gravity(morsim__body *b);
+/* The same for the next `steps` steps (at least one; a longer lift already
+ * running is kept): MORSE's NoGravity compensation lasting until the
+ * actuator that commanded it runs again (components/apply.c). It wakes the
+ * body, so that it falls when nothing lifts it any more. */
+void morsim__body_lift(morsim__body *b, int steps);
+/* The body's inertia tensor about its centre of mass (its origin), in its
+ * own frame, kg m^2, row-major: the shape's, for its mass (a box's
+ * m/12 (y^2 + z^2), ... on the diagonal), what Bullet's localInertia gave
+ * MORSE's rotorcraft controllers. */
+void morsim__body_inertia(const morsim__body *b, double I[9]);
 /* A world-frame force (N) and torque (N m) held on the body for the next
  * `steps` steps (at least one), on every substep of them, replacing what
  * `source` held before: an actuator's force lasting until it runs again
@@ -110,7 +125,7 @@ void morsim__body_set_dynamics(morsim__body *b, int enabled);
 void morsim__body_set_mass(morsim__body *b, double mass);
 void morsim__body_set_friction(morsim__body *b, double friction);
 /* MORSE's NoGravity and GroundRobot, changed after the body was made (as
- * in its morsim__body_desc). */
+ * in its morsim__body_desc; lift_only stays as made). */
 void morsim__body_set_flags(morsim__body *b, int no_gravity, int ground_robot);
 double morsim__body_mass(const morsim__body *b);
 

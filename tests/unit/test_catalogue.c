@@ -74,7 +74,7 @@ static const cJSON *type_desc(int i) {
 
 /* A started world with one object of type `i`, services on, named `obj`:
  * "robot" for a robot type, "robot.c" under an ATRV otherwise (a Pioneer3DX
- * for MotionVWDiff). `level`
+ * for MotionVWDiff, a Hummer for SteerForce). `level`
  * (NULL: the default) is set before start. */
 typedef struct scene {
   morsim_world *w;
@@ -93,8 +93,11 @@ static scene scene_new(int i, const char *level) {
     ck_assert_int_eq(morsim_robot_add(s.w, s.type, "robot"), 0);
     s.obj = "robot";
   } else {
-    /* MotionVWDiff drives wheels: it refuses to start on an ATRV */
-    const char *host = strcmp(s.type, "MotionVWDiff") == 0 ? "Pioneer3DX" : "ATRV";
+    /* MotionVWDiff drives wheels and SteerForce a Hummer's: they refuse
+     * to start on an ATRV */
+    const char *host = strcmp(s.type, "MotionVWDiff") == 0 ? "Pioneer3DX"
+                       : strcmp(s.type, "SteerForce") == 0 ? "Hummer"
+                                                           : "ATRV";
     ck_assert_int_eq(morsim_robot_add(s.w, host, "robot"), 0);
     ck_assert_msg(morsim_component_add(s.w, s.type, "robot.c") == 0, "%s: %s", s.type,
                   morsim_world_errmsg(s.w));
