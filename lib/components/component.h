@@ -302,10 +302,18 @@ typedef struct morsim__passive_ops {
    * 0, or -1 when there is none. */
   int (*find)(struct morsim_world *w, const char *name, morsim__xform *out);
   /* The passive objects (not zones) that have the free property `prop`
-   * and whose origin is within `radius` m of `point`, shapeless ones
-   * included, in scene order: fills at most `max` and returns how many. */
+   * (NULL: every one) and whose origin is within `radius` m of `point`
+   * (INFINITY: anywhere), shapeless ones included, in scene order: fills
+   * at most `max` and returns how many there are. */
   int (*within)(struct morsim_world *w, const double point[3], double radius, const char *prop,
                 const struct morsim__entity **out, int max);
+  /* The axis-aligned box of its shape in its own frame, relative to its
+   * origin (MORSE's objectdata(name).bound_box: a box's half extents, a
+   * sphere's radius, a cylinder's radius and half length, a mesh's
+   * vertices' extremes; a shapeless one or a plane: the origin). 0, or -1
+   * for an entity that is not a passive object. */
+  int (*bounds)(struct morsim_world *w, const struct morsim__entity *e, double lo[3],
+                double hi[3]);
 } morsim__passive_ops;
 
 /* Everything a component's init, tick and service functions may use, and

@@ -215,7 +215,7 @@ static int ops_within(morsim_world *w, const double point[3], double radius, con
   for (int i = 0; i < w->npassives; i++) {
     morsim__passive *p = w->passives[i];
     if (p->kind != MORSIM__PASSIVE_OBJECT) continue;
-    if (!cJSON_GetObjectItemCaseSensitive(p->properties, prop)) continue;
+    if (prop && !cJSON_GetObjectItemCaseSensitive(p->properties, prop)) continue;
     morsim__xform t;
     morsim__passive_get_xform(p, &t);
     double d[3] = {t.p[0] - point[0], t.p[1] - point[1], t.p[2] - point[2]};
@@ -226,5 +226,43 @@ static int ops_within(morsim_world *w, const double point[3], double radius, con
   return n;
 }
 
+static int ops_bounds(morsim_world *w, const morsim__entity *e, double lo[3], double hi[3]) {
+  (void)w;
+  const morsim__passive *p = entity_passive(e);
+  if (!p) return -1;
+  double h[3] = {0, 0, 0};
+  switch (p->shape) {
+    case MORSIM__SHAPE_BOX:
+      for (int i = 0; i < 3; i++) h[i] = p->size[i] / 2;
+      break;
+    case MORSIM__SHAPE_SPHERE:
+      h[0] = h[1] = h[2] = p->size[0];
+      break;
+    case MORSIM__SHAPE_CYLINDER:
+      h[0] = h[1] = p->size[0];
+      h[2] = p->size[1] / 2;
+      break;
+    case MORSIM__SHAPE_MESH:
+      if (p->mesh.n_vertices > 0) {
+        for (int i = 0; i < 3; i++) lo[i] = hi[i] = p->mesh.vertices[i];
+        for (int v = 1; v < p->mesh.n_vertices; v++)
+          for (int i = 0; i < 3; i++) {
+            double x = p->mesh.vertices[3 * v + i];
+            if (x < lo[i]) lo[i] = x;
+            if (x > hi[i]) hi[i] = x;
+          }
+        return 0;
+      }
+      break;
+    default: /* a plane, no shape: its origin */
+      break;
+  }
+  for (int i = 0; i < 3; i++) {
+    lo[i] = -h[i];
+    hi[i] = h[i];
+  }
+  return 0;
+}
+
 const morsim__passive_ops morsim__world_passive_ops = {ops_get_xform, ops_carry, ops_drop,
-                                                       ops_find, ops_within};
+                                                       ops_find, ops_within, ops_bounds};

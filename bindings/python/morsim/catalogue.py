@@ -113,6 +113,20 @@ def description(type_name):
     return library_descriptions().get(type_name)
 
 
+def modifier_for_classpath(type_name, classpath):
+    """The name of the library's modifier for ``type_name`` whose MORSE class
+    is ``classpath`` (MORSE's ``alter(classpath=...)``: OdometryNoise has no
+    builder name in MORSE), or None."""
+    try:
+        mods = _lib.load().types_catalogue().get("modifiers", [])
+    except LibraryNotFoundError:
+        return None
+    for m in mods:
+        if m.get("morse_class") == classpath and type_name in m.get("types", []):
+            return m["name"]
+    return None
+
+
 def registered_types():
     """``{type_name: kind}`` of the types the library implements."""
     with _lock:

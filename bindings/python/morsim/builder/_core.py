@@ -401,6 +401,10 @@ class AbstractComponent:
         custom ``classpath`` and a ``direction`` the component does not have
         raise NotSupportedError."""
         cls = type(self).__name__
+        by_class = (catalogue.modifier_for_classpath(self._morsim_type, classpath)
+                    if classpath and self._morsim_type else None)
+        if by_class:  # alter(classpath='morse.modifiers.odometry_noise.OdometryNoiseModifier')
+            modifier_name, classpath = by_class, None
         if classpath:
             raise NotSupportedError(
                 "%s.alter(%r, classpath=%r): custom modifier classes are not supported by "
@@ -652,6 +656,13 @@ class ActuatorCreator(AbstractComponent):
 
 
 class _CameraRotate:
+    def __init__(self, *args, **kwargs):
+        super().__init__(*args, **kwargs)
+        # MORSE's VideoCamera pre-rotates its Empty (rotate(x=pi/2, z=pi/2),
+        # then the permuted rotate(z=pi)): its frame is x right, y down,
+        # z forward, looking along the parent's +X.
+        self._rotation = [math.pi / 2, math.pi, math.pi / 2]
+
     def rotate(self, x=0.0, y=0.0, z=0.0):
         """MORSE's cameras permute rotate(): x -> z, y -> x, z -> y."""
         AbstractComponent.rotate(self, y, z, x)
