@@ -6,7 +6,7 @@ set -eu
 PACKAGES="
   build-essential cmake ninja-build pkg-config
   libuv1-dev libode-dev libcjson-dev libeigen3-dev libdouble-conversion-dev libembree-dev check
-  libtinyobjloader-dev libgeographiclib-dev
+  libtinyobjloader-dev libgeographiclib-dev geographiclib-tools
   clang libclang-rt-14-dev
   python3 python3-pytest python3-venv
   debhelper dh-python python3-all python3-setuptools pybuild-plugin-pyproject
