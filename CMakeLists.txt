@@ -52,6 +52,21 @@ pkg_check_modules(ODE REQUIRED IMPORTED_TARGET ode>=0.16)
 pkg_check_modules(CJSON REQUIRED IMPORTED_TARGET libcjson>=1.7.15)
 # WGS-84 geodesy (lib/cxx/geodesy.cc): Debian 12's libgeographiclib-dev 2.1 ships geographiclib.pc.
 pkg_check_modules(GEOGRAPHICLIB REQUIRED IMPORTED_TARGET geographiclib>=2.1)
+# The live view (lib/net/view.c): libwebsockets 4.1 with its libuv event
+# library (Debian 12: libwebsockets-dev, libwebsockets-evlib-uv, loaded at
+# run time). ON when found, like MORSIM_EMBREE; OFF builds without it.
+pkg_check_modules(LWS QUIET IMPORTED_TARGET libwebsockets>=4.1)
+find_library(LWS_EVLIB_UV NAMES websockets-evlib_uv)
+if(LWS_FOUND AND LWS_EVLIB_UV)
+  set(_morsim_view_default ON)
+else()
+  set(_morsim_view_default OFF)
+endif()
+option(MORSIM_VIEW "Live view over the Foxglove WebSocket protocol (libwebsockets-dev, libwebsockets-evlib-uv)"
+       ${_morsim_view_default})
+if(MORSIM_VIEW AND NOT (LWS_FOUND AND LWS_EVLIB_UV))
+  message(FATAL_ERROR "libwebsockets 4.1 with its libuv plugin not found: install libwebsockets-dev and libwebsockets-evlib-uv, or configure with -DMORSIM_VIEW=OFF (no live view)")
+endif()
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(double-conversion REQUIRED)
 if(MORSIM_EMBREE)

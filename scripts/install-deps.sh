@@ -7,6 +7,7 @@ PACKAGES="
   build-essential cmake ninja-build pkg-config
   libuv1-dev libode-dev libcjson-dev libeigen3-dev libdouble-conversion-dev libembree-dev check
   libtinyobjloader-dev libgeographiclib-dev geographiclib-tools
+  libwebsockets-dev libwebsockets-evlib-uv
   clang libclang-rt-14-dev
   python3 python3-pytest python3-venv
   debhelper dh-python python3-all python3-setuptools pybuild-plugin-pyproject

@@ -37,6 +37,8 @@ static void usage(FILE *f) {
           "  --time-scale S      simulated seconds per real second (default 1)\n"
           "  --tick-rate HZ      ticks per simulated second (default 60)\n"
           "  --time-sync[=PORT]  enable the time-sync port (default 6000)\n"
+          "  --view [PORT]       serve the live view for Foxglove and Lichtblick (Foxglove\n"
+          "                      WebSocket protocol, ws://ADDR:PORT; default 8765; 0: any)\n"
           "  --relative-time     `time now` starts at 0 instead of the Unix time\n"
           "  --max-connections N refuse connections beyond N across all ports (default 4096)\n"
           "  --memory-budget SIZE  bytes of queued output and partial input for all\n"
@@ -158,7 +160,7 @@ static int default_scene(morsim_world *w) {
 
 int main(int argc, char **argv) {
   enum { O_PORT = 1000, O_BIND, O_FAST, O_SCALE, O_RATE, O_SYNC, O_REL, O_LOG, O_SCENE, O_HELP, O_VERSION,
-         O_MAXCONN, O_UNTHROTTLED, O_BUDGET, O_SEED };
+         O_MAXCONN, O_UNTHROTTLED, O_BUDGET, O_SEED, O_VIEW };
   static const struct option opts[] = {
       {"port", required_argument, 0, O_PORT},        {"bind", required_argument, 0, O_BIND},
       {"fast", no_argument, 0, O_FAST},              {"time-scale", required_argument, 0, O_SCALE},
@@ -167,7 +169,7 @@ int main(int argc, char **argv) {
       {"scene", required_argument, 0, O_SCENE},      {"help", no_argument, 0, O_HELP},
       {"version", no_argument, 0, O_VERSION},        {"max-connections", required_argument, 0, O_MAXCONN},
       {"unthrottled", no_argument, 0, O_UNTHROTTLED},  {"memory-budget", required_argument, 0, O_BUDGET},
-      {"seed", required_argument, 0, O_SEED},
+      {"seed", required_argument, 0, O_SEED},        {"view", optional_argument, 0, O_VIEW},
       {0, 0, 0, 0}};
   morsim_world *w = NULL;
   int rc = morsim_world_new(&w);
@@ -214,6 +216,14 @@ int main(int argc, char **argv) {
         port = 0;
         if (optarg && !parse_port(optarg, &port)) return bad_option(w, MORSIM_EINVAL, "--time-sync");
         if ((rc = morsim_world_set_time_sync(w, 1, port)) < 0) return bad_option(w, rc, "--time-sync");
+        break;
+      case O_VIEW:
+        /* --view, --view=PORT or --view PORT */
+        port = 8765;
+        if (!optarg && optind < argc && argv[optind][0] >= '0' && argv[optind][0] <= '9')
+          optarg = argv[optind++];
+        if (optarg && !parse_port(optarg, &port)) return bad_option(w, MORSIM_EINVAL, "--view");
+        if ((rc = morsim_world_set_view_port(w, port)) < 0) return bad_option(w, rc, "--view");
         break;
       case O_REL:
         morsim_world_set_relative_time(w, 1);

@@ -172,6 +172,12 @@ MORSIM_EXTERN int morsim_world_set_service_port(morsim_world *w, int port);
 /* MORSE's configure_stream_manager('socket', time_sync=..., sync_port=...).
  * Off by default; the default port is 6000 (pass 0 to keep it). */
 MORSIM_EXTERN int morsim_world_set_time_sync(morsim_world *w, int enabled, int port);
+/* The live view: a Foxglove WebSocket server (subprotocol
+ * foxglove.websocket.v1, doc/view.md) on the world's loop and bind address,
+ * for Foxglove and Lichtblick. Off by default (port -1); 8765 is Foxglove's
+ * usual port, 0 asks the OS for any free port. MORSIM_ESTATE when the
+ * library was built without it (MORSIM_VIEW off). Before start. */
+MORSIM_EXTERN int morsim_world_set_view_port(morsim_world *w, int port);
 /* Non-zero: `time now` starts at 0.0; zero (the default): at the Unix time
  * of morsim_world_start(), as in MORSE. */
 MORSIM_EXTERN int morsim_world_set_relative_time(morsim_world *w, int relative);
@@ -329,6 +335,8 @@ MORSIM_EXTERN uint64_t morsim_world_tick_count(const morsim_world *w);
 MORSIM_EXTERN int morsim_world_service_port(const morsim_world *w);
 /* The bound sync port, or a negative error if time-sync is off. */
 MORSIM_EXTERN int morsim_world_sync_port(const morsim_world *w);
+/* The bound live-view port, or a negative error if the view is off. */
+MORSIM_EXTERN int morsim_world_view_port(const morsim_world *w);
 /* The bound stream port of a component, or a negative error. */
 MORSIM_EXTERN int morsim_world_stream_port(const morsim_world *w, const char *name);
 

@@ -40,6 +40,7 @@ int morsim_world_new(morsim_world **out) {
   strcpy(w->bind_address, "127.0.0.1");
   w->service_port_cfg = 4000;
   w->sync_port_cfg = 6000;
+  w->view_port_cfg = -1;
   strcpy(w->environment, "empty");
   w->gravity = 9.81;
   morsim__camera_default(&w->camera);
@@ -118,6 +119,18 @@ int morsim_world_set_time_sync(morsim_world *w, int enabled, int port) {
   if (port < 0 || port > 65535) return morsim__world_fail(w, MORSIM_ERANGE, "port %d out of range", port);
   w->time_sync = enabled != 0;
   if (port) w->sync_port_cfg = port;
+  return 0;
+}
+
+int morsim_world_set_view_port(morsim_world *w, int port) {
+  CHECK_CONFIG(w);
+  if (port < -1 || port > 65535) return morsim__world_fail(w, MORSIM_ERANGE, "port %d out of range", port);
+#ifndef MORSIM_HAVE_VIEW
+  if (port >= 0)
+    return morsim__world_fail(w, MORSIM_ESTATE,
+                              "no live view: this libmorsim was built without libwebsockets (MORSIM_VIEW)");
+#endif
+  w->view_port_cfg = port;
   return 0;
 }
 
@@ -518,6 +531,15 @@ int morsim_world_sync_port(const morsim_world *cw) {
   if (!w->net || !w->net->sync)
     return morsim__world_fail(w, MORSIM_ESTATE, "no time-sync port: the world has not started");
   return w->net->sync_port;
+}
+
+int morsim_world_view_port(const morsim_world *cw) {
+  morsim_world *w = for_message(cw);
+  CHECK_WORLD(w);
+  if (w->view_port_cfg < 0) return morsim__world_fail(w, MORSIM_ESTATE, "no live view: it is off");
+  if (!w->net || morsim__view_port(w->net) < 0)
+    return morsim__world_fail(w, MORSIM_ESTATE, "no live view port: the world has not started");
+  return morsim__view_port(w->net);
 }
 
 int morsim_world_stream_port(const morsim_world *cw, const char *name) {

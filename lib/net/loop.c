@@ -30,6 +30,10 @@ void morsim__net_handle_closed(uv_handle_t *h) {
 
 static void io_reply(void *ctx, uint64_t conn, const char *line, size_t len) {
   morsim__net *n = ctx;
+  if (conn & MORSIM__VIEW_CONN) {
+    morsim__view_reply(n, conn, line, len);
+    return;
+  }
   morsim__conn *c = morsim__conn_get(n, conn);
   if (!c) return; /* gone: the answer has nobody to go to */
   morsim__buf_append(&c->out, line, len);
@@ -40,11 +44,13 @@ static void io_reply(void *ctx, uint64_t conn, const char *line, size_t len) {
 
 static int io_stream_wanted(void *ctx, morsim__object *o) {
   morsim__stream *s = o->stream_handle;
-  return s && s->nclients > 0;
+  return (s && s->nclients > 0) || morsim__view_wants(ctx, o);
 }
 
 static void io_publish(void *ctx, morsim__object *o, const char *data, size_t len) {
   morsim__stream *s = o->stream_handle;
+  morsim__view_publish(ctx, o, data, len);
+  if (!s || !s->nclients) return;
   morsim__line *line = malloc(sizeof *line + len);
   if (!line) return;
   line->refs = 1;
@@ -55,6 +61,8 @@ static void io_publish(void *ctx, morsim__object *o, const char *data, size_t le
 }
 
 static void io_retime(void *ctx) { morsim__net_reschedule(ctx); }
+
+static void io_log(void *ctx, int level, const char *msg) { morsim__view_log(ctx, level, msg); }
 
 /* ------------------------------------------------------------- driver
  *
@@ -142,6 +150,7 @@ static void restart_window(morsim__net *n) { n->rtf_wall0 = 0; }
 void morsim__net_tick(morsim__net *n) {
   morsim__world_tick(n->w);
   if (n->nsync) morsim__sync_after_tick(n);
+  if (n->view) morsim__view_after_tick(n);
   morsim__net_check_budget(n);
 }
 
@@ -359,6 +368,11 @@ int morsim__net_start(morsim_world *w, uv_loop_t *loop) {
                                 w->bind_address, w->sync_port_cfg, uv_strerror(err));
     morsim__log(w, MORSIM_LOG_INFO, "time-sync port listening on %d", n->sync_port);
   }
+  if (w->view_port_cfg >= 0) {
+    rc = morsim__view_start(n);
+    if (rc) return rc;
+    w->io.log = io_log;
+  }
   return 0;
 }
 
@@ -375,6 +389,8 @@ void morsim__net_close(morsim__net *n) {
   }
   morsim__net_close_listener(n, n->service);
   morsim__net_close_listener(n, n->sync);
+  n->w->io.log = NULL;
+  morsim__view_close(n);
   n->service = n->sync = NULL;
   uv_close((uv_handle_t *)&n->timer, static_closed);
   uv_close((uv_handle_t *)&n->idle, static_closed);
@@ -397,6 +413,7 @@ void morsim__net_free(morsim__net *n) {
   free(n->slots);
   free(n->gens);
   free(n->free_slots);
+  morsim__view_free(n);
   free(n->streams);
   free(n);
 }

@@ -131,6 +131,7 @@ typedef struct morsim__net {
   int nsync;
   int nlockstep;             /* sync clients that opened the lockstep extension */
   morsim__conn *morse_sync;  /* the one MORSE-mode sync client served (MORSE's accept()) */
+  struct morsim__view *view; /* the live view (view.c), or NULL */
 } morsim__net;
 
 /* Binds every port on `loop` (NULL: the world's own loop) and installs the
@@ -199,6 +200,24 @@ int morsim__sync_ready(morsim__net *n);
 /* Consumes one tick of credit from every sync client; acknowledges
  * lockstep lines whose ticks have all run. */
 void morsim__sync_after_tick(morsim__net *n);
+
+/* view.c: the live view, a Foxglove WebSocket server (libwebsockets on
+ * this loop). Its viewers' service requests use connection ids with
+ * MORSIM__VIEW_CONN set (never a slot of the connection table); their
+ * answers come back through morsim__view_reply. */
+#define MORSIM__VIEW_CONN (1ull << 62)
+int morsim__view_start(morsim__net *n);
+void morsim__view_close(morsim__net *n);
+void morsim__view_free(morsim__net *n);
+/* The bound port, or -1. */
+int morsim__view_port(const morsim__net *n);
+/* 1 while a viewer subscribes to the component's channels. */
+int morsim__view_wants(morsim__net *n, const morsim__object *o);
+void morsim__view_publish(morsim__net *n, morsim__object *o, const char *line, size_t len);
+/* After every driven tick: "/tf", "/scene" and time when due. */
+void morsim__view_after_tick(morsim__net *n);
+void morsim__view_reply(morsim__net *n, uint64_t conn, const char *line, size_t len);
+void morsim__view_log(morsim__net *n, int level, const char *msg);
 
 /* loop.c */
 /* Runs one tick with its service side and flushes what it produced. */

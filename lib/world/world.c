@@ -21,6 +21,7 @@ void morsim__log(morsim_world *w, int level, const char *fmt, ...) {
   va_start(ap, fmt);
   vsnprintf(msg, sizeof msg, fmt, ap);
   va_end(ap);
+  if (w->io.log) w->io.log(w->io.ctx, level, msg);
   if (w->log_fn) {
     w->log_fn(w->log_ud, level, msg);
   } else {

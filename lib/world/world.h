@@ -29,6 +29,8 @@ typedef struct morsim__io {
   void (*publish)(void *ctx, morsim__object *o, const char *line, size_t len);
   /* The time strategy or scale changed: plan the next ticks anew. */
   void (*retime)(void *ctx);
+  /* Every log line the world emits (the live view's foxglove.Log); may be NULL. */
+  void (*log)(void *ctx, int level, const char *msg);
 } morsim__io;
 
 /* Tick statistics for `time statistics`. */
@@ -56,6 +58,7 @@ struct morsim_world {
   int service_port_cfg;
   int time_sync;
   int sync_port_cfg;
+  int view_port_cfg;      /* the Foxglove WebSocket view (net/view.c): -1 off, 0 any port */
   int relative_time;
   char environment[128];
   struct cJSON *env_props;  /* the environment's properties from the scene, or NULL */
