@@ -349,6 +349,10 @@ typedef struct morsim__ctx {
    * by world/; NULL in a bare context (silent). Components log through
    * morsim__ctx_log: morsim__log is world/'s, a call up a layer. */
   void (*log)(struct morsim_world *w, int level, const char *msg);
+  /* The scene's gravity, m/s^2 along -z (MORSE's blenderapi.gravity(),
+   * 9.81 unless the scene sets another): the IMU adds it to its
+   * acceleration, the Barometer's exponent uses it. 0 in a bare context. */
+  double gravity;
 } morsim__ctx;
 
 /* Logs one line (MORSIM_LOG_*) through the context's hook, if any. */

@@ -127,7 +127,7 @@ static inline void morsim__world_log_hook(struct morsim_world *w, int level, con
 static inline morsim__ctx morsim__world_ctx(const morsim_world *w) {
   morsim__ctx ctx = {(morsim_world *)w, morsim__world_now(w), 1.0 / w->tick_rate, w->ticks,
                      w->complete, w->query, &w->geo, w->env_props, &morsim__world_passive_ops,
-                     morsim__world_zones_hook, morsim__world_log_hook};
+                     morsim__world_zones_hook, morsim__world_log_hook, w->gravity};
   return ctx;
 }
 
