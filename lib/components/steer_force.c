@@ -6,16 +6,23 @@
  * vehicle model on its one body (hummer.c):
  *
  *   forward speed u (the body's, along its x), each run of dt = 1/frequency:
- *     u += dt (-4 * 0.4 force) / mass               engine, 4 wheels
- *     |u| -= dt (2 * 0.1 + 2 * 1.3) brake / mass     brakes, down to 0
- *   yaw rate = u tan(steer) / 3.9                    a bicycle of the
- *                                                    Hummer's wheelbase
+ *     u += dt (-4 * 0.4 force) / mass            engine, on 4 wheels
+ *     u *= (1 - damping)^dt                       the body's linear damping
+ *     |u| -= (2 * 0.1 + 2 * 1.3) brake / mass     brakes, down to 0
+ *   yaw rate = u tan(steer) / 3.9, at most 0.64 / |u|
  *
- * and the speed is commanded through apply_speed (a GroundRobot: its
- * vertical speed stays physics'), so the tyres do not slip sideways; the
- * body's damping (0.4) slows it. A positive steer turns left (counter-
- * clockwise seen from above). It needs a Hummer: on another robot it
- * fails at start, saying so (MORSE failed on its first tick). */
+ * Bullet's brake is an impulse per step (N s), not a force, so braking
+ * stops the car within a few ticks, as MORSE's did. The yaw rate is a
+ * bicycle's of the Hummer's wheelbase until the tyres' grip, 0.64 m/s^2 of
+ * lateral acceleration, limits it: Bullet's tyres slipped, and that figure
+ * gives MORSE's steer_force_testing turn (steer -1, force -10 for 10 s:
+ * -2.46 rad). The speed is commanded through apply_speed (a GroundRobot:
+ * its vertical speed stays physics'), so the car does not slide sideways.
+ * With this model MORSE's straight runs come out within its test's
+ * tolerances (3 s at force -20 then the brake: 9.3 m, MORSE 8.5 +- 1;
+ * 3 s more at -40: 27.6 m, MORSE 28 +- 1). A positive steer turns left
+ * (counter-clockwise seen from above). It needs a Hummer: on another robot
+ * it fails at start, saying so (MORSE failed on its first tick). */
 #include <math.h>
 
 #include "components/component.h"
@@ -28,6 +35,7 @@ extern const morsim__type morsim__type_hummer;
 #define BRAKE_FRONT 0.1
 #define BRAKE_REAR 1.3
 #define WHEELBASE (1.6 + 2.3)
+#define GRIP 0.64 /* m/s^2 of lateral acceleration */
 
 typedef struct steer_force_state {
   double steer, force, brake;
@@ -71,10 +79,14 @@ static void steer_force_tick(morsim__object *self, morsim__ctx *ctx) {
   double u = local[0];
   if (!isfinite(s->force) || !isfinite(s->brake) || !isfinite(s->steer)) return;
   u += dt * (-4.0 * ENGINE_FACTOR * s->force) / mass;
-  double brake = dt * (2.0 * BRAKE_FRONT + 2.0 * BRAKE_REAR) * fabs(s->brake) / mass;
+  double damping = robot->type->robot->body.lin_damping;
+  if (damping > 0 && damping < 1) u *= pow(1.0 - damping, dt);
+  double brake = (2.0 * BRAKE_FRONT + 2.0 * BRAKE_REAR) * fabs(s->brake) / mass;
   u = fabs(u) <= brake ? 0.0 : u - copysign(brake, u);
   double steer = fmax(-1.5, fmin(1.5, s->steer)); /* short of a right angle */
-  const double lin[3] = {u, 0.0, 0.0}, ang[3] = {0.0, 0.0, u * tan(steer) / WHEELBASE};
+  double yaw_rate = u * tan(steer) / WHEELBASE;
+  if (fabs(u) > 0 && fabs(yaw_rate) > GRIP / fabs(u)) yaw_rate = copysign(GRIP / fabs(u), yaw_rate);
+  const double lin[3] = {u, 0.0, 0.0}, ang[3] = {0.0, 0.0, yaw_rate};
   morsim__robot_apply_speed(self, ctx, lin, ang);
 }
 
