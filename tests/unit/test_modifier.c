@@ -73,9 +73,9 @@ START_TEST(test_registry_has_noise_for_pose_only) {
   ck_assert_msg(strstr(err.data, "(it applies to: Pose Waypoint Destination Teleport)"), "%s",
                 err.data);
   morsim__buf_clear(&err);
-  ck_assert_ptr_null(morsim__modifier_find("UTM", morsim__type_find("Pose"), &err));
+  ck_assert_ptr_null(morsim__modifier_find("Compass", morsim__type_find("Pose"), &err));
   /* each name once */
-  ck_assert_msg(strstr(err.data, "(morsim has: Noise PoseNoise OdometryNoise feet)"), "%s", err.data);
+  ck_assert_msg(strstr(err.data, "(morsim has: Noise PoseNoise OdometryNoise feet NED ECEF geodetic geocentric UTM)"), "%s", err.data);
   /* MORSE's other name for Noise on a Pose */
   const morsim__modifier *alias = morsim__modifier_find("PoseNoise", morsim__type_find("Pose"), &err);
   ck_assert(alias && alias != m && alias->apply == m->apply && alias->nparams == m->nparams);
@@ -86,7 +86,7 @@ END_TEST
 START_TEST(test_unknown_names_and_bad_values_are_refused_by_name) {
   morsim_world *w = pose_world(1);
   ck_assert_int_eq(morsim_component_add(w, "MotionVW", "r.motion"), 0);
-  ADD_FAILS(w, "r.pose", "UTM", NULL, MORSIM_EINVAL, "unknown modifier 'UTM'");
+  ADD_FAILS(w, "r.pose", "Compass", NULL, MORSIM_EINVAL, "unknown modifier 'Compass'");
   ADD_FAILS(w, "r.motion", "Noise", NULL, MORSIM_EINVAL, "does not apply to MotionVW");
   ADD_FAILS(w, "r", "Noise", NULL, MORSIM_EINVAL, "does not apply to ATRV");
   ADD_FAILS(w, "r.nope", "Noise", NULL, MORSIM_ENOENT, "r.nope");
