@@ -72,8 +72,8 @@ def test_what_morsim_cannot_do_is_not_supported_by_name(libmorsim):
     pose.alter("Noise", direction="OUT")  # its own direction is fine
     if catalogue.description("Pose").get("modifiers") is None:
         pytest.skip("this library does not list its modifiers in morsim_types_json()")
-    with pytest.raises(NotSupportedError, match="'UTM'.*Pose.*Noise"):
-        pose.alter("UTM")
+    with pytest.raises(NotSupportedError, match="'Compass'.*Pose.*Noise"):
+        pose.alter("Compass")
     with pytest.raises(NotSupportedError, match="'Noise'.*MotionVW"):
         motion.alter("Noise")
 
@@ -110,8 +110,8 @@ def test_the_world_api_adds_modifiers_too(world):
     world.add_robot("ATRV", "r")
     pose = world.add_component("Pose", "r.pose")
     pose.add_modifier("feet")
-    with pytest.raises(errors.InvalidArgumentError, match="unknown modifier 'UTM'"):
-        pose.add_modifier("UTM")
+    with pytest.raises(errors.InvalidArgumentError, match="unknown modifier 'Compass'"):
+        pose.add_modifier("Compass")
     with pytest.raises(errors.RangeError, match="rot_std"):
         pose.add_modifier("Noise", rot_std=10)
     world.start()
