@@ -1,5 +1,5 @@
 /* MORSE's 'feet' modifier (src/morse/modifiers/feet.py): x, y and z
- * scaled, metres to feet on what a Pose measures (MeterToFeet), feet to
+ * scaled, metres to feet on what a Pose or a GPS measures (MeterToFeet), feet to
  * metres on the goal a Waypoint, a Destination or a Teleport is sent
  * (FeetToMeter). One name, a table per direction, as MORSE's
  * MORSE_MODIFIER_DICT has a class per component. */
@@ -34,7 +34,7 @@ static void feet_to_meter(morsim__object *o, void *state, const morsim__ctx *ctx
   scale(o, state, 1 / FEET_PER_METRE);
 }
 
-static const char *const sensor_types[] = {"Pose", NULL};
+static const char *const sensor_types[] = {"Pose", "GPS", NULL};
 static const char *const actuator_types[] = {"Waypoint", "Destination", "Teleport", NULL};
 
 const morsim__modifier morsim__modifier_meter_to_feet = {

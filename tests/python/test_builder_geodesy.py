@@ -144,7 +144,7 @@ def test_ecef_and_geodetic_testing_scenes(world, mod, expected, delta):
 def test_alter_coordinate_modifiers_by_type(libmorsim):
     robot = B.ATRV()
     for cls, names in ((B.Pose, ("NED", "ECEF", "geodetic", "geocentric", "UTM", "feet")),
-                       (B.GPS, ("NED", "ECEF", "geodetic", "geocentric", "UTM")),
+                       (B.GPS, ("NED", "ECEF", "geodetic", "geocentric", "UTM", "feet")),
                        (B.Gyroscope, ("NED",)),
                        (B.Orientation, ("NED",)),
                        (B.Teleport, ("NED", "ECEF", "geodetic", "geocentric")),

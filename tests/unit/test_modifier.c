@@ -70,7 +70,7 @@ START_TEST(test_registry_has_noise_for_pose_only) {
   ck_assert_str_eq(in->morse_class, "morse.modifiers.feet.FeetToMeter");
   morsim__buf_clear(&err);
   ck_assert_ptr_null(morsim__modifier_find("feet", morsim__type_find("MotionVW"), &err));
-  ck_assert_msg(strstr(err.data, "(it applies to: Pose Waypoint Destination Teleport)"), "%s",
+  ck_assert_msg(strstr(err.data, "(it applies to: Pose GPS Waypoint Destination Teleport)"), "%s",
                 err.data);
   morsim__buf_clear(&err);
   ck_assert_ptr_null(morsim__modifier_find("Compass", morsim__type_find("Pose"), &err));
