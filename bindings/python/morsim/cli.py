@@ -200,6 +200,8 @@ class Runner:
             world.set_bind_address(a.bind)
         if a.port is not None:
             world.set_service_port(a.port)
+        if a.view is not None:
+            world.set_view_port(a.view)
         if a.seed is not None:
             try:
                 world.set_seed(a.seed)
@@ -220,6 +222,8 @@ class Runner:
                 self.ports["sync"] = world.sync_port
             except Exception:  # time-sync off
                 pass
+            if self.args.view is not None:
+                self.ports["view"] = world.view_port
             with self._lock:
                 self.world = world
                 stop = self.stop_requested
@@ -420,6 +424,9 @@ def make_parser():
     r.add_argument("--bind", metavar="ADDR", help="address every port binds to (default 127.0.0.1)")
     r.add_argument("--port", type=_port, metavar="N",
                    help="first service port tried (default 4000; 0: any free port)")
+    r.add_argument("--view", type=_port, nargs="?", const=8765, metavar="PORT",
+                   help="serve the live view for Foxglove and Lichtblick (Foxglove WebSocket "
+                        "protocol, ws://ADDR:PORT; default 8765; 0: any free port)")
     r.add_argument("--log-level", choices=LOG_LEVELS, help="log level (default info)")
     r.add_argument("--seed", type=int, metavar="N",
                    help="seed the simulation (morsim_world_set_seed) and Python's random "

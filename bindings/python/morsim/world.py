@@ -111,6 +111,10 @@ class World:
     def set_time_sync(self, enabled, port=0):
         self._lib.morsim_world_set_time_sync(self.handle, 1 if enabled else 0, int(port or 0))
 
+    def set_view_port(self, port):
+        """The live view (Foxglove WebSocket protocol): -1 off, 0 any free port."""
+        self._lib.morsim_world_set_view_port(self.handle, int(port))
+
     def set_relative_time(self, relative):
         self._lib.morsim_world_set_relative_time(self.handle, 1 if relative else 0)
 
@@ -224,6 +228,10 @@ class World:
     @property
     def sync_port(self):
         return self._lib.morsim_world_sync_port(self.handle)
+
+    @property
+    def view_port(self):
+        return self._lib.morsim_world_view_port(self.handle)
 
     def stream_port(self, name):
         return self._lib.morsim_world_stream_port(self.handle, _b(name))
