@@ -48,7 +48,7 @@ static int attitude_init(morsim__object *self, morsim__ctx *ctx) {
   attitude_state *s = MORSIM__STATE(self, attitude_state);
   morsim__kin_start(&s->kin, self, ctx, s->computation_mode);
   morsim__geo_frame f;
-  if (s->use_north && !morsim__magneto_frame(ctx, &f))
+  if (s->use_north && !morsim__ctx_geo_frame(ctx, &f))
     morsim__ctx_log(ctx, MORSIM_LOG_WARNING,
                     "%s: UseAngleAgainstNorth without longitude and latitude in the environment: "
                     "the world's X axis is taken as east",
@@ -70,7 +70,7 @@ static void attitude_tick(morsim__object *self, morsim__ctx *ctx) {
   morsim__xform_to_euler(&k.pose, &s->rotation[0], &s->rotation[1], &s->rotation[2]);
   if (s->use_north) {
     morsim__geo_frame f;
-    morsim__magneto_frame(ctx, &f);
+    morsim__ctx_geo_frame(ctx, &f);
     s->rotation[2] = normalise_angle(-morsim__geo_heading(&f, s->rotation[2]));
   }
   if (k.has_vel) morsim__rotate_inv(k.pose.R, k.w, s->angular_velocity);

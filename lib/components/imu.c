@@ -44,7 +44,7 @@ static int imu_init(morsim__object *self, morsim__ctx *ctx) {
   morsim__kin_start(&s->kin, self, ctx, s->computation_mode);
   s->year = morsim__magneto_today();
   morsim__geo_frame f;
-  if (!morsim__magneto_frame(ctx, &f))
+  if (!morsim__ctx_geo_frame(ctx, &f))
     morsim__ctx_log(ctx, MORSIM_LOG_WARNING,
                     "%s: the environment has no longitude and latitude: the magnetic field is "
                     "the one at longitude 0, latitude 0, altitude 0",
@@ -63,7 +63,7 @@ static void imu_tick(morsim__object *self, morsim__ctx *ctx) {
     for (int i = 0; i < 3; i++) a[i] += k.a[i];
   morsim__rotate_inv(k.pose.R, a, s->linear_acceleration);
   morsim__geo_frame f;
-  morsim__magneto_frame(ctx, &f);
+  morsim__ctx_geo_frame(ctx, &f);
   morsim__magneto_compute(&f, s->year, &k.pose, s->magnetic_field);
 }
 

@@ -15,8 +15,6 @@
 #include <string.h>
 #include <time.h>
 
-#include <cjson/cJSON.h>
-
 #include "cxx/magnetic.h"
 
 typedef struct magnetometer_state {
@@ -51,21 +49,6 @@ static const morsim__field magnetometer_props[] = {
                      "consider the today             date"),
 };
 
-int morsim__magneto_frame(const morsim__ctx *ctx, morsim__geo_frame *f) {
-  const morsim__geo_origin *g = ctx ? ctx->geo : NULL;
-  if (g && g->set) {
-    double north = NAN;
-    const cJSON *a = ctx->env ? cJSON_GetObjectItemCaseSensitive(ctx->env, "angle_against_north")
-                              : NULL;
-    if (a && cJSON_IsNumber(a)) north = g->angle_against_north;
-    morsim__geo_frame_init(f, g->longitude, g->latitude, g->altitude, north);
-    return 1;
-  }
-  morsim__geo_frame_init(f, MORSIM__GEO_DEFAULT_LONGITUDE, MORSIM__GEO_DEFAULT_LATITUDE,
-                         MORSIM__GEO_DEFAULT_ALTITUDE, NAN);
-  return 0;
-}
-
 double morsim__magneto_today(void) {
   time_t now = time(NULL);
   struct tm tm;
@@ -86,7 +69,7 @@ static int magnetometer_init(morsim__object *self, morsim__ctx *ctx) {
   magnetometer_state *s = MORSIM__STATE(self, magnetometer_state);
   s->year = isnan(s->date) ? morsim__magneto_today() : s->date;
   morsim__geo_frame f;
-  if (!morsim__magneto_frame(ctx, &f))
+  if (!morsim__ctx_geo_frame(ctx, &f))
     morsim__ctx_log(ctx, MORSIM_LOG_WARNING,
                     "%s: the environment has no longitude and latitude: the magnetic field is "
                     "the one at longitude 0, latitude 0, altitude 0",
@@ -99,7 +82,7 @@ static void magnetometer_tick(morsim__object *self, morsim__ctx *ctx) {
   /* set_property('date', ...) takes effect (MORSE's driver kept its own) */
   double year = isnan(s->date) ? s->year : s->date;
   morsim__geo_frame f;
-  morsim__magneto_frame(ctx, &f);
+  morsim__ctx_geo_frame(ctx, &f);
   morsim__xform pose;
   morsim__object_world_xform(self, &pose);
   double b[3];

@@ -10,18 +10,14 @@
  * MORSE's CoordinateConverter was None and the first tick crashed; morsim
  * puts the scene at geodesy.h's default origin instead (longitude 0,
  * latitude 0, altitude 0) and logs a warning once per sensor
- * (doc/compatibility.md).
+ * (doc/compatibility.md). The frame is GPS's: components/geo.h's
+ * morsim__ctx_geo_frame, with MORSE's single-precision origin.
  */
 #ifndef MORSIM_COMPONENTS_MAGNETOMETER_H
 #define MORSIM_COMPONENTS_MAGNETOMETER_H
 
 #include "components/component.h"
-#include "cxx/geodesy.h"
-
-/* The scene's geodetic frame: ctx->geo's origin and the environment's
- * angle_against_north (none: the world's X axis east), or the default
- * origin. Returns 1 when the scene gave an origin, 0 for the default. */
-int morsim__magneto_frame(const morsim__ctx *ctx, morsim__geo_frame *f);
+#include "components/geo.h"
 
 /* Today's date (UTC) as MORSE's _decimal_date made it: what a Magnetometer
  * without `date`, and every IMU, use (MORSE's MagnetoDriver default). Read

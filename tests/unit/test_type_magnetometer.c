@@ -74,7 +74,8 @@ START_TEST(test_the_sensors_position_on_earth) {
   double b[3];
   field(w, b);
   morsim__geo_frame f;
-  morsim__geo_frame_init(&f, 43.6, 1.4333, 135.0, NAN);
+  /* MORSE's origin: single-precision game properties (components/geo.h) */
+  morsim__geo_frame_init(&f, (double)43.6f, (double)1.4333f, 135.0, NAN);
   double p[3] = {1500, 2000, 300}, geo[3], want[3];
   morsim__geo_world_to_geodetic(&f, p, geo);
   ck_assert_double_gt(geo[1], 1.4333 + 0.017); /* north of the origin */
