@@ -1,7 +1,7 @@
-/* LaserScanner and the builder's presets Sick, Hokuyo, SickLDMRS and
- * Infrared (MORSE sensors/laserscanner.py, builder/sensors.py; reference
- * §4.1): rays cast from the sensor through the scene queries, in MORSE's
- * ray order.
+/* LaserScanner and the builder's presets Sick, Hokuyo, SickLDMRS,
+ * Infrared, VelodyneRayCast and VLP16_180 (MORSE sensors/laserscanner.py,
+ * builder/sensors.py; reference §4.1): rays cast from the sensor through
+ * the scene queries, in MORSE's ray order.
  *
  * The rays are those of the arc the builder's create_laser_arc() made
  * (LaserSensorWithArc), built here at init from the properties: for each
@@ -32,6 +32,30 @@
  * one row each in types.h) that share this type's fields, tick and
  * services; `details` reports the class MORSE instantiated for all of them
  * (LaserScanner, or RSSILaserScanner at the rssi level).
+ *
+ * VelodyneRayCast (MORSE's LaserScannerRotationZ): the builder's arc of
+ * 31.5 degrees at 0.5 (64 rays), 50 m, rotated by the Euler angles
+ * (90, 12, 0) degrees to scan vertically: ray k points (cos e, 0, sin e)
+ * in the sensor frame, e = a - 12 degrees, from -27.75 up to +3.75
+ * degrees. After every scan the sensor turns by 0.01745 rad about its own
+ * z (MORSE's applyRotation([0, 0, .01745], True)), so scan n looks
+ * n * 0.01745 rad further round; its points are in the sensor's frame as
+ * it was turned for that scan. `details` reports LaserScannerRotationZ
+ * (RSSILaserScanner at the rssi level, which MORSE's level mechanism
+ * instantiated instead, and which did not turn: morsim's turns at both).
+ *
+ * VLP16_180: MORSE's builder made it of three rendered depth cameras
+ * (DepthCameraAggregator: 60 degrees each, together 180 degrees, 16 of
+ * their 256 pixel rows kept "as a reasonnably fair approximation of the
+ * real angle of VLP16", 20 m far clipping, 10 Hz) whose output was a
+ * binary buffer of float32 points. morsim casts the rays of the scanner
+ * it approximated instead, as point lists (the rays of a LaserScanner
+ * arc, towards (cos a, sin a, sin v)): 16 layers, v from +15 to -15
+ * degrees, 2 degrees apart, each of 900 rays from -90 degrees at 0.2 (a
+ * VLP-16's horizontal step at 10 Hz; +90 itself is lost to the sum's
+ * round-off, as MORSE's arc loop loses it), 20 m (MORSE's clipping),
+ * 10 Hz;
+ * `details` reports DepthCameraAggregator (doc/compatibility.md).
  */
 #include <math.h>
 #include <string.h>
@@ -39,15 +63,23 @@
 #include "components/component.h"
 
 /* The most rays a scanner holds (layers x rays per layer): a Hokuyo has
- * 1081, a SickLDMRS 4 x 401. An arc with more fails the world's start
- * (MORSIM_ERANGE). */
-#define LASER_MAX_RAYS 4096
+ * 1081, a SickLDMRS 4 x 401, a VLP16_180 16 x 900. An arc with more fails
+ * the world's start (MORSIM_ERANGE). The lists are allocated with the
+ * state, untouched beyond the rays an arc has. */
+#define LASER_MAX_RAYS 16384
 /* Rays cast per query call (the directions and hits live on the stack). */
 #define LASER_CHUNK 128
 /* What a hit reports at the rssi level (see above). */
 #define LASER_REMISSION_HIT 0.5
 
 extern const morsim__type morsim__type_sick_ldmrs;
+extern const morsim__type morsim__type_velodyne_ray_cast;
+extern const morsim__type morsim__type_vlp16;
+
+/* LaserScannerRotationZ's turn per scan, rad (MORSE's applyRotationZ). */
+#define VELODYNE_TURN 0.01745
+/* The builder's rotation of VelodyneRayCast's arc, degrees (Euler XYZ). */
+#define VELODYNE_ARC_PITCH 12.0
 
 enum { GIVEN_LAYERS = 1, GIVEN_SEPARATION = 2, GIVEN_OFFSET = 4, GIVEN_ALL = 7 };
 
@@ -64,6 +96,7 @@ typedef struct laser_state {
   unsigned given;  /* GIVEN_*: which layer properties the scene set */
   int nrays;
   int scanned;     /* a scan has run: a remission of 0 is a miss's int 0 */
+  double spin;     /* VelodyneRayCast: how far it has turned about its z, rad */
   double dirs[LASER_MAX_RAYS][3]; /* unit ray directions, sensor frame */
 } laser_state;
 
@@ -121,7 +154,7 @@ static void layers_changed(morsim__object *o, const morsim__field *f) {
 
 /* One property table per preset: MORSE's class's properties with the
  * defaults the preset's builder class sets. */
-#define LASER_PROPS(tbl, range, res, window, visible, nlayers)                                   \
+#define LASER_PROPS(tbl, range, res, window, visible, nlayers, sep, off)                         \
   static const morsim__field tbl[] = {                                                            \
       MORSIM__P(laser_state, laser_range, "laser_range", MORSIM__F_DOUBLE, .def = (range),        \
                 .unit = "m", .attr = "laser_range",                                               \
@@ -142,10 +175,10 @@ static void layers_changed(morsim__object *o, const morsim__field *f) {
       MORSIM__P(laser_state, layers, "layers", MORSIM__F_INT, .def = (nlayers),                   \
                 .attr = "layers", .pytype = "integer", .changed = layers_changed,                 \
                 .doc = "Number of scanning planes used by the sensor."),                          \
-      MORSIM__P(laser_state, layer_separation, "layer_separation", MORSIM__F_DOUBLE, .def = 0.8,  \
+      MORSIM__P(laser_state, layer_separation, "layer_separation", MORSIM__F_DOUBLE, .def = (sep), \
                 .unit = "deg", .attr = "layer_separation", .changed = layers_changed,             \
                 .doc = "The angular distance between the planes, in degrees."),                   \
-      MORSIM__P(laser_state, layer_offset, "layer_offset", MORSIM__F_DOUBLE, .def = 0.125,        \
+      MORSIM__P(laser_state, layer_offset, "layer_offset", MORSIM__F_DOUBLE, .def = (off),        \
                 .unit = "deg", .attr = "layer_offset", .changed = layers_changed,                 \
                 .doc = "The horizontal distance between the scan points in                   "   \
                        "consecutive scanning layers. Must be given in degrees."),                 \
@@ -153,14 +186,17 @@ static void layers_changed(morsim__object *o, const morsim__field *f) {
 
 /* MORSE's class defaults; the builder's Sick, Hokuyo, SickLDMRS and
  * Infrared set the rest (builder/sensors.py). */
-LASER_PROPS(laser_scanner_props, 30.0, 1.0, 180.0, 0, 1);
-LASER_PROPS(sick_props, 30.0, 1.0, 180.0, 0, 1);
-LASER_PROPS(hokuyo_props, 30.0, 0.25, 270.0, 0, 1);
-LASER_PROPS(sick_ldmrs_props, 30.0, 0.25, 100.0, 0, 4);
-LASER_PROPS(infrared_props, 2.0, 1.0, 20.0, 1, 1);
+LASER_PROPS(laser_scanner_props, 30.0, 1.0, 180.0, 0, 1, 0.8, 0.125);
+LASER_PROPS(sick_props, 30.0, 1.0, 180.0, 0, 1, 0.8, 0.125);
+LASER_PROPS(hokuyo_props, 30.0, 0.25, 270.0, 0, 1, 0.8, 0.125);
+LASER_PROPS(sick_ldmrs_props, 30.0, 0.25, 100.0, 0, 4, 0.8, 0.125);
+LASER_PROPS(infrared_props, 2.0, 1.0, 20.0, 1, 1, 0.8, 0.125);
+LASER_PROPS(velodyne_ray_cast_props, 50.0, 0.5, 31.5, 1, 1, 0.8, 0.125);
+LASER_PROPS(vlp16_props, 20.0, 0.2, 180.0, 0, 16, 2.0, 0.0);
 
 static const char *const laser_levels[] = {"raw", "rssi", NULL};
 static const char *const laser_level_classes[] = {NULL, "RSSILaserScanner", NULL};
+static const char *const vlp16_level_classes[] = {NULL, NULL, NULL};
 
 /* create_laser_arc's vertices (builder/sensors.py), as unit directions.
  * MORSIM_ERANGE when there are more than LASER_MAX_RAYS. */
@@ -196,13 +232,30 @@ static int build_arc(laser_state *s) {
   return 0;
 }
 
+/* VelodyneRayCast's arc, turned by the builder's Euler (90, 12, 0)
+ * degrees: R = Ry(12) * Rx(90). */
+static void rotate_arc_vertical(laser_state *s) {
+  double p = VELODYNE_ARC_PITCH * M_PI / 180.0, c = cos(p), sn = sin(p);
+  for (int i = 0; i < s->nrays; i++) {
+    double *d = s->dirs[i];
+    double x = d[0], y = d[1], z = d[2];
+    double rx[3] = {x, -z, y}; /* Rx(90) */
+    d[0] = c * rx[0] + sn * rx[2];
+    d[1] = rx[1];
+    d[2] = -sn * rx[0] + c * rx[2];
+  }
+}
+
 static int laser_init(morsim__object *self, morsim__ctx *ctx) {
   (void)ctx;
   laser_state *s = MORSIM__STATE(self, laser_state);
   /* SickLDMRS's builder sets the three layer properties itself. */
-  if (self->type == &morsim__type_sick_ldmrs) s->given = GIVEN_ALL;
+  if (self->type == &morsim__type_sick_ldmrs || self->type == &morsim__type_vlp16)
+    s->given = GIVEN_ALL;
   int rc = build_arc(s);
   if (rc < 0) return rc;
+  if (self->type == &morsim__type_velodyne_ray_cast) rotate_arc_vertical(s);
+  s->spin = 0.0;
   /* As MORSE's __init__: one [0.0, 0.0, 0.0] and one 0.0 per ray. */
   memset(s->point_list.v, 0, (size_t)s->nrays * sizeof s->point_list.v[0]);
   memset(s->range_list.v, 0, (size_t)s->nrays * sizeof s->range_list.v[0]);
@@ -220,6 +273,14 @@ static void laser_tick(morsim__object *self, morsim__ctx *ctx) {
   laser_state *s = MORSIM__STATE(self, laser_state);
   morsim__xform t;
   morsim__object_world_xform(self, &t);
+  int turning = self->type == &morsim__type_velodyne_ray_cast;
+  if (turning && s->spin != 0.0) { /* the sensor turned about its own z */
+    morsim__xform local, spun;
+    static const double zero[3] = {0, 0, 0};
+    morsim__xform_from_euler(&local, zero, 0.0, 0.0, s->spin);
+    morsim__xform_compose(&t, &local, &spun);
+    t = spun;
+  }
   double range = s->laser_range;
   int can_cast = ctx->scene != NULL && range > 0;
   double cast = range < LASER_CAST_MAX ? range : LASER_CAST_MAX;
@@ -251,9 +312,10 @@ static void laser_tick(morsim__object *self, morsim__ctx *ctx) {
   }
   s->point_list.n = s->range_list.n = s->remission_list.n = s->nrays;
   s->scanned = 1;
+  if (turning) s->spin = fmod(s->spin + VELODYNE_TURN, 2.0 * M_PI);
 }
 
-#define LASER_TYPE(id, type_name, tbl, hz)                                                       \
+#define LASER_TYPE(id, type_name, tbl, hz, cls, lvl_classes)                                    \
   const morsim__type morsim__type_##id = {                                                      \
       .name = (type_name),                                                                      \
       .kind = MORSIM_KIND_SENSOR,                                                               \
@@ -262,14 +324,22 @@ static void laser_tick(morsim__object *self, morsim__ctx *ctx) {
       MORSIM__PROPS(tbl),                                                                       \
       .frequency = (hz),                                                                        \
       .levels = laser_levels,                                                                   \
-      .morse_class = "LaserScanner",                                                            \
-      .level_classes = laser_level_classes,                                                     \
+      .morse_class = (cls),                                                                     \
+      .level_classes = (lvl_classes),                                                           \
       .init = laser_init,                                                                       \
       .tick = laser_tick,                                                                       \
   }
 
-LASER_TYPE(laser_scanner, "LaserScanner", laser_scanner_props, 60.0);
-LASER_TYPE(sick, "Sick", sick_props, 10.0);
-LASER_TYPE(hokuyo, "Hokuyo", hokuyo_props, 10.0);
-LASER_TYPE(sick_ldmrs, "SickLDMRS", sick_ldmrs_props, 4.0);
-LASER_TYPE(infrared, "Infrared", infrared_props, 10.0);
+LASER_TYPE(laser_scanner, "LaserScanner", laser_scanner_props, 60.0,
+           "LaserScanner", laser_level_classes);
+LASER_TYPE(sick, "Sick", sick_props, 10.0,
+           "LaserScanner", laser_level_classes);
+LASER_TYPE(hokuyo, "Hokuyo", hokuyo_props, 10.0,
+           "LaserScanner", laser_level_classes);
+LASER_TYPE(sick_ldmrs, "SickLDMRS", sick_ldmrs_props, 4.0,
+           "LaserScanner", laser_level_classes);
+LASER_TYPE(infrared, "Infrared", infrared_props, 10.0,
+           "LaserScanner", laser_level_classes);
+LASER_TYPE(velodyne_ray_cast, "VelodyneRayCast", velodyne_ray_cast_props, 60.0,
+           "LaserScannerRotationZ", laser_level_classes);
+LASER_TYPE(vlp16, "VLP16_180", vlp16_props, 10.0, "DepthCameraAggregator", vlp16_level_classes);

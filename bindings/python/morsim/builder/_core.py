@@ -669,7 +669,7 @@ class _CameraRotate:
 
 
 class _LaserArc:
-    """MORSE's LaserSensorWithArc (Sick, Hokuyo, SickLDMRS, Infrared)."""
+    """MORSE's LaserSensorWithArc (Sick, Hokuyo, SickLDMRS, Infrared, VelodyneRayCast)."""
 
     def create_laser_arc(self):
         """MORSE made the arc of rays, a child mesh ``Arc_<window>``, from the
@@ -686,7 +686,7 @@ def _is_laser(name):
     """A builder class of the library's LaserScanner family (its type
     reports MORSE's class LaserScanner)."""
     d = catalogue.description(catalogue.ALIASES.get(name, name))
-    return d is not None and d.get("morse_class") == "LaserScanner"
+    return d is not None and d.get("morse_class") in ("LaserScanner", "LaserScannerRotationZ")
 
 
 def _make_class(name, base_cls, kind, extra_bases=()):
