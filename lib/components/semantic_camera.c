@@ -94,15 +94,6 @@ static const morsim__field semcam_fields[] = {
                           "   object, in the blender frame"),
 };
 
-/* MORSE's cam_fov is None until given: written so while it is 0. */
-static void encode_fov(morsim__jw *jw, const morsim__field *f, const void *base) {
-  double v = *(const double *)((const char *)base + f->offset);
-  if (v > 0)
-    morsim__jw_double(jw, v);
-  else
-    morsim__jw_null(jw);
-}
-
 /* Camera's properties (sensors/camera.py) with the builder's VideoCamera
  * values (cam_focal 35), then SemanticCamera's. */
 static const morsim__field semcam_props[] = {
@@ -114,8 +105,9 @@ static const morsim__field semcam_props[] = {
               .attr = "image_focal", .unit = "mm", .min = 1e-3, .max = 1e4,
               .doc = "focal length of the camera (Blender's 32 mm sensor)"),
     MORSIM__P(semcam_state, cam_fov, "cam_fov", MORSIM__F_DOUBLE, .def = 0.0,
-              .attr = "image_fov", .unit = "deg", .min = 0.0, .max = 179.0, .encode = encode_fov,
-              .doc = "field of view in degrees; None (0): from cam_focal"),
+              .attr = "image_fov", .unit = "deg", .min = 0.0, .max = 179.0,
+              .doc = "field of view in degrees, which supersedes cam_focal; 0 (MORSE's None): "
+                     "from cam_focal"),
     MORSIM__P(semcam_state, cam_near, "cam_near", MORSIM__F_DOUBLE, .def = 0.1,
               .attr = "near_clipping", .unit = "m", .min = 0.0, .max = 1e6,
               .doc = "near clipping distance"),
