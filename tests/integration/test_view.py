@@ -439,3 +439,24 @@ def test_connection_limit(start_server):
 def test_view_is_off_by_default(start_server):
     srv = start_server(view_scene())
     assert "live view" not in srv.log()
+
+
+def test_morsim_run_view(tmp_path, server_binary):
+    sys.path.insert(0, os.path.join(os.path.dirname(HERE), "python"))
+    from morsim_testlib import MorsimRun
+    # ctest sets MORSIM_LIBRARY; by hand, the library next to the server tested
+    lib = os.environ.get("MORSIM_LIBRARY") or os.path.join(
+        os.path.dirname(os.path.dirname(server_binary)), "lib", "libmorsim.so.0")
+    path = tmp_path / "scene.json"
+    path.write_text(json.dumps(view_scene()))
+    run = MorsimRun(str(path), ["--port", "0", "--view", "0"], env={"MORSIM_LIBRARY": lib})
+    try:
+        ports = run.started()
+        assert ports["view"] > 0
+        v = Viewer(ports["view"])
+        assert "robot.pose" in v.channels and v.info["op"] == "serverInfo"
+        sid = v.subscribe("robot.pose")
+        assert "x" in json.loads(v.messages(sid, 1)[0][1])
+        v.close()
+    finally:
+        run.kill()
