@@ -1,0 +1,212 @@
+"""MORSE builder scripts with the aerial and vehicle types (issue 12): the
+scenes of MORSE's rotorcraft_waypoint_testing.py, stabilized_quadrirotor_
+testing.py, steer_force_testing.py, submarine_testing.py and
+rmax_velocity.py (its testing/ folder) run with the one changed import
+line (without the Blender-only bpymorse calls of the submarine's), and fly
+or drive once started."""
+
+import json
+import math
+
+import pytest
+
+import morsim.builder as B
+
+
+@pytest.fixture(autouse=True)
+def fresh_scene():
+    B.reset_scene()
+    yield
+    B.reset_scene()
+
+
+@pytest.fixture
+def world(libmorsim):
+    from morsim.world import World
+
+    w = World()
+    w.set_service_port(0)
+    yield w
+    w.close()
+
+
+def payload(answer):
+    rid, status, *rest = answer.rstrip("\n").split(" ", 2)
+    assert status == "SUCCESS", answer
+    return json.loads(rest[0]) if rest else None
+
+
+def run_script(text, name):
+    ns = {}
+    exec(compile(text, name, "exec"), ns)
+    return ns["env"].scene()
+
+
+def start(world, doc):
+    """Loads and starts the scene without its streams (no port from 60000
+    on is bound by a test)."""
+    for r in doc["robots"]:
+        for c in r["components"]:
+            c.pop("stream", None)
+    world.load_scene(doc)
+    world.start()
+    world.step(1)  # the sensors have read once
+
+
+def pose(world, name="robot.pose"):
+    return world.get_data(name)
+
+
+ROTORCRAFT_WAYPOINT_TESTING = """\
+from morsim.builder import *
+
+robot = Quadrotor('robot')
+robot.translate(x = -1.24, y=1.70, z=1.81)
+
+pose = Pose()
+robot.append(pose)
+pose.add_stream('socket')
+
+motion = RotorcraftWaypoint('motion')
+robot.append(motion)
+motion.add_stream('socket')
+motion.add_service('socket')
+
+wp_target = Sphere('wp_target')
+
+env = Environment('empty', fastmode = True)
+env.add_service('socket')
+"""
+
+
+def test_rotorcraft_waypoint_testing(world):
+    doc = run_script(ROTORCRAFT_WAYPOINT_TESTING, "rotorcraft_waypoint_testing.py")
+    assert doc["robots"][0]["type"] == "Quadrotor"
+    start(world, doc)
+    details = payload(world.request("1 simulation details"))
+    assert details["robots"][0]["components"]["robot.motion"]["type"] == "RotorcraftWaypoint"
+    p = pose(world)
+    assert abs(p["x"] + 1.24) < 0.05 and abs(p["z"] - 1.81) < 0.05
+    assert payload(world.request("s robot.motion setdest [10.0, 5.0, 10.0, 1.0, 0.5]")) is True
+    world.step(600)
+    p = pose(world)
+    assert math.dist((p["x"], p["y"], p["z"]), (10, 5, 10)) < 0.5 and abs(p["yaw"] - 1) < 0.05, p
+
+
+STABILIZED_QUADRIROTOR_TESTING = """\
+from morsim.builder import *
+
+robot = QUAD2012('robot')
+
+pose = Pose()
+pose.add_stream('socket')
+robot.append(pose)
+
+motion = StabilizedQuadrotor('motion')
+robot.append(motion)
+motion.add_stream('socket')
+
+env = Environment('empty', fastmode = True)
+env.add_service('socket')
+"""
+
+
+def test_stabilized_quadrirotor_testing(world):
+    doc = run_script(STABILIZED_QUADRIROTOR_TESTING, "stabilized_quadrirotor_testing.py")
+    assert doc["robots"][0]["type"] == "QUAD2012"
+    start(world, doc)
+    world.step(60)
+    p = pose(world)
+    assert p["z"] == 0.0 and p["x"] == 0.0, p  # h_c 0: it hovers where it is
+
+
+STEER_FORCE_TESTING = """\
+from morsim.builder import *
+
+robot = Hummer('robot')
+
+pose = Pose()
+pose.add_stream('socket')
+robot.append(pose)
+
+steer_force = SteerForce()
+robot.append(steer_force)
+steer_force.add_stream('socket')
+
+env = Environment('land-1/rosace_1', fastmode = True)
+env.set_physics_step_sub(1)
+env.set_camera_location([50.0, -20.0, 50.0])
+"""
+
+
+def test_steer_force_testing_scene():
+    doc = run_script(STEER_FORCE_TESTING, "steer_force_testing.py")
+    r = doc["robots"][0]
+    assert r["type"] == "Hummer"
+    assert [c["type"] for c in r["components"]] == ["Pose", "SteerForce"]
+    assert [c["name"] for c in r["components"]] == ["robot.pose", "robot.steer_force"]
+
+
+SUBMARINE_TESTING = """\
+from morsim.builder import *
+
+robot = Submarine()
+robot.translate(0.0, 200.0, 20.0)
+
+pose = Pose()
+pose.add_stream('socket')
+robot.append(pose)
+
+destination = Destination('destination')
+robot.append(destination)
+destination.add_stream('socket')
+destination.properties(Speed=2.0, Tolerance=0.3, RemainAtDestination = True)
+
+env = Environment('empty', fastmode = True)
+env.set_camera_clip(clip_end=1000)
+env.set_camera_location([60,150,150])
+env.set_camera_rotation([.2,0,0])
+"""
+
+
+def test_submarine_testing(world):
+    """20 m up rather than MORSE's 20 m down (the ground plane is at z = 0)."""
+    doc = run_script(SUBMARINE_TESTING, "submarine_testing.py")
+    r = doc["robots"][0]
+    assert r["type"] == "Submarine"
+    start(world, doc)
+    name = r["name"]
+    world.step(60)
+    p = pose(world, f"{name}.pose")
+    assert abs(p["y"] - 200.0) < 0.02 and abs(p["z"] - 20.0) < 0.1, p
+
+
+RMAX_VELOCITY = """\
+from morsim.builder import *
+
+robot = RMax()
+robot.translate(z = 10.0)
+
+pose = Pose()
+robot.append(pose)
+pose.add_stream('socket')
+
+motion = MotionVW()
+motion.properties(ControlType = 'Velocity')
+robot.append(motion)
+motion.add_stream('socket')
+
+env = Environment('empty', fastmode = True)
+env.add_service('socket')
+"""
+
+
+def test_rmax_velocity(world):
+    doc = run_script(RMAX_VELOCITY, "rmax_velocity.py")
+    r = doc["robots"][0]
+    assert r["type"] == "RMax"
+    start(world, doc)
+    name = r["name"]
+    world.step(120)
+    p = pose(world, f"{name}.pose")
+    assert abs(p["z"] - 10.0) < 1e-6, p  # the MotionVW's zero speed holds it
