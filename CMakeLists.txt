@@ -52,6 +52,9 @@ pkg_check_modules(ODE REQUIRED IMPORTED_TARGET ode>=0.16)
 pkg_check_modules(CJSON REQUIRED IMPORTED_TARGET libcjson>=1.7.15)
 # WGS-84 geodesy (lib/cxx/geodesy.cc): Debian 12's libgeographiclib-dev 2.1 ships geographiclib.pc.
 pkg_check_modules(GEOGRAPHICLIB REQUIRED IMPORTED_TARGET geographiclib>=2.1)
+# MCAP recording (lib/cxx/mcap_writer.cc): chunk compression.
+pkg_check_modules(ZSTD REQUIRED IMPORTED_TARGET libzstd>=1.4)
+pkg_check_modules(LZ4 REQUIRED IMPORTED_TARGET liblz4>=1.9)
 # The live view (lib/net/view.c): libwebsockets 4.1 with its libuv event
 # library (Debian 12: libwebsockets-dev, libwebsockets-evlib-uv, loaded at
 # run time). ON when found, like MORSIM_EMBREE; OFF builds without it.

@@ -9,7 +9,8 @@ set(MORSIM_LAYERS ${MORSIM_LAYERS} PARENT_SCOPE) # tests/fuzz instruments each l
 
 # What each layer uses from outside (its headers and libraries).
 set(MORSIM_DEPS_core "")
-set(MORSIM_DEPS_cxx Eigen3::Eigen double-conversion::double-conversion PkgConfig::GEOGRAPHICLIB)
+set(MORSIM_DEPS_cxx Eigen3::Eigen double-conversion::double-conversion PkgConfig::GEOGRAPHICLIB
+    PkgConfig::ZSTD PkgConfig::LZ4)
 set(MORSIM_DEPS_proto PkgConfig::CJSON)
 set(MORSIM_DEPS_physics PkgConfig::ODE)
 if(MORSIM_EMBREE)
@@ -50,6 +51,10 @@ foreach(layer IN LISTS MORSIM_LAYERS)
   if(layer STREQUAL "cxx" AND MORSIM_OBJ)
     target_compile_definitions(morsim_cxx PRIVATE MORSIM_HAVE_OBJ)
     target_include_directories(morsim_cxx SYSTEM PRIVATE ${TINYOBJLOADER_INCLUDE_DIR})
+  endif()
+  if(layer STREQUAL "cxx")
+    # The MCAP C++ library (header-only, vendored): lib/cxx/mcap_writer.cc.
+    target_include_directories(morsim_cxx SYSTEM PRIVATE ${PROJECT_SOURCE_DIR}/third_party/mcap/include)
   endif()
   list(APPEND MORSIM_LAYER_OBJECTS $<TARGET_OBJECTS:morsim_${layer}>)
   list(APPEND MORSIM_LAYER_DEPS ${MORSIM_DEPS_${layer}})
@@ -100,7 +105,7 @@ target_include_directories(morsim PUBLIC
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(morsim PRIVATE PkgConfig::LIBUV PkgConfig::ODE PkgConfig::CJSON
                                      double-conversion::double-conversion
-                                     PkgConfig::GEOGRAPHICLIB m)
+                                     PkgConfig::GEOGRAPHICLIB PkgConfig::ZSTD PkgConfig::LZ4 m)
 if(MORSIM_EMBREE)
   target_link_libraries(morsim PRIVATE embree)
 endif()

@@ -8,6 +8,7 @@ PACKAGES="
   libuv1-dev libode-dev libcjson-dev libeigen3-dev libdouble-conversion-dev libembree-dev check
   libtinyobjloader-dev libgeographiclib-dev geographiclib-tools
   libwebsockets-dev libwebsockets-evlib-uv
+  libzstd-dev liblz4-dev
   clang libclang-rt-14-dev
   python3 python3-pytest python3-venv
   debhelper dh-python python3-all python3-setuptools pybuild-plugin-pyproject

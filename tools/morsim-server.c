@@ -39,6 +39,10 @@ static void usage(FILE *f) {
           "  --time-sync[=PORT]  enable the time-sync port (default 6000)\n"
           "  --view [PORT]       serve the live view for Foxglove and Lichtblick (Foxglove\n"
           "                      WebSocket protocol, ws://ADDR:PORT; default 8765; 0: any)\n"
+          "  --record FILE.mcap  record the run to MCAP: stream lines both ways, service\n"
+          "                      requests and answers, log lines, the scene and the seed\n"
+          "                      (doc/recording.md; `morsim replay` plays it back)\n"
+          "  --record-compression zstd|lz4|none  chunk compression (default zstd)\n"
           "  --relative-time     `time now` starts at 0 instead of the Unix time\n"
           "  --max-connections N refuse connections beyond N across all ports (default 4096)\n"
           "  --memory-budget SIZE  bytes of queued output and partial input for all\n"
@@ -160,7 +164,7 @@ static int default_scene(morsim_world *w) {
 
 int main(int argc, char **argv) {
   enum { O_PORT = 1000, O_BIND, O_FAST, O_SCALE, O_RATE, O_SYNC, O_REL, O_LOG, O_SCENE, O_HELP, O_VERSION,
-         O_MAXCONN, O_UNTHROTTLED, O_BUDGET, O_SEED, O_VIEW };
+         O_MAXCONN, O_UNTHROTTLED, O_BUDGET, O_SEED, O_VIEW, O_RECORD, O_RECORD_COMP };
   static const struct option opts[] = {
       {"port", required_argument, 0, O_PORT},        {"bind", required_argument, 0, O_BIND},
       {"fast", no_argument, 0, O_FAST},              {"time-scale", required_argument, 0, O_SCALE},
@@ -170,11 +174,13 @@ int main(int argc, char **argv) {
       {"version", no_argument, 0, O_VERSION},        {"max-connections", required_argument, 0, O_MAXCONN},
       {"unthrottled", no_argument, 0, O_UNTHROTTLED},  {"memory-budget", required_argument, 0, O_BUDGET},
       {"seed", required_argument, 0, O_SEED},        {"view", optional_argument, 0, O_VIEW},
+      {"record", required_argument, 0, O_RECORD},
+      {"record-compression", required_argument, 0, O_RECORD_COMP},
       {0, 0, 0, 0}};
   morsim_world *w = NULL;
   int rc = morsim_world_new(&w);
   if (rc < 0) return fail(NULL, rc, "cannot create a world");
-  const char *scene = NULL;
+  const char *scene = NULL, *record = NULL, *record_comp = NULL;
   int opt, port;
   double v;
   while ((opt = getopt_long(argc, argv, "h", opts, NULL)) != -1) {
@@ -225,6 +231,12 @@ int main(int argc, char **argv) {
         if (optarg && !parse_port(optarg, &port)) return bad_option(w, MORSIM_EINVAL, "--view");
         if ((rc = morsim_world_set_view_port(w, port)) < 0) return bad_option(w, rc, "--view");
         break;
+      case O_RECORD:
+        record = optarg;
+        break;
+      case O_RECORD_COMP:
+        record_comp = optarg;
+        break;
       case O_REL:
         morsim_world_set_relative_time(w, 1);
         break;
@@ -274,6 +286,8 @@ int main(int argc, char **argv) {
     morsim_world_free(w);
     return 1;
   }
+  if ((record || record_comp) && (rc = morsim_world_record(w, record, record_comp)) < 0)
+    return bad_option(w, rc, "--record");
   if ((rc = morsim_world_start(w)) < 0) {
     fail(w, rc, "cannot start");
     morsim_world_free(w);

@@ -358,6 +358,37 @@ MORSIM_EXTERN int morsim_world_request(morsim_world *w, const char *line, size_t
 MORSIM_EXTERN int morsim_component_get_data(morsim_world *w, const char *name, char *buf,
                                             size_t len);
 
+/* ------------------------------------------------------------ recording */
+
+/* Records the run to an MCAP file (doc/recording.md): every stream line in
+ * both directions, every service request and answer and the log lines, as
+ * JSON messages stamped with simulated time (log time) and the tick number
+ * (sequence), on channels with JSON Schemas from the type descriptions;
+ * the scenes given to morsim_world_load_scene as attachments and the seed,
+ * start time and configuration as the "morsim" metadata record. The file is
+ * created at morsim_world_start (which fails if it cannot be) and finished
+ * by morsim_world_free; chunks are written as the run goes (at least twice
+ * a second), so a file cut short is readable up to its last chunk.
+ * `compression` is "zstd" (NULL: the default), "lz4" or "none"; path NULL
+ * or "" cancels. Before start. */
+MORSIM_EXTERN int morsim_world_record(morsim_world *w, const char *path,
+                                      const char *compression);
+/* The Unix time (seconds) simulated time starts from when relative time is
+ * off, instead of the wall clock at morsim_world_start: a re-simulation
+ * gives the recorded timestamps. Before start. */
+MORSIM_EXTERN int morsim_world_set_start_time(morsim_world *w, double unix_seconds);
+/* Inputs without sockets, for hand-stepped worlds (a re-simulation feeds a
+ * recording's inputs at their ticks): a stream line for actuator `name`,
+ * exactly as if a stream writer had sent it (the newest line before a tick
+ * wins), and a service request line as if service connection `conn` had
+ * sent it, asynchronous services included. Answers have no socket to go to:
+ * they go into the recording only. Both are recorded as inputs. After
+ * start. */
+MORSIM_EXTERN int morsim_world_feed_stream(morsim_world *w, const char *name, const char *line,
+                                           size_t len);
+MORSIM_EXTERN int morsim_world_feed_request(morsim_world *w, uint64_t conn, const char *line,
+                                            size_t len);
+
 /* ------------------------------------------------------------ catalogue */
 
 typedef enum {

@@ -12,6 +12,7 @@
 #include "components/modifier.h"
 #include "proto/jsonin.h"
 #include "proto/request.h"
+#include "world/record.h"
 #include "world/passive.h"
 #include "world/world.h"
 
@@ -673,6 +674,9 @@ int morsim_world_load_scene(morsim_world *w, const char *json, size_t len) {
   snapshot s;
   take_snapshot(w, &s);
   int rc = load(w, json, len);
+  /* Kept for a recording's attachment (world/record.h). */
+  if (rc >= 0 && morsim__record_keep_scene(w, json, len) != 0)
+    rc = morsim__world_fail(w, MORSIM_ENOMEM, "out of memory");
   if (rc < 0) restore(w, &s); /* all or nothing */
   cJSON_Delete(s.env_props);
   return rc;

@@ -14,6 +14,8 @@
 #include "services/services.h"
 #include "world/passive.h"
 #include "world/world.h"
+#include "api/record_api.h"
+#include "world/record.h"
 
 /* Every public call on a world starts with a clean message: a failure
  * then sets its own, a success leaves none (morsim.h, morsim_world_errmsg). */
@@ -58,6 +60,7 @@ void morsim_world_free(morsim_world *w) {
   if (!w) return;
   morsim__net_free(w->net);
   w->net = NULL;
+  morsim__record_free(w); /* finishes the recording's file */
   morsim__services_free(w);
   morsim__world_truncate(w, 0);
   morsim__world_truncate_passives(w, 0);
@@ -459,15 +462,19 @@ int morsim_component_add_service(morsim_world *w, const char *name) {
 int morsim_world_start(morsim_world *w) {
   CHECK_WORLD(w);
   if (w->started) return 0;
-  if (!w->relative_time) {
+  if (w->relative_time) {
+    w->epoch = 0;
+  } else if (w->epoch <= 0) { /* unless morsim_world_set_start_time gave one */
     struct timeval tv;
     gettimeofday(&tv, NULL);
     w->epoch = (double)tv.tv_sec + tv.tv_usec * 1e-6;
   }
   int scene_passives = w->npassives;
-  int rc = morsim__scene_add_environment(w);
+  int rc = morsim__record_open(w);
+  if (!rc) rc = morsim__scene_add_environment(w);
   if (!rc) rc = morsim__world_build(w);
   if (!rc) rc = morsim__net_start(w, w->attach_loop);
+  if (!rc) rc = morsim__record_streams(w);
   if (rc) {
     /* Leave nothing bound or built behind a failed start, so that a later
      * start (once the port is free, say) builds afresh. */

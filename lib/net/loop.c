@@ -7,6 +7,7 @@
 #include "morsim/uv.h"
 #include "net/net.h"
 #include "services/services.h"
+#include "world/record.h"
 
 #define QUIT_DRAIN_MS 1000
 
@@ -30,6 +31,7 @@ void morsim__net_handle_closed(uv_handle_t *h) {
 
 static void io_reply(void *ctx, uint64_t conn, const char *line, size_t len) {
   morsim__net *n = ctx;
+  if (MORSIM__RECORDING(n->w)) morsim__record_answers(n->w, conn, line, len);
   if (conn & MORSIM__VIEW_CONN) {
     morsim__view_reply(n, conn, line, len);
     return;

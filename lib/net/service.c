@@ -1,6 +1,7 @@
 /* The service port: requests in, answers out (MORSE reference §1). */
 #include "net/net.h"
 #include "services/services.h"
+#include "world/record.h"
 
 void morsim__service_on_connection(uv_stream_t *server, int status) {
   morsim__net *n = server->data;
@@ -10,6 +11,14 @@ void morsim__service_on_connection(uv_stream_t *server, int status) {
   }
   morsim__conn *c = morsim__conn_new(n, CONN_SERVICE, server);
   if (c) morsim__log(n->w, MORSIM_LOG_DEBUG, "service client %u connected", (unsigned)c->id);
+}
+
+/* The request line just taken off the parser (from `start`), as it came. */
+static void record_request(morsim_world *w, morsim__conn *c, size_t start) {
+  const char *line = c->in.data + start;
+  size_t len = c->in.start - start;
+  while (len && (line[len - 1] == '\n' || line[len - 1] == '\r')) len--;
+  morsim__record_service(w, 0, c->id, line, len);
 }
 
 void morsim__service_on_read(morsim__conn *c, ssize_t nread) {
@@ -26,8 +35,13 @@ void morsim__service_on_read(morsim__conn *c, ssize_t nread) {
         full = 1;
         break;
       }
+      size_t line0 = c->in.start, out0 = c->out.len;
       if (!morsim__reqparser_next(&c->in, &req)) break;
+      int recording = MORSIM__RECORDING(n->w);
+      if (recording) record_request(n->w, c, line0);
       morsim__dispatch(n->w, c->id, &req, &c->out);
+      if (recording && c->out.len > out0)
+        morsim__record_answers(n->w, c->id, c->out.data + out0, c->out.len - out0);
       if (req.kind == MORSIM__REQ_TOO_LONG) {
         morsim__log(n->w, MORSIM_LOG_WARNING, "service client %u sent a line over %d bytes; closing it",
                     (unsigned)c->id, MORSIM__REQ_MAX_LINE);

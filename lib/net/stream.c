@@ -5,6 +5,7 @@
 #include <string.h>
 
 #include "net/net.h"
+#include "world/record.h"
 
 #define FIRST_STREAM_PORT 60000
 #define PORT_TRIES 1000
@@ -106,6 +107,7 @@ void morsim__stream_on_read(morsim__conn *c, ssize_t nread) {
   int r;
   while ((r = morsim__reqparser_next_line(&c->in, &line, &len)) == 1) {
     if (len == 0) continue;
+    if (MORSIM__RECORDING(c->net->w)) morsim__record_stream(c->net->w, o, line, len);
     newest = line;
     newest_len = len;
     lines++;

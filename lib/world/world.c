@@ -10,6 +10,7 @@
 
 #include "components/modifier.h"
 #include "world/passive.h"
+#include "world/record.h"
 
 
 static const char *level_names[] = {"ERROR", "WARNING", "INFO", "DEBUG"};
@@ -22,6 +23,7 @@ void morsim__log(morsim_world *w, int level, const char *fmt, ...) {
   vsnprintf(msg, sizeof msg, fmt, ap);
   va_end(ap);
   if (w->io.log) w->io.log(w->io.ctx, level, msg);
+  if (MORSIM__RECORDING(w)) morsim__record_log(w, level, msg);
   if (w->log_fn) {
     w->log_fn(w->log_ud, level, msg);
   } else {
@@ -318,14 +320,20 @@ static void run_sensor(morsim_world *w, morsim__object *o, morsim__ctx *ctx) {
   }
   /* Output modifiers change the record itself: get_local_data sees it too. */
   morsim__object_modify(o, ctx);
-  if (o->stream && w->io.stream_wanted && w->io.stream_wanted(w->io.ctx, o)) {
+  int wanted = o->stream && w->io.stream_wanted && w->io.stream_wanted(w->io.ctx, o);
+  /* A recording takes every line of every stream, read or not. */
+  int recorded = o->stream && MORSIM__RECORDING(w);
+  if (wanted || recorded) {
     /* Encoded once, whatever the number of readers. */
     morsim__buf_clear(&w->scratch);
     morsim__jw jw;
     morsim__jw_init(&jw, &w->scratch);
     morsim__object_encode(o, &jw);
     morsim__buf_putc(&w->scratch, '\n');
-    if (!w->scratch.oom) w->io.publish(w->io.ctx, o, w->scratch.data, w->scratch.len);
+    if (!w->scratch.oom) {
+      if (recorded) morsim__record_stream(w, o, w->scratch.data, w->scratch.len - 1);
+      if (wanted) w->io.publish(w->io.ctx, o, w->scratch.data, w->scratch.len);
+    }
   }
 }
 
@@ -354,6 +362,7 @@ void morsim__world_tick(morsim_world *w) {
       run_sensor(w, o, &ctx);
   }
   if (w->after_tick) w->after_tick(w);
+  if (MORSIM__RECORDING(w)) morsim__record_after_tick(w);
 
   record_stats(&w->stats);
 }

@@ -99,6 +99,7 @@ struct morsim_world {
   morsim__complete_fn complete; /* services/' completion of async requests (api/ wires it) */
   void (*after_tick)(struct morsim_world *w); /* services/' alarms, end of every tick (api/ wires it) */
   struct morsim__net *net;
+  struct morsim__record *record; /* world/record.h: MCAP recording, or NULL */
   void *attach_loop;     /* the host's uv_loop_t while morsim_world_attach starts */
 };
 

@@ -117,6 +117,11 @@ PROTOTYPES = {
     "morsim_world_stream_port": (_i, [_w, _s], "len"),
     "morsim_object_get_pose": (_i, [_w, _s, ctypes.POINTER(Pose)], "err"),
     "morsim_world_request": (_i, [_w, _s, _z, _buf, _z], "len"),
+    # recording (doc/recording.md)
+    "morsim_world_record": (_i, [_w, _s, _s], "err"),
+    "morsim_world_set_start_time": (_i, [_w, _d], "err"),
+    "morsim_world_feed_stream": (_i, [_w, _s, _s, _z], "err"),
+    "morsim_world_feed_request": (_i, [_w, ctypes.c_uint64, _s, _z], "err"),
     "morsim_component_get_data": (_i, [_w, _s, _buf, _z], "len"),
     "morsim_object_get_game_property": (_i, [_w, _s, _s, _buf, _z], "len"),
     # catalogue
