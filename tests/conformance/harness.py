@@ -135,6 +135,10 @@ class Oracle:
         for name, port in ports.items():
             self.stream_ports[name] = int(port)
 
+    def crash_text(self):
+        found = re.findall(r"MORSE crashed: (.*)", self.log())
+        return (found[-1] if found else "(no crash logged)").encode("utf-8", "replace")
+
     def log(self):
         with open(self.log_path, "rb") as f:
             return f.read().decode("utf-8", "replace")
@@ -239,7 +243,7 @@ def run_case(port, case, timeout=3.0):
             # crashes) comes before the sentinel's answer even on a loaded machine.
             if case["steps"] and case["steps"][-1][0] == "send" and not buf:
                 select.select([sock], [], [], 0.3)
-            time.sleep(0.005)
+            time.sleep(0.02)  # a few ticks: MORSE skips a tick now and then (periodic_call)
             if send(SENTINEL):
                 read_until(lambda line: line.startswith(b"zz "))
             if lines and lines[-1].startswith(b"zz "):
@@ -340,9 +344,17 @@ def run_corpus(binary, workdir, cases=None, log=None, problems=None):
     try:
         morsim = start_morsim(binary, workdir, scene)
         for case in cases:
-            if oracle.proc.poll() is not None:  # MORSE crashed in the last case
+            if oracle.proc.poll() is not None and outcomes:
+                # MORSE crashed after the last case's answers (a component
+                # choking on a value some ticks later): that case crashed it
+                last = outcomes[-1]
+                last.morse.append(CRASH + b" (after the answers) " + oracle.crash_text())
                 oracle.err.close()
-                oracle.start()
+                oracle = spares.pop(0)
+                oracle.activate()
+                spares.append(Oracle(workdir, scene, wait=False, standby=True))
+                _stop(morsim, problems)
+                morsim = start_morsim(binary, workdir, scene)
             if case.get("stream"):
                 name = case["stream"]
                 a = [read_stream_line(oracle.stream_ports[name])]

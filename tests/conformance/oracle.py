@@ -16,7 +16,8 @@ when it is ready.
 The tick order inside a BGE frame is not pinned down by MORSE (reference
 §0); here components run before simulation_main's services, each tick
 advances simulated time by exactly 1/60 s, and ticks follow each other
-every 2 ms of wall time (the oracle is not paced: timing is not modelled).
+every 2 ms of wall time, sooner when a request comes in (the oracle is not
+paced: timing is not modelled).
 
 Where MORSE would exit (an uncaught exception: "MORSE crashed"), the
 oracle writes one line `!MORSE-CRASHED <exception>` to every service
@@ -32,6 +33,7 @@ import json
 import logging
 import math
 import os
+import select
 import signal
 import socket as _socket
 import sys
@@ -515,6 +517,20 @@ class Oracle:
         logging.getLogger("morse.oracle").warning("MORSE crashed: %s\n%s", text,
                                                   "".join(traceback.format_exception(exc)))
 
+    def wait(self):
+        """Up to WALL_PERIOD between ticks, less when a request comes in (the
+        next tick reads it at once); never less than a tenth of it."""
+        rm = self.request_manager
+        socks = [x for x in rm._client_sockets + [rm._server] if x is not None]
+        t0 = time.monotonic()
+        try:
+            select.select(socks, [], [], WALL_PERIOD)
+        except (OSError, ValueError):  # a socket closed meanwhile
+            pass
+        left = WALL_PERIOD / 10 - (time.monotonic() - t0)
+        if left > 0:
+            time.sleep(left)
+
     def run(self, standby=False):
         if standby:  # a spare (harness.py): listening, not ticking until woken
             signal.sigwait([signal.SIGUSR1])
@@ -525,7 +541,7 @@ class Oracle:
                 self.crashed(exc)
                 sys.stderr.flush()
                 os._exit(70)  # as MORSE's excepthook did (and at once)
-            time.sleep(WALL_PERIOD)
+            self.wait()
         # the answer to `quit` went out in the last process(); finalise
         self.request_manager.finalization()
 
