@@ -34,6 +34,16 @@ from pymorse import Morse  # noqa: E402
 
 ROBOTS = ["atrv", "b21", "pioneer", "segway", "morsy", "patrolbot", "jido", "pinned",
           "victim", "fake"]
+# The ground catalogue (issue 11; reference 4.1, 4.2, 4.4).
+GROUND = [
+    "ATRV", "Pioneer3DX", "B21", "SegwayRMP400", "Morsy", "Jido", "PatrolBot", "Victim",
+    "FakeRobot",
+    "Pose", "Odometry", "Velocity", "Gyroscope", "Accelerometer", "Battery", "Clock",
+    "LaserScanner", "Sick", "Hokuyo", "SickLDMRS", "Infrared", "Proximity", "Collision",
+    "RadarAltimeter", "SearchAndRescue", "PTUPosture", "ArmaturePose",
+    "MotionVW", "MotionVWDiff", "MotionXYW", "Waypoint", "Destination", "Teleport",
+    "Orientation", "ForceTorque", "ExternalForce", "Drag", "PTU", "KukaLWR", "Gripper",
+]
 # Sensors that publish only on an event (nothing touches the Collision).
 SILENT = {"Collision"}
 
@@ -132,13 +142,8 @@ def main():
             c["fields"] = list(data)
 
         # every type of the ground catalogue is in the scene
-        wanted = {name for name, t in types.items()}
-        aerial = {"RMax", "Quadrotor", "QUAD2012", "Submarine", "Hummer", "GPS", "IMU",
-                  "Magnetometer", "Barometer", "Thermometer", "Attitude", "Airspeed",
-                  "SemanticCamera", "VelodyneRayCast", "VLP16", "RotorcraftWaypoint",
-                  "RotorcraftVelocity", "RotorcraftAttitude", "StabilizedQuadrotor",
-                  "SteerForce", "QuadrotorDynamicControl"}
-        missing = wanted - aerial - seen
+        wanted = set(GROUND)
+        missing = wanted - seen
         assert not missing, "types not in the scene: %s" % sorted(missing)
         log("types", len(seen))
 
