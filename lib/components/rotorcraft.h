@@ -60,9 +60,9 @@ static inline void rc_apply_local(morsim__object *self, const morsim__ctx *ctx,
   morsim__robot_apply_force(self, ctx, fw, tw);
 }
 
-/* MORSE's waypoint and velocity controllers take the weight as
- * mass * 9.81 (the velocity one as mass * |gravity|, the scene's default
- * 9.81 here too). */
+/* MORSE's waypoint controller takes the weight as mass * 9.81 (the
+ * velocity one as mass * |gravity|: ctx->gravity, this in a bare
+ * context). */
 #define RC_GRAVITY 9.81
 
 #endif

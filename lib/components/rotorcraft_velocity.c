@@ -100,7 +100,9 @@ static void rotorcraft_velocity_tick(morsim__object *self, morsim__ctx *ctx) {
   if (fabs(roll_sp) > s->max_bank_angle) roll_sp = copysign(s->max_bank_angle, roll_sp);
   if (fabs(pitch_sp) > s->max_bank_angle) pitch_sp = copysign(s->max_bank_angle, pitch_sp);
 
-  double nominal = morsim__body_mass(robot->body) * RC_GRAVITY;
+  /* MORSE: mass * |gravity()|, the scene's */
+  double g = ctx->gravity > 0 ? ctx->gravity : RC_GRAVITY;
+  double nominal = morsim__body_mass(robot->body) * g;
   double limit = cos(s->max_bank_angle) * cos(s->max_bank_angle);
   double comp = fmax(limit, cos(roll) * cos(pitch));
   double thrust = fmax(0.0, nominal / comp + s->v_pgain * ve[2]);
