@@ -117,6 +117,12 @@ if(MORSIM_EMBREE)
 else()
   set(MORSIM_PC_EMBREE "")
 endif()
+# And libwebsockets when the live view is built in (MORSIM_VIEW).
+if(MORSIM_VIEW)
+  set(MORSIM_PC_VIEW " libwebsockets >= 4.1")
+else()
+  set(MORSIM_PC_VIEW "")
+endif()
 configure_file("${CMAKE_CURRENT_LIST_DIR}/morsim.pc.in"
                "${PROJECT_BINARY_DIR}/morsim.pc" @ONLY)
 install(FILES "${PROJECT_BINARY_DIR}/morsim.pc"
