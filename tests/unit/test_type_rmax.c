@@ -99,6 +99,29 @@ START_TEST(test_teleport_holds_altitude) {
 }
 END_TEST
 
+/* The compensation lasts as long as the command: a 60 Hz MotionVW holds
+ * an RMax at 30, 120 and 240 Hz too. */
+START_TEST(test_other_tick_rates) {
+  static const double rates[] = {30, 120, 240};
+  for (int i = 0; i < 3; i++) {
+    morsim_world *w = us_world_new(1);
+    ck_assert_int_eq(morsim_world_set_tick_rate(w, rates[i]), 0);
+    static const char scene[] =
+        "{\"morsim_scene\": 1, \"robots\": [{\"name\": \"robot\", \"type\": \"RMax\", "
+        "\"translate\": [0, 0, 10], \"components\": [{\"name\": \"robot.motion\", "
+        "\"type\": \"MotionVW\"}]}]}";
+    ck_assert_int_eq(morsim_world_load_scene(w, scene, strlen(scene)), 0);
+    ck_assert_int_eq(morsim_world_start(w), 0);
+    as_send(w, "robot.motion", "{\"v\": 1.0, \"w\": 0.0}");
+    ck_assert_int_eq(morsim_world_step(w, (int)(2 * rates[i])), 0);
+    morsim_pose p = rs_pose(w, "robot");
+    ck_assert_msg(fabs(p.z - 10) < 1e-3 && fabs(p.x - 2) < 0.05, "%g Hz: x %.4f z %.4f", rates[i],
+                  p.x, p.z);
+    morsim_world_free(w);
+  }
+}
+END_TEST
+
 static Suite *rmax_suite(void) {
   Suite *s = suite_create("rmax");
   TCase *tc = tcase_create("rmax");
@@ -108,6 +131,7 @@ static Suite *rmax_suite(void) {
   tcase_add_test(tc, test_motion_vw_holds_altitude);
   tcase_add_test(tc, test_position_control_holds_altitude);
   tcase_add_test(tc, test_teleport_holds_altitude);
+  tcase_add_test(tc, test_other_tick_rates);
   suite_add_tcase(s, tc);
   return s;
 }

@@ -90,6 +90,31 @@ START_TEST(test_properties) {
 }
 END_TEST
 
+/* The same flight at other tick rates: the actuator runs at 60 Hz, its
+ * force and torque held until it runs again (every tick at 120 and 240 Hz;
+ * at 30 Hz it runs on every tick, at the tick's rate). */
+START_TEST(test_other_tick_rates) {
+  static const double rates[] = {30, 120, 240};
+  for (int i = 0; i < 3; i++) {
+    morsim_world *w = us_world_new(1);
+    ck_assert_int_eq(morsim_world_set_tick_rate(w, rates[i]), 0);
+    static const char scene[] =
+        "{\"morsim_scene\": 1, \"robots\": [{\"name\": \"robot\", \"type\": \"Quadrotor\", "
+        "\"translate\": [-1.24, 1.70, 1.81], \"components\": [{\"name\": \"robot.motion\", "
+        "\"type\": \"RotorcraftWaypoint\"}]}]}";
+    ck_assert_int_eq(morsim_world_load_scene(w, scene, strlen(scene)), 0);
+    ck_assert_int_eq(morsim_world_start(w), 0);
+    as_send(w, "robot.motion", "{\"x\": 10.0, \"y\": 5.0, \"z\": 10.0, \"yaw\": 1.0}");
+    ck_assert_int_eq(morsim_world_step(w, (int)(10 * rates[i])), 0);
+    morsim_pose p = rs_pose(w, "robot");
+    ck_assert_msg(fabs(p.x - 10) < 0.1 && fabs(p.y - 5) < 0.1 && fabs(p.z - 10) < 0.1 &&
+                      fabs(p.yaw - 1) < 0.01,
+                  "%g Hz: (%.3f, %.3f, %.3f) yaw %.4f", rates[i], p.x, p.y, p.z, p.yaw);
+    morsim_world_free(w);
+  }
+}
+END_TEST
+
 static Suite *rotorcraft_waypoint_suite(void) {
   Suite *s = suite_create("rotorcraft_waypoint");
   TCase *tc = tcase_create("flight");
@@ -99,6 +124,7 @@ static Suite *rotorcraft_waypoint_suite(void) {
   tcase_add_test(tc, test_setdest);
   tcase_add_test(tc, test_no_remain_falls);
   tcase_add_test(tc, test_properties);
+  tcase_add_test(tc, test_other_tick_rates);
   suite_add_tcase(s, tc);
   return s;
 }
