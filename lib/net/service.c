@@ -16,7 +16,7 @@ void morsim__service_on_connection(uv_stream_t *server, int status) {
 /* The request line just taken off the parser (from `start`), as it came. */
 static void record_request(morsim_world *w, morsim__conn *c, size_t start) {
   const char *line = c->in.data + start;
-  size_t len = c->in.start - start;
+  size_t len = c->in.start > start ? c->in.start - start : 0;
   while (len && (line[len - 1] == '\n' || line[len - 1] == '\r')) len--;
   morsim__record_service(w, 0, c->id, line, len);
 }
@@ -35,13 +35,22 @@ void morsim__service_on_read(morsim__conn *c, ssize_t nread) {
         full = 1;
         break;
       }
-      size_t line0 = c->in.start, out0 = c->out.len;
+      size_t line0 = c->in.start;
       if (!morsim__reqparser_next(&c->in, &req)) break;
-      int recording = MORSIM__RECORDING(n->w);
-      if (recording) record_request(n->w, c, line0);
-      morsim__dispatch(n->w, c->id, &req, &c->out);
-      if (recording && c->out.len > out0)
-        morsim__record_answers(n->w, c->id, c->out.data + out0, c->out.len - out0);
+      if (MORSIM__RECORDING(n->w)) {
+        /* The request, and its own answer (answers of earlier requests that
+         * it preempts go through io_reply, which records them). */
+        record_request(n->w, c, line0);
+        morsim__buf answer = MORSIM__BUF_INIT;
+        morsim__dispatch(n->w, c->id, &req, &answer);
+        if (answer.len) {
+          morsim__record_answers(n->w, c->id, answer.data, answer.len);
+          morsim__buf_append(&c->out, answer.data, answer.len);
+        }
+        morsim__buf_free(&answer);
+      } else {
+        morsim__dispatch(n->w, c->id, &req, &c->out);
+      }
       if (req.kind == MORSIM__REQ_TOO_LONG) {
         morsim__log(n->w, MORSIM_LOG_WARNING, "service client %u sent a line over %d bytes; closing it",
                     (unsigned)c->id, MORSIM__REQ_MAX_LINE);

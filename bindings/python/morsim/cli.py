@@ -202,6 +202,8 @@ class Runner:
             world.set_service_port(a.port)
         if a.view is not None:
             world.set_view_port(a.view)
+        if a.record:
+            world.record(a.record, a.record_compression)
         if a.seed is not None:
             try:
                 world.set_seed(a.seed)
@@ -427,11 +429,18 @@ def make_parser():
     r.add_argument("--view", type=_port, nargs="?", const=8765, metavar="PORT",
                    help="serve the live view for Foxglove and Lichtblick (Foxglove WebSocket "
                         "protocol, ws://ADDR:PORT; default 8765; 0: any free port)")
+    r.add_argument("--record", metavar="FILE.mcap",
+                   help="record the run to MCAP (doc/recording.md; `morsim replay` plays it)")
+    r.add_argument("--record-compression", choices=["zstd", "lz4", "none"],
+                   help="the recording's chunk compression (default zstd)")
     r.add_argument("--log-level", choices=LOG_LEVELS, help="log level (default info)")
     r.add_argument("--seed", type=int, metavar="N",
                    help="seed the simulation (morsim_world_set_seed) and Python's random "
                         "module before the script runs")
     r.set_defaults(func=cmd_run)
+
+    from . import replay as _replay  # argparse only; the mcap package is imported lazily
+    _replay.add_parser(sub)
 
     e = sub.add_parser("export", help="write the scene document of a builder script")
     e.add_argument("scene")

@@ -19,6 +19,7 @@ Threads: a world belongs to the thread that runs it. Only
 
 import ctypes
 import json
+import os
 import threading
 
 from . import _lib
@@ -182,6 +183,25 @@ class World:
         return Entity(self, name)
 
     component = robot
+
+    # -- recording (doc/recording.md) ------------------------------------
+    def record(self, path, compression=None):
+        """Record the run to an MCAP file (morsim_world_record): before start."""
+        self._lib.morsim_world_record(self.handle, _b(os.fspath(path)) if path else None,
+                                      _b(compression) if compression else None)
+
+    def set_start_time(self, unix_seconds):
+        self._lib.morsim_world_set_start_time(self.handle, float(unix_seconds))
+
+    def feed_stream(self, name, line):
+        """A stream line for actuator `name`, as a stream writer's."""
+        data = _b(line)
+        self._lib.morsim_world_feed_stream(self.handle, _b(name), data, len(data))
+
+    def feed_request(self, conn, line):
+        """A service request line, as connection `conn`'s (answers go to the recording)."""
+        data = _b(line)
+        self._lib.morsim_world_feed_request(self.handle, int(conn), data, len(data))
 
     # -- running ---------------------------------------------------------
     def start(self):
