@@ -114,6 +114,24 @@ def test_rotorcraft_waypoint_goto_preempted(start_server):
     assert srv.svc.readline() == 'g2 SUCCESS "Arrived"'
 
 
+def test_rotorcraft_waypoint_goto_cancelled_hovers(start_server):
+    """A cancelled goto answers PREEMPTED and the robot holds where it was
+    (MORSE kept flying to the goal)."""
+    srv = waypoint_world(start_server)
+    srv.svc.send('g robot.motion goto [10.0, 5.0, 10.0, 1.0, 0.5]\n')
+    settle()
+    srv.sync.step(ticks(0.5))
+    srv.svc.send("g cancel\n")
+    assert srv.svc.readline() == "g PREEMPTED"
+    at = pose(srv)
+    srv.sync.step(ticks(6.0))
+    p = pose(srv)
+    # it brakes and comes back to where it was when cancelled, far from the goal
+    assert math.dist((p["x"], p["y"], p["z"]), (at["x"], at["y"], at["z"])) < 1.0, (at, p)
+    assert math.dist((p["x"], p["y"], p["z"]), (10, 5, 10)) > 5.0, p
+    srv.svc.expect_silence(0.2)
+
+
 # ------------------------------------------------------ RMax: NoGravity as MORSE
 
 def test_rmax_holds_altitude_with_motion_vw_and_falls_without(start_server):
