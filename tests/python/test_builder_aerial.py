@@ -210,3 +210,27 @@ def test_rmax_velocity(world):
     world.step(120)
     p = pose(world, f"{name}.pose")
     assert abs(p["z"] - 10.0) < 1e-6, p  # the MotionVW's zero speed holds it
+
+
+def test_example_scene_aerial(world):
+    """examples/scene_aerial.py: every aerial type, started; after 2 s the
+    rotorcraft hold their start, the QUAD2012 hovers at 0, the RMax and
+    the Submarine hold their altitude (their actuators command them)."""
+    import os
+
+    path = os.path.join(os.path.dirname(__file__), "..", "..", "examples", "scene_aerial.py")
+    with open(path) as f:
+        doc = run_script(f.read(), "scene_aerial.py")
+    types = sorted({r["type"] for r in doc["robots"]})
+    assert types == ["Hummer", "QUAD2012", "Quadrotor", "RMax", "Submarine"]
+    start(world, doc)
+    world.step(120)
+    assert abs(pose(world, "quad.quad_pose")["z"] - 2.0) < 0.01
+    assert abs(pose(world, "rmax.rmax_pose")["z"] - 10.0) < 1e-6
+    assert abs(pose(world, "submarine.submarine_pose")["z"] - 20.0) < 1e-6
+    assert abs(pose(world, "quad2012.quad2012_pose")["z"]) < 1e-9
+    assert abs(pose(world, "hummer.hummer_pose")["z"]) < 0.01
+    world.request("s quad.motion setdest [3.0, 0.0, 4.0, 0.0]")
+    world.step(600)
+    p = pose(world, "quad.quad_pose")
+    assert math.dist((p["x"], p["y"], p["z"]), (3, 0, 4)) < 0.2, p
