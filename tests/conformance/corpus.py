@@ -1,7 +1,8 @@
 """The conformance corpus: request lines of every shape, in run order.
 
 A case is {"id", "steps", "mask"}: steps are ("send", bytes), ("await",
-request id) and ("pause", seconds), run on a fresh connection (harness.py).
+request id), ("pause", seconds) and ("write", (stream name, bytes)) (to a
+component's input stream), run on a fresh connection (harness.py).
 `mask="numbers"` replaces every number in the answers' payloads by `#`:
 only for answers whose values depend on timing or physics, which the
 oracle does not model (the stubs in fake_blender.py); the shape, keys,
@@ -436,6 +437,14 @@ component("mover.orient", sensor=False)
 prop("mover.orient", "tolerance", 0.05, "x", 0.02)
 prop("mover.orient", "ControlType", "Position", 5, "Velocity")
 prop("mover.orient", "speed", 1.5, "x", float("inf"))  # last: its default is Infinity
+# Orientation's fields through its input stream (infinite speed: at once), seen by a Pose
+case("comp/mover.orient/stream-yaw", mask="data", steps=[
+    ("write", ("mover.orient", b'{"yaw": 1.25, "pitch": 0.0, "roll": 0.0}\n')),
+    ("send", b"t80 time sleep [0.1]\n"), ("await", "t80"),
+    ("send", b"t81 mover.pose get_local_data\n"), ("await", "t81"),
+    ("write", ("mover.orient", b'{"yaw": 0.0, "pitch": 0.0, "roll": 0.0}\n')),
+    ("send", b"t82 time sleep [0.1]\n"), ("await", "t82"),
+    ("send", b"t83 mover.pose get_local_data\n"), ("await", "t83")])
 component("mover.ft", sensor=False)
 prop("mover.ft", "RobotFrame", True, "yes", False)
 component("mover.ef", sensor=False)

@@ -174,9 +174,12 @@ def _id_of(line):
     return line.split(b" ", 1)[0]
 
 
-def run_case(port, case, timeout=3.0):
-    """The transcript (a list of answer lines, bytes, newline stripped)."""
+def run_case(port, case, timeout=3.0, streams=None):
+    """The transcript (a list of answer lines, bytes, newline stripped).
+    A ("write", stream, bytes) step writes to a component's input stream
+    (`streams`: name -> port), on a connection kept open to the case's end."""
     sock = socket.create_connection((HOST, port), timeout=timeout)
+    writers = {}
     sock.setsockopt(socket.IPPROTO_TCP, socket.TCP_NODELAY, 1)
     buf = b""
     lines = []
@@ -232,6 +235,11 @@ def run_case(port, case, timeout=3.0):
                     break
             elif kind == "pause":
                 time.sleep(arg)
+            elif kind == "write":
+                name, data = arg
+                if name not in writers:
+                    writers[name] = socket.create_connection((HOST, streams[name]), timeout=timeout)
+                writers[name].sendall(data)
             elif kind == "await":
                 want = arg.encode()
                 read_until(lambda line: _id_of(line) == want)
@@ -250,6 +258,8 @@ def run_case(port, case, timeout=3.0):
                 lines.pop()
     finally:
         sock.close()
+        for w in writers.values():
+            w.close()
     return lines
 
 
@@ -363,8 +373,8 @@ def run_corpus(binary, workdir, cases=None, log=None, problems=None):
                 if case.get("quits"):
                     morsim.expect_exit = True
                 # both at once: the servers are independent (halves the wall time)
-                fa = pool.submit(run_case, oracle.service_port, case)
-                b = run_case(morsim.service_port, case)
+                fa = pool.submit(run_case, oracle.service_port, case, streams=oracle.stream_ports)
+                b = run_case(morsim.service_port, case, streams=morsim.stream_ports)
                 a = fa.result()
             a = mask(a, case.get("mask"), oracle.stream_ports)
             b = mask(b, case.get("mask"), morsim.stream_ports)
