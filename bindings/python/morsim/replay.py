@@ -120,7 +120,9 @@ def _split_request(line):
     key = tuple(parts[1:3])
     params = parts[3].strip() if len(parts) > 3 else ""
     try:
-        params = json.dumps(json.loads(params), sort_keys=True) if params else ""
+        value = json.loads(params) if params else None
+        # No parameters and an empty list are the same call (MORSE's `[]`).
+        params = "" if value in (None, []) else json.dumps(value, sort_keys=True)
     except ValueError:
         pass
     return rid, key + (params,)
@@ -336,11 +338,16 @@ def _outputs(rec):
 
 
 def compare(recorded, resimulated):
-    """The first difference (earliest tick) between two recordings' outputs, or None."""
+    """The first difference (earliest tick) between two recordings' outputs,
+    or None. A recording cut short (no footer) is compared as far as it
+    goes: what the re-simulation has beyond its end is not a difference."""
     a, b = _outputs(recorded), _outputs(resimulated)
+    cut = not recorded.complete
     first = None
     for topic in list(a) + [t for t in b if t not in a]:
         x, y = a.get(topic, []), b.get(topic, [])
+        if cut:
+            y = y[:len(x)]
         for i in range(max(len(x), len(y))):
             if i < len(x) and i < len(y) and x[i] == y[i]:
                 continue
