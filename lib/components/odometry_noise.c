@@ -25,7 +25,9 @@
  * record is the sensor's own.
  *
  * The integrated steps are taken from the sensor's x, y, yaw as the
- * modifier receives them, so put it first in the chain (before a Noise).
+ * modifier receives them, so put it first in the chain (before a Noise);
+ * the first step from the sensor's start pose (0 for its relative pose;
+ * with odometry.c's `absolute`, the first reading has no step).
  *
  * The service reset_noise() (the component needs a service interface)
  * zeroes the accumulated errors, as a loop closure would. */
@@ -107,9 +109,13 @@ static void odometry_noise_apply(morsim__object *o, void *state, const morsim__c
   double real_dx, real_dy, real_dyaw;
   if (integrated) {
     if (!s->has_prev) {
-      s->prev_x = *x;
-      s->prev_y = *y;
-      s->prev_yaw = *yaw;
+      /* the pose the sensor started from: the origin of its relative
+       * pose, or (odometry.c's `absolute`) the first reading's */
+      const morsim__field *abs = morsim__object_find_property(o, "absolute");
+      int absolute = abs && abs->type == MORSIM__F_BOOL && *(int *)((char *)o->state + abs->offset);
+      s->prev_x = absolute ? *x : 0.0;
+      s->prev_y = absolute ? *y : 0.0;
+      s->prev_yaw = absolute ? *yaw : 0.0;
       s->has_prev = 1;
     }
     real_dx = *x - s->prev_x;

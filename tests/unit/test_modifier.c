@@ -75,7 +75,7 @@ START_TEST(test_registry_has_noise_for_pose_only) {
   morsim__buf_clear(&err);
   ck_assert_ptr_null(morsim__modifier_find("Compass", morsim__type_find("Pose"), &err));
   /* each name once */
-  ck_assert_msg(strstr(err.data, "(morsim has: Noise PoseNoise OdometryNoise feet NED ECEF geodetic geocentric UTM)"), "%s", err.data);
+  ck_assert_msg(strstr(err.data, "(morsim has: Noise PoseNoise IMUNoise OdometryNoise feet NED ECEF geodetic geocentric UTM)"), "%s", err.data);
   /* MORSE's other name for Noise on a Pose */
   const morsim__modifier *alias = morsim__modifier_find("PoseNoise", morsim__type_find("Pose"), &err);
   ck_assert(alias && alias != m && alias->apply == m->apply && alias->nparams == m->nparams);
