@@ -219,8 +219,10 @@ def test_euler_round_trip():
 
 def test_camera_rotate_permutes_arguments():
     cam = B.VideoCamera()
+    # MORSE's VideoCamera starts pre-rotated to Euler (pi/2, pi, pi/2)
+    assert cam.rotation_euler == [math.pi / 2, math.pi, math.pi / 2]
     cam.rotate(x=1.0, y=2.0, z=3.0)
-    assert cam.rotation_euler == [2.0, 3.0, 1.0]
+    assert cam.rotation_euler == [math.pi / 2 + 2.0, math.pi + 3.0, math.pi / 2 + 1.0]
 
 
 # ---------------------------------------------------- properties, streams

@@ -61,8 +61,10 @@ def test_what_morsim_cannot_do_is_not_supported_by_name(libmorsim):
     robot, pose = noisy_robot()
     motion = B.MotionVW()
     robot.append(motion)
+    # a class morsim has none of (MORSE's own classes are taken by their
+    # classpath: test_builder_perception's OdometryNoise)
     with pytest.raises(NotSupportedError, match="classpath"):
-        pose.alter("", "morse.modifiers.pose_noise.PoseNoiseModifier")
+        pose.alter("", "my.modifiers.CustomModifier")
     with pytest.raises(NotSupportedError, match="direction='IN'"):
         pose.alter("Noise", direction="IN")
     with pytest.raises(NotSupportedError, match="only sensors and actuators"):
