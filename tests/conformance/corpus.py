@@ -418,6 +418,14 @@ for label, steps, undo in [
             seq += [("send", f"{rid} tele.tp {call}\n".encode())]
         seq.append(("await", rid))
     case(f"comp/tele.tp/{label}", mask="data", steps=seq)
+# the target through Teleport's input stream (the actuator's frame goes there)
+case("comp/tele.tp/stream", mask="data", steps=[
+    ("write", ("tele.tp", b'{"x": 11.5, "y": -1.0, "z": 0.8, "yaw": 0.5, "pitch": 0.0, "roll": 0.0}\n')),
+    ("send", b"t84 time sleep [0.1]\n"), ("await", "t84"),
+    ("send", b"t85 tele.pose get_local_data\n"), ("await", "t85"),
+    ("write", ("tele.tp", b'{"x": 10.5, "y": 0.0, "z": 0.3, "yaw": 0.0, "pitch": 0.0, "roll": 0.0}\n')),
+    ("send", b"t86 time sleep [0.1]\n"), ("await", "t86"),
+    ("send", b"t87 tele.pose get_local_data\n"), ("await", "t87")])
 for svc in ["translate", "rotate"]:
     case(f"comp/tele.tp/{svc}/none", f"t15 tele.tp {svc}")
     case(f"comp/tele.tp/{svc}/four", f"t16 tele.tp {svc} [0, 0, 0, 0]")
