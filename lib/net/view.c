@@ -113,6 +113,7 @@ typedef struct vctl {
 typedef struct vclient_chan {
   uint32_t id;
   morsim__object *o;
+  int twist; /* advertised as a geometry_msgs Twist (Foxglove's Teleop panel) */
 } vclient_chan;
 
 typedef struct session {
@@ -764,7 +765,9 @@ static void op_client_advertise(session *s, const cJSON *msg) {
       }
       slot = s->nclients++;
     }
-    s->clients[slot] = (vclient_chan){id, o};
+    const cJSON *schema = cJSON_GetObjectItemCaseSensitive(e, "schemaName");
+    int twist = cJSON_IsString(schema) && strstr(schema->valuestring, "Twist") != NULL;
+    s->clients[slot] = (vclient_chan){id, o, twist};
   }
 }
 
@@ -800,6 +803,50 @@ static void on_text(session *s, const char *data, size_t len) {
     send_status(s, 1, text);
   }
   cJSON_Delete(msg);
+}
+
+static int has_field(const morsim__object *o, const char *name) {
+  for (int i = 0; i < o->type->nfields; i++)
+    if (strcmp(o->type->fields[i].name, name) == 0) return 1;
+  return 0;
+}
+
+/* A geometry_msgs Twist ({"linear": {"x"...}, "angular": {"z"...}}, what
+ * Foxglove's Teleop panel publishes) as the actuator's own record: v and w
+ * (MotionVW and its kin), or x, y and w (MotionXYW). 0 when it is not one. */
+static int twist_record(const morsim__object *o, const char *data, size_t len, morsim__buf *out) {
+  cJSON *t = cJSON_ParseWithLength(data, len);
+  const cJSON *lin = cJSON_GetObjectItemCaseSensitive(t, "linear");
+  const cJSON *ang = cJSON_GetObjectItemCaseSensitive(t, "angular");
+  if (!cJSON_IsObject(lin) || !cJSON_IsObject(ang) || !has_field(o, "w")) {
+    cJSON_Delete(t);
+    return 0;
+  }
+  const cJSON *lx = cJSON_GetObjectItemCaseSensitive(lin, "x");
+  const cJSON *ly = cJSON_GetObjectItemCaseSensitive(lin, "y");
+  const cJSON *az = cJSON_GetObjectItemCaseSensitive(ang, "z");
+  double x = cJSON_IsNumber(lx) ? lx->valuedouble : 0, y = cJSON_IsNumber(ly) ? ly->valuedouble : 0;
+  double z = cJSON_IsNumber(az) ? az->valuedouble : 0;
+  cJSON_Delete(t);
+  morsim__jw jw;
+  morsim__jw_init(&jw, out);
+  morsim__jw_object_begin(&jw);
+  if (has_field(o, "v")) {
+    morsim__jw_key(&jw, "v");
+    morsim__jw_double(&jw, x);
+  } else if (has_field(o, "x") && has_field(o, "y")) {
+    morsim__jw_key(&jw, "x");
+    morsim__jw_double(&jw, x);
+    morsim__jw_key(&jw, "y");
+    morsim__jw_double(&jw, y);
+  } else {
+    morsim__buf_clear(out);
+    return 0;
+  }
+  morsim__jw_key(&jw, "w");
+  morsim__jw_double(&jw, z);
+  morsim__jw_object_end(&jw);
+  return !out->oom;
 }
 
 static uint32_t le32(const unsigned char *p) {
@@ -911,7 +958,10 @@ static void on_binary(session *s, const unsigned char *p, size_t len) {
       morsim__object *o = s->clients[i].o;
       /* As a stream line: latest wins, merged on the actuator's next tick. */
       morsim__buf_clear(&o->command);
-      morsim__buf_append(&o->command, p + 5, len - 5);
+      if (!s->clients[i].twist || !twist_record(o, (const char *)p + 5, len - 5, &o->command)) {
+        morsim__buf_clear(&o->command);
+        morsim__buf_append(&o->command, p + 5, len - 5);
+      }
       o->command_new = 1;
       return;
     }

@@ -134,9 +134,9 @@ class Viewer:
                     assert m[13:13 + elen] == b"json"
                     return json.loads(m[13 + elen:])
 
-    def advertise(self, chan_id, topic):
+    def advertise(self, chan_id, topic, schema_name="MotionVW"):
         self.send({"op": "advertise", "channels": [
-            {"id": chan_id, "topic": topic, "encoding": "json", "schemaName": "MotionVW"}]})
+            {"id": chan_id, "topic": topic, "encoding": "json", "schemaName": schema_name}]})
 
     def publish(self, chan_id, record):
         self.send(b"\x01" + struct.pack("<I", chan_id) + json.dumps(record).encode())
@@ -266,6 +266,25 @@ def test_publish_into_motion_moves_the_robot(viewed):
     assert v.status()["level"] == 2
     v.publish(99, {"v": 5})
     assert "not advertised" in v.status()["message"]
+
+
+def test_teleop_twist_drives_motion_vw(viewed):
+    """Foxglove's Teleop panel publishes geometry_msgs Twists: on a MotionVW
+    they are its v (linear.x) and w (angular.z)."""
+    svc = viewed.client()
+    p0 = svc.call_ok("p", "robot.pose", "get_local_data")
+    v = viewed.viewer()
+    v.advertise(3, "robot.motion", "geometry_msgs/msg/Twist")
+    twist = {"linear": {"x": 0.0, "y": 0.0, "z": 0.0}, "angular": {"x": 0.0, "y": 0.0, "z": 1.0}}
+    deadline = time.monotonic() + 10
+    yaw = p0["yaw"]
+    while time.monotonic() < deadline and abs(yaw - p0["yaw"]) < 0.3:
+        v.publish(3, twist)
+        time.sleep(0.1)
+        p = svc.call_ok("p", "robot.pose", "get_local_data")
+        yaw = p["yaw"]
+    assert abs(yaw - p0["yaw"]) >= 0.3, f"the robot did not turn: {p0['yaw']} -> {yaw}"
+    assert abs(p["x"] - p0["x"]) < 0.2, "a pure rotation moved the robot"
 
 
 def test_services(viewed):
