@@ -152,6 +152,7 @@ typedef struct morsim__view {
   morsim__buf scratch;
   int in_log; /* a log line written while handling one */
   int scene_due;
+  char session_id[48]; /* this server instance: wall time at start and pid */
 } morsim__view;
 
 /* ------------------------------------------------------------- helpers */
@@ -606,9 +607,7 @@ static void send_hello(session *s) {
   morsim__jw_object_begin(&jw);
   jw_kv(&jw, "environment", v->net->w->environment);
   morsim__jw_object_end(&jw);
-  char sid[32];
-  snprintf(sid, sizeof sid, "%llu", (unsigned long long)v->net->w->seed);
-  jw_kv(&jw, "sessionId", sid);
+  jw_kv(&jw, "sessionId", v->session_id);
   morsim__jw_object_end(&jw);
   send_buf(s, &b);
 
@@ -1420,6 +1419,10 @@ int morsim__view_start(morsim__net *n) {
   v->net = n;
   v->port = -1;
   n->view = v;
+  uv_timeval64_t now = {0, 0};
+  uv_gettimeofday(&now);
+  snprintf(v->session_id, sizeof v->session_id, "%lld.%06d-%d", (long long)now.tv_sec,
+           (int)now.tv_usec, (int)uv_os_getpid());
   if (build_channels(v) || build_services(v))
     return morsim__world_fail(w, MORSIM_ENOMEM, "out of memory for the live view");
   lws_set_log_level(getenv("MORSIM_LWS_DEBUG") ? LLL_ERR | LLL_WARN | LLL_NOTICE : 0, NULL);

@@ -190,6 +190,7 @@ def test_server_info_channels_and_schemas(viewed):
     assert v.info["op"] == "serverInfo"
     assert {"clientPublish", "services"} <= set(v.info["capabilities"])
     assert v.info["supportedEncodings"] == ["json"]
+    assert v.info["sessionId"] and v.info["sessionId"] == viewed.viewer().info["sessionId"]
     topics = set(v.channels)
     assert {"robot.pose", "robot.motion", "robot.sick", "robot.sick/scan", "/tf", "/scene",
             "/log"} <= topics
