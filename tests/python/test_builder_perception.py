@@ -125,3 +125,39 @@ def test_odometry_noise_by_morse_classpath(world):
     # an unknown class is still refused
     with pytest.raises(B.NotSupportedError):
         odo.alter(classpath="my.own.Modifier")
+
+
+VELODYNE_SCRIPT = """\
+from morsim.builder import *
+
+robot = ATRV()
+velodyne = VelodyneRayCast()
+velodyne.translate(z=0.9)
+velodyne.create_laser_arc()
+robot.append(velodyne)
+velodyne.add_stream('socket')
+vlp = VLP16_180()
+vlp.translate(z=1.2)
+robot.append(vlp)
+vlp.add_stream('socket')
+env = Environment('indoors-1/boxes', fastmode=True)
+"""
+
+
+def test_velodyne_and_vlp16_builder_script(world):
+    doc = run_script(VELODYNE_SCRIPT, "velodyne.py")
+    types = [c["type"] for c in doc["robots"][0]["components"]]
+    assert types == ["VelodyneRayCast", "VLP16_180"]
+    world.load_scene(doc)
+    world.start()
+    world.step(1)
+    names = [c["name"] for c in doc["robots"][0]["components"]]
+    vel, vlp = (world.get_data(n) for n in names)
+    assert len(vel["range_list"]) == 64 and len(vel["point_list"]) == 64
+    assert len(vlp["range_list"]) == 16 * 900
+    # indoors-1's floor is under both: the lowest rays meet it
+    assert vel["range_list"][0] < 50.0 and vlp["range_list"][15 * 900 + 450] < 20.0
+    details = payload(world.request("1 simulation details"))
+    comps = details["robots"][0]["components"]
+    assert comps[names[0]]["type"] == "LaserScannerRotationZ"
+    assert comps[names[1]]["type"] == "DepthCameraAggregator"
