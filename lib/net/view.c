@@ -1080,6 +1080,8 @@ static int callback(struct lws *wsi, enum lws_callback_reasons reason, void *use
         }
       if (s->counted) v->net->nconns--;
       s->counted = 0;
+      morsim__log(v->net->w, MORSIM_LOG_DEBUG, "view client %u left (%llu messages dropped for it)",
+                  (unsigned)s->serial, (unsigned long long)s->dropped);
       morsim__services_conn_closed(v->net->w, MORSIM__VIEW_CONN | s->serial);
       session_free(s);
       s->v = NULL;

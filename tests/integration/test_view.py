@@ -149,6 +149,16 @@ class Viewer:
         self.loop.close()
 
 
+@pytest.fixture(autouse=True)
+def view_built(server_binary):
+    """Skips when libmorsim was built without the view (MORSIM_VIEW off):
+    the option is then refused before --help is reached."""
+    r = subprocess.run([server_binary, "--view=0", "--help"], capture_output=True, text=True,
+                       timeout=30)
+    if r.returncode != 0 and "without libwebsockets" in r.stderr + r.stdout:
+        pytest.skip("morsim-server was built without the live view (MORSIM_VIEW=OFF)")
+
+
 def view_port(srv, timeout=5.0):
     deadline = time.monotonic() + timeout
     while time.monotonic() < deadline:
