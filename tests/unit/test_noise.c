@@ -20,6 +20,9 @@
 /* An ATRV `r` (yaw `yaw`) with component `r.s` of `type` at `level` (NULL:
  * the default) with modifier `mod` and its `params` (mod NULL: none), a
  * MotionVW `r.m`, services on, seeded, started. */
+static const char *twin_props = ""; /* the component's "properties" entry, or "" */
+static double twin_x;                /* the robot's x */
+
 static morsim_world *twin(const char *type, const char *level, const char *mod,
                           const char *params, uint64_t seed, double yaw) {
   morsim_world *w = us_world_new(1);
@@ -28,10 +31,11 @@ static morsim_world *twin(const char *type, const char *level, const char *mod,
   snprintf(scene, sizeof scene,
            "{\"morsim_scene\": 1, \"environment\": {\"properties\": {\"longitude\": 43.6, "
            "\"latitude\": 1.4333, \"altitude\": 135}}, \"robots\": [{\"name\": \"r\", \"type\": \"ATRV\", "
-           "\"pose\": [0, 0, 0.1, 0, 0, %.17g], \"components\": [{\"name\": \"r.s\", "
-           "\"type\": \"%s\", \"services\": true%s%s%s}, {\"name\": \"r.m\", \"type\": "
+           "\"pose\": [%.17g, 0, 0.1, 0, 0, %.17g], \"components\": [{\"name\": \"r.s\", "
+           "\"type\": \"%s\", \"services\": true%s%s%s%s}, {\"name\": \"r.m\", \"type\": "
            "\"MotionVW\", \"services\": true}]}]}",
-           yaw, type, level ? ", \"level\": \"" : "", level ? level : "", level ? "\"" : "");
+           twin_x, yaw, type, level ? ", \"level\": \"" : "", level ? level : "", level ? "\"" : "",
+           twin_props);
   int rc = morsim_world_load_scene(w, scene, strlen(scene));
   ck_assert_msg(rc == 0, "load: %s", morsim_world_errmsg(w));
   if (mod) {
@@ -421,6 +425,30 @@ START_TEST(test_odometry_noise_gyro_drift) {
 }
 END_TEST
 
+START_TEST(test_odometry_noise_on_absolute_odometry) {
+  /* odometry.c's `absolute`: the world pose, from x = 2; its first
+   * reading has no step before it */
+  twin_props = ", \"properties\": {\"absolute\": true}";
+  twin_x = 2.0;
+  morsim_world *n = twin("Odometry", NULL, "OdometryNoise", NULL, 1, 0),
+               *c = twin("Odometry", NULL, NULL, NULL, 1, 0);
+  twin_props = "";
+  twin_x = 0.0;
+  drive(n, 1.0, 0.0);
+  drive(c, 1.0, 0.0);
+  ck_assert_int_eq(morsim_world_step(n, 120), 0);
+  ck_assert_int_eq(morsim_world_step(c, 120), 0);
+  cJSON *a = data(n), *b = data(c);
+  double xc = value(b, "x", -1);
+  ck_assert_msg(xc > 3.5, "x %g", xc);
+  ck_assert_double_eq_tol(value(a, "x", -1) - 2.0, 1.05 * (xc - 2.0), 0.05 * 1.0 / 60 + 1e-6);
+  cJSON_Delete(a);
+  cJSON_Delete(b);
+  morsim_world_free(n);
+  morsim_world_free(c);
+}
+END_TEST
+
 START_TEST(test_odometry_noise_raw_and_differential) {
   morsim_world *n = twin("Odometry", "raw", "OdometryNoise", "{\"factor\": 1.2}", 1, 0),
                *c = twin("Odometry", "raw", NULL, NULL, 1, 0);
@@ -470,6 +498,7 @@ int main(void) {
   tcase_add_test(tc, test_parameters_are_checked);
   tcase_add_test(tc, test_odometry_noise_scale_factor);
   tcase_add_test(tc, test_odometry_noise_gyro_drift);
+  tcase_add_test(tc, test_odometry_noise_on_absolute_odometry);
   tcase_add_test(tc, test_odometry_noise_raw_and_differential);
   suite_add_tcase(s, tc);
   SRunner *sr = srunner_create(s);
