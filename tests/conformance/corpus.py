@@ -561,6 +561,15 @@ prop("fake.ldmrs", "layer_offset", 0.25, [], 0.125)
 prop("fake.ir", "laser_range", 1.5, None, 2.0)
 component("fake.radar")
 prop("fake.radar", "MaxRange", 10.5, "x", 30.0)
+# the air sensors on the FakeRobot (issue 12): no fire in the scene, no motion
+component("fake.baro")
+prop("fake.baro", "ReferencePressure", 100000.5, "x", 101325)
+component("fake.temp")
+prop("fake.temp", "FireTag", "Lava", 5, "Fire")
+prop("fake.temp", "DefaultTemperature", 20.5, "x", 15.0)
+prop("fake.temp", "Alpha", 0.5, [], 0.2)
+component("fake.air")
+prop("fake.air", "ComputationMode", "Position", 5, "Automatic")
 
 # PTU and Gripper on the B21 (a PTU turns its bases kinematically in the
 # oracle: where it stops within its tolerance is not compared)

@@ -108,9 +108,10 @@ ENTRIES += [
           "answers the parsed list in both",
           "MORSE behaved by accident: the declared type is a string"),
     entry("CL-23", "deliberate", ["comp/p3dx.vel/get_properties", "comp/p3dx.vel/get_configurations",
-                                  "comp/p3dx.acc/get_properties", "comp/p3dx.acc/get_configurations"],
-          "Velocity's and Accelerometer's init replace `ComputationMode` `Automatic` by the mode "
-          "they chose (`Velocity` for a robot with physics)",
+                                  "comp/p3dx.acc/get_properties", "comp/p3dx.acc/get_configurations",
+                                  "comp/fake.air/get_properties", "comp/fake.air/get_configurations"],
+          "Velocity's, Accelerometer's and Airspeed's init replace `ComputationMode` `Automatic` "
+          "by the mode they chose (`Velocity` for a robot with physics, `Position` without)",
           "`ComputationMode` keeps `Automatic`, read anew each tick",
           "MORSE behaved by accident (doc/compatibility.md, Motion sensors)"),
     entry("CL-24", "deliberate", ["comp/p3dx.odo/get_local_data"],
@@ -129,6 +130,11 @@ ENTRIES += [
           "is already where it was told to be)",
           "`FAILED \"Object 'nope' not found in scene. Can not look at it\"`",
           "MORSE behaved by accident (doc/compatibility.md, Jointed components)"),
+    entry("CL-28", "deliberate", ["comp/fake.baro/get_properties"],
+          "Barometer's `ReferencePressure` default is the int `101325` (shown so) under the "
+          "declared type `float`",
+          "`101325.0`, a float",
+          "the declared type is a float (doc/compatibility.md, Air and environment sensors)"),
     entry("CL-27", "not-fixed", ["sim/get_scene_objects", "sim/get_scene_objects/after"],
           "a component mounted on another (`ptu.append(posture)`: the scene's `parent`) is "
           "listed among its mount's children (under the PTU's TiltBase, in Blender)",

@@ -103,6 +103,8 @@ CLASSES = {
     "Victim": "morse.robots.victim.Victim",
     # sensors
     "Accelerometer": "morse.sensors.accelerometer.Accelerometer",
+    "Airspeed": "morse.sensors.airspeed.Airspeed",
+    "Barometer": "morse.sensors.barometer.Barometer",
     "Battery": "morse.sensors.battery.Battery",
     "Clock": "morse.sensors.clock.Clock",
     "Collision": "morse.sensors.collision.Collision",
@@ -118,6 +120,7 @@ CLASSES = {
     "SearchAndRescue": "morse.sensors.search_and_rescue.SearchAndRescue",
     "Sick": "morse.sensors.laserscanner.LaserScanner",
     "SickLDMRS": "morse.sensors.laserscanner.LaserScanner",
+    "Thermometer": "morse.sensors.thermometer.Thermometer",
     "Velocity": "morse.sensors.velocity.Velocity",
     # actuators
     "Destination": "morse.actuators.destination.Destination",
