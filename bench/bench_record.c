@@ -6,9 +6,11 @@
  * replaced by ones that say every stream is read and count the lines (the
  * sockets' own cost is left out on both sides, as it is the same with and
  * without a recording). Modes: recording off, on with zstd chunks (the
- * default), on with lz4, on uncompressed. Figures: thread CPU time and wall
- * time per tick, the median of `reps` runs of `ticks` ticks each, and the
- * recording's size.
+ * default), on with lz4, on uncompressed. Figures per tick, each the median
+ * of `reps` runs of `ticks` ticks: the CPU time of the loop's thread (what
+ * the tick costs the world), the CPU time of every thread until the file is
+ * finished (the recorder's own thread included: what it costs the machine)
+ * and the wall time; and the recording's size.
  *
  *     bench_record [robots=1000] [ticks=300] [reps=5] [dir=/tmp]
  */
@@ -40,6 +42,12 @@ static void count_line(void *ctx, morsim__object *o, const char *line, size_t le
 static double now_cpu(void) {
   struct timespec ts;
   clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return (double)ts.tv_sec + ts.tv_nsec * 1e-9;
+}
+
+static double now_proc(void) {
+  struct timespec ts;
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
   return (double)ts.tv_sec + ts.tv_nsec * 1e-9;
 }
 
@@ -75,7 +83,8 @@ static int cmp_double(const void *a, const void *b) {
 }
 
 typedef struct {
-  double cpu, wall; /* per tick, s */
+  double cpu, wall; /* per tick, s: the loop's thread */
+  double proc;      /* per tick, s: every thread (the writer's too), until the file is finished */
   long long bytes;
   uint64_t messages;
 } result;
@@ -99,11 +108,12 @@ static result run(const char *scene, const char *path, const char *comp, int tic
     }
   }
   morsim_world_step(w, 30); /* warm up */
-  double c0 = now_cpu(), w0 = now_wall();
+  double c0 = now_cpu(), w0 = now_wall(), p0 = now_proc();
   morsim_world_step(w, ticks);
-  result r = {(now_cpu() - c0) / ticks, (now_wall() - w0) / ticks, 0, 0};
+  result r = {(now_cpu() - c0) / ticks, (now_wall() - w0) / ticks, 0, 0, 0};
   if (path) r.messages = morsim__mcap_messages(w->record->mcap);
-  morsim_world_free(w);
+  morsim_world_free(w); /* joins the writer's thread once it has written everything */
+  r.proc = (now_proc() - p0) / ticks;
   if (path) {
     struct stat st;
     if (stat(path, &st) == 0) r.bytes = (long long)st.st_size;
@@ -124,11 +134,11 @@ int main(int argc, char **argv) {
   static const char *const modes[] = {"off", "zstd", "lz4", "none"};
   printf("bench_record: %d robots (Pose + MotionVW streamed, every stream read), %d ticks x %d runs\n",
          robots, ticks, reps);
-  printf("%-14s %12s %12s %12s %12s %12s\n", "recording", "cpu/tick", "wall/tick", "vs off (cpu)",
-         "file MB", "messages");
+  printf("%-10s %12s %8s %12s %8s %12s %9s %10s\n", "recording", "loop cpu", "vs off",
+         "all threads", "vs off", "wall/tick", "file MB", "messages");
   /* The modes interleaved, run after run, so that the machine's load
    * drifts the same way for all of them. */
-  double cpu[4][99], wall[4][99];
+  double cpu[4][99], wall[4][99], proc[4][99];
   result last[4];
   memset(last, 0, sizeof last);
   for (int k = 0; k < reps; k++) {
@@ -137,19 +147,27 @@ int main(int argc, char **argv) {
       last[m] = run(scene, m ? path : NULL, m ? modes[m] : NULL, ticks);
       cpu[m][k] = last[m].cpu;
       wall[m][k] = last[m].wall;
+      proc[m][k] = last[m].proc;
     }
   }
-  double base = 0;
+  double base = 0, pbase = 0;
   for (int m = 0; m < 4; m++) {
     qsort(cpu[m], (size_t)reps, sizeof cpu[m][0], cmp_double);
     qsort(wall[m], (size_t)reps, sizeof wall[m][0], cmp_double);
-    double c = cpu[m][reps / 2], wl = wall[m][reps / 2];
-    if (m == 0) base = c;
-    char rel[32];
-    if (m) snprintf(rel, sizeof rel, "%+.1f %%", 100.0 * (c - base) / base);
-    else snprintf(rel, sizeof rel, "-");
-    printf("%-14s %9.3f ms %9.3f ms %12s %12.1f %12llu\n", modes[m], c * 1e3, wl * 1e3, rel,
-           (double)last[m].bytes / 1e6, (unsigned long long)last[m].messages);
+    qsort(proc[m], (size_t)reps, sizeof proc[m][0], cmp_double);
+    double c = cpu[m][reps / 2], wl = wall[m][reps / 2], pc = proc[m][reps / 2];
+    if (m == 0) base = c, pbase = pc;
+    char rel[32], prel[32];
+    if (m) {
+      snprintf(rel, sizeof rel, "%+.1f %%", 100.0 * (c - base) / base);
+      snprintf(prel, sizeof prel, "%+.1f %%", 100.0 * (pc - pbase) / pbase);
+    } else {
+      snprintf(rel, sizeof rel, "-");
+      snprintf(prel, sizeof prel, "-");
+    }
+    printf("%-10s %9.3f ms %8s %9.3f ms %8s %9.3f ms %9.1f %10llu\n", modes[m], c * 1e3, rel,
+           pc * 1e3, prel, wl * 1e3, (double)last[m].bytes / 1e6,
+           (unsigned long long)last[m].messages);
   }
   free(scene);
   return 0;

@@ -4,16 +4,48 @@
 #define MCAP_IMPLEMENTATION
 #include "cxx/mcap_writer.h"
 
+#include <atomic>
+#include <condition_variable>
 #include <cstring>
 #include <exception>
 #include <mcap/writer.hpp>
+#include <mutex>
 #include <new>
 #include <string>
+#include <thread>
+#include <vector>
+
+/* Messages are copied into `pending` on the caller's thread (the world's
+ * loop) and written, chunks compressed and the file flushed, on a thread of
+ * the writer's own: the loop never waits for compression or the disk. The
+ * queue holds at most MAX_PENDING bytes; beyond that messages are dropped
+ * (and counted) rather than the loop stalled. Schemas, channels,
+ * attachments and metadata are written on the caller's thread, under
+ * `wlock` (at start, before messages flow). */
+namespace {
+constexpr size_t MAX_PENDING = size_t(64) << 20;
+constexpr uint16_t CLOSE_CHUNK = 0xffff;  // a queue entry that closes the open chunk
+struct Entry {
+  uint16_t channel;
+  uint32_t sequence;
+  uint64_t log_time, publish_time, len;
+};
+}  // namespace
 
 struct morsim__mcap {
   mcap::McapWriter writer;
+  std::mutex wlock;  // the writer and `error`
   std::string error;
+  std::string error_copy;  // what morsim__mcap_error last returned
   uint64_t chunks = 0;
+  std::mutex qlock;  // the queue
+  std::condition_variable wake;
+  std::vector<char> pending;
+  bool stop = false;
+  std::atomic<uint64_t> messages{0};
+  std::atomic<uint64_t> dropped{0};
+  std::atomic<bool> failed{false};  // the writer's thread hit an error (in `error`)
+  std::thread thread;
 };
 
 namespace {
@@ -38,6 +70,68 @@ void flush_new_chunks(morsim__mcap *m) {
     m->chunks = chunks;
     if (auto *sink = m->writer.dataSink()) sink->flush();
   }
+}
+
+/* The writer's thread: takes the queue as a whole, writes it. */
+void writer_main(morsim__mcap *m) {
+  std::vector<char> batch;
+  for (;;) {
+    bool stop;
+    {
+      std::unique_lock<std::mutex> q(m->qlock);
+      m->wake.wait(q, [m] { return m->stop || !m->pending.empty(); });
+      batch.swap(m->pending);
+      stop = m->stop;
+    }
+    std::lock_guard<std::mutex> w(m->wlock);
+    for (size_t at = 0; at + sizeof(Entry) <= batch.size();) {
+      Entry e;
+      std::memcpy(&e, batch.data() + at, sizeof e);
+      at += sizeof e;
+      try {
+        if (e.channel == CLOSE_CHUNK) {
+          m->writer.closeLastChunk();
+          m->chunks = m->writer.statistics().chunkCount;
+          if (auto *sink = m->writer.dataSink()) sink->flush();
+        } else {
+          mcap::Message msg;
+          msg.channelId = e.channel;
+          msg.sequence = e.sequence;
+          msg.logTime = e.log_time;
+          msg.publishTime = e.publish_time;
+          msg.dataSize = e.len;
+          msg.data = reinterpret_cast<const std::byte *>(batch.data() + at);
+          mcap::Status st = m->writer.write(msg);
+          if (!st.ok() && m->error.empty()) {
+            m->error = st.message;
+            m->failed = true;
+          }
+          flush_new_chunks(m);
+        }
+      } catch (const std::exception &ex) {
+        if (m->error.empty()) m->error = ex.what();
+        m->failed = true;
+      }
+      at += e.len;
+    }
+    batch.clear();
+    if (batch.capacity() > MAX_PENDING) batch.shrink_to_fit();
+    if (stop) return;
+  }
+}
+
+/* Queues an entry; false when the queue is full (the message is dropped). */
+bool enqueue(morsim__mcap *m, const Entry &e, const void *data) {
+  {
+    std::lock_guard<std::mutex> q(m->qlock);
+    if (m->pending.size() + sizeof e + e.len > MAX_PENDING) return false;
+    size_t at = m->pending.size();
+    m->pending.resize(at + sizeof e + e.len);
+    std::memcpy(m->pending.data() + at, &e, sizeof e);
+    if (e.len) std::memcpy(m->pending.data() + at + sizeof e, data, e.len);
+  }
+  m->wake.notify_one();
+  return true;
 }
 
 }  // namespace
@@ -68,6 +162,7 @@ morsim__mcap *morsim__mcap_open(const char *path, const char *compression, uint6
       delete m;
       return nullptr;
     }
+    m->thread = std::thread(writer_main, m);
     return m;
   } catch (const std::exception &e) {
     set_error(err, err_len, e.what());
@@ -78,6 +173,7 @@ morsim__mcap *morsim__mcap_open(const char *path, const char *compression, uint6
 uint16_t morsim__mcap_schema(morsim__mcap *m, const char *name, const char *encoding,
                              const char *data, size_t len) {
   try {
+    std::lock_guard<std::mutex> w(m->wlock);
     mcap::Schema s(name, encoding,
                    mcap::ByteArray(reinterpret_cast<const std::byte *>(data),
                                    reinterpret_cast<const std::byte *>(data) + len));
@@ -92,6 +188,7 @@ uint16_t morsim__mcap_schema(morsim__mcap *m, const char *name, const char *enco
 uint16_t morsim__mcap_channel(morsim__mcap *m, const char *topic, const char *encoding,
                               uint16_t schema, const char *const *meta) {
   try {
+    std::lock_guard<std::mutex> w(m->wlock);
     mcap::Channel ch(topic, encoding, schema, pairs(meta));
     m->writer.addChannel(ch);
     return ch.id;
@@ -104,22 +201,15 @@ uint16_t morsim__mcap_channel(morsim__mcap *m, const char *topic, const char *en
 int morsim__mcap_write(morsim__mcap *m, uint16_t channel, uint32_t sequence, uint64_t log_time,
                        uint64_t publish_time, const void *data, size_t len) {
   try {
-    mcap::Message msg;
-    msg.channelId = channel;
-    msg.sequence = sequence;
-    msg.logTime = log_time;
-    msg.publishTime = publish_time;
-    msg.dataSize = len;
-    msg.data = static_cast<const std::byte *>(data);
-    mcap::Status st = m->writer.write(msg);
-    if (!st.ok()) {
-      m->error = st.message;
+    Entry e{channel, sequence, log_time, publish_time, len};
+    if (!enqueue(m, e, data)) {
+      m->dropped++;
       return -1;
     }
-    flush_new_chunks(m);
-    return 0;
-  } catch (const std::exception &e) {
-    m->error = e.what();
+    m->messages++;
+    return m->failed ? -1 : 0; /* queued, but the file has a problem */
+  } catch (const std::exception &) {  // out of memory
+    m->dropped++;
     return -1;
   }
 }
@@ -127,6 +217,7 @@ int morsim__mcap_write(morsim__mcap *m, uint16_t channel, uint32_t sequence, uin
 int morsim__mcap_attach(morsim__mcap *m, const char *name, const char *media_type,
                         const void *data, size_t len, uint64_t log_time) {
   try {
+    std::lock_guard<std::mutex> w(m->wlock);
     mcap::Attachment a;
     a.logTime = a.createTime = log_time;
     a.name = name;
@@ -147,6 +238,7 @@ int morsim__mcap_attach(morsim__mcap *m, const char *name, const char *media_typ
 
 int morsim__mcap_metadata(morsim__mcap *m, const char *name, const char *const *kv) {
   try {
+    std::lock_guard<std::mutex> w(m->wlock);
     mcap::Metadata md;
     md.name = name;
     md.metadata = pairs(kv);
@@ -164,23 +256,32 @@ int morsim__mcap_metadata(morsim__mcap *m, const char *name, const char *const *
 
 void morsim__mcap_close_chunk(morsim__mcap *m) {
   try {
-    m->writer.closeLastChunk();
-    m->chunks = m->writer.statistics().chunkCount;
-    if (auto *sink = m->writer.dataSink()) sink->flush();
-  } catch (const std::exception &e) {
-    m->error = e.what();
+    Entry e{CLOSE_CHUNK, 0, 0, 0, 0};
+    enqueue(m, e, nullptr);
+  } catch (const std::exception &) {
   }
 }
 
-uint64_t morsim__mcap_messages(const morsim__mcap *m) {
-  return m->writer.statistics().messageCount;
-}
+uint64_t morsim__mcap_messages(const morsim__mcap *m) { return m->messages; }
 
-const char *morsim__mcap_error(const morsim__mcap *m) { return m->error.c_str(); }
+uint64_t morsim__mcap_dropped(const morsim__mcap *m) { return m->dropped; }
+
+const char *morsim__mcap_error(morsim__mcap *m) {
+  std::lock_guard<std::mutex> w(m->wlock);
+  if (m->error.empty() && m->dropped) m->error_copy = "the writer fell behind: messages dropped";
+  else m->error_copy = m->error;
+  return m->error_copy.c_str();
+}
 
 int morsim__mcap_close(morsim__mcap *m) {
   if (!m) return 0;
   int rc = 0;
+  {
+    std::lock_guard<std::mutex> q(m->qlock);
+    m->stop = true;
+  }
+  m->wake.notify_one();
+  if (m->thread.joinable()) m->thread.join();
   try {
     m->writer.close();
   } catch (const std::exception &) {

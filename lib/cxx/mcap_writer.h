@@ -1,7 +1,11 @@
 /* MCAP files for the C layers: the MCAP C++ library's writer
  * (third_party/mcap, header-only) behind a C interface.
  *
- * One writer per file. Messages go into chunks (compressed with zstd or
+ * One writer per file. morsim__mcap_write only copies the message into a
+ * queue: a thread of the writer's own writes it, compresses the chunks and
+ * flushes the file, so the caller (the world's loop) never waits for them.
+ * The queue holds at most 64 MiB; beyond that a write fails (-1, the
+ * message dropped and counted) instead of blocking. Messages go into chunks (compressed with zstd or
  * lz4, or not at all); every time a chunk is full, or the owner closes it
  * early (morsim__mcap_close_chunk), the chunk is written and the file
  * flushed to the kernel, so a file cut short (a crash) is readable up to
@@ -47,12 +51,13 @@ int morsim__mcap_attach(morsim__mcap *m, const char *name, const char *media_typ
 /* A metadata record `name` of key, value pairs (NULL-terminated). 0, or -1. */
 int morsim__mcap_metadata(morsim__mcap *m, const char *name, const char *const *kv);
 
-/* Writes the open chunk (if any) now and flushes the file. */
+/* Writes the open chunk (if any) and flushes the file, after what is queued. */
 void morsim__mcap_close_chunk(morsim__mcap *m);
-/* Messages written so far. */
+/* Messages queued so far, and messages dropped (the queue was full). */
 uint64_t morsim__mcap_messages(const morsim__mcap *m);
-/* The last failure's message ("" when none). */
-const char *morsim__mcap_error(const morsim__mcap *m);
+uint64_t morsim__mcap_dropped(const morsim__mcap *m);
+/* The first failure's message ("" when none); valid until the next call. */
+const char *morsim__mcap_error(morsim__mcap *m);
 /* Finishes the file (summary and footer) and frees the writer. NULL is a
  * no-op. 0, or -1 when the file could not be completed. */
 int morsim__mcap_close(morsim__mcap *m);
