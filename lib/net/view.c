@@ -51,12 +51,14 @@ void morsim__view_log(morsim__net *n, int level, const char *msg) { (void)n; (vo
 #else
 
 #include <cjson/cJSON.h>
+#include <dlfcn.h>
 #include <libwebsockets.h>
 #include <math.h>
 #include <netinet/in.h>
 #include <netinet/tcp.h>
 #include <stdio.h>
 #include <sys/socket.h>
+#include <unistd.h>
 
 #include "cxx/geom.h"
 #include "proto/jsonw.h"
@@ -1414,6 +1416,23 @@ void morsim__view_reply(morsim__net *n, uint64_t conn, const char *line, size_t 
 
 int morsim__view_port(const morsim__net *n) { return n && n->view ? n->view->port : -1; }
 
+/* 0 if `port` can be bound on `address` now (as libwebsockets binds it:
+ * SO_REUSEADDR), else a libuv error. libwebsockets 4.1 survives a busy
+ * port badly: its context comes up without its vhost, and destroying it
+ * leaves close callbacks that touch freed memory. So it is asked only for
+ * a port that was free a moment ago. */
+static int port_free(const char *address, int port) {
+  struct sockaddr_in addr;
+  int err = uv_ip4_addr(address, port, &addr);
+  if (err) return err;
+  int fd = socket(AF_INET, SOCK_STREAM | SOCK_CLOEXEC, 0), one = 1;
+  if (fd < 0) return UV_EMFILE;
+  setsockopt(fd, SOL_SOCKET, SO_REUSEADDR, &one, sizeof one);
+  err = bind(fd, (const struct sockaddr *)&addr, sizeof addr) == 0 ? 0 : UV_EADDRINUSE;
+  close(fd);
+  return err;
+}
+
 int morsim__view_start(morsim__net *n) {
   morsim_world *w = n->w;
   morsim__view *v = calloc(1, sizeof *v);
@@ -1428,11 +1447,22 @@ int morsim__view_start(morsim__net *n) {
   if (build_channels(v) || build_services(v))
     return morsim__world_fail(w, MORSIM_ENOMEM, "out of memory for the live view");
   lws_set_log_level(getenv("MORSIM_LWS_DEBUG") ? LLL_ERR | LLL_WARN | LLL_NOTICE : 0, NULL);
+  /* libwebsockets loads its libuv support as a plugin and unloads it when
+   * the context is destroyed, while the loop may still hold the plugin's
+   * close callbacks (a context that failed to bind, a host loop that runs
+   * them later): loaded once more, never unloaded, it stays mapped. */
+  static void *evlib;
+  if (!evlib) evlib = dlopen("libwebsockets-evlib_uv.so", RTLD_NOW | RTLD_NODELETE);
+  const char *iface = strcmp(w->bind_address, "localhost") == 0 ? "127.0.0.1" : w->bind_address;
+  int err = port_free(iface, w->view_port_cfg);
+  if (err)
+    return morsim__world_fail(w, MORSIM_EPORT, "cannot bind the live view port %s:%d: %s",
+                              w->bind_address, w->view_port_cfg, uv_strerror(err));
   struct lws_context_creation_info info;
   memset(&info, 0, sizeof info);
   void *loops[1] = {n->loop};
   info.port = w->view_port_cfg;
-  info.iface = strcmp(w->bind_address, "localhost") == 0 ? "127.0.0.1" : w->bind_address;
+  info.iface = iface;
   info.protocols = protocols;
   info.options = LWS_SERVER_OPTION_LIBUV | LWS_SERVER_OPTION_VALIDATE_UTF8 |
                  LWS_SERVER_OPTION_DISABLE_IPV6;
@@ -1444,8 +1474,16 @@ int morsim__view_start(morsim__net *n) {
   if (!v->ctx)
     return morsim__world_fail(w, MORSIM_EPORT, "cannot open the live view on %s:%d (port busy?)",
                               w->bind_address, w->view_port_cfg);
+  /* A port in use leaves the context without its vhost (libwebsockets
+   * logs "Failed to create default vhost" and carries on). */
   struct lws_vhost *vh = lws_get_vhost_by_name(v->ctx, "default");
-  v->port = vh ? lws_get_vhost_listen_port(vh) : w->view_port_cfg;
+  v->port = vh ? lws_get_vhost_listen_port(vh) : -1;
+  if (v->port < 0) {
+    lws_context_destroy(v->ctx);
+    v->ctx = NULL;
+    return morsim__world_fail(w, MORSIM_EPORT, "cannot bind the live view port %s:%d (port busy?)",
+                              w->bind_address, w->view_port_cfg);
+  }
   morsim__log(w, MORSIM_LOG_INFO,
               "live view (Foxglove WebSocket) on ws://%s:%d: %d channels, %d services", w->bind_address,
               v->port, v->nchans, v->nservices);

@@ -466,6 +466,13 @@ def test_connection_limit(start_server):
         b.close()
 
 
+def test_a_busy_view_port_fails_the_start(viewed, server_binary, tmp_path):
+    port = viewed.view_port
+    r = subprocess.run([server_binary, "--port", "0", "--view", str(port)], capture_output=True,
+                       text=True, timeout=30)
+    assert r.returncode == 1 and "live view port" in r.stderr, r.stderr[-2000:]
+
+
 def test_view_is_off_by_default(start_server):
     srv = start_server(view_scene())
     assert "live view" not in srv.log()
