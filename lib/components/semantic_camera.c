@@ -12,13 +12,14 @@
  * permuting rotate()'s arguments (x -> z, y -> x, z -> y).
  *
  * Tracked objects are chosen once, at init: the scene's passive objects
- * whose `Type` property equals `tag`, or that have a property named `tag`
- * whose value is truthy (Python's bool(): not false, 0, "", null, [] or
- * {}). Robots are not tracked (MORSE looked at every scene object; morsim
- * components see passive objects only). Every tick, a tracked object is
- * visible when
- *   - its bounding box (its shape's axis-aligned box in its own frame,
- *     moved to its position, its rotation ignored as MORSE's was) is not
+ * and robots whose `Type` property equals `tag`, or that have a property
+ * named `tag` whose value is truthy (Python's bool(): not false, 0, "",
+ * null, [] or {}); passive objects first in scene order, then robots in
+ * theirs. The camera's own robot is not tracked (the camera sits inside
+ * it). Every tick, a tracked object is visible when
+ *   - its bounding box (its shape's axis-aligned box in its own frame, a
+ *     robot's that of its collision box, moved to its position, its
+ *     rotation ignored as MORSE's was) is not
  *     fully outside the camera's frustum: BGE's boxInsideFrustum, OUTSIDE
  *     when the eight corners are all outside one of the six planes. The
  *     frustum is Blender's with a 32 mm sensor fitted to the larger image
@@ -149,17 +150,46 @@ static int is_tagged(const morsim__entity *e, const char *tag) {
   return truthy(cJSON_GetObjectItemCaseSensitive(props, tag));
 }
 
+/* Robots, through the scene's radius query (every owner with a shape),
+ * back in their scene order. */
+static void track_robots(morsim__object *self, morsim__ctx *ctx, semcam_state *s) {
+  if (!ctx->scene) return;
+  static const double origin[3] = {0, 0, 0};
+  const double reach = 4.0 * MORSIM__WORLD_LIMIT;
+  int n = morsim__query_radius(ctx->scene, origin, reach, NULL, NULL, 0);
+  if (n <= 0) return;
+  morsim__near *near = malloc(sizeof *near * (size_t)n);
+  if (!near) return;
+  int got = morsim__query_radius(ctx->scene, origin, reach, NULL, near, n);
+  n = got < n ? got : n;
+  int first = s->ntracked;
+  for (int i = 0; i < n && s->ntracked < SEMCAM_MAX; i++) {
+    morsim__object *o = morsim__entity_object(near[i].owner);
+    if (!o || o->robot || o == self->robot) continue;
+    if (!is_tagged(&o->entity, s->tag)) continue;
+    /* scene (registry) order: insertion by index */
+    int k = s->ntracked++;
+    while (k > first && morsim__entity_object(s->tracked[k - 1])->index > o->index) {
+      s->tracked[k] = s->tracked[k - 1];
+      k--;
+    }
+    s->tracked[k] = &o->entity;
+    morsim__ctx_log(ctx, MORSIM_LOG_INFO, "%s: tracking %s", self->name, o->name);
+  }
+  free(near);
+}
+
 static int semcam_init(morsim__object *self, morsim__ctx *ctx) {
   semcam_state *s = MORSIM__STATE(self, semcam_state);
   s->ntracked = 0;
   s->visible_objects.n = 0;
-  if (!ctx->passives || !ctx->passives->within) return 0;
   static const double origin[3] = {0, 0, 0};
-  int n = ctx->passives->within(ctx->world, origin, INFINITY, NULL, NULL, 0);
-  if (n <= 0) return 0;
-  const morsim__entity **all = malloc(sizeof *all * (size_t)n);
-  if (!all) return MORSIM_ENOMEM;
-  n = ctx->passives->within(ctx->world, origin, INFINITY, NULL, all, n);
+  int n = ctx->passives && ctx->passives->within
+              ? ctx->passives->within(ctx->world, origin, INFINITY, NULL, NULL, 0)
+              : 0;
+  const morsim__entity **all = n > 0 ? malloc(sizeof *all * (size_t)n) : NULL;
+  if (n > 0 && !all) return MORSIM_ENOMEM;
+  if (n > 0) n = ctx->passives->within(ctx->world, origin, INFINITY, NULL, all, n);
   for (int i = 0; i < n; i++) {
     if (!is_tagged(all[i], s->tag)) continue;
     if (s->ntracked == SEMCAM_MAX) {
@@ -173,6 +203,7 @@ static int semcam_init(morsim__object *self, morsim__ctx *ctx) {
                     morsim__entity_name(all[i]));
   }
   free(all);
+  track_robots(self, ctx, s);
   return 0;
 }
 
@@ -243,18 +274,47 @@ static void copy_string_prop(const cJSON *props, const char *key, const char *fa
   snprintf(out, size, "%s", cJSON_IsString(v) ? v->valuestring : fallback);
 }
 
+/* A robot's collision shape's axis-aligned box in its own frame. */
+static void robot_bounds(const morsim__object *robot, double lo[3], double hi[3]) {
+  const morsim__robot_model *m = robot->type->robot;
+  double h[3] = {0, 0, 0}, c[3] = {0, 0, 0};
+  if (m && !m->no_body) {
+    const morsim__body_desc *b = &m->body;
+    switch (b->shape) {
+      case MORSIM__SHAPE_SPHERE: h[0] = h[1] = h[2] = b->size[0]; break;
+      case MORSIM__SHAPE_CYLINDER:
+        h[0] = h[1] = b->size[0];
+        h[2] = b->size[1] / 2;
+        break;
+      default:
+        for (int k = 0; k < 3; k++) h[k] = b->size[k] / 2;
+        break;
+    }
+    for (int k = 0; k < 3; k++) c[k] = b->box_offset[k];
+  }
+  for (int k = 0; k < 3; k++) {
+    lo[k] = c[k] - h[k];
+    hi[k] = c[k] + h[k];
+  }
+}
+
 static void semcam_tick(morsim__object *self, morsim__ctx *ctx) {
   semcam_state *s = MORSIM__STATE(self, semcam_state);
   s->visible_objects.n = 0;
-  if (!ctx->passives) return;
   morsim__xform cam;
   morsim__object_world_xform(self, &cam);
   for (int i = 0; i < s->ntracked; i++) {
     const morsim__entity *e = s->tracked[i];
     morsim__xform t;
     double lo[3] = {0, 0, 0}, hi[3] = {0, 0, 0};
-    if (ctx->passives->get_xform(ctx->world, e, &t) != 0) continue;
-    if (ctx->passives->bounds) ctx->passives->bounds(ctx->world, e, lo, hi);
+    const morsim__object *robot = morsim__entity_object(e);
+    if (robot) {
+      morsim__object_world_xform(robot, &t);
+      robot_bounds(robot, lo, hi);
+    } else {
+      if (!ctx->passives || ctx->passives->get_xform(ctx->world, e, &t) != 0) continue;
+      if (ctx->passives->bounds) ctx->passives->bounds(ctx->world, e, lo, hi);
+    }
     for (int k = 0; k < 3; k++) {
       lo[k] += t.p[k];
       hi[k] += t.p[k];

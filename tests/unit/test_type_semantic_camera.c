@@ -209,6 +209,34 @@ START_TEST(test_world_and_relative_poses) {
 }
 END_TEST
 
+START_TEST(test_tagged_robots_are_tracked_but_not_its_own) {
+  morsim_world *w = us_world_new(1);
+  const char *scene =
+      "{\"morsim_scene\": 1, \"robots\": [{\"name\": \"robot\", \"type\": \"ATRV\", "
+      "\"pose\": [0, 0, 0.1, 0, 0, 0], \"properties\": {\"Object\": true}, \"components\": "
+      "[{\"name\": \"robot.cam\", \"type\": \"SemanticCamera\", \"services\": true, \"translate\": [0, 0, 0.9], "
+      "\"rotate\": " PRE "}]}, {\"name\": \"target\", \"type\": \"ATRV\", \"pose\": [6, 1, "
+      "0.1, 0, 0, 0], \"properties\": {\"Object\": true, \"Label\": \"the target\"}}, "
+      "{\"name\": \"hidden\", \"type\": \"ATRV\", \"pose\": [6, -1.5, 0.1, 0, 0, 0], "
+      "\"properties\": {\"Type\": \"Object\"}}, {\"name\": \"plain\", \"type\": "
+      "\"ATRV\", \"pose\": [8, 0, 0.1, 0, 0, 0]}], \"objects\": [{\"name\": \"wall\", "
+      "\"shape\": \"box\", \"size\": [0.1, 1, 3], \"translate\": [3, -0.75, 1.5]}]}";
+  ck_assert_int_eq(morsim_world_load_scene(w, scene, strlen(scene)), 0);
+  ck_assert_int_eq(morsim_world_start(w), 0);
+  ck_assert_int_eq(morsim_world_step(w, 1), 0);
+  assert_seen(w, "the target");
+  cJSON *v = visible(w);
+  const cJSON *p = cJSON_GetObjectItem(cJSON_GetArrayItem(v, 0), "position");
+  ck_assert_double_eq_tol(cJSON_GetArrayItem(p, 0)->valuedouble, 6.0, 1e-3);
+  ck_assert_double_eq_tol(cJSON_GetArrayItem(p, 1)->valuedouble, 1.0, 1e-3);
+  cJSON_Delete(v);
+  ck_assert_str_eq(us_req(w, "1 robot.cam set_property [\"noocclusion\", true]"), "1 SUCCESS\n");
+  ck_assert_int_eq(morsim_world_step(w, 3), 0);
+  assert_seen(w, "the target,hidden");
+  morsim_world_free(w);
+}
+END_TEST
+
 START_TEST(test_properties_and_frequency) {
   morsim_world *w = camera_world("", "");
   cJSON *a = us_req_json(w, "1", "1 robot.cam get_properties");
@@ -254,6 +282,7 @@ int main(void) {
   tcase_add_test(tc, test_a_box_partly_in_view_is_seen);
   tcase_add_test(tc, test_occlusion_and_tags);
   tcase_add_test(tc, test_world_and_relative_poses);
+  tcase_add_test(tc, test_tagged_robots_are_tracked_but_not_its_own);
   tcase_add_test(tc, test_properties_and_frequency);
   suite_add_tcase(s, tc);
   SRunner *sr = srunner_create(s);
