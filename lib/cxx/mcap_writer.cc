@@ -257,7 +257,8 @@ int morsim__mcap_metadata(morsim__mcap *m, const char *name, const char *const *
 void morsim__mcap_close_chunk(morsim__mcap *m) {
   try {
     Entry e{CLOSE_CHUNK, 0, 0, 0, 0};
-    enqueue(m, e, nullptr);
+    static const char nothing = 0; /* no data; never NULL (gcc -O3 -Wnonnull) */
+    enqueue(m, e, &nothing);
   } catch (const std::exception &) {
   }
 }
