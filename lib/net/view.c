@@ -153,7 +153,8 @@ typedef struct morsim__view {
   uint32_t next_serial;
   morsim__buf scratch;
   int in_log; /* a log line written while handling one */
-  int scene_due;
+  int scene_due;  /* someone subscribed to /scene: send all of it */
+  int scene_full; /* the /scene being written has the static objects too */
   char session_id[48]; /* this server instance: wall time at start and pid */
 } morsim__view;
 
@@ -1331,7 +1332,7 @@ static void write_scene(morsim__view *v, morsim__jw *jw, uint64_t ns) {
   for (int i = 0; i < w->npassives; i++) {
     morsim__passive *p = w->passives[i];
     if (p->kind != MORSIM__PASSIVE_OBJECT || p->shape == MORSIM__SHAPE_NONE ||
-        p->shape == MORSIM__SHAPE_PLANE || !p->visible)
+        p->shape == MORSIM__SHAPE_PLANE || !p->visible || (p->mass <= 0 && !v->scene_full))
       continue;
     morsim__xform at;
     morsim__passive_get_xform(p, &at);
@@ -1372,6 +1373,10 @@ void morsim__view_after_tick(morsim__net *n) {
     if (v->chans[v->ch_tf].nsubs) publish_json(v, v->ch_tf, ns, write_tf);
   }
   if (v->chans[v->ch_scene].nsubs && (v->scene_due || w->ticks % scene_every == 0)) {
+    /* Static objects never move: they go out when someone subscribes (the
+     * viewer keeps entities until they are replaced); the periodic updates
+     * carry the robots and the dynamic objects. */
+    v->scene_full = v->scene_due;
     v->scene_due = 0;
     publish_json(v, v->ch_scene, ns, write_scene);
   }

@@ -333,6 +333,9 @@ def test_frames_scene_scan_and_log(viewed):
     assert crate["frame_id"] == "world"
     assert crate["cubes"][0]["size"] == {"x": 1.0, "y": 1.0, "z": 1.0}
     assert crate["cubes"][0]["pose"]["position"]["x"] == 3.0
+    # later updates carry what moves: the robot, not the static crate
+    later = {e["id"] for e in json.loads(v.messages(sc, 1)[0][1])["entities"]}
+    assert "robot" in later and "crate" not in later
     scan = v.subscribe("robot.sick/scan")
     s = json.loads(v.messages(scan, 1)[0][1])
     assert s["frame_id"] == "robot.sick" and len(s["ranges"]) == 181
