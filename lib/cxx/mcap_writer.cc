@@ -5,6 +5,7 @@
 #include "cxx/mcap_writer.h"
 
 #include <atomic>
+#include <chrono>
 #include <condition_variable>
 #include <cstring>
 #include <exception>
@@ -24,6 +25,8 @@
  * `wlock` (at start, before messages flow). */
 namespace {
 constexpr size_t MAX_PENDING = size_t(64) << 20;
+constexpr size_t WAKE_BYTES = size_t(256) << 10;
+constexpr int WAKE_MS = 20;
 constexpr uint16_t CLOSE_CHUNK = 0xffff;  // a queue entry that closes the open chunk
 struct Entry {
   uint16_t channel;
@@ -42,6 +45,7 @@ struct morsim__mcap {
   std::condition_variable wake;
   std::vector<char> pending;
   bool stop = false;
+  bool urgent = false;  // a chunk to close is queued
   std::atomic<uint64_t> messages{0};
   std::atomic<uint64_t> dropped{0};
   std::atomic<bool> failed{false};  // the writer's thread hit an error (in `error`)
@@ -79,8 +83,13 @@ void writer_main(morsim__mcap *m) {
     bool stop;
     {
       std::unique_lock<std::mutex> q(m->qlock);
-      m->wake.wait(q, [m] { return m->stop || !m->pending.empty(); });
+      /* Woken for a full batch, a chunk to close or the end; otherwise it
+       * looks every WAKE_MS (waking it per message would cost the loop a
+       * futex call each). */
+      m->wake.wait_for(q, std::chrono::milliseconds(WAKE_MS),
+                       [m] { return m->stop || m->urgent || m->pending.size() >= WAKE_BYTES; });
       batch.swap(m->pending);
+      m->urgent = false;
       stop = m->stop;
     }
     std::lock_guard<std::mutex> w(m->wlock);
@@ -122,15 +131,19 @@ void writer_main(morsim__mcap *m) {
 
 /* Queues an entry; false when the queue is full (the message is dropped). */
 bool enqueue(morsim__mcap *m, const Entry &e, const void *data) {
+  bool kick;
   {
     std::lock_guard<std::mutex> q(m->qlock);
-    if (m->pending.size() + sizeof e + e.len > MAX_PENDING) return false;
     size_t at = m->pending.size();
+    if (at + sizeof e + e.len > MAX_PENDING) return false;
     m->pending.resize(at + sizeof e + e.len);
     std::memcpy(m->pending.data() + at, &e, sizeof e);
     if (e.len) std::memcpy(m->pending.data() + at + sizeof e, data, e.len);
+    /* Once per batch: when it becomes full, or for a chunk to close now. */
+    kick = e.channel == CLOSE_CHUNK || (at < WAKE_BYTES && at + sizeof e + e.len >= WAKE_BYTES);
+    if (e.channel == CLOSE_CHUNK) m->urgent = true;
   }
-  m->wake.notify_one();
+  if (kick) m->wake.notify_one();
   return true;
 }
 
