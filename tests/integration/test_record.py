@@ -24,13 +24,15 @@ import pytest
 
 from conftest import HOST, Client, default_scene, free_ports
 
-mcap = pytest.importorskip("mcap", reason="the `mcap` package from PyPI is needed")
-from mcap.reader import make_reader  # noqa: E402
-
 REPO = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 PYTHONPATH = os.path.join(REPO, "bindings", "python")
 sys.path.insert(0, PYTHONPATH)
 sys.path.insert(0, os.path.join(REPO, "tests", "python"))
+
+from mcap_testlib import ensure_mcap  # noqa: E402
+
+MCAP_PATH = ensure_mcap()
+from mcap.reader import make_reader  # noqa: E402
 
 RATE = 60
 COMMANDS = [{"v": 1.0, "w": 0.0}, {"v": 1.0, "w": 0.5}, {"v": 0.5, "w": -0.3}, {"v": 0.0, "w": 0.0}]
@@ -38,7 +40,7 @@ COMMANDS = [{"v": 1.0, "w": 0.0}, {"v": 1.0, "w": 0.5}, {"v": 0.5, "w": -0.3}, {
 
 def _env():
     env = dict(os.environ)
-    env["PYTHONPATH"] = PYTHONPATH + os.pathsep + env.get("PYTHONPATH", "")
+    env["PYTHONPATH"] = os.pathsep.join(p for p in (PYTHONPATH, MCAP_PATH, env.get("PYTHONPATH", "")) if p)
     return env
 
 

@@ -7,9 +7,10 @@ import socket
 
 import pytest
 
+from mcap_testlib import ensure_mcap
 from morsim_testlib import MorsimRun, free_port_block
 
-mcap = pytest.importorskip("mcap", reason="the `mcap` package from PyPI is needed")
+ensure_mcap()
 from mcap.reader import make_reader  # noqa: E402
 
 from morsim import errors, replay  # noqa: E402
