@@ -162,6 +162,22 @@ static int default_scene(morsim_world *w) {
   return 0;
 }
 
+/* The same scene as a scene document: a recording keeps its scene text
+ * (the attachment a re-simulation loads), so --record without --scene
+ * loads this instead of building the scene call by call. */
+static const char default_scene_json[] =
+    "{\"morsim_scene\": 1, \"robots\": [{\"name\": \"robot\", \"type\": \"ATRV\", "
+    "\"components\": ["
+    "{\"name\": \"robot.pose\", \"type\": \"Pose\", \"stream\": {\"port\": 0}, \"services\": true}, "
+    "{\"name\": \"robot.motion\", \"type\": \"MotionVW\", \"stream\": {\"port\": 0}, "
+    "\"services\": true}]}]}";
+
+static int default_scene_document(morsim_world *w) {
+  int rc = morsim_world_load_scene(w, default_scene_json, sizeof default_scene_json - 1);
+  if (rc < 0) return fail(w, rc, "default scene"), -1;
+  return 0;
+}
+
 int main(int argc, char **argv) {
   enum { O_PORT = 1000, O_BIND, O_FAST, O_SCALE, O_RATE, O_SYNC, O_REL, O_LOG, O_SCENE, O_HELP, O_VERSION,
          O_MAXCONN, O_UNTHROTTLED, O_BUDGET, O_SEED, O_VIEW, O_RECORD, O_RECORD_COMP };
@@ -282,7 +298,7 @@ int main(int argc, char **argv) {
     morsim_world_free(w);
     return 2;
   }
-  if ((scene ? load_scene_file(w, scene) : default_scene(w)) < 0) {
+  if ((scene ? load_scene_file(w, scene) : record ? default_scene_document(w) : default_scene(w)) < 0) {
     morsim_world_free(w);
     return 1;
   }
