@@ -111,7 +111,7 @@ def test_docstrings_come_from_the_library(library_catalogue):
     assert "ObstacleAvoidance (bool, default True)" in doc
     assert "tolerance (float, default 0.5)" in doc
     assert "20 kg" in classes["ATRV"].__doc__
-    assert "Not implemented by morsim yet" in classes["GPS"].__doc__
+    assert "Not implemented by morsim yet" in classes["VideoCamera"].__doc__
     pose = next(t for t in library_catalogue["types"] if t["name"] == "Pose")
     for name in pose["modifiers"]:
         assert name in classes["Pose"].__doc__.split("Modifiers (alter): ")[1]

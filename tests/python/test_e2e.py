@@ -219,9 +219,9 @@ def test_bad_name_is_fatal(morsim_run, ports, tmp_path):
 
 
 def test_unsupported_class_is_fatal_and_named(morsim_run, ports, tmp_path):
-    s = write(tmp_path, "gps.py", "from morsim.builder import *\nrobot = ATRV()\n"
-                                  "gps = GPS()\nrobot.append(gps)\nenv = Environment('empty')\n")
-    assert_fatal(morsim_run(s, ["--port", str(ports)]), "GPS is not supported yet")
+    s = write(tmp_path, "camera.py", "from morsim.builder import *\nrobot = ATRV()\n"
+                                  "cam = VideoCamera()\nrobot.append(cam)\nenv = Environment('empty')\n")
+    assert_fatal(morsim_run(s, ["--port", str(ports)]), "VideoCamera is not supported yet")
 
 
 def test_missing_environment_is_fatal(morsim_run, ports, tmp_path):
