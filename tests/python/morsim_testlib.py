@@ -95,6 +95,19 @@ def free_port_block(n, lo=20000, hi=45000):
 
 # -------------------------------------------------------- morsim run
 
+def sanitizer_preload(library):
+    """The ASan/UBSan runtimes (as ldd names them) that an uninstrumented
+    Python must preload to load a sanitized libmorsim (CI's sanitizer stage);
+    [] for a normal build."""
+    if not library:
+        return []
+    try:
+        out = subprocess.run(["ldd", library], capture_output=True, text=True, timeout=30).stdout
+    except (OSError, subprocess.SubprocessError):
+        return []
+    return [m.group(1) for m in re.finditer(r"lib(?:a|ub)san\.so[.\d]* => (\S+)", out)]
+
+
 class MorsimRun:
     """``python -m morsim run`` as a subprocess, with its stdout followed."""
 
@@ -107,6 +120,10 @@ class MorsimRun:
         e.pop("PYENV_VERSION", None)
         if env:
             e.update(env)
+        runtimes = sanitizer_preload(e.get("MORSIM_LIBRARY"))
+        if runtimes and "LD_PRELOAD" not in e:
+            e["LD_PRELOAD"] = ":".join(runtimes)
+            e["ASAN_OPTIONS"] = "detect_leaks=0:abort_on_error=1"  # the interpreter's leaks
         cmd = [python or sys.executable, "-m", "morsim", "run", scene] + list(args)
         self.cmd = cmd
         self.proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
