@@ -39,6 +39,8 @@ def ensure_mcap():
                             "--retries", "1", "--timeout", "20", "--target", TARGET, "-r", REQ],
                            capture_output=True, text=True, timeout=600)
         if r.returncode != 0 or not _importable():
+            # called at import by the test modules: skip the module (a package
+            # build has no network)
             pytest.skip("the `mcap` package is not installed and cannot be installed from PyPI: %s"
-                        % r.stderr[-500:])
+                        % r.stderr[-500:], allow_module_level=True)
     return TARGET
