@@ -40,6 +40,7 @@ if(Python3_FOUND)
              COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider ${src})
     set_tests_properties(integration.${name} PROPERTIES
       TIMEOUT 600
+      SKIP_RETURN_CODE 5  # pytest: every test of the file skipped at import (no network)
       ENVIRONMENT "MORSIM_SERVER=$<TARGET_FILE:morsim-server>;MORSIM_LIBRARY=$<TARGET_FILE:morsim>;MORSIM_BUILD_DIR=${PROJECT_BINARY_DIR}")
   endforeach()
 
@@ -64,6 +65,7 @@ if(Python3_FOUND)
              COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider ${src})
     set_tests_properties(python.${name} PROPERTIES
       TIMEOUT 900
+      SKIP_RETURN_CODE 5
       ENVIRONMENT "MORSIM_SERVER=$<TARGET_FILE:morsim-server>;MORSIM_LIBRARY=$<TARGET_FILE:morsim>;MORSIM_BUILD_DIR=${PROJECT_BINARY_DIR}")
   endforeach()
 endif()
