@@ -16,7 +16,13 @@
  *             latest wins, merged on the actuator's next tick;
  * services    simulation, time and every component's services, the
  *             request's JSON payload being the parameters and the response
- *             MORSE's answer ({"status": ..., "result": ...}).
+ *             MORSE's answer ({"status": ..., "result": ...});
+ * clock       "/morsim/clock" (morsim.Clock): simulated time, real-time
+ *             factor and whether lockstep gates the world, on a wall-clock
+ *             timer (a gated world runs no ticks, yet its page must say so);
+ * HTTP        a plain GET (no upgrade) gets the browser page
+ *             (lib/net/view_page/, embedded at build time): exact paths
+ *             only, anything else is a 404.
  *
  * A slow viewer never slows the world: each subscription keeps the newest
  * few messages (a ring; "/log" keeps more), older ones are dropped, the
@@ -62,7 +68,9 @@ void morsim__view_log(morsim__net *n, int level, const char *msg) { (void)n; (vo
 
 #include "cxx/geom.h"
 #include "proto/jsonw.h"
+#include "net/view_page.h"
 #include "services/services.h"
+#include "world/record.h"
 #include "world/passive.h"
 
 #define SUBPROTOCOL "foxglove.websocket.v1"
@@ -81,8 +89,12 @@ void morsim__view_log(morsim__net *n, int level, const char *msg) { (void)n; (vo
 /* "/tf" and time at about this rate of simulated time, "/scene" at SCENE_HZ. */
 #define TF_HZ 30.0
 #define SCENE_HZ 2.0
+/* "/morsim/clock" every this many wall microseconds. */
+#define CLOCK_US 200000
+/* The page's files go out in pieces of this size. */
+#define HTTP_CHUNK 16384
 
-typedef enum { CH_STREAM, CH_TF, CH_SCENE, CH_LOG, CH_SCAN } chan_kind;
+typedef enum { CH_STREAM, CH_TF, CH_SCENE, CH_LOG, CH_SCAN, CH_CLOCK } chan_kind;
 
 typedef struct vchan {
   chan_kind kind;
@@ -137,6 +149,9 @@ typedef struct session {
   int rx_over;
   uint64_t dropped;
   struct session *next;
+  /* a plain HTTP connection: the page file being sent, and how far */
+  const morsim__page_file *http_file;
+  size_t http_sent;
 } session;
 
 typedef struct morsim__view {
@@ -145,7 +160,8 @@ typedef struct morsim__view {
   int port;
   vchan *chans;
   int nchans;
-  int ch_tf, ch_scene, ch_log;
+  int ch_tf, ch_scene, ch_log, ch_clock;
+  lws_sorted_usec_list_t clock_sul;
   int *stream_chan, *scan_chan; /* by object index, -1: none */
   vservice *services;
   int nservices;
@@ -420,6 +436,15 @@ static const char scan_schema[] =
     "\"start_angle\":{\"type\":\"number\"},\"end_angle\":{\"type\":\"number\"},"
     "\"ranges\":{\"type\":\"array\",\"items\":{\"type\":\"number\"}},"
     "\"intensities\":{\"type\":\"array\",\"items\":{\"type\":\"number\"}}}}";
+static const char clock_schema[] =
+    "{\"type\":\"object\",\"title\":\"morsim.Clock\",\"properties\":{"
+    "\"sim_time\":{\"type\":\"number\",\"description\":\"simulated seconds (Unix time unless relative)\"},"
+    "\"ticks\":{\"type\":\"integer\"},\"tick_rate\":{\"type\":\"number\"},"
+    "\"time_scale\":{\"type\":\"number\"},"
+    "\"real_time_factor\":{\"type\":\"number\",\"description\":\"simulated seconds per wall second over the last second\"},"
+    "\"mode\":{\"type\":\"string\",\"description\":\"time mode, as time/mode answers\"},"
+    "\"gating\":{\"type\":\"boolean\",\"description\":\"a sync or lockstep client gates the ticks\"},"
+    "\"waiting\":{\"type\":\"boolean\",\"description\":\"gated and waiting for a client to release a tick\"}}}";
 
 static int add_chan(morsim__view *v, chan_kind kind, morsim__object *o, const char *topic,
                     const char *schema_name, const char *schema) {
@@ -441,7 +466,7 @@ static int add_chan(morsim__view *v, chan_kind kind, morsim__object *o, const ch
 static int build_channels(morsim__view *v) {
   morsim__net *n = v->net;
   morsim_world *w = n->w;
-  v->chans = calloc((size_t)(2 * n->nstreams + 3), sizeof *v->chans);
+  v->chans = calloc((size_t)(2 * n->nstreams + 4), sizeof *v->chans);
   v->stream_chan = malloc(sizeof(int) * (size_t)(w->nobjects + 1));
   v->scan_chan = malloc(sizeof(int) * (size_t)(w->nobjects + 1));
   if (!v->chans || !v->stream_chan || !v->scan_chan) return -1;
@@ -464,7 +489,8 @@ static int build_channels(morsim__view *v) {
   }
   if ((v->ch_tf = add_chan(v, CH_TF, NULL, "/tf", "foxglove.FrameTransforms", tf_schema)) < 0 ||
       (v->ch_scene = add_chan(v, CH_SCENE, NULL, "/scene", "foxglove.SceneUpdate", scene_schema)) < 0 ||
-      (v->ch_log = add_chan(v, CH_LOG, NULL, "/log", "foxglove.Log", log_schema)) < 0)
+      (v->ch_log = add_chan(v, CH_LOG, NULL, "/log", "foxglove.Log", log_schema)) < 0 ||
+      (v->ch_clock = add_chan(v, CH_CLOCK, NULL, "/morsim/clock", "morsim.Clock", clock_schema)) < 0)
     return -1;
   return 0;
 }
@@ -937,7 +963,13 @@ static void service_call(session *s, const unsigned char *p, size_t len) {
   morsim__request req;
   morsim__request_parse_line(line.data, line.len, &req);
   morsim__buf out = {0};
-  morsim__dispatch(v->net->w, MORSIM__VIEW_CONN | s->serial, &req, &out);
+  morsim_world *w = v->net->w;
+  uint64_t conn = MORSIM__VIEW_CONN | s->serial;
+  /* Recorded like the service port's: the request as a MORSE line, and its
+   * answer (later async answers go through io_reply, which records them). */
+  if (MORSIM__RECORDING(w)) morsim__record_service(w, 0, conn, line.data, line.len);
+  morsim__dispatch(w, conn, &req, &out);
+  if (out.len && MORSIM__RECORDING(w)) morsim__record_answers(w, conn, out.data, out.len);
   if (out.len) send_answer(s, service, call, out.data, out.len);
   morsim__buf_free(&out);
   morsim__buf_free(&line);
@@ -965,6 +997,9 @@ static void on_binary(session *s, const unsigned char *p, size_t len) {
         morsim__buf_append(&o->command, p + 5, len - 5);
       }
       o->command_new = 1;
+      /* Recorded as the line its stream would have carried. */
+      if (MORSIM__RECORDING(s->v->net->w))
+        morsim__record_stream(s->v->net->w, o, o->command.data, o->command.len);
       return;
     }
     send_status(s, 2, "clientMessageData: the channel is not advertised");
@@ -1038,6 +1073,67 @@ static int has_output(const session *s) {
   for (int i = 0; i < s->v->nchans; i++)
     if (s->subs[i].n) return 1;
   return 0;
+}
+
+/* ------------------------------------------------- the browser page */
+
+/* The page file at URL path `path` ("/" is index.html): exact matches in
+ * the embedded table only, so no path can name anything else. */
+static const morsim__page_file *page_file(const char *path) {
+  if (!path) return NULL;
+  if (strcmp(path, "/") == 0) path = "/index.html";
+  for (int i = 0; i < morsim__view_page_file_count; i++)
+    if (strcmp(morsim__view_page_files[i].path, path) == 0) return &morsim__view_page_files[i];
+  return NULL;
+}
+
+/* A plain HTTP request (no upgrade): GET or HEAD of a page file, else 404
+ * (405 for other methods, then the connection closes). */
+static int http_request(session *s, struct lws *wsi, const char *path) {
+  int get = lws_hdr_total_length(wsi, WSI_TOKEN_GET_URI) > 0;
+  int head = !get && lws_hdr_total_length(wsi, WSI_TOKEN_HEAD_URI) > 0;
+  if (!get && !head) {
+    lws_return_http_status(wsi, HTTP_STATUS_METHOD_NOT_ALLOWED, NULL);
+    return -1;
+  }
+  const morsim__page_file *f = page_file(path);
+  if (!f) {
+    lws_return_http_status(wsi, HTTP_STATUS_NOT_FOUND, NULL);
+    return lws_http_transaction_completed(wsi) ? -1 : 0;
+  }
+  unsigned char buf[LWS_PRE + 1024], *start = buf + LWS_PRE, *p = start, *end = buf + sizeof buf - 1;
+  static const char nocache[] = "no-cache", nosniff[] = "nosniff";
+  if (lws_add_http_common_headers(wsi, HTTP_STATUS_OK, f->content_type, f->len, &p, end) ||
+      lws_add_http_header_by_name(wsi, (const unsigned char *)"cache-control:",
+                                  (const unsigned char *)nocache, (int)strlen(nocache), &p, end) ||
+      lws_add_http_header_by_name(wsi, (const unsigned char *)"x-content-type-options:",
+                                  (const unsigned char *)nosniff, (int)strlen(nosniff), &p, end) ||
+      lws_finalize_write_http_header(wsi, start, &p, end))
+    return -1;
+  if (head || f->len == 0) return lws_http_transaction_completed(wsi) ? -1 : 0;
+  s->http_file = f;
+  s->http_sent = 0;
+  lws_callback_on_writable(wsi);
+  return 0;
+}
+
+/* The next piece of the file being sent; the last one ends the transaction. */
+static int http_write(session *s, struct lws *wsi) {
+  static unsigned char out[LWS_PRE + HTTP_CHUNK]; /* one thread: the loop's */
+  const morsim__page_file *f = s->http_file;
+  size_t left = f->len - s->http_sent, k = left > HTTP_CHUNK ? HTTP_CHUNK : left;
+  int final = k == left;
+  memcpy(out + LWS_PRE, f->data + s->http_sent, k);
+  if (lws_write(wsi, out + LWS_PRE, k, final ? LWS_WRITE_HTTP_FINAL : LWS_WRITE_HTTP) != (int)k)
+    return -1;
+  s->http_sent += k;
+  if (!final) {
+    lws_callback_on_writable(wsi);
+    return 0;
+  }
+  s->http_file = NULL;
+  s->http_sent = 0;
+  return lws_http_transaction_completed(wsi) ? -1 : 0;
 }
 
 /* ---------------------------------------------------- the lws callback */
@@ -1118,11 +1214,16 @@ static int callback(struct lws *wsi, enum lws_callback_reasons reason, void *use
       if (write_one(s) < 0) return -1;
       if (has_output(s)) lws_callback_on_writable(wsi);
       return 0;
+    /* Plain HTTP (no upgrade): the browser page. */
+    case LWS_CALLBACK_HTTP:
+      if (!s || !v || !v->net || v->net->shutting_down) return -1;
+      return http_request(s, wsi, in);
+    case LWS_CALLBACK_HTTP_WRITEABLE:
+      if (!s || !s->http_file) break;
+      return http_write(s, wsi);
     default:
       break;
   }
-  /* Plain HTTP (no upgrade): the static page of a later version mounts
-   * here; today lws answers 404. */
   return lws_callback_http_dummy(wsi, reason, user, in, len);
 }
 
@@ -1382,6 +1483,37 @@ void morsim__view_after_tick(morsim__net *n) {
   }
 }
 
+static void write_clock(morsim__view *v, morsim__jw *jw, uint64_t ns) {
+  (void)ns;
+  morsim_world *w = v->net->w;
+  int gating = morsim__sync_gating(v->net);
+  morsim__jw_object_begin(jw);
+  morsim__jw_key(jw, "sim_time");
+  morsim__jw_double(jw, morsim__world_now(w));
+  morsim__jw_key(jw, "ticks");
+  morsim__jw_int(jw, (long long)w->ticks);
+  morsim__jw_key(jw, "tick_rate");
+  morsim__jw_double(jw, w->tick_rate);
+  morsim__jw_key(jw, "time_scale");
+  morsim__jw_double(jw, w->time_scale);
+  morsim__jw_key(jw, "real_time_factor");
+  morsim__jw_double(jw, w->stats.real_time_factor);
+  jw_kv(jw, "mode", w->time_strategy == MORSIM_TIME_REALTIME ? "Best Effort" : "Fixed Simulation Step");
+  morsim__jw_key(jw, "gating");
+  morsim__jw_bool(jw, gating);
+  morsim__jw_key(jw, "waiting");
+  morsim__jw_bool(jw, gating && !morsim__sync_ready(v->net));
+  morsim__jw_object_end(jw);
+}
+
+/* On the wall clock, not the ticks: a gated world runs none. */
+static void clock_due(lws_sorted_usec_list_t *sul) {
+  morsim__view *v = lws_container_of(sul, morsim__view, clock_sul);
+  if (!v->ctx) return;
+  if (v->chans[v->ch_clock].nsubs) publish_json(v, v->ch_clock, sim_ns(v->net->w), write_clock);
+  lws_sul_schedule(v->ctx, 0, &v->clock_sul, clock_due, CLOCK_US);
+}
+
 void morsim__view_log(morsim__net *n, int level, const char *msg) {
   morsim__view *v = n->view;
   if (!v || v->in_log || v->chans[v->ch_log].nsubs == 0) return;
@@ -1489,9 +1621,11 @@ int morsim__view_start(morsim__net *n) {
     return morsim__world_fail(w, MORSIM_EPORT, "cannot bind the live view port %s:%d (port busy?)",
                               w->bind_address, w->view_port_cfg);
   }
+  lws_sul_schedule(v->ctx, 0, &v->clock_sul, clock_due, CLOCK_US);
   morsim__log(w, MORSIM_LOG_INFO,
               "live view (Foxglove WebSocket) on ws://%s:%d: %d channels, %d services", w->bind_address,
               v->port, v->nchans, v->nservices);
+  morsim__log(w, MORSIM_LOG_INFO, "live view page on http://%s:%d/", w->bind_address, v->port);
   return 0;
 }
 
@@ -1499,6 +1633,7 @@ void morsim__view_close(morsim__net *n) {
   morsim__view *v = n->view;
   if (!v || !v->ctx) return;
   struct lws_context *cx = v->ctx;
+  lws_sul_cancel(&v->clock_sul);
   v->ctx = NULL;
   lws_context_destroy(cx);
   /* Sessions not closed through CLOSED (none expected): freed here. */

@@ -500,3 +500,53 @@ def test_morsim_run_view(tmp_path, server_binary):
         v.close()
     finally:
         run.kill()
+
+
+def test_view_inputs_are_recorded_and_resimulate(start_server, tmp_path):
+    """What a viewer sends (service calls, clientPublish into an actuator)
+    is recorded like the service port's and the stream's inputs, so that the
+    recording re-simulates byte for byte."""
+    sys.path.insert(0, os.path.join(os.path.dirname(HERE), "python"))
+    from mcap_testlib import ensure_mcap
+    from morsim_testlib import sanitizer_preload
+    mcap_path = ensure_mcap()
+    from mcap.reader import make_reader
+
+    path = str(tmp_path / "view.mcap")
+    srv = start_server(view_scene(), args=["--view=0", "--record", path, "--seed", "3"])
+    v = Viewer(view_port(srv))
+    assert v.call("simulation/list_robots") == {"status": "SUCCESS", "result": ["robot"]}
+    assert v.call("robot.motion/set_speed", params=[0.5, 0.1], call_id=2)["status"] == "SUCCESS"
+    v.advertise(7, "robot.motion")
+    svc = srv.client()
+    x0 = svc.call_ok("p", "robot.pose", "get_local_data")["x"]
+    deadline, x = time.monotonic() + 10, x0
+    while time.monotonic() < deadline and x < x0 + 0.5:
+        v.publish(7, {"v": 1.0, "w": 0.0})
+        time.sleep(0.1)
+        x = svc.call_ok("p", "robot.pose", "get_local_data")["x"]
+    v.close()
+    _, rc = srv.quit()
+    assert rc == 0, srv.log()
+
+    with open(path, "rb") as f:
+        msgs = [(ch.topic, m.data) for _s, ch, m in make_reader(f).iter_messages()]
+    reqs = [json.loads(d)["line"] for t, d in msgs if t == "/morsim/service/request"]
+    answers = [json.loads(d)["line"] for t, d in msgs if t == "/morsim/service/answer"]
+    assert any(r.startswith("v") and r.endswith(" simulation list_robots") for r in reqs), reqs
+    assert any(r.startswith("v") and r.endswith("robot.motion set_speed [0.5, 0.1]") for r in reqs), reqs
+    assert any(a.startswith("v") and a.endswith('SUCCESS ["robot"]') for a in answers), answers
+    motion = [json.loads(d) for t, d in msgs if t == "/robot.motion"]
+    assert motion and all(m == {"v": 1.0, "w": 0.0} for m in motion), motion[:3]
+
+    env = dict(os.environ)
+    repo = os.path.dirname(os.path.dirname(HERE))
+    env["PYTHONPATH"] = os.pathsep.join(
+        p for p in (os.path.join(repo, "bindings", "python"), mcap_path, env.get("PYTHONPATH", "")) if p)
+    runtimes = sanitizer_preload(env.get("MORSIM_LIBRARY"))
+    if runtimes:
+        env["LD_PRELOAD"] = ":".join(runtimes)
+        env["ASAN_OPTIONS"] = "detect_leaks=0:abort_on_error=1"
+    r = subprocess.run([sys.executable, "-m", "morsim", "replay", "--resimulate", path],
+                       capture_output=True, text=True, timeout=120, env=env)
+    assert r.returncode == 0 and "byte-identical" in r.stdout, r.stdout + r.stderr
