@@ -30,6 +30,7 @@ sys.path.insert(0, PYTHONPATH)
 sys.path.insert(0, os.path.join(REPO, "tests", "python"))
 
 from mcap_testlib import ensure_mcap  # noqa: E402
+from morsim_testlib import sanitizer_preload  # noqa: E402
 
 MCAP_PATH = ensure_mcap()
 from mcap.reader import make_reader  # noqa: E402
@@ -38,22 +39,10 @@ RATE = 60
 COMMANDS = [{"v": 1.0, "w": 0.0}, {"v": 1.0, "w": 0.5}, {"v": 0.5, "w": -0.3}, {"v": 0.0, "w": 0.0}]
 
 
-def _sanitizer_runtimes(library):
-    """The ASan/UBSan runtimes a sanitized libmorsim needs preloaded into an
-    uninstrumented Python (CI's sanitizer stage), as ldd names them."""
-    if not library:
-        return []
-    try:
-        out = subprocess.run(["ldd", library], capture_output=True, text=True, timeout=30).stdout
-    except (OSError, subprocess.SubprocessError):
-        return []
-    return [m.group(1) for m in re.finditer(r"lib(?:a|ub)san\.so[.\d]* => (\S+)", out)]
-
-
 def _env():
     env = dict(os.environ)
     env["PYTHONPATH"] = os.pathsep.join(p for p in (PYTHONPATH, MCAP_PATH, env.get("PYTHONPATH", "")) if p)
-    runtimes = _sanitizer_runtimes(env.get("MORSIM_LIBRARY"))
+    runtimes = sanitizer_preload(env.get("MORSIM_LIBRARY"))
     if runtimes:
         env["LD_PRELOAD"] = ":".join(runtimes)
         env["ASAN_OPTIONS"] = "detect_leaks=0:abort_on_error=1"  # the interpreter's, not ours
