@@ -51,3 +51,28 @@ def morsim_run(libmorsim):
     yield start
     for p in procs:
         p.kill()
+
+
+@pytest.fixture
+def fresh_scene():
+    """An empty builder scene before and after the test (the builder's
+    module-level scene is reset). The test_builder_* files use it for every
+    test (pytestmark)."""
+    import morsim.builder as B
+
+    B.reset_scene()
+    yield
+    B.reset_scene()
+
+
+@pytest.fixture
+def world(libmorsim):
+    """A morsim.world.World with its service port on 0 (none bound), closed
+    at the end. A module that wants relative time overrides it:
+    ``def world(world): world.set_relative_time(True); return world``."""
+    from morsim.world import World
+
+    w = World()
+    w.set_service_port(0)
+    yield w
+    w.close()

@@ -16,6 +16,7 @@ that step.
 
 import fcntl
 import glob
+import json
 import os
 import random
 import re
@@ -106,6 +107,37 @@ def sanitizer_preload(library):
     except (OSError, subprocess.SubprocessError):
         return []
     return [m.group(1) for m in re.finditer(r"lib(?:a|ub)san\.so[.\d]* => (\S+)", out)]
+
+
+def payload(answer):
+    """The JSON payload of a SUCCESS answer line ``<id> SUCCESS [<json>]``
+    (None when it has none); any other status fails the test."""
+    rid, status, *rest = answer.rstrip("\n").split(" ", 2)
+    assert status == "SUCCESS", answer
+    return json.loads(rest[0]) if rest else None
+
+
+def run_script(text, name):
+    """The scene document a MORSE builder script `text` (shown as file
+    `name`) builds: its ``env.scene()``."""
+    ns = {}
+    exec(compile(text, name, "exec"), ns)
+    return ns["env"].scene()
+
+
+def run_script_no_streams(text, name, streams_expected=False):
+    """run_script's scene with every component's stream dropped (no port of
+    MORSE's 60000+ is bound in a test) and its services on, so that a test
+    commands by request where MORSE's used streams. streams_expected: every
+    component must have had its add_stream."""
+    doc = run_script(text, name)
+    for r in doc["robots"]:
+        for c in r["components"]:
+            if streams_expected:
+                assert c.get("stream") is not None, c["name"]  # the script's add_stream
+            c["stream"] = None
+            c["services"] = True
+    return doc
 
 
 class MorsimRun:

@@ -15,36 +15,9 @@ import math
 
 import pytest
 
-import morsim.builder as B
+from morsim_testlib import run_script_no_streams
 
-
-@pytest.fixture(autouse=True)
-def fresh_scene():
-    B.reset_scene()
-    yield
-    B.reset_scene()
-
-
-@pytest.fixture
-def world(libmorsim):
-    from morsim.world import World
-
-    w = World()
-    w.set_service_port(0)
-    yield w
-    w.close()
-
-
-def run_script(text, name):
-    """The scene the script builds, its streams dropped and services on."""
-    ns = {}
-    exec(compile(text, name, "exec"), ns)
-    doc = ns["env"].scene()
-    for r in doc["robots"]:
-        for c in r["components"]:
-            c["stream"] = None
-            c["services"] = True
-    return doc
+pytestmark = pytest.mark.usefixtures("fresh_scene")
 
 
 def data(world, name):
@@ -79,7 +52,7 @@ env.properties(longitude = 43.6, latitude = 1.4333, altitude = 135.0)
 
 
 def test_magnetometer_testing_scene(world):
-    doc = run_script(MAGNETOMETER_TESTING, "magnetometer_testing.py")
+    doc = run_script_no_streams(MAGNETOMETER_TESTING, "magnetometer_testing.py")
     mag = [c for c in doc["robots"][0]["components"] if c["type"] == "Magnetometer"][0]
     assert mag["properties"]["date"] == 2015.0
     world.load_scene(doc)
@@ -114,7 +87,7 @@ env.add_service('socket')
 
 
 def test_barometer_testing_scene(world):
-    doc = run_script(BAROMETER_TESTING, "barometer_testing.py")
+    doc = run_script_no_streams(BAROMETER_TESTING, "barometer_testing.py")
     world.load_scene(doc)
     world.start()
     world.step(2)
@@ -157,7 +130,7 @@ env.add_service('socket')
 def test_attitude_testing_scene(world):
     """MORSE's first legs: at rest, then turning to yaw 3 at 0.5 rad/s: after
     1 s yaw 0.5 and wz 0.5 in both modes (its precision 0.05 and 0.003)."""
-    doc = run_script(ATTITUDE_TESTING, "attitude_testing.py")
+    doc = run_script_no_streams(ATTITUDE_TESTING, "attitude_testing.py")
     world.load_scene(doc)
     world.start()
     world.step(1)
@@ -201,7 +174,7 @@ env.add_service('socket')
 
 
 def test_airspeed_testing_scene(world):
-    doc = run_script(AIRSPEED_TESTING, "airspeed_testing.py")
+    doc = run_script_no_streams(AIRSPEED_TESTING, "airspeed_testing.py")
     world.load_scene(doc)
     world.start()
     names = [c["name"] for c in doc["robots"][0]["components"] if c["type"] == "Airspeed"]
@@ -236,7 +209,7 @@ def test_imu_noise_testing_scene(world):
     from morsim import catalogue
     if "Noise" not in (catalogue.description("IMU").get("modifiers") or []):
         pytest.skip("the IMU's Noise modifier is not in this library yet")
-    doc = run_script(IMU_NOISE_TESTING, "imu_noise_testing.py")
+    doc = run_script_no_streams(IMU_NOISE_TESTING, "imu_noise_testing.py")
     world.load_scene(doc)
     world.start()
     world.step(60)

@@ -9,23 +9,14 @@ import morsim.builder as B
 from morsim import catalogue, errors
 from morsim.errors import NotSupportedError
 
-
-@pytest.fixture(autouse=True)
-def fresh_scene():
-    B.reset_scene()
-    yield
-    B.reset_scene()
+pytestmark = pytest.mark.usefixtures("fresh_scene")
 
 
 @pytest.fixture
-def world(libmorsim):
-    from morsim.world import World
-
-    w = World()
-    w.set_service_port(0)
-    w.set_relative_time(True)
-    yield w
-    w.close()
+def world(world):
+    """conftest's world, on relative time."""
+    world.set_relative_time(True)
+    return world
 
 
 def pose_entry(scene):

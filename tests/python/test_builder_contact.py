@@ -4,35 +4,18 @@ search_and_rescue_testing.py setUpEnv) under ``from morsim.builder import
 *``, simulated by the library: the classes exist, take MORSE's properties,
 and the scene does what MORSE's tests expect of it."""
 
-import json
-
 import pytest
 
-import morsim.builder as B
+from morsim_testlib import payload
 
-
-@pytest.fixture(autouse=True)
-def fresh_scene():
-    B.reset_scene()
-    yield
-    B.reset_scene()
+pytestmark = pytest.mark.usefixtures("fresh_scene")
 
 
 @pytest.fixture
-def world(libmorsim):
-    from morsim.world import World
-
-    w = World()
-    w.set_service_port(0)
-    w.set_relative_time(True)
-    yield w
-    w.close()
-
-
-def payload(answer):
-    rid, status, rest = answer.rstrip("\n").split(" ", 2)
-    assert status == "SUCCESS", answer
-    return json.loads(rest)
+def world(world):
+    """conftest's world, on relative time."""
+    world.set_relative_time(True)
+    return world
 
 
 RESCUE = """\

@@ -5,49 +5,20 @@ morsim.builder import *`) and read what MORSE's tests expect; the
 builder's alter() takes MORSE's modifier names (NED, ECEF, geodetic,
 geocentric, UTM) on the types MORSE's table has them for."""
 
-import json
-
 import pytest
 
 import morsim.builder as B
 from morsim.errors import NotSupportedError
+from morsim_testlib import payload, run_script_no_streams
 
-
-@pytest.fixture(autouse=True)
-def fresh_scene():
-    B.reset_scene()
-    yield
-    B.reset_scene()
+pytestmark = pytest.mark.usefixtures("fresh_scene")
 
 
 @pytest.fixture
-def world(libmorsim):
-    from morsim.world import World
-
-    w = World()
-    w.set_service_port(0)
-    w.set_relative_time(True)
-    yield w
-    w.close()
-
-
-def payload(answer):
-    rid, status, *rest = answer.rstrip("\n").split(" ", 2)
-    assert status == "SUCCESS", answer
-    return json.loads(rest[0]) if rest else None
-
-
-def run_script(text, name):
-    """The scene the script builds, its streams dropped (no port of
-    MORSE's 60000+ is bound in a test) and services on."""
-    ns = {}
-    exec(compile(text, name, "exec"), ns)
-    doc = ns["env"].scene()
-    for r in doc["robots"]:
-        for c in r["components"]:
-            c["stream"] = None
-            c["services"] = True
-    return doc
+def world(world):
+    """conftest's world, on relative time."""
+    world.set_relative_time(True)
+    return world
 
 
 GPS_TESTING = """\
@@ -76,7 +47,7 @@ env.properties(longitude = 43.6, latitude = 1.4333, altitude = 135.0)
 
 
 def test_gps_testing_scene(world):
-    world.load_scene(run_script(GPS_TESTING, "gps_testing.py"))
+    world.load_scene(run_script_no_streams(GPS_TESTING, "gps_testing.py"))
     world.start()
     types = payload(world.request("1 simulation details"))["robots"][0]["components"]
     assert types["robot.gps"]["type"] == "GPS"
@@ -126,7 +97,7 @@ env.properties(longitude = 43.6, latitude = 1.4333, altitude = 135.0)
     ("geodetic", (43.6000883, 1.433372470, 135.1), (0.000002, 0.000002, 0.02)),
 ])
 def test_ecef_and_geodetic_testing_scenes(world, mod, expected, delta):
-    doc = run_script(MODIFIER_TESTING % {"mod": mod}, mod.lower() + "_testing.py")
+    doc = run_script_no_streams(MODIFIER_TESTING % {"mod": mod}, mod.lower() + "_testing.py")
     entry = next(c for c in doc["robots"][0]["components"] if c["name"] == "robot.gps_mod")
     assert entry["modifiers"] == [{"name": mod}]
     world.load_scene(doc)

@@ -4,34 +4,13 @@ with the one changed import line; `ptu.append(sensor)` and
 `arm.append(gripper)` write the scene's "parent", so what is mounted moves
 with the joints."""
 
-import json
 
 import pytest
 
 import morsim.builder as B
+from morsim_testlib import payload
 
-
-@pytest.fixture(autouse=True)
-def fresh_scene():
-    B.reset_scene()
-    yield
-    B.reset_scene()
-
-
-@pytest.fixture
-def world(libmorsim):
-    from morsim.world import World
-
-    w = World()
-    w.set_service_port(0)
-    yield w
-    w.close()
-
-
-def payload(answer):
-    rid, status, *rest = answer.rstrip("\n").split(" ", 2)
-    assert status == "SUCCESS", answer
-    return json.loads(rest[0]) if rest else None
+pytestmark = pytest.mark.usefixtures("fresh_scene")
 
 
 PTU_TESTING = """\

@@ -4,42 +4,15 @@ indoors-1/boxes) runs with the one changed import line and reads what
 MORSE's test asserts; the presets are LaserScanners with their builder
 defaults; Proximity and RadarAltimeter as the builder makes them."""
 
-import json
 import math
 
 import pytest
 
 import morsim.builder as B
 from morsim import catalogue
+from morsim_testlib import payload, run_script
 
-
-@pytest.fixture(autouse=True)
-def fresh_scene():
-    B.reset_scene()
-    yield
-    B.reset_scene()
-
-
-@pytest.fixture
-def world(libmorsim):
-    from morsim.world import World
-
-    w = World()
-    w.set_service_port(0)
-    yield w
-    w.close()
-
-
-def payload(answer):
-    rid, status, *rest = answer.rstrip("\n").split(" ", 2)
-    assert status == "SUCCESS", answer
-    return json.loads(rest[0]) if rest else None
-
-
-def run_script(text, name):
-    ns = {}
-    exec(compile(text, name, "exec"), ns)
-    return ns["env"].scene()
+pytestmark = pytest.mark.usefixtures("fresh_scene")
 
 
 # MORSE's testing/base/sick_testing.py setUpEnv, as a builder script.

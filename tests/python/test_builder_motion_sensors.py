@@ -4,50 +4,13 @@ and battery_testing.py run with the one changed import line, and read what
 MORSE's tests expect (odometry_testing's integrated pose relative to the
 start, which MORSE HEAD no longer gave)."""
 
-import json
 import math
 
 import pytest
 
-import morsim.builder as B
+from morsim_testlib import payload, run_script_no_streams
 
-
-@pytest.fixture(autouse=True)
-def fresh_scene():
-    B.reset_scene()
-    yield
-    B.reset_scene()
-
-
-@pytest.fixture
-def world(libmorsim):
-    from morsim.world import World
-
-    w = World()
-    w.set_service_port(0)
-    yield w
-    w.close()
-
-
-def payload(answer):
-    rid, status, *rest = answer.rstrip("\n").split(" ", 2)
-    assert status == "SUCCESS", answer
-    return json.loads(rest[0]) if rest else None
-
-
-def run_script(text, name):
-    """The scene the script builds, its streams dropped (no port of
-    MORSE's 60000+ is bound in a test) and services on, so that the test
-    commands the actuators by request where MORSE's test used streams."""
-    ns = {}
-    exec(compile(text, name, "exec"), ns)
-    doc = ns["env"].scene()
-    for r in doc["robots"]:
-        for c in r["components"]:
-            assert c.get("stream") is not None, c["name"]  # the script's add_stream
-            c["stream"] = None
-            c["services"] = True
-    return doc
+pytestmark = pytest.mark.usefixtures("fresh_scene")
 
 
 ODOMETRY_TESTING = """\
@@ -86,7 +49,7 @@ env.add_service('socket')
 
 
 def test_odometry_testing_scene(world):
-    doc = run_script(ODOMETRY_TESTING, "odometry_testing.py")
+    doc = run_script_no_streams(ODOMETRY_TESTING, "odometry_testing.py", streams_expected=True)
     world.load_scene(doc)
     world.start()
     types = payload(world.request("1 simulation details"))["robots"][0]["components"]
@@ -146,7 +109,7 @@ env.add_service('socket')
 
 
 def test_velocity_testing_scene(world):
-    doc = run_script(VELOCITY_TESTING, "velocity_testing.py")
+    doc = run_script_no_streams(VELOCITY_TESTING, "velocity_testing.py", streams_expected=True)
     world.load_scene(doc)
     world.start()
     props = payload(world.request("1 robot.vel_pos get_properties"))["properties"]
@@ -189,7 +152,7 @@ env.add_service('socket')
 
 
 def test_battery_testing_scene(world):
-    doc = run_script(BATTERY_TESTING, "battery_testing.py")
+    doc = run_script_no_streams(BATTERY_TESTING, "battery_testing.py", streams_expected=True)
     world.load_scene(doc)
     world.start()
     cur = world.get_data("robot.battery")["charge"]

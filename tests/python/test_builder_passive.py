@@ -8,29 +8,9 @@ import pytest
 
 import morsim.builder as B
 from morsim import errors
+from morsim_testlib import payload
 
-
-@pytest.fixture(autouse=True)
-def fresh_scene():
-    B.reset_scene()
-    yield
-    B.reset_scene()
-
-
-@pytest.fixture
-def world(libmorsim):
-    from morsim.world import World
-
-    w = World()
-    w.set_service_port(0)
-    yield w
-    w.close()
-
-
-def payload(answer):
-    rid, status, rest = answer.rstrip("\n").split(" ", 2)
-    assert status == "SUCCESS", answer
-    return json.loads(rest)
+pytestmark = pytest.mark.usefixtures("fresh_scene")
 
 
 def test_passive_objects_and_zones_are_written():
