@@ -266,6 +266,12 @@ static double monotonic_seconds(void) {
   return (double)ts.tv_sec + ts.tv_nsec * 1e-9;
 }
 
+static uint64_t phase_clock(clockid_t id) {
+  struct timespec ts;
+  clock_gettime(id, &ts);
+  return (uint64_t)ts.tv_sec * 1000000000u + (uint64_t)ts.tv_nsec;
+}
+
 static void record_stats(morsim__stats *s) {
   double now = monotonic_seconds();
   if (s->last_wall > 0) {
@@ -324,6 +330,7 @@ static void run_sensor(morsim_world *w, morsim__object *o, morsim__ctx *ctx) {
   /* A recording takes every line of every stream, read or not. */
   int recorded = o->stream && MORSIM__RECORDING(w);
   if (wanted || recorded) {
+    uint64_t t0 = w->stats.phases ? phase_clock(CLOCK_MONOTONIC) : 0;
     /* Encoded once, whatever the number of readers. */
     morsim__buf_clear(&w->scratch);
     morsim__jw jw;
@@ -334,12 +341,15 @@ static void run_sensor(morsim_world *w, morsim__object *o, morsim__ctx *ctx) {
       if (recorded) morsim__record_stream(w, o, w->scratch.data, w->scratch.len - 1);
       if (wanted) w->io.publish(w->io.ctx, o, w->scratch.data, w->scratch.len);
     }
+    if (w->stats.phases) w->stats.stream_wall_ns += phase_clock(CLOCK_MONOTONIC) - t0;
   }
 }
 
 void morsim__world_tick(morsim_world *w) {
   morsim__ctx ctx = morsim__world_ctx(w);
   double dt = ctx.dt;
+  int phases = w->stats.phases;
+  uint64_t t0 = phases ? phase_clock(CLOCK_THREAD_CPUTIME_ID) : 0;
 
   for (int i = 0; i < w->nobjects; i++) {
     morsim__object *o = w->objects[i];
@@ -347,7 +357,11 @@ void morsim__world_tick(morsim_world *w) {
       run_actuator(w, o, &ctx);
   }
 
+  uint64_t t1 = phases ? phase_clock(CLOCK_THREAD_CPUTIME_ID) : 0;
   int reset = morsim__physics_step(w->physics, dt);
+  uint64_t t2 = phases ? phase_clock(CLOCK_THREAD_CPUTIME_ID) : 0;
+  uint64_t w2 = phases ? phase_clock(CLOCK_MONOTONIC) : 0;
+  w->stats.stream_wall_ns = 0;
   if (reset)
     morsim__log(w, MORSIM_LOG_WARNING,
                 "physics: %d body(ies) reset (state not finite) or parked (left the %g m world)",
@@ -360,6 +374,15 @@ void morsim__world_tick(morsim_world *w) {
     morsim__object *o = w->objects[i];
     if (o->type->kind == MORSIM_KIND_SENSOR && o->active && morsim__object_due(o, w->ticks, w->tick_rate))
       run_sensor(w, o, &ctx);
+  }
+  if (phases) {
+    uint64_t sensors = phase_clock(CLOCK_THREAD_CPUTIME_ID) - t2;
+    uint64_t wall = phase_clock(CLOCK_MONOTONIC) - w2;
+    double share = wall ? (double)w->stats.stream_wall_ns / (double)wall : 0.0;
+    uint64_t streams = (uint64_t)((double)sensors * (share < 1.0 ? share : 1.0));
+    w->stats.phase_ns[MORSIM__PHASE_PHYSICS] += t2 - t1;
+    w->stats.phase_ns[MORSIM__PHASE_COMPONENTS] += (t1 - t0) + sensors - streams;
+    w->stats.phase_ns[MORSIM__PHASE_STREAMS] += streams;
   }
   if (w->after_tick) w->after_tick(w);
   if (MORSIM__RECORDING(w)) morsim__record_after_tick(w);

@@ -47,7 +47,18 @@ typedef struct morsim__stats {
   double fps_window_start;
   uint64_t fps_frames, fps_n;
   double fps_mean, fps_m2;
+  /* Opt-in per-phase accounting (bench/scale), off unless `phases` is set:
+   * the thread CPU nanoseconds the ticks spent running actuators and
+   * sensors (MORSIM__PHASE_COMPONENTS, their stream lines' encoding and
+   * hand-over excluded), stepping physics (_PHYSICS) and encoding and
+   * handing over stream lines (_STREAMS: the sensor phase's CPU times the
+   * share of its monotonic time spent on them, `stream_wall_ns` being this
+   * tick's). Costs four thread CPU clock reads a tick and two monotonic
+   * ones per stream line. */
+  int phases;
+  uint64_t phase_ns[3], stream_wall_ns;
 } morsim__stats;
+enum { MORSIM__PHASE_PHYSICS, MORSIM__PHASE_COMPONENTS, MORSIM__PHASE_STREAMS };
 
 struct morsim_world {
   /* configuration */

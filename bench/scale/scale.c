@@ -1,0 +1,555 @@
+/* bench/scale: morsim at scale (issue 13, "Benchmark" and "Start-up and
+ * memory at scale").
+ *
+ * Each row builds N ATRVs, each with a Pose (60 Hz) and a MotionVW, from a
+ * generated scene document (robots on a 1.5 m grid in the `empty`
+ * environment, its infinite plane; MotionVW driven by its set_speed service
+ * at v 0.5 m/s, w 0.2 rad/s, so every robot drives the same circle and the
+ * grid moves as one), and runs the world's own loop unthrottled (fixed
+ * 1/60 s steps as fast as the CPU allows) on a thread of its own, in a
+ * child process of its own (so that every row's memory starts clean):
+ *   - "dynamic": ODE rigid bodies (the library's default);
+ *   - "kinematic": the same scene with `"kinematic": true` on every robot
+ *     (the kinematic ground mode); a library without it refuses the key
+ *     and the row prints "n/a (mode not built)";
+ *   - "streams": a TCP reader connected to every Pose stream (MORSE's one
+ *     port per component), all drained by one epoll thread of this process.
+ * Figures, over a window of `seconds` wall seconds after a warm-up:
+ *   - simulated seconds per wall second, and per CPU second of the server
+ *     (every thread of the process but this program's own reader and main
+ *     threads);
+ *   - microseconds per robot per tick: physics (ODE's step, collision
+ *     included), components (actuators' and sensors' ticks) and network
+ *     (the rest of the server's CPU: encoding and handing over stream
+ *     lines, the loop, the sockets; with no reader it is the loop's own
+ *     overhead). Physics and components come from the world's opt-in
+ *     phase accounting (morsim__stats.phases: monotonic time around the
+ *     phases of morsim__world_tick on a thread that never sleeps), network
+ *     is the server's CPU less those two;
+ *   - resident memory per robot: /proc/self/statm before the scene is
+ *     loaded and after morsim_world_start (bodies built, ports bound),
+ *     after malloc_trim(0), divided by N.
+ * Start-up: morsim-server started on a scene file of N robots (Pose and
+ * MotionVW, no streams), the time from fork to the first answer to
+ * `simulation list_robots` on its service port.
+ *
+ * Usage:
+ *   scale [--robots 100,1000,10000] [--kinematic-robots 100000] [--seconds 5]
+ *         [--modes dynamic,kinematic] [--no-streams-rows] [--startup 10000]
+ *         [--server PATH] [--json FILE]
+ * The table goes to stdout; with --json every row is also written to FILE
+ * as one JSON object per line (run.sh joins them with the peers'). */
+#include "../bench_util.h"
+
+#include <fcntl.h>
+#include <malloc.h>
+#include <poll.h>
+#include <sys/epoll.h>
+#include <sys/stat.h>
+#include <sys/wait.h>
+
+#include "world/world.h"
+
+#define TICK_HZ 60
+
+/* ------------------------------------------------------------ helpers */
+
+static long rss_bytes(void) {
+  FILE *f = fopen("/proc/self/statm", "r");
+  long size = 0, res = 0;
+  if (!f) return -1;
+  if (fscanf(f, "%ld %ld", &size, &res) != 2) res = -1;
+  fclose(f);
+  return res < 0 ? -1 : res * sysconf(_SC_PAGESIZE);
+}
+
+static double loadavg1(void) {
+  double l = -1;
+  FILE *f = fopen("/proc/loadavg", "r");
+  if (f) {
+    if (fscanf(f, "%lf", &l) != 1) l = -1;
+    fclose(f);
+  }
+  return l;
+}
+
+/* A growing string. */
+typedef struct {
+  char *s;
+  size_t len, cap;
+} sbuf;
+
+__attribute__((format(printf, 2, 3))) static void sb_printf(sbuf *b, const char *fmt, ...) {
+  for (;;) {
+    va_list ap;
+    va_start(ap, fmt);
+    int n = vsnprintf(b->s ? b->s + b->len : NULL, b->s ? b->cap - b->len : 0, fmt, ap);
+    va_end(ap);
+    if (n < 0) bu_die("vsnprintf");
+    if (b->s && b->len + (size_t)n < b->cap) {
+      b->len += (size_t)n;
+      return;
+    }
+    size_t cap = b->cap ? b->cap * 2 : 4096;
+    while (cap < b->len + (size_t)n + 1) cap *= 2;
+    char *s = realloc(b->s, cap);
+    if (!s) bu_die("out of memory");
+    b->s = s;
+    b->cap = cap;
+  }
+}
+
+/* The scene: n ATRVs on a 1.5 m grid, each with a Pose (streamed from
+ * port_base + i when port_base > 0) and a MotionVW with its services. */
+static char *make_scene(int n, int kinematic, int port_base, int realtime) {
+  sbuf b = {0};
+  sb_printf(&b,
+            "{\"morsim_scene\": 1, \"environment\": {\"name\": \"empty\", \"tick_rate\": %d, "
+            "\"time_strategy\": \"%s\"}, \"robots\": [",
+            TICK_HZ, realtime ? "realtime" : "unthrottled");
+  int side = 1;
+  while (side * side < n) side++;
+  for (int i = 0; i < n; i++) {
+    sb_printf(&b, "%s{\"name\": \"r%d\", \"type\": \"ATRV\", \"pose\": [%.2f, %.2f, 0.1, 0, 0, 0]%s, "
+                  "\"components\": [{\"name\": \"r%d.pose\", \"type\": \"Pose\"",
+              i ? ", " : "", i, (i % side) * 1.5, (i / side) * 1.5,
+              kinematic ? ", \"kinematic\": true" : "", i);
+    if (port_base > 0) sb_printf(&b, ", \"stream\": {\"port\": %d}", port_base + i);
+    sb_printf(&b, "}, {\"name\": \"r%d.motion\", \"type\": \"MotionVW\", \"services\": true}]}", i);
+  }
+  sb_printf(&b, "]}");
+  return b.s;
+}
+
+/* ---------------------------------------------------------- one row */
+
+typedef struct {
+  int n, kinematic, streams;
+  double seconds;
+  /* filled in */
+  int ok;
+  char why[300];
+  double build_s;        /* morsim_world_load_scene + morsim_world_start */
+  long rss0, rss1;
+  int *ports;
+  char *scene;
+} row_cfg;
+
+static int row_setup(morsim_world *w, void *ud) {
+  row_cfg *c = ud;
+  morsim_world_set_service_port(w, 0);
+  morsim_world_set_max_connections(w, c->n + 64);
+  c->rss0 = rss_bytes();
+  double t0 = bu_now();
+  int rc = morsim_world_load_scene(w, c->scene, strlen(c->scene));
+  if (rc != 0) {
+    snprintf(c->why, sizeof c->why, "%s", morsim_world_errmsg(w));
+    return rc;
+  }
+  w->stats.phases = 1;
+  c->build_s = -t0; /* completed in row_started */
+  return 0;
+}
+
+static int row_started(morsim_world *w, void *ud) {
+  row_cfg *c = ud;
+  c->build_s += bu_now();
+  free(c->scene);
+  c->scene = NULL;
+  malloc_trim(0);
+  c->rss1 = rss_bytes();
+  for (int i = 0; i < c->n; i++) {
+    char line[128], answer[256];
+    snprintf(line, sizeof line, "%d r%d.motion set_speed [0.5, 0.2]", i, i);
+    if (morsim_world_request(w, line, strlen(line), answer, sizeof answer) < 0 ||
+        !strstr(answer, "SUCCESS")) {
+      snprintf(c->why, sizeof c->why, "set_speed: %s", answer);
+      return MORSIM_EINVAL;
+    }
+    if (c->streams) {
+      char name[64];
+      snprintf(name, sizeof name, "r%d.pose", i);
+      c->ports[i] = morsim_world_stream_port(w, name);
+    }
+  }
+  return 0;
+}
+
+/* The readers: one epoll thread draining every Pose stream. */
+typedef struct {
+  int *fds, n, ep, stop;
+  uint64_t bytes, lines;
+  pthread_t th;
+} readers;
+
+static void *readers_main(void *arg) {
+  readers *r = arg;
+  static char buf[1 << 16];
+  struct epoll_event ev[256];
+  while (!__atomic_load_n(&r->stop, __ATOMIC_RELAXED)) {
+    int k = epoll_wait(r->ep, ev, 256, 50);
+    for (int i = 0; i < k; i++) {
+      ssize_t got = read(ev[i].data.fd, buf, sizeof buf);
+      if (got > 0) {
+        __atomic_fetch_add(&r->bytes, (uint64_t)got, __ATOMIC_RELAXED);
+        __atomic_fetch_add(&r->lines, bu_count_lines(buf, (size_t)got), __ATOMIC_RELAXED);
+      } else if (got == 0) {
+        epoll_ctl(r->ep, EPOLL_CTL_DEL, ev[i].data.fd, NULL);
+      }
+    }
+  }
+  return NULL;
+}
+
+typedef struct {
+  uint64_t ticks, phase[3];
+  double wall, proc, world, readers, self;
+} snap;
+
+static void take(snap *s, bu_world *bw, readers *rd) {
+  s->ticks = __atomic_load_n(&bw->w->ticks, __ATOMIC_RELAXED);
+  for (int i = 0; i < 3; i++) s->phase[i] = __atomic_load_n(&bw->w->stats.phase_ns[i], __ATOMIC_RELAXED);
+  s->wall = bu_now();
+  s->proc = bu_process_cpu();
+  s->world = bu_thread_cpu(bw->th);
+  s->readers = rd ? bu_thread_cpu(rd->th) : 0.0;
+  s->self = bu_thread_cpu(pthread_self());
+}
+
+/* Runs one row in this (child) process; writes its JSON to `out`. */
+static void run_row(row_cfg *c, FILE *out) {
+  int port_base = 0;
+  readers rd = {0};
+  if (c->streams) {
+    bu_raise_nofile((rlim_t)c->n * 3 + 256);
+    port_base = bu_port_range(c->n);
+    c->ports = calloc((size_t)c->n, sizeof *c->ports);
+  }
+  c->scene = make_scene(c->n, c->kinematic, port_base, 0);
+  bu_world bw;
+  memset(&bw, 0, sizeof bw);
+  bw.setup = row_setup;
+  bw.started = row_started;
+  bw.ud = c;
+  pthread_mutex_init(&bw.mu, NULL);
+  pthread_cond_init(&bw.cv, NULL);
+  if (pthread_create(&bw.th, NULL, bu_world_main_, &bw) != 0) bu_die("pthread_create");
+  pthread_mutex_lock(&bw.mu);
+  while (bw.state == 0) pthread_cond_wait(&bw.cv, &bw.mu);
+  int state = bw.state;
+  pthread_mutex_unlock(&bw.mu);
+  if (state < 0) {
+    pthread_join(bw.th, NULL);
+    const char *msg = c->why[0] ? c->why : bw.errmsg;
+    int unbuilt = c->kinematic && strstr(msg, "kinematic");
+    fprintf(out, "{\"n\": %d, \"kinematic\": %d, \"streams\": %d, \"ok\": 0, \"why\": \"%s\"}\n",
+            c->n, c->kinematic, c->streams, unbuilt ? "n/a (mode not built)" : "failed");
+    if (!unbuilt) fprintf(stderr, "scale: row failed: %s\n", msg);
+    return;
+  }
+  if (c->streams) {
+    rd.n = c->n;
+    rd.fds = calloc((size_t)c->n, sizeof *rd.fds);
+    rd.ep = epoll_create1(0);
+    for (int i = 0; i < c->n; i++) {
+      rd.fds[i] = bu_connect(c->ports[i]);
+      struct epoll_event ev = {.events = EPOLLIN, .data.fd = rd.fds[i]};
+      epoll_ctl(rd.ep, EPOLL_CTL_ADD, rd.fds[i], &ev);
+    }
+    if (pthread_create(&rd.th, NULL, readers_main, &rd) != 0) bu_die("pthread_create");
+  }
+  /* Warm-up: every reader served at least once, 30 ticks at least. */
+  uint64_t t_start = __atomic_load_n(&bw.w->ticks, __ATOMIC_RELAXED);
+  double warm_end = bu_now() + 30.0;
+  while (bu_now() < warm_end) {
+    uint64_t t = __atomic_load_n(&bw.w->ticks, __ATOMIC_RELAXED);
+    if (t >= t_start + 30 && (!c->streams || __atomic_load_n(&rd.lines, __ATOMIC_RELAXED) >= (uint64_t)c->n)) break;
+    usleep(20000);
+  }
+  snap a, b;
+  uint64_t lines0 = __atomic_load_n(&rd.lines, __ATOMIC_RELAXED);
+  take(&a, &bw, c->streams ? &rd : NULL);
+  /* At least `seconds` and at least 20 ticks. */
+  double until = a.wall + c->seconds;
+  for (;;) {
+    usleep(50000);
+    if (bu_now() >= until && __atomic_load_n(&bw.w->ticks, __ATOMIC_RELAXED) >= a.ticks + 20) break;
+  }
+  take(&b, &bw, c->streams ? &rd : NULL);
+  uint64_t lines = __atomic_load_n(&rd.lines, __ATOMIC_RELAXED) - lines0;
+  bu_world_stop(&bw);
+  if (c->streams) {
+    __atomic_store_n(&rd.stop, 1, __ATOMIC_RELAXED);
+    pthread_join(rd.th, NULL);
+    for (int i = 0; i < c->n; i++) close(rd.fds[i]);
+    close(rd.ep);
+  }
+  double ticks = (double)(b.ticks - a.ticks), wall = b.wall - a.wall;
+  double server_cpu = (b.proc - a.proc) - (b.readers - a.readers) - (b.self - a.self);
+  double sim = ticks / TICK_HZ;
+  double per = 1e6 / (ticks * c->n); /* s -> us per robot per tick */
+  double phys = (double)(b.phase[MORSIM__PHASE_PHYSICS] - a.phase[MORSIM__PHASE_PHYSICS]) * 1e-9;
+  double comp = (double)(b.phase[MORSIM__PHASE_COMPONENTS] - a.phase[MORSIM__PHASE_COMPONENTS]) * 1e-9;
+  double strm = (double)(b.phase[MORSIM__PHASE_STREAMS] - a.phase[MORSIM__PHASE_STREAMS]) * 1e-9;
+  fprintf(out,
+          "{\"n\": %d, \"kinematic\": %d, \"streams\": %d, \"ok\": 1, \"ticks\": %.0f, "
+          "\"wall_s\": %.3f, \"server_cpu_s\": %.3f, \"world_thread_cpu_s\": %.3f, "
+          "\"reader_cpu_s\": %.3f, \"sim_per_wall\": %.3f, \"sim_per_cpu\": %.3f, "
+          "\"us_physics\": %.3f, \"us_components\": %.3f, \"us_network\": %.3f, "
+          "\"us_stream_lines\": %.3f, \"us_total\": %.3f, \"lines_read\": %llu, "
+          "\"rss_per_robot\": %.0f, \"build_s\": %.3f, \"load\": %.2f}\n",
+          c->n, c->kinematic, c->streams, ticks, wall, server_cpu, b.world - a.world,
+          b.readers - a.readers, sim / wall, sim / server_cpu, phys * per, comp * per,
+          (server_cpu - phys - comp) * per, strm * per, server_cpu * per,
+          (unsigned long long)lines, (double)(c->rss1 - c->rss0) / c->n, c->build_s, loadavg1());
+}
+
+/* Forks, runs the row in the child, returns its JSON line (malloc'd). */
+static char *row_in_child(int n, int kinematic, int streams, double seconds) {
+  int fd[2];
+  if (pipe(fd) != 0) bu_die("pipe");
+  fflush(stdout);
+  pid_t pid = fork();
+  if (pid < 0) bu_die("fork");
+  if (pid == 0) {
+    close(fd[0]);
+    FILE *out = fdopen(fd[1], "w");
+    row_cfg c;
+    memset(&c, 0, sizeof c);
+    c.n = n;
+    c.kinematic = kinematic;
+    c.streams = streams;
+    c.seconds = seconds;
+    run_row(&c, out);
+    fclose(out);
+    _exit(0);
+  }
+  close(fd[1]);
+  sbuf b = {0};
+  sb_printf(&b, "%s", "");
+  char chunk[4096];
+  ssize_t got;
+  while ((got = read(fd[0], chunk, sizeof chunk)) > 0) sb_printf(&b, "%.*s", (int)got, chunk);
+  close(fd[0]);
+  int status = 0;
+  waitpid(pid, &status, 0);
+  if (b.len == 0 || !WIFEXITED(status) || WEXITSTATUS(status) != 0) {
+    b.len = 0;
+    sb_printf(&b,
+              "{\"n\": %d, \"kinematic\": %d, \"streams\": %d, \"ok\": 0, \"why\": \"failed "
+              "(child status %d)\"}\n",
+              n, kinematic, streams, status);
+  }
+  return b.s;
+}
+
+/* A number from a flat JSON line (ours), or NAN. */
+static double jnum(const char *j, const char *key) {
+  char pat[64];
+  snprintf(pat, sizeof pat, "\"%s\": ", key);
+  const char *p = strstr(j, pat);
+  return p ? strtod(p + strlen(pat), NULL) : NAN;
+}
+
+static void jstr(const char *j, const char *key, char *out, size_t cap) {
+  char pat[64];
+  snprintf(pat, sizeof pat, "\"%s\": \"", key);
+  const char *p = strstr(j, pat);
+  out[0] = '\0';
+  if (!p) return;
+  p += strlen(pat);
+  const char *e = strchr(p, '"');
+  snprintf(out, cap, "%.*s", e ? (int)(e - p) : 0, p);
+}
+
+static void print_row(const char *j) {
+  int n = (int)jnum(j, "n"), kin = (int)jnum(j, "kinematic"), st = (int)jnum(j, "streams");
+  printf("| %d | %s | %s | ", n, kin ? "kinematic" : "dynamic", st ? "every Pose" : "none");
+  if (jnum(j, "ok") != 1) {
+    char why[200];
+    jstr(j, "why", why, sizeof why);
+    printf("%s | | | | | | | |\n", why);
+    return;
+  }
+  printf("%.2f | %.2f | %.2f | %.2f | %.2f | %.2f | %.0f | %.2f |\n", jnum(j, "sim_per_wall"),
+         jnum(j, "sim_per_cpu"), jnum(j, "us_physics"), jnum(j, "us_components"),
+         jnum(j, "us_network"), jnum(j, "us_total"), jnum(j, "rss_per_robot"), jnum(j, "load"));
+  fflush(stdout);
+}
+
+/* ------------------------------------------------------------ start-up */
+
+static int try_list_robots(int port, char *answer, size_t cap) {
+  int fd = socket(AF_INET, SOCK_STREAM, 0);
+  if (fd < 0) return -1;
+  struct sockaddr_in a;
+  bu_sockaddr(&a, port);
+  if (connect(fd, (struct sockaddr *)&a, sizeof a) != 0) {
+    close(fd);
+    return -1;
+  }
+  bu_set_opts(fd);
+  static const char req[] = "1 simulation list_robots\n";
+  bu_write_all(fd, req, sizeof req - 1);
+  size_t len = 0;
+  while (len + 1 < cap) {
+    ssize_t got = read(fd, answer + len, cap - 1 - len);
+    if (got <= 0) break;
+    len += (size_t)got;
+    if (memchr(answer, '\n', len)) break;
+  }
+  answer[len] = '\0';
+  close(fd);
+  return memchr(answer, '\n', len) ? 0 : -1;
+}
+
+static void startup(const char *server, int n, FILE *json) {
+  char path[128];
+  snprintf(path, sizeof path, "/tmp/morsim-scale-%d.json", (int)getpid());
+  char *scene = make_scene(n, 0, 0, 1);
+  FILE *f = fopen(path, "w");
+  if (!f) bu_die("%s: %s", path, strerror(errno));
+  fputs(scene, f);
+  fclose(f);
+  free(scene);
+  int port = bu_port_range(1);
+  char port_s[16];
+  snprintf(port_s, sizeof port_s, "%d", port);
+  static char answer[1 << 20];
+  double t0 = bu_now();
+  pid_t pid = fork();
+  if (pid < 0) bu_die("fork");
+  if (pid == 0) {
+    int dn = open("/dev/null", O_WRONLY);
+    if (dn >= 0) dup2(dn, 2);
+    execl(server, server, "--scene", path, "--port", port_s, "--log-level", "warning", (char *)NULL);
+    _exit(127);
+  }
+  double took = -1;
+  while (bu_now() - t0 < 60) {
+    if (try_list_robots(port, answer, sizeof answer) == 0) {
+      took = bu_now() - t0;
+      break;
+    }
+    int status;
+    if (waitpid(pid, &status, WNOHANG) == pid) break;
+    usleep(1000);
+  }
+  int listed = 0;
+  for (const char *p = answer; (p = strstr(p, "\"r")) != NULL; p++) listed++;
+  /* The server's memory once it answers. */
+  long rss = -1;
+  char statm[64];
+  snprintf(statm, sizeof statm, "/proc/%d/statm", (int)pid);
+  FILE *sf = fopen(statm, "r");
+  if (sf) {
+    long size;
+    if (fscanf(sf, "%ld %ld", &size, &rss) == 2) rss *= sysconf(_SC_PAGESIZE);
+    fclose(sf);
+  }
+  kill(pid, SIGTERM);
+  waitpid(pid, NULL, 0);
+  unlink(path);
+  char took_s[64];
+  if (took < 0) snprintf(took_s, sizeof took_s, "no answer in 60 s");
+  else snprintf(took_s, sizeof took_s, "%.3f s", took);
+  printf("\nStart-up: morsim-server --scene FILE (%d ATRVs with Pose and MotionVW, no streams) to "
+         "the first `simulation list_robots` answer on its service port: %s (%d robots listed, "
+         "server RSS then %.1f MiB); goal under 1 s: %s\n",
+         n, took_s, listed, rss / 1048576.0, took >= 0 && took < 1.0 ? "met" : "NOT met");
+  if (json)
+    fprintf(json, "{\"startup_robots\": %d, \"startup_s\": %.3f, \"listed\": %d, \"server_rss\": %ld}\n",
+            n, took, listed, rss);
+}
+
+/* ---------------------------------------------------------------- main */
+
+static int parse_list(const char *s, int *out, int max) {
+  int k = 0;
+  while (*s && k < max) {
+    out[k++] = atoi(s);
+    const char *c = strchr(s, ',');
+    if (!c) break;
+    s = c + 1;
+  }
+  return k;
+}
+
+int main(int argc, char **argv) {
+  int sizes[8] = {100, 1000, 10000}, nsizes = 3, kin_extra = 100000, startup_n = 10000;
+  int do_dyn = 1, do_kin = 1, stream_rows = 1;
+  double seconds = 5.0;
+  const char *json_path = NULL;
+  char server[4096] = "";
+  for (int i = 1; i < argc; i++) {
+    const char *a = argv[i], *v = i + 1 < argc ? argv[i + 1] : NULL;
+    if (!strcmp(a, "--robots") && v) nsizes = parse_list(argv[++i], sizes, 8);
+    else if (!strcmp(a, "--kinematic-robots") && v) kin_extra = atoi(argv[++i]);
+    else if (!strcmp(a, "--seconds") && v) seconds = atof(argv[++i]);
+    else if (!strcmp(a, "--startup") && v) startup_n = atoi(argv[++i]);
+    else if (!strcmp(a, "--server") && v) snprintf(server, sizeof server, "%s", argv[++i]);
+    else if (!strcmp(a, "--json") && v) json_path = argv[++i];
+    else if (!strcmp(a, "--no-streams-rows")) stream_rows = 0;
+    else if (!strcmp(a, "--modes") && v) {
+      do_dyn = strstr(v, "dynamic") != NULL;
+      do_kin = strstr(v, "kinematic") != NULL;
+      i++;
+    } else {
+      fprintf(stderr, "usage: scale [--robots 100,1000,10000] [--kinematic-robots 100000] "
+                      "[--seconds 5] [--modes dynamic,kinematic] [--no-streams-rows] "
+                      "[--startup N (0: skip)] [--server PATH] [--json FILE]\n");
+      return 2;
+    }
+  }
+  if (!server[0]) { /* beside this program: <build>/bench/scale -> <build>/tools/morsim-server */
+    char self[4000];
+    ssize_t len = readlink("/proc/self/exe", self, sizeof self - 1);
+    if (len > 0) {
+      self[len] = '\0';
+      char *slash = strrchr(self, '/');
+      if (slash) *slash = '\0';
+      snprintf(server, sizeof server, "%s/../tools/morsim-server", self);
+    }
+  }
+  bu_init();
+  FILE *json = json_path ? fopen(json_path, "w") : NULL;
+  if (json_path && !json) bu_die("%s: %s", json_path, strerror(errno));
+  printf("load average at start: %.2f; window %.1f s per row, unthrottled, %d Hz\n\n", loadavg1(),
+         seconds, TICK_HZ);
+  printf("| N | mode | streamed readers | sim s / wall s | sim s / CPU s | us physics | "
+         "us components | us network | us total (CPU) | RSS B / robot | load |\n"
+         "|---:|---|---|---:|---:|---:|---:|---:|---:|---:|---:|\n");
+  for (int mode = 0; mode < 2; mode++) {
+    if ((mode == 0 && !do_dyn) || (mode == 1 && !do_kin)) continue;
+    int list[9], nl = 0;
+    for (int i = 0; i < nsizes; i++) list[nl++] = sizes[i];
+    if (mode == 1 && kin_extra > 0) list[nl++] = kin_extra;
+    int kin_missing = 0;
+    for (int i = 0; i < nl; i++) {
+      for (int st = 0; st <= stream_rows; st++) {
+        if (kin_missing) {
+          printf("| %d | kinematic | %s | n/a (mode not built) | | | | | | | |\n", list[i],
+                 st ? "every Pose" : "none");
+          continue;
+        }
+        if (st && list[i] > 5000) {
+          printf("| %d | %s | every Pose | n/a (%d per-component ports: more than the 20000-29999 "
+                 "block the bench may use, and than MORSE's port rule allows) | | | | | | | |\n",
+                 list[i], mode ? "kinematic" : "dynamic", list[i]);
+          continue;
+        }
+        char *j = row_in_child(list[i], mode, st, seconds);
+        if (strstr(j, "mode not built")) kin_missing = 1;
+        print_row(j);
+        if (json) {
+          fputs(j, json);
+          fflush(json);
+        }
+        free(j);
+      }
+    }
+  }
+  if (startup_n > 0) startup(server, startup_n, json);
+  if (json) fclose(json);
+  return 0;
+}
