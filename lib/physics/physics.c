@@ -1,4 +1,5 @@
 #include "physics/physics.h"
+#include "physics/kinematic.h"
 
 #include <math.h>
 #include <ode/ode.h>
@@ -15,6 +16,7 @@
 #define MAX_SPIN 1.0e2  /* rad/s */
 
 struct morsim__body {
+  unsigned kind; /* 0; a kinematic body's record (kinematic.c) starts with MORSIM__KIN_TAG */
   morsim__physics *owner;
   dBodyID body;
   dGeomID geom;
@@ -71,12 +73,23 @@ struct morsim__physics {
   int suspended;
   unsigned long rand_seed; /* this scene's own stream of ODE's solver RNG */
   morsim__body *bodies;
+  morsim__kin_scene *kin; /* kinematic bodies (kinematic.h), NULL until the first */
 };
 
 static double clamp(double v, double limit) {
   if (!isfinite(v)) return 0.0;
   return v > limit ? limit : (v < -limit ? -limit : v);
 }
+
+/* A body call on a kinematic body goes to kinematic.c. */
+#define KIND(b) morsim__body_is_kinematic(b)
+#define KIN(b, call) \
+  do {                 \
+    if (KIND(b)) {     \
+      call;            \
+      return;          \
+    }                  \
+  } while (0)
 
 static pthread_once_t ode_once = PTHREAD_ONCE_INIT;
 static void ode_init(void) { dInitODE2(0); }
@@ -117,6 +130,7 @@ morsim__physics *morsim__physics_new(double gravity, unsigned long seed, int exp
 
 void morsim__physics_free(morsim__physics *p) {
   if (!p) return;
+  morsim__kin_free(p->kin);
   morsim__body *b = p->bodies;
   while (b) {
     morsim__body *next = b->next;
@@ -146,6 +160,7 @@ static void set_ode_pose(dBodyID body, const morsim__xform *t) {
 
 morsim__body *morsim__physics_add_body(morsim__physics *p, const morsim__body_desc *d,
                                        const morsim__xform *pose) {
+  if (d->kinematic) return morsim__kin_add(p, &p->kin, d, pose);
   morsim__body *b = calloc(1, sizeof *b);
   if (!b) return NULL;
   b->owner = p;
@@ -184,6 +199,7 @@ morsim__body *morsim__physics_add_body(morsim__physics *p, const morsim__body_de
 }
 
 void morsim__body_set_mass(morsim__body *b, double mass) {
+  KIN(b, morsim__kin_set_mass(b, mass));
   if (!(mass > 0) || !isfinite(mass)) return;
   dMass m;
   /* The shape's inertia about the body origin; the shape offset only
@@ -208,16 +224,19 @@ void morsim__body_set_mass(morsim__body *b, double mass) {
 }
 
 double morsim__body_mass(const morsim__body *b) {
+  if (KIND(b)) return morsim__kin_mass(b);
   dMass m;
   dBodyGetMass(b->body, &m);
   return m.mass;
 }
 
 void morsim__body_set_friction(morsim__body *b, double friction) {
+  if (KIND(b)) return;
   if (friction >= 0 && isfinite(friction)) b->friction = friction;
 }
 
 void morsim__body_set_flags(morsim__body *b, int no_gravity, int ground_robot) {
+  if (KIND(b)) return;
   b->no_gravity = no_gravity && !b->lift_only;
   b->ground_robot = ground_robot != 0;
   dBodySetGravityMode(b->body, !b->no_gravity);
@@ -335,6 +354,7 @@ static void substep(morsim__physics *p, double dt) {
 
 int morsim__physics_step(morsim__physics *p, double dt) {
   if (p->suspended) return 0;
+  morsim__kin_step(p->kin, dt);
   /* Bodies asleep before the step do not move in it: queries keep their
    * copy of the scene. */
   for (morsim__body *b = p->bodies; b; b = b->next)
@@ -382,6 +402,7 @@ void morsim__physics_set_suspended(morsim__physics *p, int suspended) {
 int morsim__physics_suspended(const morsim__physics *p) { return p->suspended; }
 
 void morsim__body_get_xform(const morsim__body *b, morsim__xform *out) {
+  KIN(b, morsim__kin_get_xform(b, out));
   const dReal *pos = dBodyGetPosition(b->body);
   const dReal *R = dBodyGetRotation(b->body);
   for (int i = 0; i < 3; i++) {
@@ -391,6 +412,7 @@ void morsim__body_get_xform(const morsim__body *b, morsim__xform *out) {
 }
 
 int morsim__body_set_xform(morsim__body *b, const morsim__xform *pose) {
+  if (KIND(b)) return morsim__kin_set_xform(b, pose);
   if (!morsim__physics_in_world(pose->p)) return -1;
   set_ode_pose(b->body, pose);
   dBodyEnable(b->body);
@@ -404,9 +426,13 @@ int morsim__physics_in_world(const double p[3]) {
   return 1;
 }
 
-int morsim__body_awake(const morsim__body *b) { return dBodyIsEnabled(b->body) != 0; }
+int morsim__body_awake(const morsim__body *b) {
+  if (KIND(b)) return morsim__kin_awake(b);
+  return dBodyIsEnabled(b->body) != 0;
+}
 
 void morsim__body_get_velocity(const morsim__body *b, double lin[3], double ang[3]) {
+  KIN(b, morsim__kin_get_velocity(b, lin, ang));
   const dReal *v = dBodyGetLinearVel(b->body), *w = dBodyGetAngularVel(b->body);
   for (int i = 0; i < 3; i++) {
     if (lin) lin[i] = v[i];
@@ -416,6 +442,7 @@ void morsim__body_get_velocity(const morsim__body *b, double lin[3], double ang[
 
 
 void morsim__body_set_velocity(morsim__body *b, const double lin[3], const double ang[3]) {
+  KIN(b, morsim__kin_set_velocity(b, lin, ang));
   if (!b->dynamics || b->owner->suspended) return;
   if (lin) dBodySetLinearVel(b->body, clamp(lin[0], MAX_SPEED), clamp(lin[1], MAX_SPEED), clamp(lin[2], MAX_SPEED));
   if (ang) dBodySetAngularVel(b->body, clamp(ang[0], MAX_SPIN), clamp(ang[1], MAX_SPIN), clamp(ang[2], MAX_SPIN));
@@ -443,6 +470,7 @@ static double drive_slip(const morsim__body *b) {
 }
 
 void morsim__body_drive(morsim__body *b, const double lin[3], const double ang[3], int steps) {
+  KIN(b, morsim__kin_drive(b, lin, ang, steps));
   if (!b->dynamics || b->owner->suspended) return;
   double k = drive_slip(b);
   double l[3] = {lin[0] * k, lin[1] * k, lin[2]}, a[3] = {ang[0], ang[1], ang[2] * k};
@@ -454,6 +482,7 @@ void morsim__body_drive(morsim__body *b, const double lin[3], const double ang[3
 }
 
 void morsim__body_hold(morsim__body *b, int keep_vertical) {
+  KIN(b, morsim__kin_hold(b));
   b->drive_steps = 0;
   if (!b->dynamics || b->owner->suspended || !dBodyIsEnabled(b->body)) return;
   const dReal *v = dBodyGetLinearVel(b->body);
@@ -464,6 +493,7 @@ void morsim__body_hold(morsim__body *b, int keep_vertical) {
 }
 
 void morsim__body_add_force(morsim__body *b, const double f[3], const double t[3]) {
+  if (KIND(b)) return;
   if (!b->dynamics || b->owner->suspended) return;
   if (f) dBodyAddForce(b->body, clamp(f[0], 1e7), clamp(f[1], 1e7), clamp(f[2], 1e7));
   if (t) dBodyAddTorque(b->body, clamp(t[0], 1e7), clamp(t[1], 1e7), clamp(t[2], 1e7));
@@ -477,6 +507,7 @@ static void release_forces(morsim__body *b) {
 
 int morsim__body_hold_force(morsim__body *b, const void *source, const double f[3],
                             const double t[3], int steps) {
+  if (KIND(b)) return 0; /* nothing pushes a kinematic body */
   if (!b->dynamics || b->owner->suspended) return 0;
   int slot = -1, unused = -1;
   for (int k = 0; k < MORSIM__BODY_FORCE_SOURCES && slot < 0; k++) {
@@ -498,11 +529,13 @@ int morsim__body_hold_force(morsim__body *b, const void *source, const double f[
 }
 
 void morsim__body_cancel_gravity(morsim__body *b) {
+  if (KIND(b)) return;
   if (!b->dynamics || b->owner->suspended) return;
   if (b->lift < 1) b->lift = 1;
 }
 
 void morsim__body_lift(morsim__body *b, int steps) {
+  if (KIND(b)) return;
   if (!b->dynamics || b->owner->suspended) return;
   if (steps < 1) steps = 1;
   if (b->lift < steps) b->lift = steps;
@@ -511,6 +544,7 @@ void morsim__body_lift(morsim__body *b, int steps) {
 }
 
 void morsim__body_inertia(const morsim__body *b, double I[9]) {
+  KIN(b, morsim__kin_inertia(b, I));
   dMass m;
   dBodyGetMass(b->body, &m);
   for (int i = 0; i < 3; i++)
@@ -518,6 +552,7 @@ void morsim__body_inertia(const morsim__body *b, double I[9]) {
 }
 
 void morsim__body_reset(morsim__body *b) {
+  KIN(b, morsim__kin_reset(b));
   b->drive_steps = 0;
   release_forces(b);
   b->owner->moves++;
@@ -530,6 +565,7 @@ void morsim__body_reset(morsim__body *b) {
 }
 
 void morsim__body_set_dynamics(morsim__body *b, int enabled) {
+  KIN(b, morsim__kin_set_dynamics(b, enabled));
   b->dynamics = enabled != 0;
   b->drive_steps = 0;
   release_forces(b);
@@ -543,8 +579,13 @@ void morsim__body_set_dynamics(morsim__body *b, int enabled) {
   }
 }
 
-void morsim__body_set_owner(morsim__body *b, void *owner) { b->owner_obj = owner; }
-void *morsim__body_owner(const morsim__body *b) { return b->owner_obj; }
+void morsim__body_set_owner(morsim__body *b, void *owner) {
+  KIN(b, morsim__kin_set_owner(b, owner));
+  b->owner_obj = owner;
+}
+void *morsim__body_owner(const morsim__body *b) {
+  return KIND(b) ? morsim__kin_owner(b) : b->owner_obj;
+}
 
 static int positive(double v) { return isfinite(v) && v > 0; }
 
@@ -707,10 +748,17 @@ void *morsim__static_owner(const morsim__static *s) { return s->owner; }
 void morsim__physics_set_ground_owner(morsim__physics *p, void *owner) { p->ground_rec.owner = owner; }
 
 struct dxSpace *morsim__physics_space(const morsim__physics *p) { return p->space; }
-unsigned long morsim__physics_moves(const morsim__physics *p) { return p->moves; }
+unsigned long morsim__physics_moves(const morsim__physics *p) { return p->moves + morsim__kin_moves(p->kin); }
+struct dxSpace *morsim__physics_kin_space(morsim__physics *p) {
+  return p->kin ? morsim__kin_query_space(p->kin) : NULL;
+}
 unsigned long morsim__physics_static_changes(const morsim__physics *p) { return p->static_changes; }
 
 void *morsim__physics_geom_owner(struct dxGeom *g, int *is_body) {
+  if (dGeomGetCategoryBits(g) == MORSIM__GEOM_KIN) {
+    if (is_body) *is_body = 1;
+    return morsim__kin_geom_owner(g);
+  }
   int body = dGeomGetBody(g) != NULL;
   if (is_body) *is_body = body;
   if (body) return ((morsim__body *)dGeomGetData(g))->owner_obj;

@@ -49,6 +49,10 @@ typedef struct morsim__body_desc {
    * the body's own `friction`, so an undriven one brakes (its motors hold
    * the wheels) instead of coasting; other contacts use the product. */
   int ground_robot;
+  /* A kinematic ground body (physics/kinematic.h): no ODE body, its drive
+   * integrated on the ground plane, discs against each other and its shape
+   * against static geometry; every morsim__body_* call works on it. */
+  int kinematic;
 } morsim__body_desc;
 
 /* NULL when out of memory. `gravity` is along -z, m/s^2; `seed` starts the
@@ -169,6 +173,9 @@ void morsim__physics_set_ground_owner(morsim__physics *p, void *owner);
 
 /* ---- for physics/query.c only: the ODE side of the scene. */
 struct dxSpace *morsim__physics_space(const morsim__physics *p);
+/* The kinematic bodies' query geoms (physics/kinematic.h), posed now; NULL
+ * when there are none. Their geoms' owner comes from geom_owner too. */
+struct dxSpace *morsim__physics_kin_space(morsim__physics *p);
 /* Goes up whenever a body may have moved (a step, a teleport, a reset, a
  * new body) and whenever static geometry changes; the second counts
  * static changes only. Queries rebuild their caches when these move. */

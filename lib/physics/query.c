@@ -448,6 +448,8 @@ static int ode_ray(morsim__query *q, const double o[3], const double u[3], doubl
   dGeomRaySetLength(q->ray, max_range);
   ode_cast c = {.o = o, .u = u, .best = max_range, .filter = f};
   dSpaceCollide2(q->ray, (dGeomID)morsim__physics_space(q->phys), &c, ode_ray_cb);
+  dSpaceID kin = (dSpaceID)morsim__physics_kin_space(q->phys); /* kinematic bodies */
+  if (kin) dSpaceCollide2(q->ray, (dGeomID)kin, &c, ode_ray_cb);
   if (!c.found) {
     miss(o, u, max_range, out);
     return 0;
@@ -691,6 +693,17 @@ static int emb_sync(morsim__query *q) {
     else
       rc = push(&q->statics, &q->n_statics, &q->cap_statics, &s);
     if (rc) {
+      q->synced = 0;
+      return MORSIM_ENOMEM;
+    }
+  }
+  /* Kinematic bodies (physics/kinematic.h): their geoms, posed now. */
+  dSpaceID kin = (dSpaceID)morsim__physics_kin_space(q->phys);
+  int nk = kin ? dSpaceGetNumGeoms(kin) : 0;
+  for (int i = 0; i < nk; i++) {
+    prim s;
+    if (!prim_from_geom(dSpaceGetGeom(kin, i), &s)) continue;
+    if (push(&q->bodies, &q->n_bodies, &q->cap_bodies, &s)) {
       q->synced = 0;
       return MORSIM_ENOMEM;
     }
@@ -1021,6 +1034,8 @@ int morsim__query_radius(morsim__query *q, const double point[3], double radius,
   dGeomSetPosition(q->sphere, point[0], point[1], point[2]);
   radius_ctx c = {.p = point, .r = radius, .filter = filter};
   dSpaceCollide2(q->sphere, (dGeomID)morsim__physics_space(q->phys), &c, radius_cb);
+  dSpaceID kin = (dSpaceID)morsim__physics_kin_space(q->phys); /* kinematic bodies */
+  if (kin) dSpaceCollide2(q->sphere, (dGeomID)kin, &c, radius_cb);
   if (c.oom) {
     free(c.found);
     return MORSIM_ENOMEM;

@@ -1,0 +1,520 @@
+/* Kinematic ground bodies: the model is in kinematic.h. */
+#include "physics/kinematic.h"
+
+#include <math.h>
+#include <ode/ode.h>
+#include <stdint.h>
+#include <stdlib.h>
+#include <string.h>
+
+#define MAX_SPEED 1.0e3 /* m/s, as physics.c clamps commands */
+#define MAX_SPIN 1.0e2  /* rad/s */
+#define BLOCK_BITS 10   /* bodies are allocated 1,024 at a time: stable addresses */
+#define BLOCK (1 << BLOCK_BITS)
+#define STATIC_CONTACTS 8
+#define VERTICAL_NORMAL 0.7
+
+typedef struct kbody {
+  unsigned tag; /* MORSIM__KIN_TAG: the first member, as in physics.c's bodies */
+  int index;
+  morsim__kin_scene *scene;
+  void *owner_obj;
+  double x, y, z, yaw;
+  double vx, vy, w; /* body frame, yaw rate */
+  int steps;        /* > 0: drive steps left; -1: kept until changed; 0: at rest */
+  unsigned char dynamics, moved;
+  unsigned char shape; /* morsim__shape */
+  float half[3];       /* box half extents; sphere: r; cylinder: r, half length */
+  float off[3];        /* the shape's centre in the body frame */
+  float radius;        /* the disc around the footprint */
+  double mass;
+  double sx, sy, sz, syaw; /* the start pose */
+  dGeomID geom;            /* for queries, made by the first one */
+  unsigned long posed;     /* k->moves when the geom was posed */
+  unsigned long moved_at;  /* k->moves after its last move */
+} kbody;
+
+typedef struct {
+  dGeomID g;
+  dReal aabb[6];
+} static_rec;
+
+struct morsim__kin_scene {
+  morsim__physics *p;
+  kbody **blocks;
+  int n, nblocks;
+  unsigned long moves;
+  double max_radius;
+  /* The grid: a spatial hash of cells `cell` m wide, chains through next[]. */
+  int *head, *next;
+  size_t nbuckets;
+  int cap_next;
+  double cell;
+  /* Static geometry of the collision space (no planes), with bounds. */
+  static_rec *statics;
+  int nstatics, cap_statics;
+  unsigned long seen_static;
+  int statics_valid;
+  dGeomID probe[3]; /* one box, sphere, cylinder posed at each robot in turn */
+  dSpaceID space;   /* query geoms */
+};
+
+static kbody *K(const morsim__body *b) { return (kbody *)(void *)b; }
+static kbody *at(const morsim__kin_scene *k, int i) {
+  return &k->blocks[i >> BLOCK_BITS][i & (BLOCK - 1)];
+}
+
+static double clampv(double v, double limit) {
+  if (!isfinite(v)) return 0.0;
+  return v > limit ? limit : (v < -limit ? -limit : v);
+}
+
+static double wrap(double a) {
+  if (a > M_PI || a <= -M_PI) a = remainder(a, 2.0 * M_PI);
+  if (a <= -M_PI) a += 2.0 * M_PI;
+  return a;
+}
+
+static void yaw_matrix(double yaw, double R[9]) {
+  double c = cos(yaw), s = sin(yaw);
+  R[0] = c, R[1] = -s, R[2] = 0;
+  R[3] = s, R[4] = c, R[5] = 0;
+  R[6] = 0, R[7] = 0, R[8] = 1;
+}
+
+static double yaw_of(const double R[9]) { return atan2(R[3], R[0]); }
+
+morsim__body *morsim__kin_add(morsim__physics *p, morsim__kin_scene **ks, const morsim__body_desc *d,
+                              const morsim__xform *pose) {
+  if (!morsim__physics_in_world(pose->p)) return NULL;
+  morsim__kin_scene *k = *ks;
+  if (!k) {
+    k = calloc(1, sizeof *k);
+    if (!k) return NULL;
+    k->p = p;
+    *ks = k;
+  }
+  if (k->n == k->nblocks * BLOCK) {
+    kbody **nb = realloc(k->blocks, (size_t)(k->nblocks + 1) * sizeof *nb);
+    if (!nb) return NULL;
+    k->blocks = nb;
+    if (!(nb[k->nblocks] = calloc(BLOCK, sizeof(kbody)))) return NULL;
+    k->nblocks++;
+  }
+  kbody *b = at(k, k->n);
+  memset(b, 0, sizeof *b);
+  b->tag = MORSIM__KIN_TAG;
+  b->index = k->n++;
+  b->scene = k;
+  b->dynamics = 1;
+  b->mass = d->mass > 0 ? d->mass : 1.0;
+  switch (d->shape) {
+  case MORSIM__SHAPE_SPHERE:
+    b->shape = MORSIM__SHAPE_SPHERE;
+    b->half[0] = b->half[1] = b->half[2] = (float)d->size[0];
+    break;
+  case MORSIM__SHAPE_CYLINDER:
+    b->shape = MORSIM__SHAPE_CYLINDER;
+    b->half[0] = b->half[1] = (float)d->size[0];
+    b->half[2] = (float)(0.5 * d->size[1]);
+    break;
+  default:
+    b->shape = MORSIM__SHAPE_BOX;
+    for (int i = 0; i < 3; i++) b->half[i] = (float)(0.5 * d->size[i]);
+  }
+  for (int i = 0; i < 3; i++) b->off[i] = (float)d->box_offset[i];
+  b->radius = b->shape == MORSIM__SHAPE_BOX ? (float)hypot(b->half[0], b->half[1]) : b->half[0];
+  if (b->radius > k->max_radius) k->max_radius = b->radius;
+  b->sx = b->x = pose->p[0];
+  b->sy = b->y = pose->p[1];
+  b->sz = b->z = pose->p[2];
+  b->syaw = b->yaw = yaw_of(pose->R);
+  b->moved_at = ++k->moves;
+  return (morsim__body *)(void *)b;
+}
+
+void morsim__kin_free(morsim__kin_scene *k) {
+  if (!k) return;
+  if (k->space) dSpaceDestroy(k->space); /* and its geoms */
+  for (int i = 0; i < 3; i++)
+    if (k->probe[i]) dGeomDestroy(k->probe[i]);
+  for (int i = 0; i < k->nblocks; i++) free(k->blocks[i]);
+  free(k->blocks);
+  free(k->head);
+  free(k->next);
+  free(k->statics);
+  free(k);
+}
+
+unsigned long morsim__kin_moves(const morsim__kin_scene *k) { return k ? k->moves : 0; }
+int morsim__kin_count(const morsim__kin_scene *k) { return k ? k->n : 0; }
+
+/* ------------------------------------------------------------ motion */
+
+static void integrate(kbody *b, double dt) {
+  double y0 = b->yaw, dy = b->w * dt, y1 = y0 + dy;
+  double s0 = sin(y0), c0 = cos(y0), s1 = sin(y1), c1 = cos(y1);
+  double dx, dyw;
+  if (fabs(dy) < 1e-9) { /* straight (to second order) */
+    double cm = cos(y0 + 0.5 * dy), sm = sin(y0 + 0.5 * dy);
+    dx = (b->vx * cm - b->vy * sm) * dt;
+    dyw = (b->vx * sm + b->vy * cm) * dt;
+  } else { /* the exact arc of a constant body-frame velocity and yaw rate */
+    dx = (b->vx * (s1 - s0) + b->vy * (c1 - c0)) / b->w;
+    dyw = (b->vx * (c0 - c1) + b->vy * (s1 - s0)) / b->w;
+  }
+  b->x = clampv(b->x + dx, MORSIM__WORLD_LIMIT);
+  b->y = clampv(b->y + dyw, MORSIM__WORLD_LIMIT);
+  b->yaw = wrap(y1);
+}
+
+/* The disc's centre. */
+static void centre(const kbody *b, double c[2]) {
+  double cs = cos(b->yaw), sn = sin(b->yaw);
+  c[0] = b->x + cs * b->off[0] - sn * b->off[1];
+  c[1] = b->y + sn * b->off[0] + cs * b->off[1];
+}
+
+static uint64_t cell_key(long cx, long cy) {
+  uint64_t h = (uint64_t)cx * 0x9e3779b97f4a7c15u ^ ((uint64_t)cy + 0x632be59bd9b4e019u) * 0xbf58476d1ce4e5b9u;
+  h ^= h >> 29;
+  return h;
+}
+
+static int grid_build(morsim__kin_scene *k) {
+  size_t want = 64;
+  while (want < (size_t)k->n * 2) want <<= 1;
+  if (want != k->nbuckets) {
+    int *h = malloc(want * sizeof *h);
+    if (!h) return -1;
+    free(k->head);
+    k->head = h;
+    k->nbuckets = want;
+  }
+  if (k->cap_next < k->n) {
+    int *nx = realloc(k->next, (size_t)k->n * sizeof *nx);
+    if (!nx) return -1;
+    k->next = nx;
+    k->cap_next = k->n;
+  }
+  memset(k->head, 0xff, k->nbuckets * sizeof *k->head); /* -1 */
+  k->cell = 2.0 * k->max_radius > 1e-3 ? 2.0 * k->max_radius : 1e-3;
+  size_t mask = k->nbuckets - 1;
+  /* Pushed in reverse, so that chains run in index order. */
+  for (int i = k->n - 1; i >= 0; i--) {
+    const kbody *b = at(k, i);
+    double c[2];
+    centre(b, c);
+    size_t s = (size_t)cell_key((long)floor(c[0] / k->cell), (long)floor(c[1] / k->cell)) & mask;
+    k->next[i] = k->head[s];
+    k->head[s] = i;
+  }
+  return 0;
+}
+
+static void robot_contacts(morsim__kin_scene *k, kbody *a) {
+  double ca[2];
+  centre(a, ca);
+  long cx = (long)floor(ca[0] / k->cell), cy = (long)floor(ca[1] / k->cell);
+  size_t mask = k->nbuckets - 1, seen[9];
+  int nseen = 0;
+  for (long dx = -1; dx <= 1; dx++)
+    for (long dy = -1; dy <= 1; dy++) {
+      size_t s = (size_t)cell_key(cx + dx, cy + dy) & mask;
+      int dup = 0;
+      for (int t = 0; t < nseen; t++) dup |= seen[t] == s;
+      if (dup) continue;
+      seen[nseen++] = s;
+      for (int j = k->head[s]; j >= 0; j = k->next[j]) {
+        kbody *o = at(k, j);
+        if (o == a || (o->moved && o->index < a->index)) continue; /* that pair is done */
+        double co[2];
+        centre(o, co);
+        double ex = ca[0] - co[0], ey = ca[1] - co[1], d = hypot(ex, ey);
+        double overlap = (double)a->radius + (double)o->radius - d;
+        if (!(overlap > 0)) continue;
+        if (d < 1e-12) { /* on top of each other: apart along x, by index */
+          ex = 1.0;
+          ey = 0.0;
+        } else {
+          ex /= d;
+          ey /= d;
+        }
+        double share = o->moved ? 0.5 : 1.0;
+        a->x += ex * overlap * share;
+        a->y += ey * overlap * share;
+        ca[0] += ex * overlap * share;
+        ca[1] += ey * overlap * share;
+        if (o->moved) {
+          o->x -= ex * overlap * share;
+          o->y -= ey * overlap * share;
+        }
+      }
+    }
+}
+
+static int refresh_statics(morsim__kin_scene *k) {
+  unsigned long sc = morsim__physics_static_changes(k->p);
+  if (k->statics_valid && sc == k->seen_static) return 0;
+  dSpaceID space = (dSpaceID)morsim__physics_space(k->p);
+  int n = dSpaceGetNumGeoms(space);
+  k->nstatics = 0;
+  for (int i = 0; i < n; i++) {
+    dGeomID g = dSpaceGetGeom(space, i);
+    if (dGeomGetBody(g) || dGeomGetClass(g) == dPlaneClass || !dGeomIsEnabled(g)) continue;
+    if (k->nstatics == k->cap_statics) {
+      int cap = k->cap_statics ? 2 * k->cap_statics : 16;
+      static_rec *ns = realloc(k->statics, (size_t)cap * sizeof *ns);
+      if (!ns) return -1;
+      k->statics = ns;
+      k->cap_statics = cap;
+    }
+    static_rec *s = &k->statics[k->nstatics++];
+    s->g = g;
+    dGeomGetAABB(g, s->aabb);
+  }
+  k->seen_static = sc;
+  k->statics_valid = 1;
+  return 0;
+}
+
+static dGeomID probe_for(morsim__kin_scene *k, const kbody *b) {
+  int slot = b->shape == MORSIM__SHAPE_SPHERE ? 1 : b->shape == MORSIM__SHAPE_CYLINDER ? 2 : 0;
+  if (!k->probe[slot]) {
+    k->probe[slot] = slot == 1 ? dCreateSphere(0, 1) : slot == 2 ? dCreateCylinder(0, 1, 1) : dCreateBox(0, 1, 1, 1);
+    if (!k->probe[slot]) return NULL;
+  }
+  dGeomID g = k->probe[slot];
+  if (slot == 0) dGeomBoxSetLengths(g, 2 * b->half[0], 2 * b->half[1], 2 * b->half[2]);
+  else if (slot == 1) dGeomSphereSetRadius(g, b->half[0]);
+  else dGeomCylinderSetParams(g, b->half[0], 2 * b->half[2]);
+  return g;
+}
+
+/* The shape's world pose (centre, rotation) into an ODE geom. */
+static void pose_geom(dGeomID g, const kbody *b) {
+  double R[9];
+  yaw_matrix(b->yaw, R);
+  dMatrix3 M;
+  for (int i = 0; i < 3; i++)
+    for (int j = 0; j < 3; j++) M[i * 4 + j] = R[i * 3 + j];
+  M[3] = M[7] = M[11] = 0;
+  double c[3] = {b->x + R[0] * b->off[0] + R[1] * b->off[1], b->y + R[3] * b->off[0] + R[4] * b->off[1],
+                 b->z + b->off[2]};
+  dGeomSetPosition(g, c[0], c[1], c[2]);
+  dGeomSetRotation(g, M);
+}
+
+static void static_contacts(morsim__kin_scene *k, kbody *b) {
+  dGeomID g = probe_for(k, b);
+  if (!g) return;
+  pose_geom(g, b);
+  dReal box[6];
+  dGeomGetAABB(g, box);
+  for (int i = 0; i < k->nstatics; i++) {
+    const static_rec *s = &k->statics[i];
+    if (box[0] > s->aabb[1] || box[1] < s->aabb[0] || box[2] > s->aabb[3] || box[3] < s->aabb[2] ||
+        box[4] > s->aabb[5] || box[5] < s->aabb[4])
+      continue;
+    dContactGeom c[STATIC_CONTACTS];
+    int n = dCollide(g, s->g, STATIC_CONTACTS, c, sizeof c[0]);
+    /* The deepest horizontal push of this shape. */
+    double best = 0, px = 0, py = 0;
+    for (int m = 0; m < n; m++) {
+      double nz = c[m].normal[2];
+      if (fabs(nz) > VERTICAL_NORMAL) continue;
+      double h = hypot(c[m].normal[0], c[m].normal[1]);
+      if (!(h > 1e-9) || !(c[m].depth > best)) continue;
+      best = c[m].depth;
+      px = c[m].normal[0] / h;
+      py = c[m].normal[1] / h;
+    }
+    if (best > 0) {
+      b->x += px * best;
+      b->y += py * best;
+      pose_geom(g, b);
+      dGeomGetAABB(g, box);
+    }
+  }
+}
+
+int morsim__kin_step(morsim__kin_scene *k, double dt) {
+  if (!k || k->n == 0) return 0;
+  int any = 0;
+  for (int i = 0; i < k->n; i++) {
+    kbody *b = at(k, i);
+    b->moved = 0;
+    if (!b->dynamics || b->steps == 0) continue;
+    integrate(b, dt);
+    if (b->steps > 0 && --b->steps == 0) b->vx = b->vy = b->w = 0;
+    b->moved = 1;
+    any = 1;
+  }
+  if (!any) return 0;
+  k->moves++;
+  int grid = k->n > 1 && grid_build(k) == 0;
+  int statics = refresh_statics(k) == 0 && k->nstatics > 0;
+  for (int i = 0; i < k->n; i++) {
+    kbody *b = at(k, i);
+    if (!b->moved) continue;
+    if (grid) robot_contacts(k, b);
+  }
+  for (int i = 0; i < k->n; i++) {
+    kbody *b = at(k, i);
+    if (!b->moved) continue;
+    if (statics) static_contacts(k, b);
+    b->moved_at = k->moves;
+  }
+  return 0;
+}
+
+/* ----------------------------------------------------------- queries */
+
+struct dxSpace *morsim__kin_query_space(morsim__kin_scene *k) {
+  if (!k) return NULL;
+  if (!k->space) {
+    k->space = dHashSpaceCreate(0);
+    if (!k->space) return NULL;
+    dSpaceSetCleanup(k->space, 1);
+  }
+  for (int i = 0; i < k->n; i++) {
+    kbody *b = at(k, i);
+    if (!b->geom) {
+      if (b->shape == MORSIM__SHAPE_SPHERE) b->geom = dCreateSphere(k->space, b->half[0]);
+      else if (b->shape == MORSIM__SHAPE_CYLINDER) b->geom = dCreateCylinder(k->space, b->half[0], 2 * b->half[2]);
+      else b->geom = dCreateBox(k->space, 2 * b->half[0], 2 * b->half[1], 2 * b->half[2]);
+      if (!b->geom) return NULL;
+      dGeomSetData(b->geom, b);
+      dGeomSetCategoryBits(b->geom, MORSIM__GEOM_KIN);
+      dGeomSetCollideBits(b->geom, 0);
+      b->posed = 0;
+    }
+    if (b->posed < b->moved_at || !b->posed) {
+      pose_geom(b->geom, b);
+      b->posed = k->moves ? k->moves : 1;
+    }
+  }
+  return k->space;
+}
+
+void *morsim__kin_geom_owner(struct dxGeom *g) {
+  const kbody *b = dGeomGetData(g);
+  return b ? b->owner_obj : NULL;
+}
+
+/* ------------------------------------------------------- the body API */
+
+void morsim__kin_get_xform(const morsim__body *body, morsim__xform *out) {
+  const kbody *b = K(body);
+  yaw_matrix(b->yaw, out->R);
+  out->p[0] = b->x;
+  out->p[1] = b->y;
+  out->p[2] = b->z;
+}
+
+static void touched(kbody *b) { b->moved_at = ++b->scene->moves; }
+
+int morsim__kin_set_xform(morsim__body *body, const morsim__xform *pose) {
+  if (!morsim__physics_in_world(pose->p)) return -1;
+  kbody *b = K(body);
+  b->x = pose->p[0];
+  b->y = pose->p[1];
+  b->z = pose->p[2];
+  b->yaw = yaw_of(pose->R);
+  touched(b);
+  return 0;
+}
+
+int morsim__kin_awake(const morsim__body *body) {
+  const kbody *b = K(body);
+  return b->dynamics && b->steps != 0;
+}
+
+void morsim__kin_get_velocity(const morsim__body *body, double lin[3], double ang[3]) {
+  const kbody *b = K(body);
+  double c = cos(b->yaw), s = sin(b->yaw), on = b->dynamics && b->steps != 0;
+  if (lin) {
+    lin[0] = on * (c * b->vx - s * b->vy);
+    lin[1] = on * (s * b->vx + c * b->vy);
+    lin[2] = 0;
+  }
+  if (ang) {
+    ang[0] = ang[1] = 0;
+    ang[2] = on * b->w;
+  }
+}
+
+static int can_move(const kbody *b) { return b->dynamics && !morsim__physics_suspended(b->scene->p); }
+
+/* A world-frame command into the body frame, planar. */
+static void command(kbody *b, const double lin[3], const double ang[3]) {
+  double c = cos(b->yaw), s = sin(b->yaw);
+  if (lin) {
+    double vx = clampv(lin[0], MAX_SPEED), vy = clampv(lin[1], MAX_SPEED);
+    b->vx = c * vx + s * vy;
+    b->vy = -s * vx + c * vy;
+  }
+  if (ang) b->w = clampv(ang[2], MAX_SPIN);
+}
+
+void morsim__kin_set_velocity(morsim__body *body, const double lin[3], const double ang[3]) {
+  kbody *b = K(body);
+  if (!can_move(b)) return;
+  command(b, lin, ang);
+  b->steps = (b->vx != 0 || b->vy != 0 || b->w != 0) ? -1 : 0;
+}
+
+void morsim__kin_drive(morsim__body *body, const double lin[3], const double ang[3], int steps) {
+  kbody *b = K(body);
+  if (!can_move(b)) return;
+  command(b, lin, ang);
+  b->steps = (b->vx != 0 || b->vy != 0 || b->w != 0) ? (steps > 1 ? steps : 1) : 0;
+}
+
+void morsim__kin_hold(morsim__body *body) {
+  kbody *b = K(body);
+  b->vx = b->vy = b->w = 0;
+  b->steps = 0;
+}
+
+void morsim__kin_reset(morsim__body *body) {
+  kbody *b = K(body);
+  b->x = b->sx;
+  b->y = b->sy;
+  b->z = b->sz;
+  b->yaw = b->syaw;
+  morsim__kin_hold(body);
+  touched(b);
+}
+
+void morsim__kin_set_dynamics(morsim__body *body, int enabled) {
+  kbody *b = K(body);
+  b->dynamics = enabled != 0;
+  morsim__kin_hold(body);
+}
+
+void morsim__kin_set_mass(morsim__body *body, double mass) {
+  if (mass > 0 && isfinite(mass)) K(body)->mass = mass;
+}
+
+double morsim__kin_mass(const morsim__body *body) { return K(body)->mass; }
+
+void morsim__kin_inertia(const morsim__body *body, double I[9]) {
+  const kbody *b = K(body);
+  double m = b->mass, x = 2.0 * b->half[0], y = 2.0 * b->half[1], z = 2.0 * b->half[2];
+  for (int i = 0; i < 9; i++) I[i] = 0;
+  if (b->shape == MORSIM__SHAPE_SPHERE) {
+    I[0] = I[4] = I[8] = 0.4 * m * b->half[0] * b->half[0];
+  } else if (b->shape == MORSIM__SHAPE_CYLINDER) {
+    double r2 = (double)b->half[0] * b->half[0], l = z;
+    I[0] = I[4] = m * (0.25 * r2 + l * l / 12.0);
+    I[8] = 0.5 * m * r2;
+  } else {
+    I[0] = m / 12.0 * (y * y + z * z);
+    I[4] = m / 12.0 * (x * x + z * z);
+    I[8] = m / 12.0 * (x * x + y * y);
+  }
+}
+
+void morsim__kin_set_owner(morsim__body *body, void *owner) { K(body)->owner_obj = owner; }
+void *morsim__kin_owner(const morsim__body *body) { return K(body)->owner_obj; }
