@@ -6,52 +6,27 @@ and decompress chunks with @mcap/support's wasm zstd and lz4: an indexed
 reader (the summary, then the chunks) for a local file, a stream reader for
 a file without a usable summary. tests/tools/mcap_js_open.mjs runs both over
 a recording made by the real server; the packages come from the npm registry
-into a directory under /tmp on first use. The tests skip when Node.js or the
+once (tests/integration/foxglove_js.py). The tests skip when Node.js or the
 packages are not available (a package build has no network).
 """
 
-import fcntl
-import json
 import os
 import shutil
-import subprocess
 import time
 
 import pytest
 
+import foxglove_js
 from conftest import free_ports, default_scene
-
-HERE = os.path.dirname(os.path.abspath(__file__))
-SCRIPT = os.path.join(os.path.dirname(HERE), "tools", "mcap_js_open.mjs")
-# What the apps' current releases pin (Lichtblick 1.x, Foxglove 2.x).
-PACKAGES = ["@mcap/core@2.2.2", "@mcap/support@1.1.0"]
-PREFIX = "/tmp/morsim-test-mcapjs"
 
 
 @pytest.fixture(scope="module")
 def node_path():
-    node, npm = shutil.which("node"), shutil.which("npm")
-    if not node or not npm:
-        pytest.skip("Node.js and npm are not installed")
-    modules = os.path.join(PREFIX, "node_modules")
-    with open(PREFIX + ".lock", "w") as lock:
-        fcntl.flock(lock, fcntl.LOCK_EX)
-        if not all(os.path.isdir(os.path.join(modules, p.rsplit("@", 1)[0])) for p in PACKAGES):
-            os.makedirs(PREFIX, exist_ok=True)
-            r = subprocess.run([npm, "install", "--silent", "--no-audit", "--no-fund",
-                                "--prefix", PREFIX, *PACKAGES],
-                               capture_output=True, text=True, timeout=600)
-            if r.returncode != 0:
-                pytest.skip("cannot install %s from the npm registry: %s"
-                            % (" ".join(PACKAGES), (r.stderr or r.stdout)[-500:]))
-    return modules
+    return foxglove_js.node_modules()
 
 
 def open_like_foxglove(node_path, path):
-    r = subprocess.run(["node", SCRIPT, path], capture_output=True, text=True, timeout=120,
-                       env=dict(os.environ, NODE_PATH=node_path))
-    assert r.returncode == 0, r.stderr
-    return json.loads(r.stdout)
+    return foxglove_js.run("mcap_js_open.mjs", path)
 
 
 def record(start_server, tmp_path, compression):
