@@ -82,6 +82,19 @@ add_custom_command(OUTPUT ${MORSIM_ENV_C}
   COMMENT "Embedding the environments' data")
 target_sources(morsim_api PRIVATE ${MORSIM_ENV_C})
 
+# The live view's browser page (lib/net/view_page/: HTML, JS, CSS), embedded
+# into the net layer the same way: served by lib/net/view.c, no install path.
+if(MORSIM_VIEW)
+  file(GLOB MORSIM_PAGE_FILES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/net/view_page/*)
+  set(MORSIM_PAGE_C ${CMAKE_CURRENT_BINARY_DIR}/view_page_data.c)
+  add_custom_command(OUTPUT ${MORSIM_PAGE_C}
+    COMMAND ${CMAKE_COMMAND} -DSRC_DIR=${CMAKE_CURRENT_SOURCE_DIR}/net/view_page -DOUT=${MORSIM_PAGE_C}
+            -P ${PROJECT_SOURCE_DIR}/cmake/embed_view_page.cmake
+    DEPENDS ${MORSIM_PAGE_FILES} ${PROJECT_SOURCE_DIR}/cmake/embed_view_page.cmake
+    COMMENT "Embedding the live view's browser page")
+  target_sources(morsim_net PRIVATE ${MORSIM_PAGE_C})
+endif()
+
 # Every layer's objects, linked twice: into libmorsim.so (internal symbols
 # hidden; its own --no-undefined is the check of the top layer) and into a
 # static archive the unit tests, fuzzers and benches use to reach internal
