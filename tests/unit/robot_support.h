@@ -1,4 +1,4 @@
-/* Helpers of the robot types' unit tests (test_type_<robot>.c and
+/* Helpers of the robot types' unit tests (test_robot_types.c, test_type_<robot>.c and
  * test_type_motion_vw_diff.c): a started world of one robot from a scene
  * document, its Pose, its get_properties. Static inline only. */
 #ifndef MORSIM_TESTS_ROBOT_SUPPORT_H

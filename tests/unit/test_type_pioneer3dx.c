@@ -1,8 +1,10 @@
 /* Pioneer3DX (reference §4.4): MORSE's 9 kg differential-drive robot. Its
- * model's numbers, its rest at z = 0.10, its properties (WheeledRobot:
- * HasSuspension False and FixTurningSpeed 0.52 listed, GroundRobot false,
- * the builder's wheel names builder-only), and MotionVWDiff driving it:
- * 0.5 m/s for 2 s is 1 m, 0.5 rad/s for 2 s is 1 rad. */
+ * model's numbers, its rest at z = 0.10 and its get_properties' keys and
+ * values are test_robot_types.c's row; here what is its own: FixTurningSpeed
+ * listed as MORSE's double _fix_turning, the builder's caster, friction and
+ * influence builder-only (not set_property's), MORSE's wheel speeds, and
+ * MotionVWDiff driving it: 0.5 m/s for 2 s is 1 m, 0.5 rad/s for 2 s is
+ * 1 rad, set_property FixTurningSpeed. */
 #include <check.h>
 
 #include "robot_support.h"
@@ -10,45 +12,11 @@
 
 #define DIFF "{\"name\": \"robot.motion\", \"type\": \"MotionVWDiff\", \"services\": true}"
 
-START_TEST(test_model_numbers) {
-  const morsim__type *t = rs_type("Pioneer3DX");
-  ck_assert_int_eq(t->kind, MORSIM_KIND_ROBOT);
-  const morsim__robot_model *m = t->robot;
-  ck_assert_double_eq(m->body.mass, 9.0);
-  ck_assert_double_eq_tol(m->body.size[0], 0.456, 1e-3);
-  ck_assert_double_eq_tol(m->body.size[1], 0.367, 1e-3);
-  ck_assert_double_eq(m->rest_z, 0.10);
-  ck_assert_double_eq_tol(rs_model_bottom(m), 0.0, 1e-9); /* it stands on the ground */
-  ck_assert_int_eq(m->ground_robot, 0);
-  ck_assert_int_eq(m->no_body, 0);
-  ck_assert_ptr_nonnull(m->wheels);
-  ck_assert_double_eq_tol(m->wheels->radius, 0.0977, 1e-3);
-  ck_assert_double_eq_tol(m->wheels->track, 0.341, 1e-3);
-}
-END_TEST
-
-START_TEST(test_rests_at_z_0_10) {
-  morsim_world *w = rs_world("Pioneer3DX", "", "", 0);
-  ck_assert_int_eq(morsim_world_step(w, 120), 0);
-  cJSON *j = rs_pose_data(w);
-  ck_assert_msg(fabs(us_num(j, "z") - 0.10) < 0.002, "z = %.4f", us_num(j, "z"));
-  ck_assert_double_eq_tol(us_num(j, "x"), 0.0, 1e-3);
-  ck_assert_double_eq_tol(us_num(j, "pitch"), 0.0, 0.01);
-  ck_assert_double_eq_tol(us_num(j, "roll"), 0.0, 0.01);
-  cJSON_Delete(j);
-  morsim_world_free(w);
-}
-END_TEST
-
 START_TEST(test_properties_as_morse_lists_them) {
   morsim_world *w = rs_world("Pioneer3DX", "", "", 0);
   cJSON *answer;
   const cJSON *props = rs_properties(w, &answer);
-  /* Robot's, PhysicsWheelRobot's, PhysicsDifferentialRobot's: nothing else */
-  us_keys_exactly(props, "NoGravity,GroundRobot,HasSuspension,FixTurningSpeed");
-  ck_assert(cJSON_IsFalse(rs_prop_value(props, "GroundRobot")));
-  ck_assert(cJSON_IsFalse(rs_prop_value(props, "HasSuspension")));
-  ck_assert_double_eq(rs_prop_value(props, "FixTurningSpeed")->valuedouble, 0.52);
+  /* PhysicsDifferentialRobot's (the keys and values: test_robot_types.c) */
   const cJSON *fix = cJSON_GetObjectItemCaseSensitive(props, "FixTurningSpeed");
   ck_assert_str_eq(cJSON_GetArrayItem(fix, 1)->valuestring, "double");
   ck_assert_str_eq(cJSON_GetArrayItem(fix, 3)->valuestring, "_fix_turning");
@@ -56,9 +24,6 @@ START_TEST(test_properties_as_morse_lists_them) {
   /* the builder's game properties are its own, not set_property's */
   morsim__object *r = morsim__world_find(w, "robot");
   const morsim__wheeled_state *s = (const morsim__wheeled_state *)r->state;
-  ck_assert_str_eq(s->wheel_fl, "Wheel_L");
-  ck_assert_str_eq(s->wheel_fr, "Wheel_R");
-  ck_assert_str_eq(s->wheel_rl, "None");
   ck_assert_str_eq(s->caster, "CasterWheel");
   ck_assert_double_eq(s->friction, 0.8);
   ck_assert_double_eq(s->influence, 0.1);
@@ -153,8 +118,6 @@ static Suite *pioneer_suite(void) {
   Suite *s = suite_create("pioneer3dx");
   TCase *tc = tcase_create("pioneer3dx");
   tcase_set_timeout(tc, 60);
-  tcase_add_test(tc, test_model_numbers);
-  tcase_add_test(tc, test_rests_at_z_0_10);
   tcase_add_test(tc, test_properties_as_morse_lists_them);
   tcase_add_test(tc, test_wheel_speeds_are_morses);
   tcase_add_test(tc, test_motion_vw_diff_forward_1m);

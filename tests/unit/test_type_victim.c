@@ -1,9 +1,12 @@
 /* Victim (MORSE robots/victim.py, builder robots/morserobots.py): a
  * ground robot carrying MORSE's builder game properties (Victim_Tag,
  * Requirements made a list of integers at init, Injured, Severity 10) that
- * a scene may override, resting on the ground, with its own heal service
- * (Severity one less per call, Injured false at 0). SearchAndRescue's
- * tests (test_type_search_and_rescue.c) heal it through the sensor. */
+ * a scene may override, with its own heal service (Severity one less per
+ * call, Injured false at 0) that simulation details lists. Its rest on the
+ * ground and its get_properties (the Robot class's only: the game
+ * properties are not add_property ones) are test_robot_types.c's row.
+ * SearchAndRescue's tests (test_type_search_and_rescue.c) heal it through
+ * the sensor. */
 #include <check.h>
 #include <cjson/cJSON.h>
 #include <stdio.h>
@@ -38,11 +41,6 @@ START_TEST(test_victim_game_properties) {
   ck_assert_str_eq(buf, "true");
   ck_assert_int_gt(morsim_object_get_game_property(w, "Victim", "Severity", buf, sizeof buf), 0);
   ck_assert_str_eq(buf, "10");
-  /* a Victim is a ground robot resting on its bottom */
-  ck_assert_int_eq(morsim_world_step(w, 60), 0);
-  morsim_pose p;
-  ck_assert_int_eq(morsim_object_get_pose(w, "Victim", &p), 0);
-  ck_assert_double_eq_tol(p.z, 0.0, 0.005);
   /* its own heal service: one step less severe, at 0 no longer injured */
   US_REQ_EQ(w, "h Victim heal", "h SUCCESS\n");
   ck_assert_int_gt(morsim_object_get_game_property(w, "Victim", "Severity", buf, sizeof buf), 0);
@@ -72,7 +70,7 @@ START_TEST(test_victim_game_properties) {
 END_TEST
 
 
-START_TEST(test_details_and_properties) {
+START_TEST(test_details_list_heal) {
   morsim_world *w = victim_world("{}");
   cJSON *d = us_req_json(w, "d", "d simulation details");
   const cJSON *r = cJSON_GetArrayItem(cJSON_GetObjectItem(d, "robots"), 0);
@@ -83,13 +81,6 @@ START_TEST(test_details_and_properties) {
   cJSON_ArrayForEach(e, svcs) heal += strcmp(e->valuestring, "heal") == 0;
   ck_assert_int_eq(heal, 1);
   cJSON_Delete(d);
-  /* MORSE's get_properties lists the Robot class's properties only (the
-   * game properties are not add_property ones); a ground robot */
-  cJSON *p = us_req_json(w, "p", "p Victim get_properties");
-  const cJSON *props = cJSON_GetObjectItem(p, "properties");
-  us_keys_exactly(props, "NoGravity,GroundRobot");
-  ck_assert(cJSON_IsTrue(cJSON_GetArrayItem(cJSON_GetObjectItem(props, "GroundRobot"), 0)));
-  cJSON_Delete(p);
   morsim_world_free(w);
 }
 END_TEST
@@ -98,7 +89,7 @@ static Suite *victim_suite(void) {
   Suite *s = suite_create("type_victim");
   TCase *tc = tcase_create("victim");
   tcase_add_test(tc, test_victim_game_properties);
-  tcase_add_test(tc, test_details_and_properties);
+  tcase_add_test(tc, test_details_list_heal);
   suite_add_tcase(s, tc);
   return s;
 }
