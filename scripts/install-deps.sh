@@ -11,6 +11,7 @@ PACKAGES="
   libzstd-dev liblz4-dev
   clang libclang-rt-14-dev
   python3 python3-pytest python3-venv
+  chromium chromium-driver python3-selenium
   debhelper dh-python python3-all python3-setuptools pybuild-plugin-pyproject
   devscripts fakeroot lintian dpkg-dev
   iproute2
