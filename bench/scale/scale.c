@@ -203,17 +203,29 @@ static void *readers_main(void *arg) {
 
 typedef struct {
   uint64_t ticks, phase[3];
-  double wall, proc, world, readers, self;
+  double wall, world, others, readers;
 } snap;
 
+/* The world's tick count, phase totals and its thread's CPU at the end of
+ * the last tick, read consistently (morsim__stats' seqlock); the CPU of
+ * every other server thread (the process's less the world thread's, the
+ * readers' and this one's) as of now. */
 static void take(snap *s, bu_world *bw, readers *rd) {
-  s->ticks = __atomic_load_n(&bw->w->ticks, __ATOMIC_RELAXED);
-  for (int i = 0; i < 3; i++) s->phase[i] = __atomic_load_n(&bw->w->stats.phase_ns[i], __ATOMIC_RELAXED);
+  morsim__stats *st = &bw->w->stats;
+  uint64_t cpu_ns;
+  for (;;) {
+    uint64_t s1 = __atomic_load_n(&st->phase_seq, __ATOMIC_ACQUIRE);
+    if (s1 & 1) continue;
+    for (int i = 0; i < 3; i++) s->phase[i] = __atomic_load_n(&st->phase_ns[i], __ATOMIC_RELAXED);
+    s->ticks = __atomic_load_n(&st->phase_tick, __ATOMIC_RELAXED);
+    cpu_ns = __atomic_load_n(&st->phase_cpu_ns, __ATOMIC_RELAXED);
+    __atomic_thread_fence(__ATOMIC_ACQUIRE);
+    if (__atomic_load_n(&st->phase_seq, __ATOMIC_RELAXED) == s1) break;
+  }
   s->wall = bu_now();
-  s->proc = bu_process_cpu();
-  s->world = bu_thread_cpu(bw->th);
+  s->world = (double)cpu_ns * 1e-9;
   s->readers = rd ? bu_thread_cpu(rd->th) : 0.0;
-  s->self = bu_thread_cpu(pthread_self());
+  s->others = bu_process_cpu() - bu_thread_cpu(bw->th) - s->readers - bu_thread_cpu(pthread_self());
 }
 
 /* Runs one row in this (child) process; writes its JSON to `out`. */
@@ -285,7 +297,7 @@ static void run_row(row_cfg *c, FILE *out) {
     close(rd.ep);
   }
   double ticks = (double)(b.ticks - a.ticks), wall = b.wall - a.wall;
-  double server_cpu = (b.proc - a.proc) - (b.readers - a.readers) - (b.self - a.self);
+  double server_cpu = (b.world - a.world) + (b.others - a.others);
   double sim = ticks / TICK_HZ;
   double per = 1e6 / (ticks * c->n); /* s -> us per robot per tick */
   double phys = (double)(b.phase[MORSIM__PHASE_PHYSICS] - a.phase[MORSIM__PHASE_PHYSICS]) * 1e-9;
@@ -306,6 +318,20 @@ static void run_row(row_cfg *c, FILE *out) {
 
 /* Forks, runs the row in the child, returns its JSON line (malloc'd). */
 static char *row_in_child(int n, int kinematic, int streams, double seconds) {
+  row_cfg c;
+  memset(&c, 0, sizeof c);
+  c.n = n;
+  c.kinematic = kinematic;
+  c.streams = streams;
+  c.seconds = seconds;
+  if (getenv("SCALE_NO_FORK")) { /* in this process (for a debugger or perf) */
+    char *text = NULL;
+    size_t len = 0;
+    FILE *out = open_memstream(&text, &len);
+    run_row(&c, out);
+    fclose(out);
+    return text;
+  }
   int fd[2];
   if (pipe(fd) != 0) bu_die("pipe");
   fflush(stdout);
@@ -314,12 +340,6 @@ static char *row_in_child(int n, int kinematic, int streams, double seconds) {
   if (pid == 0) {
     close(fd[0]);
     FILE *out = fdopen(fd[1], "w");
-    row_cfg c;
-    memset(&c, 0, sizeof c);
-    c.n = n;
-    c.kinematic = kinematic;
-    c.streams = streams;
-    c.seconds = seconds;
     run_row(&c, out);
     fclose(out);
     _exit(0);
@@ -379,28 +399,66 @@ static void print_row(const char *j) {
 
 /* ------------------------------------------------------------ start-up */
 
-static int try_list_robots(int port, char *answer, size_t cap) {
-  int fd = socket(AF_INET, SOCK_STREAM, 0);
-  if (fd < 0) return -1;
-  struct sockaddr_in a;
-  bu_sockaddr(&a, port);
-  if (connect(fd, (struct sockaddr *)&a, sizeof a) != 0) {
-    close(fd);
-    return -1;
+/* One start: seconds from fork to the port accepting a connection
+ * (*bound) and to the answer; the robots listed and the server's RSS. */
+static double startup_once(const char *server, const char *path, int *listed, long *rss,
+                           double *bound) {
+  int port = bu_port_range(1);
+  char port_s[16];
+  snprintf(port_s, sizeof port_s, "%d", port);
+  static char answer[1 << 20];
+  answer[0] = '\0';
+  double t0 = bu_now();
+  pid_t pid = fork();
+  if (pid < 0) bu_die("fork");
+  if (pid == 0) {
+    int dn = open("/dev/null", O_WRONLY);
+    if (dn >= 0) dup2(dn, 2);
+    execl(server, server, "--scene", path, "--port", port_s, "--log-level", "warning", (char *)NULL);
+    _exit(127);
   }
-  bu_set_opts(fd);
-  static const char req[] = "1 simulation list_robots\n";
-  bu_write_all(fd, req, sizeof req - 1);
-  size_t len = 0;
-  while (len + 1 < cap) {
-    ssize_t got = read(fd, answer + len, cap - 1 - len);
-    if (got <= 0) break;
-    len += (size_t)got;
-    if (memchr(answer, '\n', len)) break;
+  double took = -1;
+  *bound = -1;
+  while (bu_now() - t0 < 60) {
+    int fd = socket(AF_INET, SOCK_STREAM, 0);
+    struct sockaddr_in a;
+    bu_sockaddr(&a, port);
+    if (fd >= 0 && connect(fd, (struct sockaddr *)&a, sizeof a) == 0) {
+      *bound = bu_now() - t0;
+      bu_set_opts(fd);
+      static const char req[] = "1 simulation list_robots\n";
+      bu_write_all(fd, req, sizeof req - 1);
+      size_t len = 0;
+      while (len + 1 < sizeof answer) {
+        ssize_t got = read(fd, answer + len, sizeof answer - 1 - len);
+        if (got <= 0) break;
+        len += (size_t)got;
+        if (memchr(answer, '\n', len)) break;
+      }
+      answer[len] = '\0';
+      close(fd);
+      if (memchr(answer, '\n', len)) took = bu_now() - t0;
+      break;
+    }
+    if (fd >= 0) close(fd);
+    int status;
+    if (waitpid(pid, &status, WNOHANG) == pid) break;
+    usleep(1000);
   }
-  answer[len] = '\0';
-  close(fd);
-  return memchr(answer, '\n', len) ? 0 : -1;
+  *listed = 0;
+  for (const char *p = answer; (p = strstr(p, "\"r")) != NULL; p++) (*listed)++;
+  *rss = -1;
+  char statm[64];
+  snprintf(statm, sizeof statm, "/proc/%d/statm", (int)pid);
+  FILE *sf = fopen(statm, "r");
+  if (sf) {
+    long size;
+    if (fscanf(sf, "%ld %ld", &size, rss) == 2) *rss *= sysconf(_SC_PAGESIZE);
+    fclose(sf);
+  }
+  kill(pid, SIGTERM);
+  waitpid(pid, NULL, 0);
+  return took;
 }
 
 static void startup(const char *server, int n, FILE *json) {
@@ -412,54 +470,28 @@ static void startup(const char *server, int n, FILE *json) {
   fputs(scene, f);
   fclose(f);
   free(scene);
-  int port = bu_port_range(1);
-  char port_s[16];
-  snprintf(port_s, sizeof port_s, "%d", port);
-  static char answer[1 << 20];
-  double t0 = bu_now();
-  pid_t pid = fork();
-  if (pid < 0) bu_die("fork");
-  if (pid == 0) {
-    int dn = open("/dev/null", O_WRONLY);
-    if (dn >= 0) dup2(dn, 2);
-    execl(server, server, "--scene", path, "--port", port_s, "--log-level", "warning", (char *)NULL);
-    _exit(127);
-  }
-  double took = -1;
-  while (bu_now() - t0 < 60) {
-    if (try_list_robots(port, answer, sizeof answer) == 0) {
-      took = bu_now() - t0;
-      break;
-    }
-    int status;
-    if (waitpid(pid, &status, WNOHANG) == pid) break;
-    usleep(1000);
-  }
-  int listed = 0;
-  for (const char *p = answer; (p = strstr(p, "\"r")) != NULL; p++) listed++;
-  /* The server's memory once it answers. */
+  enum { RUNS = 5 };
+  double took[RUNS], bound[RUNS];
+  int listed = 0, ok = 1;
   long rss = -1;
-  char statm[64];
-  snprintf(statm, sizeof statm, "/proc/%d/statm", (int)pid);
-  FILE *sf = fopen(statm, "r");
-  if (sf) {
-    long size;
-    if (fscanf(sf, "%ld %ld", &size, &rss) == 2) rss *= sysconf(_SC_PAGESIZE);
-    fclose(sf);
+  for (int i = 0; i < RUNS; i++) {
+    took[i] = startup_once(server, path, &listed, &rss, &bound[i]);
+    if (took[i] < 0 || listed != n) ok = 0;
   }
-  kill(pid, SIGTERM);
-  waitpid(pid, NULL, 0);
   unlink(path);
-  char took_s[64];
-  if (took < 0) snprintf(took_s, sizeof took_s, "no answer in 60 s");
-  else snprintf(took_s, sizeof took_s, "%.3f s", took);
-  printf("\nStart-up: morsim-server --scene FILE (%d ATRVs with Pose and MotionVW, no streams) to "
-         "the first `simulation list_robots` answer on its service port: %s (%d robots listed, "
-         "server RSS then %.1f MiB); goal under 1 s: %s\n",
-         n, took_s, listed, rss / 1048576.0, took >= 0 && took < 1.0 ? "met" : "NOT met");
+  double med = bu_median(took, RUNS), medb = bu_median(bound, RUNS);
+  printf("\nStart-up (%d runs): morsim-server --scene FILE (%d ATRVs with Pose and MotionVW, no "
+         "streams), realtime, from fork to the first `simulation list_robots` answer on its "
+         "service port: median %.3f s (min %.3f, max %.3f; the port accepting after a median "
+         "%.3f s); %d robots listed; server RSS then %.1f MiB; goal under 1 s: %s\n",
+         RUNS, n, med, bu_min(took, RUNS), bu_max(took, RUNS), medb, listed, rss / 1048576.0,
+         ok && med < 1.0 ? "met" : "NOT met");
   if (json)
-    fprintf(json, "{\"startup_robots\": %d, \"startup_s\": %.3f, \"listed\": %d, \"server_rss\": %ld}\n",
-            n, took, listed, rss);
+    fprintf(json,
+            "{\"startup_robots\": %d, \"startup_s\": %.3f, \"startup_min_s\": %.3f, "
+            "\"startup_max_s\": %.3f, \"bound_s\": %.3f, \"listed\": %d, \"server_rss\": %ld, "
+            "\"ok\": %d}\n",
+            n, ok ? med : -1.0, bu_min(took, RUNS), bu_max(took, RUNS), medb, listed, rss, ok);
 }
 
 /* ---------------------------------------------------------------- main */

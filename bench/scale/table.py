@@ -1,0 +1,56 @@
+#!/usr/bin/env python3
+"""Joins bench/scale's rows and peers.py's into one table with ratios.
+
+Usage: table.py morsim.json peers.json (one JSON object per line each)."""
+import json
+import sys
+
+
+def rows(path):
+    with open(path) as f:
+        return [json.loads(line) for line in f if line.strip()]
+
+
+def main():
+    ours, peers = rows(sys.argv[1]), rows(sys.argv[2])
+    dyn = {r["n"]: r for r in ours if r.get("ok") and not r.get("kinematic") and not r.get("streams")}
+    kin = {r["n"]: r for r in ours if r.get("ok") and r.get("kinematic") and not r.get("streams")}
+    by = {}
+    for p in peers:
+        by.setdefault(p["n"], {})[p["system"]] = p
+    names = sorted({p["system"] + " " + p["version"] for p in peers})
+    print("## Per body per 60 Hz step, the same boxes, one step per frame, one thread "
+          "(us of CPU; ratio = morsim / peer, below 1 is morsim cheaper)\n")
+    print("| N | morsim physics (dynamic) | morsim whole tick (dynamic) | morsim whole tick "
+          "(kinematic) | " + " | ".join(names) + " | physics / " + " | physics / ".join(
+              n.split()[0] for n in names) + " | kinematic / " + " | kinematic / ".join(
+              n.split()[0] for n in names) + " |")
+    print("|---:|---:|---:|---:|" + "---:|" * (3 * len(names)))
+    for n in sorted(by):
+        d, k = dyn.get(n), kin.get(n)
+        ps = [by[n].get(name.split()[0]) for name in names]
+        cells = [str(n), f"{d['us_physics']:.2f}" if d else "n/a", f"{d['us_total']:.2f}" if d else "n/a",
+                 f"{k['us_total']:.2f}" if k else "n/a"]
+        cells += [f"{p['us_cpu']:.2f}" if p else "n/a" for p in ps]
+        cells += [f"{d['us_physics'] / p['us_cpu']:.2f}x" if d and p else "n/a" for p in ps]
+        cells += [f"{k['us_total'] / p['us_cpu']:.2f}x" if k and p else "n/a" for p in ps]
+        print("| " + " | ".join(cells) + " |")
+    print()
+    for p in peers:
+        if p["n"] == max(by):
+            print(f"* {p['system']} {p['version']} simulates: {p['simulates']}")
+    for r in ours:
+        if "startup_s" in r:
+            print(f"* start-up, {r['startup_robots']} robots to the first list_robots answer: "
+                  f"{r['startup_s']:.3f} s (goal under 1 s: {'met' if 0 <= r['startup_s'] < 1 else 'NOT met'})")
+    for r in ours:
+        if r.get("ok") and not r.get("streams"):
+            goal = 1024 if r.get("kinematic") else 8192
+            print(f"* memory, {r['n']} {'kinematic' if r.get('kinematic') else 'dynamic'} robots: "
+                  f"{r['rss_per_robot']:.0f} B per robot (goal under {goal}: "
+                  f"{'met' if r['rss_per_robot'] < goal else 'NOT met'})")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
