@@ -74,11 +74,42 @@ struct morsim__physics {
   unsigned long rand_seed; /* this scene's own stream of ODE's solver RNG */
   morsim__body *bodies;
   morsim__kin_scene *kin; /* kinematic bodies (kinematic.h), NULL until the first */
+  morsim__physics_tuning tuning; /* morsim__physics_tune */
+  dThreadingImplementationID threading; /* with `pool`, when tuning.threads > 0 */
+  dThreadingThreadPoolID pool;
 };
 
 static double clamp(double v, double limit) {
   if (!isfinite(v)) return 0.0;
   return v > limit ? limit : (v < -limit ? -limit : v);
+}
+
+/* QuickStep's iterations, chosen by bench/bench_physics with the driving
+ * tests passing (bench/RESULTS.md, "Physics per body"). */
+#define DEFAULT_ITERATIONS 30
+
+static morsim__space_kind default_space(int expected_bodies) {
+  /* A handful of bodies: testing every pair is cheaper than hashing. */
+  return expected_bodies <= 16 ? MORSIM__SPACE_SIMPLE : MORSIM__SPACE_HASH;
+}
+
+static dSpaceID create_space(const morsim__physics_tuning *t) {
+  switch (t->space) {
+  case MORSIM__SPACE_SIMPLE:
+    return dSimpleSpaceCreate(0);
+  case MORSIM__SPACE_SAP:
+    return dSweepAndPruneSpaceCreate(0, dSAP_AXES_XYZ);
+  case MORSIM__SPACE_QUADTREE: {
+    /* Depth: leaves of about 4 m (a few robots each). */
+    double big = t->extent[0] > t->extent[1] ? t->extent[0] : t->extent[1];
+    int depth = 1;
+    while (depth < 10 && big / (double)(1 << (depth - 1)) > 4.0) depth++;
+    dVector3 c = {0, 0, 0, 0}, e = {t->extent[0], t->extent[1], MORSIM__WORLD_LIMIT, 0};
+    return dQuadTreeSpaceCreate(0, c, e, depth);
+  }
+  default:
+    return dHashSpaceCreate(0);
+  }
 }
 
 /* A body call on a kinematic body goes to kinematic.c. */
@@ -94,6 +125,16 @@ static double clamp(double v, double limit) {
 static pthread_once_t ode_once = PTHREAD_ONCE_INIT;
 static void ode_init(void) { dInitODE2(0); }
 
+static void stop_threads(morsim__physics *p) {
+  if (p->pool) {
+    dThreadingImplementationShutdownProcessing(p->threading);
+    dThreadingFreeThreadPool(p->pool);
+  }
+  if (p->threading) dThreadingFreeImplementation(p->threading);
+  p->pool = NULL;
+  p->threading = NULL;
+}
+
 morsim__physics *morsim__physics_new(double gravity, unsigned long seed, int expected_bodies) {
   pthread_once(&ode_once, ode_init);
   /* Collision needs per-thread data; harmless if already allocated. */
@@ -103,14 +144,15 @@ morsim__physics *morsim__physics_new(double gravity, unsigned long seed, int exp
   p->gravity = gravity;
   p->rand_seed = seed;
   p->world = dWorldCreate();
-  /* A handful of bodies: testing every pair is cheaper than hashing. */
-  p->space = expected_bodies <= 16 ? dSimpleSpaceCreate(0) : dHashSpaceCreate(0);
+  p->tuning.space = default_space(expected_bodies);
+  p->tuning.iterations = DEFAULT_ITERATIONS;
+  p->space = create_space(&p->tuning);
   p->contacts = dJointGroupCreate(0);
   dWorldSetGravity(p->world, 0, 0, -gravity);
   dWorldSetERP(p->world, 0.8);
   dWorldSetCFM(p->world, 1e-6);
   dWorldSetContactSurfaceLayer(p->world, 0.0005);
-  dWorldSetQuickStepNumIterations(p->world, 30);
+  dWorldSetQuickStepNumIterations(p->world, p->tuning.iterations);
   dWorldSetAutoDisableFlag(p->world, 1);
   dWorldSetAutoDisableLinearThreshold(p->world, 0.002);
   dWorldSetAutoDisableAngularThreshold(p->world, 0.002);
@@ -146,6 +188,7 @@ void morsim__physics_free(morsim__physics *p) {
   dJointGroupDestroy(p->contacts);
   dSpaceDestroy(p->space); /* destroys its geoms */
   dWorldDestroy(p->world);
+  stop_threads(p);
   free(p);
 }
 
@@ -281,6 +324,17 @@ static void set_drive(dContact *c, const morsim__body *b, double sign) {
 static void near_cb(void *data, dGeomID g1, dGeomID g2) {
   morsim__physics *p = data;
   dBodyID b1 = dGeomGetBody(g1), b2 = dGeomGetBody(g2);
+  /* A body against static geometry: the body first, whichever order the
+   * space gives (the hash space gives it so, sweep and prune the other
+   * way). ODE's contact joint puts a lone body first anyway (reversing
+   * the joint), so set_drive's sign below holds for two bodies only. */
+  if (!b1 && b2) {
+    dGeomID g = g1;
+    g1 = g2;
+    g2 = g;
+    b1 = b2;
+    b2 = NULL;
+  }
   if (b1 && b2 && dAreConnectedExcluding(b1, b2, dJointTypeContact)) return;
   /* Nothing awake on either side (a resting robot on the ground): no
    * contact can change anything, so skip the narrow phase. */
@@ -348,7 +402,8 @@ static void substep(morsim__physics *p, double dt) {
       }
   }
   dSpaceCollide(p->space, p, near_cb);
-  dWorldQuickStep(p->world, dt);
+  if (p->tuning.iterations > 0) dWorldQuickStep(p->world, dt);
+  else dWorldStep(p->world, dt);
   dJointGroupEmpty(p->contacts);
 }
 
@@ -764,4 +819,71 @@ void *morsim__physics_geom_owner(struct dxGeom *g, int *is_body) {
   if (body) return ((morsim__body *)dGeomGetData(g))->owner_obj;
   morsim__static *s = dGeomGetData(g);
   return s ? s->owner : NULL;
+}
+
+void morsim__physics_get_tuning(const morsim__physics *p, morsim__physics_tuning *out) {
+  *out = p->tuning;
+}
+
+int morsim__physics_tune(morsim__physics *p, const morsim__physics_tuning *t) {
+  if (t->iterations < 0 || t->iterations > 10000 || t->threads < 0 || t->threads > 64) return -1;
+  morsim__physics_tuning want = *t;
+  if (want.space == MORSIM__SPACE_AUTO) {
+    int n = 0;
+    for (morsim__body *b = p->bodies; b; b = b->next) n++;
+    want.space = default_space(n);
+  }
+  if (want.space == MORSIM__SPACE_QUADTREE &&
+      !(positive(want.extent[0]) && positive(want.extent[1]) &&
+        want.extent[0] <= MORSIM__WORLD_LIMIT && want.extent[1] <= MORSIM__WORLD_LIMIT))
+    return -1;
+  if (want.space != p->tuning.space || want.space == MORSIM__SPACE_QUADTREE) {
+    dSpaceID to = create_space(&want);
+    int n = dSpaceGetNumGeoms(p->space);
+    dGeomID *gs = n ? malloc((size_t)n * sizeof *gs) : NULL;
+    if (!to || (n && !gs)) {
+      if (to) dSpaceDestroy(to);
+      free(gs);
+      return -1;
+    }
+    /* ODE's quadtree cannot list its geoms: nothing moves out of one. */
+    if (p->tuning.space == MORSIM__SPACE_QUADTREE) {
+      dSpaceDestroy(to);
+      free(gs);
+      return -1;
+    }
+    for (int i = 0; i < n; i++) gs[i] = dSpaceGetGeom(p->space, i);
+    for (int i = 0; i < n; i++) {
+      dSpaceRemove(p->space, gs[i]);
+      dSpaceAdd(to, gs[i]);
+    }
+    free(gs);
+    dSpaceDestroy(p->space);
+    p->space = to;
+    p->moves++;
+    p->static_changes++;
+  }
+  if (want.threads != p->tuning.threads) {
+    dWorldSetStepThreadingImplementation(p->world, NULL, NULL);
+    stop_threads(p);
+    if (want.threads > 0) {
+      p->threading = dThreadingAllocateMultiThreadedImplementation();
+      p->pool = p->threading ? dThreadingAllocateThreadPool((unsigned)want.threads, 0,
+                                                            dAllocateMaskAll, NULL)
+                             : NULL;
+      if (!p->pool) {
+        stop_threads(p);
+        want.threads = 0;
+        p->tuning = want;
+        return -1;
+      }
+      dThreadingThreadPoolServeMultiThreadedImplementation(p->pool, p->threading);
+      dWorldSetStepIslandsProcessingMaxThreadCount(p->world, (unsigned)want.threads);
+      dWorldSetStepThreadingImplementation(p->world, dThreadingImplementationGetFunctions(p->threading),
+                                           p->threading);
+    }
+  }
+  if (want.iterations > 0) dWorldSetQuickStepNumIterations(p->world, want.iterations);
+  p->tuning = want;
+  return 0;
 }

@@ -134,6 +134,32 @@ void morsim__body_set_flags(morsim__body *b, int no_gravity, int ground_robot);
 double morsim__body_mass(const morsim__body *b);
 
 
+/* ---- how the scene is solved: the broad phase, the solver and ODE's
+ * threads. morsim__physics_new picks the defaults that bench/bench_physics
+ * measured best (bench/RESULTS.md, "Physics per body"); the benchmark
+ * calls this to compare the others. */
+typedef enum morsim__space_kind {
+  MORSIM__SPACE_AUTO,     /* by the expected body count, as morsim__physics_new does */
+  MORSIM__SPACE_SIMPLE,   /* every pair */
+  MORSIM__SPACE_HASH,     /* ODE's multi-resolution hash */
+  MORSIM__SPACE_SAP,      /* sweep and prune, along x then y */
+  MORSIM__SPACE_QUADTREE  /* a quadtree over `extent` (benchmark only: ODE cannot
+                             list its geoms, which queries need) */
+} morsim__space_kind;
+
+typedef struct morsim__physics_tuning {
+  morsim__space_kind space;
+  double extent[2];   /* QUADTREE: half-sizes in x and y about the origin, m */
+  int iterations;     /* QuickStep iterations (> 0), or 0 for dWorldStep (exact LCP) */
+  int threads;        /* ODE worker threads for island stepping; 0: none (the default) */
+} morsim__physics_tuning;
+
+/* The scene's current settings. */
+void morsim__physics_get_tuning(const morsim__physics *p, morsim__physics_tuning *out);
+/* Changes them; geoms move to the new space in their order. -1 (nothing
+ * changed) on a bad value or out of memory. */
+int morsim__physics_tune(morsim__physics *p, const morsim__physics_tuning *t);
+
 /* The body's owner (the world's object), reported by scene queries. */
 void morsim__body_set_owner(morsim__body *b, void *owner);
 void *morsim__body_owner(const morsim__body *b);
