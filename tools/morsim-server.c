@@ -34,6 +34,8 @@ static void usage(FILE *f) {
           "                      seconds, paced to wall time x the time scale\n"
           "  --unthrottled       fixed steps as fast as the CPU allows (not a MORSE mode:\n"
           "                      for batch runs and benchmarks)\n"
+          "  --kinematic         every ground robot kinematic: its drive integrated on the\n"
+          "                      ground plane, no rigid-body solve (not a MORSE mode)\n"
           "  --time-scale S      simulated seconds per real second (default 1)\n"
           "  --tick-rate HZ      ticks per simulated second (default 60)\n"
           "  --time-sync[=PORT]  enable the time-sync port (default 6000)\n"
@@ -180,7 +182,7 @@ static int default_scene_document(morsim_world *w) {
 
 int main(int argc, char **argv) {
   enum { O_PORT = 1000, O_BIND, O_FAST, O_SCALE, O_RATE, O_SYNC, O_REL, O_LOG, O_SCENE, O_HELP, O_VERSION,
-         O_MAXCONN, O_UNTHROTTLED, O_BUDGET, O_SEED, O_VIEW, O_RECORD, O_RECORD_COMP };
+         O_MAXCONN, O_UNTHROTTLED, O_KINEMATIC, O_BUDGET, O_SEED, O_VIEW, O_RECORD, O_RECORD_COMP };
   static const struct option opts[] = {
       {"port", required_argument, 0, O_PORT},        {"bind", required_argument, 0, O_BIND},
       {"fast", no_argument, 0, O_FAST},              {"time-scale", required_argument, 0, O_SCALE},
@@ -188,7 +190,7 @@ int main(int argc, char **argv) {
       {"relative-time", no_argument, 0, O_REL},      {"log-level", required_argument, 0, O_LOG},
       {"scene", required_argument, 0, O_SCENE},      {"help", no_argument, 0, O_HELP},
       {"version", no_argument, 0, O_VERSION},        {"max-connections", required_argument, 0, O_MAXCONN},
-      {"unthrottled", no_argument, 0, O_UNTHROTTLED},  {"memory-budget", required_argument, 0, O_BUDGET},
+      {"unthrottled", no_argument, 0, O_UNTHROTTLED},  {"kinematic", no_argument, 0, O_KINEMATIC},  {"memory-budget", required_argument, 0, O_BUDGET},
       {"seed", required_argument, 0, O_SEED},        {"view", optional_argument, 0, O_VIEW},
       {"record", required_argument, 0, O_RECORD},
       {"record-compression", required_argument, 0, O_RECORD_COMP},
@@ -210,6 +212,9 @@ int main(int argc, char **argv) {
         break;
       case O_FAST:
         morsim_world_set_time_strategy(w, MORSIM_TIME_FAST);
+        break;
+      case O_KINEMATIC:
+        morsim_world_set_kinematic(w, 1);
         break;
       case O_UNTHROTTLED:
         morsim_world_set_time_strategy(w, MORSIM_TIME_UNTHROTTLED);

@@ -200,6 +200,16 @@ MORSIM_EXTERN int morsim_world_set_gravity(morsim_world *w, double g);
  * component's from this seed and its own name. The same scene, seed and
  * inputs give bit-identical results. Default 0. */
 MORSIM_EXTERN int morsim_world_set_seed(morsim_world *w, uint64_t seed);
+/* The kinematic ground mode (not MORSE's; doc/scene-format.md): a
+ * kinematic robot has no rigid-body solve, its commanded velocities are
+ * integrated on the ground plane, it collides as a disc with other
+ * kinematic robots and with its shape against static geometry, and every
+ * sensor and actuator works on it. For the whole world: every robot whose
+ * GroundRobot is set (morsim-server --kinematic); for one robot
+ * (MORSIM_ENOENT: no such robot; MORSIM_EINVAL: a robot without a body).
+ * Default off; before start. */
+MORSIM_EXTERN int morsim_world_set_kinematic(morsim_world *w, int enabled);
+MORSIM_EXTERN int morsim_robot_set_kinematic(morsim_world *w, const char *name, int enabled);
 /* The most connections the world accepts across all its ports at once
  * (further ones are refused with a log line). Default 4096. */
 MORSIM_EXTERN int morsim_world_set_max_connections(morsim_world *w, int max);

@@ -216,7 +216,7 @@ static int load_component(loader *L, const cJSON *c) {
 
 static int load_robot(loader *L, const cJSON *r) {
   static const char *const keys[] = {"name", "type", "pose", "translate", "rotate", "properties",
-                                     "services", "components", NULL};
+                                     "services", "kinematic", "components", NULL};
   const char *name, *type;
   TRY(entry_head(L, r, "robot", keys, &name, &type));
   TRY(morsim_robot_add(L->w, type, name));
@@ -226,6 +226,9 @@ static int load_robot(loader *L, const cJSON *r) {
   int services = 0;
   TRY(get_bool(L, r, "services", &services));
   if (services) TRY(morsim_component_add_service(L->w, name));
+  int kinematic = 0;
+  TRY(get_bool(L, r, "kinematic", &kinematic));
+  if (kinematic) TRY(morsim_robot_set_kinematic(L->w, name, 1));
   const cJSON *comps = cJSON_GetObjectItemCaseSensitive(r, "components");
   if (comps && !cJSON_IsNull(comps)) {
     if (!cJSON_IsArray(comps)) return bad(L, "'%s' must be a list", "components");
@@ -554,7 +557,7 @@ static int load_camera(loader *L, const cJSON *cam) {
 static int load_environment(loader *L, const cJSON *e) {
   static const char *const keys[] = {"name", "time_strategy", "tick_rate", "time_scale",
                                      "relative_time", "gravity", "time_sync", "sync_port",
-                                     "properties", "camera", NULL};
+                                     "properties", "camera", "kinematic", NULL};
   snprintf(L->where, sizeof L->where, "environment");
   if (!cJSON_IsObject(e)) return bad(L, "'%s' must be an object", "environment");
   TRY(only_keys(L, e, keys));
@@ -580,6 +583,8 @@ static int load_environment(loader *L, const cJSON *e) {
   if (has) TRY(morsim_world_set_relative_time(L->w, flag));
   TRY(has = get_number(L, e, "gravity", &v));
   if (has) TRY(morsim_world_set_gravity(L->w, v));
+  TRY(has = get_bool(L, e, "kinematic", &flag));
+  if (has) TRY(morsim_world_set_kinematic(L->w, flag));
   int sync = L->w->time_sync;
   double port = 0;
   TRY(get_bool(L, e, "time_sync", &sync));

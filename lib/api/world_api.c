@@ -180,6 +180,23 @@ int morsim_world_set_seed(morsim_world *w, uint64_t seed) {
   return 0;
 }
 
+int morsim_world_set_kinematic(morsim_world *w, int enabled) {
+  CHECK_CONFIG(w);
+  w->kinematic = enabled != 0;
+  return 0;
+}
+
+int morsim_robot_set_kinematic(morsim_world *w, const char *name, int enabled) {
+  CHECK_CONFIG(w);
+  morsim__object *o = name ? morsim__world_find(w, name) : NULL;
+  if (!o || o->type->kind != MORSIM_KIND_ROBOT)
+    return morsim__world_fail(w, MORSIM_ENOENT, "no robot '%s'", name ? name : "(null)");
+  if (o->type->robot->no_body && enabled)
+    return morsim__world_fail(w, MORSIM_EINVAL, "robot '%s' has no body to make kinematic", name);
+  morsim__object_robot_state(o)->kinematic = enabled != 0;
+  return 0;
+}
+
 int morsim_world_set_memory_budget(morsim_world *w, size_t bytes) {
   CHECK_CONFIG(w);
   if (bytes < ((size_t)1 << 20))

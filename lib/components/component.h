@@ -262,6 +262,10 @@ typedef struct morsim__robot_state {
    * not move a pinned robot, whichever actuator runs first. */
   uint64_t forced_tick;
   int forced;
+  /* Not a property either: a kinematic body (physics/kinematic.h), set by
+   * morsim_robot_set_kinematic (the scene's "kinematic", the builder's
+   * set_kinematic()) before the world is built. */
+  int kinematic;
 } morsim__robot_state;
 
 /* Every robot's properties, before its type's own (MORSE's class order:

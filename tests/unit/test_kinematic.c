@@ -7,6 +7,7 @@
  * the C API: a kinematic robot driven by MotionVW, its Pose and Odometry,
  * selected per robot and for the whole world. */
 #include <check.h>
+#include <cjson/cJSON.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -315,6 +316,82 @@ START_TEST(test_determinism_and_crowding) {
 }
 END_TEST
 
+
+/* ------------------------------------------------ over the C API */
+
+static const char *scene_text =
+    "{\"morsim_scene\": 1, \"environment\": {\"name\": \"empty\", \"relative_time\": true},"
+    " \"robots\": [{\"name\": \"robot\", \"type\": \"ATRV\", \"kinematic\": true,"
+    "  \"components\": [{\"name\": \"robot.pose\", \"type\": \"Pose\"},"
+    "   {\"name\": \"robot.odo\", \"type\": \"Odometry\"},"
+    "   {\"name\": \"robot.motion\", \"type\": \"MotionVW\", \"services\": true}]},"
+    "  {\"name\": \"other\", \"type\": \"ATRV\", \"translate\": [0, 5, 0]}]}";
+
+static double num_at(morsim_world *w, const char *comp, const char *key) {
+  static char buf[4096];
+  int n = morsim_component_get_data(w, comp, buf, sizeof buf);
+  ck_assert_int_gt(n, 0);
+  cJSON *j = cJSON_ParseWithLength(buf, (size_t)n);
+  ck_assert_ptr_nonnull(j);
+  double v = us_num(j, key);
+  cJSON_Delete(j);
+  return v;
+}
+
+START_TEST(test_world_scene_selection_and_drive) {
+  morsim_world *w = us_world_new(1);
+  ck_assert_int_eq(morsim_world_load_scene(w, scene_text, strlen(scene_text)), 0);
+  ck_assert_int_eq(morsim_world_start(w), 0);
+  morsim__object *r = morsim__world_find(w, "robot"), *o = morsim__world_find(w, "other");
+  ck_assert(morsim__body_is_kinematic(r->body));
+  ck_assert(!morsim__body_is_kinematic(o->body)); /* per robot */
+  /* MotionVW at v = 1, w = 0.5 for 2 s: the arc's end, exactly. */
+  US_REQ_EQ(w, "1 robot.motion set_speed [1.0, 0.5]", "1 SUCCESS\n");
+  ck_assert_int_eq(morsim_world_step(w, 120), 0);
+  double th = 0.5 * 2.0, R = 2.0;
+  ck_assert_double_eq_tol(num_at(w, "robot.pose", "x"), R * sin(th), 1e-9);
+  ck_assert_double_eq_tol(num_at(w, "robot.pose", "y"), R * (1 - cos(th)), 1e-9);
+  ck_assert_double_eq_tol(num_at(w, "robot.pose", "z"), 0.10, 1e-12);
+  ck_assert_double_eq_tol(num_at(w, "robot.pose", "yaw"), th, 1e-9);
+  /* Odometry (integrated from the pose differences) agrees with Pose. */
+  ck_assert_double_eq_tol(num_at(w, "robot.odo", "x"), R * sin(th), 1e-6);
+  ck_assert_double_eq_tol(num_at(w, "robot.odo", "y"), R * (1 - cos(th)), 1e-6);
+  ck_assert_double_eq_tol(num_at(w, "robot.odo", "yaw"), th, 1e-6);
+  /* from successive poses: the chord of each tick's arc */
+  ck_assert_double_eq_tol(num_at(w, "robot.odo", "vx"), 1.0, 1e-4);
+  /* A zero command stops it at once; reset_objects puts it back. */
+  US_REQ_EQ(w, "2 robot.motion set_speed [0.0, 0.0]", "2 SUCCESS\n");
+  ck_assert_int_eq(morsim_world_step(w, 2), 0);
+  double x = num_at(w, "robot.pose", "x");
+  ck_assert_int_eq(morsim_world_step(w, 30), 0);
+  ck_assert_double_eq(num_at(w, "robot.pose", "x"), x);
+  US_REQ_EQ(w, "3 simulation reset_objects", "3 SUCCESS \"Objects restored to initial position\"\n");
+  ck_assert_int_eq(morsim_world_step(w, 1), 0);
+  ck_assert_double_eq_tol(num_at(w, "robot.pose", "x"), 0, 1e-12);
+  morsim_world_free(w);
+}
+END_TEST
+
+START_TEST(test_world_wide_selection) {
+  morsim_world *w = us_world_new(1);
+  ck_assert_int_eq(morsim_world_set_kinematic(w, 1), 0);
+  ck_assert_int_eq(morsim_robot_add(w, "ATRV", "robot"), 0);
+  ck_assert_int_eq(morsim_robot_add(w, "FakeRobot", "fake"), 0);
+  ck_assert_int_eq(morsim_robot_set_kinematic(w, "fake", 1), MORSIM_EINVAL);
+  ck_assert_int_eq(morsim_robot_set_kinematic(w, "nobody", 1), MORSIM_ENOENT);
+  ck_assert_int_eq(morsim_world_start(w), 0);
+  ck_assert(morsim__body_is_kinematic(morsim__world_find(w, "robot")->body));
+  ck_assert_int_eq(morsim_world_set_kinematic(w, 0), MORSIM_ESTATE);
+  morsim_world_free(w);
+  /* A bad value in the scene file is an error naming the key. */
+  morsim_world *b = us_world_new(1);
+  const char *bad = "{\"morsim_scene\": 1, \"robots\": [{\"name\": \"r\", \"type\": \"ATRV\", \"kinematic\": 1}]}";
+  ck_assert_int_lt(morsim_world_load_scene(b, bad, strlen(bad)), 0);
+  ck_assert_ptr_nonnull(strstr(morsim_world_errmsg(b), "kinematic"));
+  morsim_world_free(b);
+}
+END_TEST
+
 static Suite *kinematic_suite(void) {
   Suite *s = suite_create("kinematic");
   TCase *tc = tcase_create("physics");
@@ -325,6 +402,11 @@ static Suite *kinematic_suite(void) {
   tcase_add_test(tc, test_queries_see_kinematic);
   tcase_add_test(tc, test_determinism_and_crowding);
   suite_add_tcase(s, tc);
+  TCase *tw = tcase_create("world");
+  tcase_set_timeout(tw, 60);
+  tcase_add_test(tw, test_world_scene_selection_and_drive);
+  tcase_add_test(tw, test_world_wide_selection);
+  suite_add_tcase(s, tw);
   return s;
 }
 
