@@ -377,13 +377,18 @@ void morsim__world_tick(morsim_world *w) {
       run_sensor(w, o, &ctx);
   }
   if (phases) {
-    uint64_t sensors = phase_clock(CLOCK_THREAD_CPUTIME_ID) - t2;
+    uint64_t t3 = phase_clock(CLOCK_THREAD_CPUTIME_ID), sensors = t3 - t2;
     uint64_t wall = phase_clock(CLOCK_MONOTONIC) - w2;
     double share = wall ? (double)w->stats.stream_wall_ns / (double)wall : 0.0;
     uint64_t streams = (uint64_t)((double)sensors * (share < 1.0 ? share : 1.0));
+    __atomic_store_n(&w->stats.phase_seq, w->stats.phase_seq + 1, __ATOMIC_RELAXED);
+    __atomic_thread_fence(__ATOMIC_RELEASE);
     w->stats.phase_ns[MORSIM__PHASE_PHYSICS] += t2 - t1;
     w->stats.phase_ns[MORSIM__PHASE_COMPONENTS] += (t1 - t0) + sensors - streams;
     w->stats.phase_ns[MORSIM__PHASE_STREAMS] += streams;
+    w->stats.phase_tick = w->ticks;
+    w->stats.phase_cpu_ns = t3;
+    __atomic_store_n(&w->stats.phase_seq, w->stats.phase_seq + 1, __ATOMIC_RELEASE);
   }
   if (w->after_tick) w->after_tick(w);
   if (MORSIM__RECORDING(w)) morsim__record_after_tick(w);

@@ -53,10 +53,13 @@ typedef struct morsim__stats {
    * hand-over excluded), stepping physics (_PHYSICS) and encoding and
    * handing over stream lines (_STREAMS: the sensor phase's CPU times the
    * share of its monotonic time spent on them, `stream_wall_ns` being this
-   * tick's). Costs four thread CPU clock reads a tick and two monotonic
-   * ones per stream line. */
+   * tick's). `phase_cpu_ns` is the thread's CPU clock when tick
+   * `phase_tick`'s accounting ended; another thread reads them all
+   * consistently while `phase_seq` is even and unchanged (a seqlock). Costs
+   * four thread CPU clock reads a tick and two monotonic ones per stream
+   * line. */
   int phases;
-  uint64_t phase_ns[3], stream_wall_ns;
+  uint64_t phase_ns[3], stream_wall_ns, phase_seq, phase_tick, phase_cpu_ns;
 } morsim__stats;
 enum { MORSIM__PHASE_PHYSICS, MORSIM__PHASE_COMPONENTS, MORSIM__PHASE_STREAMS };
 
