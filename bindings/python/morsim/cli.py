@@ -194,6 +194,8 @@ class Runner:
             world.set_time_strategy("fast")
         if a.unthrottled:
             world.set_time_strategy("unthrottled")
+        if a.kinematic:
+            world.set_kinematic(True)
         if a.time_scale is not None:
             world.set_time_scale(a.time_scale)
         if a.bind:
@@ -421,6 +423,9 @@ def make_parser():
     pacing.add_argument("--unthrottled", action="store_true",
                         help="fixed steps with no pacing; not a MORSE mode: as fast as the "
                              "CPU allows, for batch runs and benchmarks")
+    r.add_argument("--kinematic", action="store_true",
+                   help="every ground robot kinematic: its drive integrated on the ground plane, "
+                   "no rigid-body solve (not a MORSE mode; doc/scene-format.md)")
     r.add_argument("--time-scale", type=_positive, metavar="X",
                    help="simulated seconds per real second (ignored by --unthrottled)")
     r.add_argument("--bind", metavar="ADDR", help="address every port binds to (default 127.0.0.1)")

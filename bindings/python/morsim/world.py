@@ -130,6 +130,12 @@ class World:
         inputs: bit-identical results)."""
         self._lib.morsim_world_set_seed(self.handle, int(seed) & 0xFFFFFFFFFFFFFFFF)
 
+    def set_kinematic(self, enabled=True):
+        """Every ground robot kinematic (morsim_world_set_kinematic; not a
+        MORSE mode): its drive integrated on the ground plane, no rigid-body
+        solve. Before start."""
+        self._lib.morsim_world_set_kinematic(self.handle, 1 if enabled else 0)
+
     def set_max_connections(self, n):
         self._lib.morsim_world_set_max_connections(self.handle, int(n))
 

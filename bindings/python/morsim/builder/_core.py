@@ -549,6 +549,14 @@ class Robot(AbstractComponent):
     def set_mass(self, mass):
         self._properties["mass"] = self._body_setting("mass", mass)
 
+    def set_kinematic(self, kinematic=True):
+        """morsim's kinematic ground mode (not a MORSE call): no rigid-body
+        solve; the commanded velocities are integrated on the ground plane,
+        the robot collides as a disc with other kinematic robots and with
+        its shape against static geometry, and every sensor and actuator
+        works as usual (the scene's ``"kinematic": true``)."""
+        self._kinematic = bool(kinematic)
+
     def _body_setting(self, name, value):
         """``value`` as a float, checked against the range the library
         describes for robot bodies (ValueError outside it)."""
@@ -614,6 +622,8 @@ class Robot(AbstractComponent):
         if self._properties:
             entry["properties"] = dict(self._properties)
         entry["services"] = bool(self._services)
+        if getattr(self, "_kinematic", False):
+            entry["kinematic"] = True
         comps = []
         for c in self._descendants():
             if c._kind in (catalogue.SENSOR, catalogue.ACTUATOR):
