@@ -10,6 +10,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <unistd.h>
 
 #include "morsim/morsim.h"
 
@@ -19,6 +20,39 @@ static void on_signal(int sig) {
   (void)sig;
   /* uv_async_send underneath: safe in a signal handler. */
   if (g_world) morsim_world_stop_async(g_world);
+}
+
+/* While it records on a terminal, the server keeps a status line on stderr:
+ * simulated time, the real-time factor and the messages recorded. Log
+ * lines clear it, print, and draw it again. */
+typedef struct status_line {
+  const char *path;
+  char text[160];
+  int shown;
+} status_line;
+
+static const char *const level_names[] = {"ERROR", "WARNING", "INFO", "DEBUG"};
+
+static void status_draw(status_line *s) {
+  if (s->text[0]) fprintf(stderr, "\r\033[K%s", s->text);
+  s->shown = s->text[0] != 0;
+  fflush(stderr);
+}
+
+static void status_log(void *ud, int level, const char *msg) {
+  status_line *s = ud;
+  if (s->shown) fputs("\r\033[K", stderr);
+  fprintf(stderr, "[morsim][%s] %s\n", level_names[level < 0 ? 0 : (level > 3 ? 3 : level)], msg);
+  status_draw(s);
+}
+
+static void status_progress(void *ud, double sim_time, uint64_t ticks, double rtf,
+                            uint64_t recorded) {
+  status_line *s = ud;
+  (void)ticks;
+  snprintf(s->text, sizeof s->text, "recording %.80s: %.1f s simulated, %.2fx real time, %llu messages",
+           s->path, sim_time, rtf, (unsigned long long)recorded);
+  status_draw(s);
 }
 
 static void usage(FILE *f) {
@@ -309,6 +343,12 @@ int main(int argc, char **argv) {
   }
   if ((record || record_comp) && (rc = morsim_world_record(w, record, record_comp)) < 0)
     return bad_option(w, rc, "--record");
+  static status_line status;
+  if (record && isatty(STDERR_FILENO)) {
+    status.path = record;
+    morsim_world_set_log_callback(w, status_log, &status);
+    morsim_world_set_progress_callback(w, 1.0, status_progress, &status);
+  }
   if ((rc = morsim_world_start(w)) < 0) {
     fail(w, rc, "cannot start");
     morsim_world_free(w);
@@ -324,6 +364,8 @@ int main(int argc, char **argv) {
   signal(SIGPIPE, SIG_IGN);
   rc = morsim_world_run(w);
   g_world = NULL;
+  if (status.shown) fputs("\n", stderr);
+  status.shown = 0;
   int quit = morsim_world_quit_requested(w);
   fprintf(stderr, "[morsim][INFO] %s after %llu ticks (%.3f s simulated)\n",
           quit ? "quit requested" : "stopped by signal",

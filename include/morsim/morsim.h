@@ -226,6 +226,17 @@ MORSIM_EXTERN int morsim_world_set_memory_budget(morsim_world *w, size_t bytes);
 MORSIM_EXTERN int morsim_world_set_log_level(morsim_world *w, int level);
 MORSIM_EXTERN int morsim_world_set_log_callback(morsim_world *w, morsim_log_fn fn,
                                                 void *userdata);
+/* Progress for a host that shows it (morsim-server's status line while it
+ * records): `fn` is called on the world's thread, between ticks, about
+ * every `interval` seconds of wall time (at least 0.01) while the world is
+ * driven (run or attach), with the simulated seconds and ticks run so far,
+ * the real-time factor of the last window (0 until one closed) and the
+ * number of messages recorded (0 when not recording). fn == NULL: none.
+ * Before start. */
+typedef void (*morsim_progress_fn)(void *userdata, double sim_time, uint64_t ticks,
+                                   double real_time_factor, uint64_t recorded);
+MORSIM_EXTERN int morsim_world_set_progress_callback(morsim_world *w, double interval,
+                                                     morsim_progress_fn fn, void *userdata);
 
 /* -------------------------------------------------------- robots, comps */
 

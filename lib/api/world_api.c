@@ -228,6 +228,17 @@ int morsim_world_set_log_callback(morsim_world *w, morsim_log_fn fn, void *userd
   return 0;
 }
 
+int morsim_world_set_progress_callback(morsim_world *w, double interval, morsim_progress_fn fn,
+                                       void *userdata) {
+  CHECK_CONFIG(w);
+  if (fn && !(interval >= 0.01 && interval <= 86400.0))
+    return morsim__world_fail(w, MORSIM_EINVAL, "progress interval %g s is not within 0.01-86400", interval);
+  w->progress_fn = fn;
+  w->progress_ud = userdata;
+  w->progress_interval = interval;
+  return 0;
+}
+
 /* -------------------------------------------------------------- scene */
 
 /* Names travel in requests and JSON: printable, no spaces, valid UTF-8. */

@@ -309,6 +309,7 @@ void morsim__net_drive(morsim__net *n) {
   n->stop_flag = 0;
   n->paced = 0;
   restart_window(n);
+  morsim__progress_start(n);
   morsim__net_reschedule(n);
 }
 
@@ -393,6 +394,7 @@ void morsim__net_close(morsim__net *n) {
   morsim__net_close_listener(n, n->sync);
   n->w->io.log = NULL;
   morsim__view_close(n);
+  morsim__progress_close(n);
   n->service = n->sync = NULL;
   uv_close((uv_handle_t *)&n->timer, static_closed);
   uv_close((uv_handle_t *)&n->idle, static_closed);

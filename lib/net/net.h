@@ -132,6 +132,8 @@ typedef struct morsim__net {
   int nlockstep;             /* sync clients that opened the lockstep extension */
   morsim__conn *morse_sync;  /* the one MORSE-mode sync client served (MORSE's accept()) */
   struct morsim__view *view; /* the live view (view.c), or NULL */
+  uv_timer_t progress;       /* the host's progress callback (progress.c) */
+  int progress_on;
 } morsim__net;
 
 /* Binds every port on `loop` (NULL: the world's own loop) and installs the
@@ -207,6 +209,9 @@ void morsim__sync_after_tick(morsim__net *n);
  * answers come back through morsim__view_reply. */
 #define MORSIM__VIEW_CONN (1ull << 62)
 int morsim__view_start(morsim__net *n);
+/* The progress callback's timer, if the world has one (progress.c). */
+void morsim__progress_start(morsim__net *n);
+void morsim__progress_close(morsim__net *n);
 void morsim__view_close(morsim__net *n);
 void morsim__view_free(morsim__net *n);
 /* The bound port, or -1. */

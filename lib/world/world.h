@@ -86,6 +86,9 @@ struct morsim_world {
   int log_level;
   morsim_log_fn log_fn;
   void *log_ud;
+  morsim_progress_fn progress_fn; /* net/progress.c calls it on a wall-clock timer */
+  void *progress_ud;
+  double progress_interval;       /* s */
 
   /* objects, in creation order; robots before their components */
   morsim__object **objects;

@@ -261,6 +261,53 @@ START_TEST(busy_service_port_moves_up_then_fails) {
 }
 END_TEST
 
+/* ----------------------------------------------------------- progress */
+
+typedef struct progress_seen {
+  morsim_world *w;
+  int calls;
+  double last_time;
+  uint64_t last_ticks;
+  int backwards;
+} progress_seen;
+
+static void on_progress(void *ud, double sim_time, uint64_t ticks, double rtf, uint64_t recorded) {
+  progress_seen *p = ud;
+  if (sim_time < p->last_time || ticks < p->last_ticks || rtf < 0 || recorded != 0) p->backwards++;
+  ck_assert_double_eq_tol(sim_time, (double)ticks / 60.0, 1e-9);
+  p->last_time = sim_time;
+  p->last_ticks = ticks;
+  if (++p->calls == 5) morsim_world_stop(p->w); /* on the loop thread, between ticks */
+}
+
+START_TEST(progress_callback_on_the_loop) {
+  morsim_world *w = new_world();
+  progress_seen seen = {w, 0, 0, 0, 0};
+  ck_assert_int_eq(morsim_world_set_progress_callback(w, 0.001, on_progress, &seen), MORSIM_EINVAL);
+  ck_assert_ptr_nonnull(strstr(morsim_world_errmsg(w), "interval"));
+  ck_assert_int_eq(morsim_world_set_progress_callback(w, 0.02, on_progress, &seen), 0);
+  morsim_world_set_time_strategy(w, MORSIM_TIME_FAST);
+  ck_assert_int_eq(morsim_world_start(w), 0);
+  ck_assert_int_eq(morsim_world_set_progress_callback(w, 0.02, on_progress, &seen), MORSIM_ESTATE);
+  ck_assert_int_eq(morsim_world_run(w), 0);
+  ck_assert_int_eq(seen.calls, 5);
+  ck_assert_int_eq(seen.backwards, 0);
+  ck_assert_uint_gt(seen.last_ticks, 0);
+  morsim_world_free(w);
+
+  /* Never called in manual steps: there is no loop running it. */
+  w = new_world();
+  seen = (progress_seen){w, 0, 0, 0, 0};
+  ck_assert_int_eq(morsim_world_set_progress_callback(w, 0.01, on_progress, &seen), 0);
+  ck_assert_int_eq(morsim_world_start(w), 0);
+  ck_assert_int_eq(morsim_world_step(w, 10), 0);
+  usleep(30000);
+  ck_assert_int_eq(morsim_world_poll(w), 0);
+  ck_assert_int_eq(seen.calls, 0);
+  morsim_world_free(w);
+}
+END_TEST
+
 int main(void) {
   Suite *s = suite_create("loop");
   TCase *tc = tcase_create("loop");
@@ -270,6 +317,7 @@ int main(void) {
   tcase_add_test(tc, guest_on_host_loop);
   tcase_add_test(tc, own_loop_quit_and_stop_async);
   tcase_add_test(tc, busy_service_port_moves_up_then_fails);
+  tcase_add_test(tc, progress_callback_on_the_loop);
   suite_add_tcase(s, tc);
   SRunner *r = srunner_create(s);
   srunner_run_all(r, CK_NORMAL);

@@ -48,6 +48,8 @@ class Pose(ctypes.Structure):
 
 
 LOG_FN = ctypes.CFUNCTYPE(None, ctypes.c_void_p, ctypes.c_int, ctypes.c_char_p)
+PROGRESS_FN = ctypes.CFUNCTYPE(None, ctypes.c_void_p, ctypes.c_double, ctypes.c_uint64,
+                               ctypes.c_double, ctypes.c_uint64)
 
 _w = ctypes.c_void_p  # morsim_world *
 _s = ctypes.c_char_p  # const char * (input, copied by the library)
@@ -89,6 +91,7 @@ PROTOTYPES = {
     "morsim_world_set_memory_budget": (_i, [_w, _z], "err"),
     "morsim_world_set_log_level": (_i, [_w, _i], "err"),
     "morsim_world_set_log_callback": (_i, [_w, LOG_FN, ctypes.c_void_p], "err"),
+    "morsim_world_set_progress_callback": (_i, [_w, _d, PROGRESS_FN, ctypes.c_void_p], "err"),
     # robots, components
     "morsim_robot_add": (_i, [_w, _s, _s], "err"),
     "morsim_robot_set_kinematic": (_i, [_w, _s, _i], "err"),

@@ -206,6 +206,12 @@ class Runner:
             world.set_view_port(a.view)
         if a.record:
             world.record(a.record, a.record_compression)
+            if sys.stderr.isatty():  # a status line, as morsim-server shows
+                def progress(sim_time, _ticks, rtf, recorded, path=a.record):
+                    sys.stderr.write("\r\033[Krecording %s: %.1f s simulated, %.2fx real time, "
+                                     "%d messages" % (path, sim_time, rtf, recorded))
+                    sys.stderr.flush()
+                world.set_progress_callback(progress, 1.0)
         if a.seed is not None:
             try:
                 world.set_seed(a.seed)

@@ -165,6 +165,22 @@ class World:
         self._lib.morsim_world_set_log_callback(self.handle, cb, None)
         self._log_cb = cb if fn is not None else None
 
+    def set_progress_callback(self, fn, interval=1.0):
+        """``fn(sim_time, ticks, real_time_factor, recorded)`` about every
+        `interval` wall seconds while the world runs (on its thread); None
+        for none. Before start."""
+        if fn is None:
+            cb = _lib.PROGRESS_FN()
+        else:
+            def trampoline(_ud, sim_time, ticks, rtf, recorded):
+                try:
+                    fn(sim_time, ticks, rtf, recorded)
+                except Exception:  # never let an exception cross into C
+                    pass
+            cb = _lib.PROGRESS_FN(trampoline)
+        self._lib.morsim_world_set_progress_callback(self.handle, float(interval), cb, None)
+        self._progress_cb = cb if fn is not None else None
+
     # -- scene -----------------------------------------------------------
     def load_scene(self, scene):
         """Load a scene: JSON text, bytes, or a dict (doc/scene-format.md)."""
