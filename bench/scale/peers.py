@@ -22,7 +22,9 @@ What each one simulates (printed too):
   velocities set with resetBaseVelocity per body (timed apart).
 
 Figures: microseconds per body per step of the step call alone, thread CPU
-time and wall time, the median of 5 blocks of steps after a warm-up.
+time and wall time, the median of 5 blocks of steps after a warm-up; the
+contacts per box per step, averaged over the timed steps (counted outside
+the timed call).
 
 Usage: peers.py [--robots 100,1000,10000] [--json FILE]
 """
@@ -54,12 +56,12 @@ def steps_for(n):
     return max(12, min(120, 40000 // n))
 
 
-def timed(step_fn, drive_fn, n):
+def timed(step_fn, drive_fn, n, contacts_fn):
     for _ in range(30):  # warm-up: the boxes settle on the plane and start driving
         drive_fn()
         step_fn()
     per = steps_for(n)
-    cpu, wall, drive = [], [], []
+    cpu, wall, drive, contacts = [], [], [], []
     for _ in range(5):
         c = w = d = 0.0
         for _ in range(per):
@@ -70,10 +72,12 @@ def timed(step_fn, drive_fn, n):
             c += time.thread_time() - c0
             w += time.perf_counter() - w0
             d += c0 - d0
+            contacts.append(contacts_fn())
         cpu.append(c / per / n * 1e6)
         wall.append(w / per / n * 1e6)
         drive.append(d / per / n * 1e6)
-    return statistics.median(cpu), statistics.median(wall), statistics.median(drive), per * 5
+    return (statistics.median(cpu), statistics.median(wall), statistics.median(drive), per * 5,
+            statistics.mean(contacts) / n)
 
 
 def mujoco_model(n):
@@ -84,6 +88,7 @@ def mujoco_model(n):
             f'<geom type="box" size="{HALF[0]} {HALF[1]} {HALF[2]}" mass="{MASS}" '
             f'friction="{FRICTION} 0.005 0.0001"/></body>')
     return (f'<mujoco><option timestep="{DT}"/>'
+            f'<size memory="{max(64, n // 16)}M"/>'
             '<worldbody><geom name="ground" type="plane" size="0 0 1" '
             f'friction="{FRICTION} 0.005 0.0001"/>' + "".join(bodies) +
             '</worldbody></mujoco>')
@@ -107,12 +112,13 @@ def run_mujoco(n):
     def step():
         mujoco.mj_step(m, d)
 
-    cpu, wall, drv, steps = timed(step, drive, n)
+    cpu, wall, drv, steps, per_box = timed(step, drive, n, lambda: d.ncon)
     o = m.opt
     solver = {0: "PGS", 1: "CG", 2: "Newton"}.get(int(o.solver), str(o.solver))
     cone = {0: "pyramidal", 1: "elliptic"}.get(int(o.cone), str(o.cone))
     integ = {0: "Euler", 1: "RK4", 2: "implicit", 3: "implicitfast"}.get(int(o.integrator), str(o.integrator))
-    what = (f"free bodies, box-plane and box-box contacts ({d.ncon} active at the end), "
+    what = (f"free bodies, box-plane and box-box contacts ({per_box:.2f} per box per step on average: "
+            f"the boxes chatter on the plane at this step with the default solref), "
             f"{solver} solver, up to {o.iterations} iterations (tolerance {o.tolerance:g}), "
             f"{cone} cone, {integ} integrator, dt {o.timestep:.5f} s, one mj_step per frame")
     return {"system": "MuJoCo", "version": mujoco.__version__, "n": n, "us_cpu": cpu,
@@ -145,14 +151,14 @@ def run_pybullet(n):
     def step():
         p.stepSimulation(physicsClientId=cid)
 
-    cpu, wall, drv, steps = timed(step, drive, n)
+    cpu, wall, drv, steps, per_box = timed(
+        step, drive, n, lambda: len(p.getContactPoints(physicsClientId=cid)))
     par = p.getPhysicsEngineParameters(physicsClientId=cid)
-    ncon = len(p.getContactPoints(physicsClientId=cid))
     keys = ["numSolverIterations", "numSubSteps", "useSplitImpulse", "erp", "contactERP",
             "frictionERP", "enableConeFriction", "deterministicOverlappingPairs", "constraintSolverType"]
     shown = ", ".join(f"{k} {par[k]}" for k in keys if k in par)
     what = (f"bases with a box shape on a GEOM_PLANE, contacts box-plane and box-box "
-            f"({ncon} contact points at the end), sequential-impulse solver: {shown}, "
+            f"({per_box:.2f} contact points per box per step on average), sequential-impulse solver: {shown}, "
             f"dt {DT:.5f} s, one stepSimulation per frame, DIRECT")
     p.disconnect(physicsClientId=cid)
     try:  # pybullet has no __version__
