@@ -91,8 +91,8 @@ void morsim__view_log(morsim__net *n, int level, const char *msg) { (void)n; (vo
 #define SCENE_HZ 2.0
 /* "/morsim/clock" every this many wall microseconds. */
 #define CLOCK_US 200000
-/* The page's files go out in pieces of this size. */
-#define HTTP_CHUNK 16384
+/* The page's files go out in pieces of this size (on the stack). */
+#define HTTP_CHUNK 8192
 
 typedef enum { CH_STREAM, CH_TF, CH_SCENE, CH_LOG, CH_SCAN, CH_CLOCK } chan_kind;
 
@@ -1119,7 +1119,7 @@ static int http_request(session *s, struct lws *wsi, const char *path) {
 
 /* The next piece of the file being sent; the last one ends the transaction. */
 static int http_write(session *s, struct lws *wsi) {
-  static unsigned char out[LWS_PRE + HTTP_CHUNK]; /* one thread: the loop's */
+  unsigned char out[LWS_PRE + HTTP_CHUNK];
   const morsim__page_file *f = s->http_file;
   size_t left = f->len - s->http_sent, k = left > HTTP_CHUNK ? HTTP_CHUNK : left;
   int final = k == left;

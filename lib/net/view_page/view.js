@@ -9,8 +9,9 @@
  * but this server.
  *
  * For tests and tools, window.morsimView has robots() (what the last frame
- * drew: name, world x/y/yaw, canvas pixel px/py), select(name), selected(),
- * clock(), record(topic), plot(topic, path) and frames().
+ * drew: name, world x/y/yaw, canvas pixel px/py, trail length), objects(),
+ * select(name), selected(), clock(), record(topic), plot(topic, path),
+ * plotted() and frames().
  */
 (function () {
   "use strict";
@@ -492,7 +493,8 @@
   function fmt(v) {
     if (typeof v === "number") {
       if (Number.isInteger(v)) return String(v);
-      return Math.abs(v) >= 1e5 || (Math.abs(v) < 1e-3 && v !== 0) ? v.toExponential(4) : v.toFixed(4);
+      if (Math.abs(v) >= 1e5) return v.toFixed(3);
+      return Math.abs(v) < 5e-5 ? "0.0000" : v.toFixed(4);
     }
     return JSON.stringify(v);
   }
@@ -511,15 +513,47 @@
     return out;
   }
 
+  /* The panel's layout (the selected robot, its components, their fields)
+   * is rebuilt when it changes; otherwise only the values are updated, so a
+   * number stays clickable while it changes. */
+  let panelKey = "", panelCells = [];
+
+  function cellClass(c, path, value) {
+    if (typeof value !== "number" || !path) return "";
+    const on = st.plot && st.plot.topic === c && JSON.stringify(st.plot.path) === JSON.stringify(path);
+    return on ? "num plotted" : "num";
+  }
+
+  function cellText(path, value) {
+    return typeof value === "string" && path === null ? value : fmt(value);
+  }
+
   function renderPanel() {
     panelDue = false;
-    const box = $("components");
     const name = st.selected;
+    const comps = name ? componentsOf(name) : [];
+    const layout = comps.map((c) => {
+      const got = st.records.get(c);
+      return { c: c, ch: st.byTopic.get(c), rows: got ? rows(got.rec, [], "", []) : null };
+    });
+    const key = JSON.stringify([name, layout.map((l) => [l.c, !!l.ch, l.rows && l.rows.map((r) => r[0])])]);
+    if (key === panelKey) {
+      let i = 0;
+      for (const l of layout)
+        for (const [, path, value] of l.rows || []) {
+          const td = panelCells[i++];
+          td.textContent = cellText(path, value);
+          td.className = cellClass(l.c, path, value);
+        }
+      return;
+    }
+    panelKey = key;
+    panelCells = [];
+    const box = $("components");
     $("sel-title").textContent = name ? name : "No robot selected";
     box.textContent = "";
-    if (!name) return;
-    for (const c of componentsOf(name)) {
-      const ch = st.byTopic.get(c);
+    for (const l of layout) {
+      const c = l.c;
       const div = document.createElement("div");
       div.className = "comp";
       div.dataset.component = c;
@@ -527,31 +561,31 @@
       head.className = "name";
       head.textContent = c;
       const small = document.createElement("small");
-      small.textContent = ch ? ch.schemaName : "not streamed";
+      small.textContent = l.ch ? l.ch.schemaName : "not streamed";
       head.appendChild(small);
       div.appendChild(head);
-      const got = st.records.get(c);
-      if (!got) {
+      if (!l.rows) {
         const none = document.createElement("div");
         none.className = "none";
-        none.textContent = ch ? "no record yet" : "no stream";
+        none.textContent = l.ch ? "no record yet" : "no stream";
         div.appendChild(none);
       } else {
         const table = document.createElement("table");
-        for (const [label, path, value] of rows(got.rec, [], "", [])) {
+        for (const [label, path, value] of l.rows) {
           const tr = table.insertRow();
           tr.insertCell().textContent = label;
           const td = tr.insertCell();
-          td.textContent = typeof value === "string" && path === null ? value : fmt(value);
+          td.textContent = cellText(path, value);
           td.dataset.field = label;
-          if (typeof value === "number" && path) {
-            td.className = "num";
-            const key = JSON.stringify(path);
-            if (st.plot && st.plot.topic === c && JSON.stringify(st.plot.path) === key)
-              td.className += " plotted";
+          td.className = cellClass(c, path, value);
+          if (path) {
             td.title = "plot " + c + " " + label;
-            td.onclick = () => startPlot(c, path, label);
+            td.onclick = () => {
+              const got = st.records.get(c);
+              if (got && typeof valueAt(got.rec, path) === "number") startPlot(c, path, label);
+            };
           }
+          panelCells.push(td);
         }
         div.appendChild(table);
       }
@@ -580,7 +614,8 @@
     g.setTransform(sz.dpr, 0, 0, sz.dpr, 0, 0);
     g.clearRect(0, 0, sz.w, sz.h);
     if (!p.pts.length) return;
-    const t1 = p.pts[p.pts.length - 1][0], t0 = t1 - PLOT_SECONDS;
+    /* fills from the left, then scrolls */
+    const t1 = p.pts[p.pts.length - 1][0], t0 = Math.max(p.pts[0][0], t1 - PLOT_SECONDS);
     let lo = Infinity, hi = -Infinity;
     for (const [, v] of p.pts) { lo = Math.min(lo, v); hi = Math.max(hi, v); }
     if (hi - lo < 1e-9) { lo -= 0.5; hi += 0.5; }
@@ -701,7 +736,9 @@
     selected: () => st.selected,
     clock: () => (st.clock ? Object.assign({}, st.clock) : null),
     record: (topic) => (st.records.has(topic) ? st.records.get(topic).rec : null),
+    objects: () => Array.from(st.objects.keys()),
     plot: (topic, path) => startPlot(topic, path, path.join(".")),
+    plotted: () => (st.plot ? { topic: st.plot.topic, path: st.plot.path.slice(), points: st.plot.pts.length } : null),
     frames: () => frames,
   };
 
