@@ -461,10 +461,10 @@ static double startup_once(const char *server, const char *path, int *listed, lo
   return took;
 }
 
-static void startup(const char *server, int n, FILE *json) {
+static void startup(const char *server, int n, int kinematic, FILE *json) {
   char path[128];
   snprintf(path, sizeof path, "/tmp/morsim-scale-%d.json", (int)getpid());
-  char *scene = make_scene(n, 0, 0, 1);
+  char *scene = make_scene(n, kinematic, 0, 1);
   FILE *f = fopen(path, "w");
   if (!f) bu_die("%s: %s", path, strerror(errno));
   fputs(scene, f);
@@ -480,18 +480,18 @@ static void startup(const char *server, int n, FILE *json) {
   }
   unlink(path);
   double med = bu_median(took, RUNS), medb = bu_median(bound, RUNS);
-  printf("\nStart-up (%d runs): morsim-server --scene FILE (%d ATRVs with Pose and MotionVW, no "
-         "streams), realtime, from fork to the first `simulation list_robots` answer on its "
+  printf("\nStart-up (%d runs): morsim-server --scene FILE (%d %s ATRVs with Pose and MotionVW, "
+         "no streams), realtime, from fork to the first `simulation list_robots` answer on its "
          "service port: median %.3f s (min %.3f, max %.3f; the port accepting after a median "
          "%.3f s); %d robots listed; server RSS then %.1f MiB; goal under 1 s: %s\n",
-         RUNS, n, med, bu_min(took, RUNS), bu_max(took, RUNS), medb, listed, rss / 1048576.0,
+         RUNS, n, kinematic ? "kinematic" : "dynamic", med, bu_min(took, RUNS), bu_max(took, RUNS), medb, listed, rss / 1048576.0,
          ok && med < 1.0 ? "met" : "NOT met");
   if (json)
     fprintf(json,
-            "{\"startup_robots\": %d, \"startup_s\": %.3f, \"startup_min_s\": %.3f, "
+            "{\"startup_robots\": %d, \"kinematic\": %d, \"startup_s\": %.3f, \"startup_min_s\": %.3f, "
             "\"startup_max_s\": %.3f, \"bound_s\": %.3f, \"listed\": %d, \"server_rss\": %ld, "
             "\"ok\": %d}\n",
-            n, ok ? med : -1.0, bu_min(took, RUNS), bu_max(took, RUNS), medb, listed, rss, ok);
+            n, kinematic, ok ? med : -1.0, bu_min(took, RUNS), bu_max(took, RUNS), medb, listed, rss, ok);
 }
 
 /* ---------------------------------------------------------------- main */
@@ -581,7 +581,10 @@ int main(int argc, char **argv) {
       }
     }
   }
-  if (startup_n > 0) startup(server, startup_n, json);
+  if (startup_n > 0) {
+    if (do_dyn) startup(server, startup_n, 0, json);
+    if (do_kin) startup(server, startup_n, 1, json);
+  }
   if (json) fclose(json);
   return 0;
 }

@@ -41,7 +41,8 @@ def main():
             print(f"* {p['system']} {p['version']} simulates: {p['simulates']}")
     for r in ours:
         if "startup_s" in r:
-            print(f"* start-up, {r['startup_robots']} robots to the first list_robots answer: "
+            print(f"* start-up, {r['startup_robots']} {'kinematic' if r.get('kinematic') else 'dynamic'} "
+                  f"robots to the first list_robots answer: "
                   f"{r['startup_s']:.3f} s (goal under 1 s: {'met' if 0 <= r['startup_s'] < 1 else 'NOT met'})")
     for r in ours:
         if r.get("ok") and not r.get("streams"):
