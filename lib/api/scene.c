@@ -12,6 +12,7 @@
 #include "components/modifier.h"
 #include "proto/jsonin.h"
 #include "proto/request.h"
+#include "world/fleet.h"
 #include "world/record.h"
 #include "world/passive.h"
 #include "world/world.h"
@@ -603,6 +604,68 @@ static int load_environment(loader *L, const cJSON *e) {
   return 0;
 }
 
+/* ------------------------------------------------------------- fleets */
+
+static int fleet_port(loader *L, const cJSON *e, const char *key, int *out) {
+  double port = 0;
+  TRY(get_number(L, e, key, &port));
+  if (port != floor(port) || port < 0 || port > 65535)
+    return bad(L, "'%s' must be an integer from 0 to 65535", key);
+  *out = (int)port;
+  return 0;
+}
+
+/* {"name": "swarm", "robots": ["r0", ...] or "r*", "sensor": "pose",
+ * "actuator": "motion", "sensor_port": N, "actuator_port": N}: a morsim
+ * extension (world/fleet.h, doc/fleet-streams.md). After the robots. */
+static int load_fleet(loader *L, const cJSON *e) {
+  static const char *const keys[] = {"name", "robots", "sensor", "actuator", "sensor_port",
+                                     "actuator_port", NULL};
+  if (!cJSON_IsObject(e)) return bad(L, "a %s must be an object", "fleet");
+  int rc;
+  const char *name = get_string(L, e, "name", &rc);
+  TRY(rc);
+  if (!name) return bad(L, "a %s needs a name", "fleet");
+  snprintf(L->where, sizeof L->where, "fleet %s", name);
+  TRY(only_keys(L, e, keys));
+  const char *sensor = get_string(L, e, "sensor", &rc);
+  TRY(rc);
+  const char *actuator = get_string(L, e, "actuator", &rc);
+  TRY(rc);
+  int sport = 0, aport = 0;
+  TRY(fleet_port(L, e, "sensor_port", &sport));
+  TRY(fleet_port(L, e, "actuator_port", &aport));
+  const cJSON *robots = cJSON_GetObjectItemCaseSensitive(e, "robots");
+  const char *pattern = NULL;
+  const char **names = NULL;
+  int n = 0;
+  if (cJSON_IsString(robots)) {
+    pattern = robots->valuestring;
+  } else if (cJSON_IsArray(robots)) {
+    n = cJSON_GetArraySize(robots);
+    names = calloc((size_t)(n ? n : 1), sizeof *names);
+    if (!names) return morsim__world_fail(L->w, MORSIM_ENOMEM, "out of memory");
+    int i = 0;
+    for (const cJSON *r = robots->child; r; r = r->next, i++) {
+      if (!cJSON_IsString(r)) {
+        free(names);
+        return bad(L, "'%s' must hold robot names", "robots");
+      }
+      names[i] = r->valuestring;
+    }
+  } else {
+    return bad(L, "'%s' must be a list of robot names or a glob pattern (\"r*\")", "robots");
+  }
+  rc = morsim__fleet_add(L->w, name, names, n, pattern, sensor, actuator, sport, aport);
+  free(names);
+  if (rc < 0) {
+    char msg[512];
+    snprintf(msg, sizeof msg, "%s", morsim_world_errmsg(L->w));
+    morsim__world_fail(L->w, rc, "scene: %s", msg);
+  }
+  return rc;
+}
+
 /* The environment's objects come at start: a scene that takes one of
  * their names would load and then fail to start, so it fails here. */
 static int environment_names_free(loader *L) {
@@ -628,7 +691,7 @@ static int environment_names_free(loader *L) {
 
 /* The configuration a scene may change, kept to undo a failed load. */
 typedef struct snapshot {
-  int nobjects, npassives, time_strategy, relative_time, time_sync, sync_port;
+  int nobjects, npassives, nfleets, time_strategy, relative_time, time_sync, sync_port;
   double tick_rate, time_scale, gravity;
   morsim__camera camera;
   char environment[sizeof ((morsim_world *)0)->environment];
@@ -638,6 +701,7 @@ typedef struct snapshot {
 static void take_snapshot(const morsim_world *w, snapshot *s) {
   s->nobjects = w->nobjects;
   s->npassives = w->npassives;
+  s->nfleets = w->nfleets;
   s->time_strategy = w->time_strategy;
   s->relative_time = w->relative_time;
   s->time_sync = w->time_sync;
@@ -651,6 +715,7 @@ static void take_snapshot(const morsim_world *w, snapshot *s) {
 }
 
 static void restore(morsim_world *w, const snapshot *s) {
+  morsim__fleets_truncate(w, s->nfleets); /* before the objects its members are */
   morsim__world_truncate(w, s->nobjects);
   morsim__world_truncate_passives(w, s->npassives);
   w->time_strategy = s->time_strategy;
@@ -701,7 +766,7 @@ static int load(morsim_world *w, const char *json, size_t len) {
   }
   int rc = 0;
   static const char *const keys[] = {"morsim_scene", "environment", "robots", "objects", "zones",
-                                     NULL};
+                                     "fleets", NULL};
   if (!cJSON_IsObject(root)) {
     rc = bad(&L, "the scene must be a JSON %s", "object");
     goto out;
@@ -725,6 +790,7 @@ static int load(morsim_world *w, const char *json, size_t len) {
   }
   if ((rc = load_list(&L, root, "objects", load_object)) < 0) goto out;
   if ((rc = load_list(&L, root, "zones", load_zone)) < 0) goto out;
+  if ((rc = load_list(&L, root, "fleets", load_fleet)) < 0) goto out;
   rc = environment_names_free(&L);
 out:
   cJSON_Delete(root);

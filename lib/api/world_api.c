@@ -12,6 +12,7 @@
 #include "proto/jsonin.h"
 #include "proto/request.h"
 #include "services/services.h"
+#include "world/fleet.h"
 #include "world/passive.h"
 #include "world/world.h"
 #include "api/record_api.h"
@@ -62,6 +63,7 @@ void morsim_world_free(morsim_world *w) {
   w->net = NULL;
   morsim__record_free(w); /* finishes the recording's file */
   morsim__services_free(w);
+  morsim__fleets_truncate(w, 0);
   morsim__world_truncate(w, 0);
   morsim__world_truncate_passives(w, 0);
   free(w->objects);

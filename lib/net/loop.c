@@ -7,6 +7,7 @@
 #include "morsim/uv.h"
 #include "net/net.h"
 #include "services/services.h"
+#include "world/fleet.h"
 #include "world/record.h"
 
 #define QUIT_DRAIN_MS 1000
@@ -52,6 +53,26 @@ static int io_stream_wanted(void *ctx, morsim__object *o) {
 static void io_publish(void *ctx, morsim__object *o, const char *data, size_t len) {
   morsim__stream *s = o->stream_handle;
   morsim__view_publish(ctx, o, data, len);
+  if (!s || !s->nclients) return;
+  morsim__line *line = malloc(sizeof *line + len);
+  if (!line) return;
+  line->refs = 1;
+  line->len = len;
+  memcpy(line->data, data, len);
+  for (morsim__conn *c = s->clients; c; c = c->next_in_stream) morsim__conn_write_line(c, line);
+  morsim__line_unref(line);
+}
+
+/* Fleets (net/fleet.c): the aggregate line goes out as a stream line. */
+static int io_fleet_wanted(void *ctx, struct morsim__fleet *f) {
+  (void)ctx;
+  morsim__stream *s = f->sensor_handle;
+  return s && s->nclients > 0;
+}
+
+static void io_fleet_publish(void *ctx, struct morsim__fleet *f, const char *data, size_t len) {
+  (void)ctx;
+  morsim__stream *s = f->sensor_handle;
   if (!s || !s->nclients) return;
   morsim__line *line = malloc(sizeof *line + len);
   if (!line) return;
@@ -341,6 +362,8 @@ int morsim__net_start(morsim_world *w, uv_loop_t *loop) {
   w->io.stream_wanted = io_stream_wanted;
   w->io.publish = io_publish;
   w->io.retime = io_retime;
+  w->io.fleet_wanted = io_fleet_wanted;
+  w->io.fleet_publish = io_fleet_publish;
 
   if (strcmp(w->bind_address, "127.0.0.1") != 0 && strcmp(w->bind_address, "::1") != 0 &&
       strcmp(w->bind_address, "localhost") != 0)
@@ -361,6 +384,8 @@ int morsim__net_start(morsim_world *w, uv_loop_t *loop) {
   morsim__log(w, MORSIM_LOG_INFO, "Socket service manager now listening on port %d.", n->service_port);
 
   int rc = morsim__streams_start(n);
+  if (rc) return rc;
+  rc = morsim__fleets_start(n);
   if (rc) return rc;
 
   if (w->time_sync) {
@@ -390,6 +415,7 @@ void morsim__net_close(morsim__net *n) {
     n->streams[i].server = NULL;
     n->streams[i].obj->stream_handle = NULL;
   }
+  morsim__fleets_close(n);
   morsim__net_close_listener(n, n->service);
   morsim__net_close_listener(n, n->sync);
   n->w->io.log = NULL;
@@ -401,6 +427,7 @@ void morsim__net_close(morsim__net *n) {
   uv_close((uv_handle_t *)&n->wake, static_closed);
   n->w->io.reply = NULL;
   n->w->io.stream_wanted = NULL;
+  n->w->io.fleet_wanted = NULL;
   n->w->io.retime = NULL;
 }
 
@@ -419,6 +446,7 @@ void morsim__net_free(morsim__net *n) {
   free(n->free_slots);
   morsim__view_free(n);
   free(n->streams);
+  free(n->fleet_streams);
   free(n);
 }
 

@@ -78,10 +78,12 @@ typedef struct morsim__conn {
 typedef struct morsim__stream {
   uv_tcp_t *server;
   struct morsim__net *net;
-  morsim__object *obj;
+  morsim__object *obj;            /* NULL for a fleet's stream */
   int port;
   morsim__conn *clients;
   int nclients;
+  struct morsim__fleet *fleet;    /* a fleet's aggregate stream (net/fleet.c), or NULL */
+  int fleet_in;                   /* 1: its command side, 0: its sensor side */
 } morsim__stream;
 
 typedef struct morsim__net {
@@ -127,6 +129,8 @@ typedef struct morsim__net {
 
   morsim__stream *streams;
   int nstreams;
+  morsim__stream *fleet_streams; /* net/fleet.c */
+  int nfleet_streams;
   morsim__conn *sync_clients;
   int nsync;
   int nlockstep;             /* sync clients that opened the lockstep extension */
@@ -190,6 +194,12 @@ int morsim__streams_start(morsim__net *n);
 void morsim__stream_on_read(morsim__conn *c, ssize_t nread);
 void morsim__streams_flush(morsim__net *n);
 void morsim__stream_detach(morsim__conn *c);
+/* fleet.c: the fleets' aggregate streams (world/fleet.h), bound after the
+ * components' streams on the same port rules; their connections are
+ * CONN_STREAM connections of a morsim__stream whose `fleet` is set. */
+int morsim__fleets_start(morsim__net *n);
+void morsim__fleet_on_read(morsim__conn *c);
+void morsim__fleets_close(morsim__net *n);
 void morsim__sync_on_connection(uv_stream_t *server, int status);
 void morsim__sync_on_read(morsim__conn *c, ssize_t nread);
 void morsim__sync_detach(morsim__conn *c);

@@ -95,6 +95,10 @@ void morsim__stream_detach(morsim__conn *c) {
 void morsim__stream_on_read(morsim__conn *c, ssize_t nread) {
   morsim__stream *s = c->stream;
   if (!s) return;
+  if (s->fleet) {
+    morsim__fleet_on_read(c); /* net/fleet.c */
+    return;
+  }
   morsim__object *o = s->obj;
   if (o->type->kind != MORSIM_KIND_ACTUATOR) {
     /* Publishers never read: drop what readers send. */

@@ -6,6 +6,7 @@
 
 #include "proto/jsonin.h"
 #include "services/services.h"
+#include "world/fleet.h"
 #include "world/passive.h"
 
 #define REQUEST_MANAGER "morse.middleware.socket_request_manager.SocketRequestManager"
@@ -547,6 +548,15 @@ static morsim__call_status list_streams(morsim__call *c, morsim__object *self, c
 static morsim__call_status get_stream_port(morsim__call *c, morsim__object *self,
                                            const morsim__arg *a) {
   morsim__object *o = morsim__world_find(c->world, a[0].str);
+  if (!o) { /* a fleet's aggregate stream (world/fleet.h, a morsim extension) */
+    int in = 0;
+    morsim__fleet *f = morsim__fleet_find_stream(c->world, a[0].str, &in);
+    int port = f ? (in ? f->actuator_port : f->sensor_port) : 0;
+    if (port > 0) {
+      morsim__jw_int(&c->result, port);
+      return MORSIM__CALL_DONE;
+    }
+  }
   if (!o || !o->stream || o->stream_port <= 0) {
     morsim__buf_printf(c->error, "Stream unavailable for component %s", a[0].str);
     return MORSIM__CALL_FAILED;
@@ -572,7 +582,61 @@ static morsim__call_status get_all_stream_ports(morsim__call *c, morsim__object 
   return MORSIM__CALL_DONE;
 }
 
+/* A morsim extension (doc/fleet-streams.md): every fleet, {name: {"robots":
+ * count, "sensor": short name or null, "actuator": ..., "streams": {stream
+ * name: port}}}. MORSE clients never ask for it. */
+static morsim__call_status list_fleets(morsim__call *c, morsim__object *self, const morsim__arg *a) {
+  (void)self, (void)a;
+  morsim_world *w = c->world;
+  morsim__jw *jw = &c->result;
+  morsim__jw_object_begin(jw);
+  for (int i = 0; i < w->nfleets; i++) {
+    const morsim__fleet *f = w->fleets[i];
+    morsim__jw_key(jw, f->name);
+    morsim__jw_object_begin(jw);
+    morsim__jw_key(jw, "robots");
+    morsim__jw_int(jw, f->nmembers);
+    morsim__jw_key(jw, "sensor");
+    if (f->sensor) morsim__jw_string(jw, f->sensor);
+    else morsim__jw_null(jw);
+    morsim__jw_key(jw, "actuator");
+    if (f->actuator) morsim__jw_string(jw, f->actuator);
+    else morsim__jw_null(jw);
+    morsim__jw_key(jw, "streams");
+    morsim__jw_object_begin(jw);
+    if (f->sensor_stream) {
+      morsim__jw_key(jw, f->sensor_stream);
+      morsim__jw_int(jw, f->sensor_port);
+    }
+    if (f->actuator_stream) {
+      morsim__jw_key(jw, f->actuator_stream);
+      morsim__jw_int(jw, f->actuator_port);
+    }
+    morsim__jw_object_end(jw);
+    morsim__jw_object_end(jw);
+  }
+  morsim__jw_object_end(jw);
+  return MORSIM__CALL_DONE;
+}
+
+/* The fleet's members in record order (the order of every aggregate line). */
+static morsim__call_status fleet_robots(morsim__call *c, morsim__object *self, const morsim__arg *a) {
+  (void)self;
+  morsim_world *w = c->world;
+  for (int i = 0; i < w->nfleets; i++) {
+    const morsim__fleet *f = w->fleets[i];
+    if (strcmp(f->name, a[0].str) != 0) continue;
+    morsim__jw_array_begin(&c->result);
+    for (int k = 0; k < f->nmembers; k++) morsim__jw_string(&c->result, f->robots[k]->name);
+    morsim__jw_array_end(&c->result);
+    return MORSIM__CALL_DONE;
+  }
+  morsim__buf_printf(c->error, "No fleet named %s", a[0].str);
+  return MORSIM__CALL_FAILED;
+}
+
 static const morsim__param name_param[] = {{"component_name", MORSIM__P_STRING, NULL}};
+static const morsim__param fleet_param[] = {{"fleet", MORSIM__P_STRING, NULL}};
 static const morsim__param stream_param[] = {{"name", MORSIM__P_STRING, NULL}};
 static const morsim__param position_params[] = {
     {"object_name", MORSIM__P_STRING, NULL},
@@ -604,12 +668,14 @@ static const morsim__service simulation_services[] = {
     SYNC("activate", activate, name_param),
     SYNC("deactivate", deactivate, name_param),
     SYNC0("details", details),
+    SYNC("fleet_robots", fleet_robots, fleet_param),
     SYNC0("get_all_stream_ports", get_all_stream_ports),
     SYNC0("get_camarafp_position", get_camarafp_position),
     SYNC0("get_camarafp_projection_matrix", get_camarafp_projection_matrix),
     SYNC0("get_camarafp_transform", get_camarafp_transform),
     SYNC0("get_scene_objects", get_scene_objects),
     SYNC("get_stream_port", get_stream_port, stream_param),
+    SYNC0("list_fleets", list_fleets),
     SYNC0("list_robots", list_robots),
     SYNC0("list_streams", list_streams),
     SYNC0("quit", quit),

@@ -9,6 +9,7 @@
 #include <time.h>
 
 #include "components/modifier.h"
+#include "world/fleet.h"
 #include "world/passive.h"
 #include "world/record.h"
 
@@ -376,6 +377,7 @@ void morsim__world_tick(morsim_world *w) {
     if (o->type->kind == MORSIM_KIND_SENSOR && o->active && morsim__object_due(o, w->ticks, w->tick_rate))
       run_sensor(w, o, &ctx);
   }
+  if (w->nfleets) morsim__fleets_publish(w, ctx.now); /* world/fleet.h */
   if (phases) {
     uint64_t t3 = phase_clock(CLOCK_THREAD_CPUTIME_ID), sensors = t3 - t2;
     uint64_t wall = phase_clock(CLOCK_MONOTONIC) - w2;

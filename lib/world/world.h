@@ -17,6 +17,7 @@
 
 struct morsim__net;
 struct morsim__pending;
+struct morsim__fleet;
 
 /* What the world needs from whoever carries its bytes (net/). */
 typedef struct morsim__io {
@@ -31,6 +32,10 @@ typedef struct morsim__io {
   void (*retime)(void *ctx);
   /* Every log line the world emits (the live view's foxglove.Log); may be NULL. */
   void (*log)(void *ctx, int level, const char *msg);
+  /* Fleets (world/fleet.h): does the fleet's aggregate sensor stream have
+   * readers, and its line (with '\n') for each of them. May be NULL. */
+  int (*fleet_wanted)(void *ctx, struct morsim__fleet *f);
+  void (*fleet_publish)(void *ctx, struct morsim__fleet *f, const char *line, size_t len);
 } morsim__io;
 
 /* Tick statistics for `time statistics`. */
@@ -100,6 +105,9 @@ struct morsim_world {
   /* Passive objects and zones (world/passive.h), in scene order. */
   struct morsim__passive **passives;
   int npassives, cap_passives;
+  /* Fleets (world/fleet.h, a morsim extension), in scene order. */
+  struct morsim__fleet **fleets;
+  int nfleets, cap_fleets;
 
   /* state */
   int started;
