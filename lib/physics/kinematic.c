@@ -37,6 +37,7 @@ typedef struct kbody {
 typedef struct {
   dGeomID g;
   dReal aabb[6];
+  int dynamic; /* a dynamic body's geom: its bounds are read at each use */
 } static_rec;
 
 struct morsim__kin_scene {
@@ -54,6 +55,7 @@ struct morsim__kin_scene {
   static_rec *statics;
   int nstatics, cap_statics;
   unsigned long seen_static;
+  int seen_geoms;
   int statics_valid;
   dGeomID probe[3]; /* one box, sphere, cylinder posed at each robot in turn */
   dSpaceID space;   /* query geoms */
@@ -255,13 +257,13 @@ static void robot_contacts(morsim__kin_scene *k, kbody *a) {
 
 static int refresh_statics(morsim__kin_scene *k) {
   unsigned long sc = morsim__physics_static_changes(k->p);
-  if (k->statics_valid && sc == k->seen_static) return 0;
   dSpaceID space = (dSpaceID)morsim__physics_space(k->p);
   int n = dSpaceGetNumGeoms(space);
+  if (k->statics_valid && sc == k->seen_static && n == k->seen_geoms) return 0;
   k->nstatics = 0;
   for (int i = 0; i < n; i++) {
     dGeomID g = dSpaceGetGeom(space, i);
-    if (dGeomGetBody(g) || dGeomGetClass(g) == dPlaneClass || !dGeomIsEnabled(g)) continue;
+    if (dGeomGetClass(g) == dPlaneClass || !dGeomIsEnabled(g)) continue;
     if (k->nstatics == k->cap_statics) {
       int cap = k->cap_statics ? 2 * k->cap_statics : 16;
       static_rec *ns = realloc(k->statics, (size_t)cap * sizeof *ns);
@@ -271,9 +273,11 @@ static int refresh_statics(morsim__kin_scene *k) {
     }
     static_rec *s = &k->statics[k->nstatics++];
     s->g = g;
+    s->dynamic = dGeomGetBody(g) != NULL;
     dGeomGetAABB(g, s->aabb);
   }
   k->seen_static = sc;
+  k->seen_geoms = n;
   k->statics_valid = 1;
   return 0;
 }
@@ -312,7 +316,8 @@ static void static_contacts(morsim__kin_scene *k, kbody *b) {
   dReal box[6];
   dGeomGetAABB(g, box);
   for (int i = 0; i < k->nstatics; i++) {
-    const static_rec *s = &k->statics[i];
+    static_rec *s = &k->statics[i];
+    if (s->dynamic) dGeomGetAABB(s->g, s->aabb); /* it may have moved */
     if (box[0] > s->aabb[1] || box[1] < s->aabb[0] || box[2] > s->aabb[3] || box[3] < s->aabb[2] ||
         box[4] > s->aabb[5] || box[5] < s->aabb[4])
       continue;

@@ -26,11 +26,13 @@
  *      centres, both by half the overlap when both moved this step, all of
  *      it when the other one is at rest (robots do not push each other);
  *   2. a moving robot against static geometry (physics.h's boxes, spheres,
- *      cylinders, meshes; not planes, not the ground), with its real shape
- *      at its yaw, through ODE's narrow phase: moved out along each
- *      contact's horizontal normal by its depth (contacts whose normal is
- *      mostly vertical, |n_z| > 0.7, are ignored: no climbing).
- *   Kinematic bodies and dynamic (ODE) bodies do not collide.
+ *      cylinders, meshes; not planes, not the ground) and dynamic (ODE)
+ *      bodies, with its real shape at its yaw, through ODE's narrow phase:
+ *      moved out along each contact's horizontal normal by its depth
+ *      (contacts whose normal is mostly vertical, |n_z| > 0.7, are
+ *      ignored: no climbing). A dynamic body stops a kinematic robot as a
+ *      wall does and is not pushed by it; ODE does not see kinematic
+ *      robots, so a dynamic body moving into one passes through it.
  * - scene queries: every kinematic body gets an ODE geom of its shape in a
  *   space of its own, made by the first query and posed when a query
  *   follows a move (morsim__kin_query_space), so that a swarm without
