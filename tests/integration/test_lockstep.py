@@ -28,12 +28,14 @@ RATE = 10
 DT = 1.0 / RATE
 
 
-@pytest.fixture
-def world(start_server):
-    """Realtime at 10 Hz with the time-sync port, relative time."""
+@pytest.fixture(params=["dynamic", "kinematic"])
+def world(start_server, request):
+    """Realtime at 10 Hz with the time-sync port, relative time; the robot
+    dynamic or kinematic (morsim-server --kinematic, issue 13)."""
     p, m = free_ports(2)
+    kinematic = ["--kinematic"] if request.param == "kinematic" else []
     srv = start_server(default_scene(p, m), sync=True,
-                       args=["--tick-rate", str(RATE), "--relative-time"])
+                       args=["--tick-rate", str(RATE), "--relative-time"] + kinematic)
     return srv
 
 

@@ -21,17 +21,18 @@ def ticks(seconds):
     return round(seconds * RATE)
 
 
-@pytest.fixture
-def world(start_server):
+@pytest.fixture(params=["dynamic", "kinematic"])
+def world(start_server, request):
     """An ATRV `robot` with a Pose, a MotionVW `robot.motion` and a second
     ATRV `wp` 5 m to its left with a Pose and a Waypoint `wp.wp`; services
-    everywhere, no streams, stepped by a lockstep client."""
+    everywhere, no streams, stepped by a lockstep client. The robots are
+    dynamic or kinematic (morsim-server --kinematic, issue 13)."""
     s = scene([component("robot.pose", "Pose"), component("robot.motion", "MotionVW")],
               environment={"tick_rate": RATE, "relative_time": True})
     s["robots"].append({"name": "wp", "type": "ATRV", "pose": [0, 5, 0.1, 0, 0, 0],
                         "components": [component("wp.pose", "Pose"),
                                        component("wp.wp", "Waypoint")]})
-    srv = start_server(s, sync=True)
+    srv = start_server(s, sync=True, args=["--kinematic"] if request.param == "kinematic" else [])
     srv.sync = srv.lockstep()
     srv.svc = srv.client()
     return srv
