@@ -18,11 +18,12 @@ def ticks(seconds):
     return round(seconds * RATE)
 
 
-@pytest.fixture
-def world(start_server):
+@pytest.fixture(params=["dynamic", "kinematic"])
+def world(start_server, request):
+    """The robot dynamic or kinematic (morsim-server --kinematic, issue 13)."""
     s = scene([component("robot.pose", "Pose"), component("robot.wp", "Waypoint")],
               environment={"tick_rate": RATE, "relative_time": True})
-    srv = start_server(s, sync=True)
+    srv = start_server(s, sync=True, args=["--kinematic"] if request.param == "kinematic" else [])
     srv.sync = srv.lockstep()
     srv.svc = srv.client()
     return srv
