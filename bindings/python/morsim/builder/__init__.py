@@ -28,6 +28,7 @@ from ._core import (AbstractComponent, ActuatorCreator, Component, GroundRobot, 
                     PassiveObject, Robot, SensorCreator, WheeledRobot, Zone, current_environment,
                     reset_scene)
 from .environment import Environment, TimeStrategies, load_scene_file  # noqa: F401
+from .fleet import Fleet  # noqa: F401  (not MORSE: doc/fleet-streams.md)
 from .robots import *  # noqa: F401,F403
 from .sensors import *  # noqa: F401,F403
 from .actuators import *  # noqa: F401,F403

@@ -29,6 +29,7 @@ class _State:
         self.environment = None
         self.raw_names = {}  # class name -> count, for Blender-like raw names
         self.logged = set()  # one log line per ignored option
+        self.fleets = []  # morsim.builder.fleet.Fleet (not MORSE), in creation order
 
 
 _state = _State()

@@ -185,6 +185,9 @@ class Environment:
             env["properties"] = dict(self._properties)
         doc = {"morsim_scene": SCENE_VERSION, "environment": env, "robots": robots}
         doc.update({k: v for k, v in placed.items() if v})
+        fleets = [f._entry() for f in _core._state.fleets]  # not MORSE (doc/fleet-streams.md)
+        if fleets:
+            doc["fleets"] = fleets
         return doc
 
     def to_json(self, indent=2):
