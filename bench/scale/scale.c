@@ -130,7 +130,7 @@ typedef struct {
   int ok;
   char why[300];
   double build_s;        /* morsim_world_load_scene + morsim_world_start */
-  long rss0, rss1;
+  long rss0, rss1, rss2; /* before the scene, built, after the window */
   int *ports;
   char *scene;
 } row_cfg;
@@ -288,6 +288,8 @@ static void run_row(row_cfg *c, FILE *out) {
     if (bu_now() >= until && __atomic_load_n(&bw.w->ticks, __ATOMIC_RELAXED) >= a.ticks + 20) break;
   }
   take(&b, &bw, c->streams ? &rd : NULL);
+  malloc_trim(0);
+  c->rss2 = rss_bytes();
   uint64_t lines = __atomic_load_n(&rd.lines, __ATOMIC_RELAXED) - lines0;
   bu_world_stop(&bw);
   if (c->streams) {
@@ -309,11 +311,12 @@ static void run_row(row_cfg *c, FILE *out) {
           "\"reader_cpu_s\": %.3f, \"sim_per_wall\": %.3f, \"sim_per_cpu\": %.3f, "
           "\"us_physics\": %.3f, \"us_components\": %.3f, \"us_network\": %.3f, "
           "\"us_stream_lines\": %.3f, \"us_total\": %.3f, \"lines_read\": %llu, "
-          "\"rss_per_robot\": %.0f, \"build_s\": %.3f, \"load\": %.2f}\n",
+          "\"rss_per_robot\": %.0f, \"rss_run_per_robot\": %.0f, \"build_s\": %.3f, \"load\": %.2f}\n",
           c->n, c->kinematic, c->streams, ticks, wall, server_cpu, b.world - a.world,
           b.readers - a.readers, sim / wall, sim / server_cpu, phys * per, comp * per,
           (server_cpu - phys - comp) * per, strm * per, server_cpu * per,
-          (unsigned long long)lines, (double)(c->rss1 - c->rss0) / c->n, c->build_s, loadavg1());
+          (unsigned long long)lines, (double)(c->rss1 - c->rss0) / c->n,
+          (double)(c->rss2 - c->rss0) / c->n, c->build_s, loadavg1());
 }
 
 /* Forks, runs the row in the child, returns its JSON line (malloc'd). */
@@ -391,9 +394,10 @@ static void print_row(const char *j) {
     printf("%s | | | | | | | |\n", why);
     return;
   }
-  printf("%.2f | %.2f | %.2f | %.2f | %.2f | %.2f | %.0f | %.2f |\n", jnum(j, "sim_per_wall"),
+  printf("%.2f | %.2f | %.2f | %.2f | %.2f | %.2f | %.0f / %.0f | %.2f |\n", jnum(j, "sim_per_wall"),
          jnum(j, "sim_per_cpu"), jnum(j, "us_physics"), jnum(j, "us_components"),
-         jnum(j, "us_network"), jnum(j, "us_total"), jnum(j, "rss_per_robot"), jnum(j, "load"));
+         jnum(j, "us_network"), jnum(j, "us_total"), jnum(j, "rss_per_robot"),
+         jnum(j, "rss_run_per_robot"), jnum(j, "load"));
   fflush(stdout);
 }
 
@@ -549,7 +553,7 @@ int main(int argc, char **argv) {
   printf("load average at start: %.2f; window %.1f s per row, unthrottled, %d Hz\n\n", loadavg1(),
          seconds, TICK_HZ);
   printf("| N | mode | streamed readers | sim s / wall s | sim s / CPU s | us physics | "
-         "us components | us network | us total (CPU) | RSS B / robot | load |\n"
+         "us components | us network | us total (CPU) | RSS B / robot (built / after the run) | load |\n"
          "|---:|---|---|---:|---:|---:|---:|---:|---:|---:|---:|\n");
   for (int mode = 0; mode < 2; mode++) {
     if ((mode == 0 && !do_dyn) || (mode == 1 && !do_kin)) continue;

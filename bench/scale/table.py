@@ -13,6 +13,8 @@ def rows(path):
 
 def main():
     ours, peers = rows(sys.argv[1]), rows(sys.argv[2])
+    startups = [r for r in ours if "startup_s" in r]
+    ours = [r for r in ours if "n" in r]
     dyn = {r["n"]: r for r in ours if r.get("ok") and not r.get("kinematic") and not r.get("streams")}
     kin = {r["n"]: r for r in ours if r.get("ok") and r.get("kinematic") and not r.get("streams")}
     by = {}
@@ -39,17 +41,32 @@ def main():
     for p in peers:
         if p["n"] == max(by):
             print(f"* {p['system']} {p['version']} simulates: {p['simulates']}")
-    for r in ours:
-        if "startup_s" in r:
+    for r in startups:
+        if True:
             print(f"* start-up, {r['startup_robots']} {'kinematic' if r.get('kinematic') else 'dynamic'} "
                   f"robots to the first list_robots answer: "
                   f"{r['startup_s']:.3f} s (goal under 1 s: {'met' if 0 <= r['startup_s'] < 1 else 'NOT met'})")
+    # Per robot as built (and after the run), and the marginal figure between
+    # two sizes (what one more robot costs, the fixed costs of a world out).
+    for kinematic in (0, 1):
+        rs = sorted((r for r in ours if r.get("ok") and not r.get("streams") and
+                     bool(r.get("kinematic")) == bool(kinematic)), key=lambda r: r["n"])
+        for a, b in zip(rs, rs[1:]):
+            goal = 1024 if kinematic else 8192
+            for key, what in (("rss_per_robot", "built"), ("rss_run_per_robot", "after the run")):
+                if key not in a or key not in b:
+                    continue
+                m = (b[key] * b["n"] - a[key] * a["n"]) / (b["n"] - a["n"])
+                print(f"* memory, one more {'kinematic' if kinematic else 'dynamic'} robot from "
+                      f"{a['n']} to {b['n']} ({what}): {m:.0f} B (goal under {goal}: "
+                      f"{'met' if m < goal else 'NOT met'})")
     for r in ours:
         if r.get("ok") and not r.get("streams"):
             goal = 1024 if r.get("kinematic") else 8192
+            worst = max(r["rss_per_robot"], r.get("rss_run_per_robot", 0))
             print(f"* memory, {r['n']} {'kinematic' if r.get('kinematic') else 'dynamic'} robots: "
-                  f"{r['rss_per_robot']:.0f} B per robot (goal under {goal}: "
-                  f"{'met' if r['rss_per_robot'] < goal else 'NOT met'})")
+                  f"{r['rss_per_robot']:.0f} B per robot built, {r.get('rss_run_per_robot', float('nan')):.0f} "
+                  f"after the run (goal under {goal}: {'met' if worst < goal else 'NOT met'})")
     return 0
 
 

@@ -377,7 +377,11 @@ void morsim__world_tick(morsim_world *w) {
     if (o->type->kind == MORSIM_KIND_SENSOR && o->active && morsim__object_due(o, w->ticks, w->tick_rate))
       run_sensor(w, o, &ctx);
   }
-  if (w->nfleets) morsim__fleets_publish(w, ctx.now); /* world/fleet.h */
+  if (w->nfleets) {
+    uint64_t f0 = phases ? phase_clock(CLOCK_MONOTONIC) : 0;
+    morsim__fleets_publish(w, ctx.now); /* world/fleet.h */
+    if (phases) w->stats.stream_wall_ns += phase_clock(CLOCK_MONOTONIC) - f0; /* a stream line too */
+  }
   if (phases) {
     uint64_t t3 = phase_clock(CLOCK_THREAD_CPUTIME_ID), sensors = t3 - t2;
     uint64_t wall = phase_clock(CLOCK_MONOTONIC) - w2;

@@ -57,8 +57,8 @@ typedef struct morsim__stats {
    * sensors (MORSIM__PHASE_COMPONENTS, their stream lines' encoding and
    * hand-over excluded), stepping physics (_PHYSICS) and encoding and
    * handing over stream lines (_STREAMS: the sensor phase's CPU times the
-   * share of its monotonic time spent on them, `stream_wall_ns` being this
-   * tick's). `phase_cpu_ns` is the thread's CPU clock when tick
+   * share of its monotonic time spent on them and on fleets' lines,
+   * `stream_wall_ns` being this tick's). `phase_cpu_ns` is the thread's CPU clock when tick
    * `phase_tick`'s accounting ended; another thread reads them all
    * consistently while `phase_seq` is even and unchanged (a seqlock). Costs
    * four thread CPU clock reads a tick and two monotonic ones per stream
