@@ -20,6 +20,7 @@ typedef struct kbody {
   morsim__kin_scene *scene;
   void *owner_obj;
   double x, y, z, yaw;
+  double c, s;      /* cos and sin of yaw */
   double vx, vy, w; /* body frame, yaw rate */
   int steps;        /* > 0: drive steps left; -1: kept until changed; 0: at rest */
   unsigned char dynamics, moved;
@@ -46,8 +47,10 @@ struct morsim__kin_scene {
   int n, nblocks;
   unsigned long moves;
   double max_radius;
-  /* The grid: a spatial hash of cells `cell` m wide, chains through next[]. */
+  /* The grid: a spatial hash of cells `cell` m wide, chains through next[];
+   * the discs' centres and radii as they were when it was built. */
   int *head, *next;
+  double *gx, *gy, *gr;
   size_t nbuckets;
   int cap_next;
   double cell;
@@ -77,14 +80,20 @@ static double wrap(double a) {
   return a;
 }
 
-static void yaw_matrix(double yaw, double R[9]) {
-  double c = cos(yaw), s = sin(yaw);
+static void yaw_matrix(const kbody *b, double R[9]) {
+  double c = b->c, s = b->s;
   R[0] = c, R[1] = -s, R[2] = 0;
   R[3] = s, R[4] = c, R[5] = 0;
   R[6] = 0, R[7] = 0, R[8] = 1;
 }
 
 static double yaw_of(const double R[9]) { return atan2(R[3], R[0]); }
+
+static void set_yaw(kbody *b, double yaw) {
+  b->yaw = yaw;
+  b->c = cos(yaw);
+  b->s = sin(yaw);
+}
 
 morsim__body *morsim__kin_add(morsim__physics *p, morsim__kin_scene **ks, const morsim__body_desc *d,
                               const morsim__xform *pose) {
@@ -130,7 +139,8 @@ morsim__body *morsim__kin_add(morsim__physics *p, morsim__kin_scene **ks, const 
   b->sx = b->x = pose->p[0];
   b->sy = b->y = pose->p[1];
   b->sz = b->z = pose->p[2];
-  b->syaw = b->yaw = yaw_of(pose->R);
+  b->syaw = yaw_of(pose->R);
+  set_yaw(b, b->syaw);
   b->moved_at = ++k->moves;
   return (morsim__body *)(void *)b;
 }
@@ -144,6 +154,9 @@ void morsim__kin_free(morsim__kin_scene *k) {
   free(k->blocks);
   free(k->head);
   free(k->next);
+  free(k->gx);
+  free(k->gy);
+  free(k->gr);
   free(k->statics);
   free(k);
 }
@@ -154,11 +167,18 @@ int morsim__kin_count(const morsim__kin_scene *k) { return k ? k->n : 0; }
 /* ------------------------------------------------------------ motion */
 
 static void integrate(kbody *b, double dt) {
-  double y0 = b->yaw, dy = b->w * dt, y1 = y0 + dy;
-  double s0 = sin(y0), c0 = cos(y0), s1 = sin(y1), c1 = cos(y1);
-  double dx, dyw;
-  if (fabs(dy) < 1e-9) { /* straight (to second order) */
-    double cm = cos(y0 + 0.5 * dy), sm = sin(y0 + 0.5 * dy);
+  double dy = b->w * dt;
+  double s0 = b->s, c0 = b->c, dx, dyw;
+  if (dy == 0) { /* straight */
+    dx = (b->vx * c0 - b->vy * s0) * dt;
+    dyw = (b->vx * s0 + b->vy * c0) * dt;
+    b->x = clampv(b->x + dx, MORSIM__WORLD_LIMIT);
+    b->y = clampv(b->y + dyw, MORSIM__WORLD_LIMIT);
+    return;
+  }
+  double y1 = wrap(b->yaw + dy), s1 = sin(y1), c1 = cos(y1);
+  if (fabs(dy) < 1e-9) { /* straight to second order: along the mean heading */
+    double cm = 0.5 * (c0 + c1), sm = 0.5 * (s0 + s1);
     dx = (b->vx * cm - b->vy * sm) * dt;
     dyw = (b->vx * sm + b->vy * cm) * dt;
   } else { /* the exact arc of a constant body-frame velocity and yaw rate */
@@ -167,14 +187,15 @@ static void integrate(kbody *b, double dt) {
   }
   b->x = clampv(b->x + dx, MORSIM__WORLD_LIMIT);
   b->y = clampv(b->y + dyw, MORSIM__WORLD_LIMIT);
-  b->yaw = wrap(y1);
+  b->yaw = y1;
+  b->c = c1;
+  b->s = s1;
 }
 
 /* The disc's centre. */
 static void centre(const kbody *b, double c[2]) {
-  double cs = cos(b->yaw), sn = sin(b->yaw);
-  c[0] = b->x + cs * b->off[0] - sn * b->off[1];
-  c[1] = b->y + sn * b->off[0] + cs * b->off[1];
+  c[0] = b->x + b->c * b->off[0] - b->s * b->off[1];
+  c[1] = b->y + b->s * b->off[0] + b->c * b->off[1];
 }
 
 static uint64_t cell_key(long cx, long cy) {
@@ -194,9 +215,16 @@ static int grid_build(morsim__kin_scene *k) {
     k->nbuckets = want;
   }
   if (k->cap_next < k->n) {
-    int *nx = realloc(k->next, (size_t)k->n * sizeof *nx);
-    if (!nx) return -1;
-    k->next = nx;
+    size_t n = (size_t)k->n;
+    int *nx = realloc(k->next, n * sizeof *nx);
+    if (nx) k->next = nx;
+    double *gx = realloc(k->gx, n * sizeof *gx);
+    if (gx) k->gx = gx;
+    double *gy = realloc(k->gy, n * sizeof *gy);
+    if (gy) k->gy = gy;
+    double *gr = realloc(k->gr, n * sizeof *gr);
+    if (gr) k->gr = gr;
+    if (!nx || !gx || !gy || !gr) return -1;
     k->cap_next = k->n;
   }
   memset(k->head, 0xff, k->nbuckets * sizeof *k->head); /* -1 */
@@ -207,6 +235,9 @@ static int grid_build(morsim__kin_scene *k) {
     const kbody *b = at(k, i);
     double c[2];
     centre(b, c);
+    k->gx[i] = c[0];
+    k->gy[i] = c[1];
+    k->gr[i] = b->radius;
     size_t s = (size_t)cell_key((long)floor(c[0] / k->cell), (long)floor(c[1] / k->cell)) & mask;
     k->next[i] = k->head[s];
     k->head[s] = i;
@@ -228,12 +259,19 @@ static void robot_contacts(morsim__kin_scene *k, kbody *a) {
       if (dup) continue;
       seen[nseen++] = s;
       for (int j = k->head[s]; j >= 0; j = k->next[j]) {
+        if (j == a->index) continue;
+        /* A quick test on the centres the grid was built with (a moving
+         * disc moves less than its radius a step, pushes included). */
+        double qx = ca[0] - k->gx[j], qy = ca[1] - k->gy[j], qr = 2.0 * (a->radius + k->gr[j]);
+        if (qx * qx + qy * qy >= qr * qr) continue;
         kbody *o = at(k, j);
-        if (o == a || (o->moved && o->index < a->index)) continue; /* that pair is done */
+        if (o->moved && o->index < a->index) continue; /* that pair is done */
         double co[2];
         centre(o, co);
-        double ex = ca[0] - co[0], ey = ca[1] - co[1], d = hypot(ex, ey);
-        double overlap = (double)a->radius + (double)o->radius - d;
+        double ex = ca[0] - co[0], ey = ca[1] - co[1], rr = (double)a->radius + (double)o->radius;
+        double d2 = ex * ex + ey * ey;
+        if (!(d2 < rr * rr)) continue;
+        double d = sqrt(d2), overlap = rr - d;
         if (!(overlap > 0)) continue;
         if (d < 1e-12) { /* on top of each other: apart along x, by index */
           ex = 1.0;
@@ -298,7 +336,7 @@ static dGeomID probe_for(morsim__kin_scene *k, const kbody *b) {
 /* The shape's world pose (centre, rotation) into an ODE geom. */
 static void pose_geom(dGeomID g, const kbody *b) {
   double R[9];
-  yaw_matrix(b->yaw, R);
+  yaw_matrix(b, R);
   dMatrix3 M;
   for (int i = 0; i < 3; i++)
     for (int j = 0; j < 3; j++) M[i * 4 + j] = R[i * 3 + j];
@@ -411,7 +449,7 @@ void *morsim__kin_geom_owner(struct dxGeom *g) {
 
 void morsim__kin_get_xform(const morsim__body *body, morsim__xform *out) {
   const kbody *b = K(body);
-  yaw_matrix(b->yaw, out->R);
+  yaw_matrix(b, out->R);
   out->p[0] = b->x;
   out->p[1] = b->y;
   out->p[2] = b->z;
@@ -425,7 +463,7 @@ int morsim__kin_set_xform(morsim__body *body, const morsim__xform *pose) {
   b->x = pose->p[0];
   b->y = pose->p[1];
   b->z = pose->p[2];
-  b->yaw = yaw_of(pose->R);
+  set_yaw(b, yaw_of(pose->R));
   touched(b);
   return 0;
 }
@@ -437,7 +475,7 @@ int morsim__kin_awake(const morsim__body *body) {
 
 void morsim__kin_get_velocity(const morsim__body *body, double lin[3], double ang[3]) {
   const kbody *b = K(body);
-  double c = cos(b->yaw), s = sin(b->yaw), on = b->dynamics && b->steps != 0;
+  double c = b->c, s = b->s, on = b->dynamics && b->steps != 0;
   if (lin) {
     lin[0] = on * (c * b->vx - s * b->vy);
     lin[1] = on * (s * b->vx + c * b->vy);
@@ -453,7 +491,7 @@ static int can_move(const kbody *b) { return b->dynamics && !morsim__physics_sus
 
 /* A world-frame command into the body frame, planar. */
 static void command(kbody *b, const double lin[3], const double ang[3]) {
-  double c = cos(b->yaw), s = sin(b->yaw);
+  double c = b->c, s = b->s;
   if (lin) {
     double vx = clampv(lin[0], MAX_SPEED), vy = clampv(lin[1], MAX_SPEED);
     b->vx = c * vx + s * vy;
@@ -487,7 +525,7 @@ void morsim__kin_reset(morsim__body *body) {
   b->x = b->sx;
   b->y = b->sy;
   b->z = b->sz;
-  b->yaw = b->syaw;
+  set_yaw(b, b->syaw);
   morsim__kin_hold(body);
   touched(b);
 }
