@@ -280,8 +280,49 @@ void morsim__conn_flush(morsim__conn *c) {
   else morsim__conn_account(c);
 }
 
+/* A line from morsim__line_new sits behind this header, and its refs carry
+ * LINE_POOLED: the last reference puts it in its stream's spare slot (the
+ * previous spare, if any, is freed). Lines made elsewhere are plain
+ * malloc'd lines (refs without the bit) and are freed. */
+#define LINE_POOLED (1 << 30)
+#define LINE_MIN_CAP 256
+typedef struct line_hdr {
+  morsim__stream *home;
+  size_t cap;
+} line_hdr;
+#define LINE_OF(h) ((morsim__line *)((char *)(h) + sizeof(line_hdr)))
+#define HDR_OF(l) ((line_hdr *)((char *)(l) - sizeof(line_hdr)))
+
 void morsim__line_unref(morsim__line *l) {
-  if (l && --l->refs == 0) free(l);
+  if (!l) return;
+  int r = __atomic_sub_fetch(&l->refs, 1, __ATOMIC_ACQ_REL);
+  if ((r & ~LINE_POOLED) != 0) return;
+  if (!(r & LINE_POOLED)) {
+    free(l);
+    return;
+  }
+  line_hdr *h = HDR_OF(l);
+  free(__atomic_exchange_n(&h->home->spare, (void *)h, __ATOMIC_ACQ_REL));
+}
+
+morsim__line *morsim__line_new(morsim__stream *s, const char *data, size_t len) {
+  line_hdr *h = s ? __atomic_exchange_n(&s->spare, NULL, __ATOMIC_ACQ_REL) : NULL;
+  if (h && h->cap < len) {
+    free(h);
+    h = NULL;
+  }
+  if (!h) {
+    size_t cap = len < LINE_MIN_CAP ? LINE_MIN_CAP : len;
+    h = malloc(sizeof *h + sizeof(morsim__line) + cap);
+    if (!h) return NULL;
+    h->home = s;
+    h->cap = cap;
+  }
+  morsim__line *l = LINE_OF(h);
+  l->refs = 1 | (s ? LINE_POOLED : 0);
+  l->len = len;
+  memcpy(l->data, data, len);
+  return l;
 }
 
 /* A few records of unsent data in the kernel and no more: its own
@@ -351,7 +392,13 @@ static void kick_stream(morsim__conn *c) {
 
 void morsim__conn_write_line(morsim__conn *c, morsim__line *line) {
   if (c->closing) return;
-  line->refs++;
+  if (c->net->sender && !c->net->w->in_manual_step) {
+    /* The sender thread writes it (sender.c); the kernel's bound is set
+     * here, on the loop thread, before the hand-off. */
+    size_send_buffer(c, line->len);
+    if (morsim__sender_write_line(c, line)) return;
+  }
+  __atomic_add_fetch(&line->refs, 1, __ATOMIC_RELAXED);
   if (c->pending) {
     morsim__line_unref(c->pending);
     c->dropped++;
@@ -379,6 +426,7 @@ void morsim__conn_close(morsim__conn *c) {
       morsim__services_conn_closed(n->w, c->id);
       break;
     case CONN_STREAM:
+      morsim__sender_detach(c);
       morsim__stream_detach(c);
       break;
     case CONN_SYNC:

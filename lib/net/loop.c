@@ -54,11 +54,9 @@ static void io_publish(void *ctx, morsim__object *o, const char *data, size_t le
   morsim__stream *s = o->stream_handle;
   morsim__view_publish(ctx, o, data, len);
   if (!s || !s->nclients) return;
-  morsim__line *line = malloc(sizeof *line + len);
+  /* One copy of the encoded record, in a line the stream reuses. */
+  morsim__line *line = morsim__line_new(s, data, len);
   if (!line) return;
-  line->refs = 1;
-  line->len = len;
-  memcpy(line->data, data, len);
   for (morsim__conn *c = s->clients; c; c = c->next_in_stream) morsim__conn_write_line(c, line);
   morsim__line_unref(line);
 }
@@ -174,6 +172,7 @@ void morsim__net_tick(morsim__net *n) {
   morsim__world_tick(n->w);
   if (n->nsync) morsim__sync_after_tick(n);
   if (n->view) morsim__view_after_tick(n);
+  if (n->sender) morsim__sender_kick(n); /* this tick's lines go out on the sender thread */
   morsim__net_check_budget(n);
 }
 
@@ -416,6 +415,7 @@ void morsim__net_close(morsim__net *n) {
     n->streams[i].obj->stream_handle = NULL;
   }
   morsim__fleets_close(n);
+  morsim__sender_stop(n); /* after every connection's close: it retires their writers */
   morsim__net_close_listener(n, n->service);
   morsim__net_close_listener(n, n->sync);
   n->w->io.log = NULL;
@@ -445,6 +445,7 @@ void morsim__net_free(morsim__net *n) {
   free(n->gens);
   free(n->free_slots);
   morsim__view_free(n);
+  for (int i = 0; i < n->nstreams; i++) free(n->streams[i].spare);
   free(n->streams);
   free(n->fleet_streams);
   free(n);
@@ -454,6 +455,7 @@ void morsim__net_free(morsim__net *n) {
 
 void morsim__net_run(morsim__net *n) {
   n->running = 1;
+  morsim__sender_start(n); /* stream lines are written on a second thread (sender.c) */
   morsim__net_drive(n);
   uv_run(n->loop, UV_RUN_DEFAULT);
   n->running = 0;
@@ -476,6 +478,7 @@ void morsim__net_poll(morsim__net *n) {
     }
     if (c->out.len) morsim__conn_flush(c);
   }
+  morsim__sender_kick(n);
   uv_run(n->loop, UV_RUN_NOWAIT);
 }
 

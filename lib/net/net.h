@@ -31,7 +31,10 @@
 
 typedef enum { CONN_SERVICE = 0, CONN_STREAM, CONN_SYNC } morsim__conn_kind;
 
-/* A refcounted encoded stream line shared by every reader of a stream. */
+/* A refcounted encoded stream line shared by every reader of a stream.
+ * refs changes atomically (the sender thread drops references too); a line
+ * from morsim__line_new goes back to its stream's spare slot when the last
+ * reference goes, so a stream reuses its lines instead of allocating. */
 typedef struct morsim__line {
   int refs;
   size_t len;
@@ -64,6 +67,7 @@ typedef struct morsim__conn {
   morsim__line *inflight;         /* stream line being written */
   morsim__line *pending;          /* newest line waiting (latest wins) */
   uint64_t dropped;               /* stream lines replaced before they went out */
+  struct morsim__tx *tx;          /* a stream reader the sender thread writes to (sender.c) */
   /* CONN_SYNC */
   int lockstep;
   int waiting;                    /* a second MORSE-mode client: not read until the first leaves */
@@ -83,6 +87,7 @@ typedef struct morsim__stream {
   morsim__conn *clients;
   int nclients;
   struct morsim__fleet *fleet;    /* a fleet's aggregate stream (net/fleet.c), or NULL */
+  void *spare;                    /* a line to reuse (conn.c: morsim__line_new), atomic */
   int fleet_in;                   /* 1: its command side, 0: its sensor side */
 } morsim__stream;
 
@@ -136,6 +141,7 @@ typedef struct morsim__net {
   int nlockstep;             /* sync clients that opened the lockstep extension */
   morsim__conn *morse_sync;  /* the one MORSE-mode sync client served (MORSE's accept()) */
   struct morsim__view *view; /* the live view (view.c), or NULL */
+  struct morsim__sender *sender; /* the sender thread (sender.c), or NULL */
   uv_timer_t progress;       /* the host's progress callback (progress.c) */
   int progress_on;
 } morsim__net;
@@ -178,6 +184,9 @@ void morsim__conn_resume_reading(morsim__conn *c);
 void morsim__conn_on_read(uv_stream_t *s, ssize_t nread, const uv_buf_t *buf);
 void morsim__conn_write_line(morsim__conn *c, morsim__line *line);
 void morsim__line_unref(morsim__line *l);
+/* A line holding a copy of data[0..len), one reference; reused from the
+ * stream's spare slot when it fits (s may be NULL: plain malloc). */
+morsim__line *morsim__line_new(morsim__stream *s, const char *data, size_t len);
 void morsim__net_alloc_cb(uv_handle_t *h, size_t suggested, uv_buf_t *buf);
 /* Binds and listens on the first free port of [first, first + tries)
  * (first == 0: any port). *out is a heap handle with `data` set. */
@@ -212,6 +221,18 @@ int morsim__sync_ready(morsim__net *n);
 /* Consumes one tick of credit from every sync client; acknowledges
  * lockstep lines whose ticks have all run. */
 void morsim__sync_after_tick(morsim__net *n);
+
+/* sender.c: the sender thread that writes stream lines in morsim_world_run
+ * (see there for when it runs). start: from morsim__net_run, 1 if it runs;
+ * stop: from morsim__net_close, after every connection is closed.
+ * write_line: 1 if the sender took the line (its own reference), 0 if the
+ * loop thread must write it. kick: after a tick, wakes the sender if lines
+ * were handed over. */
+int morsim__sender_start(morsim__net *n);
+void morsim__sender_stop(morsim__net *n);
+int morsim__sender_write_line(morsim__conn *c, morsim__line *line);
+void morsim__sender_detach(morsim__conn *c);
+void morsim__sender_kick(morsim__net *n);
 
 /* view.c: the live view, a Foxglove WebSocket server (libwebsockets on
  * this loop). Its viewers' service requests use connection ids with

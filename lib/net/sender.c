@@ -1,0 +1,355 @@
+/* The sender thread (issue 13, "a cheaper stream path"): in
+ * morsim_world_run, stream lines are written to their readers by a second
+ * thread with a uv loop of its own, so the kernel's TCP send path (on
+ * loopback also the receiving side's, run in the sender's context) costs
+ * the other core, not the stepping thread.
+ *
+ * What the sender thread does and does not own:
+ *  * It writes stream lines, nothing else. The world, its components,
+ *    physics, services, reads, accepts and closes stay on the loop thread.
+ *  * A reader handed to it gets a `morsim__tx`: a dup() of its socket (so a
+ *    socket closed and its number reused on the loop thread is never
+ *    written by mistake), the lines waiting for it, and on the sender's
+ *    side the line being written and how much of it has gone.
+ *  * Latest wins as on the loop thread's path (conn.c), where a line goes
+ *    straight into the socket when it has room and otherwise one line is in
+ *    flight and the newest waits: while the sender has a reader's socket
+ *    full (`blocked`), a new line replaces the waiting one; otherwise lines
+ *    queue (up to TX_QUEUE, then the oldest goes), so that a reader that
+ *    keeps up still gets every line when ticks run back to back faster
+ *    than the sender is scheduled. TCP_NOTSENT_LOWAT (set by conn.c before
+ *    the hand-off) bounds what the kernel holds, so a slow reader costs
+ *    neither thread any time and holds two lines here.
+ *  * Hand-off: the loop thread queues a reader's line under one mutex and
+ *    links the reader into a list of readers with news (once); after each
+ *    tick one uv_async_send wakes the sender, which takes the whole list
+ *    and writes each reader's waiting lines with one non-blocking sendmsg()
+ *    (all of them batched in one iovec). A reader whose socket is full gets
+ *    a uv_poll_t (writable) on the sender's loop until its line is out.
+ *  * A connection closed on the loop thread marks its tx dead and links it
+ *    once more; the sender closes its poll handle and its dup()ed socket
+ *    and frees it. The loop thread never touches a tx after that.
+ *
+ * When it runs (morsim__sender_start from morsim__net_run): only in
+ * morsim_world_run, never with time sync (lockstep clients must see tick
+ * t's lines before tick t+1 is acknowledged, and MORSE-mode sync clients
+ * step the world one tick at a time), never on a host's loop
+ * (morsim_world_attach) nor for morsim_world_step/poll, and not when the
+ * environment variable MORSIM_SENDER_THREAD is "0". Once started it stays
+ * until the world's network closes (a later poll still hands lines to it).
+ * Readers connected before it started whose libuv queue is not empty stay
+ * on the loop thread's path.
+ */
+#include <errno.h>
+#include <stdlib.h>
+#include <string.h>
+#include <unistd.h>
+#include <sys/socket.h>
+#include <sys/uio.h>
+
+#include "net/net.h"
+
+/* Lines that may wait for a reader whose socket has room (see above). */
+#define TX_QUEUE 32
+
+typedef struct morsim__tx {
+  uv_poll_t poll; /* sender loop; first: the handle casts back */
+  struct morsim__sender *snd;
+  int fd;
+  /* guarded by snd->mu */
+  morsim__line *pending[TX_QUEUE]; /* oldest first */
+  int npending;
+  int blocked; /* the socket is full: a new line replaces the waiting ones */
+  int dead;
+  int queued;
+  struct morsim__tx *next;
+  /* the sender thread's own */
+  struct morsim__tx *snext; /* the list taken in one wake-up */
+  int sdead;                /* dead when taken: retired in that wake-up */
+  morsim__line *inflight;
+  size_t off;
+  int poll_init, polling, broken;
+} morsim__tx;
+
+typedef struct morsim__sender {
+  uv_thread_t th;
+  uv_loop_t loop;
+  uv_async_t wake;
+  uv_mutex_t mu;
+  morsim__tx *dirty; /* guarded by mu */
+  int stop;          /* guarded by mu */
+  int kick;          /* loop thread only: readers linked since the last wake */
+} morsim__sender;
+
+static void free_tx(morsim__tx *tx) {
+  morsim__line_unref(tx->inflight);
+  for (int i = 0; i < tx->npending; i++) morsim__line_unref(tx->pending[i]);
+  close(tx->fd);
+  free(tx);
+}
+
+static void tx_closed(uv_handle_t *h) { free_tx(h->data); }
+
+static void retire(morsim__tx *tx) {
+  if (tx->poll_init) {
+    uv_close((uv_handle_t *)&tx->poll, tx_closed);
+    return;
+  }
+  free_tx(tx);
+}
+
+static void on_writable(uv_poll_t *p, int status, int events);
+
+static void want_writable(morsim__tx *tx, int on) {
+  if (on == tx->polling) return;
+  if (on && !tx->poll_init) {
+    if (uv_poll_init_socket(&tx->snd->loop, &tx->poll, tx->fd) != 0) {
+      tx->broken = 1; /* cannot wait for room: stop writing to it */
+      return;
+    }
+    tx->poll.data = tx;
+    tx->poll_init = 1;
+  }
+  if (on) uv_poll_start(&tx->poll, UV_WRITABLE, on_writable);
+  else uv_poll_stop(&tx->poll);
+  tx->polling = on;
+}
+
+static void set_blocked(morsim__tx *tx, int on) {
+  uv_mutex_lock(&tx->snd->mu);
+  tx->blocked = on;
+  uv_mutex_unlock(&tx->snd->mu);
+}
+
+/* Writes what the reader has, whole lines only, until the socket is full:
+ * the rest of the line in flight and every waiting line, in one sendmsg. */
+static void pump(morsim__tx *tx) {
+  morsim__sender *snd = tx->snd;
+  morsim__line *batch[TX_QUEUE];
+  struct iovec iov[TX_QUEUE + 1];
+  for (;;) {
+    uv_mutex_lock(&snd->mu);
+    int nb = tx->npending;
+    memcpy(batch, tx->pending, sizeof *batch * (size_t)nb);
+    tx->npending = 0;
+    uv_mutex_unlock(&snd->mu);
+    if (tx->broken) {
+      morsim__line_unref(tx->inflight);
+      tx->inflight = NULL;
+      for (int i = 0; i < nb; i++) morsim__line_unref(batch[i]);
+      want_writable(tx, 0);
+      return;
+    }
+    int niov = 0;
+    if (tx->inflight)
+      iov[niov++] = (struct iovec){tx->inflight->data + tx->off, tx->inflight->len - tx->off};
+    for (int i = 0; i < nb; i++) iov[niov++] = (struct iovec){batch[i]->data, batch[i]->len};
+    if (niov == 0) break;
+    struct msghdr msg;
+    memset(&msg, 0, sizeof msg);
+    msg.msg_iov = iov;
+    msg.msg_iovlen = (size_t)niov;
+    ssize_t k = sendmsg(tx->fd, &msg, MSG_DONTWAIT | MSG_NOSIGNAL);
+    if (k < 0) {
+      if (errno == EINTR || errno == EAGAIN || errno == EWOULDBLOCK) k = 0;
+      else tx->broken = 1; /* the loop thread sees the reset on its read side and closes */
+    }
+    if (tx->broken) {
+      for (int i = 0; i < nb; i++) morsim__line_unref(batch[i]);
+      continue; /* drops the line in flight and whatever came meanwhile */
+    }
+    /* Lines wholly sent go; the first one cut is in flight; of the ones
+     * after it only the newest may still wait (latest wins). */
+    size_t left = (size_t)k;
+    int next = 0; /* first line of batch not yet accounted for */
+    if (tx->inflight) {
+      size_t rest = tx->inflight->len - tx->off;
+      if (left >= rest) {
+        left -= rest;
+        morsim__line_unref(tx->inflight);
+        tx->inflight = NULL;
+      } else {
+        tx->off += left;
+        left = 0;
+      }
+    }
+    while (!tx->inflight && next < nb) {
+      morsim__line *l = batch[next++];
+      if (left >= l->len) {
+        left -= l->len;
+        morsim__line_unref(l);
+      } else if (left > 0) {
+        tx->inflight = l;
+        tx->off = left;
+        left = 0;
+      } else {
+        /* Not started: whole, it may wait (the newest of the rest does). */
+        next--;
+        break;
+      }
+    }
+    if (!tx->inflight && next == nb) continue; /* all out: news may have come */
+    /* The socket is full. */
+    uv_mutex_lock(&snd->mu);
+    tx->blocked = 1;
+    if (next < nb) {
+      if (tx->npending == 0) {
+        tx->pending[tx->npending++] = batch[nb - 1]; /* the newest waits */
+        nb--;
+      }
+      for (int i = next; i < nb; i++) morsim__line_unref(batch[i]);
+    }
+    uv_mutex_unlock(&snd->mu);
+    want_writable(tx, 1);
+    return;
+  }
+  set_blocked(tx, 0);
+  want_writable(tx, 0);
+}
+
+static void on_writable(uv_poll_t *p, int status, int events) {
+  (void)events;
+  morsim__tx *tx = p->data;
+  if (status < 0) tx->broken = 1;
+  pump(tx);
+}
+
+static void sender_closed(uv_handle_t *h) { (void)h; }
+
+static void on_wake(uv_async_t *a) {
+  morsim__sender *snd = a->data;
+  uv_mutex_lock(&snd->mu);
+  morsim__tx *list = snd->dirty;
+  snd->dirty = NULL;
+  int stop = snd->stop;
+  /* The loop thread may link a reader again as soon as the lock is free:
+   * the list taken here goes through snext, and a reader that dies after
+   * this point is linked again and retired on the next wake-up. */
+  for (morsim__tx *t = list; t; t = t->next) {
+    t->queued = 0;
+    t->snext = t->next;
+    t->sdead = t->dead;
+  }
+  uv_mutex_unlock(&snd->mu);
+  while (list) {
+    morsim__tx *t = list;
+    list = t->snext;
+    if (t->sdead) retire(t);
+    else pump(t);
+  }
+  if (stop) uv_close((uv_handle_t *)&snd->wake, sender_closed);
+}
+
+static void sender_main(void *arg) {
+  morsim__sender *snd = arg;
+  uv_run(&snd->loop, UV_RUN_DEFAULT);
+}
+
+int morsim__sender_start(morsim__net *n) {
+  morsim_world *w = n->w;
+  if (n->sender || n->attached || w->time_sync || n->nstreams + n->nfleet_streams == 0) return 0;
+  const char *env = getenv("MORSIM_SENDER_THREAD");
+  if (env && strcmp(env, "0") == 0) return 0;
+  morsim__sender *snd = calloc(1, sizeof *snd);
+  if (!snd) return 0; /* the loop thread writes, as without it */
+  if (uv_loop_init(&snd->loop) != 0) {
+    free(snd);
+    return 0;
+  }
+  uv_mutex_init(&snd->mu);
+  uv_async_init(&snd->loop, &snd->wake, on_wake);
+  snd->wake.data = snd;
+  if (uv_thread_create(&snd->th, sender_main, snd) != 0) {
+    uv_close((uv_handle_t *)&snd->wake, sender_closed);
+    uv_run(&snd->loop, UV_RUN_DEFAULT);
+    uv_loop_close(&snd->loop);
+    uv_mutex_destroy(&snd->mu);
+    free(snd);
+    return 0;
+  }
+  n->sender = snd;
+  return 1;
+}
+
+void morsim__sender_stop(morsim__net *n) {
+  morsim__sender *snd = n->sender;
+  if (!snd) return;
+  /* Every connection is closed by now: their tx are dead and linked. */
+  uv_mutex_lock(&snd->mu);
+  snd->stop = 1;
+  uv_mutex_unlock(&snd->mu);
+  uv_async_send(&snd->wake);
+  uv_thread_join(&snd->th);
+  uv_loop_close(&snd->loop);
+  uv_mutex_destroy(&snd->mu);
+  free(snd);
+  n->sender = NULL;
+}
+
+/* Links tx into the list of readers with news; snd->mu held. */
+static void link_tx(morsim__sender *snd, morsim__tx *tx) {
+  if (tx->queued) return;
+  tx->queued = 1;
+  tx->next = snd->dirty;
+  snd->dirty = tx;
+  snd->kick = 1;
+}
+
+int morsim__sender_write_line(morsim__conn *c, morsim__line *line) {
+  morsim__sender *snd = c->net->sender;
+  if (!snd) return 0;
+  if (!c->tx) {
+    /* Only a reader with nothing queued on the loop thread's path. */
+    if (c->inflight || c->pending || uv_stream_get_write_queue_size((uv_stream_t *)&c->tcp)) return 0;
+    uv_os_fd_t fd;
+    if (uv_fileno((uv_handle_t *)&c->tcp, &fd) != 0) return 0;
+    morsim__tx *tx = calloc(1, sizeof *tx);
+    if (!tx) return 0;
+    tx->fd = dup(fd);
+    if (tx->fd < 0) {
+      free(tx);
+      return 0;
+    }
+    tx->snd = snd;
+    c->tx = tx;
+  }
+  morsim__tx *tx = c->tx;
+  morsim__line *old[TX_QUEUE];
+  int nold = 0;
+  __atomic_add_fetch(&line->refs, 1, __ATOMIC_RELAXED);
+  uv_mutex_lock(&snd->mu);
+  if (tx->blocked) { /* latest wins: it replaces what waits */
+    nold = tx->npending;
+    memcpy(old, tx->pending, sizeof *old * (size_t)nold);
+    tx->npending = 0;
+  } else if (tx->npending == TX_QUEUE) { /* the oldest goes */
+    old[nold++] = tx->pending[0];
+    memmove(tx->pending, tx->pending + 1, sizeof *tx->pending * (TX_QUEUE - 1));
+    tx->npending--;
+  }
+  tx->pending[tx->npending++] = line;
+  link_tx(snd, tx);
+  uv_mutex_unlock(&snd->mu);
+  for (int i = 0; i < nold; i++) morsim__line_unref(old[i]);
+  c->dropped += (uint64_t)nold;
+  return 1;
+}
+
+void morsim__sender_detach(morsim__conn *c) {
+  morsim__tx *tx = c->tx;
+  if (!tx) return;
+  morsim__sender *snd = tx->snd;
+  c->tx = NULL;
+  uv_mutex_lock(&snd->mu);
+  tx->dead = 1;
+  link_tx(snd, tx);
+  uv_mutex_unlock(&snd->mu);
+  uv_async_send(&snd->wake);
+}
+
+void morsim__sender_kick(morsim__net *n) {
+  morsim__sender *snd = n->sender;
+  if (!snd || !snd->kick) return;
+  snd->kick = 0;
+  uv_async_send(&snd->wake);
+}
