@@ -1087,8 +1087,13 @@ static const morsim__page_file *page_file(const char *path) {
   return NULL;
 }
 
+static const unsigned char not_found_text[] = "not found\n";
+static const morsim__page_file not_found = {"", "text/plain; charset=utf-8", not_found_text,
+                                            sizeof not_found_text - 1};
+
 /* A plain HTTP request (no upgrade): GET or HEAD of a page file, else 404
- * (405 for other methods, then the connection closes). */
+ * (405 for other methods, then the connection closes). The body goes out
+ * from the writeable callback. */
 static int http_request(session *s, struct lws *wsi, const char *path) {
   int get = lws_hdr_total_length(wsi, WSI_TOKEN_GET_URI) > 0;
   int head = !get && lws_hdr_total_length(wsi, WSI_TOKEN_HEAD_URI) > 0;
@@ -1097,13 +1102,11 @@ static int http_request(session *s, struct lws *wsi, const char *path) {
     return -1;
   }
   const morsim__page_file *f = page_file(path);
-  if (!f) {
-    lws_return_http_status(wsi, HTTP_STATUS_NOT_FOUND, NULL);
-    return lws_http_transaction_completed(wsi) ? -1 : 0;
-  }
+  unsigned status = f ? HTTP_STATUS_OK : HTTP_STATUS_NOT_FOUND;
+  if (!f) f = &not_found;
   unsigned char buf[LWS_PRE + 1024], *start = buf + LWS_PRE, *p = start, *end = buf + sizeof buf - 1;
   static const char nocache[] = "no-cache", nosniff[] = "nosniff";
-  if (lws_add_http_common_headers(wsi, HTTP_STATUS_OK, f->content_type, f->len, &p, end) ||
+  if (lws_add_http_common_headers(wsi, status, f->content_type, f->len, &p, end) ||
       lws_add_http_header_by_name(wsi, (const unsigned char *)"cache-control:",
                                   (const unsigned char *)nocache, (int)strlen(nocache), &p, end) ||
       lws_add_http_header_by_name(wsi, (const unsigned char *)"x-content-type-options:",

@@ -150,6 +150,8 @@ def test_page_files_are_served_with_their_types(paged):
 def test_anything_else_is_404_and_no_path_leaves_the_page(paged):
     port = paged.view_port
     files = {http_get(port, "/" + f)[2] for f in ("index.html", "view.js", "view.css")}
+    status, ctype, body = http_get(port, "/nothing")
+    assert (status, ctype, body) == (404, "text/plain; charset=utf-8", b"not found\n")
     for path in ["/nothing", "/view_page/view.js", "/index.html/", "/view.js%00.html",
                  "/" + "a" * 3000]:
         status = http_get(port, path)[0]
