@@ -3,15 +3,15 @@
  *
  *   cmake -S . -B build-bench -G Ninja -DCMAKE_BUILD_TYPE=Release
  *   ninja -C build-bench bench_physics
- *   ./build-bench/bench/bench_physics [N,N,... (100,1000,3000,10000)] [reps (7)] [variants]
+ *   ./build-bench/bench/bench_physics [N,N,... (100,1000,3000,10000)] [reps (7)] [variants] [peers]
  *
  * The scene, on the physics layer alone (physics/physics.h, no world, no
  * components): the plane ground, N moving ATRV-sized boxes (20 kg,
  * 1.14 x 0.67 x 0.73 m, the ATRV's materials) on a 2.5 m grid, each driven
  * on every 60 Hz step with morsim__body_drive as MotionVW drives a ground
  * robot (v and w in the robot's frame, vz, wx, wy left to the solver) at
- * its own speed, 0.2-1.0 m/s, on a circle of 0.5 m radius (turning left or
- * right): a fleet that never touches itself, so that every moving body
+ * its own speed, 0.2-1.0 m/s, on a circle of 0.5 m radius (turning left in
+ * odd columns, right in even ones): a fleet that never touches itself, so that every moving body
  * carries its four or so ground contacts and nothing else; and N resting
  * boxes on a grid of their own beside them, asleep once settled.
  *
@@ -31,8 +31,10 @@
  *   qt     quadtree sized to the scene, QuickStep 30
  *   it5, it10, it20: hash, QuickStep 5, 10, 20
  *   sap10  sweep and prune, QuickStep 10
+ *   qt10   quadtree, QuickStep 10
  *   step   hash, dWorldStep (exact LCP per island)
- *   thr1, thr2: hash, QuickStep 30, ODE's thread pool of 1 and 2 threads
+ *   thr1, thr2: hash, QuickStep 10, ODE's thread pool of 1 and 2 threads
+ *   sapthr2 sweep and prune, QuickStep 10, 2 threads
  *   def    morsim__physics_new's defaults (what the world uses)
  * A comma-separated list as the third argument picks some.
  *
@@ -47,8 +49,14 @@
 #include "physics/physics.h"
 
 #define DT (1.0 / 60.0)
-#define SPACING 2.5
 #define RADIUS 0.5
+
+/* "peers" as the fourth argument: bench/scale/peers.py's scene instead
+ * (N boxes on a 1.5 m grid, all at v 0.5 m/s, w 0.2 rad/s, no resting
+ * ones), and the step call timed alone, the drive apart, as peers.py times
+ * MuJoCo's mj_step and PyBullet's stepSimulation. */
+static int peer_mode;
+static double spacing = 2.5;
 
 typedef struct {
   const char *name;
@@ -62,8 +70,9 @@ static const variant variants[] = {
     {"base", MORSIM__SPACE_HASH, 30, 0, 0},   {"sap", MORSIM__SPACE_SAP, 30, 0, 0},
     {"qt", MORSIM__SPACE_QUADTREE, 30, 0, 0}, {"it5", MORSIM__SPACE_HASH, 5, 0, 0},
     {"it10", MORSIM__SPACE_HASH, 10, 0, 0},   {"it20", MORSIM__SPACE_HASH, 20, 0, 0},
-    {"sap10", MORSIM__SPACE_SAP, 10, 0, 0},   {"step", MORSIM__SPACE_HASH, 0, 0, 0},
-    {"thr1", MORSIM__SPACE_HASH, 30, 1, 0},   {"thr2", MORSIM__SPACE_HASH, 30, 2, 0},
+    {"sap10", MORSIM__SPACE_SAP, 10, 0, 0},   {"qt10", MORSIM__SPACE_QUADTREE, 10, 0, 0},
+    {"step", MORSIM__SPACE_HASH, 0, 0, 0},    {"thr1", MORSIM__SPACE_HASH, 10, 1, 0},
+    {"thr2", MORSIM__SPACE_HASH, 10, 2, 0},   {"sapthr2", MORSIM__SPACE_SAP, 10, 2, 0},
     {"def", MORSIM__SPACE_AUTO, -1, 0, 1},
 };
 #define NVARIANTS (sizeof variants / sizeof variants[0])
@@ -91,8 +100,8 @@ static void make_scene(scene *s, const variant *v, int n_moving, int n_resting) 
     morsim__physics_get_tuning(s->p, &t);
     t.space = v->space;
     int s_all = sm > sr ? sm : sr;
-    /* both grids: x in [0, s_all * SPACING], y in [0, (sm + sr + 1) * SPACING] */
-    t.extent[0] = t.extent[1] = (double)(sm + sr + 2) * SPACING + (double)s_all * SPACING;
+    /* both grids: x in [0, s_all * spacing], y in [0, (sm + sr + 1) * spacing] */
+    t.extent[0] = t.extent[1] = (double)(sm + sr + 2) * spacing + (double)s_all * spacing;
     if (v->iterations >= 0) t.iterations = v->iterations;
     t.threads = v->threads;
     if (morsim__physics_tune(s->p, &t) != 0) bu_die("morsim__physics_tune(%s)", v->name);
@@ -110,14 +119,20 @@ static void make_scene(scene *s, const variant *v, int n_moving, int n_resting) 
   s->w = calloc((size_t)n_moving + 1, sizeof *s->w);
   if (!s->moving || !s->v || !s->w) bu_die("out of memory");
   for (int i = 0; i < n_moving; i++) {
-    morsim__xform x = {.p = {(i % sm) * SPACING, (i / sm) * SPACING, 0.1}, .R = {1, 0, 0, 0, 1, 0, 0, 0, 1}};
+    morsim__xform x = {.p = {(i % sm) * spacing, (i / sm) * spacing, 0.1}, .R = {1, 0, 0, 0, 1, 0, 0, 0, 1}};
     if (!(s->moving[i] = morsim__physics_add_body(s->p, &d, &x))) bu_die("add_body");
     s->v[i] = 0.2 + 0.8 * (double)(i % 9) / 8.0;
-    s->w[i] = (i % 2 ? 1.0 : -1.0) * s->v[i] / RADIUS;
+    /* turning left in odd columns, right in even ones: neighbours' circles
+     * stay 0.2 m apart or more */
+    s->w[i] = ((i % sm) % 2 ? 1.0 : -1.0) * s->v[i] / RADIUS;
+    if (peer_mode) {
+      s->v[i] = 0.5;
+      s->w[i] = 0.2;
+    }
   }
-  double y0 = (double)(sm + 1) * SPACING;
+  double y0 = (double)(sm + 1) * spacing;
   for (int i = 0; i < n_resting; i++) {
-    morsim__xform x = {.p = {(i % sr) * SPACING, y0 + (i / sr) * SPACING, 0.1}, .R = {1, 0, 0, 0, 1, 0, 0, 0, 1}};
+    morsim__xform x = {.p = {(i % sr) * spacing, y0 + (i / sr) * spacing, 0.1}, .R = {1, 0, 0, 0, 1, 0, 0, 0, 1}};
     if (!morsim__physics_add_body(s->p, &d, &x)) bu_die("add_body");
   }
   s->n_moving = n_moving;
@@ -191,8 +206,20 @@ static result measure(const variant *v, int n_moving, int n_resting, int reps) {
   pthread_t self = pthread_self();
   for (int r = 0; r < reps; r++) {
     double t0 = bu_thread_cpu(self), p0 = bu_process_cpu(), w0 = bu_now();
-    for (int i = 0; i < steps; i++) step(&s);
-    double t1 = bu_thread_cpu(self), p1 = bu_process_cpu(), w1 = bu_now();
+    double apart_t = 0, apart_p = 0, apart_w = 0; /* peer mode: the drive, not counted */
+    for (int i = 0; i < steps; i++) {
+      if (peer_mode) {
+        double a = bu_thread_cpu(self), b = bu_process_cpu(), c = bu_now();
+        drive(&s);
+        apart_t += bu_thread_cpu(self) - a;
+        apart_p += bu_process_cpu() - b;
+        apart_w += bu_now() - c;
+        morsim__physics_step(s.p, DT);
+      } else {
+        step(&s);
+      }
+    }
+    double t1 = bu_thread_cpu(self) - apart_t, p1 = bu_process_cpu() - apart_p, w1 = bu_now() - apart_w;
     th[r] = (t1 - t0) / steps / per * 1e6;
     pr[r] = (p1 - p0) / steps / per * 1e6;
     wa[r] = (w1 - w0) / steps / per * 1e6;
@@ -251,6 +278,8 @@ int main(int argc, char **argv) {
   int reps = argc > 2 ? atoi(argv[2]) : 7;
   if (reps < 1) reps = 1;
   const char *which = argc > 3 ? argv[3] : NULL;
+  peer_mode = argc > 4 && strcmp(argv[4], "peers") == 0;
+  if (peer_mode) spacing = 1.5;
   double load[3] = {0, 0, 0};
   if (getloadavg(load, 3) < 0) load[0] = -1;
   morsim__physics *probe = morsim__physics_new(9.81, 1, 1000);
@@ -260,6 +289,9 @@ int main(int argc, char **argv) {
   printf("load average at start: %.2f %.2f %.2f; reps %d; defaults at 1,000 bodies: space %d, "
          "iterations %d, threads %d\n",
          load[0], load[1], load[2], reps, (int)dt.space, dt.iterations, dt.threads);
+  if (peer_mode)
+    printf("bench/scale/peers.py's scene: N boxes on a 1.5 m grid at v 0.5, w 0.2, the step call "
+           "alone\n");
   printf("us per moving body per 60 Hz step (N moving + N resting), medians of %d batches\n", reps);
   printf("%-6s %6s %9s %9s %9s %9s %9s %8s %7s %8s\n", "var", "N", "thread", "min", "max", "process",
          "wall", "err m/s", "min z", "/base");
@@ -269,13 +301,14 @@ int main(int argc, char **argv) {
     for (size_t vi = 0; vi < NVARIANTS; vi++) {
       const variant *v = &variants[vi];
       if (!picked(which, v->name) && vi != 0) continue;
-      result r = measure(v, n, n, reps);
+      result r = measure(v, n, peer_mode ? 0 : n, reps);
       if (vi == 0) base = r.thread_us;
       printf("%-6s %6d %9.3f %9.3f %9.3f %9.3f %9.3f %8.4f %7.3f %8.3f\n", v->name, n, r.thread_us,
              r.thread_min, r.thread_max, r.proc_us, r.wall_us, r.err, r.z,
              base > 0 ? r.thread_us / base : 0.0);
       fflush(stdout);
     }
+    if (peer_mode) continue;
     variant rest = variants[0];
     rest.name = "rest";
     result r = measure(&rest, 0, n, reps);
@@ -283,6 +316,7 @@ int main(int argc, char **argv) {
            n, r.thread_us, r.thread_min, r.thread_max, r.proc_us, r.wall_us);
     fflush(stdout);
   }
+  if (peer_mode) return 0;
   printf("determinism (1,000 + 1,000 boxes, 120 steps, twice from scratch):");
   for (size_t vi = 0; vi < NVARIANTS; vi++)
     if (picked(which, variants[vi].name) || vi == 0)
