@@ -211,3 +211,28 @@ def test_ten_thousand_robots_two_sockets(start_server):
     assert min(fwd) > 0.1, min(fwd)
     assert max(abs(d) for d in rest) < 1e-3
     assert "stream message dropped" not in srv.log()
+
+
+def test_a_slow_reader_loses_old_lines_never_the_world(start_server):
+    """A fleet reader that stops reading holds a bounded queue (latest
+    wins, as on a component stream): the world keeps stepping and serving,
+    and once the reader reads again it gets whole lines, ending with the
+    newest one."""
+    sp, ap = free_ports(2)
+    scene = fleet_scene(200, fleet={"name": "swarm", "robots": "r*", "sensor": "pose",
+                                    "sensor_port": sp})
+    srv = start_fleet(start_server, scene)
+    slow = srv.client(sp, rcvbuf=4096)
+    srv.svc.call_ok("1", "simulation", "list_robots")
+    for i in range(10):
+        srv.sync.step(60)
+        assert srv.svc.call_ok(f"s{i}", "simulation", "list_robots")[0] == "r0"
+    data = slow.read_for(2.0)
+    lines = data.split(b"\n")
+    assert lines[-1] == b"", "a partial line"
+    stamps = [records(l)["timestamp"] for l in lines[:-1]]
+    assert all(len(records(l)["robots"]) == 200 for l in lines[:-1])
+    print(f"slow reader: {len(stamps)} of 600 lines")
+    assert len(stamps) < 600, len(stamps)  # old lines were dropped, not queued
+    assert stamps == sorted(stamps)
+    assert stamps[-1] == srv.sync.time  # the newest line came through
