@@ -7,7 +7,7 @@
 #   3. the C program (bench/scale/scale.c, built as <build>/bench/scale);
 #   4. one table joining them, with ratios (bench/scale/table.py).
 # Usage: bench/scale/run.sh [BUILD_DIR] [-- extra arguments for scale]
-# Environment: ROBOTS (default 100,1000,10000), SECONDS (default 5),
+# Environment: ROBOTS (default 100,1000,10000), WINDOW (seconds per row, default 5),
 # KINEMATIC_ROBOTS (default 100000), STARTUP (default 10000).
 set -eu
 here=$(cd "$(dirname "$0")" && pwd)
@@ -34,7 +34,7 @@ out=$(mktemp -d "${TMPDIR:-/tmp}/morsim-scale.XXXXXX")
 echo "load average before the peers: $(cut -d' ' -f1-3 /proc/loadavg)"
 OMP_NUM_THREADS=1 "$venv/bin/python" "$here/peers.py" --robots "$robots" --json "$out/peers.json" | grep -v '^pybullet build time'
 echo
-"$build/bench/scale" --robots "$robots" --seconds "${SECONDS:-5}" \
+"$build/bench/scale" --robots "$robots" --seconds "${WINDOW:-5}" \
   --kinematic-robots "${KINEMATIC_ROBOTS:-100000}" --startup "${STARTUP:-10000}" \
   --json "$out/morsim.json" "$@"
 echo
