@@ -404,7 +404,10 @@ MORSIM_EXTERN int morsim_world_set_start_time(morsim_world *w, double unix_secon
  * wins), and a service request line as if service connection `conn` had
  * sent it, asynchronous services included. Answers have no socket to go to:
  * they go into the recording only. Both are recorded as inputs. After
- * start. */
+ * start. `name` may also be a fleet's command stream ("swarm.motion",
+ * doc/fleet-streams.md): each member's record goes to its actuator as a
+ * line of its own stream (MORSIM_EPARSE when the line is not a JSON
+ * object; unknown names are logged and skipped). */
 MORSIM_EXTERN int morsim_world_feed_stream(morsim_world *w, const char *name, const char *line,
                                            size_t len);
 MORSIM_EXTERN int morsim_world_feed_request(morsim_world *w, uint64_t conn, const char *line,

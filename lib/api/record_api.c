@@ -13,6 +13,7 @@
 #include "net/net.h"
 #include "proto/request.h"
 #include "services/services.h"
+#include "world/fleet.h"
 #include "world/record.h"
 
 /* Connection ids given to fed requests: bit 63 set, never a socket's. */
@@ -302,6 +303,18 @@ int morsim_world_feed_stream(morsim_world *w, const char *name, const char *line
   if (!name || !line) return morsim__world_fail(w, MORSIM_EINVAL, "feed: NULL name or line");
   if (!w->started) return morsim__world_fail(w, MORSIM_ESTATE, "feed: start the world first");
   morsim__object *o = morsim__world_find(w, name);
+  int in = 0;
+  morsim__fleet *f = o ? NULL : morsim__fleet_find_stream(w, name, &in);
+  if (f && in) { /* a fleet's command stream (world/fleet.h): each member's record */
+    while (len && (line[len - 1] == '\n' || line[len - 1] == '\r')) len--;
+    if (len > f->max_line)
+      return morsim__world_fail(w, MORSIM_ERANGE, "feed: a fleet command line over %zu bytes", f->max_line);
+    if (!len) return 0;
+    if (morsim__fleet_command(w, f, line, len) < 0)
+      return morsim__world_fail(w, MORSIM_EPARSE, "feed: %s: not a JSON object of robot names to records",
+                                name);
+    return 0;
+  }
   if (!o) return morsim__world_fail(w, MORSIM_ENOENT, "no robot or component named '%s'", name);
   if (o->type->kind != MORSIM_KIND_ACTUATOR)
     return morsim__world_fail(w, MORSIM_EINVAL, "feed: '%s' is not an actuator", name);

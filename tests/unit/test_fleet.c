@@ -376,6 +376,24 @@ START_TEST(command_line_drives_members_by_name) {
 }
 END_TEST
 
+START_TEST(feed_stream_takes_a_fleet_command_line) {
+  ck_assert_int_eq(load_robots(3, "[{\"name\": \"swarm\", \"robots\": \"r*\", \"sensor\": \"pose\", "
+                                  "\"actuator\": \"motion\", \"sensor_port\": 0}]"),
+                   0);
+  /* A hand-stepped world: no sockets needed to drive the fleet. */
+  w->fleets[0]->sensor_port_hint = free_port();
+  w->fleets[0]->actuator_port_hint = free_port();
+  ck_assert_int_eq(morsim_world_start(w), 0);
+  const char *line = "{\"r2\": {\"v\": 0.5, \"w\": 0.1}}\n";
+  ck_assert_int_eq(morsim_world_feed_stream(w, "swarm.motion", line, strlen(line)), 0);
+  ck_assert_int_eq(morsim_world_step(w, 1), 0);
+  ck_assert_double_eq_tol(motion_v("r2.motion"), 0.5, 1e-12);
+  ck_assert_int_eq(morsim_world_feed_stream(w, "swarm.motion", "nope", 4), MORSIM_EPARSE);
+  /* The sensor side is not an input. */
+  ck_assert_int_eq(morsim_world_feed_stream(w, "swarm.pose", "{}", 2), MORSIM_ENOENT);
+}
+END_TEST
+
 int main(void) {
   Suite *s = suite_create("fleet");
   TCase *t = tcase_create("scanner");
@@ -389,6 +407,7 @@ int main(void) {
   tcase_add_test(t, scene_fleet_errors);
   tcase_add_test(t, aggregate_line_holds_each_stream_record);
   tcase_add_test(t, command_line_drives_members_by_name);
+  tcase_add_test(t, feed_stream_takes_a_fleet_command_line);
   suite_add_tcase(s, t);
   SRunner *r = srunner_create(s);
   srunner_run_all(r, CK_NORMAL);
