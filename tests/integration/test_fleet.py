@@ -236,3 +236,29 @@ def test_a_slow_reader_loses_old_lines_never_the_world(start_server):
     assert len(stamps) < 600, len(stamps)  # old lines were dropped, not queued
     assert stamps == sorted(stamps)
     assert stamps[-1] == srv.sync.time  # the newest line came through
+
+
+def test_free_running_world_streams_and_is_driven(start_server):
+    """Without time sync (the stream lines then go out from the sender
+    thread where there is one): the reader gets whole lines with every
+    member, and a driven member moves while the others stay."""
+    sp, ap = free_ports(2)
+    scene = fleet_scene(20, fleet={"name": "swarm", "robots": "r*", "sensor": "pose",
+                                   "actuator": "motion", "sensor_port": sp, "actuator_port": ap})
+    srv = start_server(scene)
+    srv.wait_log(r"fleet stream swarm\.pose \(OUT, 20 robots\) on port %d" % sp)
+    srv.wait_log(r"fleet stream swarm\.motion \(IN, 20 robots\) on port %d" % ap)
+    reader = srv.client(sp)
+    writer = srv.client(ap)
+    first = records(reader.readline())
+    assert len(first["robots"]) == 20
+    writer.send('{"r5": {"v": 1.0, "w": 0.0}}\n')
+    deadline = time.monotonic() + 20
+    last = first
+    while last["robots"]["r5"]["x"] - first["robots"]["r5"]["x"] < 0.3:
+        assert time.monotonic() < deadline, last["robots"]["r5"]
+        last = records(reader.readline())
+        assert len(last["robots"]) == 20
+        assert last["timestamp"] > first["timestamp"]
+    moved = {n: last["robots"][n]["x"] - first["robots"][n]["x"] for n in last["robots"]}
+    assert all(abs(d) < 1e-3 for n, d in moved.items() if n != "r5"), moved
