@@ -47,11 +47,17 @@ struct morsim__kin_scene {
   int n, nblocks;
   unsigned long moves;
   double max_radius;
-  /* The grid: a spatial hash of cells `cell` m wide, chains through next[];
-   * the discs' centres and radii as they were when it was built. */
-  int *head, *next;
-  double *gx, *gy, *gr;
-  size_t nbuckets;
+  /* The grid: cells `cell` m wide wrapped onto a side x side table (a
+   * cell's neighbours are its neighbours in memory), chains through the
+   * nodes, which keep the discs' centres and radii as they were when it
+   * was built. */
+  int *head;
+  struct gnode {
+    double x, y;
+    float r;
+    int next;
+  } *node;
+  size_t nbuckets, side;
   int cap_next;
   double cell;
   /* Static geometry of the collision space (no planes), with bounds. */
@@ -153,10 +159,7 @@ void morsim__kin_free(morsim__kin_scene *k) {
   for (int i = 0; i < k->nblocks; i++) free(k->blocks[i]);
   free(k->blocks);
   free(k->head);
-  free(k->next);
-  free(k->gx);
-  free(k->gy);
-  free(k->gr);
+  free(k->node);
   free(k->statics);
   free(k);
 }
@@ -198,48 +201,41 @@ static void centre(const kbody *b, double c[2]) {
   c[1] = b->y + b->s * b->off[0] + b->c * b->off[1];
 }
 
-static uint64_t cell_key(long cx, long cy) {
-  uint64_t h = (uint64_t)cx * 0x9e3779b97f4a7c15u ^ ((uint64_t)cy + 0x632be59bd9b4e019u) * 0xbf58476d1ce4e5b9u;
-  h ^= h >> 29;
-  return h;
+static size_t bucket(const morsim__kin_scene *k, long cx, long cy) {
+  size_t m = k->side - 1;
+  return ((size_t)cy & m) * k->side + ((size_t)cx & m);
 }
 
 static int grid_build(morsim__kin_scene *k) {
-  size_t want = 64;
-  while (want < (size_t)k->n * 2) want <<= 1;
-  if (want != k->nbuckets) {
-    int *h = malloc(want * sizeof *h);
+  size_t side = 8;
+  while (side * side < (size_t)k->n * 2) side <<= 1;
+  if (side != k->side) {
+    int *h = malloc(side * side * sizeof *h);
     if (!h) return -1;
     free(k->head);
     k->head = h;
-    k->nbuckets = want;
+    k->side = side;
+    k->nbuckets = side * side;
   }
   if (k->cap_next < k->n) {
-    size_t n = (size_t)k->n;
-    int *nx = realloc(k->next, n * sizeof *nx);
-    if (nx) k->next = nx;
-    double *gx = realloc(k->gx, n * sizeof *gx);
-    if (gx) k->gx = gx;
-    double *gy = realloc(k->gy, n * sizeof *gy);
-    if (gy) k->gy = gy;
-    double *gr = realloc(k->gr, n * sizeof *gr);
-    if (gr) k->gr = gr;
-    if (!nx || !gx || !gy || !gr) return -1;
+    struct gnode *nd = realloc(k->node, (size_t)k->n * sizeof *nd);
+    if (!nd) return -1;
+    k->node = nd;
     k->cap_next = k->n;
   }
   memset(k->head, 0xff, k->nbuckets * sizeof *k->head); /* -1 */
   k->cell = 2.0 * k->max_radius > 1e-3 ? 2.0 * k->max_radius : 1e-3;
-  size_t mask = k->nbuckets - 1;
   /* Pushed in reverse, so that chains run in index order. */
   for (int i = k->n - 1; i >= 0; i--) {
     const kbody *b = at(k, i);
     double c[2];
     centre(b, c);
-    k->gx[i] = c[0];
-    k->gy[i] = c[1];
-    k->gr[i] = b->radius;
-    size_t s = (size_t)cell_key((long)floor(c[0] / k->cell), (long)floor(c[1] / k->cell)) & mask;
-    k->next[i] = k->head[s];
+    struct gnode *g = &k->node[i];
+    g->x = c[0];
+    g->y = c[1];
+    g->r = b->radius;
+    size_t s = bucket(k, (long)floor(c[0] / k->cell), (long)floor(c[1] / k->cell));
+    g->next = k->head[s];
     k->head[s] = i;
   }
   return 0;
@@ -249,20 +245,16 @@ static void robot_contacts(morsim__kin_scene *k, kbody *a) {
   double ca[2];
   centre(a, ca);
   long cx = (long)floor(ca[0] / k->cell), cy = (long)floor(ca[1] / k->cell);
-  size_t mask = k->nbuckets - 1, seen[9];
-  int nseen = 0;
-  for (long dx = -1; dx <= 1; dx++)
-    for (long dy = -1; dy <= 1; dy++) {
-      size_t s = (size_t)cell_key(cx + dx, cy + dy) & mask;
-      int dup = 0;
-      for (int t = 0; t < nseen; t++) dup |= seen[t] == s;
-      if (dup) continue;
-      seen[nseen++] = s;
-      for (int j = k->head[s]; j >= 0; j = k->next[j]) {
+  /* The table is at least 8 cells a side: the 9 cells are 9 buckets. */
+  for (long dy = -1; dy <= 1; dy++)
+    for (long dx = -1; dx <= 1; dx++) {
+      size_t s = bucket(k, cx + dx, cy + dy);
+      for (int j = k->head[s]; j >= 0; j = k->node[j].next) {
         if (j == a->index) continue;
         /* A quick test on the centres the grid was built with (a moving
          * disc moves less than its radius a step, pushes included). */
-        double qx = ca[0] - k->gx[j], qy = ca[1] - k->gy[j], qr = 2.0 * (a->radius + k->gr[j]);
+        const struct gnode *g = &k->node[j];
+        double qx = ca[0] - g->x, qy = ca[1] - g->y, qr = 2.0 * (a->radius + g->r);
         if (qx * qx + qy * qy >= qr * qr) continue;
         kbody *o = at(k, j);
         if (o->moved && o->index < a->index) continue; /* that pair is done */

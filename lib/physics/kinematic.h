@@ -21,7 +21,8 @@
  *   (deterministic):
  *   1. kinematic against kinematic, as discs (the circle around the
  *      shape's footprint, so that shapes never overlap) found through a
- *      uniform grid (a spatial hash of cells two radii wide): a moving
+ *      uniform grid (cells two radii wide, wrapped onto a table of about
+ *      2N cells so that neighbouring cells are neighbours in memory): a moving
  *      robot overlapping another is moved back out along the line between
  *      centres, both by half the overlap when both moved this step, all of
  *      it when the other one is at rest (robots do not push each other);
