@@ -7,6 +7,7 @@
 #include <string.h>
 
 #include "proto/jsonw.h"
+#include "world/passive.h"
 #include "world/record.h"
 #include "world/world.h"
 
@@ -107,7 +108,7 @@ int morsim__fleet_add(morsim_world *w, const char *name, const char *const *robo
   for (int i = 0; i < w->nfleets; i++)
     if (strcmp(w->fleets[i]->name, name) == 0)
       return morsim__world_fail(w, MORSIM_EEXIST, "fleet %s: there is already a fleet of that name", name);
-  if (morsim__world_find(w, name))
+  if (morsim__world_name_taken(w, name))
     return morsim__world_fail(w, MORSIM_EEXIST, "fleet %s: the name is an object's", name);
 
   morsim__fleet *f = calloc(1, sizeof *f);
@@ -124,7 +125,7 @@ int morsim__fleet_add(morsim_world *w, const char *name, const char *const *robo
     return fail_fleet(w, f, MORSIM_ENOMEM, "out of memory%s%s", "", "");
   const char *streams[2] = {f->sensor_stream, f->actuator_stream};
   for (int k = 0; k < 2; k++)
-    if (streams[k] && (morsim__world_find(w, streams[k]) || morsim__fleet_find_stream(w, streams[k], NULL)))
+    if (streams[k] && (morsim__world_name_taken(w, streams[k]) || morsim__fleet_find_stream(w, streams[k], NULL)))
       return fail_fleet(w, f, MORSIM_EEXIST, "fleet %s: the stream name %s is taken", name, streams[k]);
 
   /* Members: the names given, or every robot the pattern matches. */

@@ -217,6 +217,8 @@ START_TEST(scene_fleet_errors) {
   fails(2, "[{\"name\": \"s\", \"robots\": \"r*\"}]", MORSIM_EINVAL, "a sensor, an actuator or both");
   fails(2, "[{\"name\": \"r0\", \"robots\": \"r*\", \"sensor\": \"pose\"}]", MORSIM_EEXIST,
         "an object's");
+  fails(2, "[{\"name\": \"simulation\", \"robots\": \"r*\", \"sensor\": \"pose\"}]", MORSIM_EEXIST,
+        "an object's");
   fails(2, "[{\"name\": \"a.b\", \"robots\": \"r*\", \"sensor\": \"pose\"}]", MORSIM_ENAME, "no dots");
   fails(2, "[{\"name\": \"s\", \"robots\": [\"r0\", \"r0\"], \"sensor\": \"pose\"}]", MORSIM_EINVAL,
         "listed twice");
