@@ -216,3 +216,36 @@ def test_same_scene_same_seed_same_bits(start_server):
     worst = max(2 * DISC - math.hypot(p[0] - q[0], p[1] - q[1])
                 for i, p in enumerate(pts) for q in pts[i + 1:])
     assert worst < 0.1
+
+
+def test_semantic_camera_and_collision_see_kinematic_robots(start_server):
+    """A SemanticCamera on a dynamic robot sees a kinematic robot tagged
+    Object; a Collision on a kinematic robot (0.7 m ahead, 0.2 m up, as
+    MORSE's collision_testing.py) driven against a static crate reports it."""
+    cport, mport = free_ports(2)
+    camera = component("a.camera", "SemanticCamera", translate=[0.3, 0.0, 0.2],
+                       rotate=[math.pi / 2, math.pi, math.pi / 2])
+    s = {"morsim_scene": 1,
+         "environment": {"name": "empty", "tick_rate": RATE, "relative_time": True},
+         "robots": [robot("a", [0, 0, 0.1, 0, 0, 0], [camera], kinematic=False),
+                    robot("b", [4, -1, 0.1, 0, 0, 0], [],
+                          properties={"Object": True, "Label": "kin b"}),
+                    robot("c", [0, 10, 0.1, 0, 0, 0], [
+                        component("c.motion", "MotionVW", mport),
+                        component("c.collision", "Collision", cport, pose=[0.7, 0, 0.2, 0, 0, 0],
+                                  properties={"only_objects_with_property": "obstacle"})])],
+         "objects": [{"name": "crate", "shape": "box", "size": [1, 1, 1.8],
+                      "translate": [3.0, 10, 0.9], "properties": {"obstacle": 1}}]}
+    srv = start_server(s, sync=True)
+    srv.sync = srv.lockstep()
+    srv.svc = srv.client()
+    srv.sync.step(4)
+    objs = data(srv, "a.camera")["visible_objects"]
+    assert [o["name"] for o in objs] == ["kin b"]
+    assert objs[0]["position"][:2] == pytest.approx([4.0, -1.0], abs=1e-9)
+    drive(srv, mport, 1.0, 0.0)
+    srv.sync.step(3 * RATE)
+    rec = data(srv, "c.collision")
+    assert rec["collision"] is True and rec["objects"] == "crate", rec
+    det = srv.svc.call_ok("d", "simulation", "get_scene_objects")
+    assert det["c"][1][0] == pytest.approx(2.5 - 0.57, abs=1e-6)
