@@ -68,6 +68,8 @@ struct morsim__kin_scene {
   int statics_valid;
   dGeomID probe[3]; /* one box, sphere, cylinder posed at each robot in turn */
   dSpaceID space;   /* query geoms */
+  int n_geoms;                /* bodies [0, n_geoms) have theirs */
+  unsigned long posed_moves;  /* k->moves when they were all posed */
 };
 
 static kbody *K(const morsim__body *b) { return (kbody *)(void *)b; }
@@ -407,6 +409,9 @@ int morsim__kin_step(morsim__kin_scene *k, double dt) {
 
 struct dxSpace *morsim__kin_query_space(morsim__kin_scene *k) {
   if (!k) return NULL;
+  /* Nothing moved since the last query: every geom is where it should be
+   * (ray and radius queries ask once per call). */
+  if (k->space && k->n_geoms == k->n && k->posed_moves == k->moves) return k->space;
   if (!k->space) {
     k->space = dHashSpaceCreate(0);
     if (!k->space) return NULL;
@@ -429,6 +434,8 @@ struct dxSpace *morsim__kin_query_space(morsim__kin_scene *k) {
       b->posed = k->moves ? k->moves : 1;
     }
   }
+  k->n_geoms = k->n;
+  k->posed_moves = k->moves;
   return k->space;
 }
 
