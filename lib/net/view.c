@@ -157,6 +157,10 @@ typedef struct session {
 typedef struct morsim__view {
   morsim__net *net;
   struct lws_context *ctx;
+  /* closed, its destruction waiting for the loop to close its handles
+   * (libwebsockets' libuv support: a second lws_context_destroy, once
+   * the loop has run, finishes it and frees the context) */
+  struct lws_context *closing_ctx;
   int port;
   vchan *chans;
   int nchans;
@@ -1638,6 +1642,7 @@ void morsim__view_close(morsim__net *n) {
   struct lws_context *cx = v->ctx;
   lws_sul_cancel(&v->clock_sul);
   v->ctx = NULL;
+  v->closing_ctx = cx;
   lws_context_destroy(cx);
   /* Sessions not closed through CLOSED (none expected): freed here. */
   while (v->sessions) {
@@ -1653,6 +1658,8 @@ void morsim__view_free(morsim__net *n) {
   morsim__view *v = n->view;
   if (!v) return;
   morsim__view_close(n);
+  if (v->closing_ctx) lws_context_destroy(v->closing_ctx);
+  v->closing_ctx = NULL;
   for (int i = 0; i < v->nchans; i++) {
     free(v->chans[i].topic);
     free(v->chans[i].schema);
