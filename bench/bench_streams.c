@@ -176,7 +176,7 @@ typedef struct {
   int *fds;
   int n;
   int epfd;
-  volatile int stop;
+  int stop;
   unsigned long long lines; /* written by the reader thread only */
   unsigned char *live;
   int nlive;
@@ -187,7 +187,7 @@ static void *reader_main(void *arg) {
   st_readers *r = arg;
   static char buf[1 << 16];
   struct epoll_event ev[256];
-  while (!r->stop) {
+  while (!__atomic_load_n(&r->stop, __ATOMIC_RELAXED)) {
     int k = epoll_wait(r->epfd, ev, 256, 50);
     for (int i = 0; i < k; i++) {
       int idx = (int)ev[i].data.u32;
@@ -211,7 +211,7 @@ static void *reader_main(void *arg) {
 typedef struct {
   int *fds;
   int n;
-  volatile int stop;
+  int stop;
   unsigned long long rounds;
   const unsigned long long *lines; /* the readers' count of Pose lines */
   pthread_t th;
@@ -220,14 +220,16 @@ typedef struct {
 static void *writer_main(void *arg) {
   st_writers *wr = arg;
   char line[96];
-  while (!wr->stop) {
+  while (!__atomic_load_n(&wr->stop, __ATOMIC_RELAXED)) {
     double v = 0.5 + 0.25 * (double)(wr->rounds % 4), w = 0.1 * (double)(wr->rounds % 3) - 0.1;
     int len = snprintf(line, sizeof line, "{\"v\": %.2f, \"w\": %.2f}\n", v, w);
-    for (int i = 0; i < wr->n && !wr->stop; i++) bu_write_all(wr->fds[i], line, (size_t)len);
+    for (int i = 0; i < wr->n && !__atomic_load_n(&wr->stop, __ATOMIC_RELAXED); i++)
+      bu_write_all(wr->fds[i], line, (size_t)len);
     wr->rounds++;
     /* The next round after 6 more Pose lines per robot (10 Hz simulated). */
     unsigned long long next = __atomic_load_n(wr->lines, __ATOMIC_RELAXED) + 6ull * (unsigned)wr->n;
-    while (!wr->stop && __atomic_load_n(wr->lines, __ATOMIC_RELAXED) < next) usleep(1000);
+    while (!__atomic_load_n(&wr->stop, __ATOMIC_RELAXED) && __atomic_load_n(wr->lines, __ATOMIC_RELAXED) < next)
+      usleep(1000);
   }
   return NULL;
 }
@@ -308,13 +310,21 @@ static st_result run_once(int n, double seconds, int threaded) {
   st_result res;
   res.threads = proc_threads(pid);
 
-  rd.stop = wr.stop = 1;
+  __atomic_store_n(&rd.stop, 1, __ATOMIC_RELAXED);
+  __atomic_store_n(&wr.stop, 1, __ATOMIC_RELAXED);
   pthread_join(wr.th, NULL);
   pthread_join(rd.th, NULL);
+  /* Reset, not FIN: thousands of client sockets in TIME_WAIT would hold
+   * ephemeral ports for a minute, and other programs' port probes on this
+   * shared machine would find no free block. */
+  struct linger lg = {1, 0};
   for (int i = 0; i < n; i++) {
+    setsockopt(rd.fds[i], SOL_SOCKET, SO_LINGER, &lg, sizeof lg);
+    setsockopt(wr.fds[i], SOL_SOCKET, SO_LINGER, &lg, sizeof lg);
     close(rd.fds[i]);
     close(wr.fds[i]);
   }
+  setsockopt(sfd, SOL_SOCKET, SO_LINGER, &lg, sizeof lg);
   close(sfd);
   kill(pid, SIGKILL);
   waitpid(pid, NULL, 0);
