@@ -173,6 +173,7 @@
         }
       } else if (!st.parentOf.has(t.child_frame_id)) {
         st.parentOf.set(t.child_frame_id, t.parent_frame_id);
+        if (t.parent_frame_id === st.selected) subscribe(t.child_frame_id);
         added = true;
       }
     }
