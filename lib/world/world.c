@@ -154,6 +154,9 @@ void morsim__world_truncate(morsim_world *w, int n) {
     free(w->names);
     w->names = NULL;
     w->cap_names = 0;
+    free(w->ticked);
+    w->ticked = NULL;
+    w->nactuators = w->nsensors = 0;
   }
 }
 
@@ -199,6 +202,16 @@ int morsim__world_build(morsim_world *w) {
     if (!o->body) return morsim__world_fail(w, MORSIM_ENOMEM, "cannot create body for %s", o->name);
     morsim__body_set_owner(o->body, &o->entity); /* what a ray cast reports it hit */
   }
+  /* The tick's lists (kinds are fixed once built). */
+  free(w->ticked);
+  w->ticked = malloc(((size_t)w->nobjects + 1) * sizeof *w->ticked);
+  if (!w->ticked) return morsim__world_fail(w, MORSIM_ENOMEM, "out of memory");
+  w->nactuators = w->nsensors = 0;
+  for (int i = 0; i < w->nobjects; i++)
+    if (w->objects[i]->type->kind == MORSIM_KIND_ACTUATOR) w->ticked[w->nactuators++] = w->objects[i];
+  for (int i = 0; i < w->nobjects; i++)
+    if (w->objects[i]->type->kind == MORSIM_KIND_SENSOR)
+      w->ticked[w->nactuators + w->nsensors++] = w->objects[i];
   int built = morsim__passives_build(w);
   if (built < 0) return built;
   w->query = morsim__query_new(w->physics, MORSIM__QUERY_DEFAULT);
@@ -353,10 +366,9 @@ void morsim__world_tick(morsim_world *w) {
   int phases = w->stats.phases;
   uint64_t t0 = phases ? phase_clock(CLOCK_THREAD_CPUTIME_ID) : 0;
 
-  for (int i = 0; i < w->nobjects; i++) {
-    morsim__object *o = w->objects[i];
-    if (o->type->kind == MORSIM_KIND_ACTUATOR && o->active && morsim__object_due(o, w->ticks, w->tick_rate))
-      run_actuator(w, o, &ctx);
+  for (int i = 0; i < w->nactuators; i++) {
+    morsim__object *o = w->ticked[i];
+    if (o->active && morsim__object_due(o, w->ticks, w->tick_rate)) run_actuator(w, o, &ctx);
   }
 
   uint64_t t1 = phases ? phase_clock(CLOCK_THREAD_CPUTIME_ID) : 0;
@@ -372,10 +384,9 @@ void morsim__world_tick(morsim_world *w) {
 
   ctx.now = morsim__world_now(w);
   ctx.tick = w->ticks;
-  for (int i = 0; i < w->nobjects; i++) {
-    morsim__object *o = w->objects[i];
-    if (o->type->kind == MORSIM_KIND_SENSOR && o->active && morsim__object_due(o, w->ticks, w->tick_rate))
-      run_sensor(w, o, &ctx);
+  for (int i = 0; i < w->nsensors; i++) {
+    morsim__object *o = w->ticked[w->nactuators + i];
+    if (o->active && morsim__object_due(o, w->ticks, w->tick_rate)) run_sensor(w, o, &ctx);
   }
   if (w->nfleets) {
     uint64_t f0 = phases ? phase_clock(CLOCK_MONOTONIC) : 0;

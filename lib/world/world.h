@@ -105,6 +105,10 @@ struct morsim_world {
   /* Passive objects and zones (world/passive.h), in scene order. */
   struct morsim__passive **passives;
   int npassives, cap_passives;
+  /* The actuators and the sensors, in creation order, listed by
+   * morsim__world_build: a tick walks these, not every object. */
+  morsim__object **ticked;
+  int nactuators, nsensors; /* ticked[0, nactuators), then the sensors */
   /* Fleets (world/fleet.h, a morsim extension), in scene order. */
   struct morsim__fleet **fleets;
   int nfleets, cap_fleets;
