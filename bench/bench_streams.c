@@ -29,7 +29,8 @@
  * line, warms up for 1 s and measures `seconds`: simulated seconds (from
  * `time now` on the service port) per wall second and per CPU second of
  * the server process (the sum of /proc/PID/task/STAR/schedstat, every
- * thread of the child, in ns), and the share of the Pose lines produced
+ * thread of the child, in ns), the stepping (main) thread's CPU seconds per
+ * simulated second alone, and the share of the Pose lines produced
  * (ticks x N) that reached the readers (the rest were replaced by newer
  * ones, latest wins). Printed per repetition and as medians.
  *
@@ -109,8 +110,9 @@ static void server_main(st_cfg *c, int wfd, int threaded) {
   _exit(0);
 }
 
-/* CPU seconds of every thread of process `pid` (schedstat: ns on CPU). */
-static double proc_cpu(pid_t pid) {
+/* CPU seconds of every thread of process `pid` (schedstat: ns on CPU);
+ * *main_s gets the main (stepping) thread's own, if not NULL. */
+static double proc_cpu(pid_t pid, double *main_s) {
   char path[96];
   snprintf(path, sizeof path, "/proc/%d/task", (int)pid);
   DIR *d = opendir(path);
@@ -124,7 +126,10 @@ static double proc_cpu(pid_t pid) {
     FILE *f = fopen(p2, "r");
     if (!f) continue;
     unsigned long long ns = 0;
-    if (fscanf(f, "%llu", &ns) == 1) total += (double)ns * 1e-9;
+    if (fscanf(f, "%llu", &ns) == 1) {
+      total += (double)ns * 1e-9;
+      if (main_s && atoi(e->d_name) == (int)pid) *main_s = (double)ns * 1e-9;
+    }
     fclose(f);
   }
   closedir(d);
@@ -250,6 +255,7 @@ static double sim_time(int fd, bu_reader *r) {
 
 typedef struct {
   double rtf, sim_per_cpu, cpu_per_sim, delivered, client_cpu_per_sim;
+  double main_cpu_per_sim; /* the stepping thread's share */
   int threads;
 } st_result;
 
@@ -302,10 +308,11 @@ static st_result run_once(int n, double seconds, int threaded) {
   }
   usleep(1000000); /* warm-up */
 
-  double s0 = sim_time(sfd, &sr), c0 = proc_cpu(pid), w0 = bu_now(), cl0 = bu_process_cpu();
+  double m0 = 0, m1 = 0;
+  double s0 = sim_time(sfd, &sr), c0 = proc_cpu(pid, &m0), w0 = bu_now(), cl0 = bu_process_cpu();
   unsigned long long l0 = __atomic_load_n(&rd.lines, __ATOMIC_RELAXED);
   usleep((useconds_t)(seconds * 1e6));
-  double s1 = sim_time(sfd, &sr), c1 = proc_cpu(pid), w1 = bu_now(), cl1 = bu_process_cpu();
+  double s1 = sim_time(sfd, &sr), c1 = proc_cpu(pid, &m1), w1 = bu_now(), cl1 = bu_process_cpu();
   unsigned long long l1 = __atomic_load_n(&rd.lines, __ATOMIC_RELAXED);
   st_result res;
   res.threads = proc_threads(pid);
@@ -340,16 +347,17 @@ static st_result run_once(int n, double seconds, int threaded) {
   res.sim_per_cpu = sim / (c1 - c0);
   res.delivered = (double)(l1 - l0) / (sim * 60.0 * n);
   res.client_cpu_per_sim = (cl1 - cl0) / sim;
+  res.main_cpu_per_sim = (m1 - m0) / sim;
   return res;
 }
 
 typedef struct {
-  double rtf[50], spc[50], cps[50], del[50], cli[50];
+  double rtf[50], spc[50], cps[50], del[50], cli[50], mcp[50];
 } st_series;
 
 static void print_row(const char *label, int r, const st_result *x) {
-  printf("%-7s %-4d %9.2fx %12.2f %12.3f %9.0f%% %14.3f %8d\n", label, r, x->rtf, x->sim_per_cpu,
-         x->cpu_per_sim, 100 * x->delivered, x->client_cpu_per_sim, x->threads);
+  printf("%-7s %-4d %9.2fx %12.2f %12.3f %12.3f %9.0f%% %14.3f %8d\n", label, r, x->rtf, x->sim_per_cpu,
+         x->cpu_per_sim, x->main_cpu_per_sim, 100 * x->delivered, x->client_cpu_per_sim, x->threads);
   fflush(stdout);
 }
 
@@ -359,11 +367,13 @@ static void keep(st_series *s, int r, const st_result *x) {
   s->cps[r] = x->cpu_per_sim;
   s->del[r] = x->delivered;
   s->cli[r] = x->client_cpu_per_sim;
+  s->mcp[r] = x->main_cpu_per_sim;
 }
 
 static void print_median(const char *label, const st_series *s, size_t k) {
-  printf("%-7s %-4s %9.2fx %12.2f %12.3f %9.0f%% %14.3f\n", label, "med", bu_median(s->rtf, k),
-         bu_median(s->spc, k), bu_median(s->cps, k), 100 * bu_median(s->del, k), bu_median(s->cli, k));
+  printf("%-7s %-4s %9.2fx %12.2f %12.3f %12.3f %9.0f%% %14.3f\n", label, "med", bu_median(s->rtf, k),
+         bu_median(s->spc, k), bu_median(s->cps, k), bu_median(s->mcp, k), 100 * bu_median(s->del, k),
+         bu_median(s->cli, k));
 }
 
 int main(int argc, char **argv) {
@@ -385,8 +395,8 @@ int main(int argc, char **argv) {
   printf("%d ATRVs, each with a streamed Pose (1 reader) and a streamed MotionVW (1 writer, a line "
          "per 6 Pose lines); unthrottled; %d reps x %.1f s; load average %.2f at start\n",
          n, reps, seconds, load[0]);
-  printf("%-7s %-4s %10s %12s %12s %10s %14s %8s\n", "server", "rep", "sim s/wall", "sim s/CPU s",
-         "CPU s/sim s", "delivered", "client CPU/sim", "threads");
+  printf("%-7s %-4s %10s %12s %12s %12s %10s %14s %8s\n", "server", "rep", "sim s/wall", "sim s/CPU s",
+         "CPU s/sim s", "step thr/sim", "delivered", "client CPU/sim", "threads");
   static st_series th, in;
   double r_rtf[50], r_spc[50];
   for (int r = 0; r < reps; r++) {
@@ -415,8 +425,9 @@ int main(int argc, char **argv) {
   const st_series *g = do_thread ? &th : &in;
   if (getloadavg(load, 3) < 0) load[0] = -1;
   printf("load average %.2f at the end\n", load[0]);
-  printf("goal (1,000 robots, %s): >= 3.5x real time: %s; >= 2.5 sim s per server CPU s: %s\n",
-         do_thread ? "thread" : "inline", bu_median(g->rtf, k) >= 3.5 ? "met" : "NOT met",
+  printf("goal (issue 13: 1,000 robots; this run %d, %s): >= 3.5x real time: %s; >= 2.5 sim s per server "
+         "CPU s: %s\n",
+         n, do_thread ? "thread" : "inline", bu_median(g->rtf, k) >= 3.5 ? "met" : "NOT met",
          bu_median(g->spc, k) >= 2.5 ? "met" : "NOT met");
   return 0;
 }
