@@ -65,7 +65,8 @@ fi
 
 if ! skipped fuzz && [ -x tests/fuzz/run_fuzzers.sh ]; then
   stage "fuzzing (short bounded runs)"
-  tests/fuzz/run_fuzzers.sh "${MORSIM_FUZZ_SECONDS:-30}"
+  # 24 s for each of the five targets: the 120 s the stage had with four.
+  tests/fuzz/run_fuzzers.sh "${MORSIM_FUZZ_SECONDS:-24}"
 fi
 
 if ! skipped debs && [ -x tests/packaging/build_debs.sh ]; then

@@ -128,16 +128,9 @@ void morsim__fleet_on_read(morsim__conn *c) {
     return;
   }
   morsim__fleet *f = s->fleet;
-  const char *line;
-  size_t len;
-  int r;
-  /* Every line counts (each member keeps the last record it was sent), so
-   * none is skipped for a newer one as on a component's stream. */
-  while ((r = morsim__reqparser_next_line(&c->in, &line, &len)) == 1) {
-    if (len == 0) continue;
-    morsim__fleet_command(c->net->w, f, line, len);
-  }
-  if (r < 0) {
+  /* The framing and dispatch are the world's (world/fleet.c), so that the
+   * fuzzer (tests/fuzz/fuzz_fleet.c) runs the same code without sockets. */
+  if (morsim__fleet_take_lines(c->net->w, f, &c->in) < 0) {
     morsim__log(c->net->w, MORSIM_LOG_WARNING,
                 "fleet %s: a command line over %zu bytes; closing that writer", f->actuator_stream,
                 f->max_line);

@@ -435,3 +435,16 @@ int morsim__fleet_command(morsim_world *w, morsim__fleet *f, const char *line, s
                 f->actuator_stream, t.bad, t.first_bad);
   return t.taken;
 }
+
+int morsim__fleet_take_lines(morsim_world *w, morsim__fleet *f, morsim__reqparser *p) {
+  const char *line;
+  size_t len;
+  int r;
+  /* Every line counts (each member keeps the last record it was sent), so
+   * none is skipped for a newer one as on a component's stream. */
+  while ((r = morsim__reqparser_next_line(p, &line, &len)) == 1) {
+    if (len == 0) continue;
+    morsim__fleet_command(w, f, line, len);
+  }
+  return r < 0 ? -1 : 0;
+}

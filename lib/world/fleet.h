@@ -19,6 +19,7 @@
 
 #include "core/buf.h"
 #include "components/component.h"
+#include "proto/request.h"
 
 struct morsim_world;
 
@@ -76,6 +77,12 @@ int morsim__fleet_encode(morsim__fleet *f, double now);
  * the number of records taken, or -1 when the line is not a JSON object
  * (logged). */
 int morsim__fleet_command(struct morsim_world *w, morsim__fleet *f, const char *line, size_t len);
+
+/* The command side's reader (net/fleet.c's on_read, and the fuzzer
+ * tests/fuzz/fuzz_fleet.c): every complete line buffered in p goes to
+ * morsim__fleet_command in order (empty lines skipped). Returns 0, or -1
+ * when a line is over p's bound (the caller closes that writer). */
+int morsim__fleet_take_lines(struct morsim_world *w, morsim__fleet *f, morsim__reqparser *p);
 
 /* The scanner behind it (tests): calls fn for each top-level member of a
  * JSON object, with the key (its escapes undone in `key`, at most

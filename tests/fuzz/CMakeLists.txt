@@ -4,6 +4,8 @@
 #   fuzz_params   the parameter decoder and binder, real signatures
 #   fuzz_stream   stream line framing + the actuator merge and tick
 #   fuzz_scene    the scene loader, start and a few ticks
+#   fuzz_fleet    a fleet's command stream (framing, members' records) and
+#                 its aggregate sensor line
 #
 # replay_<target> (always built) runs a corpus through the target without
 # libFuzzer; ctest runs each seed corpus that way (fuzz.replay.<target>).
@@ -11,7 +13,7 @@
 # the library is compiled with coverage instrumentation; combine with
 # MORSIM_SANITIZE=ON for ASan+UBSan (tests/fuzz/run_fuzzers.sh does both).
 
-set(MORSIM_FUZZ_TARGETS request params stream scene)
+set(MORSIM_FUZZ_TARGETS request params stream scene fleet)
 set(MORSIM_FUZZ_CORPUS ${CMAKE_CURRENT_SOURCE_DIR}/corpus)
 
 if(MORSIM_FUZZ)

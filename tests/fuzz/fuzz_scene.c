@@ -9,8 +9,9 @@
  *
  * Ports: only the service port is bound, and on port 0. The scene's stream
  * ports and sync port are switched off after loading (o->stream = 0,
- * time_sync = 0): a fuzzer binding whatever port a random scene names would
- * take ports other programs on the machine use.
+ * time_sync = 0) and the fleets' streams are not bound: a fuzzer binding
+ * whatever port a random scene names would take ports other programs on
+ * the machine use.
  */
 #include <cjson/cJSON.h>
 #include <math.h>
@@ -36,7 +37,13 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size) {
   for (int i = 0; i < w->nobjects; i++) w->objects[i]->stream = 0;
   w->time_sync = 0;
   w->service_port_cfg = 0;
+  /* Fleet streams (doc/fleet-streams.md) would bind ports too: the fleets
+   * are hidden from net/ while the world starts (they stay loaded, tick
+   * and are listed; fuzz_fleet.c does the same). */
+  int nfleets = w->nfleets;
+  w->nfleets = 0;
   rc = morsim_world_start(w);
+  w->nfleets = nfleets;
   FUZZ_CHECK(rc == 0, "an accepted scene did not start: %s (%s)", morsim_world_errmsg(w),
              morsim_err_name(rc));
   FUZZ_CHECK(morsim_world_step(w, 3) == 0, "step: %s", morsim_world_errmsg(w));
@@ -53,6 +60,18 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size) {
     cJSON *v = morsim__json_parse(answer + 10, (size_t)n - 11, &jerr);
     FUZZ_CHECK(v && cJSON_IsObject(v), "details is not a JSON object: %s", answer);
     cJSON_Delete(v);
+  }
+  static const char fleets[] = "3 simulation list_fleets";
+  n = morsim_world_request(w, fleets, sizeof fleets - 1, answer, sizeof answer);
+  FUZZ_CHECK(n > 0 || n == MORSIM_ESHORT, "list_fleets: %d", n);
+  if (n > 0) { /* {} without fleets: MORSE's answer of an empty result, "3 SUCCESS" */
+    FUZZ_CHECK(strncmp(answer, "3 SUCCESS", 9) == 0 && answer[n - 1] == '\n', "list_fleets: %s", answer);
+    if (n > 11) {
+      morsim__json_error jerr;
+      cJSON *v = morsim__json_parse(answer + 10, (size_t)n - 11, &jerr);
+      FUZZ_CHECK(v && cJSON_IsObject(v) && cJSON_GetArraySize(v) == w->nfleets, "list_fleets: %s", answer);
+      cJSON_Delete(v);
+    }
   }
   static const char objs[] = "2 simulation get_scene_objects";
   n = morsim_world_request(w, objs, sizeof objs - 1, answer, sizeof answer);

@@ -1,7 +1,8 @@
 #!/usr/bin/env python3
 """Writes the seed corpora under tests/fuzz/corpus/ from the examples of the
 MORSE socket reference (§1.2-1.6 request lines and answers, §2.3 stream
-lines, §7.2 pymorse's bytes) and doc/scene-format.md.
+lines, §7.2 pymorse's bytes), doc/scene-format.md and doc/fleet-streams.md
+(fleet command lines, scenes with "fleets").
 
 Run it again after changing it; it rewrites only the seed-*.bin files it
 owns (crash reproducers saved next to them are kept).
@@ -165,6 +166,43 @@ SCENE_PASSIVE = {
 }
 
 
+# Fleet command lines (doc/fleet-streams.md, "The command stream"), for the
+# world of fuzz_fleet.c: fleet "swarm" = r0, r1, r2 (MotionVW: v, w), fleet
+# "wps" = w0, w1 (Waypoint: x, y, z, tolerance, speed). Each seed goes to
+# both fleets.
+FLEET_LINES = [
+    b'{"r0": {"v": 1.0, "w": 0.5}, "r1": {"v": 0.5, "w": -0.2}, "r2": {"v": 0}}\n',
+    b'{"w0": {"x": 3, "y": 1, "z": 0, "tolerance": 0.5, "speed": 1}, "w1": {"x": -2, "y": 0}}\n',
+    b'{}\n',
+    b'  { "r0" : { "v" : 2 } }  \r\n',
+    b'{"r0": {"v": 1}}\n{"r0": {"v": 2}}\n{"r1": {"w": 0.3}}\n',
+    b'{"r99": {"v": 1}, "nobody": {}, "r0": {"v": 1}}\n',
+    b'{"r0": 5, "r1": [1, 2], "r2": "fast", "w0": null, "w1": true}\n',
+    b'{"r0": {"v": NaN, "w": Infinity}, "w0": {"x": 1e999, "speed": -1e999}}\n',
+    b'{"r0": {"v": "fast", "w": null}, "r1": {"v": [1], "w": {"x": 1}}}\n',
+    b'{"r0": {"v": 1}, "r1"',
+    b': {"v": 2}}\n',
+    b'{"r0": {"v": 1}} trailing\n',
+    b'{"r0": {"v": 1},}\n',
+    b'{"r0" {"v": 1}}\n',
+    b'[{"r0": {"v": 1}}]\n',
+    b'"r0"\n', b'5\n', b'null\n', b'not json\n', b'{\n', b'}\n', b'\n\n\r\n',
+    b'{"r0": {"v": 1, "w": 2, "v": 3}, "r0": {"w": 9}}\n',
+    b'{"r\\u0030": {"v": 1}, "r\\/0": {"v": 1}, "\\"": {}, "r0\\n": {}}\n',
+    b'{"r0\x00": {"v": 1}}\n',
+    b'{"\xff\xfe": {"v": 1}, "r0": {"v": "\xc3\x28"}}\n',
+    b'{"r0": ' + b'{"a": ' * 3000 + b'1' + b'}' * 3000 + b'}\n',
+    b'{"r0": ' + b'[' * 5000 + b']' * 5000 + b'}\n',
+    b'{"r0": {"v": "}}}]]]\\"{{{"}, "r1": {"v": 1}}\n',
+    b'{"r0": {"v": 1]}\n',
+    b'{"r0": {]}\n',
+    b'{"' + b'r' * 300 + b'": {"v": 1}}\n',
+    b'{' + b', '.join(b'"r%d": {"v": %d}' % (i % 3, i) for i in range(200)) + b'}\n',
+    b'{"r0": {"v": 1}}' + b' ' * 600 + b'\n',
+    b'{"r0": {"v": "' + b'x' * 700 + b'"}}\n',
+]
+
+
 def scenes():
     out = [json.dumps(SCENE_DOC, indent=2).encode(), json.dumps(SCENE_DEFAULT).encode()]
     bad = [
@@ -212,7 +250,65 @@ def scenes():
         b'{"morsim_scene": 1, "environment": {"name": "indoors-1/indoor-1"}, "robots": '
         b'[{"name": "robot", "type": "ATRV", "components": [{"name": "robot.pose", "type": "Pose"}]}]}',
     ]
-    return out + bad
+    return out + bad + fleet_scenes()
+
+
+def fleet_robots(n, parts=(("pose", "Pose"), ("motion", "MotionVW"))):
+    return [{"name": "r%d" % i, "type": "ATRV",
+             "components": [{"name": "r%d.%s" % (i, short), "type": t} for short, t in parts]}
+            for i in range(n)]
+
+
+def fleet_scene(fleets, n=3, **kw):
+    return json.dumps({"morsim_scene": 1, "robots": fleet_robots(n, **kw), "fleets": fleets}).encode()
+
+
+def fleet_scenes():
+    """Scenes with "fleets" (doc/fleet-streams.md): globs, lists,
+    duplicates, unknown robots and parts, bad names and ports, huge lists."""
+    swarm = {"name": "swarm", "robots": "r*", "sensor": "pose", "actuator": "motion"}
+    return [
+        fleet_scene([swarm]),
+        fleet_scene([swarm, {"name": "pair", "robots": ["r0", "r2"], "sensor": "pose"},
+                     {"name": "drive", "robots": "r[01]", "actuator": "motion"}]),
+        fleet_scene([dict(swarm, sensor_port=0, actuator_port=0)]),
+        fleet_scene([{"name": "s", "robots": "*", "sensor": "pose"},
+                     {"name": "t", "robots": "?1", "actuator": "motion"}]),
+        fleet_scene([{"name": "dup", "robots": ["r0", "r1", "r0"], "sensor": "pose"}]),
+        fleet_scene([{"name": "ghost", "robots": ["r0", "r9"], "sensor": "pose"}]),
+        fleet_scene([{"name": "none", "robots": "x*", "sensor": "pose"}]),
+        fleet_scene([{"name": "empty", "robots": [], "sensor": "pose"}]),
+        fleet_scene([{"name": "nopart", "robots": "r*", "sensor": "camera"}]),
+        fleet_scene([{"name": "wrongkind", "robots": "r*", "sensor": "motion", "actuator": "pose"}]),
+        fleet_scene([{"name": "neither", "robots": "r*"}]),
+        fleet_scene([swarm, swarm]),
+        fleet_scene([dict(swarm, name="r0")]),
+        fleet_scene([dict(swarm, name="r0.pose")]),
+        fleet_scene([dict(swarm, name="simulation")]),
+        fleet_scene([dict(swarm, name="a b")]),
+        fleet_scene([dict(swarm, name="")]),
+        fleet_scene([dict(swarm, name="sw\"arm")]),
+        fleet_scene([dict(swarm, sensor="r0.pose")]),
+        fleet_scene([dict(swarm, sensor_port=70000)]),
+        fleet_scene([dict(swarm, actuator_port=-1)]),
+        fleet_scene([dict(swarm, sensor_port=1.5)]),
+        fleet_scene([dict(swarm, robots=5)]),
+        fleet_scene([dict(swarm, robots=[1, 2])]),
+        fleet_scene([dict(swarm, robots=None)]),
+        fleet_scene([dict(swarm, extra=1)]),
+        fleet_scene(["swarm"]),
+        fleet_scene({"name": "swarm"}),
+        fleet_scene([dict(swarm, robots="[")]),
+        fleet_scene([dict(swarm, robots="r[!0-1]")]),
+        fleet_scene([dict(swarm, robots="\\*")]),
+        fleet_scene([dict(swarm, robots=["r%d" % (i % 3) for i in range(3000)])]),
+        fleet_scene([dict(swarm, robots=["r0", "r1", "r2"] + ["n%d" % i for i in range(2000)])]),
+        fleet_scene([{"name": "f%d" % i, "robots": "r*", "sensor": "pose"} for i in range(60)]),
+        fleet_scene([swarm], n=40),
+        # a fleet before its robots would be, in the file: fleets load after robots
+        b'{"fleets": [{"name": "swarm", "robots": "r*", "sensor": "pose"}], "morsim_scene": 1, '
+        b'"robots": [{"name": "r0", "type": "ATRV", "components": [{"name": "r0.pose", "type": "Pose"}]}]}',
+    ]
 
 
 def main():
@@ -222,6 +318,9 @@ def main():
     write("params", [bytes([i]) + PARAM_TEXTS[(i * 7 + k) % len(PARAM_TEXTS)]
                      for i in range(40) for k in range(3)])
     write("scene", scenes())
+    write("fleet", [h + b"".join(FLEET_LINES[i:i + 3]) for i in range(len(FLEET_LINES))
+                    for h in CHUNKINGS[:3]] + [hdr((1,)) + b"".join(FLEET_LINES),
+                                               hdr((64,), space=1, limit=2) + b"".join(FLEET_LINES)])
 
 
 if __name__ == "__main__":

@@ -6,7 +6,7 @@
 #
 #   tests/fuzz/run_fuzzers.sh [SECONDS] [TARGET...]
 #
-# TARGET: request, params, stream, scene (default: all four).
+# TARGET: request, params, stream, scene, fleet (default: all five).
 #
 # Environment:
 #   MORSIM_FUZZ_BUILD   build directory (default <repo>/build-fuzz)
@@ -29,7 +29,7 @@ set -eu
 
 SECONDS_EACH=${1:-30}
 [ $# -gt 0 ] && shift
-TARGETS=${*:-request params stream scene}
+TARGETS=${*:-request params stream scene fleet}
 
 HERE=$(cd "$(dirname "$0")" && pwd)
 REPO=$(cd "$HERE/../.." && pwd)
@@ -53,7 +53,7 @@ nice -n 19 ninja -C "$BUILD" -j"$JOBS" $bins >/dev/null
 
 max_len() {
   case $1 in
-    request|stream) echo 8192 ;;
+    request|stream|fleet) echo 8192 ;;
     params) echo 4096 ;;
     scene) echo 16384 ;;
     *) echo 4096 ;;
