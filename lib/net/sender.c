@@ -26,6 +26,9 @@
  *    and writes each reader's waiting lines with one non-blocking sendmsg()
  *    (all of them batched in one iovec). A reader whose socket is full gets
  *    a uv_poll_t (writable) on the sender's loop until its line is out.
+ *  * The dup()s take at most three quarters of RLIMIT_NOFILE together with
+ *    every connection and listener; readers beyond that stay on the loop
+ *    thread's path, so new connections are never refused for them.
  *  * A connection closed on the loop thread marks its tx dead and links it
  *    once more; the sender closes its poll handle and its dup()ed socket
  *    and frees it. The loop thread never touches a tx after that.
@@ -44,6 +47,7 @@
 #include <stdlib.h>
 #include <string.h>
 #include <unistd.h>
+#include <sys/resource.h>
 #include <sys/socket.h>
 #include <sys/uio.h>
 
@@ -79,6 +83,8 @@ typedef struct morsim__sender {
   morsim__tx *dirty; /* guarded by mu */
   int stop;          /* guarded by mu */
   int kick;          /* loop thread only: readers linked since the last wake */
+  int ntx;           /* loop thread only: readers with a tx (each holds a dup()ed socket) */
+  long fd_room;      /* descriptors the tx may take in all (a share of RLIMIT_NOFILE) */
 } morsim__sender;
 
 static void free_tx(morsim__tx *tx) {
@@ -256,6 +262,9 @@ int morsim__sender_start(morsim__net *n) {
     free(snd);
     return 0;
   }
+  struct rlimit rl;
+  snd->fd_room = getrlimit(RLIMIT_NOFILE, &rl) == 0 && rl.rlim_cur != RLIM_INFINITY ? (long)rl.rlim_cur : 1L << 20;
+  snd->fd_room = snd->fd_room / 4 * 3; /* a quarter stays for accepts whatever the readers */
   uv_mutex_init(&snd->mu);
   uv_async_init(&snd->loop, &snd->wake, on_wake);
   snd->wake.data = snd;
@@ -301,6 +310,10 @@ int morsim__sender_write_line(morsim__conn *c, morsim__line *line) {
   if (!c->tx) {
     /* Only a reader with nothing queued on the loop thread's path. */
     if (c->inflight || c->pending || uv_stream_get_write_queue_size((uv_stream_t *)&c->tcp)) return 0;
+    /* The dup()s must not take the descriptors new connections need: a
+     * reader beyond the room stays on the loop thread's path. */
+    morsim__net *n = c->net;
+    if ((long)n->nconns + snd->ntx + n->nstreams + n->nfleet_streams + 32 > snd->fd_room) return 0;
     uv_os_fd_t fd;
     if (uv_fileno((uv_handle_t *)&c->tcp, &fd) != 0) return 0;
     morsim__tx *tx = calloc(1, sizeof *tx);
@@ -312,6 +325,7 @@ int morsim__sender_write_line(morsim__conn *c, morsim__line *line) {
     }
     tx->snd = snd;
     c->tx = tx;
+    snd->ntx++;
   }
   morsim__tx *tx = c->tx;
   morsim__line *old[TX_QUEUE];
@@ -340,6 +354,7 @@ void morsim__sender_detach(morsim__conn *c) {
   if (!tx) return;
   morsim__sender *snd = tx->snd;
   c->tx = NULL;
+  snd->ntx--;
   uv_mutex_lock(&snd->mu);
   tx->dead = 1;
   link_tx(snd, tx);
