@@ -101,9 +101,16 @@ static void physics_row(int n, double spacing, int ticks) {
     qs += now() - a;
   }
   double m2 = rss_bytes();
-  printf("| %d | %.1f m grid%s | %.3f | %.0f | %.3f | %.3f | %.0f |\n", n, spacing,
+  /* A radius query (Proximity's, Collision's) of 5 m, nothing moving. */
+  morsim__near near[64];
+  double c[3] = {side * spacing * 0.5, side * spacing * 0.5, 0.3};
+  int nq = 20;
+  double r0 = now();
+  for (int k = 0; k < nq; k++) morsim__query_radius(q, c, 5.0, NULL, near, 64);
+  double r1 = now();
+  printf("| %d | %.1f m grid%s | %.3f | %.0f | %.3f | %.3f | %.0f | %.0f |\n", n, spacing,
          spacing < 1.32 ? " (touching)" : "", (t1 - t0) / ticks / n * 1e6, (m1 - m0) / n,
-         (q1 - q0) / n * 1e6, qs / qt / n * 1e6, (m2 - m1) / n);
+         (q1 - q0) / n * 1e6, qs / qt / n * 1e6, (m2 - m1) / n, (r1 - r0) / nq * 1e6);
   morsim__query_free(q);
   morsim__physics_free(p);
   free(b);
@@ -157,8 +164,8 @@ int main(int argc, char **argv) {
   }
   printf("bench_kinematic: one core, 60 Hz ticks, thread CPU time\n\n");
   printf("Physics alone (kinematic ATRVs, each driven every tick):\n\n");
-  printf("| N | layout | us / robot / tick | RSS B / body | first query us / robot | query after a tick us / robot | RSS B / robot for queries |\n");
-  printf("|---:|---|---:|---:|---:|---:|---:|\n");
+  printf("| N | layout | us / robot / tick | RSS B / body | first query us / robot | query after a tick us / robot | RSS B / robot for queries | one 5 m radius query us |\n");
+  printf("|---:|---|---:|---:|---:|---:|---:|---:|\n");
   for (int i = 0; i < nn; i++) {
     int ticks = ns[i] >= 100000 ? 60 : 300;
     physics_row(ns[i], 1.5, ticks);

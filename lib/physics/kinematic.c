@@ -70,6 +70,13 @@ struct morsim__kin_scene {
   dSpaceID space;   /* query geoms */
   int n_geoms;                /* bodies [0, n_geoms) have theirs */
   unsigned long posed_moves;  /* k->moves when they were all posed */
+  /* The same kind of grid over the query geoms, for radius queries:
+   * built when a query follows a move. */
+  int *qhead;
+  struct gnode *qnode;
+  size_t qside;
+  double qcell;
+  int qcap;
 };
 
 static kbody *K(const morsim__body *b) { return (kbody *)(void *)b; }
@@ -162,6 +169,8 @@ void morsim__kin_free(morsim__kin_scene *k) {
   free(k->blocks);
   free(k->head);
   free(k->node);
+  free(k->qhead);
+  free(k->qnode);
   free(k->statics);
   free(k);
 }
@@ -434,9 +443,67 @@ struct dxSpace *morsim__kin_query_space(morsim__kin_scene *k) {
       b->posed = k->moves ? k->moves : 1;
     }
   }
+  /* The radius queries' grid (no grid: they test every geom). */
+  size_t side = 8;
+  while (side * side < (size_t)k->n * 2) side <<= 1;
+  if (side != k->qside) {
+    free(k->qhead);
+    k->qhead = malloc(side * side * sizeof *k->qhead);
+    k->qside = k->qhead ? side : 0;
+  }
+  if (k->qcap < k->n) {
+    struct gnode *nd = realloc(k->qnode, (size_t)k->n * sizeof *nd);
+    if (nd) {
+      k->qnode = nd;
+      k->qcap = k->n;
+    }
+  }
+  if (k->qhead && k->qcap >= k->n) {
+    k->qcell = 2.0 * k->max_radius > 1e-3 ? 2.0 * k->max_radius : 1e-3;
+    memset(k->qhead, 0xff, k->qside * k->qside * sizeof *k->qhead);
+    size_t m = k->qside - 1;
+    for (int i = k->n - 1; i >= 0; i--) {
+      const kbody *b = at(k, i);
+      double c[2];
+      centre(b, c);
+      struct gnode *g = &k->qnode[i];
+      g->x = c[0];
+      g->y = c[1];
+      g->r = b->radius;
+      size_t q = ((size_t)(long)floor(c[1] / k->qcell) & m) * k->qside +
+                 ((size_t)(long)floor(c[0] / k->qcell) & m);
+      g->next = k->qhead[q];
+      k->qhead[q] = i;
+    }
+  } else {
+    k->qside = 0;
+  }
   k->n_geoms = k->n;
   k->posed_moves = k->moves;
   return k->space;
+}
+
+int morsim__kin_query_near(morsim__kin_scene *k, const double p[3], double r, void *data,
+                           void (*fn)(void *, struct dxGeom *, struct dxGeom *),
+                           struct dxGeom *probe) {
+  if (!k || !k->space || !k->qside || k->n_geoms != k->n || k->posed_moves != k->moves) return -1;
+  double reach = r + k->max_radius;
+  long x0 = (long)floor((p[0] - reach) / k->qcell), x1 = (long)floor((p[0] + reach) / k->qcell);
+  long y0 = (long)floor((p[1] - reach) / k->qcell), y1 = (long)floor((p[1] + reach) / k->qcell);
+  long side = (long)k->qside;
+  /* A range as wide as the table visits each bucket once. */
+  if (x1 - x0 + 1 >= side) x0 = 0, x1 = side - 1;
+  if (y1 - y0 + 1 >= side) y0 = 0, y1 = side - 1;
+  size_t m = k->qside - 1;
+  for (long cy = y0; cy <= y1; cy++)
+    for (long cx = x0; cx <= x1; cx++)
+      for (int j = k->qhead[((size_t)cy & m) * k->qside + ((size_t)cx & m)]; j >= 0; j = k->qnode[j].next) {
+        const struct gnode *g = &k->qnode[j];
+        double dx = g->x - p[0], dy = g->y - p[1], lim = r + g->r;
+        if (dx * dx + dy * dy > lim * lim) continue;
+        fn(data, probe, at(k, j)->geom);
+      }
+  return 0;
 }
 
 void *morsim__kin_geom_owner(struct dxGeom *g) {

@@ -66,6 +66,14 @@ int morsim__kin_count(const morsim__kin_scene *k);
 /* The space holding the bodies' query geoms, made and posed now; NULL
  * when out of memory. */
 struct dxSpace *morsim__kin_query_space(morsim__kin_scene *k);
+/* Radius queries: fn(data, probe, geom) for each of those geoms whose
+ * disc (in the plane) comes within r of p, in a fixed order, through a
+ * grid made with the geoms' poses. -1 (nothing called) when there is no
+ * such grid (out of memory, or the space not brought up to date since a
+ * move): the caller then tests every geom. */
+int morsim__kin_query_near(morsim__kin_scene *k, const double p[3], double r, void *data,
+                           void (*fn)(void *, struct dxGeom *, struct dxGeom *),
+                           struct dxGeom *probe);
 /* The owner of one of those geoms. */
 void *morsim__kin_geom_owner(struct dxGeom *g);
 

@@ -810,6 +810,7 @@ unsigned long morsim__physics_moves(const morsim__physics *p) { return p->moves 
 struct dxSpace *morsim__physics_kin_space(morsim__physics *p) {
   return p->kin ? morsim__kin_query_space(p->kin) : NULL;
 }
+morsim__kin_scene *morsim__physics_kin(const morsim__physics *p) { return p->kin; }
 unsigned long morsim__physics_static_changes(const morsim__physics *p) { return p->static_changes; }
 
 void *morsim__physics_geom_owner(struct dxGeom *g, int *is_body) {

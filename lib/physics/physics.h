@@ -202,6 +202,8 @@ struct dxSpace *morsim__physics_space(const morsim__physics *p);
 /* The kinematic bodies' query geoms (physics/kinematic.h), posed now; NULL
  * when there are none. Their geoms' owner comes from geom_owner too. */
 struct dxSpace *morsim__physics_kin_space(morsim__physics *p);
+/* The kinematic bodies themselves (physics/kinematic.h), NULL when none. */
+struct morsim__kin_scene *morsim__physics_kin(const morsim__physics *p);
 /* Goes up whenever a body may have moved (a step, a teleport, a reset, a
  * new body) and whenever static geometry changes; the second counts
  * static changes only. Queries rebuild their caches when these move. */

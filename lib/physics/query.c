@@ -1,5 +1,7 @@
 #include "physics/query.h"
 
+#include "physics/kinematic.h"
+
 #include <float.h>
 #include <math.h>
 #include <ode/ode.h>
@@ -1035,7 +1037,9 @@ int morsim__query_radius(morsim__query *q, const double point[3], double radius,
   radius_ctx c = {.p = point, .r = radius, .filter = filter};
   dSpaceCollide2(q->sphere, (dGeomID)morsim__physics_space(q->phys), &c, radius_cb);
   dSpaceID kin = (dSpaceID)morsim__physics_kin_space(q->phys); /* kinematic bodies */
-  if (kin) dSpaceCollide2(q->sphere, (dGeomID)kin, &c, radius_cb);
+  if (kin && morsim__kin_query_near(morsim__physics_kin(q->phys), point, radius, &c, radius_cb,
+                                    q->sphere) < 0)
+    dSpaceCollide2(q->sphere, (dGeomID)kin, &c, radius_cb); /* without their grid: all */
   if (c.oom) {
     free(c.found);
     return MORSIM_ENOMEM;

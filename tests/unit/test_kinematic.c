@@ -317,6 +317,40 @@ START_TEST(test_determinism_and_crowding) {
 END_TEST
 
 
+
+/* Radius queries through the kinematic grid: the same robots as the
+ * shapes' exact distances say, before and after the crowd moved, and a
+ * radius wider than the grid's table finds every robot once. */
+START_TEST(test_radius_through_the_grid) {
+  morsim__physics *p = morsim__physics_new(9.81, 1, 400);
+  static int owners[400];
+  morsim__body *b[400];
+  for (int i = 0; i < 400; i++) {
+    morsim__xform s = at((i % 20) * 1.5, (i / 20) * 1.5, 0.1, 0);
+    b[i] = morsim__physics_add_body(p, &atrv, &s);
+    morsim__body_set_owner(b[i], &owners[i]);
+  }
+  morsim__query *q = morsim__query_new(p, MORSIM__QUERY_DEFAULT);
+  static morsim__near near[512];
+  double c[3] = {15, 15, 0.3}; /* robot 210's origin */
+  ck_assert_int_eq(morsim__query_radius(q, c, 2.0, NULL, near, 512), 9);
+  ck_assert_ptr_eq(near[0].owner, &owners[210]);
+  ck_assert_int_eq(morsim__query_radius(q, c, 1000.0, NULL, near, 512), 400);
+  /* everyone 10 m along x */
+  double v[3] = {1, 0, 0}, z[3] = {0, 0, 0};
+  for (int k = 0; k < 600; k++) {
+    for (int i = 0; i < 400; i++) morsim__body_drive(b[i], v, z, 1);
+    morsim__physics_step(p, DT);
+  }
+  /* columns now at x = 13, 14.5, 16 (three rows each within 2 m) and 17.5
+   * (its box 1.93 m off along x: the middle row only) */
+  ck_assert_int_eq(morsim__query_radius(q, c, 2.0, NULL, near, 512), 10);
+  ck_assert_ptr_eq(near[0].owner, &owners[203]); /* the one at (14.5, 15) */
+  morsim__query_free(q);
+  morsim__physics_free(p);
+}
+END_TEST
+
 /* ------------------------------------------------ over the C API */
 
 static const char *scene_text =
@@ -401,6 +435,7 @@ static Suite *kinematic_suite(void) {
   tcase_add_test(tc, test_static_box_and_mesh);
   tcase_add_test(tc, test_queries_see_kinematic);
   tcase_add_test(tc, test_determinism_and_crowding);
+  tcase_add_test(tc, test_radius_through_the_grid);
   suite_add_tcase(s, tc);
   TCase *tw = tcase_create("world");
   tcase_set_timeout(tw, 60);
