@@ -37,7 +37,9 @@
  * - scene queries: every kinematic body gets an ODE geom of its shape in a
  *   space of its own, made by the first query and posed when a query
  *   follows a move (morsim__kin_query_space), so that a swarm without
- *   range sensors pays for neither.
+ *   range sensors pays for neither. Radius queries take their candidates
+ *   from a grid of those geoms (morsim__kin_query_near), not from every
+ *   geom as ODE's collide2 on a hash space does.
  */
 #ifndef MORSIM_PHYSICS_KINEMATIC_H
 #define MORSIM_PHYSICS_KINEMATIC_H
