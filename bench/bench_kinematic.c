@@ -19,7 +19,9 @@
  * Usage: bench_kinematic [N ...]   (default 10000 100000)
  * Prints one table per part; figures in bench/RESULTS.md.
  */
+#ifndef _GNU_SOURCE
 #define _GNU_SOURCE
+#endif
 #include <malloc.h>
 #include <math.h>
 #include <stdio.h>
