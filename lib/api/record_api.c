@@ -238,6 +238,69 @@ int morsim__record_open(morsim_world *w) {
   return 0;
 }
 
+/* A fleet stream's schema: its members' records (their type's schema)
+ * keyed by robot name, under "robots" with the line's timestamp for the
+ * sensor side, at the top for the command side. 0 on failure. */
+static uint16_t fleet_schema(morsim__record *r, const morsim__type *type, int in) {
+  char *member = type_schema(type);
+  cJSON *m = member ? cJSON_Parse(member) : NULL;
+  free(member);
+  if (!m) return 0;
+  cJSON_DeleteItemFromObjectCaseSensitive(m, "$schema");
+  cJSON *s = cJSON_CreateObject();
+  char title[200];
+  snprintf(title, sizeof title, "morsim.%s.%.140s", in ? "FleetCommand" : "Fleet", type->name);
+  cJSON_AddStringToObject(s, "$schema", "https://json-schema.org/draft/2020-12/schema");
+  cJSON_AddStringToObject(s, "title", title);
+  cJSON_AddStringToObject(s, "type", "object");
+  if (in) {
+    cJSON_AddItemToObject(s, "additionalProperties", m);
+  } else {
+    cJSON *props = cJSON_AddObjectToObject(s, "properties");
+    cJSON *ts = cJSON_AddObjectToObject(props, "timestamp");
+    cJSON_AddStringToObject(ts, "type", "number");
+    cJSON *robots = cJSON_AddObjectToObject(props, "robots");
+    cJSON_AddStringToObject(robots, "type", "object");
+    cJSON_AddItemToObject(robots, "additionalProperties", m);
+  }
+  char *text = cJSON_PrintUnformatted(s);
+  cJSON_Delete(s);
+  uint16_t id = text ? morsim__mcap_schema(r->mcap, title, "jsonschema", text, strlen(text)) : 0;
+  free(text);
+  return id;
+}
+
+/* Two channels per fleet (world/fleet.h): its sensor and command streams,
+ * each only if the fleet has that side. */
+static int record_fleets(morsim_world *w) {
+  morsim__record *r = w->record;
+  free(r->fleet_channel);
+  r->nfleet_channel = 0;
+  r->fleet_channel = malloc(sizeof *r->fleet_channel * (size_t)(2 * w->nfleets + 1));
+  if (!r->fleet_channel) return fail_open(w, "out of memory");
+  for (int i = 0; i < w->nfleets; i++) {
+    morsim__fleet *f = w->fleets[i];
+    for (int in = 0; in < 2; in++) {
+      uint16_t *ch = &r->fleet_channel[2 * i + in];
+      *ch = MORSIM__MCAP_NO_CHANNEL;
+      const char *stream = in ? f->actuator_stream : f->sensor_stream;
+      morsim__object *const *members = in ? f->actuators : f->sensors;
+      if (!stream || !members || f->nmembers < 1) continue;
+      uint16_t schema = fleet_schema(r, members[0]->type, in);
+      if (!schema) return fail_open(w, "cannot write a fleet's schema");
+      char topic[300], port[16];
+      snprintf(topic, sizeof topic, "/%.290s", stream);
+      snprintf(port, sizeof port, "%d", in ? f->actuator_port : f->sensor_port);
+      const char *meta[] = {"component", stream, "type", "fleet", "fleet", f->name,
+                            "direction", in ? "in" : "out", "port", port, NULL};
+      *ch = morsim__mcap_channel(r->mcap, topic, "json", schema, meta);
+      if (*ch == MORSIM__MCAP_NO_CHANNEL) return fail_open(w, morsim__mcap_error(r->mcap));
+    }
+  }
+  r->nfleet_channel = 2 * w->nfleets;
+  return 0;
+}
+
 int morsim__record_streams(morsim_world *w) {
   morsim__record *r = w->record;
   if (!r || !r->mcap) return 0;
@@ -282,6 +345,7 @@ int morsim__record_streams(morsim_world *w) {
   }
   free(types);
   free(ids);
+  if (!rc) rc = record_fleets(w);
   if (!rc) {
     /* The ports bound (replay serves the same ones). */
     char service[16], sync[16];

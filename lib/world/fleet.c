@@ -214,11 +214,18 @@ int morsim__fleet_encode(morsim__fleet *f, double now) {
 }
 
 void morsim__fleets_publish(morsim_world *w, double now) {
-  if (!w->io.fleet_wanted || !w->io.fleet_publish) return;
+  int io = w->io.fleet_wanted && w->io.fleet_publish, recording = MORSIM__RECORDING(w);
+  if (!io && !recording) return;
   for (int i = 0; i < w->nfleets; i++) {
     morsim__fleet *f = w->fleets[i];
-    if (!f->sensor || !w->io.fleet_wanted(w->io.ctx, f)) continue;
-    if (morsim__fleet_encode(f, now) > 0) w->io.fleet_publish(w->io.ctx, f, f->line.data, f->line.len);
+    if (!f->sensor) continue;
+    /* A recording keeps every line, read or not (as a component's stream). */
+    int wanted = io && w->io.fleet_wanted(w->io.ctx, f);
+    if (!wanted && !recording) continue;
+    if (morsim__fleet_encode(f, now) > 0) {
+      if (recording) morsim__record_fleet(w, f, 0, f->line.data, f->line.len - 1);
+      if (wanted) w->io.fleet_publish(w->io.ctx, f, f->line.data, f->line.len);
+    }
     /* A one-off huge line does not stay allocated for ever. */
     if (f->line.cap > (64u << 20) && f->line.cap > 4 * f->line.len) morsim__buf_free(&f->line);
   }
@@ -396,7 +403,6 @@ static void take_member(void *ud, const char *key, size_t klen, const char *val,
   morsim__buf_clear(&o->command);
   morsim__buf_append(&o->command, val, vlen);
   o->command_new = 1;
-  if (MORSIM__RECORDING(t->w)) morsim__record_stream(t->w, o, val, vlen);
   t->taken++;
 }
 
@@ -413,6 +419,8 @@ int morsim__fleet_command(morsim_world *w, morsim__fleet *f, const char *line, s
   char key[256];
   size_t where = 0;
   f->lines_in++;
+  /* Recorded whole, as it came (a re-simulation feeds the same line). */
+  if (MORSIM__RECORDING(w)) morsim__record_fleet(w, f, 1, line, len);
   /* The whole line is checked first: a broken line takes nothing. */
   long n = morsim__fleet_scan(line, len, key, sizeof key, ignore_member, NULL, &where);
   if (n < 0) {

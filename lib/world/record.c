@@ -68,6 +68,13 @@ void morsim__record_stream(morsim_world *w, const morsim__object *o, const char 
   write_msg(w, r->channel[o->index], line, len);
 }
 
+void morsim__record_fleet(morsim_world *w, const struct morsim__fleet *f, int in, const char *line,
+                          size_t len) {
+  morsim__record *r = w->record;
+  for (int i = 0; i < w->nfleets && 2 * i + 1 < r->nfleet_channel; i++)
+    if (w->fleets[i] == f) write_msg(w, r->fleet_channel[2 * i + (in ? 1 : 0)], line, len);
+}
+
 /* Appends `s` as a JSON string. */
 static void put_json_string(morsim__buf *b, const char *s, size_t len) {
   static const char hex[] = "0123456789abcdef";
@@ -151,6 +158,7 @@ void morsim__record_free(morsim_world *w) {
   free(r->scenes);
   free(r->scene_lens);
   free(r->channel);
+  free(r->fleet_channel);
   free(r->path);
   morsim__buf_free(&r->tmp);
   free(r);

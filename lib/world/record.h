@@ -14,7 +14,12 @@
  *   - "/morsim/service/request" and "/morsim/service/answer": each message
  *     {"conn": <connection id>, "line": "<the line without newline>"};
  *   - "/morsim/log": foxglove.Log messages for the log lines at the world's
- *     level.
+ *     level;
+ *   - one per fleet stream (world/fleet.h), topic "/<fleet>.<component>",
+ *     schema "morsim.Fleet.<Type>" (sensor lines) or "morsim.FleetCommand.
+ *     <Type>" (command lines), each message one aggregate line as it went
+ *     out or came in; metadata as a component's, with "type" "fleet" and
+ *     "fleet" the fleet's name.
  * The scene text(s) given to morsim_world_load_scene are attachments
  * ("scene.json", then "scene-2.json" ...), and the metadata record "morsim"
  * holds the seed, the start time and the configuration a re-simulation
@@ -49,6 +54,8 @@ typedef struct morsim__record {
   morsim__mcap *mcap;
   uint16_t *channel;     /* by object index; MORSIM__MCAP_NO_CHANNEL for none */
   int nchannel;
+  uint16_t *fleet_channel; /* 2 per fleet, by fleet index: its sensor stream, its command stream */
+  int nfleet_channel;
   uint16_t request_channel, answer_channel, log_channel;
   uint64_t last_flush_ns; /* monotonic */
   int failed;             /* a write failed once (logged once) */
@@ -67,6 +74,11 @@ int morsim__record_keep_scene(struct morsim_world *w, const char *json, size_t l
  * or came into an actuator's. */
 void morsim__record_stream(struct morsim_world *w, const struct morsim__object *o,
                            const char *line, size_t len);
+/* An aggregate line (without its newline) that went out of fleet `f`'s
+ * sensor stream (in = 0) or came into its command stream (in = 1). */
+struct morsim__fleet;
+void morsim__record_fleet(struct morsim_world *w, const struct morsim__fleet *f, int in,
+                          const char *line, size_t len);
 /* A service request (answer = 0) or answer line (answer = 1, without
  * newline) of connection `conn`. */
 void morsim__record_service(struct morsim_world *w, int answer, uint64_t conn, const char *line,

@@ -362,6 +362,7 @@ def compare(recorded, resimulated):
 
 def resimulate(rec, out=sys.stdout, lib=None, keep=None):
     """Re-runs `rec` and compares; returns (exit status, Difference or None)."""
+    from .errors import ParseError
     from .world import World
 
     info = rec.info
@@ -413,7 +414,10 @@ def resimulate(rec, out=sys.stdout, lib=None, keep=None):
             if t == world.tick_count:
                 for kind, a, b in inputs.pop(t, ()):
                     if kind == "stream":
-                        world.feed_stream(a, b)
+                        try:
+                            world.feed_stream(a, b)
+                        except ParseError:
+                            pass  # a line the recorded run refused the same way (its log said so)
                     else:
                         world.feed_request(a, b)
             progress.show(world.tick_count / rate)
