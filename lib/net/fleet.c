@@ -10,6 +10,9 @@
 #include "net/net.h"
 #include "world/fleet.h"
 
+_Static_assert(MORSIM__FLEET_RECORD_MAX == MORSIM__MAX_STREAM_LINE,
+               "a fleet member's record is bounded as a line of its own stream");
+
 #define FIRST_STREAM_PORT 60000
 #define PORT_TRIES 1000
 

@@ -362,9 +362,10 @@ typedef struct take_ctx {
   morsim_world *w;
   morsim__fleet *f;
   int taken;
-  int unknown, bad;
+  int unknown, bad, big;
   char first_unknown[64];
   char first_bad[64];
+  char first_big[64];
 } take_ctx;
 
 static void note(char *dst, size_t cap, const char *s, size_t n) {
@@ -396,6 +397,11 @@ static void take_member(void *ud, const char *key, size_t klen, const char *val,
   if (val[0] != '{') {
     t->bad++;
     note(t->first_bad, sizeof t->first_bad, key, klen);
+    return;
+  }
+  if (vlen > MORSIM__FLEET_RECORD_MAX) { /* more than its own stream would take */
+    t->big++;
+    note(t->first_big, sizeof t->first_big, key, klen);
     return;
   }
   /* As a line of the actuator's own stream: the newest wins and is merged
@@ -433,7 +439,7 @@ int morsim__fleet_command(morsim_world *w, morsim__fleet *f, const char *line, s
   }
   morsim__fleet_scan(line, len, key, sizeof key, take_member, &t, &where);
   f->records_in += (uint64_t)t.taken;
-  f->rejected_in += (uint64_t)(t.unknown + t.bad);
+  f->rejected_in += (uint64_t)(t.unknown + t.bad + t.big);
   if (t.unknown)
     morsim__log(w, MORSIM_LOG_WARNING, "fleet %s: %d record(s) for robots not in the fleet skipped (first: '%s')",
                 f->actuator_stream, t.unknown, t.first_unknown);
@@ -441,6 +447,9 @@ int morsim__fleet_command(morsim_world *w, morsim__fleet *f, const char *line, s
     morsim__log(w, MORSIM_LOG_WARNING,
                 "fleet %s: %d record(s) that are not JSON objects skipped (first: robot '%s')",
                 f->actuator_stream, t.bad, t.first_bad);
+  if (t.big)
+    morsim__log(w, MORSIM_LOG_WARNING, "fleet %s: %d record(s) over %u bytes skipped (first: robot '%s')",
+                f->actuator_stream, t.big, MORSIM__FLEET_RECORD_MAX, t.first_big);
   return t.taken;
 }
 

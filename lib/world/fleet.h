@@ -28,6 +28,11 @@ struct morsim_world;
  * per-component stream's MORSIM__MAX_STREAM_LINE does). */
 #define MORSIM__FLEET_LINE_BASE (1u << 20)
 #define MORSIM__FLEET_LINE_PER_MEMBER 1024u
+/* One member's record may hold at most what a line of the member's own
+ * stream may (net/'s MORSIM__MAX_STREAM_LINE); a longer one is skipped
+ * (logged). Otherwise every member could keep a command buffer of the
+ * whole line bound, which grows with the fleet: 100,000 members x 99 MiB. */
+#define MORSIM__FLEET_RECORD_MAX (1u << 20)
 
 typedef struct morsim__fleet {
   char *name;

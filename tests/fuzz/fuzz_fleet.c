@@ -127,7 +127,8 @@ static void one_line(morsim_world *w, logbook *book, morsim__fleet *f, const cha
     const morsim__object *o = f->actuators[i];
     if (!o->command_new) continue;
     set++;
-    FUZZ_CHECK(o->command.len >= 2 && o->command.len <= len && o->command.data[0] == '{',
+    FUZZ_CHECK(o->command.len >= 2 && o->command.len <= len && o->command.len <= MORSIM__FLEET_RECORD_MAX &&
+                   o->command.data[0] == '{',
                "%s: a command of %zu bytes that is not an object's", o->name, o->command.len);
     FUZZ_CHECK(o->command.data[o->command.len - 1] == '}' || o->command.data[o->command.len - 1] == ']',
                "%s: a command that does not end a container", o->name);
@@ -154,7 +155,7 @@ static void one_line(morsim_world *w, logbook *book, morsim__fleet *f, const cha
   if (f->rejected_in > rej0)
     FUZZ_CHECK(book->fleet_lines > logs0, "%llu records skipped without a log line",
                (unsigned long long)(f->rejected_in - rej0));
-  FUZZ_CHECK(book->fleet_lines - logs0 <= 2, "one line logged %d lines", book->fleet_lines - logs0);
+  FUZZ_CHECK(book->fleet_lines - logs0 <= 3, "one line logged %d lines", book->fleet_lines - logs0);
   /* The reader keeps the last of duplicate keys (as json.loads): each
    * distinct member gets a command, every duplicate is taken in turn. */
   if (plain)

@@ -378,6 +378,38 @@ START_TEST(command_line_drives_members_by_name) {
 }
 END_TEST
 
+START_TEST(record_over_a_members_stream_bound_is_skipped) {
+  ck_assert_int_eq(load_robots(3, "[{\"name\": \"swarm\", \"robots\": \"r*\", \"actuator\": \"motion\"}]"),
+                   0);
+  morsim__fleet *f = w->fleets[0];
+  /* r0's record is one byte over what its own stream takes; the line is
+   * within the fleet's bound (1 MiB + 3 KiB). */
+  morsim__buf line = MORSIM__BUF_INIT;
+  const char *head = "{\"r0\": {\"v\": 1, \"p\": \"";
+  const char *tail = "\"}, \"r1\": {\"v\": 2}}";
+  size_t pad = MORSIM__FLEET_RECORD_MAX + 1 - (strlen("{\"v\": 1, \"p\": \"") + strlen("\"}"));
+  morsim__buf_append(&line, head, strlen(head));
+  for (size_t i = 0; i < pad; i++) morsim__buf_putc(&line, 'x');
+  morsim__buf_append(&line, tail, strlen(tail));
+  ck_assert_uint_le(line.len, f->max_line);
+  logs.count = 0;
+  ck_assert_int_eq(morsim__fleet_command(w, f, line.data, line.len), 1);
+  ck_assert_int_eq(logs.count, 1);
+  ck_assert_ptr_nonnull(strstr(logs.last, "1 record(s) over 1048576 bytes skipped (first: robot 'r0')"));
+  ck_assert(!morsim__world_find(w, "r0.motion")->command_new);
+  ck_assert(morsim__world_find(w, "r1.motion")->command_new);
+  ck_assert_uint_eq(f->rejected_in, 1);
+  /* At the bound exactly, it is taken. */
+  morsim__buf_clear(&line);
+  morsim__buf_append(&line, head, strlen(head));
+  for (size_t i = 0; i + 1 < pad; i++) morsim__buf_putc(&line, 'x');
+  morsim__buf_append(&line, tail, strlen(tail));
+  ck_assert_int_eq(morsim__fleet_command(w, f, line.data, line.len), 2);
+  ck_assert_uint_eq(morsim__world_find(w, "r0.motion")->command.len, MORSIM__FLEET_RECORD_MAX);
+  morsim__buf_free(&line);
+}
+END_TEST
+
 START_TEST(feed_stream_takes_a_fleet_command_line) {
   ck_assert_int_eq(load_robots(3, "[{\"name\": \"swarm\", \"robots\": \"r*\", \"sensor\": \"pose\", "
                                   "\"actuator\": \"motion\", \"sensor_port\": 0}]"),
@@ -409,6 +441,7 @@ int main(void) {
   tcase_add_test(t, scene_fleet_errors);
   tcase_add_test(t, aggregate_line_holds_each_stream_record);
   tcase_add_test(t, command_line_drives_members_by_name);
+  tcase_add_test(t, record_over_a_members_stream_bound_is_skipped);
   tcase_add_test(t, feed_stream_takes_a_fleet_command_line);
   suite_add_tcase(s, t);
   SRunner *r = srunner_create(s);
