@@ -35,6 +35,7 @@
  *   step   hash, dWorldStep (exact LCP per island)
  *   thr1, thr2: hash, QuickStep 10, ODE's thread pool of 1 and 2 threads
  *   sapthr2 sweep and prune, QuickStep 10, 2 threads
+ *   sap7, sap8: sweep and prune, QuickStep 7, 8
  *   def    morsim__physics_new's defaults (what the world uses)
  * A comma-separated list as the third argument picks some.
  *
@@ -73,6 +74,7 @@ static const variant variants[] = {
     {"sap10", MORSIM__SPACE_SAP, 10, 0, 0},   {"qt10", MORSIM__SPACE_QUADTREE, 10, 0, 0},
     {"step", MORSIM__SPACE_HASH, 0, 0, 0},    {"thr1", MORSIM__SPACE_HASH, 10, 1, 0},
     {"thr2", MORSIM__SPACE_HASH, 10, 2, 0},   {"sapthr2", MORSIM__SPACE_SAP, 10, 2, 0},
+    {"sap7", MORSIM__SPACE_SAP, 7, 0, 0},     {"sap8", MORSIM__SPACE_SAP, 8, 0, 0},
     {"def", MORSIM__SPACE_AUTO, -1, 0, 1},
 };
 #define NVARIANTS (sizeof variants / sizeof variants[0])

@@ -85,13 +85,14 @@ static double clamp(double v, double limit) {
 }
 
 /* QuickStep's iterations, chosen by bench/bench_physics with the driving
- * tests passing (bench/RESULTS.md, "Physics per body"). */
+ * tests passing (bench/RESULTS.md, "Physics per body"): 30 before; 5 and
+ * 8 fail tests (braking, reset, velocity, the contact waypoint). */
 #define DEFAULT_ITERATIONS 10
 
 /* A handful of bodies: testing every pair is cheapest. More: sweep and
- * prune, 1.3-2.3x cheaper per moving body than the hash space from 100 to
- * 10,000 ground robots (the hash space's cost per body doubles from 1,000
- * to 10,000; bench/bench_physics). */
+ * prune, 1.2-1.4x cheaper per moving body than the hash space from 100 to
+ * 3,000 ground robots and 3x at 10,000 (the hash space's cost per body
+ * doubles from 1,000 to 10,000; bench/bench_physics). */
 static morsim__space_kind default_space(int expected_bodies) {
   return expected_bodies <= 16 ? MORSIM__SPACE_SIMPLE : MORSIM__SPACE_SAP;
 }
