@@ -519,8 +519,14 @@ static int load_zone(loader *L, const cJSON *e) {
 static int load_list(loader *L, const cJSON *root, const char *key, int (*fn)(loader *, const cJSON *)) {
   const cJSON *list = cJSON_GetObjectItemCaseSensitive(root, key);
   if (!list || cJSON_IsNull(list)) return 0;
+  /* Each entry names its own context once it has a name: none before
+   * (not the previous entry's or section's). */
+  L->where[0] = '\0';
   if (!cJSON_IsArray(list)) return bad(L, "'%s' must be a list", key);
-  for (const cJSON *e = list->child; e; e = e->next) TRY(fn(L, e));
+  for (const cJSON *e = list->child; e; e = e->next) {
+    L->where[0] = '\0';
+    TRY(fn(L, e));
+  }
   return 0;
 }
 

@@ -231,6 +231,13 @@ START_TEST(scene_fleet_errors) {
   fails(2, "[{\"name\": \"s\", \"robots\": 3, \"sensor\": \"pose\"}]", MORSIM_EPARSE, "glob");
   fails(2, "[{\"name\": \"s\", \"robots\": \"r*\", \"sensor\": \"pose\", \"sensor_port\": 70000}]",
         MORSIM_EPARSE, "sensor_port");
+  /* An entry that is not an object, or a list that is not one, is named
+   * as such: not in the context of the robot component loaded before. */
+  fails(2, "[5]", MORSIM_EPARSE, "scene: a fleet must be an object");
+  ck_assert_ptr_null(strstr(morsim_world_errmsg(w), "component"));
+  fails(2, "[{\"name\": \"s\", \"robots\": \"r*\", \"sensor\": \"pose\"}, 5]", MORSIM_EPARSE,
+        "scene: a fleet must be an object");
+  fails(2, "{\"name\": \"s\"}", MORSIM_EPARSE, "scene: 'fleets' must be a list");
   /* All or nothing: the robots of the failed load went too. */
   ck_assert_int_eq(w->nobjects, 0);
 }
