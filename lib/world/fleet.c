@@ -252,9 +252,39 @@ static size_t string_end(const char *s, size_t len, size_t i) {
   return 0;
 }
 
+/* 1 when s[0..n) is a JSON scalar: a number, true, false, null, or the
+ * NaN, Infinity and -Infinity Python's json writes (and the library's
+ * reader takes). */
+static int scalar_ok(const char *s, size_t n) {
+  static const char *const words[] = {"true", "false", "null", "NaN", "Infinity", "-Infinity"};
+  for (size_t k = 0; k < sizeof words / sizeof *words; k++)
+    if (n == strlen(words[k]) && memcmp(s, words[k], n) == 0) return 1;
+  size_t i = 0;
+  if (i < n && s[i] == '-') i++;
+  if (i < n && s[i] == '0') {
+    i++;
+  } else {
+    if (i >= n || s[i] < '1' || s[i] > '9') return 0;
+    while (i < n && s[i] >= '0' && s[i] <= '9') i++;
+  }
+  if (i < n && s[i] == '.') {
+    if (++i >= n || s[i] < '0' || s[i] > '9') return 0;
+    while (i < n && s[i] >= '0' && s[i] <= '9') i++;
+  }
+  if (i < n && (s[i] == 'e' || s[i] == 'E')) {
+    i++;
+    if (i < n && (s[i] == '+' || s[i] == '-')) i++;
+    if (i >= n || s[i] < '0' || s[i] > '9') return 0;
+    while (i < n && s[i] >= '0' && s[i] <= '9') i++;
+  }
+  return i == n;
+}
+
 /* The end of the value starting at s[i] (one past it), or 0. Containers
  * are matched by counting brackets outside strings (no recursion: any
- * depth is bounded by the line). Scalars run to the next delimiter. */
+ * depth is bounded by the line; what is inside is the actuator's reader's
+ * to check). Scalars run to the next delimiter and must be JSON's: a
+ * line with `"r1": xyz` is not a JSON object and is skipped whole. */
 static size_t value_end(const char *s, size_t len, size_t i) {
   if (i >= len) return 0;
   if (s[i] == '"') return string_end(s, len, i);
@@ -278,7 +308,7 @@ static size_t value_end(const char *s, size_t len, size_t i) {
   while (i < len && s[i] != ',' && s[i] != '}' && s[i] != ']' && s[i] != ' ' && s[i] != '\t' &&
          s[i] != '\n' && s[i] != '\r' && s[i] != '"' && s[i] != '{' && s[i] != '[' && s[i] != ':')
     i++;
-  return i > start ? i : 0;
+  return i > start && scalar_ok(s + start, i - start) ? i : 0;
 }
 
 /* Undoes a key's escapes into key[0..cap); (size_t)-1 if it does not fit

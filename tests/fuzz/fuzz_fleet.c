@@ -117,6 +117,26 @@ static int plain_member_object(const morsim__fleet *f, const char *line, size_t 
   return ok;
 }
 
+/* The scanner's values, checked: a scalar is one JSON value as the
+ * library's reader takes it; a string or container at least starts and
+ * ends as one. */
+static void check_value(void *ud, const char *key, size_t klen, const char *val, size_t vlen) {
+  (void)ud, (void)key, (void)klen;
+  FUZZ_CHECK(vlen > 0, "an empty value");
+  char c = val[0], e = val[vlen - 1];
+  if (c == '{' || c == '[') {
+    FUZZ_CHECK(e == '}' || e == ']', "a container value ends with %c", e);
+  } else if (c == '"') {
+    FUZZ_CHECK(vlen >= 2 && e == '"', "a string value ends with %c", e);
+  } else {
+    morsim__json_error jerr;
+    cJSON *v = morsim__json_parse(val, vlen, &jerr);
+    FUZZ_CHECK(v && !cJSON_IsObject(v) && !cJSON_IsArray(v) && !cJSON_IsString(v),
+               "the scanner took '%.*s' as a scalar", (int)(vlen < 80 ? vlen : 80), val);
+    cJSON_Delete(v);
+  }
+}
+
 static void one_line(morsim_world *w, logbook *book, morsim__fleet *f, const char *line, size_t len) {
   for (int i = 0; i < f->nmembers; i++) f->actuators[i]->command_new = 0;
   uint64_t lines0 = f->lines_in, rec0 = f->records_in, rej0 = f->rejected_in;
@@ -151,6 +171,10 @@ static void one_line(morsim_world *w, logbook *book, morsim__fleet *f, const cha
     return;
   }
   FUZZ_CHECK(set <= rc, "%d commands set by %d records", set, rc);
+  char key[256];
+  size_t where = 0;
+  FUZZ_CHECK(morsim__fleet_scan(line, len, key, sizeof key, check_value, NULL, &where) >= rc,
+             "the scanner counts fewer members than were taken");
   FUZZ_CHECK(f->records_in == rec0 + (uint64_t)rc, "records counted");
   if (f->rejected_in > rej0)
     FUZZ_CHECK(book->fleet_lines > logs0, "%llu records skipped without a log line",

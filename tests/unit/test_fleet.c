@@ -97,6 +97,12 @@ START_TEST(scanner_rejects_what_is_not_an_object) {
       {"{\"r0\": {}, }", 11},              /* trailing comma */
       {"{\"r0\": \"abc}", 7},              /* unterminated string */
       {"{\"r\x01\": {}}", 1},              /* control byte in a string */
+      {"{\"r0\": {}, \"r1\": xyz}", 17},    /* not a JSON scalar */
+      {"{\"r0\": 01}", 7},                  /* nor a leading zero */
+      {"{\"r0\": -}", 7},
+      {"{\"r0\": 1.}", 7},
+      {"{\"r0\": 1e}", 7},
+      {"{\"r0\": nan}", 7},
   };
   for (size_t i = 0; i < sizeof cases / sizeof cases[0]; i++) {
     seen s;
