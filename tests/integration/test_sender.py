@@ -63,7 +63,7 @@ def test_slow_reader_gets_whole_recent_lines_and_holds_back_nobody(start_server,
     getting lines; the slow one then reads whole lines only, in order, and
     soon the newest ones (latest wins), not a backlog of old ones."""
     p, m = free_ports(2)
-    srv = start_server(default_scene(p, m), args=["--relative-time", "--fast"])
+    srv = start_server(default_scene(p, m), args=["--relative-time", "--unthrottled"])
     svc = srv.client()
     slow = srv.stream("robot.pose", rcvbuf=4096)
     fast = srv.stream("robot.pose")
@@ -71,11 +71,14 @@ def test_slow_reader_gets_whole_recent_lines_and_holds_back_nobody(start_server,
     got = fast.read_for(1.0)
     t1 = sim_time(svc)
     assert t1 - t0 > 0.5, "the world did not run"
-    fast_docs = pose_docs(got[got.find(b"\n") + 1:])
+    assert got, "the fast reader got nothing"
+    # the last line may be cut by the end of the read: whole lines only
+    fast_docs = pose_docs(got[:got.rfind(b"\n") + 1])
     assert len(fast_docs) > 20
     # The slow reader now reads: first what the kernel held, then recent lines.
     data = slow.read_for(0.3)
     data += slow.read_for(0.3)
+    assert data, "the slow reader got nothing"
     docs = pose_docs(data[:data.rfind(b"\n") + 1])
     ts = [d["timestamp"] for d in docs]
     assert all(b > a for a, b in zip(ts, ts[1:])), "lines out of order"
