@@ -5,7 +5,8 @@
  * and the `empty` ground has no edge. And physics/ on its own, without a
  * world: bodies falling and resting on the ground, positions outside the
  * world refused or parked, sleep and what wakes a body, reset, suspension
- * and per-body dynamics, the same seed giving the same bits. The tests
+ * and per-body dynamics, the same seed giving the same bits, the scene's
+ * tuning (collision spaces, solvers, ODE's threads) driving alike. The tests
  * about one type (Waypoint's stop and arrival, MotionVW's exact speed and
  * turn) are in test_type_waypoint.c and test_type_motion_vw.c. */
 #include <check.h>
@@ -394,6 +395,82 @@ START_TEST(test_same_seed_same_bits) {
 }
 END_TEST
 
+/* One ATRV-sized box driven at 1 m/s along x for 1 s among 19 resting
+ * ones, on a scene tuned as asked: how far it got. */
+static double driven_distance(const morsim__physics_tuning *t, int expect_ok) {
+  morsim__physics *p = morsim__physics_new(9.81, 5, 20);
+  if (t) ck_assert_int_eq(morsim__physics_tune(p, t), expect_ok ? 0 : -1);
+  morsim__body_desc d = {.mass = 20, .size = {1.14, 0.67, 0.73}, .box_offset = {0, 0, 0.265},
+                         .friction = 0.5, .ground_robot = 1};
+  morsim__body *b[20];
+  for (int i = 0; i < 20; i++) {
+    morsim__xform at;
+    morsim__xform_from_euler(&at, (double[3]){(i % 5) * 2.5, (i / 5) * 2.5, 0.1}, 0, 0, 0);
+    b[i] = morsim__physics_add_body(p, &d, &at);
+    ck_assert_ptr_nonnull(b[i]);
+  }
+  steps(p, 30, 1.0 / 60);
+  double x_start, x0, y, z, x1;
+  body_at(b[0], &x_start, &y, &z);
+  for (int i = 0; i < 60; i++) {
+    morsim__body_drive(b[0], (double[3]){1, 0, 0}, (double[3]){0, 0, 0}, 1);
+    ck_assert_int_eq(morsim__physics_step(p, 1.0 / 60), 0);
+  }
+  body_at(b[0], &x1, &y, &z);
+  ck_assert_double_eq_tol(z, 0.1, 0.005); /* on the ground all along */
+  body_at(b[19], &x0, &y, &z);
+  ck_assert_double_eq_tol(z, 0.1, 0.005);
+  morsim__physics_free(p);
+  return x1 - x_start;
+}
+
+START_TEST(test_tuning_spaces_and_solvers) {
+  /* the defaults: every pair for a handful of bodies, sweep and prune
+   * above, QuickStep 10 iterations, no threads */
+  morsim__physics_tuning t;
+  morsim__physics *p = morsim__physics_new(9.81, 1, 4);
+  morsim__physics_get_tuning(p, &t);
+  ck_assert_int_eq(t.space, MORSIM__SPACE_SIMPLE);
+  morsim__physics_free(p);
+  p = morsim__physics_new(9.81, 1, 1000);
+  morsim__physics_get_tuning(p, &t);
+  ck_assert_int_eq(t.space, MORSIM__SPACE_SAP);
+  ck_assert_int_eq(t.iterations, 10);
+  ck_assert_int_eq(t.threads, 0);
+  /* bad values change nothing */
+  morsim__physics_tuning bad = t;
+  bad.iterations = -1;
+  ck_assert_int_eq(morsim__physics_tune(p, &bad), -1);
+  bad = t;
+  bad.space = MORSIM__SPACE_QUADTREE; /* no extent */
+  ck_assert_int_eq(morsim__physics_tune(p, &bad), -1);
+  morsim__physics_get_tuning(p, &bad);
+  ck_assert_int_eq(bad.space, MORSIM__SPACE_SAP);
+  /* out of a quadtree nothing moves (ODE cannot list its geoms) */
+  bad.space = MORSIM__SPACE_QUADTREE;
+  bad.extent[0] = bad.extent[1] = 100;
+  ck_assert_int_eq(morsim__physics_tune(p, &bad), 0);
+  bad.space = MORSIM__SPACE_HASH;
+  ck_assert_int_eq(morsim__physics_tune(p, &bad), -1);
+  morsim__physics_free(p);
+
+  /* every space and solver drives the same: 1 m in 1 s (the body's own
+   * order in the near callback, whichever the space gives) */
+  const morsim__space_kind spaces[] = {MORSIM__SPACE_SIMPLE, MORSIM__SPACE_HASH, MORSIM__SPACE_SAP,
+                                       MORSIM__SPACE_QUADTREE};
+  double ref = driven_distance(NULL, 1);
+  ck_assert_double_eq_tol(ref, 1.0, 0.02);
+  for (int k = 0; k < 4; k++)
+    for (int it = 0; it <= 30; it += 10) {
+      morsim__physics_tuning u = {.space = spaces[k], .extent = {50, 50}, .iterations = it};
+      ck_assert_double_eq_tol(driven_distance(&u, 1), ref, 2e-3);
+    }
+  /* ODE's thread pool: the same motion */
+  morsim__physics_tuning u = {.space = MORSIM__SPACE_SAP, .iterations = 10, .threads = 1};
+  ck_assert_double_eq_tol(driven_distance(&u, 1), ref, 2e-3);
+}
+END_TEST
+
 START_TEST(test_mass_friction_and_owner) {
   morsim__body *b;
   morsim__physics *p = box_scene(9.81, 0, 0, 0.5, &b);
@@ -441,6 +518,7 @@ static Suite *physics_suite(void) {
   tcase_add_test(tb, test_suspended_and_per_body_dynamics);
   tcase_add_test(tb, test_same_seed_same_bits);
   tcase_add_test(tb, test_mass_friction_and_owner);
+  tcase_add_test(tb, test_tuning_spaces_and_solvers);
   suite_add_tcase(s, tb);
   return s;
 }
