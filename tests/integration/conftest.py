@@ -26,6 +26,7 @@ Standard library only (plus pytest itself).
 import glob
 import json
 import os
+import random
 import re
 import signal
 import socket
@@ -85,11 +86,29 @@ def is_free(port):
         s.close()
 
 
-def free_block(n, tries=50):
-    """A first port p such that p .. p+n-1 are all free now (below 60000)."""
+def _ephemeral_range():
+    try:
+        with open("/proc/sys/net/ipv4/ip_local_port_range") as f:
+            lo, hi = (int(x) for x in f.read().split())
+        return lo, hi
+    except (OSError, ValueError):
+        return 32768, 60999
+
+
+def free_block(n, tries=200):
+    """A first port p such that p .. p+n-1 are all free now (below 60000).
+    Blocks come from below the kernel's ephemeral range, which outgoing
+    connections (other tests' thousands of clients) keep dotting with
+    ports in use; random starts, so parallel tests rarely pick the same."""
+    lo = _ephemeral_range()[0]
+    rng = random.Random()
     for _ in range(tries):
-        p = free_ports(1)[0]
-        if p + n < 60000 and all(is_free(p + i) for i in range(n)):
+        if lo - n > 10000:
+            p = rng.randrange(10000, lo - n)
+        else:
+            p = free_ports(1)[0]
+        reserved = any(p <= port < p + n for port in (4000, 4010, 6000, 8765))  # MORSE's, Foxglove's
+        if p + n < 60000 and not reserved and all(is_free(p + i) for i in range(n)):
             return p
     raise RuntimeError(f"no block of {n} free ports found")
 
