@@ -122,10 +122,10 @@ def test_100000_tiny_lines(start_server):
             time.sleep(0.05)
         s.close()
     w.check()
-    # Each broken line was skipped whole and said so (the log is the
-    # server's stderr; its first lines at least).
-    srv.wait_log(r"fleet swarm\.tp: command line skipped: not a JSON object of robot names "
-                 r"to records \(at byte 0 of 1\)")
+    # Each broken line was skipped whole and said so, once.
+    skipped = srv.log().count("fleet swarm.tp: command line skipped: not a JSON object of robot "
+                              "names to records (at byte 0 of 1)")
+    assert skipped == 25_000, skipped
     finish(srv)
 
 
