@@ -306,7 +306,15 @@ void morsim__line_unref(morsim__line *l) {
 }
 
 morsim__line *morsim__line_new(morsim__stream *s, const char *data, size_t len) {
-  line_hdr *h = s ? __atomic_exchange_n(&s->spare, NULL, __ATOMIC_ACQ_REL) : NULL;
+  if (!s) { /* a plain line, freed by its last reference like any malloc'd one */
+    morsim__line *l = malloc(sizeof *l + len);
+    if (!l) return NULL;
+    l->refs = 1;
+    l->len = len;
+    memcpy(l->data, data, len);
+    return l;
+  }
+  line_hdr *h = __atomic_exchange_n(&s->spare, NULL, __ATOMIC_ACQ_REL);
   if (h && h->cap < len) {
     free(h);
     h = NULL;
@@ -319,7 +327,7 @@ morsim__line *morsim__line_new(morsim__stream *s, const char *data, size_t len) 
     h->cap = cap;
   }
   morsim__line *l = LINE_OF(h);
-  l->refs = 1 | (s ? LINE_POOLED : 0);
+  l->refs = 1 | LINE_POOLED;
   l->len = len;
   memcpy(l->data, data, len);
   return l;
