@@ -50,19 +50,15 @@ static int io_stream_wanted(void *ctx, morsim__object *o) {
   return (s && s->nclients > 0) || morsim__view_wants(ctx, o);
 }
 
-/* One copy of an encoded line, in a line the stream reuses, for all its
- * readers. */
-static void send_to_readers(morsim__stream *s, const char *data, size_t len) {
+static void io_publish(void *ctx, morsim__object *o, const char *data, size_t len) {
+  morsim__stream *s = o->stream_handle;
+  morsim__view_publish(ctx, o, data, len);
   if (!s || !s->nclients) return;
+  /* One copy of the encoded record, in a line the stream reuses. */
   morsim__line *line = morsim__line_new(s, data, len);
   if (!line) return;
   for (morsim__conn *c = s->clients; c; c = c->next_in_stream) morsim__conn_write_line(c, line);
   morsim__line_unref(line);
-}
-
-static void io_publish(void *ctx, morsim__object *o, const char *data, size_t len) {
-  morsim__view_publish(ctx, o, data, len);
-  send_to_readers(o->stream_handle, data, len);
 }
 
 /* Fleets (net/fleet.c): the aggregate line goes out as a stream line. */
@@ -74,7 +70,15 @@ static int io_fleet_wanted(void *ctx, struct morsim__fleet *f) {
 
 static void io_fleet_publish(void *ctx, struct morsim__fleet *f, const char *data, size_t len) {
   (void)ctx;
-  send_to_readers(f->sensor_handle, data, len);
+  morsim__stream *s = f->sensor_handle;
+  if (!s || !s->nclients) return;
+  morsim__line *line = malloc(sizeof *line + len);
+  if (!line) return;
+  line->refs = 1;
+  line->len = len;
+  memcpy(line->data, data, len);
+  for (morsim__conn *c = s->clients; c; c = c->next_in_stream) morsim__conn_write_line(c, line);
+  morsim__line_unref(line);
 }
 
 static void io_retime(void *ctx) { morsim__net_reschedule(ctx); }
