@@ -9,6 +9,7 @@ PACKAGES="
   libtinyobjloader-dev libgeographiclib-dev geographiclib-tools
   libwebsockets-dev libwebsockets-evlib-uv
   libzstd-dev liblz4-dev
+  cyclonedds-dev cyclonedds-tools
   clang libclang-rt-14-dev
   python3 python3-pytest python3-venv
   chromium chromium-driver python3-selenium
