@@ -86,6 +86,18 @@ static void usage(FILE *f) {
           "                      beyond it the biggest holders are dropped\n"
           "  --seed N            seed of everything random (physics, noise): the same scene\n"
           "                      and seed give the same run (default 0)\n"
+          "  --node NAME         run as node NAME of a cluster (doc/cluster.md): step the\n"
+          "                      robots NAME owns, mirror the others; default: not in a\n"
+          "                      cluster, the whole scene in this process\n"
+          "  --cluster-domain N  the cluster's DDS domain, 0 to 232 (default 0)\n"
+          "  --cluster-interface LIST  network interfaces (names or addresses, comma-\n"
+          "                      separated) for DDS; default: Cyclone DDS's own choice\n"
+          "  --cluster-time lockstep|free[:K]  cluster time: lockstep (default), or free\n"
+          "                      running at most K ticks ahead of the slowest node\n"
+          "                      (default K 5)\n"
+          "  --cluster-lease S   seconds of silence before a node counts as gone (0.1 to\n"
+          "                      60, default 1)\n"
+          "                      (the --node and --cluster-* options win over the scene's)\n"
           "  --log-level LEVEL   error, warning, info (default) or debug\n"
           "  --help              show this help\n"
           "  --version           show the version\n");
@@ -208,6 +220,51 @@ static const char default_scene_json[] =
     "{\"name\": \"robot.motion\", \"type\": \"MotionVW\", \"stream\": {\"port\": 0}, "
     "\"services\": true}]}]}";
 
+/* The cluster options (doc/cluster.md): kept while the options are read,
+ * applied after the scene so that they win over its "cluster" block. */
+typedef struct cluster_opts {
+  const char *node, *domain, *interfaces, *time, *lease;
+} cluster_opts;
+
+/* "lockstep", "free" or "free:K". */
+static int parse_cluster_time(const char *s, int *mode, int *skew) {
+  *skew = MORSIM_CLUSTER_DEFAULT_SKEW;
+  if (strcmp(s, "lockstep") == 0) {
+    *mode = MORSIM_CLUSTER_LOCKSTEP;
+    return 1;
+  }
+  if (strncmp(s, "free", 4) != 0 || (s[4] != '\0' && s[4] != ':')) return 0;
+  *mode = MORSIM_CLUSTER_FREE;
+  if (s[4] == '\0') return 1;
+  double v;
+  if (!parse_double(s + 5, &v) || !(v >= 1 && v <= 100000) || v != (double)(long)v) return 0;
+  *skew = (int)v;
+  return 1;
+}
+
+static int apply_cluster_opts(morsim_world *w, const cluster_opts *c) {
+  int rc, mode, skew;
+  double v;
+  if (c->node && (rc = morsim_world_set_cluster_node(w, c->node)) < 0) return fail(w, rc, "--node"), -1;
+  if (c->domain) {
+    if (!parse_double(c->domain, &v) || v != (double)(long)v || !(v >= 0 && v <= 232))
+      return fail(w, MORSIM_ERANGE, "--cluster-domain: an integer from 0 to 232"), -1;
+    if ((rc = morsim_world_set_cluster_domain(w, (int)v)) < 0) return fail(w, rc, "--cluster-domain"), -1;
+  }
+  if (c->interfaces && (rc = morsim_world_set_cluster_interfaces(w, c->interfaces)) < 0)
+    return fail(w, rc, "--cluster-interface"), -1;
+  if (c->time) {
+    if (!parse_cluster_time(c->time, &mode, &skew))
+      return fail(w, MORSIM_EINVAL, "--cluster-time: lockstep, free or free:K (K from 1 to 100000)"), -1;
+    if ((rc = morsim_world_set_cluster_time(w, mode, skew)) < 0) return fail(w, rc, "--cluster-time"), -1;
+  }
+  if (c->lease) {
+    if (!parse_double(c->lease, &v)) return fail(w, MORSIM_EINVAL, "--cluster-lease: seconds"), -1;
+    if ((rc = morsim_world_set_cluster_lease(w, v)) < 0) return fail(w, rc, "--cluster-lease"), -1;
+  }
+  return 0;
+}
+
 static int default_scene_document(morsim_world *w) {
   int rc = morsim_world_load_scene(w, default_scene_json, sizeof default_scene_json - 1);
   if (rc < 0) return fail(w, rc, "default scene"), -1;
@@ -216,7 +273,8 @@ static int default_scene_document(morsim_world *w) {
 
 int main(int argc, char **argv) {
   enum { O_PORT = 1000, O_BIND, O_FAST, O_SCALE, O_RATE, O_SYNC, O_REL, O_LOG, O_SCENE, O_HELP, O_VERSION,
-         O_MAXCONN, O_UNTHROTTLED, O_KINEMATIC, O_BUDGET, O_SEED, O_VIEW, O_RECORD, O_RECORD_COMP };
+         O_MAXCONN, O_UNTHROTTLED, O_KINEMATIC, O_BUDGET, O_SEED, O_VIEW, O_RECORD, O_RECORD_COMP,
+         O_NODE, O_CL_DOMAIN, O_CL_IFACE, O_CL_TIME, O_CL_LEASE };
   static const struct option opts[] = {
       {"port", required_argument, 0, O_PORT},        {"bind", required_argument, 0, O_BIND},
       {"fast", no_argument, 0, O_FAST},              {"time-scale", required_argument, 0, O_SCALE},
@@ -228,11 +286,16 @@ int main(int argc, char **argv) {
       {"seed", required_argument, 0, O_SEED},        {"view", optional_argument, 0, O_VIEW},
       {"record", required_argument, 0, O_RECORD},
       {"record-compression", required_argument, 0, O_RECORD_COMP},
+      {"node", required_argument, 0, O_NODE},        {"cluster-domain", required_argument, 0, O_CL_DOMAIN},
+      {"cluster-interface", required_argument, 0, O_CL_IFACE},
+      {"cluster-time", required_argument, 0, O_CL_TIME},
+      {"cluster-lease", required_argument, 0, O_CL_LEASE},
       {0, 0, 0, 0}};
   morsim_world *w = NULL;
   int rc = morsim_world_new(&w);
   if (rc < 0) return fail(NULL, rc, "cannot create a world");
   const char *scene = NULL, *record = NULL, *record_comp = NULL;
+  cluster_opts cluster = {0};
   int opt, port;
   double v;
   while ((opt = getopt_long(argc, argv, "h", opts, NULL)) != -1) {
@@ -316,6 +379,21 @@ int main(int argc, char **argv) {
       case O_SCENE:
         scene = optarg;
         break;
+      case O_NODE:
+        cluster.node = optarg;
+        break;
+      case O_CL_DOMAIN:
+        cluster.domain = optarg;
+        break;
+      case O_CL_IFACE:
+        cluster.interfaces = optarg;
+        break;
+      case O_CL_TIME:
+        cluster.time = optarg;
+        break;
+      case O_CL_LEASE:
+        cluster.lease = optarg;
+        break;
       case O_HELP:
       case 'h':
         usage(stdout);
@@ -338,6 +416,10 @@ int main(int argc, char **argv) {
     return 2;
   }
   if ((scene ? load_scene_file(w, scene) : record ? default_scene_document(w) : default_scene(w)) < 0) {
+    morsim_world_free(w);
+    return 1;
+  }
+  if (apply_cluster_opts(w, &cluster) < 0) {
     morsim_world_free(w);
     return 1;
   }

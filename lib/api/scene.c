@@ -217,7 +217,7 @@ static int load_component(loader *L, const cJSON *c) {
 
 static int load_robot(loader *L, const cJSON *r) {
   static const char *const keys[] = {"name", "type", "pose", "translate", "rotate", "properties",
-                                     "services", "kinematic", "components", NULL};
+                                     "services", "kinematic", "node", "components", NULL};
   const char *name, *type;
   TRY(entry_head(L, r, "robot", keys, &name, &type));
   TRY(morsim_robot_add(L->w, type, name));
@@ -230,6 +230,12 @@ static int load_robot(loader *L, const cJSON *r) {
   int kinematic = 0;
   TRY(get_bool(L, r, "kinematic", &kinematic));
   if (kinematic) TRY(morsim_robot_set_kinematic(L->w, name, 1));
+  int rc;
+  const char *node = get_string(L, r, "node", &rc); /* doc/cluster.md */
+  TRY(rc);
+  if (node && !morsim__node_name_valid(node))
+    return bad(L, "'node' must be 1 to 31 bytes of A-Z, a-z, 0-9, '_' and '-', not '%.40s'", node);
+  if (node) TRY(morsim_robot_set_node(L->w, name, node));
   const cJSON *comps = cJSON_GetObjectItemCaseSensitive(r, "components");
   if (comps && !cJSON_IsNull(comps)) {
     if (!cJSON_IsArray(comps)) return bad(L, "'%s' must be a list", "components");
@@ -610,6 +616,91 @@ static int load_environment(loader *L, const cJSON *e) {
   return 0;
 }
 
+/* ------------------------------------------------------------ cluster */
+
+/* A setter's failure in the loader's words ("scene: cluster: ..."). */
+static int cluster_fail(loader *L, int rc) {
+  char msg[512];
+  snprintf(msg, sizeof msg, "%s", morsim_world_errmsg(L->w));
+  return morsim__world_fail(L->w, rc, "scene: %s: %s", L->where, msg);
+}
+
+static int whole_number(loader *L, const cJSON *e, const char *key, double lo, double hi, int *out) {
+  double v = 0;
+  int has;
+  TRY(has = get_number(L, e, key, &v));
+  if (!has) return 0;
+  if (v != floor(v) || v < lo || v > hi) {
+    char what[96];
+    snprintf(what, sizeof what, "%s' must be an integer from %.0f to %.0f", key, lo, hi);
+    return bad(L, "'%s", what);
+  }
+  *out = (int)v;
+  return 1;
+}
+
+/* {"nodes": ["a", "b"], "rule": "hash" | "grid", "cell": 10.0, "time":
+ * "lockstep" | "free", "skew": 5, "lease": 1.0, "domain": 0}, all optional
+ * (doc/cluster.md). It configures the cluster; a world that is not a node
+ * (no morsim_world_set_cluster_node) runs the whole scene anyway. */
+static int load_cluster(loader *L, const cJSON *e) {
+  static const char *const keys[] = {"nodes", "rule", "cell", "time", "skew", "lease", "domain", NULL};
+  snprintf(L->where, sizeof L->where, "cluster");
+  if (!cJSON_IsObject(e)) return bad(L, "'%s' must be an object", "cluster");
+  TRY(only_keys(L, e, keys));
+  int rc, has;
+  const cJSON *nodes = cJSON_GetObjectItemCaseSensitive(e, "nodes");
+  morsim__buf list = MORSIM__BUF_INIT;
+  if (nodes && !cJSON_IsNull(nodes)) {
+    if (!cJSON_IsArray(nodes)) return bad(L, "'%s' must be a list of node names", "nodes");
+    for (const cJSON *n = nodes->child; n; n = n->next) {
+      if (!cJSON_IsString(n) || !n->valuestring[0] || strchr(n->valuestring, ',')) {
+        morsim__buf_free(&list);
+        return bad(L, "'%s' must be a list of node names", "nodes");
+      }
+      if (n != nodes->child) morsim__buf_puts(&list, ",");
+      morsim__buf_puts(&list, n->valuestring);
+    }
+  }
+  const char *rule = get_string(L, e, "rule", &rc);
+  if (rc < 0) {
+    morsim__buf_free(&list);
+    return rc;
+  }
+  double cell = 0;
+  if ((has = get_number(L, e, "cell", &cell)) < 0) {
+    morsim__buf_free(&list);
+    return has;
+  }
+  if (rule && strcmp(rule, "grid") != 0 && strcmp(rule, "hash") != 0) rc = bad(L, "'rule' must be \"hash\" or \"grid\", not '%.40s'", rule);
+  else if (rule && strcmp(rule, "grid") == 0 && !has) rc = bad(L, "'%s' is missing: the grid's stripe width (m)", "cell");
+  else if (has && !(rule && strcmp(rule, "grid") == 0)) rc = bad(L, "'%s' is for \"rule\": \"grid\" only", "cell");
+  else if (rule && !list.len) rc = bad(L, "'%s' needs 'nodes' to choose from", "rule");
+  else if (list.len || rule) {
+    rc = morsim_world_set_cluster_rule(L->w, list.data, rule, cell);
+    if (rc < 0) rc = cluster_fail(L, rc);
+  }
+  morsim__buf_free(&list);
+  TRY(rc);
+  const char *time = get_string(L, e, "time", &rc);
+  TRY(rc);
+  int skew = MORSIM_CLUSTER_DEFAULT_SKEW;
+  TRY(has = whole_number(L, e, "skew", 1, 100000, &skew));
+  int mode = MORSIM_CLUSTER_LOCKSTEP;
+  if (time && strcmp(time, "free") == 0) mode = MORSIM_CLUSTER_FREE;
+  else if (time && strcmp(time, "lockstep") != 0)
+    return bad(L, "'time' must be \"lockstep\" or \"free\", not '%.40s'", time);
+  if (has && mode != MORSIM_CLUSTER_FREE) return bad(L, "'%s' is for \"time\": \"free\" only", "skew");
+  if (time && (rc = morsim_world_set_cluster_time(L->w, mode, skew)) < 0) return cluster_fail(L, rc);
+  double lease = 0;
+  TRY(has = get_number(L, e, "lease", &lease));
+  if (has && (rc = morsim_world_set_cluster_lease(L->w, lease)) < 0) return cluster_fail(L, rc);
+  int domain = 0;
+  TRY(has = whole_number(L, e, "domain", 0, 232, &domain));
+  if (has && (rc = morsim_world_set_cluster_domain(L->w, domain)) < 0) return cluster_fail(L, rc);
+  return 0;
+}
+
 /* ------------------------------------------------------------- fleets */
 
 static int fleet_port(loader *L, const cJSON *e, const char *key, int *out) {
@@ -702,6 +793,7 @@ typedef struct snapshot {
   morsim__camera camera;
   char environment[sizeof ((morsim_world *)0)->environment];
   cJSON *env_props; /* a copy */
+  morsim__cluster_cfg cluster; /* the scalars and the rule; assigns from nassigns on are the load's */
 } snapshot;
 
 static void take_snapshot(const morsim_world *w, snapshot *s) {
@@ -718,6 +810,22 @@ static void take_snapshot(const morsim_world *w, snapshot *s) {
   s->camera = w->camera;
   memcpy(s->environment, w->environment, sizeof s->environment);
   s->env_props = w->env_props ? cJSON_Duplicate(w->env_props, 1) : NULL;
+  s->cluster = w->cluster;
+}
+
+/* What a scene sets of the cluster, back as it was (the node and the
+ * interfaces are not the scene's). */
+static void restore_cluster(morsim__cluster_cfg *c, const morsim__cluster_cfg *s) {
+  for (int i = s->nassigns; i < c->nassigns; i++) free(c->assigns[i].robot);
+  if (c->nassigns > s->nassigns) c->nassigns = s->nassigns;
+  memcpy(c->rule_nodes, s->rule_nodes, sizeof c->rule_nodes);
+  c->nrule_nodes = s->nrule_nodes;
+  c->rule = s->rule;
+  c->cell = s->cell;
+  c->time_mode = s->time_mode;
+  c->skew = s->skew;
+  c->lease = s->lease;
+  c->domain = s->domain;
 }
 
 static void restore(morsim_world *w, const snapshot *s) {
@@ -733,6 +841,7 @@ static void restore(morsim_world *w, const snapshot *s) {
   w->gravity = s->gravity;
   w->camera = s->camera;
   memcpy(w->environment, s->environment, sizeof s->environment);
+  restore_cluster(&w->cluster, &s->cluster);
   char msg[512];
   snprintf(msg, sizeof msg, "%s", morsim_world_errmsg(w)); /* the load's error is the one to keep */
   morsim__world_set_env_properties(w, s->env_props);
@@ -772,7 +881,7 @@ static int load(morsim_world *w, const char *json, size_t len) {
   }
   int rc = 0;
   static const char *const keys[] = {"morsim_scene", "environment", "robots", "objects", "zones",
-                                     "fleets", NULL};
+                                     "fleets", "cluster", NULL};
   if (!cJSON_IsObject(root)) {
     rc = bad(&L, "the scene must be a JSON %s", "object");
     goto out;
@@ -785,6 +894,8 @@ static int load(morsim_world *w, const char *json, size_t len) {
   }
   const cJSON *env = cJSON_GetObjectItemCaseSensitive(root, "environment");
   if (env && !cJSON_IsNull(env) && (rc = load_environment(&L, env)) < 0) goto out;
+  const cJSON *cluster = cJSON_GetObjectItemCaseSensitive(root, "cluster");
+  if (cluster && !cJSON_IsNull(cluster) && (rc = load_cluster(&L, cluster)) < 0) goto out;
   const cJSON *robots = cJSON_GetObjectItemCaseSensitive(root, "robots");
   if (robots && !cJSON_IsNull(robots)) {
     if (!cJSON_IsArray(robots)) {

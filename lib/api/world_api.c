@@ -52,6 +52,10 @@ int morsim_world_new(morsim_world **out) {
   w->complete = morsim__object_complete;
   w->after_tick = morsim__services_after_tick;
   w->log_level = MORSIM_LOG_INFO;
+  /* Not in a cluster until a node is set (api/cluster_api.c). */
+  w->cluster.time_mode = MORSIM_CLUSTER_LOCKSTEP;
+  w->cluster.skew = MORSIM_CLUSTER_DEFAULT_SKEW;
+  w->cluster.lease = MORSIM_CLUSTER_DEFAULT_LEASE;
   *out = w;
   return 0;
 }
@@ -70,6 +74,7 @@ void morsim_world_free(morsim_world *w) {
   morsim__query_free(w->query);
   morsim__physics_free(w->physics);
   morsim__world_set_env_properties(w, NULL);
+  morsim__cluster_cfg_free(&w->cluster);
   morsim__buf_free(&w->scratch);
   morsim__buf_free(&w->errmsg);
   free(w);
