@@ -45,6 +45,7 @@ Standard library only; needs root (``Net.available()`` says why not).
 """
 
 import atexit
+import contextlib
 import ctypes
 import heapq
 import json
@@ -54,6 +55,7 @@ import re
 import select
 import shutil
 import signal
+import socket
 import struct
 import subprocess
 import sys
@@ -407,6 +409,32 @@ class Net:
                 '</Discovery>'
                 f'{extra_domain}'
                 '</Domain></CycloneDDS>')
+
+    @contextlib.contextmanager
+    def inside(self, node):
+        """The calling thread runs in node's namespace for the block: sockets
+        made there (clients of a node's 127.0.0.1 ports) stay in it after."""
+        libc = _libc()
+        own = os.open("/proc/thread-self/ns/net", os.O_RDONLY)
+        try:
+            target = os.open(f"/var/run/netns/{self.ns[node]}", os.O_RDONLY)
+            try:
+                if libc.setns(target, CLONE_NEWNET) != 0:
+                    raise OSError(ctypes.get_errno(), f"setns {self.ns[node]}")
+            finally:
+                os.close(target)
+            try:
+                yield self
+            finally:
+                if libc.setns(own, CLONE_NEWNET) != 0:
+                    raise OSError(ctypes.get_errno(), "setns back")
+        finally:
+            os.close(own)
+
+    def connect(self, node, port, host="127.0.0.1", timeout=5.0):
+        """A TCP socket connected to host:port inside node."""
+        with self.inside(node):
+            return socket.create_connection((host, port), timeout=timeout)
 
     def env(self, node, env=None):
         e = dict(os.environ if env is None else env)
