@@ -87,6 +87,13 @@ PROTOTYPES = {
     "morsim_world_set_gravity": (_i, [_w, _d], "err"),
     "morsim_world_set_seed": (_i, [_w, ctypes.c_uint64], "err"),
     "morsim_world_set_kinematic": (_i, [_w, _i], "err"),
+    # cluster (doc/cluster.md)
+    "morsim_world_set_cluster_node": (_i, [_w, _s], "err"),
+    "morsim_world_set_cluster_domain": (_i, [_w, _i], "err"),
+    "morsim_world_set_cluster_interfaces": (_i, [_w, _s], "err"),
+    "morsim_world_set_cluster_time": (_i, [_w, _i, _i], "err"),
+    "morsim_world_set_cluster_lease": (_i, [_w, _d], "err"),
+    "morsim_world_set_cluster_rule": (_i, [_w, _s, _s, _d], "err"),
     "morsim_world_set_max_connections": (_i, [_w, _i], "err"),
     "morsim_world_set_memory_budget": (_i, [_w, _z], "err"),
     "morsim_world_set_log_level": (_i, [_w, _i], "err"),
@@ -95,6 +102,8 @@ PROTOTYPES = {
     # robots, components
     "morsim_robot_add": (_i, [_w, _s, _s], "err"),
     "morsim_robot_set_kinematic": (_i, [_w, _s, _i], "err"),
+    "morsim_robot_set_node": (_i, [_w, _s, _s], "err"),
+    "morsim_robot_node": (_s, [_w, _s], None),  # NULL: see the world's message
     "morsim_component_add": (_i, [_w, _s, _s], "err"),
     "morsim_object_set_pose": (_i, [_w, _s, ctypes.POINTER(Pose)], "err"),
     "morsim_object_set_property": (_i, [_w, _s, _s, _s], "err"),

@@ -212,6 +212,7 @@ class Runner:
                                      "%d messages" % (path, sim_time, rtf, recorded))
                     sys.stderr.flush()
                 world.set_progress_callback(progress, 1.0)
+        _configure_cluster(world, a)
         if a.seed is not None:
             try:
                 world.set_seed(a.seed)
@@ -281,6 +282,21 @@ class Runner:
 
 def _describe(e):
     return "%s: %s" % (type(e).__name__, e)
+
+
+def _configure_cluster(world, a):
+    """`morsim run`'s cluster options (doc/cluster.md), after the scene so
+    that they win over its "cluster" block, as morsim-server's do."""
+    if a.node is not None:
+        world.set_cluster_node(a.node)
+    if a.cluster_domain is not None:
+        world.set_cluster_domain(a.cluster_domain)
+    if a.cluster_interface is not None:
+        world.set_cluster_interfaces(a.cluster_interface)
+    if a.cluster_time is not None:
+        world.set_cluster_time(*a.cluster_time)
+    if a.cluster_lease is not None:
+        world.set_cluster_lease(a.cluster_lease)
 
 
 def _leftover_threads():
@@ -395,6 +411,261 @@ def cmd_components(args):
     return 0
 
 
+# ------------------------------------------------------------ morsim cluster
+
+# Node i of `morsim cluster` serves on BASE + i * CLUSTER_PORT_STEP (a
+# server moves up to 10 ports on when its port is taken).
+CLUSTER_PORT_STEP = 20
+CLUSTER_DEFAULT_BASE = 4000
+# After the first SIGINT/SIGTERM, or after one node failed, the others get
+# this long to stop before they are killed.
+CLUSTER_STOP_GRACE_S = 10.0
+
+
+def find_server():
+    """morsim-server, as the tests find it: $MORSIM_SERVER, else PATH, else
+    the build tree ($MORSIM_BUILD_DIR, or the newest build*/ of the
+    checkout these bindings are in). Raises Fatal."""
+    import glob
+    import shutil
+
+    env = os.environ.get("MORSIM_SERVER")
+    if env:
+        if os.access(env, os.X_OK):
+            return env
+        raise Fatal("MORSIM_SERVER=%s is not an executable file" % env)
+    found = shutil.which("morsim-server")
+    if found:
+        return found
+    candidates = []
+    build = os.environ.get("MORSIM_BUILD_DIR")
+    if build:
+        candidates.append(os.path.join(build, "tools", "morsim-server"))
+    repo = os.path.dirname(os.path.dirname(os.path.dirname(os.path.dirname(
+        os.path.abspath(__file__)))))
+    candidates += sorted(glob.glob(os.path.join(repo, "build*", "tools", "morsim-server")),
+                         key=os.path.getmtime, reverse=True)
+    for c in candidates:
+        if os.access(c, os.X_OK):
+            return c
+    raise Fatal("morsim-server not found: set MORSIM_SERVER, put it on PATH, or build it")
+
+
+def _die_with_parent():
+    """In a node's process: SIGTERM when the launcher dies (Linux)."""
+    try:
+        import ctypes
+
+        ctypes.CDLL(None, use_errno=True).prctl(1, signal.SIGTERM)  # PR_SET_PDEATHSIG
+    except Exception:  # not Linux: the launcher's own handlers still stop them
+        pass
+
+
+class ClusterLauncher:
+    """One morsim-server per node on this machine; their output, a line at a
+    time, prefixed with the node's name; SIGINT and SIGTERM forwarded to
+    all; when one fails (a non-zero status, or killed by a signal it was
+    not sent), the others are stopped and the launch fails."""
+
+    def __init__(self, server, scene_path, nodes, base, flags, extra, out=None):
+        self.server = server
+        self.scene_path = scene_path
+        self.nodes = nodes
+        self.base = base
+        self.flags = flags
+        self.extra = extra
+        self.out = out or sys.stdout
+        self.procs = []
+        self.readers = []
+        self.lock = threading.Lock()
+        self.stopping_since = None
+        self.failed = None
+        self.signals = []  # received, not yet reported
+
+    def say(self, prefix, text):
+        with self.lock:
+            try:
+                self.out.write("[%s] %s\n" % (prefix, text))
+                self.out.flush()
+            except (OSError, ValueError):  # our own stdout closed: keep the nodes running
+                pass
+
+    def command(self, i, node):
+        return ([self.server, "--scene", self.scene_path, "--node", node,
+                 "--port", str(self.base + i * CLUSTER_PORT_STEP)]
+                + self.flags + self.extra)
+
+    def _read(self, node, stream):
+        for raw in iter(stream.readline, b""):
+            self.say(node, raw.decode("utf-8", "replace").rstrip("\r\n"))
+        stream.close()
+
+    def start(self):
+        import subprocess
+
+        for i, node in enumerate(self.nodes):
+            if self.stopping_since is not None:  # a signal came while starting
+                break
+            cmd = self.command(i, node)
+            try:
+                p = subprocess.Popen(cmd, stdin=subprocess.DEVNULL, stdout=subprocess.PIPE,
+                                     stderr=subprocess.STDOUT, start_new_session=True,
+                                     preexec_fn=_die_with_parent)
+            except OSError as e:
+                self.stop()
+                raise Fatal("cannot start %s: %s" % (self.server, e)) from e
+            self.procs.append(p)
+            self.say("cluster", "node %s: pid %d, service port %d" % (
+                node, p.pid, self.base + i * CLUSTER_PORT_STEP))
+            t = threading.Thread(target=self._read, args=(node, p.stdout),
+                                 name="morsim-cluster-%s" % node, daemon=True)
+            t.start()
+            self.readers.append(t)
+
+    def send(self, sig):
+        for p in self.procs:
+            if p.poll() is None:
+                try:
+                    os.kill(p.pid, sig)
+                except ProcessLookupError:
+                    pass
+
+    def stop(self, sig=signal.SIGTERM):
+        if self.stopping_since is None:
+            self.stopping_since = time.monotonic()
+        self.send(sig)
+
+    def on_signal(self, signum, frame):
+        # Only the forwarding here: the line is written by wait(), never
+        # from a handler that may have interrupted a write.
+        self.signals.append(signum)
+        self.stop(signum)
+
+    def wait(self):
+        """Until every node has exited; the launch's exit status."""
+        reported = set()
+        while True:
+            while self.signals:
+                self.say("cluster", "%s: stopping every node"
+                         % signal.Signals(self.signals.pop(0)).name)
+            running = 0
+            for node, p in zip(self.nodes, self.procs):
+                rc = p.poll()
+                if rc is None:
+                    running += 1
+                    continue
+                if node in reported:
+                    continue
+                reported.add(node)
+                if rc != 0:
+                    how = ("killed by %s" % signal.Signals(-rc).name if rc < 0
+                           else "exited with status %d" % rc)
+                    if self.failed is None:
+                        self.failed = node
+                    self.say("cluster", "node %s %s%s" % (
+                        node, how, "" if self.stopping_since else ": stopping the others"))
+                    if self.stopping_since is None:
+                        self.stop()
+            if not running:
+                break
+            if (self.stopping_since is not None
+                    and time.monotonic() - self.stopping_since > CLUSTER_STOP_GRACE_S):
+                self.say("cluster", "nodes still running %.0f s after the stop: killing them"
+                         % CLUSTER_STOP_GRACE_S)
+                self.send(signal.SIGKILL)
+                self.stopping_since = time.monotonic()
+                if self.failed is None:
+                    self.failed = "(killed)"
+            time.sleep(0.05)
+        for t in self.readers:
+            t.join(5.0)
+        return 1 if self.failed is not None else 0
+
+
+def _cluster_time(text):
+    """lockstep | free | free:K -> (mode, skew)."""
+    from .world import CLUSTER_DEFAULT_SKEW, CLUSTER_FREE, CLUSTER_LOCKSTEP
+
+    if text == "lockstep":
+        return (CLUSTER_LOCKSTEP, CLUSTER_DEFAULT_SKEW)
+    if text == "free":
+        return (CLUSTER_FREE, CLUSTER_DEFAULT_SKEW)
+    if text.startswith("free:"):
+        try:
+            k = int(text[5:])
+        except ValueError:
+            k = 0
+        if 1 <= k <= 100000:
+            return (CLUSTER_FREE, k)
+    raise argparse.ArgumentTypeError("%r: lockstep, free or free:K (K from 1 to 100000)" % text)
+
+
+def _node_list(text):
+    import re
+
+    nodes = text.split(",")
+    for n in nodes:
+        if not re.match(r"[A-Za-z0-9_-]{1,31}\Z", n):
+            raise argparse.ArgumentTypeError(
+                "invalid node name %r (1 to 31 bytes of A-Z, a-z, 0-9, '_' and '-')" % n)
+    if len(set(nodes)) != len(nodes):
+        raise argparse.ArgumentTypeError("a node is given twice in %r" % text)
+    return nodes
+
+
+def _cluster_server_flags(args):
+    """The launcher's cluster options as morsim-server takes them."""
+    flags = []
+    if args.cluster_domain is not None:
+        flags += ["--cluster-domain", str(args.cluster_domain)]
+    if args.cluster_interface is not None:
+        flags += ["--cluster-interface", args.cluster_interface]
+    if args.cluster_time is not None:
+        mode, skew = args.cluster_time
+        flags += ["--cluster-time", "lockstep" if mode == 0 else "free:%d" % skew]
+    if args.cluster_lease is not None:
+        flags += ["--cluster-lease", repr(args.cluster_lease)]
+    return flags
+
+
+def cmd_cluster(args):
+    """``morsim cluster SCENE --nodes a,b``: one morsim-server per node here."""
+    import shutil
+    import tempfile
+
+    _setup_logging(args.log_level or "warning")
+    tmpdir = None
+    try:
+        server = find_server()
+        base = args.port if args.port is not None else CLUSTER_DEFAULT_BASE
+        last = base + (len(args.nodes) - 1) * CLUSTER_PORT_STEP
+        if base == 0 or last > 65535:
+            raise Fatal("--port %d: node ports %d to %d are not all valid ports"
+                        % (base, base, last))
+        if args.scene.endswith(".json"):
+            if not os.path.isfile(args.scene):
+                raise Fatal("no such scene: %s" % args.scene)
+            scene_path = args.scene
+        else:  # a builder script: every node loads the same document
+            scene = build_scene(args.scene)
+            tmpdir = tempfile.mkdtemp(prefix="morsim-cluster-")
+            scene_path = os.path.join(tmpdir, "scene.json")
+            with open(scene_path, "w", encoding="utf-8") as f:
+                json.dump(scene, f)
+        launcher = ClusterLauncher(server, scene_path, args.nodes, base,
+                                   _cluster_server_flags(args), list(args.script_args))
+        for s in (signal.SIGINT, signal.SIGTERM):
+            signal.signal(s, launcher.on_signal)
+        launcher.start()
+        return launcher.wait()
+    except Fatal as e:
+        sys.stderr.write("[ERROR][MORSE] %s\n" % e)
+        return 1
+    finally:
+        if tmpdir:
+            shutil.rmtree(tmpdir, ignore_errors=True)
+
+
 def _port(text):
     v = int(text)
     if not 0 <= v <= 65535:
@@ -406,6 +677,27 @@ def _positive(text):
     v = float(text)
     if not v > 0:
         raise argparse.ArgumentTypeError("must be positive: %s" % text)
+    return v
+
+
+def _cluster_options(p):
+    p.add_argument("--cluster-domain", type=_domain, metavar="N",
+                   help="the cluster's DDS domain, 0 to 232 (default 0)")
+    p.add_argument("--cluster-interface", metavar="LIST",
+                   help="network interfaces for DDS: names or addresses, comma-separated "
+                        "(default: Cyclone DDS's own choice)")
+    p.add_argument("--cluster-time", type=_cluster_time, metavar="lockstep|free[:K]",
+                   help="lockstep (default), or free running at most K ticks (default 5) "
+                        "ahead of the slowest node")
+    p.add_argument("--cluster-lease", type=_positive, metavar="S",
+                   help="seconds of silence before a node counts as gone (0.1 to 60, "
+                        "default 1)")
+
+
+def _domain(text):
+    v = int(text)
+    if not 0 <= v <= 232:
+        raise argparse.ArgumentTypeError("DDS domain out of range (0 to 232): %s" % text)
     return v
 
 
@@ -448,7 +740,31 @@ def make_parser():
     r.add_argument("--seed", type=int, metavar="N",
                    help="seed the simulation (morsim_world_set_seed) and Python's random "
                         "module before the script runs")
+    r.add_argument("--node", metavar="NAME",
+                   help="run as node NAME of a cluster (doc/cluster.md): step the robots it "
+                        "owns, mirror the others (default: the whole scene here)")
+    _cluster_options(r)
     r.set_defaults(func=cmd_run)
+
+    k = sub.add_parser("cluster", help="run one scene as a cluster of nodes on this machine",
+                       usage="morsim cluster [options] SCENE --nodes a,b[,...] "
+                             "[-- MORSIM_SERVER_OPTIONS...]",
+                       description="Start one morsim-server per node (node i serves on "
+                                   "BASE + 20 i), all on the same scene (a .json scene, or a "
+                                   "builder script built once), and print their output with "
+                                   "each line prefixed by its node. SIGINT and SIGTERM go to "
+                                   "every node; when one node fails the others are stopped. "
+                                   "Options after `--` go to every morsim-server.",
+                       epilog="doc/cluster.md")
+    k.add_argument("scene", help="scene document (.json) or builder script (.py)")
+    k.add_argument("--nodes", type=_node_list, required=True, metavar="a,b,...",
+                   help="the nodes to start, one process each")
+    k.add_argument("--port", type=_port, metavar="BASE",
+                   help="node i's first service port is BASE + 20 i (default 4000)")
+    _cluster_options(k)
+    k.add_argument("--log-level", choices=LOG_LEVELS,
+                   help="the launcher's own log level (the nodes': `-- --log-level L`)")
+    k.set_defaults(func=cmd_cluster)
 
     from . import replay as _replay  # argparse only; the mcap package is imported lazily
     _replay.add_parser(sub)

@@ -35,6 +35,12 @@ TIME_STRATEGIES = {"realtime": TIME_REALTIME, "fast": TIME_FAST,
 
 LOG_LEVELS = {"error": 0, "warning": 1, "info": 2, "debug": 3}
 
+# morsim_cluster_time (include/morsim/morsim.h, doc/cluster.md).
+CLUSTER_LOCKSTEP = 0
+CLUSTER_FREE = 1
+CLUSTER_TIMES = {"lockstep": CLUSTER_LOCKSTEP, "free": CLUSTER_FREE}
+CLUSTER_DEFAULT_SKEW = 5
+
 
 def _b(s):
     return s.encode("utf-8") if isinstance(s, str) else s
@@ -135,6 +141,56 @@ class World:
         MORSE mode): its drive integrated on the ground plane, no rigid-body
         solve. Before start."""
         self._lib.morsim_world_set_kinematic(self.handle, 1 if enabled else 0)
+
+    # -- cluster (doc/cluster.md) -----------------------------------------
+    def set_cluster_node(self, node):
+        """This process is node ``node`` of a cluster (None or "": not in a
+        cluster, the whole scene here). Before start."""
+        self._lib.morsim_world_set_cluster_node(self.handle, _b(node or ""))
+
+    def set_cluster_domain(self, domain):
+        self._lib.morsim_world_set_cluster_domain(self.handle, int(domain))
+
+    def set_cluster_interfaces(self, interfaces):
+        """Network interfaces for DDS: a list or a comma-separated string of
+        names or addresses (None: Cyclone DDS's own choice)."""
+        if isinstance(interfaces, (list, tuple)):
+            interfaces = ",".join(interfaces)
+        self._lib.morsim_world_set_cluster_interfaces(self.handle, _b(interfaces or ""))
+
+    def set_cluster_time(self, mode, skew=CLUSTER_DEFAULT_SKEW):
+        """``"lockstep"`` or ``"free"`` (then at most ``skew`` ticks ahead of
+        the slowest node)."""
+        if isinstance(mode, str):
+            if mode not in CLUSTER_TIMES:
+                raise ValueError("cluster time %r is not 'lockstep' or 'free'" % (mode,))
+            mode = CLUSTER_TIMES[mode]
+        self._lib.morsim_world_set_cluster_time(self.handle, int(mode), int(skew))
+
+    def set_cluster_lease(self, seconds):
+        self._lib.morsim_world_set_cluster_lease(self.handle, float(seconds))
+
+    def set_cluster_rule(self, nodes, rule=None, cell=0.0):
+        """The cluster's nodes (a list or "a,b,c") and the rule for robots
+        without a node of their own: "hash", "grid" (stripes ``cell`` m wide
+        along x) or None."""
+        if isinstance(nodes, (list, tuple)):
+            nodes = ",".join(nodes)
+        self._lib.morsim_world_set_cluster_rule(self.handle, _b(nodes or ""),
+                                                _b(rule) if rule else None, float(cell))
+
+    def set_robot_node(self, name, node):
+        self._lib.morsim_robot_set_node(self.handle, _b(name), _b(node))
+
+    def robot_node(self, name):
+        """The node that owns robot ``name`` once started ("" outside a
+        cluster)."""
+        node = self._lib.morsim_robot_node(self.handle, _b(name))
+        if node is None:
+            msg = _lib._decode(self._lib.morsim_world_errmsg(self.handle))
+            code = -40003 if msg.startswith("no robot") else -40007  # MORSIM_ENOENT, _ESTATE
+            raise self._lib.error(code, "morsim_robot_node", self.handle)
+        return node.decode("utf-8")
 
     def set_max_connections(self, n):
         self._lib.morsim_world_set_max_connections(self.handle, int(n))
@@ -350,6 +406,15 @@ class Entity:
         text = w._grow(lambda buf, size: w._lib.morsim_object_get_game_property(
             w.handle, _b(self.name), _b(prop), buf, size))
         return json.loads(text)
+
+    def set_node(self, node):
+        """This robot belongs to cluster node ``node`` (doc/cluster.md)."""
+        self.world.set_robot_node(self.name, node)
+
+    @property
+    def node(self):
+        """The node that owns this robot once started ("" outside a cluster)."""
+        return self.world.robot_node(self.name)
 
     def set_frequency(self, hz):
         self.world._lib.morsim_component_set_frequency(self.world.handle, _b(self.name), float(hz))

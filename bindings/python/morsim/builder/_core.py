@@ -12,6 +12,7 @@ import json
 import logging
 import math
 import os
+import re
 import sys
 
 from .. import catalogue
@@ -20,6 +21,9 @@ from ..errors import MorseBuilderError, MorseBuilderUnexportableError, NotSuppor
 logger = logging.getLogger("morsim.builder")
 
 _PKG_DIR = os.path.dirname(os.path.abspath(__file__))
+
+# A cluster node's name (doc/cluster.md; morsim__node_name_valid).
+_NODE_NAME = re.compile(r"[A-Za-z0-9_-]{1,31}\Z")
 
 
 class _State:
@@ -558,6 +562,16 @@ class Robot(AbstractComponent):
         works as usual (the scene's ``"kinematic": true``)."""
         self._kinematic = bool(kinematic)
 
+    def set_node(self, node):
+        """The cluster node that simulates this robot (not a MORSE call;
+        doc/cluster.md): the scene's ``"node": "a"`` on the robot. Every
+        node loads the same scene; a world that is not a node runs it all."""
+        node = str(node)
+        if not _NODE_NAME.match(node):
+            raise ValueError("%s.set_node(%r): a node name is 1 to 31 bytes of A-Z, a-z, 0-9, "
+                             "'_' and '-'" % (type(self).__name__, node))
+        self._node = node
+
     def _body_setting(self, name, value):
         """``value`` as a float, checked against the range the library
         describes for robot bodies (ValueError outside it)."""
@@ -625,6 +639,8 @@ class Robot(AbstractComponent):
         entry["services"] = bool(self._services)
         if getattr(self, "_kinematic", False):
             entry["kinematic"] = True
+        if getattr(self, "_node", None):
+            entry["node"] = self._node
         comps = []
         for c in self._descendants():
             if c._kind in (catalogue.SENSOR, catalogue.ACTUATOR):

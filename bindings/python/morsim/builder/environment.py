@@ -188,6 +188,8 @@ class Environment:
         fleets = [f._entry() for f in _core._state.fleets]  # not MORSE (doc/fleet-streams.md)
         if fleets:
             doc["fleets"] = fleets
+        if getattr(self, "_cluster", None):  # not MORSE (doc/cluster.md)
+            doc["cluster"] = dict(self._cluster)
         return doc
 
     def to_json(self, indent=2):
@@ -285,6 +287,55 @@ class Environment:
     def configure_multinode(self, *args, **kwargs):
         logger.warning("configure_multinode(): multi-node simulation is not supported by "
                        "morsim; ignored")
+
+    # --------------------------------------------------------------- cluster
+    def set_cluster(self, nodes=None, rule=None, cell=None, time=None, skew=None, lease=None,
+                    domain=None):
+        """One scene over several processes (not a MORSE call; doc/cluster.md):
+        the scene's ``"cluster"`` block. ``nodes`` (a list, or "a,b") and
+        ``rule`` ("hash": a hash of the robot's name, or "grid": stripes
+        ``cell`` m wide along x) give robots without ``set_node()`` their
+        node; ``time`` is "lockstep" or "free" (at most ``skew`` ticks
+        ahead); ``lease`` (s) and ``domain`` (DDS) as the server's
+        --cluster-lease and --cluster-domain. Each call replaces the block;
+        arguments left None are left out (the library's defaults)."""
+        if isinstance(nodes, str):
+            nodes = [n for n in nodes.split(",")]
+        block = {}
+        if nodes is not None:
+            nodes = [str(n) for n in nodes]
+            for n in nodes:
+                if not _core._NODE_NAME.match(n):
+                    raise ValueError("set_cluster: invalid node name %r (1 to 31 bytes of A-Z, "
+                                     "a-z, 0-9, '_' and '-')" % (n,))
+            if len(set(nodes)) != len(nodes):
+                raise ValueError("set_cluster: a node is given twice in %r" % (nodes,))
+            block["nodes"] = nodes
+        if rule is not None:
+            if rule not in ("hash", "grid"):
+                raise ValueError("set_cluster: rule %r is not 'hash' or 'grid'" % (rule,))
+            if not nodes:
+                raise ValueError("set_cluster: rule %r needs nodes to choose from" % (rule,))
+            block["rule"] = rule
+        if cell is not None:
+            if rule != "grid":
+                raise ValueError("set_cluster: cell is for rule='grid' only")
+            block["cell"] = float(cell)
+        elif rule == "grid":
+            raise ValueError("set_cluster: rule='grid' needs cell (the stripe width, m)")
+        if time is not None:
+            if time not in ("lockstep", "free"):
+                raise ValueError("set_cluster: time %r is not 'lockstep' or 'free'" % (time,))
+            block["time"] = time
+        if skew is not None:
+            if time != "free":
+                raise ValueError("set_cluster: skew is for time='free' only")
+            block["skew"] = int(skew)
+        if lease is not None:
+            block["lease"] = float(lease)
+        if domain is not None:
+            block["domain"] = int(domain)
+        self._cluster = block
 
     # ----------------------------------------------------------- environment
     def properties(self, **kwargs):
