@@ -453,14 +453,19 @@ def test_b_killed_is_reported_on_a_and_b_rejoins(cluster):
     wait_time_past(a, t1 + 10 * DT, timeout=10)
     assert sorted(a.call_ok("l", "simulation", "list_robots")) == ["ra", "rb"]
     assert data(a, "ra.pose")["x"] == pytest.approx(0.0, abs=1e-9)
+    # b's ghost stays where it was last seen: a's Proximity still sees it there.
+    wait_until(lambda: "rb" in data(a, "ra.prox")["near_objects"], what="rb seen")
+    assert data(a, "ra.prox")["near_objects"]["rb"] == pytest.approx(3.0, abs=1e-3)
     # b again, same scene: it rejoins at the cluster's tick.
     tick_before = round(now(a) / DT)
     mark = len(cl["a"].log())
     cl["b"].start()
     cl["a"].wait_log(r"^.*\bnode b\b.*\b(back|here)\b.*$", timeout=20, after=mark)
     b = cl.svc["b"] = cl["b"].client()
-    tb = wait_time_past(b, tick_before * DT, timeout=20)
-    assert round(tb / DT) >= tick_before  # not from 0
+    wait_until(lambda: now(b) is not None and local_time(cl, "b") > 0, timeout=20,
+               what="b joined and ticked")
+    # b's own clock goes on from the cluster's tick, not from 0.
+    assert round(local_time(cl, "b") / DT) >= tick_before, (local_time(cl, "b"), tick_before)
     deadline = time.monotonic() + 10
     while True:
         ans = a.call("g2", "rb.pose", "get_local_data")
