@@ -70,6 +70,11 @@ option(MORSIM_VIEW "Live view over the Foxglove WebSocket protocol (libwebsocket
 if(MORSIM_VIEW AND NOT (LWS_FOUND AND LWS_EVLIB_UV))
   message(FATAL_ERROR "libwebsockets 4.1 with its libuv plugin not found: install libwebsockets-dev and libwebsockets-evlib-uv, or configure with -DMORSIM_VIEW=OFF (no live view)")
 endif()
+# Scale-out over several processes (lib/cluster/, doc/cluster.md): Cyclone
+# DDS 0.10's C API (Debian 12: cyclonedds-dev) and its IDL compiler
+# (cyclonedds-tools' idlc) for the topic types.
+find_package(CycloneDDS 0.10 REQUIRED)
+find_program(MORSIM_IDLC idlc REQUIRED)
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(double-conversion REQUIRED)
 if(MORSIM_EMBREE)

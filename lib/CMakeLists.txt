@@ -4,7 +4,7 @@
 # below, every symbol resolved) makes the build refuse a call that goes up.
 # Sources are globbed, so adding a component is adding a file (plus its row
 # in components/types.h).
-set(MORSIM_LAYERS core cxx proto physics components world services net api)
+set(MORSIM_LAYERS core cxx proto physics components world services cluster net api)
 set(MORSIM_LAYERS ${MORSIM_LAYERS} PARENT_SCOPE) # tests/fuzz instruments each layer
 
 # What each layer uses from outside (its headers and libraries).
@@ -19,6 +19,7 @@ endif()
 set(MORSIM_DEPS_components PkgConfig::CJSON)
 set(MORSIM_DEPS_world PkgConfig::CJSON)
 set(MORSIM_DEPS_services PkgConfig::CJSON)
+set(MORSIM_DEPS_cluster CycloneDDS::ddsc)
 set(MORSIM_DEPS_net PkgConfig::LIBUV PkgConfig::CJSON)
 if(MORSIM_VIEW)
   list(APPEND MORSIM_DEPS_net PkgConfig::LWS)
@@ -32,7 +33,23 @@ foreach(layer IN LISTS MORSIM_LAYERS)
   file(GLOB layer_sources CONFIGURE_DEPENDS
        ${CMAKE_CURRENT_SOURCE_DIR}/${layer}/*.c
        ${CMAKE_CURRENT_SOURCE_DIR}/${layer}/*.cc)
+  if(layer STREQUAL "cluster")
+    # The DDS topic types, compiled from IDL by Cyclone's idlc.
+    set(_idl ${CMAKE_CURRENT_SOURCE_DIR}/cluster/morsim_cluster.idl)
+    set(_idl_out ${CMAKE_CURRENT_BINARY_DIR}/cluster_idl)
+    add_custom_command(OUTPUT ${_idl_out}/morsim_cluster.c ${_idl_out}/morsim_cluster.h
+      COMMAND ${CMAKE_COMMAND} -E make_directory ${_idl_out}
+      COMMAND ${MORSIM_IDLC} -o ${_idl_out} ${_idl}
+      DEPENDS ${_idl}
+      COMMENT "Compiling the cluster's DDS types (idlc)")
+    list(APPEND layer_sources ${_idl_out}/morsim_cluster.c)
+  endif()
   add_library(morsim_${layer} OBJECT ${layer_sources})
+  if(layer STREQUAL "cluster")
+    target_include_directories(morsim_cluster PRIVATE ${_idl_out})
+    # idlc's output is not ours to keep warning-free.
+    set_source_files_properties(${_idl_out}/morsim_cluster.c PROPERTIES COMPILE_OPTIONS "-w")
+  endif()
   target_include_directories(morsim_${layer}
     PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
            $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}>)
@@ -116,7 +133,7 @@ set_target_properties(morsim PROPERTIES
 target_include_directories(morsim PUBLIC
   $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-target_link_libraries(morsim PRIVATE PkgConfig::LIBUV PkgConfig::ODE PkgConfig::CJSON
+target_link_libraries(morsim PRIVATE PkgConfig::LIBUV PkgConfig::ODE PkgConfig::CJSON CycloneDDS::ddsc
                                      double-conversion::double-conversion
                                      PkgConfig::GEOGRAPHICLIB PkgConfig::ZSTD PkgConfig::LZ4 m)
 if(MORSIM_EMBREE)

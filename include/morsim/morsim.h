@@ -210,6 +210,53 @@ MORSIM_EXTERN int morsim_world_set_seed(morsim_world *w, uint64_t seed);
  * Default off; before start. */
 MORSIM_EXTERN int morsim_world_set_kinematic(morsim_world *w, int enabled);
 MORSIM_EXTERN int morsim_robot_set_kinematic(morsim_world *w, const char *name, int enabled);
+
+/* ------------------------------------------------------------- cluster
+ * One scene over several processes and machines (doc/cluster.md), on
+ * Cyclone DDS. Every node loads the same scene, steps the robots it owns
+ * (with their components) and keeps the other nodes' robots as kinematic
+ * ghosts that its sensors see. Any node answers for the whole scene:
+ * requests and streams of another node's components are forwarded. A world
+ * without a node name is not in a cluster (the default), and a cluster
+ * scene then runs whole in one process. All of these: before start. */
+
+/* How cluster time advances. Lockstep: a node runs tick t only once every
+ * live node has finished tick t - 1. Free: each node runs at its own pace
+ * but waits while it is `skew` ticks ahead of the slowest live node. */
+typedef enum morsim_cluster_time { MORSIM_CLUSTER_LOCKSTEP = 0, MORSIM_CLUSTER_FREE = 1 } morsim_cluster_time;
+#define MORSIM_CLUSTER_DEFAULT_SKEW 5
+/* How long a node may stay silent before the others declare it gone (DDS
+ * liveliness lease). */
+#define MORSIM_CLUSTER_DEFAULT_LEASE 1.0
+
+/* This process is node `node` (1 to 31 bytes of [A-Za-z0-9_-]; NULL or ""
+ * leaves the cluster). MORSIM_EINVAL for a bad name. */
+MORSIM_EXTERN int morsim_world_set_cluster_node(morsim_world *w, const char *node);
+/* The DDS domain (0 to 232, default 0): clusters on one network stay
+ * apart by domain. */
+MORSIM_EXTERN int morsim_world_set_cluster_domain(morsim_world *w, int domain);
+/* The network interfaces DDS uses: a comma-separated list of interface
+ * names or addresses, as Cyclone DDS's General/Interfaces takes them; NULL
+ * or "": Cyclone's own choice (its CYCLONEDDS_URI configuration applies
+ * either way). */
+MORSIM_EXTERN int morsim_world_set_cluster_interfaces(morsim_world *w, const char *interfaces);
+/* The time mode (morsim_cluster_time) and, for MORSIM_CLUSTER_FREE, the
+ * skew in ticks (1 to 100000). Default lockstep. */
+MORSIM_EXTERN int morsim_world_set_cluster_time(morsim_world *w, int mode, int skew);
+/* The liveliness lease in seconds (0.1 to 60, default 1). */
+MORSIM_EXTERN int morsim_world_set_cluster_lease(morsim_world *w, double seconds);
+/* The cluster's nodes ("a,b,c": names as above, no duplicates, at most
+ * 64) and the rule that gives robots without an explicit node their owner:
+ * "hash" (a hash of the robot's name picks the node) or "grid" (the start
+ * pose's x picks a stripe `cell` metres wide; stripes go to the nodes in
+ * turn). NULL rule: every robot needs an explicit node. */
+MORSIM_EXTERN int morsim_world_set_cluster_rule(morsim_world *w, const char *nodes, const char *rule,
+                                                double cell);
+/* Robot `name` belongs to node `node` (MORSIM_ENOENT: no such robot). */
+MORSIM_EXTERN int morsim_robot_set_node(morsim_world *w, const char *name, const char *node);
+/* The node that owns robot `name` once the world has started ("" when the
+ * world is not in a cluster), or NULL with the message set. */
+MORSIM_EXTERN const char *morsim_robot_node(morsim_world *w, const char *name);
 /* The most connections the world accepts across all its ports at once
  * (further ones are refused with a log line). Default 4096. */
 MORSIM_EXTERN int morsim_world_set_max_connections(morsim_world *w, int max);

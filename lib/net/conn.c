@@ -6,6 +6,7 @@
 #include <netinet/tcp.h>
 #include <sys/socket.h>
 
+#include "cluster/cluster.h"
 #include "net/net.h"
 #include "services/services.h"
 
@@ -432,6 +433,7 @@ void morsim__conn_close(morsim__conn *c) {
   switch (c->kind) {
     case CONN_SERVICE:
       morsim__services_conn_closed(n->w, c->id);
+      morsim__cluster_conn_closed(n->w, c->id); /* what it sent to other nodes */
       break;
     case CONN_STREAM:
       morsim__sender_detach(c);

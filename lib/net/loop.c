@@ -4,6 +4,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "cluster/cluster.h"
 #include "morsim/uv.h"
 #include "net/net.h"
 #include "services/services.h"
@@ -33,6 +34,10 @@ void morsim__net_handle_closed(uv_handle_t *h) {
 static void io_reply(void *ctx, uint64_t conn, const char *line, size_t len) {
   morsim__net *n = ctx;
   if (MORSIM__RECORDING(n->w)) morsim__record_answers(n->w, conn, line, len);
+  if (conn & MORSIM__CLUSTER_CONN) { /* a client of another node: back over DDS */
+    morsim__cluster_answer(n->w, conn, line, len);
+    return;
+  }
   if (conn & MORSIM__VIEW_CONN) {
     morsim__view_reply(n, conn, line, len);
     return;
@@ -46,13 +51,16 @@ static void io_reply(void *ctx, uint64_t conn, const char *line, size_t len) {
 }
 
 static int io_stream_wanted(void *ctx, morsim__object *o) {
+  morsim__net *n = ctx;
   morsim__stream *s = o->stream_handle;
-  return (s && s->nclients > 0) || morsim__view_wants(ctx, o);
+  return (s && s->nclients > 0) || morsim__view_wants(n, o) || morsim__cluster_stream_wanted(n->w, o);
 }
 
 static void io_publish(void *ctx, morsim__object *o, const char *data, size_t len) {
+  morsim__net *n = ctx;
   morsim__stream *s = o->stream_handle;
-  morsim__view_publish(ctx, o, data, len);
+  morsim__view_publish(n, o, data, len);
+  morsim__cluster_stream_publish(n->w, o, data, len); /* other nodes' readers */
   if (!s || !s->nclients) return;
   /* One copy of the encoded record, in a line the stream reuses. */
   morsim__line *line = morsim__line_new(s, data, len);
@@ -168,9 +176,32 @@ static void measure(morsim__net *n, uint64_t now) {
 /* The measurement restarts when what it compares against changes. */
 static void restart_window(morsim__net *n) { n->rtf_wall0 = 0; }
 
+/* Does the cluster's time hold the next tick (lib/cluster/)? It polls DDS
+ * first; a held loop sleeps until DDS wakes it. A hold longer than two
+ * ticks re-anchors real-time pacing (a join moves the tick count, and a
+ * long wait is not to be caught up in a burst). */
+static int held(morsim__net *n) {
+  if (!n->cluster_on) return 0;
+  morsim__cluster_poll(n->w);
+  int hold = !morsim__cluster_ready(n->w);
+  uint64_t now = uv_hrtime();
+  if (hold && !n->held) {
+    n->held = 1;
+    n->held_since = now;
+  } else if (!hold && n->held) {
+    n->held = 0;
+    if (now - n->held_since > 2 * tick_ns(n) && n->paced) {
+      n->paced = 0;
+      restart_window(n);
+    }
+  }
+  return hold;
+}
+
 void morsim__net_tick(morsim__net *n) {
   morsim__world_tick(n->w);
   if (n->nsync) morsim__sync_after_tick(n);
+  if (n->cluster_on) morsim__cluster_after_tick(n->w); /* this node's state, to the others */
   if (n->view) morsim__view_after_tick(n);
   if (n->sender) morsim__sender_kick(n); /* this tick's lines go out on the sender thread */
   morsim__net_check_budget(n);
@@ -216,6 +247,11 @@ void morsim__net_reschedule(morsim__net *n) {
       uv_timer_stop(&n->timer);
       if (n->running) uv_timer_start(&n->timer, on_drain, 1, 0);
     }
+    return;
+  }
+  if (held(n)) { /* the cluster's wake or timer reschedules */
+    uv_timer_stop(&n->timer);
+    uv_idle_stop(&n->idle);
     return;
   }
   if (gated(n)) {
@@ -268,13 +304,13 @@ static void pump(morsim__net *n) {
     }
     if (now - due > limit) anchor(n, now - limit);
   }
-  while (next_due(n) <= now && !stopping(n) && !gated(n)) {
+  while (next_due(n) <= now && !stopping(n) && !gated(n) && !held(n)) {
     morsim__net_tick(n);
     now = uv_hrtime();
     if (now - start >= SLICE_NS) break;
   }
   measure(n, now);
-  if (stopping(n) || gated(n)) {
+  if (stopping(n) || gated(n) || n->held) {
     morsim__net_reschedule(n);
     return;
   }
@@ -284,7 +320,7 @@ static void pump(morsim__net *n) {
 static void on_idle(uv_idle_t *i) {
   morsim__net *n = i->data;
   morsim_world *w = n->w;
-  if (stopping(n)) {
+  if (stopping(n) || held(n)) {
     morsim__net_reschedule(n);
     return;
   }
@@ -320,6 +356,25 @@ static void on_timer(uv_timer_t *t) {
 static void on_wake(uv_async_t *a) {
   morsim__net *n = a->data;
   morsim__net_reschedule(n);
+}
+
+/* DDS has samples (from its threads, through cluster_wake), or the
+ * cluster timer fired: take them, then see whether ticks may run. */
+static void on_cluster(uv_async_t *a) {
+  morsim__net *n = a->data;
+  morsim__cluster_poll(n->w);
+  if (n->held || !n->driving) morsim__net_reschedule(n);
+}
+
+static void on_cluster_timer(uv_timer_t *t) {
+  morsim__net *n = t->data;
+  morsim__cluster_poll(n->w);
+  if (n->held || !n->driving) morsim__net_reschedule(n);
+}
+
+static void cluster_wake(void *ctx) {
+  morsim__net *n = ctx;
+  uv_async_send(&n->cluster_wake);
 }
 
 void morsim__net_drive(morsim__net *n) {
@@ -400,6 +455,22 @@ int morsim__net_start(morsim_world *w, uv_loop_t *loop) {
     if (rc) return rc;
     w->io.log = io_log;
   }
+  if (w->cluster.node[0]) {
+    uv_async_init(n->loop, &n->cluster_wake, on_cluster);
+    uv_timer_init(n->loop, &n->cluster_timer);
+    n->cluster_wake.data = n->cluster_timer.data = n;
+    n->open_handles += 2;
+    n->cluster_on = 1;
+    if (n->attached) {
+      uv_unref((uv_handle_t *)&n->cluster_wake);
+      uv_unref((uv_handle_t *)&n->cluster_timer);
+    }
+    rc = morsim__cluster_start(w, cluster_wake, n);
+    if (rc) return rc;
+    /* A quarter lease: the liveliness is asserted well within it. */
+    uint64_t every = (uint64_t)(w->cluster.lease * 250.0);
+    uv_timer_start(&n->cluster_timer, on_cluster_timer, every ? every : 1, every ? every : 1);
+  }
   return 0;
 }
 
@@ -415,6 +486,13 @@ void morsim__net_close(morsim__net *n) {
     n->streams[i].obj->stream_handle = NULL;
   }
   morsim__fleets_close(n);
+  if (n->cluster_on) {
+    /* DDS first: once it is stopped, its threads wake nothing. */
+    morsim__cluster_stop(n->w);
+    uv_close((uv_handle_t *)&n->cluster_wake, static_closed);
+    uv_close((uv_handle_t *)&n->cluster_timer, static_closed);
+    n->cluster_on = 0;
+  }
   morsim__sender_stop(n); /* after every connection's close: it retires their writers */
   morsim__net_close_listener(n, n->service);
   morsim__net_close_listener(n, n->sync);

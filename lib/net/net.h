@@ -144,6 +144,13 @@ typedef struct morsim__net {
   struct morsim__sender *sender; /* the sender thread (sender.c), or NULL */
   uv_timer_t progress;       /* the host's progress callback (progress.c) */
   int progress_on;
+  /* The cluster (lib/cluster/): DDS's threads wake the loop through
+   * cluster_wake; cluster_timer polls it and keeps its liveliness. */
+  uv_async_t cluster_wake;
+  uv_timer_t cluster_timer;
+  int cluster_on;
+  int held;                  /* the cluster's time holds the next tick */
+  uint64_t held_since;       /* uv_hrtime() when it started to */
 } morsim__net;
 
 /* Binds every port on `loop` (NULL: the world's own loop) and installs the

@@ -263,6 +263,8 @@ static void call(morsim_world *w, uint64_t conn, const morsim__request *r, morsi
     fail(out, r, err.data, err.len);
     goto done;
   }
+  /* Another node's component: its owner binds, runs and answers it. */
+  if (obj && w->forward && morsim__object_remote(w, obj) && w->forward(w, conn, r, obj, out)) goto done;
   if (morsim__params_bind(&params, svc->name, svc->params, svc->nparams, args, &err) !=
       MORSIM__PARAMS_OK) {
     fail(out, r, err.data, err.len);
@@ -329,6 +331,8 @@ void morsim__dispatch(morsim_world *w, uint64_t conn, const morsim__request *r, 
       call(w, conn, r, out);
       break;
     case MORSIM__REQ_CANCEL:
+      /* A request forwarded to another node is cancelled there. */
+      if (w->forward && w->forward(w, conn, r, NULL, out)) break;
       cancel(w, conn, r->id, r->id_len);
       break;
     case MORSIM__REQ_MALFORMED:

@@ -178,6 +178,8 @@ int morsim__world_probes(const morsim_world *w, const char *name, size_t len) {
 /* ------------------------------------------------------------ objects */
 
 int morsim__world_build(morsim_world *w) {
+  int assigned = morsim__cluster_assign(w); /* world/cluster.h: who owns what */
+  if (assigned < 0) return assigned;
   int robots = 0;
   for (int i = 0; i < w->nobjects; i++) robots += w->objects[i]->type->kind == MORSIM_KIND_ROBOT;
   w->physics = morsim__physics_new(w->gravity, (unsigned long)w->seed, robots + w->npassives);
@@ -198,6 +200,9 @@ int morsim__world_build(morsim_world *w) {
     desc.no_gravity = rs->no_gravity;
     desc.ground_robot = rs->ground_robot;
     desc.kinematic = rs->kinematic || (w->kinematic && rs->ground_robot);
+    /* Another node's robot: a ghost the cluster layer poses, which the
+     * scene queries see and nothing here drives. */
+    if (morsim__object_remote(w, o)) desc.kinematic = 1;
     o->body = morsim__physics_add_body(w->physics, &desc, &o->local);
     if (!o->body) return morsim__world_fail(w, MORSIM_ENOMEM, "cannot create body for %s", o->name);
     morsim__body_set_owner(o->body, &o->entity); /* what a ray cast reports it hit */
@@ -207,10 +212,12 @@ int morsim__world_build(morsim_world *w) {
   w->ticked = malloc(((size_t)w->nobjects + 1) * sizeof *w->ticked);
   if (!w->ticked) return morsim__world_fail(w, MORSIM_ENOMEM, "out of memory");
   w->nactuators = w->nsensors = 0;
+  /* Another node's components tick there, not here. */
   for (int i = 0; i < w->nobjects; i++)
-    if (w->objects[i]->type->kind == MORSIM_KIND_ACTUATOR) w->ticked[w->nactuators++] = w->objects[i];
+    if (w->objects[i]->type->kind == MORSIM_KIND_ACTUATOR && !morsim__object_remote(w, w->objects[i]))
+      w->ticked[w->nactuators++] = w->objects[i];
   for (int i = 0; i < w->nobjects; i++)
-    if (w->objects[i]->type->kind == MORSIM_KIND_SENSOR)
+    if (w->objects[i]->type->kind == MORSIM_KIND_SENSOR && !morsim__object_remote(w, w->objects[i]))
       w->ticked[w->nactuators + w->nsensors++] = w->objects[i];
   int built = morsim__passives_build(w);
   if (built < 0) return built;

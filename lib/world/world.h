@@ -13,11 +13,14 @@
 #include "core/buf.h"
 #include "morsim/morsim.h"
 #include "physics/physics.h"
+#include "proto/request.h"
 #include "world/camera.h"
+#include "world/cluster.h"
 
 struct morsim__net;
 struct morsim__pending;
 struct morsim__fleet;
+struct morsim__cluster;
 
 /* What the world needs from whoever carries its bytes (net/). */
 typedef struct morsim__io {
@@ -88,6 +91,7 @@ struct morsim_world {
   size_t memory_budget;  /* bytes of queued output + partial input, all connections */
   uint64_t seed;
   int kinematic;  /* morsim_world_set_kinematic: every ground robot is kinematic */
+  morsim__cluster_cfg cluster; /* world/cluster.h: this node and who owns what */
   int log_level;
   morsim_log_fn log_fn;
   void *log_ud;
@@ -130,6 +134,13 @@ struct morsim_world {
   void (*after_tick)(struct morsim_world *w); /* services/' alarms, end of every tick (api/ wires it) */
   struct morsim__net *net;
   struct morsim__record *record; /* world/record.h: MCAP recording, or NULL */
+  struct morsim__cluster *cluster_rt; /* lib/cluster/: the DDS side of a clustered world, or NULL */
+  /* services/' hook for requests to remote components (lib/cluster/ installs
+   * it): a call to `obj` (NULL for a cancel) is sent to its owner; returns 1
+   * when it took the request (the answer comes later through io.reply, or
+   * is in `out` now), 0 when the request is to be handled here. */
+  int (*forward)(struct morsim_world *w, uint64_t conn, const morsim__request *r,
+                 morsim__object *obj, morsim__buf *out);
   void *attach_loop;     /* the host's uv_loop_t while morsim_world_attach starts */
 };
 
@@ -179,6 +190,11 @@ int morsim__world_set_time_scale(morsim_world *w, double scale);
  * longitude, latitude, altitude or angle_against_north is not a finite
  * number in range (the message says which), MORSIM_ENOMEM. */
 int morsim__world_set_env_properties(morsim_world *w, const struct cJSON *props);
+
+/* An object owned by another node of the cluster (world/cluster.h). */
+static inline int morsim__object_remote(const morsim_world *w, const morsim__object *o) {
+  return w->cluster.owner && w->cluster.owner[o->index] != w->cluster.self;
+}
 
 /* Frees one object (not yet built into physics). */
 void morsim__object_free(morsim__object *o);
