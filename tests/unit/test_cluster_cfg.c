@@ -318,6 +318,22 @@ START_TEST(setter_ranges) {
   ck_assert_int_eq(morsim_world_set_cluster_interfaces(w, ""), 0);
   ck_assert_ptr_null(w->cluster.interfaces);
   ck_assert_int_eq(morsim_world_set_cluster_interfaces(w, "lo"), 0); /* freed by world_free */
+  /* morsim.h's rule: a success clears the message a failure left */
+  robot_at("rn", 0);
+  static const char *const what[] = {"node", "domain", "interfaces", "time", "lease", "rule", "robot node"};
+  for (int i = 0; i < 7; i++) {
+    ck_assert_int_lt(morsim_world_set_cluster_domain(w, 999), 0);
+    ck_assert_str_ne(morsim_world_errmsg(w), "");
+    int rc = i == 0 ? morsim_world_set_cluster_node(w, "n") :
+             i == 1 ? morsim_world_set_cluster_domain(w, 1) :
+             i == 2 ? morsim_world_set_cluster_interfaces(w, NULL) :
+             i == 3 ? morsim_world_set_cluster_time(w, MORSIM_CLUSTER_LOCKSTEP, 0) :
+             i == 4 ? morsim_world_set_cluster_lease(w, 1) :
+             i == 5 ? morsim_world_set_cluster_rule(w, "a", "hash", 0) :
+             morsim_robot_set_node(w, "rn", "a");
+    ck_assert_int_eq(rc, 0);
+    ck_assert_msg(strcmp(morsim_world_errmsg(w), "") == 0, "%s left '%s'", what[i], morsim_world_errmsg(w));
+  }
 }
 END_TEST
 

@@ -452,13 +452,16 @@ def find_server():
 
 
 def _die_with_parent():
-    """In a node's process: SIGTERM when the launcher dies (Linux)."""
+    """A preexec_fn for a node's process: SIGTERM when the launcher dies
+    (Linux's PR_SET_PDEATHSIG), or None where there is no prctl. Looked up
+    here, in the launcher: the child only calls it."""
     try:
         import ctypes
 
-        ctypes.CDLL(None, use_errno=True).prctl(1, signal.SIGTERM)  # PR_SET_PDEATHSIG
-    except Exception:  # not Linux: the launcher's own handlers still stop them
-        pass
+        prctl = ctypes.CDLL(None, use_errno=True).prctl
+    except (OSError, AttributeError):  # not Linux: the launcher's own handlers still stop them
+        return None
+    return lambda: prctl(1, signal.SIGTERM)  # PR_SET_PDEATHSIG
 
 
 class ClusterLauncher:
@@ -503,6 +506,9 @@ class ClusterLauncher:
     def start(self):
         import subprocess
 
+        preexec = _die_with_parent()
+        # Every process first, then the threads that read them: no fork
+        # while another thread of ours runs.
         for i, node in enumerate(self.nodes):
             if self.stopping_since is not None:  # a signal came while starting
                 break
@@ -510,13 +516,14 @@ class ClusterLauncher:
             try:
                 p = subprocess.Popen(cmd, stdin=subprocess.DEVNULL, stdout=subprocess.PIPE,
                                      stderr=subprocess.STDOUT, start_new_session=True,
-                                     preexec_fn=_die_with_parent)
+                                     preexec_fn=preexec)
             except OSError as e:
                 self.stop()
                 raise Fatal("cannot start %s: %s" % (self.server, e)) from e
             self.procs.append(p)
             self.say("cluster", "node %s: pid %d, service port %d" % (
                 node, p.pid, self.base + i * CLUSTER_PORT_STEP))
+        for node, p in zip(self.nodes, self.procs):
             t = threading.Thread(target=self._read, args=(node, p.stdout),
                                  name="morsim-cluster-%s" % node, daemon=True)
             t.start()
