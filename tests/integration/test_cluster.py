@@ -59,7 +59,9 @@ def cluster_binary(server_binary):
 
 
 def comp(name, ctype, **extra):
-    c = {"name": name, "type": ctype, "services": True, "stream": {"port": PORTS[name]}}
+    port = PORTS.get(name)
+    c = {"name": name, "type": ctype, "services": True,
+         "stream": None if port is None else {"port": port}}
     c.update(extra)
     return c
 
@@ -80,7 +82,8 @@ def cluster_scene(time_mode="lockstep", skew=None, lease=LEASE):
                                  properties={"Track": "Catch_me", "Range": 10.0})]},
             {"name": "rb", "type": "ATRV", "node": "b", "kinematic": True, "services": False,
              "pose": [3, 0, 0.1, 0, 0, 0], "properties": {"Catch_me": True},
-             "components": [comp("rb.pose", "Pose"), comp("rb.motion", "MotionVW")]},
+             "components": [comp("rb.pose", "Pose"), comp("rb.motion", "MotionVW"),
+                            comp("rb.wp", "Waypoint")]},
         ],
     }
 
@@ -352,6 +355,43 @@ def test_a_client_on_a_sees_and_drives_b_robot(cluster):
     assert pb["x"] > 3.5
     # The owner's own robot on a is untouched.
     assert data(a, "ra.pose")["x"] == pytest.approx(0.0, abs=1e-9)
+
+
+def wait_status(c, want, timeout=10.0):
+    wait_until(lambda: c.call_ok("s", "rb.wp", "get_status") == want, timeout=timeout,
+               what=f"rb.wp {want}")
+
+
+def test_async_requests_to_b_robot_through_a(cluster):
+    """Forwarded async requests keep their ids: goto answers on a's
+    connection when b's robot arrives; a local client on b preempts a's
+    goto (PREEMPTED back on a); a cancel on a stops it on b."""
+    cl = cluster()
+    a, b = cl.svc["a"], cl.svc["b"]
+    c1 = cl["a"].client(timeout=15)
+    c1.send("g1 rb.wp goto [6, 0, 0, 0.2, 2.0]\n")
+    assert c1.readline() == 'g1 SUCCESS "Arrived"'
+    assert data(b, "rb.pose")["x"] == pytest.approx(6.0, abs=0.2 + 0.05)
+    # Preempted by a client of b itself.
+    c1.send("g2 rb.wp goto [20, 0, 0]\n")
+    wait_status(b, "Transit")
+    c2 = cl["b"].client(timeout=15)
+    c2.send("g2 rb.wp goto [6, 2, 0, 0.3, 2.0]\n")  # the same id, another client and node
+    assert c1.readline() == "g2 PREEMPTED"
+    assert c2.readline() == 'g2 SUCCESS "Arrived"'
+    c1.expect_silence(0.3)
+    # Cancelled from a: it stops on b where it was.
+    c1.send("g3 rb.wp goto [6, 20, 0]\n")
+    wait_status(a, "Transit")
+    time.sleep(0.5)
+    c1.send("g3 cancel\n")
+    assert c1.readline() == "g3 PREEMPTED"
+    time.sleep(0.3)
+    y0 = data(b, "rb.pose")["y"]
+    time.sleep(1.0)
+    assert data(b, "rb.pose")["y"] == pytest.approx(y0, abs=1e-6)
+    assert y0 < 6.0
+    c1.expect_silence(0.2)
 
 
 def test_proximity_on_a_sees_b_robot(cluster):
