@@ -204,3 +204,43 @@ def test_morsim_run_refuses_bad_cluster_options(morsim_run, tmp_path, args, need
     run = morsim_run(str(script), ["--port", "0", *args])
     assert run.wait() == 2
     assert needle in "\n".join(run.output()[1])
+
+
+MULTINODE = """
+from morsim.builder import *
+
+dala1 = ATRV()
+dala2 = ATRV()
+dala3 = ATRV()
+dala3.set_node("nodeC")
+
+env = Environment('empty')
+env.configure_multinode(protocol='socket', server_address='localhost', server_port='65000',
+                        distribution={"nodeA": [dala1.name], "nodeB": [dala2.name, dala3.name]})
+"""
+
+
+def test_configure_multinode_distribution_gives_the_nodes():
+    """MORSE's distribution: the nodes in order, each listed robot's node; a
+    robot's own set_node() wins."""
+    doc = run_script(MULTINODE, "multinode.py")
+    robots = {r["name"]: r for r in doc["robots"]}
+    assert doc["cluster"] == {"nodes": ["nodeA", "nodeB"]}
+    assert robots["dala1"]["node"] == "nodeA"
+    assert robots["dala2"]["node"] == "nodeB"
+    assert robots["dala3"]["node"] == "nodeC"
+
+
+def test_configure_multinode_naming_an_unknown_robot_fails():
+    B.ATRV("dala1")
+    env = B.Environment("empty")
+    env.configure_multinode(distribution={"nodeA": ["dala9"]})
+    with pytest.raises(B.MorseBuilderError, match="'dala9', which is not a robot"):
+        env.scene()
+
+
+def test_configure_multinode_without_distribution_changes_nothing():
+    B.ATRV("dala1")
+    env = B.Environment("empty")
+    env.configure_multinode()
+    assert "cluster" not in env.scene()

@@ -190,6 +190,14 @@ class Environment:
             doc["fleets"] = fleets
         if getattr(self, "_cluster", None):  # not MORSE (doc/cluster.md)
             doc["cluster"] = dict(self._cluster)
+        for node, names in getattr(self, "_distribution", {}).items():  # configure_multinode
+            by_name = {r["name"]: r for r in robots}
+            for name in names:
+                if name not in by_name:
+                    raise MorseBuilderError("configure_multinode: node %r lists %r, which is not "
+                                            "a robot of the scene (robots: %s)"
+                                            % (node, name, ", ".join(sorted(by_name)) or "none"))
+                by_name[name].setdefault("node", node)  # set_node() wins
         return doc
 
     def to_json(self, indent=2):
@@ -284,9 +292,25 @@ class Environment:
             logger.debug("Environment.add_interface(%r): the environment has no stream; "
                          "options ignored: %s", interface, ", ".join(sorted(kwargs)))
 
-    def configure_multinode(self, *args, **kwargs):
-        logger.warning("configure_multinode(): multi-node simulation is not supported by "
-                       "morsim; ignored")
+    def configure_multinode(self, protocol="socket", server_address="localhost",
+                            server_port="65000", distribution=None):
+        """MORSE's multi-node setup: ``distribution`` ({node: [robot names]})
+        becomes morsim's cluster (doc/cluster.md): the nodes, and each listed
+        robot's node (as ``set_node``). MORSE's multinode server (protocol,
+        address, port) is not used: morsim's nodes meet over DDS, each started
+        with ``--node`` (or all at once with ``morsim cluster``)."""
+        _log_once("configure_multinode", "configure_multinode(): the nodes meet over DDS, not "
+                  "through a %s server at %s:%s (doc/cluster.md)", protocol, server_address,
+                  server_port)
+        if distribution is None:
+            return
+        nodes = [str(n) for n in distribution]
+        block = dict(getattr(self, "_cluster", None) or {})
+        self.set_cluster(nodes=nodes)  # checks the names
+        block["nodes"] = nodes
+        self._cluster = block
+        self._distribution = {str(n): [str(r) for r in robots]
+                              for n, robots in distribution.items()}
 
     # --------------------------------------------------------------- cluster
     def set_cluster(self, nodes=None, rule=None, cell=None, time=None, skew=None, lease=None,
