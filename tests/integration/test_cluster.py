@@ -10,13 +10,20 @@ Two nodes, a and b, each owning one kinematic ATRV (ra on a, rb on b):
   a's lines is one of b's at the same timestamp, and a line b wrote at a
   timestamp is on a too within a tick); pymorse connected to a does the
   same;
+* async requests for rb through a keep their ids: a goto answers on a's
+  connection, a client of b preempts it, a cancel from a stops rb on b;
 * ra's Proximity on a sees rb (a ghost there) where b says it is;
-* lockstep with 20 ms one-way link delay: `time now` on a and b never more
-  than one tick apart (bracketed: a, b, a), and time goes on;
-* free-running with k = 5 under 5 % loss: never more than 5 ticks apart;
+* lockstep with 20 ms one-way link delay: a's and b's own times (their
+  own robot's Pose timestamp) never more than one tick apart (bracketed:
+  a, b, a), time goes on, and b stopped (SIGSTOP, within the lease) holds
+  a within a tick;
+* free-running with k = 5 under 5 % loss: never more than 5 ticks apart,
+  and a stopped b holds a within 5;
 * b killed with SIGKILL: a logs it, naming b, within the lease plus slack,
   answers a request for rb with a FAILED line naming node b, and keeps
-  ticking and answering; b started again rejoins at the cluster's tick.
+  ticking and answering; b started again rejoins at the cluster's tick;
+* the link to b cut past the lease: both report the other gone and go on;
+  the link back: both back, in lockstep again.
 
 Root only (namespaces); skipped when the server has no cluster options.
 Bounded: every wait has a deadline.
@@ -513,4 +520,27 @@ def test_b_killed_is_reported_on_a_and_b_rejoins(cluster):
             break
         assert time.monotonic() < deadline, ans
         time.sleep(0.2)
+    assert skew_ticks(cl, samples=5) <= 1
+
+
+def test_partition_past_the_lease_and_healed(cluster):
+    """The link to b cut (the process alive) for longer than the lease: a
+    reports b gone, answers FAILED for rb and goes on ticking; the link
+    back: each sees the other back, rb answers through a again and the
+    nodes are in lockstep again."""
+    cl = cluster()
+    a = cl.svc["a"]
+    mark_a, mark_b = len(cl["a"].log()), len(cl["b"].log())
+    cl.net.isolate("b")
+    cl["a"].wait_log(r"^.*\bnode b\b.*\bgone\b.*$", timeout=LEASE + 5.0, after=mark_a)
+    cl["b"].wait_log(r"^.*\bnode a\b.*\bgone\b.*$", timeout=LEASE + 5.0, after=mark_b)
+    ans = a.call("p1", "rb.pose", "get_local_data")
+    assert ans.startswith("p1 FAILED") and re.search(r"\bnode b\b", ans), ans
+    t = local_time(cl, "a")
+    wait_until(lambda: local_time(cl, "a") > t + 5 * DT, what="a ticks alone")
+    mark_a = len(cl["a"].log())
+    cl.net.reconnect("b")
+    cl["a"].wait_log(r"^.*\bnode b\b.*\b(back|here)\b.*$", timeout=15, after=mark_a)
+    wait_until(lambda: a.call("p2", "rb.pose", "get_local_data").startswith("p2 SUCCESS"),
+               what="rb answers through a")
     assert skew_ticks(cl, samples=5) <= 1
