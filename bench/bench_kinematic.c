@@ -16,7 +16,8 @@
  *      per robot (statm before the robots are added and after start), with
  *      the sizes of the structs that hold it.
  *
- * Usage: bench_kinematic [N ...]   (default 10000 100000)
+ * Usage: bench_kinematic [--world-only] [N ...]   (default 10000 100000;
+ * --world-only: part 3 alone, for a profile of the world's tick)
  * Prints one table per part; figures in bench/RESULTS.md.
  */
 #ifndef _GNU_SOURCE
@@ -159,16 +160,19 @@ static void world_row(int n, int ticks) {
 }
 
 int main(int argc, char **argv) {
-  int ns[8] = {10000, 100000}, nn = 2;
-  if (argc > 1) {
+  int ns[8] = {10000, 100000}, nn = 2, world_only = 0;
+  int first = 1;
+  if (argc > 1 && strcmp(argv[1], "--world-only") == 0) world_only = first = 2;
+  if (argc > first) {
     nn = 0;
-    for (int i = 1; i < argc && nn < 8; i++) ns[nn++] = atoi(argv[i]);
+    for (int i = first; i < argc && nn < 8; i++) ns[nn++] = atoi(argv[i]);
   }
   printf("bench_kinematic: one core, 60 Hz ticks, thread CPU time\n\n");
-  printf("Physics alone (kinematic ATRVs, each driven every tick):\n\n");
-  printf("| N | layout | us / robot / tick | RSS B / body | first query us / robot | query after a tick us / robot | RSS B / robot for queries | one 5 m radius query us |\n");
-  printf("|---:|---|---:|---:|---:|---:|---:|---:|\n");
-  for (int i = 0; i < nn; i++) {
+  if (!world_only) printf("Physics alone (kinematic ATRVs, each driven every tick):\n\n");
+  if (!world_only)
+    printf("| N | layout | us / robot / tick | RSS B / body | first query us / robot | query after a tick us / robot | RSS B / robot for queries | one 5 m radius query us |\n"
+           "|---:|---|---:|---:|---:|---:|---:|---:|\n");
+  for (int i = 0; i < nn && !world_only; i++) {
     int ticks = ns[i] >= 100000 ? 60 : 300;
     physics_row(ns[i], 1.5, ticks);
     physics_row(ns[i], 1.2, ticks);

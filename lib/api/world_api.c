@@ -260,18 +260,14 @@ static int valid_segment(const char *s, size_t len) {
 }
 
 static int add_object(morsim_world *w, const morsim__type *type, const char *name, morsim__object *robot) {
-  morsim__object *o = calloc(1, sizeof *o);
+  /* One block: the object, its state (a robot's starts with what every
+   * robot has, its properties), its name (world.h). */
+  size_t state_size = morsim__object_state_size(type), name_size = strlen(name) + 1;
+  morsim__object *o = calloc(1, MORSIM__OBJECT_STATE_AT + state_size + name_size);
   if (!o) return MORSIM_ENOMEM;
-  o->name = strdup(name);
-  /* A robot's state starts with what every robot has (its properties). */
-  size_t state_size = type->state_size;
-  if (type->kind == MORSIM_KIND_ROBOT && state_size < sizeof(morsim__robot_state))
-    state_size = sizeof(morsim__robot_state);
-  o->state = state_size ? calloc(1, state_size) : NULL;
-  if (!o->name || (state_size && !o->state)) {
-    morsim__object_free(o);
-    return MORSIM_ENOMEM;
-  }
+  char *state = (char *)o + MORSIM__OBJECT_STATE_AT;
+  o->state = state_size ? state : NULL;
+  o->name = memcpy(state + state_size, name, name_size);
   o->type = type;
   o->robot = robot;
   o->active = 1;

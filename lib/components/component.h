@@ -266,6 +266,10 @@ typedef struct morsim__robot_state {
    * morsim_robot_set_kinematic (the scene's "kinematic", the builder's
    * set_kinematic()) before the world is built. */
   int kinematic;
+  /* Robots without a body (morsim__robot_model.no_body): the builder pose,
+   * which reset_objects puts back (a body keeps its own start); made by
+   * the build, freed with the object; NULL for every other robot. */
+  morsim__xform *start;
 } morsim__robot_state;
 
 /* Every robot's properties, before its type's own (MORSE's class order:
@@ -453,28 +457,17 @@ struct morsim__pending;
 
 /* A robot or component instance inside a world. */
 typedef struct morsim__object {
-  char *name;                      /* fully qualified */
+  /* What every tick reads first, in the object's first 64 bytes (a tick
+   * of 100,000 robots walks 300,000 objects: one cache line each, not
+   * five). */
   const morsim__type *type;
-  struct morsim__object *robot;    /* owning robot; NULL for robots */
-  /* The component this one is mounted on (MORSE's ptu.append(camera),
-   * arm.append(gripper)), of the same robot, or NULL: on the robot itself.
-   * `local` stays the pose in the robot at rest; the parent's type's
-   * child_xform moves it. Set by the scene ("parent"), before the build. */
-  struct morsim__object *parent;
-  int index;                       /* in world->objects */
-  morsim__xform local;             /* robots: start pose; components: pose in the robot */
-  morsim__body *body;              /* robots */
   void *state;                     /* the type's state struct (robots: morsim__robot_state first) */
+  struct morsim__object *robot;    /* owning robot; NULL for robots */
+  morsim__body *body;              /* robots */
   double frequency;
-  const char *level;               /* one of type->levels, or NULL */
-  int services;                    /* add_service('socket') */
-  int active;                      /* simulation activate/deactivate */
-  int stream;                      /* has a socket stream */
-  int stream_port_hint;
-  int stream_port;                 /* bound port, set by net/ at start */
-  double timestamp;                /* sensors: the record's first field */
   uint64_t first_tick;
-  morsim__rng rng;                 /* this object's noise: world seed + its name */
+  double timestamp;                /* sensors: the record's first field */
+  int active;                      /* simulation activate/deactivate */
   int has_run;
   /* Sensors: set to 1 by the framework before each due tick. A tick that
    * clears it (morsim__object_skip_publish) has produced no record: that
@@ -482,21 +475,33 @@ typedef struct morsim__object {
    * get_local_data as they were (MORSE's components that run only while a
    * logic brick fires, such as Collision's touch sensor). */
   int publish;
-  struct morsim__pending *running; /* the one async request of MORSE's model */
-  /* Actuator input: the newest complete line from the stream (latest wins). */
-  morsim__buf command;
   int command_new;
-  void *stream_handle;             /* owned by net/ */
+  int stream;                      /* has a socket stream */
+  int nmodifiers;
   /* alter(...): the modifier chain, in the order given (modifier.h). */
   struct morsim__modifier_inst *modifiers;
-  int nmodifiers;
+  /* The component this one is mounted on (MORSE's ptu.append(camera),
+   * arm.append(gripper)), of the same robot, or NULL: on the robot itself.
+   * `local` stays the pose in the robot at rest; the parent's type's
+   * child_xform moves it. Set by the scene ("parent"), before the build. */
+  struct morsim__object *parent;
+  morsim__xform local;             /* robots: start pose; components: pose in the robot */
+  /* The rest, read by services, streams and scene queries. */
+  char *name;                      /* fully qualified */
+  int index;                       /* in world->objects */
+  int services;                    /* add_service('socket') */
+  const char *level;               /* one of type->levels, or NULL */
+  int stream_port_hint;
+  int stream_port;                 /* bound port, set by net/ at start */
+  struct morsim__pending *running; /* the one async request of MORSE's model */
+  void *stream_handle;             /* owned by net/ */
+  morsim__rng rng;                 /* this object's noise: world seed + its name */
+  /* Actuator input: the newest complete line from the stream (latest wins). */
+  morsim__buf command;
   /* Free game properties (the builder's properties(Obstacle=True) on a
    * name the type does not declare): a JSON object, owned; NULL if none. */
   struct cJSON *game_props;
   morsim__entity entity;           /* robots: what scene queries report (see above) */
-  /* Robots without a body (morsim__robot_model.no_body): the builder pose,
-   * which reset_objects puts back (a body keeps its own start). */
-  morsim__xform start;
 } morsim__object;
 
 #define MORSIM__STATE(obj, T) ((T *)(obj)->state)

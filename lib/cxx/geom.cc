@@ -32,6 +32,16 @@ void morsim__xform_from_euler(morsim__xform *t, const double p[3], double roll, 
 
 void morsim__xform_to_euler(const morsim__xform *t, double *roll, double *pitch, double *yaw) {
   auto R = mat(t->R);
+  // A level rotation (a kinematic robot's, a yaw alone): the same numbers
+  // without hypot and two of the atan2s. atan2(+-0, x > 0) is +-0 (C's
+  // Annex F), and hypot(a, b) >= max(|a|, |b|) decides the branch below.
+  if (R(2, 0) == 0 && R(2, 1) == 0 && R(2, 2) > 0 &&
+      (std::fabs(R(0, 0)) > 16 * 1e-12 || std::fabs(R(1, 0)) > 16 * 1e-12)) {
+    *roll = R(2, 1);
+    *pitch = -R(2, 0);
+    *yaw = std::atan2(R(1, 0), R(0, 0));
+    return;
+  }
   // Blender's Matrix.to_euler('XYZ') for R = Rz * Ry * Rx.
   double cy = std::hypot(R(0, 0), R(1, 0));
   if (cy > 16 * 1e-12) {

@@ -131,7 +131,10 @@ static morsim__call_status reset_objects(morsim__call *c, morsim__object *self, 
    * that set_object_dynamics had switched off moves again. */
   for (int i = 0; i < w->nobjects; i++) {
     morsim__object *o = w->objects[i];
-    if (!o->robot && !o->body && o->type->robot && o->type->robot->no_body) o->local = o->start;
+    if (!o->robot && !o->body && o->type->robot && o->type->robot->no_body) {
+      const morsim__robot_state *rs = morsim__object_robot_state(o);
+      if (rs && rs->start) o->local = *rs->start;
+    }
     if (!w->objects[i]->body) continue;
     morsim__body_set_dynamics(w->objects[i]->body, 1);
     morsim__body_reset(w->objects[i]->body);

@@ -43,8 +43,12 @@ int morsim__world_fail(morsim_world *w, int err, const char *fmt, ...) {
 
 void morsim__object_free(morsim__object *o) {
   if (!o) return;
-  free(o->name);
-  free(o->state);
+  if (o->type && o->type->kind == MORSIM_KIND_ROBOT && o->state)
+    free(((morsim__robot_state *)o->state)->start);
+  /* add_object (api/world_api.c) makes the object, its state and its name
+   * one block: only those put elsewhere are freed apart. */
+  if (!morsim__object_holds(o, o->name)) free(o->name);
+  if (!morsim__object_holds(o, o->state)) free(o->state);
   morsim__object_free_modifiers(o);
   morsim__buf_free(&o->command);
   cJSON_Delete(o->game_props);
@@ -53,10 +57,15 @@ void morsim__object_free(morsim__object *o) {
 
 /* ------------------------------------------------------- name table */
 
+/* 8 bytes: a table of 300,000 names is 8 MiB, not 16. */
 struct morsim__name_slot {
-  uint64_t hash;
-  morsim__object *o; /* NULL: free */
+  uint32_t hash; /* the name's hash, its low 32 bits (they pick the slot) */
+  uint32_t ref;  /* the object's index in w->objects + 1; 0: free */
 };
+
+static morsim__object *slot_object(const morsim_world *w, const struct morsim__name_slot *s) {
+  return w->objects[s->ref - 1];
+}
 
 /* FNV-1a, then a 64-bit finaliser (splitmix64's) so that the low bits,
  * which pick the slot, depend on every byte. */
@@ -78,13 +87,15 @@ static uint64_t name_hash(const char *name, size_t len) {
  * `probes` counts the slots looked at. */
 static size_t name_slot(const morsim_world *w, const char *name, size_t len, uint64_t h,
                         int *probes) {
-  size_t mask = w->cap_names - 1, i = (size_t)h & mask;
+  size_t mask = w->cap_names - 1, i = (size_t)(uint32_t)h & mask; /* as the slot keeps it */
   int n = 1;
   for (;; i = (i + 1) & mask, n++) {
     const struct morsim__name_slot *s = &w->names[i];
     /* `name` may hold NUL bytes (it comes off the wire): lengths first. */
-    if (!s->o || (s->hash == h && strlen(s->o->name) == len && memcmp(s->o->name, name, len) == 0))
-      break;
+    if (!s->ref) break;
+    if (s->hash != (uint32_t)h) continue;
+    const char *have = slot_object(w, s)->name;
+    if (strlen(have) == len && memcmp(have, name, len) == 0) break;
   }
   if (probes) *probes = n;
   return i;
@@ -92,10 +103,10 @@ static size_t name_slot(const morsim_world *w, const char *name, size_t len, uin
 
 static void name_put(morsim_world *w, morsim__object *o) {
   uint64_t h = name_hash(o->name, strlen(o->name));
-  size_t mask = w->cap_names - 1, i = (size_t)h & mask;
-  while (w->names[i].o) i = (i + 1) & mask;
-  w->names[i].hash = h;
-  w->names[i].o = o;
+  size_t mask = w->cap_names - 1, i = (size_t)(uint32_t)h & mask;
+  while (w->names[i].ref) i = (i + 1) & mask;
+  w->names[i].hash = (uint32_t)h;
+  w->names[i].ref = (uint32_t)o->index + 1;
 }
 
 /* Removes `o` and shifts back the entries after it that would otherwise
@@ -103,15 +114,15 @@ static void name_put(morsim_world *w, morsim__object *o) {
 static void name_remove(morsim_world *w, const morsim__object *o) {
   size_t len = strlen(o->name);
   size_t mask = w->cap_names - 1, hole = name_slot(w, o->name, len, name_hash(o->name, len), NULL);
-  if (w->names[hole].o != o) return;
-  w->names[hole].o = NULL;
-  for (size_t j = (hole + 1) & mask; w->names[j].o; j = (j + 1) & mask) {
+  if (w->names[hole].ref != (uint32_t)o->index + 1) return;
+  w->names[hole].ref = 0;
+  for (size_t j = (hole + 1) & mask; w->names[j].ref; j = (j + 1) & mask) {
     size_t home = (size_t)w->names[j].hash & mask;
     /* j's entry may move to the hole unless its home lies in (hole, j]. */
     int stays = hole <= j ? (hole < home && home <= j) : (hole < home || home <= j);
     if (stays) continue;
     w->names[hole] = w->names[j];
-    w->names[j].o = NULL;
+    w->names[j].ref = 0;
     hole = j;
   }
 }
@@ -162,7 +173,8 @@ void morsim__world_truncate(morsim_world *w, int n) {
 
 morsim__object *morsim__world_findn(const morsim_world *w, const char *name, size_t len) {
   if (!w->cap_names) return NULL;
-  return w->names[name_slot(w, name, len, name_hash(name, len), NULL)].o;
+  const struct morsim__name_slot *s = &w->names[name_slot(w, name, len, name_hash(name, len), NULL)];
+  return s->ref ? slot_object(w, s) : NULL;
 }
 
 morsim__object *morsim__world_find(const morsim_world *w, const char *name) {
@@ -188,7 +200,10 @@ int morsim__world_build(morsim_world *w) {
     morsim__object *o = w->objects[i];
     if (o->type->kind != MORSIM_KIND_ROBOT) continue;
     if (o->type->robot->no_body) { /* FakeRobot: its builder pose is its pose */
-      o->start = o->local;
+      morsim__robot_state *rs = morsim__object_robot_state(o);
+      if (!rs->start && !(rs->start = malloc(sizeof *rs->start)))
+        return morsim__world_fail(w, MORSIM_ENOMEM, "out of memory");
+      *rs->start = o->local;
       continue;
     }
     /* The model's shape, the robot's properties (its defaults or the

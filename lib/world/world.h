@@ -196,6 +196,23 @@ static inline int morsim__object_remote(const morsim_world *w, const morsim__obj
   return w->cluster.owner && w->cluster.owner[o->index] != w->cluster.self;
 }
 
+/* The state a type's objects get: a robot's is at least a
+ * morsim__robot_state. */
+static inline size_t morsim__object_state_size(const morsim__type *t) {
+  if (t->kind == MORSIM_KIND_ROBOT && t->state_size < sizeof(morsim__robot_state))
+    return sizeof(morsim__robot_state);
+  return t->state_size;
+}
+/* api/world_api.c makes an object, its state and its name one block, in
+ * that order (the state at this offset): no malloc header and rounding
+ * for each of them. */
+#define MORSIM__OBJECT_STATE_AT ((sizeof(morsim__object) + 15) & ~(size_t)15)
+/* Is `p` (its state or its name) inside `o`'s own block? */
+static inline int morsim__object_holds(const morsim__object *o, const void *p) {
+  const char *state = (const char *)o + MORSIM__OBJECT_STATE_AT;
+  return p && o->type &&
+         ((const char *)p == state || (const char *)p == state + morsim__object_state_size(o->type));
+}
 /* Frees one object (not yet built into physics). */
 void morsim__object_free(morsim__object *o);
 /* Appends `o` (its name not in use yet) to the objects and the name table,
