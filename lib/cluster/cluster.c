@@ -89,6 +89,11 @@ int morsim__cluster_start(morsim_world *w, void (*wake)(void *), void *ctx) {
   c->participant = c->t_state = c->t_msg = c->t_line = 0;
   w->cluster_rt = c;
   c->scene = morsim__cluster_scene_hash(w);
+  w->cluster_status = calloc(1, sizeof *w->cluster_status);
+  if (!w->cluster_status) {
+    morsim__cluster_stop(w);
+    return morsim__world_fail(w, MORSIM_ENOMEM, "out of memory");
+  }
 
   char *config = domain_config(w);
   dds_entity_t domain = dds_create_domain((dds_domainid_t)w->cluster.domain, config);
@@ -175,6 +180,8 @@ void morsim__cluster_stop(morsim_world *w) {
   morsim__streams_free(w);
   morsim__buf_free(&c->pack);
   free(c);
+  free(w->cluster_status);
+  w->cluster_status = NULL;
   w->cluster_rt = NULL;
   w->forward = NULL;
 }
@@ -194,6 +201,7 @@ int morsim__cluster_send(morsim_world *w, int to, uint32_t kind, uint64_t conn, 
   m.text._length = m.text._maximum = (uint32_t)len;
   m.text._release = false;
   dds_return_t rc = dds_write(c->w_msg, &m);
+  if (rc >= 0) w->cluster_status->messages_sent++;
   if (rc < 0)
     morsim__log(w, MORSIM_LOG_WARNING, "cluster: a message to node %s was not sent: %s", m.to,
                 dds_strretcode(rc));
@@ -206,6 +214,7 @@ static void peer_gone(morsim_world *w, int i) {
   struct morsim__cluster *c = w->cluster_rt;
   if (c->peers[i].state != MORSIM__PEER_ALIVE) return;
   c->peers[i].state = MORSIM__PEER_GONE;
+  w->cluster_status->state[i] = MORSIM__NODE_GONE;
   morsim__log(w, MORSIM_LOG_WARNING,
               "cluster: node %s is gone (silent for its %g s lease, or left) at its tick %llu: its "
               "robots stay where they were last seen and requests to them fail",
@@ -255,6 +264,15 @@ static void take_states(morsim_world *w) {
       if (s->tick >= p->tick || p->state != MORSIM__PEER_ALIVE) p->tick = s->tick;
       p->epoch = s->epoch;
       morsim__mirror_apply(w, i, s);
+      morsim__cluster_status *st = w->cluster_status;
+      st->state[i] = MORSIM__NODE_ALIVE;
+      st->tick[i] = p->tick;
+      st->state_samples_received++;
+      st->state_bytes_received += s->robots._length;
+      /* Write to ghosts posed, on the writer's and this node's wall clocks. */
+      double latency = (double)(dds_time() - infos[k].source_timestamp) * 1e-9;
+      st->latency[st->latency_samples++ % MORSIM__LATENCY_RING] = latency;
+      if (latency > st->latency_worst) st->latency_worst = latency;
     }
     dds_return_loan(c->r_state, samples, n);
     if (n < BATCH) break;
@@ -274,6 +292,7 @@ static void take_messages(morsim_world *w) {
       if (!infos[k].valid_data || strcmp(m->to, w->cluster.node) != 0) continue;
       int from = morsim__cluster_node_index(w, m->from);
       if (from < 0 || from == w->cluster.self || c->peers[from].wrong_scene) continue;
+      w->cluster_status->messages_received++;
       switch (m->kind) {
         case MORSIM__MSG_REQUEST:
         case MORSIM__MSG_ANSWER:
@@ -319,6 +338,10 @@ static void publish(morsim_world *w) {
   s.epoch = w->epoch;
   morsim__mirror_pack(w, &s);
   dds_return_t rc = dds_write(c->w_state, &s);
+  if (rc >= 0) {
+    w->cluster_status->state_samples_sent++;
+    w->cluster_status->state_bytes_sent += s.robots._length;
+  }
   if (rc < 0)
     morsim__log(w, MORSIM_LOG_WARNING, "cluster: this node's state for tick %llu was not sent: %s",
                 (unsigned long long)w->ticks, dds_strretcode(rc));

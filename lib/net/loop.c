@@ -188,6 +188,7 @@ static int held(morsim__net *n) {
   if (hold && !n->held) {
     n->held = 1;
     n->held_since = now;
+    if (n->w->cluster_status) n->w->cluster_status->held_ticks++;
   } else if (!hold && n->held) {
     n->held = 0;
     if (now - n->held_since > 2 * tick_ns(n) && n->paced) {

@@ -170,6 +170,9 @@ static const morsim__service *find_service(morsim_world *w, const morsim__reques
   if (is_builtin(&morsim__svc_time, r->component, r->component_len))
     return find_in(morsim__svc_time.services, morsim__svc_time.nservices, r->service,
                    r->service_len);
+  if (is_builtin(&morsim__svc_cluster, r->component, r->component_len))
+    return find_in(morsim__svc_cluster.services, morsim__svc_cluster.nservices, r->service,
+                   r->service_len);
   if (is_builtin(&morsim__svc_communication, r->component, r->component_len))
     return find_in(morsim__svc_communication.services, morsim__svc_communication.nservices,
                    r->service, r->service_len);

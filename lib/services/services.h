@@ -37,6 +37,8 @@ extern const morsim__builtin morsim__svc_simulation;
 extern const morsim__builtin morsim__svc_time;
 /* distance_and_view (communication.c). */
 extern const morsim__builtin morsim__svc_communication;
+/* status (cluster.c): this node's view of its cluster (not MORSE's). */
+extern const morsim__builtin morsim__svc_cluster;
 /* get_properties, set_property, get_configurations, get_local_data. */
 extern const morsim__builtin morsim__svc_component;
 

@@ -49,6 +49,25 @@ typedef struct morsim__cluster_cfg {
   int16_t *owner;                   /* per object index: its owner's index in nodes; NULL outside a cluster */
 } morsim__cluster_cfg;
 
+/* What the cluster layer knows of the cluster, for `cluster status`
+ * (services/cluster.c); lib/cluster/ keeps it up to date. */
+enum { MORSIM__NODE_UNSEEN = 0, MORSIM__NODE_ALIVE, MORSIM__NODE_GONE };
+#define MORSIM__LATENCY_RING 1024
+typedef struct morsim__cluster_status {
+  int state[MORSIM__CLUSTER_MAX_NODES];      /* MORSIM__NODE_*, by cfg.nodes index */
+  uint64_t tick[MORSIM__CLUSTER_MAX_NODES];  /* the last tick each said it finished */
+  /* Mirror latency: wall seconds from a state's write at its owner to its
+   * ghosts posed here (DDS's source timestamp; one clock only on one
+   * machine), the last MORSIM__LATENCY_RING of them and the worst. */
+  double latency[MORSIM__LATENCY_RING];
+  uint64_t latency_samples;
+  double latency_worst;
+  uint64_t state_samples_sent, state_bytes_sent;         /* robots' records, payload bytes */
+  uint64_t state_samples_received, state_bytes_received;
+  uint64_t messages_sent, messages_received;
+  uint64_t held_ticks;                      /* ticks that waited for the cluster's time */
+} morsim__cluster_status;
+
 struct morsim_world;
 struct morsim__object;
 

@@ -135,6 +135,7 @@ struct morsim_world {
   struct morsim__net *net;
   struct morsim__record *record; /* world/record.h: MCAP recording, or NULL */
   struct morsim__cluster *cluster_rt; /* lib/cluster/: the DDS side of a clustered world, or NULL */
+  morsim__cluster_status *cluster_status; /* kept by lib/cluster/ while it runs, or NULL */
   /* services/' hook for requests to remote components (lib/cluster/ installs
    * it): a call to `obj` (NULL for a cancel) is sent to its owner; returns 1
    * when it took the request (the answer comes later through io.reply, or
