@@ -15,7 +15,8 @@ one of:
 * ``netem``: where ``tc qdisc ... netem`` works (probed once), a veth pair per
   node to a bridge in a namespace of its own, with netem (delay, loss) on the
   bridge side of each pair, so that a packet from a to b is delayed and
-  dropped once, on its way out of the bridge to b;
+  dropped once, on its way out of the bridge to b (netem's own random
+  numbers: `seed` is not used there);
 * ``tun`` (kernels without sch_netem, such as this project's machines): a TUN
   device (IFF_TUN | IFF_NO_PI, multicast on) in each namespace, all served by
   one emulator process (this file run with ``--emulate``, a subprocess of the
@@ -153,7 +154,7 @@ def cleanup_stale():
 def netem_works():
     """Probes once whether `tc qdisc add ... netem` works on this kernel."""
     if _netem_ok[0] is None:
-        ns = f"{PREFIX}{os.getpid()}-probe-x"
+        ns = f"{PREFIX}{os.getpid()}-999999-probe"  # matches _NS_RE: a stale one is removed
         ok = False
         try:
             _run(["ip", "netns", "add", ns])
@@ -271,9 +272,8 @@ class Net:
     def _apply_netem(self, verb):
         for i, _ in enumerate(self.nodes):
             argv = ["ip", "netns", "exec", self.bridge_ns, "tc", "qdisc", verb, "dev", f"p{i}",
-                    "root", "netem", "limit", "100000", "delay", f"{self.delay_ms}ms"]
-            if self.loss:
-                argv += ["loss", f"{self.loss * 100}%"]
+                    "root", "netem", "limit", "100000", "delay", f"{self.delay_ms}ms",
+                    "loss", f"{self.loss * 100}%"]  # both always: `change` replaces the lot
             _run(argv)
 
     def close(self):
