@@ -436,28 +436,37 @@ class Net:
         with self.inside(node):
             return socket.create_connection((host, port), timeout=timeout)
 
-    def env(self, node, env=None):
+    def env(self, node, env=None, uri=True):
+        """env (default: this process's) with CYCLONEDDS_URI set to
+        cyclone_uri(node); uri=False: without any CYCLONEDDS_URI (Cyclone's
+        defaults: multicast discovery, which the emulators carry too); a
+        string: that URI."""
         e = dict(os.environ if env is None else env)
-        e["CYCLONEDDS_URI"] = self.cyclone_uri(node)
+        e.pop("CYCLONEDDS_URI", None)
+        if uri is True:
+            e["CYCLONEDDS_URI"] = self.cyclone_uri(node)
+        elif uri:
+            e["CYCLONEDDS_URI"] = uri
         return e
 
-    def popen(self, node, argv, env=None, die_with_parent=True, **kw):
-        """subprocess.Popen of argv inside node's namespace, CYCLONEDDS_URI set.
-        Killed at teardown (and by the kernel if this process dies first)."""
+    def popen(self, node, argv, env=None, uri=True, die_with_parent=True, **kw):
+        """subprocess.Popen of argv inside node's namespace, CYCLONEDDS_URI set
+        (see env()). Killed at teardown (and by the kernel if this process
+        dies first)."""
         if self.closed or not self.opened:
             raise RuntimeError("Net is not open")
         cmd = ["ip", "netns", "exec", self.ns[node], *[str(a) for a in argv]]
         kw.setdefault("stdin", subprocess.DEVNULL)
         if die_with_parent:
             kw["preexec_fn"] = _die_with_parent
-        p = subprocess.Popen(cmd, env=self.env(node, env), **kw)
+        p = subprocess.Popen(cmd, env=self.env(node, env, uri), **kw)
         self.procs.append(p)
         return p
 
-    def run(self, node, argv, timeout=30.0, **kw):
+    def run(self, node, argv, timeout=30.0, uri=True, **kw):
         """subprocess.run inside node (bounded), output captured as text."""
         cmd = ["ip", "netns", "exec", self.ns[node], *[str(a) for a in argv]]
-        env = self.env(node, kw.pop("env", None))
+        env = self.env(node, kw.pop("env", None), uri)
         return subprocess.run(cmd, env=env, stdin=subprocess.DEVNULL, capture_output=True,
                               text=True, timeout=timeout, **kw)
 

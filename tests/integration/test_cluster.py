@@ -98,8 +98,8 @@ def cluster_scene(time_mode="lockstep", skew=None, lease=LEASE):
 class Node:
     """One morsim-server inside a node's namespace."""
 
-    def __init__(self, net, name, binary, scene_path, workdir, args=()):
-        self.net, self.name, self.binary = net, name, binary
+    def __init__(self, net, name, binary, scene_path, workdir, args=(), uri=True):
+        self.net, self.name, self.binary, self.uri = net, name, binary, uri
         self.scene_path, self.workdir, self.args = scene_path, workdir, list(args)
         self.proc = None
         self.runs = 0
@@ -113,7 +113,8 @@ class Node:
                     "--scene", self.scene_path, "--node", self.name,
                     "--cluster-domain", str(DOMAIN), "--log-level", "info", *self.args]
         with open(self.log_path, "wb") as err:
-            self.proc = self.net.popen(self.name, self.cmd, stdout=subprocess.DEVNULL, stderr=err)
+            self.proc = self.net.popen(self.name, self.cmd, uri=self.uri,
+                                       stdout=subprocess.DEVNULL, stderr=err)
         self.killed = False
         deadline = time.monotonic() + timeout
         while not re.search(r"Socket service manager now listening on port \d+\.", self.log()):
@@ -179,13 +180,14 @@ class Node:
 
 
 class Cluster:
-    def __init__(self, net, binary, workdir, scene, args=()):
+    def __init__(self, net, binary, workdir, scene, args=(), uri=True):
         self.net = net
         os.makedirs(workdir, exist_ok=True)
         self.scene_path = os.path.join(workdir, "scene.json")
         with open(self.scene_path, "w") as f:
             json.dump(scene, f)
-        self.nodes = {n: Node(net, n, binary, self.scene_path, workdir, args) for n in net.nodes}
+        self.nodes = {n: Node(net, n, binary, self.scene_path, workdir, args, uri)
+                      for n in net.nodes}
         self.svc = {}
 
     def start(self):
@@ -215,11 +217,11 @@ def cluster(cluster_binary, tmp_path):
     """cluster(delay_ms=0, loss=0, **scene options) -> a started two-node Cluster."""
     made = []
 
-    def make(delay_ms=0, loss=0.0, args=(), **scene_kw):
+    def make(delay_ms=0, loss=0.0, args=(), uri=True, **scene_kw):
         net = Net(["a", "b"], delay_ms=delay_ms, loss=loss, seed=3).open()
         made.append([net, None])
         cl = Cluster(net, cluster_binary, str(tmp_path / f"cluster{len(made)}"),
-                     cluster_scene(**scene_kw), args)
+                     cluster_scene(**scene_kw), args, uri)
         made[-1][1] = cl
         return cl.start()
 
@@ -543,4 +545,15 @@ def test_partition_past_the_lease_and_healed(cluster):
     cl["a"].wait_log(r"^.*\bnode b\b.*\b(back|here)\b.*$", timeout=15, after=mark_a)
     wait_until(lambda: a.call("p2", "rb.pose", "get_local_data").startswith("p2 SUCCESS"),
                what="rb answers through a")
+    assert skew_ticks(cl, samples=5) <= 1
+
+
+def test_cluster_interface_option_with_cyclone_defaults(cluster):
+    """No CYCLONEDDS_URI: --cluster-interface names the link, and Cyclone's
+    own discovery (multicast, carried by the emulator) forms the cluster."""
+    cl = cluster(uri=False, args=["--cluster-interface", cluster_net.LINK])
+    a, b = cl.svc["a"], cl.svc["b"]
+    assert sorted(a.call_ok("l", "simulation", "list_robots")) == ["ra", "rb"]
+    assert data(a, "rb.pose")["x"] == pytest.approx(3.0, abs=1e-9)
+    assert data(b, "ra.pose")["x"] == pytest.approx(0.0, abs=1e-9)
     assert skew_ticks(cl, samples=5) <= 1

@@ -221,13 +221,21 @@ def _ddsperf_sub_total(out):
 
 
 @pytest.mark.skipif(shutil.which("ddsperf") is None, reason="no ddsperf (cyclonedds-tools)")
-def test_ddsperf_across_namespaces():
+@pytest.mark.parametrize("discovery", ["peers", "multicast"])
+def test_ddsperf_across_namespaces(discovery):
+    """With the harness's configuration (unicast peers), and with Cyclone's
+    defaults on the link interface (multicast discovery, which the emulator
+    carries to every other node)."""
     with Net(["a", "b"], delay_ms=5) as net:
         domain = 100 + os.getpid() % 100
-        sub = net.popen("b", ["ddsperf", "-i", domain, "-D", "4", "sub"],
+        uri = True if discovery == "peers" else (
+            '<CycloneDDS><Domain><General><Interfaces><NetworkInterface name="%s"/>'
+            '</Interfaces></General></Domain></CycloneDDS>' % cluster_net.LINK)
+        sub = net.popen("b", ["ddsperf", "-i", domain, "-D", "4", "sub"], uri=uri,
                         stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
         time.sleep(0.3)
-        pub = net.run("a", ["ddsperf", "-i", domain, "-D", "3", "pub", "100Hz"], timeout=20)
+        pub = net.run("a", ["ddsperf", "-i", domain, "-D", "3", "pub", "100Hz"], timeout=20,
+                      uri=uri)
         assert pub.returncode == 0, pub.stdout + pub.stderr
         out, _ = sub.communicate(timeout=20)
         assert sub.returncode == 0, out
