@@ -220,3 +220,18 @@ def test_bad_node_lists_are_refused(cluster_env, tmp_path, nodes, needle):
     assert r.returncode == 2, r
     assert needle in r.stderr, r.stderr
     assert "pid" not in r.stdout, r.stdout  # nothing started
+
+
+@pytest.mark.parametrize("port, needle", [
+    ("0", "needs a base port"),
+    ("65530", "beyond 65535"),
+])
+def test_bad_base_ports_are_refused(cluster_env, tmp_path, port, needle):
+    scene = tmp_path / "s.json"
+    scene.write_text(json.dumps(JSON_SCENE))
+    r = subprocess.run([sys.executable, "-m", "morsim", "cluster", str(scene), "--nodes", "a,b",
+                        "--port", port], env=cluster_env, capture_output=True, text=True,
+                       timeout=60)
+    assert r.returncode == 1, r
+    assert needle in r.stderr, r.stderr
+    assert "pid" not in r.stdout, r.stdout

@@ -646,9 +646,11 @@ def cmd_cluster(args):
         server = find_server()
         base = args.port if args.port is not None else CLUSTER_DEFAULT_BASE
         last = base + (len(args.nodes) - 1) * CLUSTER_PORT_STEP
-        if base == 0 or last > 65535:
-            raise Fatal("--port %d: node ports %d to %d are not all valid ports"
-                        % (base, base, last))
+        if base == 0:
+            raise Fatal("--port 0: the launcher needs a base port (node i serves on BASE + %d i)"
+                        % CLUSTER_PORT_STEP)
+        if last > 65535:
+            raise Fatal("--port %d: the last node's port would be %d, beyond 65535" % (base, last))
         if args.scene.endswith(".json"):
             if not os.path.isfile(args.scene):
                 raise Fatal("no such scene: %s" % args.scene)
