@@ -179,6 +179,7 @@ void morsim__cluster_stop(morsim_world *w) {
   morsim__forward_free(w);
   morsim__streams_free(w);
   morsim__buf_free(&c->pack);
+  free(c->sent);
   free(c);
   free(w->cluster_status);
   w->cluster_status = NULL;

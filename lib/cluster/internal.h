@@ -44,6 +44,8 @@ struct morsim__cluster {
   double last_publish;                           /* monotonic s */
   double waiting_said;                           /* monotonic s of the last "waiting for" line */
   morsim__buf pack;                              /* mirror.c's records */
+  morsim__xform *sent;                           /* mirror.c: per object, the pose last sent */
+  uint64_t keyframe_tick;                        /* mirror.c: the last state with every robot */
   /* forward.c */
   morsim__fwd *fwd;
   int nfwd, cap_fwd;
