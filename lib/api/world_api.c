@@ -530,6 +530,13 @@ int morsim_world_start(morsim_world *w) {
 int morsim_world_step(morsim_world *w, int n) {
   CHECK_WORLD(w);
   if (n < 0) return morsim__world_fail(w, MORSIM_EINVAL, "negative step count");
+  /* A node's ticks are the cluster's (lockstep or bounded skew, its state
+   * published after each): a hand step would bypass both. */
+  if (w->cluster.node[0])
+    return morsim__world_fail(w, MORSIM_ESTATE,
+                              "this world is node %s of a cluster: its time is the cluster's, "
+                              "run it (morsim_world_run or attach) instead of stepping it",
+                              w->cluster.node);
   if (!w->started) {
     int rc = morsim_world_start(w);
     if (rc) return rc;

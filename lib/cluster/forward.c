@@ -193,7 +193,15 @@ static void request_in(morsim_world *w, int from, uint64_t conn, const char *tex
     morsim__cluster_send(w, from, MORSIM__MSG_ANSWER, conn, NULL, out.data, out.len);
   morsim__buf_free(&out);
   rc = rconn_by_local(c, local); /* the table may have moved */
-  if (rc) rconn_settle(w, rc);
+  if (rc) {
+    rconn_settle(w, rc);
+  } else if (morsim__services_pending(w, local) > 0) {
+    /* An answer during the dispatch (the request it preempted: finished
+     * before this one is pending) forgot the connection: keep it, or this
+     * request's answer and cancel would find nobody. */
+    rc = rconn_get(c, from, conn);
+    if (rc) rc->local = local;
+  }
 }
 
 void morsim__cluster_answer(morsim_world *w, uint64_t local, const char *line, size_t len) {

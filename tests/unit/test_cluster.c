@@ -1,0 +1,749 @@
+/* Unit tests for the cluster layer (lib/cluster/, doc/cluster.md) on real
+ * Cyclone DDS, in one process: two or three worlds, each a node of the same
+ * scene, all guests on one host uv loop (morsim_world_attach), which the
+ * tests drive pass by pass (uv_run NOWAIT) in bounded loops, sampling the
+ * worlds between passes.
+ *
+ * DDS: a private domain derived from the pid, restricted to loopback with
+ * no multicast (CYCLONEDDS_URI, set before the first world starts; the
+ * domain then lives as long as the process). The worlds' participants meet
+ * in process; nothing of another test process does.
+ *
+ * The scene: robots ra (node a), rb (node b) and, with three nodes, rc
+ * (node c), all kinematic (their poses are exact, and ghosts are
+ * kinematic anyway); ra.pose, rb.pose and rb.wp (Waypoint, its only
+ * motion actuator: a second one would command it too) with services. Service requests to another node's component
+ * go over a real loopback TCP client of the node's service port: the
+ * in-process request has no connection to answer later, and is refused. */
+#include <arpa/inet.h>
+#include <check.h>
+#include <errno.h>
+#include <fcntl.h>
+#include <math.h>
+#include <netinet/in.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/socket.h>
+#include <time.h>
+#include <unistd.h>
+
+#include "morsim/uv.h"
+#include "physics/physics.h"
+#include "unit_support.h"
+#include "world/world.h"
+
+/* ------------------------------------------------------------ helpers */
+
+static uv_loop_t loop;
+static int domain_id;
+
+static double now_s(void) {
+  struct timespec ts;
+  clock_gettime(CLOCK_MONOTONIC, &ts);
+  return (double)ts.tv_sec + ts.tv_nsec * 1e-9;
+}
+
+/* Every log line of a world, kept (bounded) to search for. */
+typedef struct node_log {
+  char text[1 << 16];
+  size_t len;
+} node_log;
+static node_log logs[4];
+
+static void log_fn(void *ud, int level, const char *msg) {
+  (void)level;
+  node_log *l = ud;
+  size_t n = strlen(msg);
+  if (l->len + n + 2 > sizeof l->text) return;
+  memcpy(l->text + l->len, msg, n);
+  l->len += n;
+  l->text[l->len++] = '\n';
+  l->text[l->len] = '\0';
+}
+
+static int logged(int i, const char *needle) { return strstr(logs[i].text, needle) != NULL; }
+
+/* A port nothing listens on now (the OS's pick). */
+static int free_port(void) {
+  int fd = socket(AF_INET, SOCK_STREAM, 0);
+  ck_assert_int_ge(fd, 0);
+  struct sockaddr_in a = {.sin_family = AF_INET};
+  a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  ck_assert_int_eq(bind(fd, (struct sockaddr *)&a, sizeof a), 0);
+  socklen_t len = sizeof a;
+  ck_assert_int_eq(getsockname(fd, (struct sockaddr *)&a, &len), 0);
+  close(fd);
+  return ntohs(a.sin_port);
+}
+
+static void add_robot(morsim_world *w, const char *name, const char *node, double x) {
+  ck_assert_int_eq(morsim_robot_add(w, "ATRV", name), 0);
+  morsim_pose p = {x, 0, 0.1, 0, 0, 0};
+  ck_assert_int_eq(morsim_object_set_pose(w, name, &p), 0);
+  ck_assert_int_eq(morsim_robot_set_node(w, name, node), 0);
+  ck_assert_int_eq(morsim_robot_set_kinematic(w, name, 1), 0);
+}
+
+/* Node `node` (log slot `slot`) of the scene with `nnodes` nodes; time
+ * mode and skew as given; unthrottled unless the test paces it. Not
+ * started. */
+static morsim_world *node_world(const char *node, int slot, int nnodes, int mode, int skew) {
+  morsim_world *w = us_world_new(1);
+  memset(&logs[slot], 0, sizeof logs[slot]);
+  ck_assert_int_eq(morsim_world_set_log_callback(w, log_fn, &logs[slot]), 0);
+  ck_assert_int_eq(morsim_world_set_log_level(w, MORSIM_LOG_INFO), 0);
+  ck_assert_int_eq(morsim_world_set_time_strategy(w, MORSIM_TIME_UNTHROTTLED), 0);
+  add_robot(w, "ra", "a", 0.0);
+  ck_assert_int_eq(morsim_component_add(w, "Pose", "ra.pose"), 0);
+  ck_assert_int_eq(morsim_component_add_service(w, "ra.pose"), 0);
+  add_robot(w, "rb", "b", 5.0);
+  ck_assert_int_eq(morsim_component_add(w, "Pose", "rb.pose"), 0);
+  ck_assert_int_eq(morsim_component_add_service(w, "rb.pose"), 0);
+  ck_assert_int_eq(morsim_component_add(w, "Waypoint", "rb.wp"), 0);
+  ck_assert_int_eq(morsim_component_add_service(w, "rb.wp"), 0);
+  if (nnodes > 2) add_robot(w, "rc", "c", 10.0);
+  ck_assert_int_eq(morsim_world_set_cluster_node(w, node), 0);
+  ck_assert_int_eq(morsim_world_set_cluster_domain(w, domain_id), 0);
+  ck_assert_int_eq(morsim_world_set_cluster_time(w, mode, skew), 0);
+  return w;
+}
+
+static void attach(morsim_world *w) {
+  int rc = morsim_world_attach(w, &loop);
+  ck_assert_msg(rc == 0, "attach = %d: %s", rc, morsim_world_errmsg(w));
+}
+
+/* Detaches and frees (the free runs the loop until its handles closed). */
+static void drop(morsim_world *w) {
+  ck_assert_int_eq(morsim_world_detach(w), 0);
+  morsim_world_free(w);
+}
+
+static void loop_open(void) { ck_assert_int_eq(uv_loop_init(&loop), 0); }
+
+/* Every world gone: nothing of theirs is left on the host loop. */
+static void loop_done(void) {
+  for (int i = 0; i < 100 && uv_run(&loop, UV_RUN_NOWAIT); i++) {
+  }
+  ck_assert_int_eq(uv_loop_close(&loop), 0);
+}
+
+/* One pass of the host loop. */
+static void pass(void) {
+  uv_run(&loop, UV_RUN_NOWAIT);
+  usleep(200);
+}
+
+static uint64_t ticks(morsim_world *w) { return morsim_world_tick_count(w); }
+
+/* Passes until `cond` holds, failing after `secs` of wall time; `each`
+ * runs after every pass (a sampled invariant). */
+#define PASS_UNTIL(cond, secs, each)                                         \
+  do {                                                                       \
+    double until_ = now_s() + (secs);                                        \
+    while (!(cond)) {                                                        \
+      ck_assert_msg(now_s() < until_, "timed out (%g s) waiting for %s",     \
+                    (double)(secs), #cond);                                  \
+      pass();                                                                \
+      each;                                                                  \
+    }                                                                        \
+  } while (0)
+
+/* Passes for `secs` of wall time, `each` after every pass. */
+#define PASS_FOR(secs, each)                                                 \
+  do {                                                                       \
+    double until_ = now_s() + (secs);                                        \
+    while (now_s() < until_) {                                               \
+      pass();                                                                \
+      each;                                                                  \
+    }                                                                        \
+  } while (0)
+
+static long long diff(morsim_world *x, morsim_world *y) {
+  return (long long)ticks(x) - (long long)ticks(y);
+}
+
+/* A loopback client of a world's service port, non-blocking, its input
+ * split into lines. */
+typedef struct client {
+  int fd;
+  char in[1 << 16];
+  size_t len;
+} client;
+
+static void client_open(client *c, morsim_world *w) {
+  int port = morsim_world_service_port(w);
+  ck_assert_int_gt(port, 0);
+  c->fd = socket(AF_INET, SOCK_STREAM, 0);
+  ck_assert_int_ge(c->fd, 0);
+  c->len = 0;
+  struct sockaddr_in a = {.sin_family = AF_INET, .sin_port = htons((uint16_t)port)};
+  a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  ck_assert_int_eq(connect(c->fd, (struct sockaddr *)&a, sizeof a), 0);
+  ck_assert_int_eq(fcntl(c->fd, F_SETFL, O_NONBLOCK), 0);
+}
+
+static void client_send(client *c, const char *line) {
+  size_t n = strlen(line);
+  ck_assert_int_eq(write(c->fd, line, n), (ssize_t)n);
+}
+
+static void client_read(client *c) {
+  ssize_t n = read(c->fd, c->in + c->len, sizeof c->in - 1 - c->len);
+  if (n > 0) c->len += (size_t)n;
+  c->in[c->len] = '\0';
+}
+
+/* The next whole line (with its '\n') into `out`, passing the loop for at
+ * most `secs`; 0 when none came. */
+static int client_line(client *c, char *out, size_t cap, double secs) {
+  double until = now_s() + secs;
+  for (;;) {
+    client_read(c);
+    char *nl = memchr(c->in, '\n', c->len);
+    if (nl) {
+      size_t n = (size_t)(nl - c->in) + 1;
+      ck_assert_uint_lt(n, cap);
+      memcpy(out, c->in, n);
+      out[n] = '\0';
+      memmove(c->in, c->in + n, c->len - n);
+      c->len -= n;
+      return 1;
+    }
+    if (now_s() >= until) return 0;
+    pass();
+  }
+}
+
+/* The next line must be exactly `expected`, within 5 s. */
+static void expect_line(client *c, const char *expected) {
+  char line[8192];
+  ck_assert_msg(client_line(c, line, sizeof line, 5.0), "no answer, expected %s", expected);
+  ck_assert_msg(strcmp(line, expected) == 0, "got      %s expected %s", line, expected);
+}
+
+/* Nothing arrives for `secs`. */
+static void expect_silence(client *c, double secs) {
+  char line[8192];
+  ck_assert_msg(!client_line(c, line, sizeof line, secs), "unexpected line %s", line);
+}
+
+static void copy_answer(char *dst, size_t cap, const char *src) {
+  size_t n = strlen(src);
+  ck_assert_uint_lt(n, cap);
+  memcpy(dst, src, n + 1);
+}
+
+static double pose_x(morsim_world *w, const char *name) {
+  morsim_pose p;
+  ck_assert_int_eq(morsim_object_get_pose(w, name, &p), 0);
+  return p.x;
+}
+
+static cJSON *cluster_status(morsim_world *w) {
+  return us_req_json(w, "cs", "cs cluster status");
+}
+
+/* nodes.<node>.state in `cluster status`. */
+static void status_state_is(morsim_world *w, const char *node, const char *state) {
+  cJSON *j = cluster_status(w);
+  const cJSON *n = cJSON_GetObjectItemCaseSensitive(cJSON_GetObjectItemCaseSensitive(j, "nodes"), node);
+  const cJSON *s = cJSON_GetObjectItemCaseSensitive(n, "state");
+  ck_assert_msg(cJSON_IsString(s), "no state for node %s", node);
+  ck_assert_msg(strcmp(s->valuestring, state) == 0, "node %s is %s, expected %s", node, s->valuestring,
+                state);
+  cJSON_Delete(j);
+}
+
+static void setup(void) { loop_open(); }
+
+/* ---------------------------------------------------------------- join */
+
+/* No node ticks before every node of the scene is up: a and b wait for c;
+ * once c is there all three tick, and in lockstep no two are ever more
+ * than a tick apart, sampled after every pass. */
+START_TEST(join_waits_for_every_node) {
+  morsim_world *a = node_world("a", 0, 3, MORSIM_CLUSTER_LOCKSTEP, 0);
+  morsim_world *b = node_world("b", 1, 3, MORSIM_CLUSTER_LOCKSTEP, 0);
+  morsim_world *c = node_world("c", 2, 3, MORSIM_CLUSTER_LOCKSTEP, 0);
+  attach(a);
+  PASS_FOR(0.3, ck_assert_uint_eq(ticks(a), 0));
+  attach(b);
+  PASS_FOR(0.5, {
+    ck_assert_uint_eq(ticks(a), 0);
+    ck_assert_uint_eq(ticks(b), 0);
+  });
+  ck_assert_msg(logged(0, "cluster: waiting for node(s) b, c") || logged(0, "waiting for node(s) c"),
+                "a's log: %s", logs[0].text);
+  ck_assert_msg(logged(1, "node a is here"), "b's log: %s", logs[1].text);
+  attach(c);
+  PASS_UNTIL(ticks(a) >= 200 && ticks(b) >= 200 && ticks(c) >= 200, 8.0, {
+    ck_assert_int_le(llabs(diff(a, b)), 1);
+    ck_assert_int_le(llabs(diff(b, c)), 1);
+    ck_assert_int_le(llabs(diff(a, c)), 1);
+  });
+  ck_assert_str_eq(morsim_robot_node(a, "rc"), "c");
+  ck_assert_str_eq(morsim_robot_node(c, "ra"), "a");
+  drop(c);
+  drop(b);
+  drop(a);
+  loop_done();
+}
+END_TEST
+
+/* Lockstep holds the fast node to the slow one: a unthrottled, b paced
+ * at real time and half speed (30 ticks/s). a never gets more than one
+ * tick ahead, and ticks no faster than b. */
+START_TEST(lockstep_holds_the_fast_node) {
+  morsim_world *a = node_world("a", 0, 2, MORSIM_CLUSTER_LOCKSTEP, 0);
+  morsim_world *b = node_world("b", 1, 2, MORSIM_CLUSTER_LOCKSTEP, 0);
+  ck_assert_int_eq(morsim_world_set_time_strategy(b, MORSIM_TIME_REALTIME), 0);
+  ck_assert_int_eq(morsim_world_set_time_scale(b, 0.5), 0);
+  attach(a);
+  attach(b);
+  double t0 = now_s();
+  int ahead = 0;
+  PASS_UNTIL(ticks(a) >= 45, 6.0, {
+    long long d = diff(a, b);
+    ck_assert_msg(llabs(d) <= 1, "a at %llu, b at %llu", (unsigned long long)ticks(a),
+                  (unsigned long long)ticks(b));
+    ahead += d == 1;
+  });
+  /* 45 ticks at b's 30 a second: a took about as long as b (1.5 s); were it
+   * free it would have taken milliseconds. Generous: at least 1 s. */
+  ck_assert_msg(now_s() - t0 > 1.0, "a ran 45 ticks in %g s", now_s() - t0);
+  ck_assert_int_gt(ahead, 0); /* a did run ahead of b by its one tick */
+  cJSON *st = cluster_status(a);
+  const cJSON *held = cJSON_GetObjectItemCaseSensitive(st, "held_ticks");
+  ck_assert(cJSON_IsNumber(held) && held->valuedouble >= 40);
+  cJSON_Delete(st);
+  drop(a);
+  drop(b);
+  loop_done();
+}
+END_TEST
+
+static void skew_ok(morsim_world *a, morsim_world *b, int k) {
+  ck_assert_msg(llabs(diff(a, b)) <= k, "a at %llu, b at %llu: more than %d apart",
+                (unsigned long long)ticks(a), (unsigned long long)ticks(b), k);
+}
+
+/* Free running with skew 3: b is held by a lockstep time-sync client
+ * (it ticks only when the test releases ticks); a, unthrottled, runs
+ * ahead to exactly b + 3 and waits there, and follows each released
+ * tick of b by one. */
+START_TEST(free_mode_bounded_skew) {
+  morsim_world *a = node_world("a", 0, 2, MORSIM_CLUSTER_FREE, 3);
+  morsim_world *b = node_world("b", 1, 2, MORSIM_CLUSTER_FREE, 3);
+  int sync_port = free_port();
+  ck_assert_int_eq(morsim_world_set_time_sync(b, 1, sync_port), 0);
+  attach(a);
+  attach(b);
+  /* The sync client, before anything ticks (nothing does until both are
+   * up, and b only ticks once it is released). */
+  client sync;
+  sync.fd = socket(AF_INET, SOCK_STREAM, 0);
+  sync.len = 0;
+  struct sockaddr_in sa = {.sin_family = AF_INET, .sin_port = htons((uint16_t)sync_port)};
+  sa.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  ck_assert_int_eq(connect(sync.fd, (struct sockaddr *)&sa, sizeof sa), 0);
+  ck_assert_int_eq(fcntl(sync.fd, F_SETFL, O_NONBLOCK), 0);
+  client_send(&sync, "@lockstep\n");
+  char line[256];
+  ck_assert(client_line(&sync, line, sizeof line, 5.0));
+  ck_assert_msg(strncmp(line, "@lockstep ", 10) == 0, "%s", line);
+  uint64_t b0 = ticks(b);
+#define SKEW_OK skew_ok(a, b, 3)
+  PASS_UNTIL(ticks(a) == b0 + 3, 5.0, SKEW_OK);
+  /* a waits there while b does not tick. */
+  PASS_FOR(0.3, {
+    SKEW_OK;
+    ck_assert_uint_eq(ticks(b), b0);
+    ck_assert_uint_eq(ticks(a), b0 + 3);
+  });
+  for (int k = 1; k <= 5; k++) {
+    client_send(&sync, "\n"); /* one tick of b */
+    ck_assert(client_line(&sync, line, sizeof line, 5.0));
+    PASS_UNTIL(ticks(a) == b0 + (uint64_t)k + 3, 5.0, SKEW_OK);
+    PASS_FOR(0.05, {
+      SKEW_OK;
+      ck_assert_uint_eq(ticks(b), b0 + (uint64_t)k);
+    });
+    ck_assert_uint_eq(ticks(a), b0 + (uint64_t)k + 3);
+  }
+  /* 100 ticks released at once: b runs them, a stays within 3. */
+  client_send(&sync, "100\n");
+  PASS_UNTIL(ticks(b) == b0 + 105 && ticks(a) == b0 + 108, 8.0, SKEW_OK);
+#undef SKEW_OK
+  close(sync.fd);
+  drop(a);
+  drop(b);
+  loop_done();
+}
+END_TEST
+
+/* -------------------------------------------------------------- mirror */
+
+typedef struct hist {
+  double x[4096];
+  uint64_t n; /* b's poses of rb by b's tick, [0, n) */
+} hist;
+
+/* b's pose of rb at its current tick, into its history. */
+static void hist_take(hist *h, morsim_world *b) {
+  uint64_t t = ticks(b);
+  ck_assert_uint_lt(t, 4096);
+  while (h->n <= t) h->x[h->n++] = NAN;
+  h->x[t] = pose_x(b, "rb");
+}
+
+/* a's ghost of rb is b's own pose of one of b's ticks a-1 .. b (a's tick
+ * k runs only after b's k-1 is in), exactly. */
+static void ghost_fresh(const hist *h, morsim_world *a, morsim_world *b) {
+  double g = pose_x(a, "rb");
+  uint64_t ta = ticks(a), tb = ticks(b);
+  for (uint64_t k = ta ? ta - 1 : 0; k <= tb && k < h->n; k++)
+    if (h->x[k] == g) return;
+  ck_assert_msg(0, "a's ghost of rb at x = %.9f (a at tick %llu) is not b's rb of ticks %llu..%llu", g,
+                (unsigned long long)ta, (unsigned long long)(ta ? ta - 1 : 0), (unsigned long long)tb);
+}
+
+/* A robot b owns, moved on b (set_object_position through b's API, then
+ * driven by its Waypoint) is at b's pose on a within a tick; a's own robot
+ * is never moved by b (b's ghost of it displaced, b's in-process request
+ * to move it refused). */
+START_TEST(mirror_follows_the_owner) {
+  morsim_world *a = node_world("a", 0, 2, MORSIM_CLUSTER_LOCKSTEP, 0);
+  morsim_world *b = node_world("b", 1, 2, MORSIM_CLUSTER_LOCKSTEP, 0);
+  attach(a);
+  attach(b);
+  PASS_UNTIL(ticks(a) >= 10 && ticks(b) >= 10, 5.0, );
+  ck_assert_double_eq_tol(pose_x(a, "rb"), 5.0, 1e-12);
+  /* Teleported on b: a's ghost there by a's next tick but one. */
+  US_REQ_EQ(b, "m1 simulation set_object_position [\"rb\", [7.25, 1.5, 0.1]]", "m1 SUCCESS\n");
+  uint64_t t = ticks(b);
+  PASS_UNTIL(ticks(a) >= t + 2, 5.0, );
+  morsim_pose pa, pb;
+  ck_assert_int_eq(morsim_object_get_pose(a, "rb", &pa), 0);
+  ck_assert_int_eq(morsim_object_get_pose(b, "rb", &pb), 0);
+  ck_assert_double_eq_tol(pb.x, 7.25, 1e-9);
+  ck_assert_double_eq_tol(pb.y, 1.5, 1e-9);
+  ck_assert_double_eq(pa.x, pb.x);
+  ck_assert_double_eq(pa.y, pb.y);
+  ck_assert_double_eq_tol(pa.yaw, pb.yaw, 1e-12);
+  /* Driven on b: every pass, a's ghost is b's pose of a tick a-1..b. */
+  static hist h;
+  h.n = 0;
+  hist_take(&h, b);
+  US_REQ_EQ(b, "m2 rb.wp setdest [40.0, 1.5, 0.1, 0.5, 1.0]", "m2 SUCCESS true\n");
+  uint64_t t0 = ticks(b);
+  PASS_UNTIL(ticks(b) >= t0 + 120, 6.0, {
+    hist_take(&h, b);
+    ghost_fresh(&h, a, b);
+  });
+  ck_assert_double_gt(pose_x(a, "rb"), 7.25 + 1.5); /* it did move, by about 2 m */
+  /* a's robot: b's ghost of it displaced by hand, and b asked in process
+   * to move it. a's ra stays at x = 0 and b's ghost returns there. */
+  ck_assert_int_eq(morsim_object_get_pose(a, "ra", &pa), 0);
+  ck_assert_double_eq_tol(pa.x, 0.0, 1e-12);
+  const char *ans = us_req(b, "m3 simulation set_object_position [\"ra\", [-3.0, 0.0, 0.1]]");
+  ck_assert_msg(strncmp(ans, "m3 FAILED ", 10) == 0 && strstr(ans, "node a"), "%s", ans);
+  t = ticks(a);
+  PASS_UNTIL(ticks(a) >= t + 70, 5.0, ck_assert_double_eq_tol(pose_x(a, "ra"), 0.0, 1e-12));
+  ck_assert_double_eq_tol(pose_x(b, "ra"), 0.0, 1e-12);
+  /* b's ghost of ra displaced by hand (as a bug in b could): b never
+   * publishes it, so a's ra stays; a's next full state (every 60 ticks,
+   * ra does not move) puts b's ghost back. */
+  morsim__object *ghost = morsim__world_find(b, "ra");
+  ck_assert_ptr_nonnull(ghost);
+  ck_assert_ptr_nonnull(ghost->body);
+  morsim__xform gx;
+  morsim__body_get_xform(ghost->body, &gx);
+  gx.p[0] = -3.0;
+  ck_assert_int_eq(morsim__body_set_xform(ghost->body, &gx), 0);
+  ck_assert_double_eq_tol(pose_x(b, "ra"), -3.0, 1e-12);
+  t = ticks(b);
+  PASS_UNTIL(pose_x(b, "ra") == 0.0, 5.0, {
+    ck_assert_double_eq_tol(pose_x(a, "ra"), 0.0, 1e-12);
+    ck_assert_uint_le(ticks(b), t + 62);
+  });
+  drop(a);
+  drop(b);
+  loop_done();
+}
+END_TEST
+
+/* ---------------------------------------------------------- forwarding */
+
+/* A client of a asks b's components: answered as b answers them itself,
+ * the ids intact; an async goto is preempted by a second one and the
+ * second cancelled, stopping b's robot on b. */
+START_TEST(requests_forwarded_to_the_owner) {
+  morsim_world *a = node_world("a", 0, 2, MORSIM_CLUSTER_LOCKSTEP, 0);
+  morsim_world *b = node_world("b", 1, 2, MORSIM_CLUSTER_LOCKSTEP, 0);
+  attach(a);
+  attach(b);
+  PASS_UNTIL(ticks(a) >= 5 && ticks(b) >= 5, 5.0, );
+  client c;
+  client_open(&c, a);
+  /* Sync: the same answer as b's own (in process on b). */
+  char want[8192];
+  copy_answer(want, sizeof want, us_req(b, "f1 rb.wp get_properties"));
+  ck_assert_msg(strncmp(want, "f1 SUCCESS {", 12) == 0, "%s", want);
+  client_send(&c, "f1 rb.wp get_properties\n");
+  expect_line(&c, want);
+  copy_answer(want, sizeof want, us_req(b, "f2 rb.wp setdest [\"far\"]"));
+  ck_assert_msg(strncmp(want, "f2 FAILED ", 10) == 0, "%s", want);
+  client_send(&c, "f2 rb.wp setdest [\"far\"]\n");
+  expect_line(&c, want);
+  /* Its data: b's pose, x = 5. */
+  client_send(&c, "f3 rb.pose get_local_data\n");
+  char line[8192];
+  ck_assert(client_line(&c, line, sizeof line, 5.0));
+  cJSON *j = us_payload(line, "f3");
+  ck_assert_double_eq_tol(cJSON_GetObjectItemCaseSensitive(j, "x")->valuedouble, 5.0, 1e-9);
+  cJSON_Delete(j);
+  /* Pipelined, local and forwarded: each answer with its id, the
+   * forwarded ones in the order asked. (Not MORSE's order: a's own answer,
+   * p2, comes at once, before p1's is back from b.) */
+  client_send(&c, "p1 rb.wp get_status\np2 ra.pose get_local_data\np3 rb.wp get_status\n");
+  int got[3] = {0, 0, 0}, order = 0;
+  for (int k = 0; k < 3; k++) {
+    ck_assert(client_line(&c, line, sizeof line, 5.0));
+    if (strncmp(line, "p2 SUCCESS {", 12) == 0) {
+      got[1]++;
+    } else if (strcmp(line, "p1 SUCCESS \"Arrived\"\n") == 0) {
+      got[0]++;
+      ck_assert_int_eq(order++, 0);
+    } else {
+      ck_assert_msg(strcmp(line, "p3 SUCCESS \"Arrived\"\n") == 0, "%s", line);
+      got[2]++;
+      ck_assert_int_eq(order++, 1);
+    }
+  }
+  ck_assert(got[0] == 1 && got[1] == 1 && got[2] == 1);
+  /* Async: g1 runs on b... */
+  client_send(&c, "g1 rb.wp goto [40.0, 0.0, 0.0, 0.5, 1.0]\n");
+  PASS_UNTIL(strcmp(us_req(b, "s rb.wp get_status"), "s SUCCESS \"Transit\"\n") == 0, 5.0, );
+  expect_silence(&c, 0.1);
+  /* ...is preempted by g2 from the same client (MORSE's interruptible
+   * service)... */
+  client_send(&c, "g2 rb.wp goto [40.0, 10.0, 0.0, 0.5, 1.0]\n");
+  expect_line(&c, "g1 PREEMPTED\n");
+  PASS_FOR(0.2, );
+  /* ...and g2 cancelled from a: b's robot stops where it is. */
+  client_send(&c, "g2 cancel\n");
+  expect_line(&c, "g2 PREEMPTED\n");
+  PASS_FOR(0.1, );
+  double x = pose_x(b, "rb");
+  uint64_t t = ticks(b);
+  PASS_UNTIL(ticks(b) >= t + 30, 5.0, );
+  ck_assert_double_eq(pose_x(b, "rb"), x);
+  ck_assert_double_gt(x, 5.0);
+  expect_silence(&c, 0.1);
+  /* In process, a cannot wait for b's answer: refused, naming b. */
+  const char *ans = us_req(a, "i1 rb.wp get_status");
+  ck_assert_msg(strncmp(ans, "i1 FAILED ", 10) == 0 && strstr(ans, "node b"), "%s", ans);
+  close(c.fd);
+  PASS_FOR(0.05, );
+  drop(a);
+  drop(b);
+  loop_done();
+}
+END_TEST
+
+/* -------------------------------------------------------------- faults */
+
+/* b leaves (its world freed): a notices at once, fails what it had sent
+ * there naming b, answers FAILED naming b for b's robot, keeps ticking
+ * alone with b's ghost where last seen; a new b joins at a's tick, and
+ * lockstep holds again. */
+START_TEST(node_leaves_and_rejoins) {
+  morsim_world *a = node_world("a", 0, 2, MORSIM_CLUSTER_LOCKSTEP, 0);
+  morsim_world *b = node_world("b", 1, 2, MORSIM_CLUSTER_LOCKSTEP, 0);
+  attach(a);
+  attach(b);
+  PASS_UNTIL(ticks(a) >= 10 && ticks(b) >= 10, 5.0, );
+  status_state_is(a, "b", "alive");
+  client c;
+  client_open(&c, a);
+  client_send(&c, "g1 rb.wp goto [40.0, 0.0, 0.0, 0.5, 1.0]\n");
+  PASS_UNTIL(strcmp(us_req(b, "s rb.wp get_status"), "s SUCCESS \"Transit\"\n") == 0, 5.0, );
+  PASS_FOR(0.2, );
+  drop(b);
+  b = NULL;
+  expect_line(&c, "g1 FAILED \"node b is gone: the request's outcome is unknown\"\n");
+  ck_assert_msg(logged(0, "cluster: node b is gone"), "a's log: %s", logs[0].text);
+  status_state_is(a, "b", "gone");
+  ck_assert_str_eq(morsim_robot_node(a, "rb"), "b");
+  double ghost = pose_x(a, "rb");
+  ck_assert_double_gt(ghost, 5.0); /* b's robot moved before it left */
+  uint64_t t = ticks(a);
+  PASS_UNTIL(ticks(a) >= t + 60, 5.0, );
+  ck_assert_double_eq(pose_x(a, "rb"), ghost);
+  client_send(&c, "h1 rb.wp get_status\n");
+  expect_line(&c, "h1 FAILED \"rb.wp belongs to node b, which is gone\"\n");
+  client_send(&c, "h2 ra.pose get_configurations\n");
+  char line[4096];
+  ck_assert(client_line(&c, line, sizeof line, 5.0));
+  ck_assert_msg(strncmp(line, "h2 SUCCESS ", 11) == 0, "%s", line);
+  /* b again: it joins at a's tick (not 0) and lockstep resumes. */
+  b = node_world("b", 1, 2, MORSIM_CLUSTER_LOCKSTEP, 0);
+  uint64_t at = ticks(a);
+  attach(b);
+  PASS_UNTIL(ticks(b) > at, 5.0, );
+  ck_assert_msg(logged(1, "cluster: joining at tick"), "b's log: %s", logs[1].text);
+  PASS_UNTIL(logged(0, "cluster: node b is back"), 5.0, );
+  PASS_FOR(0.5, ck_assert_int_le(llabs(diff(a, b)), 1));
+  ck_assert_uint_gt(ticks(b), at + 10);
+  status_state_is(a, "b", "alive");
+  /* b's robot is back at its start, and a sees it there. */
+  PASS_UNTIL(pose_x(a, "rb") == 5.0, 2.0, );
+  client_send(&c, "h3 rb.wp get_status\n");
+  expect_line(&c, "h3 SUCCESS \"Arrived\"\n");
+  close(c.fd);
+  PASS_FOR(0.05, );
+  drop(b);
+  drop(a);
+  loop_done();
+}
+END_TEST
+
+/* -------------------------------------------------------------- status */
+
+START_TEST(cluster_status_service) {
+  morsim_world *a = node_world("a", 0, 2, MORSIM_CLUSTER_FREE, 4);
+  morsim_world *b = node_world("b", 1, 2, MORSIM_CLUSTER_FREE, 4);
+  attach(a);
+  attach(b);
+  PASS_UNTIL(ticks(a) >= 20 && ticks(b) >= 20, 5.0, );
+  cJSON *j = cluster_status(a);
+  us_keys_exactly(j, "node,time,skew,lease,tick,nodes,mirror_latency,state_samples_sent,state_bytes_sent,"
+                     "state_samples_received,state_bytes_received,messages_sent,messages_received,"
+                     "held_ticks");
+  ck_assert_str_eq(cJSON_GetObjectItemCaseSensitive(j, "node")->valuestring, "a");
+  ck_assert_str_eq(cJSON_GetObjectItemCaseSensitive(j, "time")->valuestring, "free");
+  ck_assert_int_eq(cJSON_GetObjectItemCaseSensitive(j, "skew")->valueint, 4);
+  ck_assert_double_eq(cJSON_GetObjectItemCaseSensitive(j, "lease")->valuedouble, 1.0);
+  ck_assert_double_eq(cJSON_GetObjectItemCaseSensitive(j, "tick")->valuedouble, (double)ticks(a));
+  const cJSON *nodes = cJSON_GetObjectItemCaseSensitive(j, "nodes");
+  us_keys_exactly(nodes, "a,b");
+  const cJSON *na = cJSON_GetObjectItemCaseSensitive(nodes, "a"), *nb = cJSON_GetObjectItemCaseSensitive(nodes, "b");
+  ck_assert_str_eq(cJSON_GetObjectItemCaseSensitive(na, "state")->valuestring, "self");
+  ck_assert_str_eq(cJSON_GetObjectItemCaseSensitive(nb, "state")->valuestring, "alive");
+  ck_assert_int_eq(cJSON_GetObjectItemCaseSensitive(na, "robots")->valueint, 1);
+  ck_assert_int_eq(cJSON_GetObjectItemCaseSensitive(nb, "robots")->valueint, 1);
+  /* b's tick as a last heard it: within the skew of a's. */
+  double tb = cJSON_GetObjectItemCaseSensitive(nb, "tick")->valuedouble;
+  ck_assert(tb >= (double)ticks(a) - 4 && tb <= (double)ticks(b));
+  const cJSON *lat = cJSON_GetObjectItemCaseSensitive(j, "mirror_latency");
+  ck_assert(cJSON_GetObjectItemCaseSensitive(lat, "samples")->valuedouble >= 10);
+  ck_assert(cJSON_GetObjectItemCaseSensitive(lat, "worst")->valuedouble >= 0);
+  ck_assert(cJSON_GetObjectItemCaseSensitive(j, "state_samples_sent")->valuedouble >= 20);
+  ck_assert(cJSON_GetObjectItemCaseSensitive(j, "state_samples_received")->valuedouble >= 10);
+  cJSON_Delete(j);
+  /* Over a socket too. */
+  client c;
+  client_open(&c, b);
+  client_send(&c, "s2 cluster status\n");
+  char line[8192];
+  ck_assert(client_line(&c, line, sizeof line, 5.0));
+  j = us_payload(line, "s2");
+  ck_assert_str_eq(cJSON_GetObjectItemCaseSensitive(j, "node")->valuestring, "b");
+  cJSON_Delete(j);
+  close(c.fd);
+  PASS_FOR(0.05, );
+  drop(a);
+  drop(b);
+  loop_done();
+}
+END_TEST
+
+/* A world that is not a node answers FAILED, and runs the cluster scene
+ * whole (no DDS): every robot is its own. */
+START_TEST(status_outside_a_cluster) {
+  morsim_world *w = us_world_new(1);
+  add_robot(w, "ra", "a", 0.0);
+  add_robot(w, "rb", "b", 5.0);
+  ck_assert_int_eq(morsim_component_add(w, "MotionVW", "rb.motion"), 0);
+  ck_assert_int_eq(morsim_component_add_service(w, "rb.motion"), 0);
+  ck_assert_int_eq(morsim_world_start(w), 0);
+  US_REQ_EQ(w, "s cluster status", "s FAILED \"this simulation is not part of a cluster (morsim-server --node)\"\n");
+  ck_assert_str_eq(morsim_robot_node(w, "rb"), "");
+  US_REQ_EQ(w, "m rb.motion set_speed [1.0, 0.0]", "m SUCCESS\n");
+  ck_assert_int_eq(morsim_world_step(w, 60), 0);
+  ck_assert_double_eq_tol(pose_x(w, "rb"), 6.0, 1e-9);
+  morsim_world_free(w);
+  loop_done();
+}
+END_TEST
+
+/* ------------------------------------------------------ step and poll */
+
+/* A node's time is the cluster's: stepping it by hand would tick it with
+ * no lockstep and no state published, so morsim_world_step refuses, before
+ * start (nothing is started) and after; polling (which never ticks)
+ * works. */
+START_TEST(step_refused_on_a_node) {
+  morsim_world *a = node_world("a", 0, 2, MORSIM_CLUSTER_LOCKSTEP, 0);
+  int rc = morsim_world_step(a, 1);
+  ck_assert_int_eq(rc, MORSIM_ESTATE);
+  ck_assert_msg(strstr(morsim_world_errmsg(a), "cluster"), "%s", morsim_world_errmsg(a));
+  ck_assert_int_lt(morsim_world_service_port(a), 0); /* not started by the failed step */
+  ck_assert_int_eq(morsim_world_start(a), 0);
+  ck_assert_int_eq(morsim_world_step(a, 5), MORSIM_ESTATE);
+  ck_assert_msg(strstr(morsim_world_errmsg(a), "node a"), "%s", morsim_world_errmsg(a));
+  ck_assert_uint_eq(ticks(a), 0);
+  ck_assert_int_eq(morsim_world_step(a, 0), MORSIM_ESTATE);
+  for (int i = 0; i < 20; i++) {
+    ck_assert_int_eq(morsim_world_poll(a), 0);
+    usleep(1000);
+  }
+  ck_assert_uint_eq(ticks(a), 0);
+  /* Attached, it is refused too (the loop drives time). */
+  morsim_world *b = node_world("b", 1, 2, MORSIM_CLUSTER_LOCKSTEP, 0);
+  attach(b);
+  ck_assert_int_eq(morsim_world_step(b, 1), MORSIM_ESTATE);
+  ck_assert_int_eq(morsim_world_poll(b), MORSIM_ESTATE);
+  drop(b);
+  morsim_world_free(a);
+  loop_done();
+}
+END_TEST
+
+static Suite *suite(void) {
+  Suite *s = suite_create("cluster");
+  TCase *t = tcase_create("dds");
+  tcase_add_checked_fixture(t, setup, NULL);
+  tcase_set_timeout(t, 12);
+  tcase_add_test(t, join_waits_for_every_node);
+  tcase_add_test(t, lockstep_holds_the_fast_node);
+  tcase_add_test(t, free_mode_bounded_skew);
+  tcase_add_test(t, mirror_follows_the_owner);
+  tcase_add_test(t, requests_forwarded_to_the_owner);
+  tcase_add_test(t, node_leaves_and_rejoins);
+  tcase_add_test(t, cluster_status_service);
+  tcase_add_test(t, status_outside_a_cluster);
+  tcase_add_test(t, step_refused_on_a_node);
+  suite_add_tcase(s, t);
+  return s;
+}
+
+int main(void) {
+  /* A private domain (1..232 from the pid), loopback only, no multicast:
+   * before the first world starts DDS. */
+  domain_id = 1 + (int)(getpid() % 232);
+  setenv("CYCLONEDDS_URI",
+         "<CycloneDDS><Domain Id=\"any\"><General><Interfaces>"
+         "<NetworkInterface name=\"lo\"/></Interfaces><AllowMulticast>false</AllowMulticast>"
+         "</General><Discovery><ParticipantIndex>auto</ParticipantIndex>"
+         "<MaxAutoParticipantIndex>40</MaxAutoParticipantIndex>"
+         "<Peers><Peer address=\"127.0.0.1\"/></Peers></Discovery></Domain></CycloneDDS>",
+         1);
+  SRunner *r = srunner_create(suite());
+  srunner_run_all(r, CK_NORMAL);
+  int failed = srunner_ntests_failed(r);
+  srunner_free(r);
+  return failed ? 1 : 0;
+}
