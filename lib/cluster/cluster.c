@@ -298,6 +298,7 @@ static void take_messages(morsim_world *w) {
         case MORSIM__MSG_REQUEST:
         case MORSIM__MSG_ANSWER:
         case MORSIM__MSG_CLOSED:
+        case MORSIM__MSG_BROADCAST:
           morsim__forward_receive(w, from, m);
           break;
         case MORSIM__MSG_WANT:
@@ -392,7 +393,11 @@ static int join(morsim_world *w) {
     if (p->tick < tick) tick = p->tick;
     if (!w->relative_time && p->epoch > 0 && p->epoch < epoch) epoch = p->epoch;
   }
-  if (tick != UINT64_MAX && tick > w->ticks) {
+  /* At a cluster's start the others may be a tick (free: up to the skew)
+   * ahead already: that is normal. Further ahead, the cluster has been
+   * running without this node: it starts where they are. */
+  uint64_t slack = w->cluster.time_mode == MORSIM_CLUSTER_FREE ? (uint64_t)w->cluster.skew : 1;
+  if (tick != UINT64_MAX && tick > w->ticks + slack) {
     morsim__log(w, MORSIM_LOG_INFO, "cluster: joining at tick %llu", (unsigned long long)tick);
     w->ticks = tick;
   }

@@ -34,7 +34,8 @@ enum {
   MORSIM__MSG_ANSWER,      /* text: an answer line for the receiver's connection `conn` */
   MORSIM__MSG_CLOSED,      /* the sender's connection `conn` has closed */
   MORSIM__MSG_WANT,        /* `name`'s stream is read (conn 1) or no longer read (conn 0) at the sender */
-  MORSIM__MSG_COMMAND      /* text: a command line for actuator `name`, from a stream at the sender */
+  MORSIM__MSG_COMMAND,     /* text: a command line for actuator `name`, from a stream at the sender */
+  MORSIM__MSG_BROADCAST    /* text: a request for every node (quit, reset_objects...): run, not answered */
 };
 
 /* Connection ids of requests that came from another node (answers go back

@@ -11,7 +11,10 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include <cjson/cJSON.h>
+
 #include "cluster/internal.h"
+#include "proto/params.h"
 #include "services/services.h"
 
 /* ------------------------------------------------------ the client side */
@@ -48,10 +51,87 @@ static void fail_line(morsim_world *w, morsim__buf *out, const char *id, size_t 
   (void)w;
 }
 
+/* The request again, as a line: id component service [params]. */
+static void request_line(morsim__buf *line, const morsim__request *r) {
+  morsim__buf_append(line, r->id, r->id_len);
+  morsim__buf_putc(line, ' ');
+  morsim__buf_append(line, r->component, r->component_len);
+  morsim__buf_putc(line, ' ');
+  morsim__buf_append(line, r->service, r->service_len);
+  if (r->params_len) {
+    morsim__buf_putc(line, ' ');
+    morsim__buf_append(line, r->params, r->params_len);
+  }
+  morsim__buf_putc(line, '\n');
+}
+
+static int is(const char *s, size_t len, const char *word) {
+  return strlen(word) == len && memcmp(s, word, len) == 0;
+}
+
+/* What the cluster does with a pseudo-component's service. */
+enum { LOCAL = 0, EVERYWHERE, OWNER };
+static int scope(const morsim__request *r) {
+  /* One scene: ending it, resetting it, freezing it and its time scale
+   * are for every node; a robot's position, dynamics, visibility and a
+   * component's activity are for its owner. */
+  static const char *const everywhere[] = {"quit", "terminate", "reset_objects", "suspend_dynamics",
+                                           "restore_dynamics"};
+  static const char *const owner[] = {"activate", "deactivate", "set_object_position",
+                                      "set_object_dynamics", "set_object_visibility"};
+  if (is(r->component, r->component_len, "time"))
+    return is(r->service, r->service_len, "set_time_scale") ? EVERYWHERE : LOCAL;
+  if (!is(r->component, r->component_len, "simulation")) return LOCAL;
+  for (size_t i = 0; i < sizeof everywhere / sizeof everywhere[0]; i++)
+    if (is(r->service, r->service_len, everywhere[i])) return EVERYWHERE;
+  for (size_t i = 0; i < sizeof owner / sizeof owner[0]; i++)
+    if (is(r->service, r->service_len, owner[i])) return OWNER;
+  return LOCAL;
+}
+
+/* The object a request's first parameter names, or NULL. */
+static morsim__object *named(morsim_world *w, const morsim__request *r) {
+  morsim__params p;
+  morsim__buf err = MORSIM__BUF_INIT;
+  morsim__object *o = NULL;
+  if (morsim__params_parse(&p, r->params, r->params_len, &err) == MORSIM__PARAMS_OK && p.root) {
+    const cJSON *first = cJSON_GetArrayItem(p.root, 0);
+    if (cJSON_IsString(first)) o = morsim__world_find(w, first->valuestring);
+  }
+  morsim__params_free(&p);
+  morsim__buf_free(&err);
+  return o;
+}
+
+static int forward_to(morsim_world *w, uint64_t conn, const morsim__request *r, morsim__object *obj,
+                      morsim__buf *out);
+
 int morsim__forward_hook(morsim_world *w, uint64_t conn, const morsim__request *r, morsim__object *obj,
                          morsim__buf *out) {
   struct morsim__cluster *c = w->cluster_rt;
-  if (!c) return 0;
+  if (!c || c->in_broadcast) return 0;
+  if (!obj && r->kind == MORSIM__REQ_CALL) {
+    switch (scope(r)) {
+      case EVERYWHERE: {
+        /* Every other node runs it too (its answer stays there); this one
+         * runs and answers it as usual. */
+        morsim__buf line = MORSIM__BUF_INIT;
+        request_line(&line, r);
+        for (int i = 0; i < w->cluster.nnodes && !line.oom; i++)
+          if (i != w->cluster.self && c->peers[i].state == MORSIM__PEER_ALIVE)
+            morsim__cluster_send(w, i, MORSIM__MSG_BROADCAST, 0, NULL, line.data, line.len);
+        morsim__buf_free(&line);
+        return 0;
+      }
+      case OWNER: {
+        morsim__object *o = named(w, r);
+        if (!o || !morsim__object_remote(w, o)) return 0;
+        return forward_to(w, conn, r, o, out);
+      }
+      default:
+        return 0;
+    }
+  }
   if (!obj) { /* a cancel: it goes wherever that request went */
     int sent = 0;
     for (int i = 0; i < c->nfwd; i++) {
@@ -67,10 +147,21 @@ int morsim__forward_hook(morsim_world *w, uint64_t conn, const morsim__request *
     }
     return sent;
   }
+  return forward_to(w, conn, r, obj, out);
+}
+
+static int forward_to(morsim_world *w, uint64_t conn, const morsim__request *r, morsim__object *obj,
+                      morsim__buf *out) {
+  struct morsim__cluster *c = w->cluster_rt;
   int node = w->cluster.owner[obj->index];
   const char *owner = w->cluster.nodes[node];
   if (conn == 0) {
     fail_line(w, out, r->id, r->id_len, "%s runs on node %s: an in-process request cannot be forwarded",
+              obj->name, owner);
+    return 1;
+  }
+  if (conn & MORSIM__CLUSTER_CONN) { /* never relayed: the nodes disagree about who owns it */
+    fail_line(w, out, r->id, r->id_len, "%s belongs to node %s here: the nodes' scenes disagree on its owner",
               obj->name, owner);
     return 1;
   }
@@ -81,18 +172,8 @@ int morsim__forward_hook(morsim_world *w, uint64_t conn, const morsim__request *
               obj->name, owner);
     return 1;
   }
-  /* The request again, as a line: id component service [params]. */
   morsim__buf line = MORSIM__BUF_INIT;
-  morsim__buf_append(&line, r->id, r->id_len);
-  morsim__buf_putc(&line, ' ');
-  morsim__buf_append(&line, r->component, r->component_len);
-  morsim__buf_putc(&line, ' ');
-  morsim__buf_append(&line, r->service, r->service_len);
-  if (r->params_len) {
-    morsim__buf_putc(&line, ' ');
-    morsim__buf_append(&line, r->params, r->params_len);
-  }
-  morsim__buf_putc(&line, '\n');
+  request_line(&line, r);
   if (line.oom || fwd_add(c, conn, node, r->id, r->id_len) < 0) {
     morsim__buf_free(&line);
     fail_line(w, out, r->id, r->id_len, "%s%s: out of memory", "", "cluster");
@@ -223,10 +304,31 @@ static void closed_in(morsim_world *w, int from, uint64_t conn) {
   morsim__services_conn_closed(w, local);
 }
 
+/* A service another node's client asked of the whole cluster: run here
+ * as an in-process request (its answer is that node's to give). */
+static void broadcast_in(morsim_world *w, const char *text, size_t len) {
+  struct morsim__cluster *c = w->cluster_rt;
+  morsim__reqparser p;
+  morsim__reqparser_init(&p, MORSIM__REQ_MAX_LINE);
+  morsim__request req;
+  morsim__buf out = MORSIM__BUF_INIT;
+  if (morsim__reqparser_feed(&p, text, len) == 0 && morsim__reqparser_next(&p, &req) == 1 &&
+      req.kind == MORSIM__REQ_CALL) {
+    c->in_broadcast = 1;
+    morsim__dispatch(w, 0, &req, &out);
+    c->in_broadcast = 0;
+  }
+  morsim__reqparser_free(&p);
+  morsim__buf_free(&out);
+}
+
 void morsim__forward_receive(morsim_world *w, int from, const morsim_dds_Message *m) {
   const char *text = (const char *)m->text._buffer;
   size_t len = m->text._length;
   switch (m->kind) {
+    case MORSIM__MSG_BROADCAST:
+      broadcast_in(w, text, len);
+      break;
     case MORSIM__MSG_REQUEST:
       request_in(w, from, m->conn, text, len);
       break;

@@ -52,6 +52,7 @@ struct morsim__cluster {
   morsim__rconn *rconns;
   int nrconns, cap_rconns;
   uint64_t next_rconn;
+  int in_broadcast;                              /* running another node's broadcast: not sent on */
   /* streams.c: per object index, which nodes read its stream (a bit per
    * node), for objects owned here; and, for remote streamed objects, whether
    * we told the owner that we read it. */

@@ -266,8 +266,11 @@ static void call(morsim_world *w, uint64_t conn, const morsim__request *r, morsi
     fail(out, r, err.data, err.len);
     goto done;
   }
-  /* Another node's component: its owner binds, runs and answers it. */
-  if (obj && w->forward && morsim__object_remote(w, obj) && w->forward(w, conn, r, obj, out)) goto done;
+  /* Another node's component: its owner binds, runs and answers it. A
+   * simulation or time service may concern the whole cluster, or one
+   * robot of another node: the hook says (lib/cluster/forward.c). */
+  if (w->forward && ((obj && morsim__object_remote(w, obj)) || !obj) && w->forward(w, conn, r, obj, out))
+    goto done;
   if (morsim__params_bind(&params, svc->name, svc->params, svc->nparams, args, &err) !=
       MORSIM__PARAMS_OK) {
     fail(out, r, err.data, err.len);

@@ -136,10 +136,12 @@ struct morsim_world {
   struct morsim__record *record; /* world/record.h: MCAP recording, or NULL */
   struct morsim__cluster *cluster_rt; /* lib/cluster/: the DDS side of a clustered world, or NULL */
   morsim__cluster_status *cluster_status; /* kept by lib/cluster/ while it runs, or NULL */
-  /* services/' hook for requests to remote components (lib/cluster/ installs
-   * it): a call to `obj` (NULL for a cancel) is sent to its owner; returns 1
-   * when it took the request (the answer comes later through io.reply, or
-   * is in `out` now), 0 when the request is to be handled here. */
+  /* services/' hook for requests that may concern other nodes (lib/cluster/
+   * installs it): a call to a remote component `obj` is sent to its owner; a
+   * cancel (obj NULL) follows its request; a call to a pseudo-component (obj
+   * NULL) may go to the owner of the robot it names, or to every node as
+   * well. Returns 1 when it took the request (the answer comes later
+   * through io.reply, or is in `out` now), 0 when it is handled here too. */
   int (*forward)(struct morsim_world *w, uint64_t conn, const morsim__request *r,
                  morsim__object *obj, morsim__buf *out);
   void *attach_loop;     /* the host's uv_loop_t while morsim_world_attach starts */
