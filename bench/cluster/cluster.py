@@ -227,12 +227,17 @@ def run_row(a, nodes, per, kinematic, delay_ms, work):
             row["robots_owned"] = {k: v["nodes"][k]["robots"] for k, v in st1.items()}
             row["held_ticks"] = {k: v.get("held_ticks", 0) - st0.get(k, {}).get("held_ticks", 0)
                                  for k, v in st1.items()}
-            sent = [(st1[k].get("state_bytes_sent", 0) - st0.get(k, {}).get("state_bytes_sent", 0),
-                     st1[k].get("tick", 0) - st0.get(k, {}).get("tick", 0)) for k in st1
-                    if "state_bytes_sent" in st1[k]]
-            if sent and all(t > 0 for _, t in sent):
+            def delta(key):
+                return {k: st1[k].get(key, 0) - st0.get(k, {}).get(key, 0) for k in st1}
+            for key in ("tick", "state_bytes_sent", "state_samples_sent", "state_bytes_received",
+                        "state_samples_received"):
+                row["d_" + key] = delta(key)
+            b, t = row["d_state_bytes_sent"], row["d_tick"]
+            if all(t[k] > 0 for k in t):
+                # Payload bytes a node published per tick per robot it owns
+                # (the NodeState samples' robots sequence; RTPS headers out).
                 row["bytes_per_robot_tick"] = statistics.median(
-                    b / t / row["robots_owned"][k] for k, (b, t) in zip(st1, sent))
+                    b[k] / t[k] / max(1, row["robots_owned"][k]) for k in t)
         row["ok"] = True
     except Exception as e:  # noqa: BLE001: a row that fails is reported, the table goes on
         row["why"] = str(e)[:400]
@@ -253,6 +258,13 @@ def run_row(a, nodes, per, kinematic, delay_ms, work):
                 p.wait(5)
         for f in logs.values():
             f.close()
+        warn = {}
+        for name in logs:
+            lines = [ln for ln in tail(work, name, 1 << 20).splitlines() if "WARN" in ln or "ERROR" in ln]
+            if lines:
+                warn[name] = [len(lines), lines[0][:200]]
+        if warn:
+            row["log_warnings"] = warn
         if net:
             net.close()
     return row
@@ -268,10 +280,10 @@ def status(socks):
     return out
 
 
-def tail(work, name):
+def tail(work, name, n=600):
     try:
         with open(os.path.join(work, f"{name}.log"), "rb") as f:
-            return f.read()[-600:].decode("utf-8", "replace")
+            return f.read()[-n:].decode("utf-8", "replace")
     except OSError:
         return ""
 
