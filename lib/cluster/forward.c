@@ -187,7 +187,10 @@ static int forward_to(morsim_world *w, uint64_t conn, const morsim__request *r, 
   return 1;
 }
 
-/* An answer from node `from` for our connection `conn`. */
+/* An answer from node `from` for our connection `conn`: delivered only
+ * for a request still pending there (one answer per request: not one that
+ * already failed because the node went, nor a stray or forged one for a
+ * connection that sent it nothing). */
 static void answer_in(morsim_world *w, int from, uint64_t conn, const char *text, size_t len) {
   struct morsim__cluster *c = w->cluster_rt;
   for (int i = 0; i < c->nfwd; i++) {
@@ -195,10 +198,10 @@ static void answer_in(morsim_world *w, int from, uint64_t conn, const char *text
     if (f->conn == conn && f->node == from && len > f->id_len && text[f->id_len] == ' ' &&
         memcmp(text, f->id, f->id_len) == 0) {
       fwd_remove(c, i);
-      break;
+      if (w->io.reply) w->io.reply(w->io.ctx, conn, text, len);
+      return;
     }
   }
-  if (w->io.reply) w->io.reply(w->io.ctx, conn, text, len);
 }
 
 void morsim__cluster_conn_closed(morsim_world *w, uint64_t conn) {

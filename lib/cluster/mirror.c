@@ -56,6 +56,8 @@ uint64_t morsim__cluster_scene_hash(const morsim_world *w) {
     const morsim__object *o = w->objects[i];
     h = fnv(h, o->name, strlen(o->name) + 1);
     h = fnv(h, o->type->name, strlen(o->type->name) + 1);
+    /* and its owner: nodes that disagree would each leave it to the other */
+    if (w->cluster.owner) h = fnv(h, &w->cluster.owner[i], sizeof w->cluster.owner[i]);
   }
   for (int i = 0; i < w->cluster.nnodes; i++)
     h = fnv(h, w->cluster.nodes[i], strlen(w->cluster.nodes[i]) + 1);
@@ -102,7 +104,9 @@ void morsim__mirror_pack(morsim_world *w, morsim_dds_NodeState *out) {
 }
 
 void morsim__mirror_apply(morsim_world *w, int node, const morsim_dds_NodeState *s) {
-  const unsigned char *q = s->robots._buffer, *end = q + s->robots._length;
+  const unsigned char *q = s->robots._buffer;
+  if (!q) return; /* an empty sequence (no robot moved): DDS gives no buffer */
+  const unsigned char *end = q + s->robots._length;
   while (end - q >= 4) {
     uint32_t index;
     memcpy(&index, q, 4);
