@@ -523,6 +523,9 @@ int morsim_world_start(morsim_world *w) {
     w->physics = NULL;
     return rc;
   }
+  /* Nothing reads the scene texts after a start (morsim_world_record is
+   * refused from now on, the recording has them attached). */
+  morsim__record_forget_scenes(w);
   w->started = 1;
   return 0;
 }

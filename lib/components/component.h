@@ -466,7 +466,6 @@ typedef struct morsim__object {
   morsim__body *body;              /* robots */
   double frequency;
   uint64_t first_tick;
-  double timestamp;                /* sensors: the record's first field */
   int active;                      /* simulation activate/deactivate */
   int has_run;
   /* Sensors: set to 1 by the framework before each due tick. A tick that
@@ -475,7 +474,9 @@ typedef struct morsim__object {
    * get_local_data as they were (MORSE's components that run only while a
    * logic brick fires, such as Collision's touch sensor). */
   int publish;
-  int command_new;
+  int command_new;                 /* actuators: `command` holds a new line */
+  /* A sensor's tick also reads these and `local`: the next 128 bytes. */
+  double timestamp;                /* sensors: the record's first field */
   int stream;                      /* has a socket stream */
   int nmodifiers;
   /* alter(...): the modifier chain, in the order given (modifier.h). */
@@ -496,7 +497,8 @@ typedef struct morsim__object {
   struct morsim__pending *running; /* the one async request of MORSE's model */
   void *stream_handle;             /* owned by net/ */
   morsim__rng rng;                 /* this object's noise: world seed + its name */
-  /* Actuator input: the newest complete line from the stream (latest wins). */
+  /* Actuator input: the newest complete line from the stream (latest
+   * wins), `command_new` set. */
   morsim__buf command;
   /* Free game properties (the builder's properties(Obstacle=True) on a
    * name the type does not declare): a JSON object, owned; NULL if none. */

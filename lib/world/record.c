@@ -148,6 +148,17 @@ void morsim__record_after_tick(morsim_world *w) {
   }
 }
 
+void morsim__record_forget_scenes(morsim_world *w) {
+  morsim__record *r = w->record;
+  if (!r) return;
+  for (int i = 0; i < r->nscenes; i++) free(r->scenes[i]);
+  free(r->scenes);
+  free(r->scene_lens);
+  r->scenes = NULL;
+  r->scene_lens = NULL;
+  r->nscenes = 0;
+}
+
 void morsim__record_free(morsim_world *w) {
   morsim__record *r = w->record;
   if (!r) return;

@@ -92,6 +92,11 @@ void morsim__record_after_tick(struct morsim_world *w);
 /* Simulated time of the world now, ns. */
 uint64_t morsim__record_log_time(const struct morsim_world *w);
 
+/* Once the world has started (the recording, if any, holds them as
+ * attachments): the kept scene texts are freed, about 200 bytes per robot
+ * of a scene file. */
+void morsim__record_forget_scenes(struct morsim_world *w);
+
 /* Finishes the file (if one is open) and frees everything. */
 void morsim__record_free(struct morsim_world *w);
 

@@ -382,6 +382,37 @@ static void run_sensor(morsim_world *w, morsim__object *o, morsim__ctx *ctx) {
   }
 }
 
+/* A tick of 100,000 robots walks 300,000 objects, each a few cache misses
+ * (the object, its state, its robot's object, state and body): fetch them
+ * a few iterations ahead so that they arrive while earlier ones run.
+ * Prefetches never fault; objects are add_object's blocks (world.h). */
+static inline void prefetch_ahead(morsim__object *const *list, int i, int n, int sensors) {
+  if (i + 8 < n) {
+    const char *o = (const char *)list[i + 8];
+    __builtin_prefetch(o);
+    if (sensors) { /* `local`, which a sensor's pose composes */
+      __builtin_prefetch(o + 64);
+      __builtin_prefetch(o + 128);
+    }
+    __builtin_prefetch(o + MORSIM__OBJECT_STATE_AT);
+    __builtin_prefetch(o + MORSIM__OBJECT_STATE_AT + 40);
+  }
+  if (i + 4 < n) {
+    const char *r = (const char *)list[i + 4]->robot;
+    if (r) {
+      __builtin_prefetch(r);
+      __builtin_prefetch(r + MORSIM__OBJECT_STATE_AT + 24); /* forced_tick */
+    }
+  }
+  if (i + 2 < n) {
+    const morsim__object *r = list[i + 2]->robot;
+    if (r && r->body) {
+      __builtin_prefetch(r->body);
+      __builtin_prefetch((const char *)r->body + 64);
+    }
+  }
+}
+
 void morsim__world_tick(morsim_world *w) {
   morsim__ctx ctx = morsim__world_ctx(w);
   double dt = ctx.dt;
@@ -389,6 +420,7 @@ void morsim__world_tick(morsim_world *w) {
   uint64_t t0 = phases ? phase_clock(CLOCK_THREAD_CPUTIME_ID) : 0;
 
   for (int i = 0; i < w->nactuators; i++) {
+    prefetch_ahead(w->ticked, i, w->nactuators, 0);
     morsim__object *o = w->ticked[i];
     if (o->active && morsim__object_due(o, w->ticks, w->tick_rate)) run_actuator(w, o, &ctx);
   }
@@ -407,6 +439,7 @@ void morsim__world_tick(morsim_world *w) {
   ctx.now = morsim__world_now(w);
   ctx.tick = w->ticks;
   for (int i = 0; i < w->nsensors; i++) {
+    prefetch_ahead(w->ticked + w->nactuators, i, w->nsensors, 1);
     morsim__object *o = w->ticked[w->nactuators + i];
     if (o->active && morsim__object_due(o, w->ticks, w->tick_rate)) run_sensor(w, o, &ctx);
   }

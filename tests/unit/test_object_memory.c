@@ -1,0 +1,160 @@
+/* Unit tests for what issue 13's memory and tick work changed underneath
+ * the component SDK, none of which a client can see: an object, its state
+ * and its name are one block (world.h, morsim__object_holds); a body-less
+ * robot keeps its start pose in its robot state; the kept scene texts go
+ * once the world has started; morsim__xform_to_euler's level-rotation
+ * shortcut gives the general formula's numbers bit for bit, signed zeros
+ * included. */
+#include <check.h>
+#include <math.h>
+#include <stdint.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "components/component.h"
+#include "morsim/morsim.h"
+#include "world/record.h"
+#include "world/world.h"
+
+/* Blender's Matrix.to_euler('XYZ'), as geom.cc computes it off the
+ * shortcut. */
+static void reference_euler(const morsim__xform *t, double *roll, double *pitch, double *yaw) {
+  const double *R = t->R;
+  double cy = hypot(R[0], R[3]);
+  if (cy > 16 * 1e-12) {
+    *roll = atan2(R[7], R[8]);
+    *pitch = atan2(-R[6], cy);
+    *yaw = atan2(R[3], R[0]);
+  } else {
+    *roll = atan2(-R[5], R[4]);
+    *pitch = atan2(-R[6], cy);
+    *yaw = 0.0;
+  }
+}
+
+static int same_bits(double a, double b) { return memcmp(&a, &b, sizeof a) == 0; }
+
+static void check_euler(const morsim__xform *t) {
+  double r0, p0, y0, r1, p1, y1;
+  reference_euler(t, &r0, &p0, &y0);
+  morsim__xform_to_euler(t, &r1, &p1, &y1);
+  ck_assert_msg(same_bits(r0, r1) && same_bits(p0, p1) && same_bits(y0, y1),
+                "to_euler (%a %a %a) differs from the reference (%a %a %a)", r1, p1, y1, r0, p0, y0);
+}
+
+START_TEST(test_euler_level_rotations_bit_for_bit) {
+  double p[3] = {1, 2, 3};
+  for (int k = -720; k <= 720; k++) {
+    morsim__xform t;
+    morsim__xform_from_euler(&t, p, 0, 0, k * (M_PI / 360.0));
+    check_euler(&t);
+    /* the signed zeros a kinematic body's matrix may hold */
+    t.R[6] = -0.0;
+    t.R[7] = -0.0;
+    check_euler(&t);
+    t.R[6] = 0.0;
+    t.R[7] = -0.0;
+    check_euler(&t);
+  }
+  /* tiny first column: the general formula's gimbal branch */
+  morsim__xform g = {{0, 0, 0}, {1e-13, 0, 0, 1e-13, 1, 0, 0, 0, 1}};
+  check_euler(&g);
+  /* not level: the general way */
+  for (int k = 0; k < 50; k++) {
+    morsim__xform t;
+    morsim__xform_from_euler(&t, p, 0.01 * k, -0.02 * k, 0.3 * k);
+    check_euler(&t);
+  }
+}
+END_TEST
+
+START_TEST(test_object_state_and_name_in_one_block) {
+  morsim_world *w = NULL;
+  ck_assert_int_eq(morsim_world_new(&w), 0);
+  morsim_world_set_log_level(w, MORSIM_LOG_ERROR);
+  ck_assert_int_eq(morsim_robot_add(w, "ATRV", "r"), 0);
+  ck_assert_int_eq(morsim_component_add(w, "Pose", "r.pose"), 0);
+  ck_assert_int_eq(morsim_component_add(w, "MotionVW", "r.motion"), 0);
+  const char *names[] = {"r", "r.pose", "r.motion"};
+  for (int i = 0; i < 3; i++) {
+    morsim__object *o = morsim__world_find(w, names[i]);
+    ck_assert_ptr_nonnull(o);
+    ck_assert_str_eq(o->name, names[i]);
+    ck_assert(morsim__object_holds(o, o->name));
+    ck_assert(morsim__object_holds(o, o->state));
+    ck_assert_ptr_eq(o->state, (char *)o + MORSIM__OBJECT_STATE_AT);
+    ck_assert_uint_eq((uintptr_t)o->state % 16, 0);
+  }
+  /* a pointer elsewhere is not the object's */
+  morsim__object *r = morsim__world_find(w, "r");
+  char other[4];
+  ck_assert(!morsim__object_holds(r, other));
+  ck_assert(!morsim__object_holds(r, NULL));
+  morsim_world_free(w); /* frees each block once (ASan, valgrind) */
+}
+END_TEST
+
+START_TEST(test_bodyless_robot_start_in_its_state) {
+  morsim_world *w = NULL;
+  ck_assert_int_eq(morsim_world_new(&w), 0);
+  morsim_world_set_log_level(w, MORSIM_LOG_ERROR);
+  morsim_world_set_service_port(w, 0);
+  ck_assert_int_eq(morsim_robot_add(w, "FakeRobot", "fake"), 0);
+  ck_assert_int_eq(morsim_robot_add(w, "ATRV", "atrv"), 0);
+  morsim_pose pose = {.x = 3, .y = -2, .z = 1, .yaw = 0.5};
+  ck_assert_int_eq(morsim_object_set_pose(w, "fake", &pose), 0);
+  ck_assert_int_eq(morsim_world_start(w), 0);
+  morsim__object *fake = morsim__world_find(w, "fake"), *atrv = morsim__world_find(w, "atrv");
+  const morsim__robot_state *fs = morsim__object_robot_state(fake);
+  ck_assert_ptr_nonnull(fs->start);
+  ck_assert(memcmp(fs->start, &fake->local, sizeof fake->local) == 0);
+  ck_assert_double_eq(fs->start->p[0], 3);
+  ck_assert_ptr_null(morsim__object_robot_state(atrv)->start); /* a body keeps its own */
+  /* reset_objects puts the builder pose back */
+  fake->local.p[0] = 7;
+  char ans[256];
+  const char *req = "1 simulation reset_objects";
+  ck_assert_int_ge(morsim_world_request(w, req, strlen(req), ans, sizeof ans), 0);
+  ck_assert_double_eq(fake->local.p[0], 3);
+  morsim_world_free(w);
+}
+END_TEST
+
+START_TEST(test_scene_texts_forgotten_after_start) {
+  morsim_world *w = NULL;
+  ck_assert_int_eq(morsim_world_new(&w), 0);
+  morsim_world_set_log_level(w, MORSIM_LOG_ERROR);
+  morsim_world_set_service_port(w, 0);
+  const char *scene = "{\"morsim_scene\": 1, \"robots\": [{\"name\": \"r\", \"type\": \"ATRV\", \"components\": "
+                      "[{\"name\": \"r.pose\", \"type\": \"Pose\"}]}]}";
+  ck_assert_int_eq(morsim_world_load_scene(w, scene, strlen(scene)), 0);
+  ck_assert_ptr_nonnull(w->record);
+  ck_assert_int_eq(w->record->nscenes, 1); /* kept: a recording may still be asked for */
+  ck_assert_int_eq(morsim_world_start(w), 0);
+  ck_assert_int_eq(w->record->nscenes, 0);
+  ck_assert_ptr_null(w->record->scenes);
+  ck_assert_ptr_nonnull(morsim__world_find(w, "r.pose"));
+  morsim_world_free(w);
+}
+END_TEST
+
+static Suite *object_memory_suite(void) {
+  Suite *s = suite_create("object_memory");
+  TCase *tc = tcase_create("core");
+  tcase_set_timeout(tc, 60);
+  tcase_add_test(tc, test_euler_level_rotations_bit_for_bit);
+  tcase_add_test(tc, test_object_state_and_name_in_one_block);
+  tcase_add_test(tc, test_bodyless_robot_start_in_its_state);
+  tcase_add_test(tc, test_scene_texts_forgotten_after_start);
+  suite_add_tcase(s, tc);
+  return s;
+}
+
+int main(void) {
+  SRunner *sr = srunner_create(object_memory_suite());
+  srunner_run_all(sr, CK_NORMAL);
+  int failed = srunner_ntests_failed(sr);
+  srunner_free(sr);
+  return failed ? EXIT_FAILURE : EXIT_SUCCESS;
+}
