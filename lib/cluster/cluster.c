@@ -123,12 +123,15 @@ int morsim__cluster_start(morsim_world *w, void (*wake)(void *), void *ctx) {
   dds_listener_t *l = dds_create_listener(c);
   dds_lset_data_available(l, on_data);
 
-  /* NodeState: reliable, the last few ticks; a node that stops asserting
-   * itself for a lease is gone (MANUAL_BY_TOPIC: each tick's write asserts
-   * it, the poll timer does while the node waits). */
+  /* NodeState: reliable, the last few ticks. Liveliness AUTOMATIC: Cyclone's
+   * own threads assert it for as long as the process runs and reaches the
+   * network, so that a node whose ticks are slow (a big scene on a busy
+   * machine) is not taken for gone; a killed node, a lost link or a
+   * partition is gone after a lease. (A node whose loop hangs is not gone:
+   * lockstep waits for it, as it must.) */
   dds_qos_t *q = qos_reliable(8);
   dds_duration_t lease = (dds_duration_t)(w->cluster.lease * 1e9);
-  dds_qset_liveliness(q, DDS_LIVELINESS_MANUAL_BY_TOPIC, lease);
+  dds_qset_liveliness(q, DDS_LIVELINESS_AUTOMATIC, lease);
   c->w_state = dds_create_writer(c->participant, c->t_state, q, NULL);
   c->r_state = dds_create_reader(c->participant, c->t_state, q, l);
   dds_delete_qos(q);
@@ -330,7 +333,7 @@ static void take_lines(morsim_world *w) {
 }
 
 /* This node's state: after each tick, and while it does not tick, every
- * quarter lease (its liveliness, and how joining nodes find it). */
+ * quarter lease (how joining nodes find where it stands). */
 static void publish(morsim_world *w) {
   struct morsim__cluster *c = w->cluster_rt;
   morsim_dds_NodeState s = {0};

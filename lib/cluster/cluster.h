@@ -8,8 +8,8 @@
  * - NodeState, keyed by node: after every tick, the tick and the states of
  *   the robots the node owns. It is the lockstep token (a node that
  *   published t has finished t), the mirror (the other nodes pose their
- *   ghosts from it) and the liveliness (MANUAL_BY_TOPIC, a lease of
- *   cfg.lease seconds: a node that stops publishing is gone).
+ *   ghosts from it) and the liveliness (AUTOMATIC, a lease of cfg.lease
+ *   seconds: a node whose process or link is lost is gone).
  * - Message, keyed by the receiving node: forwarded requests and their
  *   answers, closed connections, stream interest and actuator command lines.
  * - StreamLine, keyed by component: the owner's stream lines for the nodes

@@ -58,6 +58,10 @@ struct morsim__cluster {
    * we told the owner that we read it. */
   uint64_t *readers;
   unsigned char *told;
+  /* What the per-tick work walks (streams_init): the robots with a body
+   * this node owns, and the streamed components of the other nodes. */
+  int *own_robots, nown_robots;
+  int *remote_streams, nremote_streams;
 };
 
 static inline struct morsim__cluster *morsim__cl(const morsim_world *w) { return w->cluster_rt; }

@@ -13,13 +13,15 @@
  * - full (bit clear): position (3 doubles), rotation matrix (9 doubles),
  *   linear and angular velocity (3 + 3 floats): 124 bytes;
  * - level (bit set), for a robot that is upright with a rotation about z
- *   only, as kinematic robots always are: position (3 doubles), yaw
- *   (double), the planar velocity and the yaw rate (3 floats): 48 bytes.
+ *   only, as kinematic robots always are: position (3 doubles), the
+ *   rotation's cos and sin of the yaw (R[0] and R[3], 2 doubles: no
+ *   trigonometry either side), the planar velocity and the yaw rate (3
+ *   floats): 56 bytes.
  * Only robots that moved since the last state are sent, and every
  * KEYFRAME_TICKS all of them, so that a node that missed a state (or
  * joined late) is whole again within that many ticks. */
 #define FULL_SIZE (4 + 12 * 8 + 6 * 4)
-#define LEVEL_SIZE (4 + 4 * 8 + 3 * 4)
+#define LEVEL_SIZE (4 + 5 * 8 + 3 * 4)
 #define LEVEL_BIT 0x80000000u
 #define KEYFRAME_TICKS 60
 
@@ -71,9 +73,9 @@ void morsim__mirror_pack(morsim_world *w, morsim_dds_NodeState *out) {
   if (!c->sent && w->nobjects) c->sent = calloc((size_t)w->nobjects, sizeof *c->sent);
   int keyframe = !c->sent || w->ticks >= c->keyframe_tick + KEYFRAME_TICKS || w->ticks < c->keyframe_tick;
   if (keyframe) c->keyframe_tick = w->ticks;
-  for (int i = 0; i < w->nobjects; i++) {
+  for (int k = 0; k < c->nown_robots; k++) {
+    int i = c->own_robots[k];
     morsim__object *o = w->objects[i];
-    if (o->type->kind != MORSIM_KIND_ROBOT || !o->body || morsim__object_remote(w, o)) continue;
     morsim__xform x;
     morsim__body_get_xform(o->body, &x);
     if (!keyframe && memcmp(&c->sent[i], &x, sizeof x) == 0) continue; /* it has not moved */
@@ -84,17 +86,17 @@ void morsim__mirror_pack(morsim_world *w, morsim_dds_NodeState *out) {
     uint32_t index = (uint32_t)i;
     if (level(x.R)) {
       index |= LEVEL_BIT;
-      double yaw = atan2(x.R[3], x.R[0]);
       q = put(q, &index, 4);
       q = put(q, x.p, sizeof x.p);
-      q = put(q, &yaw, 8);
+      q = put(q, &x.R[0], 8);
+      q = put(q, &x.R[3], 8);
       q = put_f(put_f(put_f(q, lin[0]), lin[1]), ang[2]);
     } else {
       q = put(q, &index, 4);
       q = put(q, x.p, sizeof x.p);
       q = put(q, x.R, sizeof x.R);
-      for (int k = 0; k < 3; k++) q = put_f(q, lin[k]);
-      for (int k = 0; k < 3; k++) q = put_f(q, ang[k]);
+      for (int j = 0; j < 3; j++) q = put_f(q, lin[j]);
+      for (int j = 0; j < 3; j++) q = put_f(q, ang[j]);
     }
     morsim__buf_append(&c->pack, (const char *)rec, (size_t)(q - rec));
   }
@@ -123,15 +125,18 @@ void morsim__mirror_apply(morsim_world *w, int node, const morsim_dds_NodeState 
     morsim__xform x;
     memcpy(x.p, r, sizeof x.p);
     if (is_level) {
-      double yaw;
-      memcpy(&yaw, r + sizeof x.p, 8);
-      double cy = cos(yaw), sy = sin(yaw);
+      double cy, sy;
+      memcpy(&cy, r + sizeof x.p, 8);
+      memcpy(&sy, r + sizeof x.p + 8, 8);
       const double R[9] = {cy, -sy, 0, sy, cy, 0, 0, 0, 1};
       memcpy(x.R, R, sizeof R);
     } else {
       memcpy(x.R, r + sizeof x.p, sizeof x.R);
     }
-    if (!(isfinite(x.p[0]) && isfinite(x.p[1]) && isfinite(x.p[2]))) continue;
+    int finite = 1;
+    for (int j = 0; j < 3; j++) finite &= isfinite(x.p[j]);
+    for (int j = 0; j < 9; j++) finite &= isfinite(x.R[j]);
+    if (!finite) continue;
     if (morsim__body_set_xform(o->body, &x) < 0) continue; /* outside the world: keep the last pose */
   }
 }

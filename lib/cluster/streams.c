@@ -18,15 +18,28 @@ int morsim__streams_init(morsim_world *w) {
   size_t n = w->nobjects ? (size_t)w->nobjects : 1;
   c->readers = calloc(n, sizeof *c->readers);
   c->told = calloc(n, 1);
-  return c->readers && c->told ? 0 : MORSIM_ENOMEM;
+  c->own_robots = malloc(n * sizeof *c->own_robots);
+  c->remote_streams = malloc(n * sizeof *c->remote_streams);
+  if (!c->readers || !c->told || !c->own_robots || !c->remote_streams) return MORSIM_ENOMEM;
+  c->nown_robots = c->nremote_streams = 0;
+  for (int i = 0; i < w->nobjects; i++) {
+    const morsim__object *o = w->objects[i];
+    int remote = morsim__object_remote(w, o);
+    if (o->type->kind == MORSIM_KIND_ROBOT && o->body && !remote) c->own_robots[c->nown_robots++] = i;
+    if (o->stream && remote) c->remote_streams[c->nremote_streams++] = i;
+  }
+  return 0;
 }
 
 void morsim__streams_free(morsim_world *w) {
   struct morsim__cluster *c = w->cluster_rt;
   free(c->readers);
   free(c->told);
+  free(c->own_robots);
+  free(c->remote_streams);
   c->readers = NULL;
   c->told = NULL;
+  c->own_robots = c->remote_streams = NULL;
 }
 
 int morsim__cluster_stream_wanted(morsim_world *w, const morsim__object *o) {
@@ -72,9 +85,9 @@ void morsim__streams_receive(morsim_world *w, int from, const morsim_dds_Message
 
 void morsim__streams_after_tick(morsim_world *w) {
   struct morsim__cluster *c = w->cluster_rt;
-  for (int i = 0; i < w->nobjects; i++) {
+  for (int k = 0; k < c->nremote_streams; k++) {
+    int i = c->remote_streams[k];
     morsim__object *o = w->objects[i];
-    if (!o->stream || !morsim__object_remote(w, o)) continue;
     int owner = w->cluster.owner[i];
     if (c->peers[owner].state != MORSIM__PEER_ALIVE) continue;
     if (o->type->kind == MORSIM_KIND_ACTUATOR) {
