@@ -36,7 +36,12 @@
 /* ------------------------------------------------------------ helpers */
 
 static uv_loop_t loop;
-static int domain_id;
+/* The worlds' DDS domain in this process; every domain here is the same
+ * one on the wire (ExternalDomainId, pid-derived), so that a world on
+ * OTHER_DOMAIN meets the others over loopback UDP as another process's
+ * would, not in process. */
+static int domain_id = 1;
+#define OTHER_DOMAIN 2
 
 static double now_s(void) {
   struct timespec ts;
@@ -316,7 +321,10 @@ START_TEST(lockstep_holds_the_fast_node) {
   ck_assert_int_gt(ahead, 0); /* a did run ahead of b by its one tick */
   cJSON *st = cluster_status(a);
   const cJSON *held = cJSON_GetObjectItemCaseSensitive(st, "held_ticks");
-  ck_assert(cJSON_IsNumber(held) && held->valuedouble >= 40);
+  /* It waited for b: a hold for most of b's ticks (not all are seen:
+   * a's check may come after b's tick in the same pass). */
+  ck_assert_msg(cJSON_IsNumber(held) && held->valuedouble >= 20, "held_ticks %g",
+                cJSON_IsNumber(held) ? held->valuedouble : -1.0);
   cJSON_Delete(st);
   drop(a);
   drop(b);
@@ -610,6 +618,48 @@ START_TEST(node_leaves_and_rejoins) {
 }
 END_TEST
 
+/* b's loop stalls (a second host loop, not run: b neither ticks nor
+ * publishes) for five leases: b is not gone (Cyclone's own threads keep
+ * its liveliness, cluster.c: a slow or hung node is waited for, only a
+ * vanished one is gone), so a waits a tick ahead of it all along; b's loop
+ * runs again and both go on in lockstep. b meets a over loopback UDP (its
+ * own DDS domain in this process, the same one on the wire). */
+/* A pass of a second loop too; 0, to go in front of a condition. */
+static int also(uv_loop_t *l) {
+  uv_run(l, UV_RUN_NOWAIT);
+  return 0;
+}
+
+START_TEST(stalled_node_is_waited_for) {
+  uv_loop_t other;
+  ck_assert_int_eq(uv_loop_init(&other), 0);
+  morsim_world *a = node_world("a", 0, 2, MORSIM_CLUSTER_LOCKSTEP, 0);
+  morsim_world *b = node_world("b", 1, 2, MORSIM_CLUSTER_LOCKSTEP, 0);
+  ck_assert_int_eq(morsim_world_set_cluster_lease(a, 0.3), 0);
+  ck_assert_int_eq(morsim_world_set_cluster_lease(b, 0.3), 0);
+  ck_assert_int_eq(morsim_world_set_cluster_domain(b, OTHER_DOMAIN), 0);
+  attach(a);
+  int rc = morsim_world_attach(b, &other);
+  ck_assert_msg(rc == 0, "attach = %d: %s", rc, morsim_world_errmsg(b));
+  PASS_UNTIL(also(&other) || (ticks(a) >= 30 && ticks(b) >= 30), 8.0,
+             ck_assert_int_le(llabs(diff(a, b)), 1));
+  uint64_t tb = ticks(b);
+  PASS_FOR(1.5, {
+    ck_assert_uint_eq(ticks(b), tb);
+    ck_assert_uint_le(ticks(a), tb + 1);
+  });
+  ck_assert_uint_eq(ticks(a), tb + 1);
+  ck_assert_msg(!logged(0, "node b is gone"), "a's log: %s", logs[0].text);
+  status_state_is(a, "b", "alive");
+  PASS_UNTIL(also(&other) || ticks(b) >= tb + 100, 5.0, ck_assert_int_le(llabs(diff(a, b)), 1));
+  ck_assert_msg(!logged(0, "node b is gone"), "a's log: %s", logs[0].text);
+  drop(b);
+  drop(a);
+  ck_assert_int_eq(uv_loop_close(&other), 0);
+  loop_done();
+}
+END_TEST
+
 /* -------------------------------------------------------------- status */
 
 START_TEST(cluster_status_service) {
@@ -723,6 +773,7 @@ static Suite *suite(void) {
   tcase_add_test(t, mirror_follows_the_owner);
   tcase_add_test(t, requests_forwarded_to_the_owner);
   tcase_add_test(t, node_leaves_and_rejoins);
+  tcase_add_test(t, stalled_node_is_waited_for);
   tcase_add_test(t, cluster_status_service);
   tcase_add_test(t, status_outside_a_cluster);
   tcase_add_test(t, step_refused_on_a_node);
@@ -733,14 +784,17 @@ static Suite *suite(void) {
 int main(void) {
   /* A private domain (1..232 from the pid), loopback only, no multicast:
    * before the first world starts DDS. */
-  domain_id = 1 + (int)(getpid() % 232);
-  setenv("CYCLONEDDS_URI",
-         "<CycloneDDS><Domain Id=\"any\"><General><Interfaces>"
-         "<NetworkInterface name=\"lo\"/></Interfaces><AllowMulticast>false</AllowMulticast>"
-         "</General><Discovery><ParticipantIndex>auto</ParticipantIndex>"
-         "<MaxAutoParticipantIndex>40</MaxAutoParticipantIndex>"
-         "<Peers><Peer address=\"127.0.0.1\"/></Peers></Discovery></Domain></CycloneDDS>",
-         1);
+  char uri[1024];
+  snprintf(uri, sizeof uri,
+           "<CycloneDDS><Domain Id=\"any\"><General><Interfaces>"
+           "<NetworkInterface name=\"lo\"/></Interfaces><AllowMulticast>false</AllowMulticast>"
+           "</General><Discovery><ExternalDomainId>%d</ExternalDomainId>"
+           "<ParticipantIndex>auto</ParticipantIndex>"
+           "<MaxAutoParticipantIndex>40</MaxAutoParticipantIndex>"
+           "<Peers><Peer address=\"127.0.0.1\"/></Peers><SPDPInterval>200ms</SPDPInterval>"
+           "</Discovery></Domain></CycloneDDS>",
+           1 + (int)(getpid() % 232));
+  setenv("CYCLONEDDS_URI", uri, 1);
   SRunner *r = srunner_create(suite());
   srunner_run_all(r, CK_NORMAL);
   int failed = srunner_ntests_failed(r);
