@@ -295,7 +295,12 @@ static void take_messages(morsim_world *w) {
       const morsim_dds_Message *m = samples[k];
       if (!infos[k].valid_data || strcmp(m->to, w->cluster.node) != 0) continue;
       int from = morsim__cluster_node_index(w, m->from);
-      if (from < 0 || from == w->cluster.self || c->peers[from].wrong_scene) continue;
+      /* A node of another scene is not heard; but a namesake of another
+       * scene (a stray process with the same node name on this domain)
+       * must not silence the live node of ours. */
+      if (from < 0 || from == w->cluster.self ||
+          (c->peers[from].wrong_scene && c->peers[from].state != MORSIM__PEER_ALIVE))
+        continue;
       w->cluster_status->messages_received++;
       switch (m->kind) {
         case MORSIM__MSG_REQUEST:
