@@ -129,7 +129,12 @@ int morsim__cluster_start(morsim_world *w, void (*wake)(void *), void *ctx) {
    * machine) is not taken for gone; a killed node, a lost link or a
    * partition is gone after a lease. (A node whose loop hangs is not gone:
    * lockstep waits for it, as it must.) */
-  dds_qos_t *q = qos_reliable(8);
+  /* A reader may be up to the skew behind: the history keeps that many
+   * states and some, so that no robot's move (sent once) is overwritten
+   * before it is read. */
+  int depth = 8 + (w->cluster.time_mode == MORSIM_CLUSTER_FREE ? w->cluster.skew : 0);
+  if (depth > 1024) depth = 1024; /* beyond that, the 60-tick keyframes make ghosts whole */
+  dds_qos_t *q = qos_reliable(depth);
   dds_duration_t lease = (dds_duration_t)(w->cluster.lease * 1e9);
   dds_qset_liveliness(q, DDS_LIVELINESS_AUTOMATIC, lease);
   c->w_state = dds_create_writer(c->participant, c->t_state, q, NULL);
