@@ -312,6 +312,98 @@ def fleet_scenes():
     ]
 
 
+# fuzz_cluster (its header comment has the grammar): object indexes in the
+# order fuzz_cluster.c builds them (a0 0, a0.pose 1, a0.motion 2, a0.wp 3,
+# a1 4, ..., b0 8, b0.pose 9, b0.motion 10, b0.wp 11, b1 12, ...) and the
+# selectors of its SPECIAL table.
+D_ZERO, D_ONE, D_HALF, D_LIMIT, D_BEYOND, D_INF, D_NAN, D_TWO, D_TEN = 0, 2, 4, 6, 8, 12, 14, 18, 19
+A0, A0_POSE, A0_MOTION, A0_WP, B0, B0_POSE, B0_MOTION, B0_WP, B1 = 0, 1, 2, 3, 8, 9, 10, 11, 12
+MSG_REQUEST, MSG_ANSWER, MSG_CLOSED, MSG_WANT, MSG_COMMAND = 1, 2, 3, 4, 5
+
+
+def cl_state(records, tick=0, cut=0):
+    """A NodeState of b: records are (object, level, doubles, floats)."""
+    out = bytes([0, tick, D_ZERO, (len(records) - 1) << 1])
+    for obj, level, ds, fs in records:
+        out += bytes([obj | (0x80 if level else 0)] + list(ds) + list(fs))
+    return out + bytes([0x80 | cut if cut else 0])
+
+
+def cl_level(obj, x, y, z, cos=D_ONE, sin=D_ZERO):
+    """mirror.c's level form: position, the yaw's cos and sin."""
+    return (obj, True, (x, y, z, cos, sin), (D_ZERO, D_ZERO, D_ZERO))
+
+
+def cl_full(obj, p, R):
+    return (obj, False, tuple(p) + tuple(R), (D_ZERO,) * 6)
+
+
+IDENT = (D_ONE, D_ZERO, D_ZERO, D_ZERO, D_ONE, D_ZERO, D_ZERO, D_ZERO, D_ONE)
+
+
+def cl_raw_text(data):
+    return bytes([1, len(data) & 0xff, len(data) >> 8]) + data
+
+
+def cl_msg(kind, conn, name, text):
+    """conn: a pick_conn selector (1-3 local clients, 4 a remote connection
+    of b's, 6 a view's); name: an object index."""
+    return bytes([1, kind, conn, name]) + cl_raw_text(text)
+
+
+def cl_request(conn, line):
+    return bytes([3, conn - 1]) + cl_raw_text(line)
+
+
+def cl_line(name, data):
+    return bytes([2, name]) + b"\0" * 8 + cl_raw_text(data)
+
+
+CL_TICK = bytes([6, 3])
+CL_GONE = bytes([5])
+
+
+def cluster_seeds():
+    return [
+        cl_state([cl_level(B0, D_TWO, D_TEN, D_ZERO, D_ZERO, D_ONE)]) + CL_TICK,
+        cl_state([cl_full(B1, (D_ONE, D_TWO, D_HALF), IDENT), cl_level(B0, D_ONE, D_ONE, D_ZERO)]) + CL_TICK,
+        cl_state([cl_level(B0, D_ONE, D_ONE, D_ZERO, D_NAN, D_NAN)]) + CL_TICK,
+        cl_state([cl_level(B0, D_ONE, D_ONE, D_ZERO, D_INF, D_ZERO)]) + CL_TICK,
+        cl_state([cl_level(B0, D_ONE, D_ONE, D_ZERO, D_ZERO, D_ZERO),
+                  cl_level(B1, D_TWO, D_ONE, D_ZERO, D_TEN, D_TEN)]) + CL_TICK,
+        cl_state([cl_full(B1, (D_ONE, D_TWO, D_HALF), (D_NAN,) + IDENT[1:])]) + CL_TICK,
+        cl_state([cl_full(B1, (D_ONE, D_TWO, D_HALF), (D_TEN,) * 9)]) + CL_TICK,
+        cl_state([cl_level(B0, D_LIMIT, D_LIMIT, D_ZERO), cl_level(B1, D_BEYOND, D_ZERO, D_ZERO)]),
+        cl_state([cl_level(A0, D_TEN, D_TEN, D_ZERO), cl_level(A0_POSE, D_TEN, D_ONE, D_ZERO)]) + CL_TICK,
+        cl_state([cl_level(B0, D_TWO, D_TWO, D_ZERO), cl_full(B1, (D_ONE,) * 3, IDENT)], cut=7),
+        cl_state([cl_level(B0, D_TWO, D_TWO, D_ZERO)], tick=3) + cl_state([cl_level(B0, D_ONE, D_TWO, D_ZERO)], tick=5),
+        bytes([0, 5, D_ZERO, 1, 12, 0]) + bytes([8 | 0x80, 0, 0, 0]) + b"\0" * 8,
+        cl_request(1, b"1 b0.wp goto [5, 5, 0]\n") + cl_msg(MSG_ANSWER, 1, B0_WP, b"1 SUCCESS\n") + CL_GONE,
+        cl_request(1, b"1 b0.wp goto [5, 5, 0]\n2 b0.motion set_speed [1, 0]\n") + cl_request(2, b"1 b0.pose get_status\n") + CL_GONE,
+        cl_request(1, b"1 b0.wp goto [5, 5, 0]\n1 cancel\n") + CL_TICK + cl_request(1, b"1 b0.wp goto [1, 1, 0]\n")
+        + bytes([4, 0]) + CL_TICK,
+        cl_msg(MSG_REQUEST, 4, A0, b"1 a0.motion set_speed [1.0, 0.5]\n") + CL_TICK + cl_msg(MSG_CLOSED, 4, A0, b""),
+        cl_msg(MSG_REQUEST, 4, A0, b"1 a0.wp goto [3, 0, 0]\n") + CL_TICK
+        + cl_msg(MSG_REQUEST, 4, A0, b"2 a0.wp goto [0, 3, 0]\n") + CL_TICK + cl_msg(MSG_REQUEST, 4, A0, b"2 cancel\n")
+        + CL_TICK + CL_GONE,
+        cl_msg(MSG_REQUEST, 4, A0, b"1 time sleep [0.05]\n") + cl_msg(MSG_REQUEST, 5, A0, b"7 simulation list_robots\n")
+        + CL_TICK + CL_TICK,
+        cl_msg(MSG_REQUEST, 4, A0, b"1 b0.motion set_speed [1, 1]\n"),
+        cl_msg(MSG_REQUEST, 4, A0, b"1 simulation set_object_position [\"b0\", [1, 2, 0.1]]\n"),
+        cl_msg(MSG_WANT, 1, A0_POSE, b"") + CL_TICK + cl_msg(MSG_WANT, 0, A0_POSE, b"") + CL_TICK,
+        cl_msg(MSG_COMMAND, 0, A0_MOTION, b'{"v": 1, "w": 0.5}\n') + CL_TICK,
+        cl_msg(MSG_COMMAND, 0, A0_MOTION, b'{"v": 1e999, "w": NaN}') + CL_TICK
+        + cl_msg(MSG_COMMAND, 0, B0_MOTION, b'{"v": 1}') + cl_msg(MSG_COMMAND, 0, A0_POSE, b'{"x": 1}') + CL_TICK,
+        cl_line(B0_POSE, b'{"x": 1.0, "y": 2.0}\n') + cl_line(A0_POSE, b'{"x": 1.0}\n') + cl_line(B0_POSE, b"no newline"),
+        cl_msg(MSG_ANSWER, 1, A0, b"9 SUCCESS\n") + cl_msg(MSG_ANSWER, 6, A0, b"9 SUCCESS\n"),
+        cl_msg(MSG_REQUEST, 4, A0, b"1 a0.wp goto [3, 0, 0]\n") + cl_msg(MSG_ANSWER, 4, A0, b"1 SUCCESS\n"),
+        bytes([1, MSG_REQUEST, 4, A0, 3, 1100 & 0xff, 1100 >> 8]) + b"x",  # 70,400 bytes of x
+        bytes([1, MSG_COMMAND, 0, A0_MOTION, 3, 1100 & 0xff, 1100 >> 8]) + b"{" + CL_TICK,
+        cl_msg(7, 1, A0, b"junk") + cl_msg(0, 9, A0, b"") + CL_GONE + CL_GONE + cl_request(1, b"1 b0.wp get_status\n"),
+        cl_request(3, b"1 b0.wp goto [5, 5, 0]\n") + CL_GONE + cl_msg(MSG_ANSWER, 3, B0_WP, b"1 SUCCESS\n"),
+    ]
+
+
 def main():
     write("request", [h + r for r in REQUESTS for h in (CHUNKINGS if len(r) < 200 else CHUNKINGS[:2])])
     write("stream", [h + b"".join(STREAM_LINES[i:i + 3]) for i in range(len(STREAM_LINES))
@@ -322,6 +414,7 @@ def main():
     write("fleet", [h + b"".join(FLEET_LINES[i:i + 3]) for i in range(len(FLEET_LINES))
                     for h in CHUNKINGS[:3]] + [hdr((1,)) + b"".join(FLEET_LINES),
                                                hdr((64,), space=1, limit=2) + b"".join(FLEET_LINES)])
+    write("cluster", cluster_seeds())
 
 
 if __name__ == "__main__":

@@ -6,7 +6,7 @@
 #
 #   tests/fuzz/run_fuzzers.sh [SECONDS] [TARGET...]
 #
-# TARGET: request, params, stream, scene, fleet (default: all five).
+# TARGET: request, params, stream, scene, fleet, cluster (default: all six).
 #
 # Environment:
 #   MORSIM_FUZZ_BUILD   build directory (default <repo>/build-fuzz)
@@ -24,12 +24,13 @@
 # ctest replays (fuzz.replay.<target>).
 #
 # Nothing listens on any port but the service port of each world, bound to
-# 127.0.0.1 on port 0 (see fuzz_common.h).
+# 127.0.0.1 on port 0 (see fuzz_common.h); fuzz_cluster's DDS participant
+# is on loopback only, without multicast or peers (its own CYCLONEDDS_URI).
 set -eu
 
 SECONDS_EACH=${1:-30}
 [ $# -gt 0 ] && shift
-TARGETS=${*:-request params stream scene fleet}
+TARGETS=${*:-request params stream scene fleet cluster}
 
 HERE=$(cd "$(dirname "$0")" && pwd)
 REPO=$(cd "$HERE/../.." && pwd)
@@ -53,7 +54,7 @@ nice -n 19 ninja -C "$BUILD" -j"$JOBS" $bins >/dev/null
 
 max_len() {
   case $1 in
-    request|stream|fleet) echo 8192 ;;
+    request|stream|fleet|cluster) echo 8192 ;;
     params) echo 4096 ;;
     scene) echo 16384 ;;
     *) echo 4096 ;;
