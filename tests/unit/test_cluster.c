@@ -9,8 +9,8 @@
  * domain then lives as long as the process). The worlds' participants meet
  * in process; nothing of another test process does.
  *
- * The scene: robots ra (node a), rb (node b) and, with three nodes, rc
- * (node c), all kinematic (their poses are exact, and ghosts are
+ * The scene: robots ra (node a), rb and rd (node b) and, with three
+ * nodes, rc (node c), all kinematic (their poses are exact, and ghosts are
  * kinematic anyway); ra.pose, rb.pose and rb.wp (Waypoint, its only
  * motion actuator: a second one would command it too) with services. Service requests to another node's component
  * go over a real loopback TCP client of the node's service port: the
@@ -70,6 +70,8 @@ static void log_fn(void *ud, int level, const char *msg) {
 static int logged(int i, const char *needle) { return strstr(logs[i].text, needle) != NULL; }
 
 /* A port nothing listens on now (the OS's pick). */
+static int stream_hint; /* a free port, once: the first node's streams bind there, the others above */
+
 static int free_port(void) {
   int fd = socket(AF_INET, SOCK_STREAM, 0);
   ck_assert_int_ge(fd, 0);
@@ -94,6 +96,7 @@ static void add_robot(morsim_world *w, const char *name, const char *node, doubl
  * mode and skew as given; unthrottled unless the test paces it. Not
  * started. */
 static morsim_world *node_world(const char *node, int slot, int nnodes, int mode, int skew) {
+  if (!stream_hint) stream_hint = free_port();
   morsim_world *w = us_world_new(1);
   memset(&logs[slot], 0, sizeof logs[slot]);
   ck_assert_int_eq(morsim_world_set_log_callback(w, log_fn, &logs[slot]), 0);
@@ -107,6 +110,12 @@ static morsim_world *node_world(const char *node, int slot, int nnodes, int mode
   ck_assert_int_eq(morsim_component_add_service(w, "rb.pose"), 0);
   ck_assert_int_eq(morsim_component_add(w, "Waypoint", "rb.wp"), 0);
   ck_assert_int_eq(morsim_component_add_service(w, "rb.wp"), 0);
+  /* rd (b's): streams, its Pose's lines and its MotionVW's commands. */
+  add_robot(w, "rd", "b", 20.0);
+  ck_assert_int_eq(morsim_component_add(w, "Pose", "rd.pose"), 0);
+  ck_assert_int_eq(morsim_component_add_stream(w, "rd.pose", stream_hint), 0);
+  ck_assert_int_eq(morsim_component_add(w, "MotionVW", "rd.motion"), 0);
+  ck_assert_int_eq(morsim_component_add_stream(w, "rd.motion", stream_hint + 1), 0);
   if (nnodes > 2) add_robot(w, "rc", "c", 10.0);
   ck_assert_int_eq(morsim_world_set_cluster_node(w, node), 0);
   ck_assert_int_eq(morsim_world_set_cluster_domain(w, domain_id), 0);
@@ -535,6 +544,12 @@ START_TEST(requests_forwarded_to_the_owner) {
   client_send(&c, "g1 rb.wp goto [40.0, 0.0, 0.0, 0.5, 1.0]\n");
   PASS_UNTIL(strcmp(us_req(b, "s rb.wp get_status"), "s SUCCESS \"Transit\"\n") == 0, 5.0, );
   expect_silence(&c, 0.1);
+  /* A builtin service under the same id is that, not a cancel of g1: it
+   * is answered here, and g1 runs on. */
+  client_send(&c, "g1 simulation list_robots\n");
+  expect_line(&c, "g1 SUCCESS [\"ra\", \"rb\", \"rd\"]\n");
+  PASS_FOR(0.1, );
+  US_REQ_EQ(b, "s rb.wp get_status", "s SUCCESS \"Transit\"\n");
   /* ...is preempted by g2 from the same client (MORSE's interruptible
    * service)... */
   client_send(&c, "g2 rb.wp goto [40.0, 10.0, 0.0, 0.5, 1.0]\n");
@@ -554,6 +569,77 @@ START_TEST(requests_forwarded_to_the_owner) {
   const char *ans = us_req(a, "i1 rb.wp get_status");
   ck_assert_msg(strncmp(ans, "i1 FAILED ", 10) == 0 && strstr(ans, "node b"), "%s", ans);
   close(c.fd);
+  PASS_FOR(0.05, );
+  drop(a);
+  drop(b);
+  loop_done();
+}
+END_TEST
+
+/* ------------------------------------------------------------- streams */
+
+/* A client of a world's stream port for component `name`. */
+static void stream_open(client *c, morsim_world *w, const char *name) {
+  int port = morsim_world_stream_port(w, name);
+  ck_assert_msg(port > 0, "%s: %s", name, morsim_world_errmsg(w));
+  c->fd = socket(AF_INET, SOCK_STREAM, 0);
+  ck_assert_int_ge(c->fd, 0);
+  c->len = 0;
+  struct sockaddr_in sa = {.sin_family = AF_INET, .sin_port = htons((uint16_t)port)};
+  sa.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  ck_assert_int_eq(connect(c->fd, (struct sockaddr *)&sa, sizeof sa), 0);
+  ck_assert_int_eq(fcntl(c->fd, F_SETFL, O_NONBLOCK), 0);
+}
+
+/* b's Pose stream read on a: every line a gives is one of b's own lines
+ * (its stream read on b at the same time); a command line written to b's
+ * MotionVW stream on a drives b's robot (and a's ghost of it). */
+START_TEST(streams_through_another_node) {
+  morsim_world *a = node_world("a", 0, 2, MORSIM_CLUSTER_LOCKSTEP, 0);
+  morsim_world *b = node_world("b", 1, 2, MORSIM_CLUSTER_LOCKSTEP, 0);
+  attach(a);
+  attach(b);
+  /* Every node binds every stream: a and b each have a port for rd.pose. */
+  ck_assert_int_ne(morsim_world_stream_port(a, "rd.pose"), morsim_world_stream_port(b, "rd.pose"));
+  PASS_UNTIL(ticks(a) >= 5 && ticks(b) >= 5, 5.0, );
+  client sb, sa;
+  stream_open(&sb, b, "rd.pose");
+  stream_open(&sa, a, "rd.pose");
+  /* rd moves on b (its stream written on a, below): lines differ by tick. */
+  client cmd;
+  stream_open(&cmd, a, "rd.motion");
+  client_send(&cmd, "{\"v\": 1.0, \"w\": 0.0}\n");
+  static char blines[400][256];
+  int nb = 0, na = 0, matched = 0;
+  char line[512];
+  double until = now_s() + 6.0;
+  while (na < 60 && now_s() < until) {
+    while (nb < 400 && client_line(&sb, blines[nb], sizeof blines[0], 0)) nb++;
+    if (!client_line(&sa, line, sizeof line, 0)) {
+      pass();
+      continue;
+    }
+    na++;
+    /* b's own line of that tick may come a pass later: read b a bit more. */
+    int found = 0;
+    double t = now_s() + 1.0;
+    for (;;) {
+      while (nb < 400 && client_line(&sb, blines[nb], sizeof blines[0], 0)) nb++;
+      for (int k = 0; k < nb && !found; k++) found = strcmp(blines[k], line) == 0;
+      if (found || now_s() >= t) break;
+      pass();
+    }
+    ck_assert_msg(found, "a's line of rd.pose is none of b's: %s", line);
+    matched++;
+  }
+  ck_assert_int_ge(matched, 60);
+  /* The command went through: rd moved on b, and a's ghost follows. */
+  double xb = pose_x(b, "rd");
+  ck_assert_double_gt(xb, 20.2);
+  PASS_UNTIL(pose_x(a, "rd") > 20.2, 2.0, );
+  close(cmd.fd);
+  close(sa.fd);
+  close(sb.fd);
   PASS_FOR(0.05, );
   drop(a);
   drop(b);
@@ -683,7 +769,7 @@ START_TEST(cluster_status_service) {
   ck_assert_str_eq(cJSON_GetObjectItemCaseSensitive(na, "state")->valuestring, "self");
   ck_assert_str_eq(cJSON_GetObjectItemCaseSensitive(nb, "state")->valuestring, "alive");
   ck_assert_int_eq(cJSON_GetObjectItemCaseSensitive(na, "robots")->valueint, 1);
-  ck_assert_int_eq(cJSON_GetObjectItemCaseSensitive(nb, "robots")->valueint, 1);
+  ck_assert_int_eq(cJSON_GetObjectItemCaseSensitive(nb, "robots")->valueint, 2);
   /* b's tick as a last heard it: within the skew of a's. */
   double tb = cJSON_GetObjectItemCaseSensitive(nb, "tick")->valuedouble;
   ck_assert(tb >= (double)ticks(a) - 4 && tb <= (double)ticks(b));
@@ -772,6 +858,7 @@ static Suite *suite(void) {
   tcase_add_test(t, free_mode_bounded_skew);
   tcase_add_test(t, mirror_follows_the_owner);
   tcase_add_test(t, requests_forwarded_to_the_owner);
+  tcase_add_test(t, streams_through_another_node);
   tcase_add_test(t, node_leaves_and_rejoins);
   tcase_add_test(t, stalled_node_is_waited_for);
   tcase_add_test(t, cluster_status_service);
