@@ -272,6 +272,13 @@ static void status_state_is(morsim_world *w, const char *node, const char *state
 
 static void setup(void) { loop_open(); }
 
+/* `time now` of a world, in process. */
+static double time_now(morsim_world *w) {
+  const char *ans = us_req(w, "t time now");
+  ck_assert_msg(strncmp(ans, "t SUCCESS ", 10) == 0, "%s", ans);
+  return strtod(ans + 10, NULL);
+}
+
 /* ---------------------------------------------------------------- join */
 
 /* No node ticks before every node of the scene is up: a and b wait for c;
@@ -281,8 +288,13 @@ START_TEST(join_waits_for_every_node) {
   morsim_world *a = node_world("a", 0, 3, MORSIM_CLUSTER_LOCKSTEP, 0);
   morsim_world *b = node_world("b", 1, 3, MORSIM_CLUSTER_LOCKSTEP, 0);
   morsim_world *c = node_world("c", 2, 3, MORSIM_CLUSTER_LOCKSTEP, 0);
+  /* Unix time: each node's clock starts when it starts, until it joins. */
+  ck_assert_int_eq(morsim_world_set_relative_time(a, 0), 0);
+  ck_assert_int_eq(morsim_world_set_relative_time(b, 0), 0);
+  ck_assert_int_eq(morsim_world_set_relative_time(c, 0), 0);
   attach(a);
   PASS_FOR(0.3, ck_assert_uint_eq(ticks(a), 0));
+  status_state_is(a, "b", "unseen");
   attach(b);
   PASS_FOR(0.5, {
     ck_assert_uint_eq(ticks(a), 0);
@@ -291,12 +303,19 @@ START_TEST(join_waits_for_every_node) {
   ck_assert_msg(logged(0, "cluster: waiting for node(s) b, c") || logged(0, "waiting for node(s) c"),
                 "a's log: %s", logs[0].text);
   ck_assert_msg(logged(1, "node a is here"), "b's log: %s", logs[1].text);
+  status_state_is(a, "b", "alive");
+  status_state_is(a, "c", "unseen");
   attach(c);
   PASS_UNTIL(ticks(a) >= 200 && ticks(b) >= 200 && ticks(c) >= 200, 8.0, {
     ck_assert_int_le(llabs(diff(a, b)), 1);
     ck_assert_int_le(llabs(diff(b, c)), 1);
     ck_assert_int_le(llabs(diff(a, c)), 1);
   });
+  /* One clock: c started 0.8 s after a, yet `time now` agrees within a
+   * tick on every node (the earliest start is everyone's). */
+  double now_a = time_now(a), now_b = time_now(b), now_c = time_now(c);
+  ck_assert_msg(fabs(now_a - now_b) <= 1.0 / 60 + 1e-6 && fabs(now_a - now_c) <= 1.0 / 60 + 1e-6,
+                "time now: a %.6f b %.6f c %.6f", now_a, now_b, now_c);
   ck_assert_str_eq(morsim_robot_node(a, "rc"), "c");
   ck_assert_str_eq(morsim_robot_node(c, "ra"), "a");
   drop(c);
