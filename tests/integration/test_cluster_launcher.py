@@ -31,6 +31,9 @@ import pytest
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from conftest import ALARMING, REPO, Client, free_block  # noqa: E402
 
+sys.path.insert(0, os.path.join(REPO, "tests", "python"))
+from morsim_testlib import sanitizer_preload  # noqa: E402
+
 BINDINGS = os.path.join(REPO, "bindings", "python")
 DEADLINE_S = 30.0  # for both nodes to discover each other and answer, on two shared cores
 
@@ -65,6 +68,12 @@ def cluster_env(server_binary):
         pytest.skip("libmorsim not found: set MORSIM_LIBRARY (ctest does)")
     env = dict(os.environ, PYTHONPATH=BINDINGS, MORSIM_SERVER=server_binary,
                MORSIM_LIBRARY=lib, CYCLONEDDS_URI=_loopback_dds(), PYTHONDONTWRITEBYTECODE="1")
+    # A sanitized library in the launcher's interpreter needs its runtimes
+    # first (the ASan stage); the interpreter's leaks are not ours.
+    runtimes = sanitizer_preload(lib)
+    if runtimes:
+        env["LD_PRELOAD"] = ":".join(runtimes)
+        env["ASAN_OPTIONS"] = "detect_leaks=0:abort_on_error=1"
     return env
 
 
