@@ -10,6 +10,10 @@
  * the server: the stepping thread writes them, as before issue 13's sender
  * thread), or "ab" (both, back to back in each repetition, so that the two
  * see the same load; ratios thread / inline per repetition, then medians).
+ * "batch" compares the sender thread as it runs by default (several ticks'
+ * lines per reader in one send, in unthrottled runs) with the same thread
+ * woken for every tick (MORSIM_SENDER_BATCH=1, "tick"), back to back the
+ * same way: ratios batch / tick.
  *
  * The server is a child process (fork before any thread; the child builds
  * and runs the world with morsim_world_run, so the server's CPU time is the
@@ -85,8 +89,11 @@ static int build(morsim_world *w, st_cfg *c) {
 
 /* The child: builds the world, sends its ports up the pipe, runs until
  * killed. */
+/* threaded: 0 the stepping thread writes, 1 the sender thread (default),
+ * 2 the sender thread woken for every tick. */
 static void server_main(st_cfg *c, int wfd, int threaded) {
   if (!threaded) setenv("MORSIM_SENDER_THREAD", "0", 1);
+  if (threaded == 2) setenv("MORSIM_SENDER_BATCH", "1", 1);
   morsim_world *w = NULL;
   int rc = morsim_world_new(&w);
   if (rc == 0) rc = morsim_world_set_log_level(w, MORSIM_LOG_WARNING);
@@ -382,10 +389,13 @@ int main(int argc, char **argv) {
   int reps = argc > 2 ? atoi(argv[2]) : 3;
   double seconds = argc > 3 ? atof(argv[3]) : 4.0;
   const char *mode = argc > 4 ? argv[4] : "ab";
+  int batch = strcmp(mode, "batch") == 0;
   int do_thread = strcmp(mode, "inline") != 0, do_inline = strcmp(mode, "thread") != 0;
+  /* the B side: inline, or (batch) the sender thread woken every tick */
+  const char *la = batch ? "batch" : "thread", *lb = batch ? "tick" : "inline";
   if (n < 1 || n > MAX_ROBOTS || reps < 1 || reps > 50 || seconds <= 0 ||
-      (strcmp(mode, "ab") && strcmp(mode, "thread") && strcmp(mode, "inline"))) {
-    fprintf(stderr, "usage: bench_streams [robots 1-%d (1000)] [reps (3)] [seconds (4)] [ab|thread|inline]\n",
+      (strcmp(mode, "ab") && strcmp(mode, "thread") && strcmp(mode, "inline") && !batch)) {
+    fprintf(stderr, "usage: bench_streams [robots 1-%d (1000)] [reps (3)] [seconds (4)] [ab|thread|inline|batch]\n",
             MAX_ROBOTS);
     return 2;
   }
@@ -404,12 +414,12 @@ int main(int argc, char **argv) {
     if (do_thread) {
       a = run_once(n, seconds, 1);
       keep(&th, r, &a);
-      print_row("thread", r + 1, &a);
+      print_row(la, r + 1, &a);
     }
     if (do_inline) {
-      b = run_once(n, seconds, 0);
+      b = run_once(n, seconds, batch ? 2 : 0);
       keep(&in, r, &b);
-      print_row("inline", r + 1, &b);
+      print_row(lb, r + 1, &b);
     }
     if (do_thread && do_inline) {
       r_rtf[r] = a.rtf / b.rtf;
@@ -417,17 +427,17 @@ int main(int argc, char **argv) {
     }
   }
   size_t k = (size_t)reps;
-  if (do_thread) print_median("thread", &th, k);
-  if (do_inline) print_median("inline", &in, k);
+  if (do_thread) print_median(la, &th, k);
+  if (do_inline) print_median(lb, &in, k);
   if (do_thread && do_inline)
-    printf("ratio thread / inline (median of per-rep ratios): wall %.2f, per CPU s %.2f\n",
+    printf("ratio %s / %s (median of per-rep ratios): wall %.2f, per CPU s %.2f\n", la, lb,
            bu_median(r_rtf, k), bu_median(r_spc, k));
   const st_series *g = do_thread ? &th : &in;
   if (getloadavg(load, 3) < 0) load[0] = -1;
   printf("load average %.2f at the end\n", load[0]);
   printf("goal (issue 13: 1,000 robots; this run %d, %s): >= 3.5x real time: %s; >= 2.5 sim s per server "
          "CPU s: %s\n",
-         n, do_thread ? "thread" : "inline", bu_median(g->rtf, k) >= 3.5 ? "met" : "NOT met",
+         n, do_thread ? la : lb, bu_median(g->rtf, k) >= 3.5 ? "met" : "NOT met",
          bu_median(g->spc, k) >= 2.5 ? "met" : "NOT met");
   return 0;
 }

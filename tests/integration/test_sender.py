@@ -120,3 +120,57 @@ def test_readers_come_and_go_while_lines_stream(start_server, mode):
     assert len(pose_docs(data)) > 5
     assert sim_time(svc) > 0
     assert srv.alive()
+
+
+def _read_chunks(sock, duration):
+    """Everything that arrives within `duration` s, reading as fast as it
+    comes (chunks joined once: no quadratic concatenation)."""
+    chunks = []
+    deadline = time.monotonic() + duration
+    while True:
+        left = deadline - time.monotonic()
+        if left <= 0:
+            break
+        sock.settimeout(left)
+        try:
+            chunk = sock.recv(1 << 20)
+        except socket.timeout:
+            break
+        if not chunk:
+            break
+        chunks.append(chunk)
+    return b"".join(chunks), len(chunks)
+
+
+def test_unthrottled_reader_that_keeps_up_gets_every_line(start_server, monkeypatch):
+    """Unthrottled, the sender thread sends several ticks' lines to each
+    reader at once (sender.c, "Batches"), and lines wait for it while it
+    waits for a core: a reader that reads as fast as they come gets every
+    tick's line, in order, whole. 100 robots, so that the world makes lines
+    at a rate a Python reader keeps up with (one robot makes 100,000 lines
+    a second; a reader that falls behind the kernel's buffer loses old
+    lines on either path, latest wins)."""
+    monkeypatch.delenv("MORSIM_SENDER_THREAD", raising=False)
+    monkeypatch.delenv("MORSIM_SENDER_BATCH", raising=False)
+    sc = robots_scene(100, services=False)
+    port, = free_ports(1)
+    sc["robots"][0]["components"][1]["stream"] = {"port": port}
+    srv = start_server(sc, args=["--relative-time", "--unthrottled"])
+    svc = srv.client()
+    reader = srv.stream("r0.pose")
+    reader.read_for(0.2)
+    t0 = sim_time(svc)
+    data, reads = _read_chunks(reader.sock, 1.0)
+    t1 = sim_time(svc)
+    start = data.find(b"\n") + 1  # the first line may be cut by the first read
+    docs = pose_docs(data[start:data.rfind(b"\n") + 1])
+    ts = [d["timestamp"] for d in docs]
+    assert (t1 - t0) * RATE > 300, "the world did not run fast enough to batch"
+    assert len(ts) > 300
+    steps = [round((b - a) * RATE) for a, b in zip(ts, ts[1:])]
+    assert all(s >= 1 for s in steps), "lines out of order or repeated"
+    missing = sum(s - 1 for s in steps)
+    gaps = [(a, b) for a, b in zip(ts, ts[1:]) if round((b - a) * RATE) != 1]
+    assert missing == 0, f"{missing} of {len(ts) + missing} lines missing: first gaps {gaps[:5]}"
+    # several ticks' lines per read (batches): not asserted, timing
+    print(f"{len(ts)} lines in {reads} reads")
