@@ -360,6 +360,57 @@ START_TEST(lockstep_holds_the_fast_node) {
 }
 END_TEST
 
+/* A lockstep time-sync client of port `port` (doc: the "@lockstep"
+ * extension): once its handshake is answered the world ticks only when it
+ * releases ticks. */
+static void sync_open(client *c, int port) {
+  c->fd = socket(AF_INET, SOCK_STREAM, 0);
+  ck_assert_int_ge(c->fd, 0);
+  c->len = 0;
+  struct sockaddr_in sa = {.sin_family = AF_INET, .sin_port = htons((uint16_t)port)};
+  sa.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  ck_assert_int_eq(connect(c->fd, (struct sockaddr *)&sa, sizeof sa), 0);
+  ck_assert_int_eq(fcntl(c->fd, F_SETFL, O_NONBLOCK), 0);
+  client_send(c, "@lockstep\n");
+  char line[256];
+  ck_assert(client_line(c, line, sizeof line, 5.0));
+  ck_assert_msg(strncmp(line, "@lockstep ", 10) == 0, "%s", line);
+}
+
+/* A time-sync client on one node gates the whole lockstep cluster: b's
+ * released ticks are a's too, one for one. */
+START_TEST(lockstep_gated_by_one_nodes_sync) {
+  morsim_world *a = node_world("a", 0, 2, MORSIM_CLUSTER_LOCKSTEP, 0);
+  morsim_world *b = node_world("b", 1, 2, MORSIM_CLUSTER_LOCKSTEP, 0);
+  int sync_port = free_port();
+  ck_assert_int_eq(morsim_world_set_time_sync(b, 1, sync_port), 0);
+  attach(a);
+  attach(b);
+  client sync;
+  sync_open(&sync, sync_port);
+  uint64_t b0 = ticks(b);
+  PASS_FOR(0.3, {
+    ck_assert_uint_eq(ticks(b), b0);
+    ck_assert_uint_le(ticks(a), b0 + 1);
+  });
+  ck_assert_uint_eq(ticks(a), b0 + 1);
+  char line[256];
+  client_send(&sync, "10\n");
+  ck_assert(client_line(&sync, line, sizeof line, 5.0));
+  PASS_UNTIL(ticks(a) == b0 + 11, 5.0, ck_assert_int_le(llabs(diff(a, b)), 1));
+  PASS_FOR(0.2, {
+    ck_assert_uint_eq(ticks(b), b0 + 10);
+    ck_assert_uint_eq(ticks(a), b0 + 11);
+  });
+  close(sync.fd);
+  /* The client gone, nothing gates: both run on, in lockstep. */
+  PASS_UNTIL(ticks(b) >= b0 + 100, 5.0, ck_assert_int_le(llabs(diff(a, b)), 1));
+  drop(a);
+  drop(b);
+  loop_done();
+}
+END_TEST
+
 static void skew_ok(morsim_world *a, morsim_world *b, int k) {
   ck_assert_msg(llabs(diff(a, b)) <= k, "a at %llu, b at %llu: more than %d apart",
                 (unsigned long long)ticks(a), (unsigned long long)ticks(b), k);
@@ -376,19 +427,9 @@ START_TEST(free_mode_bounded_skew) {
   ck_assert_int_eq(morsim_world_set_time_sync(b, 1, sync_port), 0);
   attach(a);
   attach(b);
-  /* The sync client, before anything ticks (nothing does until both are
-   * up, and b only ticks once it is released). */
   client sync;
-  sync.fd = socket(AF_INET, SOCK_STREAM, 0);
-  sync.len = 0;
-  struct sockaddr_in sa = {.sin_family = AF_INET, .sin_port = htons((uint16_t)sync_port)};
-  sa.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-  ck_assert_int_eq(connect(sync.fd, (struct sockaddr *)&sa, sizeof sa), 0);
-  ck_assert_int_eq(fcntl(sync.fd, F_SETFL, O_NONBLOCK), 0);
-  client_send(&sync, "@lockstep\n");
+  sync_open(&sync, sync_port);
   char line[256];
-  ck_assert(client_line(&sync, line, sizeof line, 5.0));
-  ck_assert_msg(strncmp(line, "@lockstep ", 10) == 0, "%s", line);
   uint64_t b0 = ticks(b);
 #define SKEW_OK skew_ok(a, b, 3)
   PASS_UNTIL(ticks(a) == b0 + 3, 5.0, SKEW_OK);
@@ -874,6 +915,7 @@ static Suite *suite(void) {
   tcase_set_timeout(t, 12);
   tcase_add_test(t, join_waits_for_every_node);
   tcase_add_test(t, lockstep_holds_the_fast_node);
+  tcase_add_test(t, lockstep_gated_by_one_nodes_sync);
   tcase_add_test(t, free_mode_bounded_skew);
   tcase_add_test(t, mirror_follows_the_owner);
   tcase_add_test(t, requests_forwarded_to_the_owner);
