@@ -625,6 +625,12 @@ START_TEST(requests_forwarded_to_the_owner) {
   ck_assert_double_eq(pose_x(b, "rb"), x);
   ck_assert_double_gt(x, 5.0);
   expect_silence(&c, 0.1);
+  /* A simulation service about b's robot, asked on a: b runs it (its
+   * answer back on a), and a's ghost follows. */
+  client_send(&c, "o1 simulation set_object_position [\"rb\", [6.0, -2.0, 0.1]]\n");
+  expect_line(&c, "o1 SUCCESS\n");
+  ck_assert_double_eq_tol(pose_x(b, "rb"), 6.0, 1e-9);
+  PASS_UNTIL(pose_x(a, "rb") == pose_x(b, "rb"), 2.0, );
   /* In process, a cannot wait for b's answer: refused, naming b. */
   const char *ans = us_req(a, "i1 rb.wp get_status");
   ck_assert_msg(strncmp(ans, "i1 FAILED ", 10) == 0 && strstr(ans, "node b"), "%s", ans);
