@@ -4,17 +4,21 @@
  * tests drive pass by pass (uv_run NOWAIT) in bounded loops, sampling the
  * worlds between passes.
  *
- * DDS: a private domain derived from the pid, restricted to loopback with
- * no multicast (CYCLONEDDS_URI, set before the first world starts; the
- * domain then lives as long as the process). The worlds' participants meet
- * in process; nothing of another test process does.
+ * DDS: loopback only, no multicast, unicast discovery (CYCLONEDDS_URI, set
+ * before the first world starts). Every DDS domain of this process is one
+ * domain on the wire, a private one derived from the pid
+ * (ExternalDomainId): worlds on the same domain id meet in process, a
+ * world on OTHER_DOMAIN meets them over loopback UDP as another process
+ * would; nothing of another test process meets them.
  *
- * The scene: robots ra (node a), rb and rd (node b) and, with three
- * nodes, rc (node c), all kinematic (their poses are exact, and ghosts are
- * kinematic anyway); ra.pose, rb.pose and rb.wp (Waypoint, its only
- * motion actuator: a second one would command it too) with services. Service requests to another node's component
- * go over a real loopback TCP client of the node's service port: the
- * in-process request has no connection to answer later, and is refused. */
+ * The scene: robots ra (node a), rb and rd (node b) and, with three nodes,
+ * rc (node c), all kinematic (their poses are exact, and ghosts are
+ * kinematic anyway); ra.pose and ra.prox (a Proximity tracking rb); rb.pose
+ * and rb.wp (a Waypoint, rb's only motion actuator: a second one would
+ * command it too) with services; rd's Pose and MotionVW with streams.
+ * Service requests to another node's component go over a real loopback TCP
+ * client of a node's service port: the in-process request has no
+ * connection to answer later, and is refused. */
 #include <arpa/inet.h>
 #include <check.h>
 #include <errno.h>
@@ -105,7 +109,11 @@ static morsim_world *node_world(const char *node, int slot, int nnodes, int mode
   add_robot(w, "ra", "a", 0.0);
   ck_assert_int_eq(morsim_component_add(w, "Pose", "ra.pose"), 0);
   ck_assert_int_eq(morsim_component_add_service(w, "ra.pose"), 0);
+  ck_assert_int_eq(morsim_component_add(w, "Proximity", "ra.prox"), 0);
+  ck_assert_int_eq(morsim_object_set_property(w, "ra.prox", "Track", "\"Catch_me\""), 0);
+  ck_assert_int_eq(morsim_object_set_property(w, "ra.prox", "Range", "10.0"), 0);
   add_robot(w, "rb", "b", 5.0);
+  ck_assert_int_eq(morsim_object_set_game_property(w, "rb", "Catch_me", "true"), 0);
   ck_assert_int_eq(morsim_component_add(w, "Pose", "rb.pose"), 0);
   ck_assert_int_eq(morsim_component_add_service(w, "rb.pose"), 0);
   ck_assert_int_eq(morsim_component_add(w, "Waypoint", "rb.wp"), 0);
@@ -509,6 +517,18 @@ START_TEST(mirror_follows_the_owner) {
   ck_assert_double_eq(pa.x, pb.x);
   ck_assert_double_eq(pa.y, pb.y);
   ck_assert_double_eq_tol(pa.yaw, pb.yaw, 1e-12);
+  /* a's sensors see the ghost there (a's Proximity, from a's next tick). */
+  t = ticks(a);
+  PASS_UNTIL(ticks(a) >= t + 2, 5.0, );
+  char rec[1024];
+  ck_assert_int_gt(morsim_component_get_data(a, "ra.prox", rec, sizeof rec), 0);
+  cJSON *prox = us_json_loads(rec, strlen(rec));
+  ck_assert_ptr_nonnull(prox);
+  const cJSON *near =
+      cJSON_GetObjectItemCaseSensitive(cJSON_GetObjectItemCaseSensitive(prox, "near_objects"), "rb");
+  ck_assert_msg(cJSON_IsNumber(near), "ra.prox: %s", rec);
+  ck_assert_double_eq_tol(near->valuedouble, hypot(7.25, 1.5), 1e-6);
+  cJSON_Delete(prox);
   /* Driven on b: every pass, a's ghost is b's pose of a tick a-1..b. */
   static hist h;
   h.n = 0;
@@ -831,7 +851,8 @@ START_TEST(cluster_status_service) {
   ck_assert_double_eq(cJSON_GetObjectItemCaseSensitive(j, "tick")->valuedouble, (double)ticks(a));
   const cJSON *nodes = cJSON_GetObjectItemCaseSensitive(j, "nodes");
   us_keys_exactly(nodes, "a,b");
-  const cJSON *na = cJSON_GetObjectItemCaseSensitive(nodes, "a"), *nb = cJSON_GetObjectItemCaseSensitive(nodes, "b");
+  const cJSON *na = cJSON_GetObjectItemCaseSensitive(nodes, "a");
+  const cJSON *nb = cJSON_GetObjectItemCaseSensitive(nodes, "b");
   ck_assert_str_eq(cJSON_GetObjectItemCaseSensitive(na, "state")->valuestring, "self");
   ck_assert_str_eq(cJSON_GetObjectItemCaseSensitive(nb, "state")->valuestring, "alive");
   ck_assert_int_eq(cJSON_GetObjectItemCaseSensitive(na, "robots")->valueint, 1);
@@ -871,7 +892,8 @@ START_TEST(status_outside_a_cluster) {
   ck_assert_int_eq(morsim_component_add(w, "MotionVW", "rb.motion"), 0);
   ck_assert_int_eq(morsim_component_add_service(w, "rb.motion"), 0);
   ck_assert_int_eq(morsim_world_start(w), 0);
-  US_REQ_EQ(w, "s cluster status", "s FAILED \"this simulation is not part of a cluster (morsim-server --node)\"\n");
+  US_REQ_EQ(w, "s cluster status",
+            "s FAILED \"this simulation is not part of a cluster (morsim-server --node)\"\n");
   ck_assert_str_eq(morsim_robot_node(w, "rb"), "");
   US_REQ_EQ(w, "m rb.motion set_speed [1.0, 0.0]", "m SUCCESS\n");
   ck_assert_int_eq(morsim_world_step(w, 60), 0);
