@@ -45,6 +45,13 @@ struct morsim__kin_scene {
   morsim__physics *p;
   kbody **blocks;
   int n, nblocks;
+  /* The bodies that may move (a drive or a velocity set), a bit per body,
+   * and those that moved in the last step, in index order: a step walks
+   * these, not every body (a cluster's ghosts and a resting fleet never
+   * move). Grown with the blocks. */
+  uint64_t *active;
+  int *moved;
+  int nmoved;
   unsigned long moves;
   double max_radius;
   /* The grid: cells `cell` m wide wrapped onto a side x side table (a
@@ -124,6 +131,14 @@ morsim__body *morsim__kin_add(morsim__physics *p, morsim__kin_scene **ks, const 
     kbody **nb = realloc(k->blocks, (size_t)(k->nblocks + 1) * sizeof *nb);
     if (!nb) return NULL;
     k->blocks = nb;
+    size_t cap = (size_t)(k->nblocks + 1) * BLOCK;
+    uint64_t *act = realloc(k->active, cap / 64 * sizeof *act);
+    if (!act) return NULL;
+    k->active = act;
+    memset(act + (size_t)k->nblocks * BLOCK / 64, 0, BLOCK / 64 * sizeof *act);
+    int *mv = realloc(k->moved, cap * sizeof *mv);
+    if (!mv) return NULL;
+    k->moved = mv;
     if (!(nb[k->nblocks] = calloc(BLOCK, sizeof(kbody)))) return NULL;
     k->nblocks++;
   }
@@ -167,6 +182,8 @@ void morsim__kin_free(morsim__kin_scene *k) {
     if (k->probe[i]) dGeomDestroy(k->probe[i]);
   for (int i = 0; i < k->nblocks; i++) free(k->blocks[i]);
   free(k->blocks);
+  free(k->active);
+  free(k->moved);
   free(k->head);
   free(k->node);
   free(k->qhead);
@@ -384,30 +401,41 @@ static void static_contacts(morsim__kin_scene *k, kbody *b) {
   }
 }
 
+/* Body i may move from the next step on (morsim__kin_step drops it once
+ * it is at rest again). */
+static void activate(kbody *b) {
+  if (b->dynamics && b->steps != 0) b->scene->active[b->index >> 6] |= 1ull << (b->index & 63);
+}
+
 int morsim__kin_step(morsim__kin_scene *k, double dt) {
   if (!k || k->n == 0) return 0;
-  int any = 0;
-  for (int i = 0; i < k->n; i++) {
-    kbody *b = at(k, i);
-    b->moved = 0;
-    if (!b->dynamics || b->steps == 0) continue;
-    integrate(b, dt);
-    if (b->steps > 0 && --b->steps == 0) b->vx = b->vy = b->w = 0;
-    b->moved = 1;
-    any = 1;
+  for (int j = 0; j < k->nmoved; j++) at(k, k->moved[j])->moved = 0;
+  k->nmoved = 0;
+  /* Index order, as every loop over the bodies: the contacts' outcome
+   * depends on it, and it is the same on every run. */
+  for (int wd = 0; wd * 64 < k->n; wd++) {
+    for (uint64_t bits = k->active[wd]; bits; bits &= bits - 1) {
+      int i = wd * 64 + __builtin_ctzll(bits);
+      kbody *b = at(k, i);
+      if (!b->dynamics || b->steps == 0) {
+        k->active[wd] &= ~(1ull << (i & 63));
+        continue;
+      }
+      integrate(b, dt);
+      if (b->steps > 0 && --b->steps == 0) b->vx = b->vy = b->w = 0;
+      if (b->steps == 0) k->active[wd] &= ~(1ull << (i & 63));
+      b->moved = 1;
+      k->moved[k->nmoved++] = i;
+    }
   }
-  if (!any) return 0;
+  if (!k->nmoved) return 0;
   k->moves++;
   int grid = k->n > 1 && grid_build(k) == 0;
   int statics = refresh_statics(k) == 0 && k->nstatics > 0;
-  for (int i = 0; i < k->n; i++) {
-    kbody *b = at(k, i);
-    if (!b->moved) continue;
-    if (grid) robot_contacts(k, b);
-  }
-  for (int i = 0; i < k->n; i++) {
-    kbody *b = at(k, i);
-    if (!b->moved) continue;
+  if (grid)
+    for (int j = 0; j < k->nmoved; j++) robot_contacts(k, at(k, k->moved[j]));
+  for (int j = 0; j < k->nmoved; j++) {
+    kbody *b = at(k, k->moved[j]);
     if (statics) static_contacts(k, b);
     b->moved_at = k->moves;
   }
@@ -571,6 +599,7 @@ void morsim__kin_set_velocity(morsim__body *body, const double lin[3], const dou
   if (!can_move(b)) return;
   command(b, lin, ang);
   b->steps = (b->vx != 0 || b->vy != 0 || b->w != 0) ? -1 : 0;
+  activate(b);
 }
 
 void morsim__kin_drive(morsim__body *body, const double lin[3], const double ang[3], int steps) {
@@ -578,6 +607,7 @@ void morsim__kin_drive(morsim__body *body, const double lin[3], const double ang
   if (!can_move(b)) return;
   command(b, lin, ang);
   b->steps = (b->vx != 0 || b->vy != 0 || b->w != 0) ? (steps > 1 ? steps : 1) : 0;
+  activate(b);
 }
 
 void morsim__kin_hold(morsim__body *body) {
