@@ -374,7 +374,8 @@ MORSIM_EXTERN int morsim_world_run(morsim_world *w);
 
 /* Advances the simulation by exactly `n` ticks with no socket I/O (the
  * host drives time). Stream data and async completions produced meanwhile
- * are queued and go out on the next poll. */
+ * are queued and go out on the next poll. MORSIM_ESTATE for a cluster node
+ * (morsim_world_set_cluster_node): its time is the cluster's. */
 MORSIM_EXTERN int morsim_world_step(morsim_world *w, int n);
 
 /* Services every socket without blocking and without ticking (the host
@@ -415,7 +416,9 @@ MORSIM_EXTERN int morsim_object_get_pose(morsim_world *w, const char *name, mors
 /* Handles one service request line in process, exactly as if it had come
  * from a socket client, and writes the answer line (with its '\n') to
  * `buf`. Only synchronous services answer here; an async request is
- * refused with a FAILED answer. Returns the answer's length (the answer is
+ * refused with a FAILED answer, and so is, on a cluster node, a request
+ * for another node's component (its answer cannot be waited for here).
+ * Returns the answer's length (the answer is
  * NUL-terminated), or MORSIM_ESHORT if it did not fit in `len` bytes (the
  * request has run all the same). */
 MORSIM_EXTERN int morsim_world_request(morsim_world *w, const char *line, size_t line_len,
