@@ -238,7 +238,9 @@ MORSIM_EXTERN int morsim_world_set_cluster_domain(morsim_world *w, int domain);
 /* The network interfaces DDS uses: a comma-separated list of interface
  * names or addresses, as Cyclone DDS's General/Interfaces takes them; NULL
  * or "": Cyclone's own choice (its CYCLONEDDS_URI configuration applies
- * either way). */
+ * either way). Cyclone configures a DDS domain once per process: several
+ * worlds of one process on the same domain share the first one's
+ * configuration. */
 MORSIM_EXTERN int morsim_world_set_cluster_interfaces(morsim_world *w, const char *interfaces);
 /* The time mode (morsim_cluster_time) and, for MORSIM_CLUSTER_FREE, the
  * skew in ticks (1 to 100000). Default lockstep. */
