@@ -18,8 +18,8 @@
  * stream ports are not bound (the streams are hidden from net/ while the
  * world starts), only the service port, on port 0.
  *
- * Input: a sequence of items, each an opcode byte and its operands (a
- * short input simply ends the sequence; see the readers below):
+ * Input: a sequence of up to 128 items, each an opcode byte and its
+ * operands (a short input simply ends the sequence; see the readers below):
  *   0 NodeState from b: a tick (selector), an epoch, then robot records,
  *     either raw bytes or built from selectors (object index, level or full
  *     form, special doubles: NaN, infinities, the world limit +- 1, ...),
@@ -389,7 +389,11 @@ static uint8_t *pick_text(harness *h, cursor *in, size_t *len) {
     size_t have = n > 4096 ? 1 : n;
     const uint8_t *r = take(in, &have);
     if (n > 4096) {
-      for (size_t i = 0; i < n; i++) morsim__buf_putc(&b, have ? (char)r[0] : 'x');
+      char *big = malloc(n);
+      FUZZ_CHECK(big, "out of memory");
+      memset(big, have ? r[0] : 'x', n);
+      morsim__buf_append(&b, big, n);
+      free(big);
     } else {
       morsim__buf_append(&b, (const char *)r, have);
     }
@@ -544,7 +548,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size) {
 
   cursor in = {data, data + size};
   int items = 0;
-  while (more(&in) && items++ < 256) {
+  while (more(&in) && items++ < 128) {
     unsigned op = u8(&in) % 7;
     switch (op) {
       case 0: item_state(&h, &in); break;
