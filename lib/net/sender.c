@@ -34,11 +34,14 @@
  *    reader), so while morsim_world_run ticks an unthrottled world the
  *    sender takes the list once per SENDER_BATCH ticks, or once the first
  *    tick it holds is SENDER_HOLD_NS old in wall time, whichever comes
- *    first: each reader then gets several ticks' lines in one sendmsg. No
- *    line is dropped for it: a batch is well within the queue, and a reader
- *    whose socket has room takes them all. Paced worlds, polls, a stopping
- *    world and a closing reader go out at once. MORSIM_SENDER_BATCH sets
- *    the ticks (1: every tick, as before; for measurements).
+ *    first: each reader then gets several ticks' lines in one sendmsg (8
+ *    ticks: 133 ms of simulated time; the wall-time bound only matters
+ *    below half real time, where a shorter one would undo the batches on a
+ *    loaded machine). No line is dropped for it: a batch is well within
+ *    the queue, and a reader whose socket has room takes them all. Paced
+ *    worlds, polls, a stopping world and a closing reader go out at once.
+ *    For measurements, MORSIM_SENDER_BATCH sets the ticks (1: every tick,
+ *    as before) and MORSIM_SENDER_HOLD_MS the wall-time bound.
  *  * The dup()s take at most three quarters of RLIMIT_NOFILE together with
  *    every connection and listener; readers beyond that stay on the loop
  *    thread's path, so new connections are never refused for them.
@@ -77,7 +80,7 @@
 /* Unthrottled runs: ticks per batch, and the longest a batch waits. */
 #define SENDER_BATCH 8
 #define SENDER_BATCH_MAX 16
-#define SENDER_HOLD_NS 50000000ull
+#define SENDER_HOLD_NS 250000000ull
 
 typedef struct morsim__tx {
   uv_poll_t poll; /* sender loop; first: the handle casts back */
@@ -114,6 +117,7 @@ typedef struct morsim__sender {
   int urgent;        /* guarded by mu: a reader closed, or a poll: take the list now */
   int kick;          /* loop thread only: readers linked since the last wake */
   int batch_ticks;   /* SENDER_BATCH or MORSIM_SENDER_BATCH */
+  uint64_t hold_ns;  /* SENDER_HOLD_NS or MORSIM_SENDER_HOLD_MS */
   /* the sender thread's own */
   uint64_t taken;    /* kicks when the list was last taken */
   uint64_t held_ns;  /* uv_hrtime() of the first wake held, 0: none */
@@ -268,7 +272,7 @@ static void pump(morsim__tx *tx) {
     want_writable(tx, 1);
     return;
   }
-  set_blocked(tx, 0);
+  if (tx->blocked) set_blocked(tx, 0); /* only this thread sets it: the read needs no lock */
   want_writable(tx, 0);
 }
 
@@ -294,10 +298,10 @@ static void on_wake(uv_async_t *a) {
     uint64_t now = uv_hrtime();
     if (!snd->held_ns) snd->held_ns = now;
     uint64_t age = now - snd->held_ns;
-    if (age < SENDER_HOLD_NS) {
+    if (age < snd->hold_ns) {
       if (!uv_is_active((uv_handle_t *)&snd->hold)) {
         uv_update_time(&snd->loop);
-        uv_timer_start(&snd->hold, on_hold, (SENDER_HOLD_NS - age + 999999) / 1000000, 0);
+        uv_timer_start(&snd->hold, on_hold, (snd->hold_ns - age + 999999) / 1000000, 0);
       }
       return;
     }
@@ -361,6 +365,10 @@ int morsim__sender_start(morsim__net *n) {
     int b = atoi(batch);
     snd->batch_ticks = b < 1 ? 1 : b > SENDER_BATCH_MAX ? SENDER_BATCH_MAX : b;
   }
+  snd->hold_ns = SENDER_HOLD_NS;
+  const char *hold = getenv("MORSIM_SENDER_HOLD_MS");
+  if (hold && *hold && atof(hold) >= 0) snd->hold_ns = (uint64_t)(atof(hold) * 1e6);
+  if (snd->hold_ns > 1000000000ull) snd->hold_ns = 1000000000ull;
   snd->batch = 1;
   uv_mutex_init(&snd->mu);
   uv_async_init(&snd->loop, &snd->wake, on_wake);
