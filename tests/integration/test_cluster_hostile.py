@@ -20,7 +20,10 @@ ATRVs ra (owned by a) and rb (owned by b), each with a Pose and a MotionVW
 * many readers of b's rb.pose through a's stream port, connecting and
   leaving (some with a reset);
 * a third process publishing junk on the cluster's three DDS topics
-  (cluster_junk.c, built here from the build's idlc output): unknown nodes,
+  (cluster_junk.c, built here from the build's idlc output, so its types
+  are always the nodes' own; the cyclonedds Python package has no wheel
+  for this Cyclone DDS and its source build needs a matching C install):
+  unknown nodes,
   namesakes of a and b running "another scene", forged answers, junk
   requests, stream lines; skipped with its reason when the generated types
   or a C compiler are not there.
