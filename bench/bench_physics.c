@@ -37,6 +37,12 @@
  *   sapthr2 sweep and prune, QuickStep 10, 2 threads
  *   sap7, sap8: sweep and prune, QuickStep 7, 8
  *   def    morsim__physics_new's defaults (what the world uses)
+ *   full   the defaults but every ground contact of a driven box with its
+ *          friction (morsim__physics_tuning.full_contacts: 12 rows per box
+ *          instead of 8; what the library did before it)
+ *   def8, def7, def6, full8: the same with 8, 7, 6 QuickStep iterations
+ * Every variant but base and full* gives a driven box's ground contacts
+ * friction on two diagonal corners only (base is the code before issue 13).
  * A comma-separated list as the third argument picks some.
  *
  * Determinism: for every variant, two fresh scenes of 1,000 moving and
@@ -64,18 +70,21 @@ typedef struct {
   morsim__space_kind space;
   int iterations; /* -1: the default's */
   int threads;
-  int use_default;
+  int use_default; /* the defaults' space, and their iterations unless `iterations` >= 0 */
+  int full;        /* every contact ODE gives with friction (before the row reduction) */
 } variant;
 
 static const variant variants[] = {
-    {"base", MORSIM__SPACE_HASH, 30, 0, 0},   {"sap", MORSIM__SPACE_SAP, 30, 0, 0},
-    {"qt", MORSIM__SPACE_QUADTREE, 30, 0, 0}, {"it5", MORSIM__SPACE_HASH, 5, 0, 0},
-    {"it10", MORSIM__SPACE_HASH, 10, 0, 0},   {"it20", MORSIM__SPACE_HASH, 20, 0, 0},
-    {"sap10", MORSIM__SPACE_SAP, 10, 0, 0},   {"qt10", MORSIM__SPACE_QUADTREE, 10, 0, 0},
-    {"step", MORSIM__SPACE_HASH, 0, 0, 0},    {"thr1", MORSIM__SPACE_HASH, 10, 1, 0},
-    {"thr2", MORSIM__SPACE_HASH, 10, 2, 0},   {"sapthr2", MORSIM__SPACE_SAP, 10, 2, 0},
-    {"sap7", MORSIM__SPACE_SAP, 7, 0, 0},     {"sap8", MORSIM__SPACE_SAP, 8, 0, 0},
-    {"def", MORSIM__SPACE_AUTO, -1, 0, 1},
+    {"base", MORSIM__SPACE_HASH, 30, 0, 0, 1}, {"sap", MORSIM__SPACE_SAP, 30, 0, 0, 0},
+    {"qt", MORSIM__SPACE_QUADTREE, 30, 0, 0, 0}, {"it5", MORSIM__SPACE_HASH, 5, 0, 0, 0},
+    {"it10", MORSIM__SPACE_HASH, 10, 0, 0, 0},   {"it20", MORSIM__SPACE_HASH, 20, 0, 0, 0},
+    {"sap10", MORSIM__SPACE_SAP, 10, 0, 0, 0},   {"qt10", MORSIM__SPACE_QUADTREE, 10, 0, 0, 0},
+    {"step", MORSIM__SPACE_HASH, 0, 0, 0, 0},    {"thr1", MORSIM__SPACE_HASH, 10, 1, 0, 0},
+    {"thr2", MORSIM__SPACE_HASH, 10, 2, 0, 0},   {"sapthr2", MORSIM__SPACE_SAP, 10, 2, 0, 0},
+    {"sap7", MORSIM__SPACE_SAP, 7, 0, 0, 0},     {"sap8", MORSIM__SPACE_SAP, 8, 0, 0, 0},
+    {"def", MORSIM__SPACE_AUTO, -1, 0, 1, 0},    {"full", MORSIM__SPACE_AUTO, -1, 0, 1, 1},
+    {"def8", MORSIM__SPACE_AUTO, 8, 0, 1, 0},    {"def7", MORSIM__SPACE_AUTO, 7, 0, 1, 0},
+    {"def6", MORSIM__SPACE_AUTO, 6, 0, 1, 0},    {"full8", MORSIM__SPACE_AUTO, 8, 0, 1, 1},
 };
 #define NVARIANTS (sizeof variants / sizeof variants[0])
 
@@ -97,10 +106,11 @@ static void make_scene(scene *s, const variant *v, int n_moving, int n_resting) 
   s->p = morsim__physics_new(9.81, 1, n_moving + n_resting);
   if (!s->p) bu_die("morsim__physics_new");
   int sm = side_of(n_moving > 0 ? n_moving : 1), sr = side_of(n_resting > 0 ? n_resting : 1);
-  if (!v->use_default) {
+  if (!v->use_default || v->iterations >= 0 || v->full) {
     morsim__physics_tuning t;
     morsim__physics_get_tuning(s->p, &t);
-    t.space = v->space;
+    if (!v->use_default) t.space = v->space;
+    t.full_contacts = v->full;
     int s_all = sm > sr ? sm : sr;
     /* both grids: x in [0, s_all * spacing], y in [0, (sm + sr + 1) * spacing] */
     t.extent[0] = t.extent[1] = (double)(sm + sr + 2) * spacing + (double)s_all * spacing;

@@ -325,6 +325,32 @@ static void set_drive(dContact *c, const morsim__body *b, double sign) {
   c->surface.motion2 = sign * (vd[0] * t2[0] + vd[1] * t2[1] + vd[2] * t2[2]);
 }
 
+/* A face flat on static geometry: 4 contacts with one normal at the
+ * corners of a parallelogram (ODE's box on a plane gives the deepest
+ * corner, its two neighbours, then the corner opposite the first). The
+ * index of contact 0's diagonal partner, or 0 when the contacts are not
+ * such a patch. */
+static int flat_patch(const dContact *c, int n) {
+  if (n != 4) return 0;
+  for (int i = 1; i < 4; i++)
+    for (int k = 0; k < 3; k++)
+      if (fabs(c[i].geom.normal[k] - c[0].geom.normal[k]) > 1e-9) return 0;
+  int far = 1;
+  double best = -1.0;
+  for (int i = 1; i < 4; i++) {
+    double d = 0.0;
+    for (int k = 0; k < 3; k++) d += (c[i].geom.pos[k] - c[0].geom.pos[k]) * (c[i].geom.pos[k] - c[0].geom.pos[k]);
+    if (d > best) {
+      best = d;
+      far = i;
+    }
+  }
+  int a = far == 1 ? 2 : 1, b = far == 3 ? 2 : 3;
+  for (int k = 0; k < 3; k++)
+    if (fabs(c[0].geom.pos[k] + c[far].geom.pos[k] - c[a].geom.pos[k] - c[b].geom.pos[k]) > 1e-6) return 0;
+  return far;
+}
+
 static void near_cb(void *data, dGeomID g1, dGeomID g2) {
   morsim__physics *p = data;
   dBodyID b1 = dGeomGetBody(g1), b2 = dGeomGetBody(g2);
@@ -369,13 +395,25 @@ static void near_cb(void *data, dGeomID g1, dGeomID g2) {
   }
   if (n > 0 && m1 && !b2) m1->on_ground = 1;
   if (n > 0 && m2 && !b1) m2->on_ground = 1;
+  /* A driven body's face flat on static geometry (a robot driving on the
+   * ground): only two diagonal corners carry friction, at twice the
+   * coefficient. With the friction pyramid a contact's bound is mu times
+   * its own normal force, and the two diagonals of a parallelogram carry
+   * the same share of any load that varies linearly over it (pitching,
+   * rolling), so the total bound is the same, and two points fix the
+   * drive's planar motion: 8 constraint rows instead of 12, most of the
+   * solver's cost per moving robot (bench/RESULTS.md, "Physics per body").
+   * Not when undriven: braking saturates friction, which two corners
+   * reach more slowly in QuickStep's 10 iterations (an ATRV from 1 m/s at
+   * 120 Hz slid 0.102 m instead of 0.097, over test_physics' 0.1). */
+  int diag = !p->tuning.full_contacts && drv && b1 && !b2 ? flat_patch(c, n) : 0;
   for (int i = 0; i < n; i++) {
     /* Approx1: mu is a coefficient scaling the normal force. */
     c[i].surface.mode = dContactApprox1 | dContactSoftERP | dContactSoftCFM;
-    c[i].surface.mu = mu;
+    c[i].surface.mu = !diag ? mu : (i == 0 || i == diag) ? 2.0 * mu : 0.0;
     c[i].surface.soft_erp = 0.8;
     c[i].surface.soft_cfm = 1e-5;
-    if (drv) set_drive(&c[i], drv, sign);
+    if (drv && c[i].surface.mu > 0) set_drive(&c[i], drv, sign);
     dJointID j = dJointCreateContact(p->world, p->contacts, &c[i]);
     dJointAttach(j, b1, b2);
   }
@@ -831,7 +869,9 @@ void morsim__physics_get_tuning(const morsim__physics *p, morsim__physics_tuning
 }
 
 int morsim__physics_tune(morsim__physics *p, const morsim__physics_tuning *t) {
-  if (t->iterations < 0 || t->iterations > 10000 || t->threads < 0 || t->threads > 64) return -1;
+  if (t->iterations < 0 || t->iterations > 10000 || t->threads < 0 || t->threads > 64 ||
+      t->full_contacts < 0 || t->full_contacts > 1)
+    return -1;
   morsim__physics_tuning want = *t;
   if (want.space == MORSIM__SPACE_AUTO) {
     int n = 0;

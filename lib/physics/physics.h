@@ -152,6 +152,14 @@ typedef struct morsim__physics_tuning {
   double extent[2];   /* QUADTREE: half-sizes in x and y about the origin, m */
   int iterations;     /* QuickStep iterations (> 0), or 0 for dWorldStep (exact LCP) */
   int threads;        /* ODE worker threads for island stepping; 0: none (the default) */
+  /* A driven body's face flat on static geometry (a robot's box on the
+   * ground: 4 contacts at a parallelogram's corners): 0 (the default)
+   * gives friction to two diagonal corners only, at twice the friction
+   * coefficient, the same total friction bound (the two diagonals carry
+   * the same share of any load that varies linearly over the face) with 8
+   * constraint rows instead of 12; 1 gives every contact ODE's 3 rows, as
+   * before. Undriven bodies always get every contact's friction. */
+  int full_contacts;
 } morsim__physics_tuning;
 
 /* The scene's current settings. */

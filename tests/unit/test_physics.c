@@ -471,6 +471,72 @@ START_TEST(test_tuning_spaces_and_solvers) {
 }
 END_TEST
 
+/* An ATRV-sized box on the ground driven as MotionVW drives it (v, w in
+ * its frame) for `n` 60 Hz steps from rest, pushed sideways (world y) by
+ * `push` N, on a scene with every contact's friction (full = 1) or two
+ * diagonal corners' (the default): where it ends, its yaw rate, its speed
+ * and its height. */
+static void drive_run(int full, double v, double w, double push, int n, double out[5]) {
+  morsim__physics *p = morsim__physics_new(9.81, 3, 1);
+  morsim__physics_tuning t;
+  morsim__physics_get_tuning(p, &t);
+  ck_assert_int_eq(t.full_contacts, 0);
+  t.full_contacts = full;
+  ck_assert_int_eq(morsim__physics_tune(p, &t), 0);
+  morsim__body_desc d = {.mass = 20, .size = {1.14, 0.67, 0.73}, .box_offset = {0, 0, 0.265},
+                         .friction = 0.5, .lin_damping = 0.025, .ang_damping = 0.18,
+                         .ground_robot = 1};
+  morsim__xform at;
+  morsim__xform_from_euler(&at, (double[3]){0, 0, 0.1}, 0, 0, 0);
+  morsim__body *b = morsim__physics_add_body(p, &d, &at);
+  ck_assert_ptr_nonnull(b);
+  steps(p, 30, 1.0 / 60);
+  for (int i = 0; i < n; i++) {
+    morsim__xform x;
+    double l[3], a[3];
+    morsim__body_get_xform(b, &x);
+    morsim__body_get_velocity(b, l, a);
+    morsim__body_drive(b, (double[3]){x.R[0] * v, x.R[3] * v, l[2]}, (double[3]){a[0], a[1], x.R[8] * w}, 1);
+    if (push != 0) morsim__body_add_force(b, (double[3]){0, push, 0}, NULL);
+    ck_assert_int_eq(morsim__physics_step(p, 1.0 / 60), 0);
+  }
+  double l[3], a[3], z;
+  body_at(b, &out[0], &out[1], &z);
+  ck_assert_double_eq_tol(z, 0.1, 0.005);
+  morsim__body_get_velocity(b, l, a);
+  out[2] = a[2];
+  out[3] = hypot(l[0], l[1]);
+  out[4] = z;
+  morsim__physics_free(p);
+}
+
+START_TEST(test_driven_robot_friction_on_two_corners) {
+  /* A bad value changes nothing. */
+  morsim__physics *p = morsim__physics_new(9.81, 1, 1);
+  morsim__physics_tuning t;
+  morsim__physics_get_tuning(p, &t);
+  t.full_contacts = 2;
+  ck_assert_int_eq(morsim__physics_tune(p, &t), -1);
+  morsim__physics_free(p);
+  /* Driving a circle (v 0.5, w 0.2) for 5 s, a tight turn (1.0, 1.5) for
+   * 2 s, straight on pushed sideways under the friction bound (80 N, the
+   * bound 0.5 x 20 kg x g = 98 N) and over it (150 N; the drive sets the
+   * body's velocity every step, so it drifts within steps only) for 1 s:
+   * the same motion with two corners' friction as with four's (the
+   * friction bound is the same). */
+  const double runs[4][5] = {{0.5, 0.2, 0, 300, 1e-3}, {1.0, 1.5, 0, 120, 1e-3},
+                             {0.5, 0.0, 80, 60, 1e-3}, {0.5, 0.0, 150, 60, 1e-2}};
+  for (int k = 0; k < 4; k++) {
+    double two[5], four[5];
+    drive_run(0, runs[k][0], runs[k][1], runs[k][2], (int)runs[k][3], two);
+    drive_run(1, runs[k][0], runs[k][1], runs[k][2], (int)runs[k][3], four);
+    for (int i = 0; i < 5; i++)
+      ck_assert_msg(fabs(two[i] - four[i]) < runs[k][4], "run %d, value %d: %.6f with two corners, %.6f with four",
+                    k, i, two[i], four[i]);
+  }
+}
+END_TEST
+
 START_TEST(test_mass_friction_and_owner) {
   morsim__body *b;
   morsim__physics *p = box_scene(9.81, 0, 0, 0.5, &b);
@@ -519,6 +585,7 @@ static Suite *physics_suite(void) {
   tcase_add_test(tb, test_same_seed_same_bits);
   tcase_add_test(tb, test_mass_friction_and_owner);
   tcase_add_test(tb, test_tuning_spaces_and_solvers);
+  tcase_add_test(tb, test_driven_robot_friction_on_two_corners);
   suite_add_tcase(s, tb);
   return s;
 }
