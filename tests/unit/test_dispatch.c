@@ -560,7 +560,9 @@ START_TEST(test_time_now_epoch) {
   cJSON *n = us_req_json(w2, "1", "1 time now");
   ck_assert(cJSON_IsNumber(n));
   ck_assert_double_ge(n->valuedouble, before - 1);
-  ck_assert_double_le(n->valuedouble, (double)time(NULL) + 1);
+  /* time() reads the coarse clock, which may lag gettimeofday (the
+   * epoch's) across a second boundary: one more second of slack. */
+  ck_assert_double_le(n->valuedouble, (double)time(NULL) + 2);
   double t0 = n->valuedouble;
   cJSON_Delete(n);
   /* it advances with simulated time, not with the wall clock */
