@@ -18,6 +18,7 @@
 // No exceptions, no allocation, no locale.
 
 #include "cxx/numfmt.h"
+#include "cxx/ryu_d2s.h"
 
 #include <double-conversion/double-to-string.h>
 
@@ -47,9 +48,15 @@ extern "C" size_t morsim__numfmt_double(double v, char out[MORSIM__NUMFMT_MAX]) 
   bool sign = false;
   int ndigits = 0;
   int decpt = 0;
-  DoubleToStringConverter::DoubleToAscii(v, DoubleToStringConverter::SHORTEST, 0, digits,
-                                         static_cast<int>(sizeof digits), &sign, &ndigits,
-                                         &decpt);
+  if (v != 0 && morsim__ryu_available()) {
+    // The same digits, about 2.4x faster (cxx/ryu_d2s.cc; issue 13).
+    sign = std::signbit(v);
+    ndigits = morsim__ryu_digits(v, digits, &decpt);
+  } else {
+    DoubleToStringConverter::DoubleToAscii(v, DoubleToStringConverter::SHORTEST, 0, digits,
+                                           static_cast<int>(sizeof digits), &sign, &ndigits,
+                                           &decpt);
+  }
   // Zero comes back as "0" with decpt 1 (as from dtoa); keep that shape.
   if (ndigits == 0) {
     digits[0] = '0';
