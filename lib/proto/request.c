@@ -35,6 +35,13 @@ static int resize(morsim__reqparser *p, size_t cap) {
     char *d = realloc(p->data, cap);
     if (!d) return -1;
     p->data = d;
+  } else if (p->mapped) {
+    /* Linux moves the pages, not the bytes: no copy, and no fault again on
+     * what was already touched (a thousand 1 MiB lines growing by doubling
+     * spent most of their time in page faults and copies). */
+    char *d = mremap(p->data, p->cap, cap, MREMAP_MAYMOVE);
+    if (d == MAP_FAILED) return -1;
+    p->data = d;
   } else {
     char *d = mmap(NULL, cap, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS, -1, 0);
     if (d == MAP_FAILED) return -1;
