@@ -410,7 +410,7 @@ static int join(morsim_world *w) {
    * ahead already: that is normal. Further ahead, the cluster has been
    * running without this node: it starts where they are. */
   uint64_t slack = w->cluster.time_mode == MORSIM_CLUSTER_FREE ? (uint64_t)w->cluster.skew : 1;
-  if (tick != UINT64_MAX && tick > w->ticks + slack) {
+  if (tick != UINT64_MAX && tick > w->ticks && tick - w->ticks > slack) {
     morsim__log(w, MORSIM_LOG_INFO, "cluster: joining at tick %llu", (unsigned long long)tick);
     w->ticks = tick;
   }
@@ -428,7 +428,7 @@ int morsim__cluster_ready(morsim_world *w) {
     const morsim__peer *p = &c->peers[i];
     if (i == w->cluster.self || p->state != MORSIM__PEER_ALIVE) continue;
     if (w->cluster.time_mode == MORSIM_CLUSTER_FREE) {
-      if (w->ticks >= p->tick + (uint64_t)w->cluster.skew) return 0;
+      if (w->ticks > p->tick && w->ticks - p->tick >= (uint64_t)w->cluster.skew) return 0;
     } else if (p->tick < w->ticks) {
       return 0;
     }
