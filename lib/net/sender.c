@@ -331,8 +331,15 @@ static void take_list(morsim__sender *snd) {
   while (list) {
     morsim__tx *t = list;
     list = t->snext;
-    if (t->sdead) retire(t);
-    else pump(t);
+    if (t->sdead) {
+      /* What it still holds (a batch) goes out first if the socket takes
+       * it now: the dup() keeps it open, so a world that quits or closes
+       * still gives its readers its last ticks' lines before the FIN. */
+      pump(t);
+      retire(t);
+    } else {
+      pump(t);
+    }
   }
   if (stop) {
     uv_close((uv_handle_t *)&snd->wake, sender_closed);

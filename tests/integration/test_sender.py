@@ -174,3 +174,38 @@ def test_unthrottled_reader_that_keeps_up_gets_every_line(start_server, monkeypa
     assert missing == 0, f"{missing} of {len(ts) + missing} lines missing: first gaps {gaps[:5]}"
     # several ticks' lines per read (batches): not asserted, timing
     print(f"{len(ts)} lines in {reads} reads")
+
+
+def test_unthrottled_lines_up_to_quit_reach_the_reader(start_server, monkeypatch):
+    """A batch the sender still holds when the world quits goes out before
+    the reader's socket closes (sender.c: a dead reader's lines are sent
+    before it is retired): the reader gets the lines of the ticks before
+    the quit, up to the EOF."""
+    import threading
+
+    monkeypatch.delenv("MORSIM_SENDER_THREAD", raising=False)
+    monkeypatch.delenv("MORSIM_SENDER_BATCH", raising=False)
+    sc = robots_scene(100, services=False)
+    port, = free_ports(1)
+    sc["robots"][0]["components"][1]["stream"] = {"port": port}
+    srv = start_server(sc, args=["--relative-time", "--unthrottled"])
+    svc = srv.client()
+    reader = srv.stream("r0.pose")
+    got = {}
+
+    def read_all():
+        got["data"], _ = _read_chunks(reader.sock, 10.0)  # until EOF
+
+    th = threading.Thread(target=read_all)
+    th.start()
+    time.sleep(0.5)
+    t_q = sim_time(svc)
+    ans, rc = srv.quit()
+    th.join(15)
+    assert not th.is_alive()
+    assert rc == 0, ans
+    data = got["data"]
+    docs = pose_docs(data[data.find(b"\n") + 1:data.rfind(b"\n") + 1])
+    ts = [d["timestamp"] for d in docs]
+    assert len(ts) > 50
+    assert ts[-1] >= t_q - 1e-9, f"the last line ({ts[-1]}) is older than the time before the quit ({t_q})"
