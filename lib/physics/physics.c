@@ -86,7 +86,9 @@ static double clamp(double v, double limit) {
 
 /* QuickStep's iterations, chosen by bench/bench_physics with the driving
  * tests passing (bench/RESULTS.md, "Physics per body"): 30 before; 5 and
- * 8 fail tests (braking, reset, velocity, the contact waypoint). */
+ * 8 fail tests (braking, reset, velocity, the contact waypoint); with two
+ * friction corners per driven robot (near_cb) 8 still fails and 9 fails
+ * test_physics' reset by 0.18 mm. */
 #define DEFAULT_ITERATIONS 10
 
 /* A handful of bodies: testing every pair is cheapest. More: sweep and
