@@ -178,10 +178,11 @@ def test_unthrottled_reader_that_keeps_up_gets_every_line(start_server, monkeypa
     # Nearly always 0. On a loaded machine the reader or the sender can
     # still be kept off the CPU for longer than the buffers hold (the
     # sender's queue, 128 KiB, is about 50 ms of these lines), and then
-    # latest wins for that moment: up to 5 % is allowed. The 32-line queue
-    # lost 60-76 % here.
-    assert missing <= 0.05 * (len(ts) + missing), \
-        f"{missing} of {len(ts) + missing} lines missing: first gaps {gaps[:5]}"
+    # latest wins for that moment: one stall is one gap, however long (a
+    # CI run saw one of 793 lines, 7 %). The 32-line queue lost 60-76 %
+    # here, a few lines at a time all along: many gaps.
+    assert len(gaps) <= 3 and missing <= 0.25 * (len(ts) + missing), \
+        f"{missing} of {len(ts) + missing} lines missing in {len(gaps)} gaps: first {gaps[:5]}"
     # several ticks' lines per read (batches): not asserted, timing
     print(f"{len(ts)} lines in {reads} reads")
 
