@@ -53,8 +53,16 @@ def server_path():
     return max(found, key=os.path.getmtime) if found else None
 
 
+# Every port free_ports has handed out in this process: the kernel's port 0
+# picks at random, so two calls (a service port, then a time-sync port) can
+# get the same one back once the first probe socket is closed. A CI run saw
+# exactly that: both were 50029, and the server could not bind the second.
+_handed_out = set()
+
+
 def free_ports(n):
-    """n distinct ports that were free on 127.0.0.1 a moment ago.
+    """n distinct ports that were free on 127.0.0.1 a moment ago, none of
+    them handed out before by this process.
 
     All n sockets are held open together so the kernel cannot hand out the
     same port twice; a port is never one of MORSE's defaults.
@@ -66,12 +74,13 @@ def free_ports(n):
             s.bind((HOST, 0))
             port = s.getsockname()[1]
             socks.append(s)
-            if port in (4000, 6000) or 4000 <= port <= 4010 or port >= 60000:
+            if port in (4000, 6000) or 4000 <= port <= 4010 or port >= 60000 or port in _handed_out:
                 continue
             ports.append(port)
     finally:
         for s in socks:
             s.close()
+    _handed_out.update(ports)
     return ports
 
 
@@ -307,10 +316,13 @@ class Server:
             with open(path, "w") as f:
                 json.dump(self.scene, f)
             cmd += ["--scene", path]
-        if not any(a.startswith("--port") for a in self.args):
-            cmd += ["--port", str(free_ports(1)[0])]
-        if self.sync and not any(a.startswith("--time-sync") for a in self.args):
-            cmd += [f"--time-sync={free_ports(1)[0]}"]
+        want_port = not any(a.startswith("--port") for a in self.args)
+        want_sync_port = self.sync and not any(a.startswith("--time-sync") for a in self.args)
+        ports = free_ports(want_port + want_sync_port)
+        if want_port:
+            cmd += ["--port", str(ports.pop())]
+        if want_sync_port:
+            cmd += [f"--time-sync={ports.pop()}"]
         cmd += self.args
         self.cmd = cmd
         self.log_path = os.path.join(self.workdir, f"{self.name}.stderr")

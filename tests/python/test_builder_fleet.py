@@ -2,23 +2,13 @@
 `fleets`, and the library groups the robots: members need no stream of
 their own, the fleet's streams get ports after the components'."""
 
-import socket
-
 import pytest
 
 import morsim.builder as B
 from morsim.world import World
-from morsim_testlib import payload
+from morsim_testlib import free_port_block, payload
 
 pytestmark = pytest.mark.usefixtures("fresh_scene")
-
-
-def free_port():
-    s = socket.socket()
-    s.bind(("127.0.0.1", 0))
-    port = s.getsockname()[1]
-    s.close()
-    return port
 
 
 def build(n):
@@ -67,7 +57,8 @@ def test_bad_fleets_are_refused(kwargs, message):
 
 def test_the_library_serves_the_fleet():
     build(4)
-    sp, ap = free_port(), free_port()
+    sp = free_port_block(2)
+    ap = sp + 1
     B.Fleet("swarm", sensor="pose", actuator="motion", sensor_port=sp, actuator_port=ap)
     doc = B.Environment("empty").scene()
     with World() as w:

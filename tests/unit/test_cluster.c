@@ -36,6 +36,7 @@
 #include "physics/physics.h"
 #include "unit_support.h"
 #include "world/world.h"
+#include "socket_support.h"
 
 /* ------------------------------------------------------------ helpers */
 
@@ -76,18 +77,6 @@ static int logged(int i, const char *needle) { return strstr(logs[i].text, needl
 /* A port nothing listens on now (the OS's pick). */
 static int stream_hint; /* a free port, once: the first node's streams bind there, the others above */
 
-static int free_port(void) {
-  int fd = socket(AF_INET, SOCK_STREAM, 0);
-  ck_assert_int_ge(fd, 0);
-  struct sockaddr_in a = {.sin_family = AF_INET};
-  a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-  ck_assert_int_eq(bind(fd, (struct sockaddr *)&a, sizeof a), 0);
-  socklen_t len = sizeof a;
-  ck_assert_int_eq(getsockname(fd, (struct sockaddr *)&a, &len), 0);
-  close(fd);
-  return ntohs(a.sin_port);
-}
-
 static void add_robot(morsim_world *w, const char *name, const char *node, double x) {
   ck_assert_int_eq(morsim_robot_add(w, "ATRV", name), 0);
   morsim_pose p = {x, 0, 0.1, 0, 0, 0};
@@ -100,7 +89,7 @@ static void add_robot(morsim_world *w, const char *name, const char *node, doubl
  * mode and skew as given; unthrottled unless the test paces it. Not
  * started. */
 static morsim_world *node_world(const char *node, int slot, int nnodes, int mode, int skew) {
-  if (!stream_hint) stream_hint = free_port();
+  if (!stream_hint) stream_hint = us_free_port();
   morsim_world *w = us_world_new(1);
   memset(&logs[slot], 0, sizeof logs[slot]);
   ck_assert_int_eq(morsim_world_set_log_callback(w, log_fn, &logs[slot]), 0);
@@ -390,7 +379,7 @@ static void sync_open(client *c, int port) {
 START_TEST(lockstep_gated_by_one_nodes_sync) {
   morsim_world *a = node_world("a", 0, 2, MORSIM_CLUSTER_LOCKSTEP, 0);
   morsim_world *b = node_world("b", 1, 2, MORSIM_CLUSTER_LOCKSTEP, 0);
-  int sync_port = free_port();
+  int sync_port = us_free_port();
   ck_assert_int_eq(morsim_world_set_time_sync(b, 1, sync_port), 0);
   attach(a);
   attach(b);
@@ -431,7 +420,7 @@ static void skew_ok(morsim_world *a, morsim_world *b, int k) {
 START_TEST(free_mode_bounded_skew) {
   morsim_world *a = node_world("a", 0, 2, MORSIM_CLUSTER_FREE, 3);
   morsim_world *b = node_world("b", 1, 2, MORSIM_CLUSTER_FREE, 3);
-  int sync_port = free_port();
+  int sync_port = us_free_port();
   ck_assert_int_eq(morsim_world_set_time_sync(b, 1, sync_port), 0);
   attach(a);
   attach(b);

@@ -25,24 +25,13 @@
 #include "net/net.h"
 #include "unit_support.h"
 #include "world/world.h"
+#include "socket_support.h"
 
 /* ------------------------------------------------------------ helpers */
 
 static us_log logs;
 
 /* A port nothing listens on now (the OS's pick), for stream hints. */
-static int free_port(void) {
-  int fd = socket(AF_INET, SOCK_STREAM, 0);
-  ck_assert_int_ge(fd, 0);
-  struct sockaddr_in a = {.sin_family = AF_INET};
-  a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-  ck_assert_int_eq(bind(fd, (struct sockaddr *)&a, sizeof a), 0);
-  socklen_t len = sizeof a;
-  ck_assert_int_eq(getsockname(fd, (struct sockaddr *)&a, &len), 0);
-  close(fd);
-  return ntohs(a.sin_port);
-}
-
 /* An ATRV with a Pose (streamed, services) and a MotionVW (streamed), and a
  * Waypoint with services (its get_properties answer is over 1 KiB). Not
  * started. */
@@ -54,9 +43,9 @@ static morsim_world *conn_world(void) {
   ck_assert_int_eq(morsim_robot_add(w, "ATRV", "robot"), 0);
   ck_assert_int_eq(morsim_component_add(w, "Pose", "robot.pose"), 0);
   ck_assert_int_eq(morsim_component_add_service(w, "robot.pose"), 0);
-  ck_assert_int_eq(morsim_component_add_stream(w, "robot.pose", free_port()), 0);
+  ck_assert_int_eq(morsim_component_add_stream(w, "robot.pose", us_free_port()), 0);
   ck_assert_int_eq(morsim_component_add(w, "MotionVW", "robot.motion"), 0);
-  ck_assert_int_eq(morsim_component_add_stream(w, "robot.motion", free_port()), 0);
+  ck_assert_int_eq(morsim_component_add_stream(w, "robot.motion", us_free_port()), 0);
   ck_assert_int_eq(morsim_component_add(w, "Waypoint", "robot.wp"), 0);
   ck_assert_int_eq(morsim_component_add_service(w, "robot.wp"), 0);
   return w;

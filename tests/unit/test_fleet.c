@@ -16,20 +16,9 @@
 #include "unit_support.h"
 #include "world/fleet.h"
 #include "world/world.h"
+#include "socket_support.h"
 
 static us_log logs;
-
-static int free_port(void) {
-  int fd = socket(AF_INET, SOCK_STREAM, 0);
-  ck_assert_int_ge(fd, 0);
-  struct sockaddr_in a = {.sin_family = AF_INET};
-  a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-  ck_assert_int_eq(bind(fd, (struct sockaddr *)&a, sizeof a), 0);
-  socklen_t len = sizeof a;
-  ck_assert_int_eq(getsockname(fd, (struct sockaddr *)&a, &len), 0);
-  close(fd);
-  return ntohs(a.sin_port);
-}
 
 /* ------------------------------------------------------------ scanner */
 
@@ -262,7 +251,7 @@ START_TEST(aggregate_line_holds_each_stream_record) {
   snprintf(fleets, sizeof fleets,
            "[{\"name\": \"swarm\", \"robots\": \"r*\", \"sensor\": \"pose\", \"actuator\": \"motion\", "
            "\"sensor_port\": %d, \"actuator_port\": %d}]",
-           free_port(), free_port());
+           us_free_port(), us_free_port());
   ck_assert_int_eq(load_robots(11, fleets), 0);
   ck_assert_int_eq(morsim_world_start(w), 0);
   morsim__fleet *f = w->fleets[0];
@@ -428,8 +417,8 @@ START_TEST(feed_stream_takes_a_fleet_command_line) {
                                   "\"actuator\": \"motion\", \"sensor_port\": 0}]"),
                    0);
   /* A hand-stepped world: no sockets needed to drive the fleet. */
-  w->fleets[0]->sensor_port_hint = free_port();
-  w->fleets[0]->actuator_port_hint = free_port();
+  w->fleets[0]->sensor_port_hint = us_free_port();
+  w->fleets[0]->actuator_port_hint = us_free_port();
   ck_assert_int_eq(morsim_world_start(w), 0);
   const char *line = "{\"r2\": {\"v\": 0.5, \"w\": 0.1}}\n";
   ck_assert_int_eq(morsim_world_feed_stream(w, "swarm.motion", line, strlen(line)), 0);

@@ -14,6 +14,7 @@
 
 #include "morsim/morsim.h"
 #include "morsim/uv.h"
+#include "socket_support.h"
 
 static morsim_world *new_world(void) {
   morsim_world *w = NULL;
@@ -27,15 +28,6 @@ static morsim_world *new_world(void) {
   return w;
 }
 
-static int connect_to(int port) {
-  int fd = socket(AF_INET, SOCK_STREAM, 0);
-  ck_assert_int_ge(fd, 0);
-  struct sockaddr_in a = {.sin_family = AF_INET, .sin_port = htons((uint16_t)port)};
-  a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-  ck_assert_int_eq(connect(fd, (struct sockaddr *)&a, sizeof a), 0);
-  return fd;
-}
-
 /* ------------------------------------------------------------ manual */
 
 START_TEST(manual_step_and_poll) {
@@ -47,7 +39,7 @@ START_TEST(manual_step_and_poll) {
   ck_assert_uint_eq(morsim_world_tick_count(w), 30);
   ck_assert_double_eq_tol(morsim_world_time(w), 0.5, 1e-12);
 
-  int fd = connect_to(port);
+  int fd = us_connect(port);
   const char req[] = "7 time now\n";
   ck_assert_int_eq(write(fd, req, sizeof req - 1), (ssize_t)(sizeof req - 1));
   fcntl(fd, F_SETFL, O_NONBLOCK);
@@ -72,7 +64,7 @@ END_TEST
 START_TEST(manual_async_sleep) {
   morsim_world *w = new_world();
   ck_assert_int_eq(morsim_world_start(w), 0);
-  int fd = connect_to(morsim_world_service_port(w));
+  int fd = us_connect(morsim_world_service_port(w));
   const char req[] = "s1 time sleep [0.25]\n";
   ck_assert_int_eq(write(fd, req, sizeof req - 1), (ssize_t)(sizeof req - 1));
   fcntl(fd, F_SETFL, O_NONBLOCK);
@@ -195,7 +187,7 @@ START_TEST(own_loop_quit_and_stop_async) {
   int port = morsim_world_service_port(w);
   pthread_t t;
   pthread_create(&t, NULL, runner, w);
-  int fd = connect_to(port);
+  int fd = us_connect(port);
   const char req[] = "q simulation quit\n";
   ck_assert_int_eq(write(fd, req, sizeof req - 1), (ssize_t)(sizeof req - 1));
   char buf[64];

@@ -14,6 +14,7 @@
 #include "morsim/morsim.h"
 #include "net/net.h"
 #include "world/world.h"
+#include "socket_support.h"
 
 /* ------------------------------------------------------- reused lines */
 
@@ -71,30 +72,6 @@ END_TEST
 /* ------------------------------------------------------ sender thread */
 
 /* A port the kernel has free now, below 60000 (never 4000, 6000, 60000+). */
-static int free_port(void) {
-  for (;;) {
-    int fd = socket(AF_INET, SOCK_STREAM, 0);
-    ck_assert_int_ge(fd, 0);
-    struct sockaddr_in a = {.sin_family = AF_INET, .sin_port = 0};
-    a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-    ck_assert_int_eq(bind(fd, (struct sockaddr *)&a, sizeof a), 0);
-    socklen_t len = sizeof a;
-    getsockname(fd, (struct sockaddr *)&a, &len);
-    close(fd);
-    int p = ntohs(a.sin_port);
-    if (p < 60000 && p != 4000 && p != 6000) return p;
-  }
-}
-
-static int connect_to(int port) {
-  int fd = socket(AF_INET, SOCK_STREAM, 0);
-  ck_assert_int_ge(fd, 0);
-  struct sockaddr_in a = {.sin_family = AF_INET, .sin_port = htons((uint16_t)port)};
-  a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-  ck_assert_int_eq(connect(fd, (struct sockaddr *)&a, sizeof a), 0);
-  return fd;
-}
-
 /* Reads until `want` whole lines are in buf (or 5 s pass); returns how many. */
 static int read_lines(int fd, char *buf, size_t cap, size_t *len, int want) {
   int lines = 0;
@@ -126,19 +103,19 @@ START_TEST(run_then_poll_keeps_the_reader) {
   morsim_world *w = NULL;
   ck_assert_int_eq(morsim_world_new(&w), 0);
   morsim_world_set_log_level(w, MORSIM_LOG_ERROR);
-  ck_assert_int_eq(morsim_world_set_service_port(w, free_port()), 0);
+  ck_assert_int_eq(morsim_world_set_service_port(w, us_free_port()), 0);
   ck_assert_int_eq(morsim_world_set_relative_time(w, 1), 0);
   ck_assert_int_eq(morsim_world_set_time_strategy(w, MORSIM_TIME_FAST), 0);
   ck_assert_int_eq(morsim_robot_add(w, "ATRV", "robot"), 0);
   ck_assert_int_eq(morsim_component_add(w, "Pose", "robot.pose"), 0);
-  ck_assert_int_eq(morsim_component_add_stream(w, "robot.pose", free_port()), 0);
+  ck_assert_int_eq(morsim_component_add_stream(w, "robot.pose", us_free_port()), 0);
   ck_assert_int_eq(morsim_world_start(w), 0);
   int port = morsim_world_stream_port(w, "robot.pose");
   ck_assert_int_gt(port, 0);
   ck_assert_int_lt(port, 60000);
   pthread_t t;
   pthread_create(&t, NULL, runner, w);
-  int fd = connect_to(port);
+  int fd = us_connect(port);
   static char buf[1 << 16];
   size_t len = 0;
   ck_assert_int_ge(read_lines(fd, buf, sizeof buf, &len, 5), 5);
@@ -190,12 +167,12 @@ START_TEST(no_sender_when_turned_off_or_synced) {
     morsim_world *w = NULL;
     ck_assert_int_eq(morsim_world_new(&w), 0);
     morsim_world_set_log_level(w, MORSIM_LOG_ERROR);
-    ck_assert_int_eq(morsim_world_set_service_port(w, free_port()), 0);
+    ck_assert_int_eq(morsim_world_set_service_port(w, us_free_port()), 0);
     ck_assert_int_eq(morsim_world_set_time_strategy(w, MORSIM_TIME_FAST), 0);
-    if (variant == 1) ck_assert_int_eq(morsim_world_set_time_sync(w, 1, free_port()), 0);
+    if (variant == 1) ck_assert_int_eq(morsim_world_set_time_sync(w, 1, us_free_port()), 0);
     ck_assert_int_eq(morsim_robot_add(w, "ATRV", "robot"), 0);
     ck_assert_int_eq(morsim_component_add(w, "Pose", "robot.pose"), 0);
-    ck_assert_int_eq(morsim_component_add_stream(w, "robot.pose", free_port()), 0);
+    ck_assert_int_eq(morsim_component_add_stream(w, "robot.pose", us_free_port()), 0);
     ck_assert_int_eq(morsim_world_start(w), 0);
     pthread_t t;
     pthread_create(&t, NULL, runner, w);
