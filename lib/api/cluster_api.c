@@ -6,24 +6,10 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "api/api_internal.h"
 #include "morsim/morsim.h"
 #include "world/cluster.h"
 #include "world/world.h"
-
-/* As in world_api.c: a public call starts with a clean message, and a
- * configuration call fails once the world has started. */
-#define CHECK_WORLD(w)               \
-  do {                               \
-    if (!(w)) return MORSIM_EINVAL;  \
-    morsim__buf_clear(&(w)->errmsg); \
-  } while (0)
-#define CHECK_CONFIG(w)                                                                 \
-  do {                                                                                  \
-    CHECK_WORLD(w);                                                                     \
-    if ((w)->started)                                                                   \
-      return morsim__world_fail((w), MORSIM_ESTATE, "the world has started: %s is for " \
-                                                    "configuration", __func__);         \
-  } while (0)
 
 #define NODE_RULES "1 to 31 bytes of A-Z, a-z, 0-9, '_' and '-'"
 

@@ -3,6 +3,7 @@
 #include <cjson/cJSON.h>
 #include <string.h>
 
+#include "api/api_internal.h"
 #include "components/modifier.h"
 #include "morsim/morsim.h"
 #include "proto/jsonin.h"
@@ -10,11 +11,7 @@
 
 int morsim_component_add_modifier(morsim_world *w, const char *name, const char *modifier,
                                   const char *json_params) {
-  if (!w) return MORSIM_EINVAL;
-  morsim__buf_clear(&w->errmsg);
-  if (w->started)
-    return morsim__world_fail(w, MORSIM_ESTATE, "the world has started: %s is for configuration",
-                              __func__);
+  CHECK_CONFIG(w);
   morsim__object *o = name ? morsim__world_find(w, name) : NULL;
   if (!o)
     return morsim__world_fail(w, MORSIM_ENOENT, "no robot or component named '%s'",

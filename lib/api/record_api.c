@@ -9,6 +9,7 @@
 #include <string.h>
 #include <time.h>
 
+#include "api/api_internal.h"
 #include "cxx/mcap_writer.h"
 #include "net/net.h"
 #include "proto/request.h"
@@ -25,8 +26,7 @@ static morsim__record *record_of(morsim_world *w) {
 }
 
 int morsim_world_record(morsim_world *w, const char *path, const char *compression) {
-  if (!w) return MORSIM_EINVAL;
-  morsim__buf_clear(&w->errmsg);
+  CHECK_WORLD(w);
   if (w->started) return morsim__world_fail(w, MORSIM_ESTATE, "record: ask before the world starts");
   if (!compression) compression = "zstd";
   if (strcmp(compression, "zstd") && strcmp(compression, "lz4") && strcmp(compression, "none"))
@@ -44,9 +44,7 @@ int morsim_world_record(morsim_world *w, const char *path, const char *compressi
 }
 
 int morsim_world_set_start_time(morsim_world *w, double unix_seconds) {
-  if (!w) return MORSIM_EINVAL;
-  morsim__buf_clear(&w->errmsg);
-  if (w->started) return morsim__world_fail(w, MORSIM_ESTATE, "the world has started: the start time is for configuration");
+  CHECK_CONFIG(w);
   if (!isfinite(unix_seconds) || unix_seconds <= 0)
     return morsim__world_fail(w, MORSIM_ERANGE, "start time %g: a positive Unix time in seconds", unix_seconds);
   w->epoch = unix_seconds;
@@ -362,8 +360,7 @@ int morsim__record_streams(morsim_world *w) {
 /* ------------------------------------------------------------- feeding */
 
 int morsim_world_feed_stream(morsim_world *w, const char *name, const char *line, size_t len) {
-  if (!w) return MORSIM_EINVAL;
-  morsim__buf_clear(&w->errmsg);
+  CHECK_WORLD(w);
   if (!name || !line) return morsim__world_fail(w, MORSIM_EINVAL, "feed: NULL name or line");
   if (!w->started) return morsim__world_fail(w, MORSIM_ESTATE, "feed: start the world first");
   morsim__object *o = morsim__world_find(w, name);
@@ -395,8 +392,7 @@ int morsim_world_feed_stream(morsim_world *w, const char *name, const char *line
 }
 
 int morsim_world_feed_request(morsim_world *w, uint64_t conn, const char *line, size_t len) {
-  if (!w) return MORSIM_EINVAL;
-  morsim__buf_clear(&w->errmsg);
+  CHECK_WORLD(w);
   if (!line) return morsim__world_fail(w, MORSIM_EINVAL, "feed: NULL line");
   if (!w->started) return morsim__world_fail(w, MORSIM_ESTATE, "feed: start the world first");
   while (len && (line[len - 1] == '\n' || line[len - 1] == '\r')) len--;

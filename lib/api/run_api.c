@@ -1,6 +1,7 @@
 /* The public run calls: run on the world's own loop, attach to a host's,
  * poll for hand-stepped worlds, stop. They start the world when needed and
  * hand the loop work to net/. */
+#include "api/api_internal.h"
 #include "morsim/morsim.h"
 #include "morsim/uv.h"
 #include "net/net.h"
@@ -9,8 +10,7 @@
 static morsim__net *net_of(morsim_world *w) { return w ? w->net : NULL; }
 
 int morsim_world_run(morsim_world *w) {
-  if (!w) return MORSIM_EINVAL;
-  morsim__buf_clear(&w->errmsg);
+  CHECK_WORLD(w);
   if (!w->started) {
     int rc = morsim_world_start(w);
     if (rc) return rc;
@@ -24,8 +24,7 @@ int morsim_world_run(morsim_world *w) {
 }
 
 int morsim_world_attach(morsim_world *w, uv_loop_t *loop) {
-  if (!w) return MORSIM_EINVAL;
-  morsim__buf_clear(&w->errmsg);
+  CHECK_WORLD(w);
   if (!loop) return morsim__world_fail(w, MORSIM_EINVAL, "attach: the host loop is NULL");
   if (w->started) return morsim__world_fail(w, MORSIM_ESTATE, "attach before the world starts");
   w->attach_loop = loop;
@@ -37,8 +36,7 @@ int morsim_world_attach(morsim_world *w, uv_loop_t *loop) {
 }
 
 int morsim_world_detach(morsim_world *w) {
-  if (!w) return MORSIM_EINVAL;
-  morsim__buf_clear(&w->errmsg);
+  CHECK_WORLD(w);
   morsim__net *n = net_of(w);
   if (!n || !n->attached)
     return morsim__world_fail(w, MORSIM_ESTATE, "detach: the world is not attached to a host loop");
@@ -47,8 +45,7 @@ int morsim_world_detach(morsim_world *w) {
 }
 
 int morsim_world_poll(morsim_world *w) {
-  if (!w) return MORSIM_EINVAL;
-  morsim__buf_clear(&w->errmsg);
+  CHECK_WORLD(w);
   morsim__net *n = net_of(w);
   if (!n) return morsim__world_fail(w, MORSIM_ESTATE, "start the world first");
   if (n->attached || n->running)
@@ -59,8 +56,7 @@ int morsim_world_poll(morsim_world *w) {
 }
 
 int morsim_world_stop(morsim_world *w) {
-  if (!w) return MORSIM_EINVAL;
-  morsim__buf_clear(&w->errmsg);
+  CHECK_WORLD(w);
   morsim__net *n = net_of(w);
   if (!n) return morsim__world_fail(w, MORSIM_EINVAL, "stop: the world has not started");
   morsim__net_stop(n);

@@ -7,6 +7,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "api/api_internal.h"
 #include "morsim/morsim.h"
 #include "api/environments.h"
 #include "components/modifier.h"
@@ -852,8 +853,7 @@ static void restore(morsim_world *w, const snapshot *s) {
 static int load(morsim_world *w, const char *json, size_t len);
 
 int morsim_world_load_scene(morsim_world *w, const char *json, size_t len) {
-  if (!w) return MORSIM_EINVAL;
-  morsim__buf_clear(&w->errmsg); /* a success leaves no message (morsim.h) */
+  CHECK_WORLD(w);
   if (!json) return morsim__world_fail(w, MORSIM_EINVAL, "scene: the text is NULL");
   if (w->started) return morsim__world_fail(w, MORSIM_ESTATE, "load the scene before starting");
   snapshot s;

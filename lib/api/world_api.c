@@ -6,6 +6,7 @@
 #include <string.h>
 #include <sys/time.h>
 
+#include "api/api_internal.h"
 #include "api/environments.h"
 #include "morsim/morsim.h"
 #include "net/net.h"
@@ -17,21 +18,6 @@
 #include "world/world.h"
 #include "api/record_api.h"
 #include "world/record.h"
-
-/* Every public call on a world starts with a clean message: a failure
- * then sets its own, a success leaves none (morsim.h, morsim_world_errmsg). */
-#define CHECK_WORLD(w)               \
-  do {                               \
-    if (!(w)) return MORSIM_EINVAL;  \
-    morsim__buf_clear(&(w)->errmsg); \
-  } while (0)
-#define CHECK_CONFIG(w)                                                                 \
-  do {                                                                                  \
-    CHECK_WORLD(w);                                                                     \
-    if ((w)->started)                                                                   \
-      return morsim__world_fail((w), MORSIM_ESTATE, "the world has started: %s is for " \
-                                                    "configuration", __func__);         \
-  } while (0)
 
 int morsim_world_new(morsim_world **out) {
   if (!out) return MORSIM_EINVAL;
