@@ -54,6 +54,26 @@ inline uint64_t mulShift64(uint64_t m, const uint64_t *mul, int32_t j) {
   return static_cast<uint64_t>(((b0 >> 64) + b2) >> (j - 64));
 }
 
+// The three bounds 4*m2 (vr), 4*m2 + 2 (vp) and 4*m2 - 1 - mmShift (vm),
+// multiplied by mul and shifted right by j.
+inline void mulShiftAll64(uint64_t m2, const uint64_t *mul, int32_t j, uint32_t mmShift, uint64_t *vr,
+                          uint64_t *vp, uint64_t *vm) {
+  *vr = mulShift64(4 * m2, mul, j);
+  *vp = mulShift64(4 * m2 + 2, mul, j);
+  *vm = mulShift64(4 * m2 - 1 - mmShift, mul, j);
+}
+
+// Drops the last decimal digit of all three bounds; vr's is returned.
+inline uint32_t removeDigit(uint64_t *vr, uint64_t *vp, uint64_t *vm, int32_t *removed) {
+  const uint64_t vrDiv10 = *vr / 10;
+  const uint32_t vrMod10 = static_cast<uint32_t>(*vr - 10 * vrDiv10);
+  *vr = vrDiv10;
+  *vp /= 10;
+  *vm /= 10;
+  ++*removed;
+  return vrMod10;
+}
+
 inline int decimalLength17(uint64_t v) {
   int n = 1;
   uint64_t p = 10;
@@ -97,9 +117,7 @@ extern "C" int morsim__ryu_digits(double v, char digits[17], int *decpt) {
     e10 = static_cast<int32_t>(q);
     const int32_t k = kPow5InvBitcount + pow5bits(static_cast<int32_t>(q)) - 1;
     const int32_t i = -e2 + static_cast<int32_t>(q) + k;
-    vr = mulShift64(4 * m2, kPow5InvSplit[q], i);
-    vp = mulShift64(4 * m2 + 2, kPow5InvSplit[q], i);
-    vm = mulShift64(4 * m2 - 1 - mmShift, kPow5InvSplit[q], i);
+    mulShiftAll64(m2, kPow5InvSplit[q], i, mmShift, &vr, &vp, &vm);
     if (q <= 21) {
       const uint32_t mvMod5 = static_cast<uint32_t>(mv - 5 * (mv / 5));
       if (mvMod5 == 0) {
@@ -116,9 +134,7 @@ extern "C" int morsim__ryu_digits(double v, char digits[17], int *decpt) {
     const int32_t i = -e2 - static_cast<int32_t>(q);
     const int32_t k = pow5bits(i) - kPow5Bitcount;
     const int32_t j = static_cast<int32_t>(q) - k;
-    vr = mulShift64(4 * m2, kPow5Split[i], j);
-    vp = mulShift64(4 * m2 + 2, kPow5Split[i], j);
-    vm = mulShift64(4 * m2 - 1 - mmShift, kPow5Split[i], j);
+    mulShiftAll64(m2, kPow5Split[i], j, mmShift, &vr, &vp, &vm);
     if (q <= 1) {
       vrIsTrailingZeros = true;
       if (acceptBounds) {
@@ -135,35 +151,15 @@ extern "C" int morsim__ryu_digits(double v, char digits[17], int *decpt) {
   uint8_t lastRemovedDigit = 0;
   uint64_t output;
   if (vmIsTrailingZeros || vrIsTrailingZeros) {
-    for (;;) {
-      const uint64_t vpDiv10 = vp / 10;
-      const uint64_t vmDiv10 = vm / 10;
-      if (vpDiv10 <= vmDiv10) break;
-      const uint32_t vmMod10 = static_cast<uint32_t>(vm - 10 * vmDiv10);
-      const uint64_t vrDiv10 = vr / 10;
-      const uint32_t vrMod10 = static_cast<uint32_t>(vr - 10 * vrDiv10);
-      vmIsTrailingZeros &= vmMod10 == 0;
+    while (vp / 10 > vm / 10) {
+      vmIsTrailingZeros &= vm % 10 == 0;
       vrIsTrailingZeros &= lastRemovedDigit == 0;
-      lastRemovedDigit = static_cast<uint8_t>(vrMod10);
-      vr = vrDiv10;
-      vp = vpDiv10;
-      vm = vmDiv10;
-      ++removed;
+      lastRemovedDigit = static_cast<uint8_t>(removeDigit(&vr, &vp, &vm, &removed));
     }
     if (vmIsTrailingZeros) {
-      for (;;) {
-        const uint64_t vmDiv10 = vm / 10;
-        const uint32_t vmMod10 = static_cast<uint32_t>(vm - 10 * vmDiv10);
-        if (vmMod10 != 0) break;
-        const uint64_t vpDiv10 = vp / 10;
-        const uint64_t vrDiv10 = vr / 10;
-        const uint32_t vrMod10 = static_cast<uint32_t>(vr - 10 * vrDiv10);
+      while (vm % 10 == 0) {
         vrIsTrailingZeros &= lastRemovedDigit == 0;
-        lastRemovedDigit = static_cast<uint8_t>(vrMod10);
-        vr = vrDiv10;
-        vp = vpDiv10;
-        vm = vmDiv10;
-        ++removed;
+        lastRemovedDigit = static_cast<uint8_t>(removeDigit(&vr, &vp, &vm, &removed));
       }
     }
     if (vrIsTrailingZeros && lastRemovedDigit == 5 && vr % 2 == 0) lastRemovedDigit = 4; /* ties to even */
@@ -181,18 +177,7 @@ extern "C" int morsim__ryu_digits(double v, char digits[17], int *decpt) {
       vm = vmDiv100;
       removed += 2;
     }
-    for (;;) {
-      const uint64_t vpDiv10 = vp / 10;
-      const uint64_t vmDiv10 = vm / 10;
-      if (vpDiv10 <= vmDiv10) break;
-      const uint64_t vrDiv10 = vr / 10;
-      const uint32_t vrMod10 = static_cast<uint32_t>(vr - 10 * vrDiv10);
-      roundUp = vrMod10 >= 5;
-      vr = vrDiv10;
-      vp = vpDiv10;
-      vm = vmDiv10;
-      ++removed;
-    }
+    while (vp / 10 > vm / 10) roundUp = removeDigit(&vr, &vp, &vm, &removed) >= 5;
     output = vr + (vr == vm || roundUp);
   }
   const int32_t exp = e10 + removed;
