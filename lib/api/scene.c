@@ -256,7 +256,10 @@ static int passive_name(loader *L, const char *name) {
   for (size_t i = 0; ok && i < len; i++) ok = (unsigned char)name[i] > ' ' && name[i] != 0x7f;
   if (!ok) return bad(L, "invalid name '%s': 1 to 127 bytes of UTF-8 without spaces", name);
   if (morsim__world_name_taken(L->w, name)) {
-    bad(L, "the name '%s' is already in use", name);
+    if (morsim__world_name_reserved(name))
+      bad(L, "the name '%s' is reserved for the simulator's own services", name);
+    else
+      bad(L, "the name '%s' is already in use", name);
     return MORSIM_EEXIST;
   }
   return 0;

@@ -268,6 +268,15 @@ static int add_object(morsim_world *w, const morsim__type *type, const char *nam
   return rc;
 }
 
+/* The failure for a name morsim__world_name_taken refuses. */
+static int name_in_use(morsim_world *w, const char *name) {
+  if (morsim__world_name_reserved(name))
+    return morsim__world_fail(w, MORSIM_EEXIST,
+                              "the name '%s' is reserved: the simulator's own '%s' services answer to it",
+                              name, name);
+  return morsim__world_fail(w, MORSIM_EEXIST, "the name '%s' is already in use", name);
+}
+
 int morsim_robot_add(morsim_world *w, const char *type, const char *name) {
   CHECK_CONFIG(w);
   if (!type || !name) return morsim__world_fail(w, MORSIM_EINVAL, "robot type or name is NULL");
@@ -277,8 +286,7 @@ int morsim_robot_add(morsim_world *w, const char *type, const char *name) {
     return morsim__world_fail(w, MORSIM_ETYPE, "'%s' is not a robot type", type);
   if (!valid_segment(name, strlen(name)) || strchr(name, '.'))
     return morsim__world_fail(w, MORSIM_ENAME, "Invalid robot name: '%s'. Dots, spaces and invalid UTF-8 are not allowed.", name);
-  if (morsim__world_name_taken(w, name))
-    return morsim__world_fail(w, MORSIM_EEXIST, "the name '%s' is already in use", name);
+  if (morsim__world_name_taken(w, name)) return name_in_use(w, name);
   int rc = add_object(w, t, name, NULL);
   return rc ? morsim__world_fail(w, rc, "out of memory") : 0;
 }
@@ -299,8 +307,7 @@ int morsim_component_add(morsim_world *w, const char *type, const char *name) {
   if (!robot || robot->type->kind != MORSIM_KIND_ROBOT)
     return morsim__world_fail(w, MORSIM_ENOENT, "no robot '%.*s' for component '%s'",
                               (int)(dot - name), name, name);
-  if (morsim__world_name_taken(w, name))
-    return morsim__world_fail(w, MORSIM_EEXIST, "the name '%s' is already in use", name);
+  if (morsim__world_name_taken(w, name)) return name_in_use(w, name);
   int rc = add_object(w, t, name, robot);
   return rc ? morsim__world_fail(w, rc, "out of memory") : 0;
 }

@@ -68,9 +68,14 @@ morsim__passive *morsim__world_find_passive(const morsim_world *w, const char *n
   return NULL;
 }
 
+int morsim__world_name_reserved(const char *name) {
+  return !strcmp(name, "simulation") || !strcmp(name, "time") || !strcmp(name, "communication") ||
+         !strcmp(name, "cluster");
+}
+
 int morsim__world_name_taken(const morsim_world *w, const char *name) {
   return morsim__world_find(w, name) || morsim__world_find_passive(w, name) ||
-         !strcmp(name, "simulation") || !strcmp(name, "time") || !strcmp(name, "communication");
+         morsim__world_name_reserved(name);
 }
 
 static int build_one(morsim_world *w, morsim__passive *p) {

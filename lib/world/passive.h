@@ -64,8 +64,12 @@ int morsim__world_add_passive(struct morsim_world *w, morsim__passive *p);
 void morsim__world_truncate_passives(struct morsim_world *w, int n);
 /* The passive with exactly this name, or NULL. */
 morsim__passive *morsim__world_find_passive(const struct morsim_world *w, const char *name);
+/* Is the name a pseudo-component's (simulation, time, communication,
+ * cluster)? services/dispatch.c answers those before any object, so no
+ * robot, passive or fleet may take one. */
+int morsim__world_name_reserved(const char *name);
 /* Is the name used by a robot, a component, a passive or a pseudo-
- * component (simulation, time, communication)? */
+ * component (morsim__world_name_reserved)? */
 int morsim__world_name_taken(const struct morsim_world *w, const char *name);
 
 /* Creates the physics of every passive (morsim__world_build calls it). */

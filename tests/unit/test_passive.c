@@ -199,6 +199,30 @@ START_TEST(test_bad_entries_name_the_key) {
 }
 END_TEST
 
+/* The pseudo-components' names are answered by the simulator's own
+ * services (services/dispatch.c) before any object: a robot or passive
+ * named so would be unreachable, so the name is refused, saying why. */
+START_TEST(test_pseudo_component_names_are_reserved) {
+  static const char *const names[] = {"simulation", "time", "communication", "cluster"};
+  for (size_t i = 0; i < sizeof names / sizeof names[0]; i++) {
+    ck_assert_int_eq(morsim_robot_add(w, "ATRV", names[i]), MORSIM_EEXIST);
+    const char *m = morsim_world_errmsg(w);
+    ck_assert_msg(strstr(m, "reserved") && strstr(m, names[i]), "message '%s'", m);
+  }
+  ck_assert_int_eq(w->nobjects, 0);
+  load_fails("{\"morsim_scene\": 1, \"robots\": [{\"name\": \"cluster\", \"type\": \"ATRV\"}]}",
+             MORSIM_EEXIST, "'cluster' is reserved", NULL);
+  ck_assert_int_eq(w->nobjects, 0);
+  load_fails("{\"morsim_scene\": 1, \"objects\": [{\"name\": \"cluster\", \"shape\": \"none\"}]}",
+             MORSIM_EEXIST, "'cluster' is reserved", NULL);
+  /* Only the whole name: a robot "cluster1" and a component "r.cluster" are fine. */
+  ck_assert_int_eq(load("{\"morsim_scene\": 1, \"robots\": [{\"name\": \"cluster1\", \"type\": \"ATRV\", "
+                        "\"components\": [{\"name\": \"cluster1.cluster\", \"type\": \"Pose\"}]}]}"),
+                   0);
+  ck_assert_int_eq(w->nobjects, 2);
+}
+END_TEST
+
 START_TEST(test_environment_names) {
   ck_assert_int_eq(morsim_world_set_environment(w, "empty"), 0);
   ck_assert_int_eq(log_lines.count, 0);
@@ -468,6 +492,7 @@ static Suite *passive_suite(void) {
   tcase_add_test(tc, test_objects_and_zones_load);
   tcase_add_test(tc, test_zones_containing_a_point);
   tcase_add_test(tc, test_bad_entries_name_the_key);
+  tcase_add_test(tc, test_pseudo_component_names_are_reserved);
   tcase_add_test(tc, test_environment_names);
   tcase_add_test(tc, test_indoors_boxes_has_its_boxes);
   tcase_add_test(tc, test_environment_name_clash);
