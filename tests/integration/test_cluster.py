@@ -545,6 +545,11 @@ def test_partition_past_the_lease_and_healed(cluster):
     cl["a"].wait_log(r"^.*\bnode b\b.*\b(back|here)\b.*$", timeout=15, after=mark_a)
     wait_until(lambda: a.call("p2", "rb.pose", "get_local_data").startswith("p2 SUCCESS"),
                what="rb answers through a")
+    # Apart, each ran alone and they drifted as the load let them (each
+    # re-anchors its pacing when late); together again, the one ahead waits
+    # while the other catches up at one tick a step, so lockstep comes back
+    # after that many steps, and then holds.
+    wait_until(lambda: skew_ticks(cl, samples=1, pause=0) <= 1, timeout=15, what="lockstep again")
     assert skew_ticks(cl, samples=5) <= 1
 
 
