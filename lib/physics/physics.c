@@ -44,6 +44,12 @@ struct morsim__body {
   /* It touched static geometry (the ground included) in its last step
    * awake: a drive slips on it (drive_slip). Kept while it sleeps. */
   int on_ground;
+  /* A ghost (morsim__body_desc.ghost): kinematic for good, `dynamics` 0
+   * (so that no drive, force or lift reaches it), ODE's auto-disable off,
+   * at rest and asleep after each step; `ghost_at` is the pose of its last
+   * state when `ghost_posed` (nothing else moved it since). */
+  int ghost, ghost_posed;
+  morsim__xform ghost_at;
   morsim__xform start;
   void *owner_obj; /* the world's object, for queries */
   morsim__body *next;
@@ -241,6 +247,13 @@ morsim__body *morsim__physics_add_body(morsim__physics *p, const morsim__body_de
   /* Exact rotation integration: fast spins cannot break orthogonality. */
   dBodySetFiniteRotationMode(b->body, 1);
   set_ode_pose(b->body, pose);
+  if (d->ghost) {
+    b->ghost = 1;
+    b->dynamics = 0;
+    dBodySetKinematic(b->body); /* after its mass: dBodySetMass makes it dynamic again */
+    dBodySetAutoDisableFlag(b->body, 0); /* it sleeps when its state says it is at rest */
+    dBodyDisable(b->body);
+  }
   b->next = p->bodies;
   p->bodies = b;
   p->moves++;
@@ -270,6 +283,7 @@ void morsim__body_set_mass(morsim__body *b, double mass) {
   }
   }
   dBodySetMass(b->body, &m);
+  if (b->ghost) dBodySetKinematic(b->body); /* keeps the mass for _mass and _inertia */
 }
 
 double morsim__body_mass(const morsim__body *b) {
@@ -288,6 +302,7 @@ void morsim__body_set_flags(morsim__body *b, int no_gravity, int ground_robot) {
   if (KIND(b)) return;
   b->no_gravity = no_gravity && !b->lift_only;
   b->ground_robot = ground_robot != 0;
+  if (b->ghost) return; /* kinematic: gravity does not reach it */
   dBodySetGravityMode(b->body, !b->no_gravity);
   dBodyEnable(b->body);
 }
@@ -373,6 +388,9 @@ static void near_cb(void *data, dGeomID g1, dGeomID g2) {
   if (!(b1 && dBodyIsEnabled(b1)) && !(b2 && dBodyIsEnabled(b2))) return;
   /* A geom's data is its body, or its static record when it has none. */
   morsim__body *m1 = b1 ? dGeomGetData(g1) : NULL, *m2 = b2 ? dGeomGetData(g2) : NULL;
+  /* A ghost (kinematic: nothing moves it) against static geometry or
+   * another ghost: no contact could do anything. */
+  if (!(m1 && !m1->ghost) && !(m2 && !m2->ghost)) return;
   morsim__static *s1 = b1 ? NULL : dGeomGetData(g1), *s2 = b2 ? NULL : dGeomGetData(g2);
   /* Bullet's friction combine rule, the product of the two materials;
    * but a ground robot's wheels grip the ground with the robot's own
@@ -476,6 +494,13 @@ int morsim__physics_step(morsim__physics *p, double dt) {
     if (b->lift > 0) b->lift--;
     for (int k = 0; k < MORSIM__BODY_FORCE_SOURCES; k++)
       if (b->held[k].steps > 0) b->held[k].steps--;
+    /* A ghost sleeps again (its state or a contact of an awake body woke
+     * it): it costs nothing, and only its next state moves it. */
+    if (b->ghost && dBodyIsEnabled(b->body)) {
+      dBodySetLinearVel(b->body, 0, 0, 0);
+      dBodySetAngularVel(b->body, 0, 0, 0);
+      dBodyDisable(b->body);
+    }
     const dReal *pos = dBodyGetPosition(b->body);
     if (!finite3(pos) || !finite3(dBodyGetLinearVel(b->body)) ||
         !finite3(dBodyGetAngularVel(b->body))) {
@@ -514,6 +539,31 @@ int morsim__body_set_xform(morsim__body *b, const morsim__xform *pose) {
   if (KIND(b)) return morsim__kin_set_xform(b, pose);
   if (!morsim__physics_in_world(pose->p)) return -1;
   set_ode_pose(b->body, pose);
+  dBodyEnable(b->body);
+  b->ghost_posed = 0;
+  b->owner->moves++;
+  return 0;
+}
+
+int morsim__body_set_ghost_state(morsim__body *b, const morsim__xform *pose, const double lin[3],
+                                 const double ang[3]) {
+  if (KIND(b)) return morsim__kin_set_xform(b, pose);
+  if (!b->ghost) {
+    if (morsim__body_set_xform(b, pose) < 0) return -1;
+    morsim__body_set_velocity(b, lin, ang);
+    return 0;
+  }
+  if (!morsim__physics_in_world(pose->p)) return -1;
+  /* Where it already is (a keyframe of a parked robot): it stays asleep,
+   * and queries keep their copy of the scene. */
+  if (b->ghost_posed && memcmp(&b->ghost_at, pose, sizeof *pose) == 0) return 0;
+  /* Posed at rest, not moved on by the state's velocity (physics.h). */
+  set_ode_pose(b->body, pose);
+  dBodySetLinearVel(b->body, 0, 0, 0);
+  dBodySetAngularVel(b->body, 0, 0, 0);
+  b->ghost_at = *pose;
+  b->ghost_posed = 1;
+  /* Awake for the next step at least: a body it was posed into feels it. */
   dBodyEnable(b->body);
   b->owner->moves++;
   return 0;
@@ -653,6 +703,7 @@ void morsim__body_inertia(const morsim__body *b, double I[9]) {
 void morsim__body_reset(morsim__body *b) {
   KIN(b, morsim__kin_reset(b));
   b->drive_steps = 0;
+  b->ghost_posed = 0; /* at its start, until its owner's next state */
   release_forces(b);
   b->owner->moves++;
   set_ode_pose(b->body, &b->start);
@@ -665,6 +716,11 @@ void morsim__body_reset(morsim__body *b) {
 
 void morsim__body_set_dynamics(morsim__body *b, int enabled) {
   KIN(b, morsim__kin_set_dynamics(b, enabled));
+  if (b->ghost) {
+    /* Its owner's dynamics are its owner's (set_object_dynamics goes
+     * there; reset_objects runs everywhere): a ghost stays kinematic. */
+    return;
+  }
   b->dynamics = enabled != 0;
   b->drive_steps = 0;
   release_forces(b);

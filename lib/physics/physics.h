@@ -53,6 +53,14 @@ typedef struct morsim__body_desc {
    * integrated on the ground plane, discs against each other and its shape
    * against static geometry; every morsim__body_* call works on it. */
   int kinematic;
+  /* A cluster's ghost (another node's robot, doc/cluster.md): nothing here
+   * moves it but morsim__body_set_ghost_state (and _set_xform, _reset).
+   * Without `kinematic`, an ODE body made kinematic (infinite mass: it
+   * pushes the bodies it touches and nothing pushes it) whose shape is in
+   * ODE's collision space, so that dynamic robots collide with it; no
+   * drive, force, lift, gravity or set_dynamics moves it. With
+   * `kinematic`, a kinematic body (kinematic.h) as any other. */
+  int ghost;
 } morsim__body_desc;
 
 /* NULL when out of memory. `gravity` is along -z, m/s^2; `seed` starts the
@@ -122,6 +130,20 @@ void morsim__body_inertia(const morsim__body *b, double I[9]);
 #define MORSIM__BODY_FORCE_SOURCES 8
 int morsim__body_hold_force(morsim__body *b, const void *source, const double force[3],
                             const double torque[3], int steps);
+/* A ghost (morsim__body_desc.ghost) posed at `pose`, its owner's state,
+ * whose world-frame linear and angular velocity are `lin` and `ang`
+ * (NULL: at rest). An ODE ghost is posed at rest, asleep (awake for the
+ * step after a new pose, and while an awake body touches it): given the
+ * state's velocity, it went on by v dt into a body that its owner had
+ * just been stopped by (the other node's ghost of it), launching it at
+ * the full drive speed with its infinite mass, and the two nodes' robots
+ * then moved together at that speed (an ATRV driven at 1 m/s into another
+ * pushed it at 1 m/s; in one process 0.5 m/s; at rest it holds it to a
+ * creep of about 3 mm/s: tests/unit/test_cluster.c). A kinematic ghost
+ * is posed only. -1 (and nothing moves) when the position is outside the
+ * world. On a body that is not a ghost: _set_xform and _set_velocity. */
+int morsim__body_set_ghost_state(morsim__body *b, const morsim__xform *pose, const double lin[3],
+                                 const double ang[3]);
 /* Back to the start pose at rest (reset_objects). */
 void morsim__body_reset(morsim__body *b);
 /* Per-body dynamics on/off (set_object_dynamics). */

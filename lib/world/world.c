@@ -216,8 +216,9 @@ int morsim__world_build(morsim_world *w) {
     desc.ground_robot = rs->ground_robot;
     desc.kinematic = rs->kinematic || (w->kinematic && rs->ground_robot);
     /* Another node's robot: a ghost the cluster layer poses, which the
-     * scene queries see and nothing here drives. */
-    if (morsim__object_remote(w, o)) desc.kinematic = 1;
+     * scene queries see and nothing here drives; of a dynamic robot, an
+     * ODE kinematic body that this node's dynamic robots collide with. */
+    desc.ghost = morsim__object_remote(w, o);
     o->body = morsim__physics_add_body(w->physics, &desc, &o->local);
     if (!o->body) return morsim__world_fail(w, MORSIM_ENOMEM, "cannot create body for %s", o->name);
     morsim__body_set_owner(o->body, &o->entity); /* what a ray cast reports it hit */

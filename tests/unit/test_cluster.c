@@ -560,6 +560,178 @@ START_TEST(mirror_follows_the_owner) {
 }
 END_TEST
 
+/* ----------------------------------------------------- ghost collisions */
+
+/* Two dynamic (ODE) ATRVs facing +x: da (node a) at x = 0 with a MotionVW
+ * and a Collision sensor at the middle of its front face, db (node b) at
+ * x = 3 with a MotionVW; both with services. A ghost of a dynamic robot is
+ * an ODE kinematic body (physics.h, morsim__body_desc.ghost): this node's
+ * dynamic robots collide with it and it is not pushed. Not a cluster node
+ * when `node` is NULL (the same scene in one process). */
+#define ATRV_LENGTH 1.14
+static morsim_world *ghost_scene(const char *node, int slot) {
+  morsim_world *w = us_world_new(1);
+  memset(&logs[slot], 0, sizeof logs[slot]);
+  ck_assert_int_eq(morsim_world_set_log_callback(w, log_fn, &logs[slot]), 0);
+  ck_assert_int_eq(morsim_world_set_time_strategy(w, MORSIM_TIME_UNTHROTTLED), 0);
+  const char *names[2] = {"da", "db"}, *nodes[2] = {"a", "b"};
+  for (int i = 0; i < 2; i++) {
+    char c[32];
+    ck_assert_int_eq(morsim_robot_add(w, "ATRV", names[i]), 0);
+    morsim_pose p = {3.0 * i, 0, 0.1, 0, 0, 0};
+    ck_assert_int_eq(morsim_object_set_pose(w, names[i], &p), 0);
+    ck_assert_int_eq(morsim_robot_set_node(w, names[i], nodes[i]), 0);
+    snprintf(c, sizeof c, "%s.motion", names[i]);
+    ck_assert_int_eq(morsim_component_add(w, "MotionVW", c), 0);
+    ck_assert_int_eq(morsim_component_add_service(w, c), 0);
+  }
+  ck_assert_int_eq(morsim_component_add(w, "Collision", "da.coll"), 0);
+  morsim_pose front = {ATRV_LENGTH / 2 + 0.005, 0, 0.3, 0, 0, 0};
+  ck_assert_int_eq(morsim_object_set_pose(w, "da.coll", &front), 0);
+  if (node) {
+    ck_assert_int_eq(morsim_world_set_cluster_node(w, node), 0);
+    ck_assert_int_eq(morsim_world_set_cluster_domain(w, domain_id), 0);
+    ck_assert_int_eq(morsim_world_set_cluster_time(w, MORSIM_CLUSTER_LOCKSTEP, 0), 0);
+  }
+  return w;
+}
+
+/* da's front face, x. */
+static double front_x(morsim_world *w) { return pose_x(w, "da") + ATRV_LENGTH / 2; }
+
+/* The Collision sensor's last record names `what` (NULL: reports none). */
+static void collision_is(morsim_world *w, const char *what) {
+  char rec[1024];
+  ck_assert_int_gt(morsim_component_get_data(w, "da.coll", rec, sizeof rec), 0);
+  cJSON *j = us_json_loads(rec, strlen(rec));
+  ck_assert_ptr_nonnull(j);
+  const cJSON *hit = cJSON_GetObjectItemCaseSensitive(j, "collision");
+  const cJSON *objs = cJSON_GetObjectItemCaseSensitive(j, "objects");
+  ck_assert_msg(cJSON_IsBool(hit) && cJSON_IsString(objs), "da.coll: %s", rec);
+  if (what) {
+    ck_assert_msg(cJSON_IsTrue(hit) && strcmp(objs->valuestring, what) == 0, "da.coll: %s", rec);
+  } else {
+    ck_assert_msg(!cJSON_IsTrue(hit), "da.coll: %s", rec);
+  }
+  cJSON_Delete(j);
+}
+
+/* a's dynamic da driven at 1 m/s into b's dynamic db, at rest 1.86 m
+ * ahead: on a, db's ghost stops it (its front face never goes more than
+ * 1 cm into the ghost, less than a tick's travel, sampled after every
+ * pass, for 4 s of simulated time), a's Collision sensor reports db, and db hardly moves on b. The
+ * same scene in one process: da pushes db (20 kg each) at about 0.5 m/s
+ * and goes about a metre further. After reset_objects (run on every node)
+ * the ghost still stops da. */
+START_TEST(ghost_stops_a_dynamic_robot) {
+  /* In one process first: how far the same drive takes da. */
+  morsim_world *one = ghost_scene(NULL, 2);
+  ck_assert_int_eq(morsim_world_start(one), 0);
+  ck_assert_int_eq(morsim_world_step(one, 10), 0);
+  US_REQ_EQ(one, "s da.motion set_speed [1.0, 0.0]", "s SUCCESS\n");
+  ck_assert_int_eq(morsim_world_step(one, 240), 0);
+  double alone = front_x(one);
+  morsim_world_free(one);
+
+  morsim_world *a = ghost_scene("a", 0);
+  morsim_world *b = ghost_scene("b", 1);
+  attach(a);
+  attach(b);
+  PASS_UNTIL(ticks(a) >= 10 && ticks(b) >= 10, 5.0, );
+  double ghost_back = pose_x(a, "db") - ATRV_LENGTH / 2; /* db's rear face on a */
+  ck_assert_double_eq_tol(ghost_back, 3.0 - ATRV_LENGTH / 2, 1e-3);
+  collision_is(a, NULL);
+  for (int round = 0; round < 2; round++) {
+    US_REQ_EQ(a, "s da.motion set_speed [1.0, 0.0]", "s SUCCESS\n");
+    uint64_t t0 = ticks(a);
+    double most = -1e9;
+    PASS_UNTIL(ticks(a) >= t0 + 240, 8.0, {
+      double f = front_x(a);
+      if (f > most) most = f;
+      double back = pose_x(a, "db") - ATRV_LENGTH / 2;
+      ck_assert_msg(f < back + 0.01, "round %d: da's front at %.4f, db's ghost's back at %.4f", round, f,
+                    back);
+    });
+    /* It got there, and stays pressed against the ghost. */
+    ck_assert_double_gt(front_x(a), ghost_back - 0.01);
+    collision_is(a, "db");
+    /* b's db held: on b, da's ghost touches it where a stopped da, and
+     * pushes it no further than that contact's depth each tick (a creep
+     * of about 3 mm/s); a's ghost where b has it. */
+    ck_assert_double_eq_tol(pose_x(b, "db"), 3.0, 0.03);
+    ck_assert_double_eq_tol(pose_x(a, "db"), pose_x(b, "db"), 1e-3);
+    /* In one process da went further: it pushed db. */
+    ck_assert_msg(alone > most + 0.2, "alone: front at %.4f, against the ghost at most %.4f", alone, most);
+    if (round == 0) { /* everything back to its start, on both nodes */
+      US_REQ_EQ(a, "s da.motion set_speed [0.0, 0.0]", "s SUCCESS\n");
+      client cl;
+      client_open(&cl, a);
+      client_send(&cl, "r simulation reset_objects\n");
+      expect_line(&cl, "r SUCCESS \"Objects restored to initial position\"\n");
+      close(cl.fd);
+      uint64_t t = ticks(a);
+      PASS_UNTIL(ticks(a) >= t + 10 && ticks(b) >= t + 10, 5.0, );
+      ck_assert_double_lt(front_x(a), 1.0);
+    }
+  }
+  drop(a);
+  drop(b);
+  loop_done();
+}
+END_TEST
+
+/* b drives its db (MotionVW, then a turn): on a, db's ghost is within
+ * a tick's travel of b's db after every pass, yaw included; a's client
+ * moves db (set_object_position, forwarded to b): b's db moves, and a's
+ * ghost follows it from b's state, never elsewhere. */
+START_TEST(ghost_moves_with_its_owner) {
+  morsim_world *a = ghost_scene("a", 0);
+  morsim_world *b = ghost_scene("b", 1);
+  attach(a);
+  attach(b);
+  PASS_UNTIL(ticks(a) >= 10 && ticks(b) >= 10, 5.0, );
+  US_REQ_EQ(b, "s db.motion set_speed [0.5, 0.2]", "s SUCCESS\n");
+  uint64_t t0 = ticks(b);
+  double tol = 3 * 0.5 / 60 + 2e-3;
+  PASS_UNTIL(ticks(b) >= t0 + 120, 6.0, {
+    morsim_pose pa;
+    morsim_pose pb;
+    ck_assert_int_eq(morsim_object_get_pose(a, "db", &pa), 0);
+    ck_assert_int_eq(morsim_object_get_pose(b, "db", &pb), 0);
+    ck_assert_msg(hypot(pa.x - pb.x, pa.y - pb.y) < tol && fabs(pa.yaw - pb.yaw) < 3 * 0.2 / 60 + 2e-3,
+                  "a's ghost of db at (%.4f, %.4f, %.4f), b's db at (%.4f, %.4f, %.4f)", pa.x, pa.y, pa.yaw,
+                  pb.x, pb.y, pb.yaw);
+  });
+  ck_assert_double_gt(pose_x(a, "db"), 3.0 + 0.5); /* it did move, about 1 m */
+  US_REQ_EQ(b, "s db.motion set_speed [0.0, 0.0]", "s SUCCESS\n");
+  /* Teleported by a's client: b does it, a's ghost follows b. */
+  client cl;
+  client_open(&cl, a);
+  client_send(&cl, "m simulation set_object_position [\"db\", [8.0, 2.0, 0.1]]\n");
+  expect_line(&cl, "m SUCCESS\n");
+  close(cl.fd);
+  /* b's x of db by b's tick: a's ghost is always one of the last few. */
+  static double hx[4096];
+  uint64_t t = ticks(a), from = ticks(b);
+  ck_assert_uint_lt(from + 64, 4096);
+  for (uint64_t k = 0; k < 4096; k++) hx[k] = NAN;
+  PASS_UNTIL(ticks(a) >= t + 30, 5.0, {
+    uint64_t tb = ticks(b);
+    hx[tb] = pose_x(b, "db");
+    double xa = pose_x(a, "db");
+    int seen = 0;
+    for (uint64_t k = tb >= from + 3 ? tb - 3 : from; k <= tb && !seen; k++) seen = fabs(hx[k] - xa) < tol;
+    ck_assert_msg(seen || tb < from + 2, "a's ghost of db at x = %.4f, b's db at %.4f (b's tick %llu)", xa,
+                  hx[tb], (unsigned long long)tb);
+  });
+  ck_assert_double_eq_tol(pose_x(b, "db"), 8.0, 0.02);
+  ck_assert_double_eq_tol(pose_x(a, "db"), pose_x(b, "db"), 1e-3);
+  drop(a);
+  drop(b);
+  loop_done();
+}
+END_TEST
+
 /* ---------------------------------------------------------- forwarding */
 
 /* A client of a asks b's components: answered as b answers them itself,
@@ -935,6 +1107,8 @@ static Suite *suite(void) {
   tcase_add_test(t, lockstep_gated_by_one_nodes_sync);
   tcase_add_test(t, free_mode_bounded_skew);
   tcase_add_test(t, mirror_follows_the_owner);
+  tcase_add_test(t, ghost_stops_a_dynamic_robot);
+  tcase_add_test(t, ghost_moves_with_its_owner);
   tcase_add_test(t, requests_forwarded_to_the_owner);
   tcase_add_test(t, streams_through_another_node);
   tcase_add_test(t, node_leaves_and_rejoins);
