@@ -13,19 +13,11 @@
 _Static_assert(MORSIM__FLEET_RECORD_MAX == MORSIM__MAX_STREAM_LINE,
                "a fleet member's record is bounded as a line of its own stream");
 
-#define FIRST_STREAM_PORT 60000
-#define PORT_TRIES 1000
-
 static void on_connection(uv_stream_t *server, int status) {
   morsim__stream *s = server->data;
   morsim__net *n = s->net;
-  if (status < 0) return;
-  morsim__conn *c = morsim__conn_new(n, CONN_STREAM, server);
+  morsim__conn *c = morsim__stream_accept(s, server, status);
   if (!c) return;
-  c->stream = s;
-  c->next_in_stream = s->clients;
-  s->clients = c;
-  s->nclients++;
   if (s->fleet_in) {
     /* A command line carries a record per member: its own bound. */
     c->in.max_line = s->fleet->max_line;
@@ -67,7 +59,7 @@ int morsim__fleets_start(morsim__net *n) {
   qsort(eps, (size_t)count, sizeof *eps, by_name);
   /* After every automatic component port: adding a fleet never moves a
    * component's stream. */
-  int next_auto = FIRST_STREAM_PORT;
+  int next_auto = MORSIM__FIRST_STREAM_PORT;
   for (int i = 0; i < n->nstreams; i++)
     if (n->streams[i].obj->stream_port_hint <= 0 && n->streams[i].port >= next_auto)
       next_auto = n->streams[i].port + 1;
@@ -80,7 +72,7 @@ int morsim__fleets_start(morsim__net *n) {
     s->fleet_in = eps[i].in;
     int hint = eps[i].in ? f->actuator_port_hint : f->sensor_port_hint;
     int first = hint > 0 ? hint : next_auto;
-    int err = morsim__net_listen(n, first, PORT_TRIES, on_connection, s, &s->server, &s->port);
+    int err = morsim__net_listen(n, first, MORSIM__STREAM_PORT_TRIES, on_connection, s, &s->server, &s->port);
     if (err) {
       rc = morsim__world_fail(w, MORSIM_EPORT, "no free stream port for fleet stream %s from %d: %s",
                               eps[i].name, first, uv_strerror(err));

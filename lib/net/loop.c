@@ -61,12 +61,7 @@ static void io_publish(void *ctx, morsim__object *o, const char *data, size_t le
   morsim__stream *s = o->stream_handle;
   morsim__view_publish(n, o, data, len);
   morsim__cluster_stream_publish(n->w, o, data, len); /* other nodes' readers */
-  if (!s || !s->nclients) return;
-  /* One copy of the encoded record, in a line the stream reuses. */
-  morsim__line *line = morsim__line_new(s, data, len);
-  if (!line) return;
-  for (morsim__conn *c = s->clients; c; c = c->next_in_stream) morsim__conn_write_line(c, line);
-  morsim__line_unref(line);
+  morsim__stream_send(s, data, len);
 }
 
 /* Fleets (net/fleet.c): the aggregate line goes out as a stream line. */
@@ -78,15 +73,7 @@ static int io_fleet_wanted(void *ctx, struct morsim__fleet *f) {
 
 static void io_fleet_publish(void *ctx, struct morsim__fleet *f, const char *data, size_t len) {
   (void)ctx;
-  morsim__stream *s = f->sensor_handle;
-  if (!s || !s->nclients) return;
-  morsim__line *line = malloc(sizeof *line + len);
-  if (!line) return;
-  line->refs = 1;
-  line->len = len;
-  memcpy(line->data, data, len);
-  for (morsim__conn *c = s->clients; c; c = c->next_in_stream) morsim__conn_write_line(c, line);
-  morsim__line_unref(line);
+  morsim__stream_send(f->sensor_handle, data, len);
 }
 
 static void io_retime(void *ctx) { morsim__net_reschedule(ctx); }
@@ -524,7 +511,10 @@ void morsim__net_free(morsim__net *n) {
   free(n->gens);
   free(n->free_slots);
   morsim__view_free(n);
+  /* Every line is back by now (connections closed, sender joined): the
+   * spare slots hold the last reused line of each stream. */
   for (int i = 0; i < n->nstreams; i++) free(n->streams[i].spare);
+  for (int i = 0; i < n->nfleet_streams; i++) free(n->fleet_streams[i].spare);
   free(n->streams);
   free(n->fleet_streams);
   free(n);

@@ -207,6 +207,15 @@ void morsim__service_on_read(morsim__conn *c, ssize_t nread);
 /* Runs the requests a paused client sent meanwhile and reads it again. */
 void morsim__service_resume(morsim__conn *c);
 int morsim__streams_start(morsim__net *n);
+/* Stream ports are counted up from here (MORSE's rule), trying this many. */
+#define MORSIM__FIRST_STREAM_PORT 60000
+#define MORSIM__STREAM_PORT_TRIES 1000
+/* A new connection on stream `s`'s listener, added to its clients (NULL:
+ * refused or out of memory). Components' and fleets' streams alike. */
+morsim__conn *morsim__stream_accept(morsim__stream *s, uv_stream_t *server, int status);
+/* One copy of data[0..len), in a line the stream reuses (its spare slot,
+ * freed by morsim__net_free), written to every reader of s (s may be NULL). */
+void morsim__stream_send(morsim__stream *s, const char *data, size_t len);
 void morsim__stream_on_read(morsim__conn *c, ssize_t nread);
 void morsim__streams_flush(morsim__net *n);
 void morsim__stream_detach(morsim__conn *c);

@@ -7,19 +7,29 @@
 #include "net/net.h"
 #include "world/record.h"
 
-#define FIRST_STREAM_PORT 60000
-#define PORT_TRIES 1000
-
-static void on_connection(uv_stream_t *server, int status) {
-  morsim__stream *s = server->data;
-  morsim__net *n = s->net;
-  if (status < 0) return;
-  morsim__conn *c = morsim__conn_new(n, CONN_STREAM, server);
-  if (!c) return;
+morsim__conn *morsim__stream_accept(morsim__stream *s, uv_stream_t *server, int status) {
+  if (status < 0) return NULL;
+  morsim__conn *c = morsim__conn_new(s->net, CONN_STREAM, server);
+  if (!c) return NULL;
   c->stream = s;
   c->next_in_stream = s->clients;
   s->clients = c;
   s->nclients++;
+  return c;
+}
+
+void morsim__stream_send(morsim__stream *s, const char *data, size_t len) {
+  if (!s || !s->nclients) return;
+  morsim__line *line = morsim__line_new(s, data, len);
+  if (!line) return;
+  for (morsim__conn *c = s->clients; c; c = c->next_in_stream) morsim__conn_write_line(c, line);
+  morsim__line_unref(line);
+}
+
+static void on_connection(uv_stream_t *server, int status) {
+  morsim__stream *s = server->data;
+  morsim__net *n = s->net;
+  if (!morsim__stream_accept(s, server, status)) return;
   if (s->obj->type->kind == MORSIM_KIND_ACTUATOR && s->nclients > 1)
     morsim__log(n->w, MORSIM_LOG_INFO, "%s: %d writers connected; the last complete line wins",
                 s->obj->name, s->nclients);
@@ -47,7 +57,7 @@ int morsim__streams_start(morsim__net *n) {
   /* Sorted names give the same ports on every run (MORSE's depended on
    * dict order, reference §8 item 10). */
   qsort(objs, (size_t)count, sizeof *objs, by_name);
-  int next_auto = FIRST_STREAM_PORT;
+  int next_auto = MORSIM__FIRST_STREAM_PORT;
   int rc = 0;
   for (int i = 0; i < count; i++) {
     morsim__object *o = objs[i];
@@ -55,7 +65,7 @@ int morsim__streams_start(morsim__net *n) {
     s->net = n;
     s->obj = o;
     int first = o->stream_port_hint > 0 ? o->stream_port_hint : next_auto;
-    int err = morsim__net_listen(n, first, PORT_TRIES, on_connection, s, &s->server, &s->port);
+    int err = morsim__net_listen(n, first, MORSIM__STREAM_PORT_TRIES, on_connection, s, &s->server, &s->port);
     if (err) {
       rc = morsim__world_fail(w, MORSIM_EPORT, "no free stream port for %s from %d: %s", o->name,
                               first, uv_strerror(err));
