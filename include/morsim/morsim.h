@@ -264,7 +264,8 @@ MORSIM_EXTERN const char *morsim_robot_node(morsim_world *w, const char *name);
 MORSIM_EXTERN int morsim_world_set_max_connections(morsim_world *w, int max);
 
 /* The most bytes a world holds for all its connections together: queued
- * output (answers, sync acknowledgements) and partial input (an unfinished
+ * output (answers, sync acknowledgements, stream lines waiting for a
+ * reader, the sender thread's included) and partial input (an unfinished
  * request or stream line). Beyond it the biggest holders are dropped, with
  * a FAILED line where the protocol has one and a log line always.
  * Default MORSIM_DEFAULT_MEMORY_BUDGET; at least 1 MiB. Before start. */

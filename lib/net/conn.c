@@ -141,8 +141,12 @@ size_t morsim__conn_queued(morsim__conn *c) {
   return c->out.len + uv_stream_get_write_queue_size((uv_stream_t *)&c->tcp);
 }
 
+/* What the connection holds: its partial input, its queued output, and a
+ * stream reader's lines handed to the sender thread (as of the last
+ * hand-off: morsim__net_check_budget asks the sender again before it drops
+ * anyone). */
 static size_t holding(morsim__conn *c) {
-  return morsim__reqparser_pending(&c->in) + morsim__conn_queued(c);
+  return morsim__reqparser_pending(&c->in) + morsim__conn_queued(c) + c->tx_held;
 }
 
 static const char *kind_name(morsim__conn_kind k) {
@@ -182,7 +186,16 @@ static void enforce_budget(morsim__net *n) {
 }
 
 void morsim__net_check_budget(morsim__net *n) {
-  if (n->mem_used > n->w->memory_budget && !n->enforcing) enforce_budget(n);
+  if (n->mem_used <= n->w->memory_budget || n->enforcing) return;
+  if (n->sender) /* the sender may have written lines since they were counted */
+    for (int i = 0; i < n->nslots; i++) {
+      morsim__conn *c = n->slots[i];
+      if (c && c->tx) {
+        morsim__sender_held(c);
+        morsim__conn_account(c);
+      }
+    }
+  if (n->mem_used > n->w->memory_budget) enforce_budget(n);
 }
 
 void morsim__conn_account(morsim__conn *c) {
@@ -405,7 +418,10 @@ void morsim__conn_write_line(morsim__conn *c, morsim__line *line) {
     /* The sender thread writes it (sender.c); the kernel's bound is set
      * here, on the loop thread, before the hand-off. */
     size_send_buffer(c, line->len);
-    if (morsim__sender_write_line(c, line)) return;
+    if (morsim__sender_write_line(c, line)) {
+      morsim__conn_account(c); /* what the sender now holds for it (c->tx_held) */
+      return;
+    }
   }
   __atomic_add_fetch(&line->refs, 1, __ATOMIC_RELAXED);
   if (c->pending) {

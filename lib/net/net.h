@@ -68,6 +68,8 @@ typedef struct morsim__conn {
   morsim__line *pending;          /* newest line waiting (latest wins) */
   uint64_t dropped;               /* stream lines replaced before they went out */
   struct morsim__tx *tx;          /* a stream reader the sender thread writes to (sender.c) */
+  size_t tx_held;                 /* bytes of lines the sender holds for it, as of the last
+                                   * hand-off or morsim__sender_held (counted in the budget) */
   /* CONN_SYNC */
   int lockstep;
   int waiting;                    /* a second MORSE-mode client: not read until the first leaves */
@@ -248,6 +250,10 @@ int morsim__sender_start(morsim__net *n);
 void morsim__sender_stop(morsim__net *n);
 int morsim__sender_write_line(morsim__conn *c, morsim__line *line);
 void morsim__sender_detach(morsim__conn *c);
+/* Bytes of lines the sender holds for c (waiting, and the rest of the one
+ * in flight; not those of a batch it is sending right now), also kept in
+ * c->tx_held. Loop thread. */
+size_t morsim__sender_held(morsim__conn *c);
 void morsim__sender_kick(morsim__net *n);
 
 /* view.c: the live view, a Foxglove WebSocket server (libwebsockets on

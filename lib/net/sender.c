@@ -92,6 +92,7 @@ typedef struct morsim__tx {
   size_t pending_bytes;
   morsim__line **spare; /* empty: swapped with pending when the sender takes them */
   int spare_cap;
+  size_t inflight_bytes; /* what is left of the sender's line in flight (set by the sender) */
   int blocked; /* the socket is full: a new line replaces the waiting ones */
   int dead;
   int queued;
@@ -161,12 +162,6 @@ static void want_writable(morsim__tx *tx, int on) {
   tx->polling = on;
 }
 
-static void set_blocked(morsim__tx *tx, int on) {
-  uv_mutex_lock(&tx->snd->mu);
-  tx->blocked = on;
-  uv_mutex_unlock(&tx->snd->mu);
-}
-
 /* Writes what the reader has, whole lines only, until the socket is full:
  * the rest of the line in flight and every waiting line, TX_IOV lines per
  * sendmsg. The waiting lines are taken by swapping the two arrays, so the
@@ -189,6 +184,11 @@ static void pump(morsim__tx *tx) {
       morsim__line_unref(tx->inflight);
       tx->inflight = NULL;
       for (int i = 0; i < nb; i++) morsim__line_unref(batch[i]);
+      if (tx->inflight_bytes) {
+        uv_mutex_lock(&snd->mu);
+        tx->inflight_bytes = 0;
+        uv_mutex_unlock(&snd->mu);
+      }
       want_writable(tx, 0);
       return;
     }
@@ -254,6 +254,7 @@ static void pump(morsim__tx *tx) {
      * if any). */
     uv_mutex_lock(&snd->mu);
     tx->blocked = 1;
+    tx->inflight_bytes = tx->inflight ? tx->inflight->len - tx->off : 0;
     if (tx->npending > 1) {
       for (int i = 0; i < tx->npending - 1; i++) morsim__line_unref(tx->pending[i]);
       tx->pending[0] = tx->pending[tx->npending - 1];
@@ -272,7 +273,13 @@ static void pump(morsim__tx *tx) {
     want_writable(tx, 1);
     return;
   }
-  if (tx->blocked) set_blocked(tx, 0); /* only this thread sets it: the read needs no lock */
+  /* Only this thread sets them: the reads need no lock. */
+  if (tx->blocked || tx->inflight_bytes) {
+    uv_mutex_lock(&snd->mu);
+    tx->blocked = 0;
+    tx->inflight_bytes = 0;
+    uv_mutex_unlock(&snd->mu);
+  }
   want_writable(tx, 0);
 }
 
@@ -479,10 +486,20 @@ int morsim__sender_write_line(morsim__conn *c, morsim__line *line) {
   }
   tx->pending[tx->npending++] = line;
   tx->pending_bytes += line->len;
+  c->tx_held = tx->pending_bytes + tx->inflight_bytes;
   link_tx(snd, tx);
   uv_mutex_unlock(&snd->mu);
   c->dropped += dropped;
   return 1;
+}
+
+size_t morsim__sender_held(morsim__conn *c) {
+  morsim__tx *tx = c->tx;
+  if (!tx) return c->tx_held = 0;
+  uv_mutex_lock(&tx->snd->mu);
+  c->tx_held = tx->pending_bytes + tx->inflight_bytes;
+  uv_mutex_unlock(&tx->snd->mu);
+  return c->tx_held;
 }
 
 void morsim__sender_detach(morsim__conn *c) {
@@ -490,6 +507,7 @@ void morsim__sender_detach(morsim__conn *c) {
   if (!tx) return;
   morsim__sender *snd = tx->snd;
   c->tx = NULL;
+  c->tx_held = 0;
   snd->ntx--;
   uv_mutex_lock(&snd->mu);
   tx->dead = 1;

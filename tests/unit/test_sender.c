@@ -15,6 +15,7 @@
 #include "net/net.h"
 #include "world/world.h"
 #include "socket_support.h"
+#include "unit_support.h"
 
 /* ------------------------------------------------------- reused lines */
 
@@ -159,6 +160,72 @@ START_TEST(run_then_poll_keeps_the_reader) {
 }
 END_TEST
 
+/* The lines the sender thread holds for a reader count in the world's
+ * memory budget: a reader that never reads holds its newest line and the
+ * rest of the one in flight there (its libuv queue is empty), which is
+ * what it is charged, and over the budget it is the one dropped. */
+START_TEST(sender_held_lines_count_in_the_budget) {
+  unsetenv("MORSIM_SENDER_THREAD");
+  static us_log logs;
+  memset(&logs, 0, sizeof logs);
+  morsim_world *w = NULL;
+  ck_assert_int_eq(morsim_world_new(&w), 0);
+  morsim_world_set_log_callback(w, us_log_fn, &logs);
+  morsim_world_set_log_level(w, MORSIM_LOG_WARNING);
+  ck_assert_int_eq(morsim_world_set_service_port(w, us_free_port()), 0);
+  ck_assert_int_eq(morsim_world_set_time_strategy(w, MORSIM_TIME_FAST), 0);
+  ck_assert_int_eq(morsim_robot_add(w, "ATRV", "robot"), 0);
+  ck_assert_int_eq(morsim_component_add(w, "Pose", "robot.pose"), 0);
+  ck_assert_int_eq(morsim_component_add_stream(w, "robot.pose", us_free_port()), 0);
+  ck_assert_int_eq(morsim_world_start(w), 0);
+  morsim__net *n = w->net;
+  /* A reader with a small receive buffer that never reads. */
+  int fd = socket(AF_INET, SOCK_STREAM, 0);
+  int rcv = 4096;
+  setsockopt(fd, SOL_SOCKET, SO_RCVBUF, &rcv, sizeof rcv);
+  struct sockaddr_in a = {.sin_family = AF_INET, .sin_port = htons((uint16_t)morsim_world_stream_port(w, "robot.pose"))};
+  a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  ck_assert_int_eq(connect(fd, (struct sockaddr *)&a, sizeof a), 0);
+  /* Runs until the sender holds lines for it (its socket is full). */
+  morsim__conn *c = NULL;
+  for (int round = 0; round < 100 && !(c && c->tx && morsim__sender_held(c) > 0); round++) {
+    pthread_t t;
+    pthread_create(&t, NULL, runner, w);
+    usleep(50000);
+    ck_assert_int_eq(morsim_world_stop_async(w), 0);
+    void *rc;
+    pthread_join(t, &rc);
+    ck_assert_int_eq((intptr_t)rc, 0);
+    c = NULL;
+    for (int i = 0; i < n->nslots; i++)
+      if (n->slots[i] && n->slots[i]->kind == CONN_STREAM) c = n->slots[i];
+  }
+  ck_assert_ptr_nonnull(c);
+  ck_assert_ptr_nonnull(c->tx);
+  size_t held = morsim__sender_held(c);
+  ck_assert_uint_gt(held, 0);
+  ck_assert_uint_eq(uv_stream_get_write_queue_size((uv_stream_t *)&c->tcp), 0);
+  morsim__conn_account(c);
+  ck_assert_uint_ge(c->charged, held);
+  size_t sum = 0;
+  for (int i = 0; i < n->nslots; i++)
+    if (n->slots[i]) sum += n->slots[i]->charged;
+  ck_assert_uint_eq(n->mem_used, sum);
+  /* Within the budget: kept. Over it: dropped, saying so. */
+  int before = n->nconns;
+  morsim__net_check_budget(n);
+  ck_assert_int_eq(n->nconns, before);
+  size_t charged = c->charged;
+  w->memory_budget = sum - 1; /* white box: the setter is for before start */
+  morsim__net_check_budget(n);
+  ck_assert_int_eq(n->nconns, before - 1);
+  ck_assert_msg(strstr(logs.last, "reached: dropping stream client"), "%s", logs.last);
+  ck_assert_uint_eq(n->mem_used, sum - charged);
+  close(fd);
+  morsim_world_free(w);
+}
+END_TEST
+
 /* MORSIM_SENDER_THREAD=0, and time sync: no sender thread. */
 START_TEST(no_sender_when_turned_off_or_synced) {
   for (int variant = 0; variant < 2; variant++) {
@@ -195,6 +262,7 @@ int main(void) {
   tcase_add_test(tc, a_stream_reuses_its_line);
   tcase_add_test(tc, run_then_poll_keeps_the_reader);
   tcase_add_test(tc, no_sender_when_turned_off_or_synced);
+  tcase_add_test(tc, sender_held_lines_count_in_the_budget);
   suite_add_tcase(s, tc);
   SRunner *r = srunner_create(s);
   srunner_run_all(r, CK_NORMAL);
