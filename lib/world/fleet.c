@@ -446,6 +446,29 @@ static void ignore_member(void *ud, const char *key, size_t klen, const char *va
   (void)ud, (void)key, (void)klen, (void)val, (void)vlen;
 }
 
+/* Whether this warning of kind `q` is logged (morsim__fleet_warn); if so,
+ * `more` says how many like it were not since the last that was. */
+static int warn_due(const morsim_world *w, morsim__fleet_warn *q, char *more, size_t cap) {
+  uint64_t per = w->tick_rate >= 1 ? (uint64_t)(w->tick_rate + 0.5) : 1;
+  uint64_t second = w->ticks / per + 1;
+  if (second != q->window) {
+    q->window = second;
+    q->logged = 0;
+  }
+  if (q->logged >= MORSIM__FLEET_WARN_BURST) {
+    q->held++;
+    return 0;
+  }
+  q->logged++;
+  more[0] = 0;
+  if (q->held)
+    snprintf(more, cap, " (%llu more like it since the last logged were not logged)", (unsigned long long)q->held);
+  else if (q->logged == MORSIM__FLEET_WARN_BURST)
+    snprintf(more, cap, " (no more like it this simulated second: counted, not logged)");
+  q->held = 0;
+  return 1;
+}
+
 int morsim__fleet_command(morsim_world *w, morsim__fleet *f, const char *line, size_t len) {
   if (!f->actuator) return 0;
   take_ctx t;
@@ -459,27 +482,30 @@ int morsim__fleet_command(morsim_world *w, morsim__fleet *f, const char *line, s
   if (MORSIM__RECORDING(w)) morsim__record_fleet(w, f, 1, line, len);
   /* The whole line is checked first: a broken line takes nothing. */
   long n = morsim__fleet_scan(line, len, key, sizeof key, ignore_member, NULL, &where);
+  char more[80];
   if (n < 0) {
-    morsim__log(w, MORSIM_LOG_WARNING,
-                "fleet %s: command line skipped: not a JSON object of robot names to records "
-                "(at byte %zu of %zu)",
-                f->actuator_stream, where, len);
+    if (warn_due(w, &f->warn[MORSIM__FLEET_WARN_LINE], more, sizeof more))
+      morsim__log(w, MORSIM_LOG_WARNING,
+                  "fleet %s: command line skipped: not a JSON object of robot names to records "
+                  "(at byte %zu of %zu)%s",
+                  f->actuator_stream, where, len, more);
     f->rejected_in++;
     return -1;
   }
   morsim__fleet_scan(line, len, key, sizeof key, take_member, &t, &where);
   f->records_in += (uint64_t)t.taken;
   f->rejected_in += (uint64_t)(t.unknown + t.bad + t.big);
-  if (t.unknown)
-    morsim__log(w, MORSIM_LOG_WARNING, "fleet %s: %d record(s) for robots not in the fleet skipped (first: '%s')",
-                f->actuator_stream, t.unknown, t.first_unknown);
-  if (t.bad)
+  if (t.unknown && warn_due(w, &f->warn[MORSIM__FLEET_WARN_UNKNOWN], more, sizeof more))
     morsim__log(w, MORSIM_LOG_WARNING,
-                "fleet %s: %d record(s) that are not JSON objects skipped (first: robot '%s')",
-                f->actuator_stream, t.bad, t.first_bad);
-  if (t.big)
-    morsim__log(w, MORSIM_LOG_WARNING, "fleet %s: %d record(s) over %u bytes skipped (first: robot '%s')",
-                f->actuator_stream, t.big, MORSIM__FLEET_RECORD_MAX, t.first_big);
+                "fleet %s: %d record(s) for robots not in the fleet skipped (first: '%s')%s",
+                f->actuator_stream, t.unknown, t.first_unknown, more);
+  if (t.bad && warn_due(w, &f->warn[MORSIM__FLEET_WARN_BAD], more, sizeof more))
+    morsim__log(w, MORSIM_LOG_WARNING,
+                "fleet %s: %d record(s) that are not JSON objects skipped (first: robot '%s')%s",
+                f->actuator_stream, t.bad, t.first_bad, more);
+  if (t.big && warn_due(w, &f->warn[MORSIM__FLEET_WARN_BIG], more, sizeof more))
+    morsim__log(w, MORSIM_LOG_WARNING, "fleet %s: %d record(s) over %u bytes skipped (first: robot '%s')%s",
+                f->actuator_stream, t.big, MORSIM__FLEET_RECORD_MAX, t.first_big, more);
   return t.taken;
 }
 

@@ -34,6 +34,18 @@ struct morsim_world;
  * whole line bound, which grows with the fleet: 100,000 members x 99 MiB. */
 #define MORSIM__FLEET_RECORD_MAX (1u << 20)
 
+/* One kind of command-line warning of a fleet (morsim__fleet_command):
+ * at most MORSIM__FLEET_WARN_BURST are logged per simulated second, the
+ * rest are counted and the next one logged says how many were not. */
+#define MORSIM__FLEET_WARN_BURST 5
+typedef struct morsim__fleet_warn {
+  uint64_t window; /* the simulated second of the last logged one, + 1 (0: none yet) */
+  unsigned logged; /* logged in that second */
+  uint64_t held;   /* not logged since the last that was */
+} morsim__fleet_warn;
+enum { MORSIM__FLEET_WARN_LINE, MORSIM__FLEET_WARN_UNKNOWN, MORSIM__FLEET_WARN_BAD, MORSIM__FLEET_WARN_BIG,
+       MORSIM__FLEET_WARNS };
+
 typedef struct morsim__fleet {
   char *name;
   char *sensor;             /* short component name ("pose"), or NULL */
@@ -50,6 +62,7 @@ typedef struct morsim__fleet {
   size_t max_line;             /* command line bound */
   morsim__buf line;            /* the aggregate line being encoded */
   uint64_t lines_in, records_in, rejected_in; /* command lines, records taken, records skipped */
+  morsim__fleet_warn warn[MORSIM__FLEET_WARNS]; /* broken lines, unknown names, not objects, too big */
 } morsim__fleet;
 
 /* Adds a fleet: `robots` are the member names (n of them), or, with
@@ -78,9 +91,11 @@ int morsim__fleet_encode(morsim__fleet *f, double now);
 /* One command line: {"r0": {"v": 1, "w": 0}, "r7": {...}}. Each member's
  * record becomes its actuator's newest command (latest wins, merged on its
  * next tick as a stream line). Unknown names and records that are not
- * objects are skipped; what was skipped is logged once per line. Returns
- * the number of records taken, or -1 when the line is not a JSON object
- * (logged). */
+ * objects are skipped; what was skipped is logged once per line, at most
+ * MORSIM__FLEET_WARN_BURST lines of each kind per simulated second (a
+ * writer sending garbage cannot flood the log; the next logged one counts
+ * those that were not). Returns the number of records taken, or -1 when
+ * the line is not a JSON object (logged so). */
 int morsim__fleet_command(struct morsim_world *w, morsim__fleet *f, const char *line, size_t len);
 
 /* The command side's reader (net/fleet.c's on_read, and the fuzzer

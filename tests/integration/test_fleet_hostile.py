@@ -18,6 +18,7 @@ says, so what a member took is read back exactly from its Pose
 """
 
 import json
+import re
 import socket
 import threading
 import time
@@ -97,8 +98,9 @@ def test_100_mb_command_line_without_newline(start_server):
 def test_100000_tiny_lines(start_server):
     """100,000 lines of a few bytes, good, empty and broken mixed, as fast
     as the socket takes them: every good one is taken in order (the last
-    record per member wins), every broken one is logged, the world keeps
-    its pace."""
+    record per member wins), every broken one is skipped and counted in a
+    log that stays bounded (at most 5 such warnings per simulated second,
+    the next saying how many were not logged), the world keeps its pace."""
     srv = start_fleet(start_server)
     lines = []
     for i in range(100_000):
@@ -122,10 +124,24 @@ def test_100000_tiny_lines(start_server):
             time.sleep(0.05)
         s.close()
     w.check()
-    # Each broken line was skipped whole and said so, once.
-    skipped = srv.log().count("fleet swarm.tp: command line skipped: not a JSON object of robot "
-                              "names to records (at byte 0 of 1)")
-    assert skipped == 25_000, skipped
+    # A simulated second later, one more broken line: logged, with the
+    # count of those that were not.
+    t0 = srv.svc.call_ok("t", "time", "now")
+    deadline = time.monotonic() + 30
+    while srv.svc.call_ok("t", "time", "now") < t0 + 1.1:
+        assert time.monotonic() < deadline, srv.log()[-2000:]
+        time.sleep(0.1)
+    command(srv, b"x")
+    log = srv.log()
+    found = re.findall(r"fleet swarm\.tp: command line skipped: not a JSON object of robot names to "
+                       r"records \(at byte 0 of 1\)(?: \((\d+) more like it since the last logged were "
+                       r"not logged\))?", log)
+    # Every broken line is accounted for, and the log stays bounded: the
+    # flood took far fewer simulated seconds than 25,001 / 5.
+    assert len(found) + sum(int(n or 0) for n in found) == 25_001, (len(found), log[-2000:])
+    assert 1 < len(found) <= 5 * (int(srv.svc.call_ok("t", "time", "now")) + 2), len(found)
+    assert len(found) < 1_000, len(found)
+    assert where(srv, "r0") == (0.5, 0.0)
     finish(srv)
 
 

@@ -412,6 +412,43 @@ START_TEST(record_over_a_members_stream_bound_is_skipped) {
 }
 END_TEST
 
+/* A writer sending garbage cannot flood the log: per kind of warning, at
+ * most MORSIM__FLEET_WARN_BURST lines per simulated second, the next one
+ * after that saying how many were not logged; the stream keeps working. */
+START_TEST(broken_command_lines_are_logged_at_a_bounded_rate) {
+  ck_assert_int_eq(load_robots(3, "[{\"name\": \"swarm\", \"robots\": \"r*\", \"actuator\": \"motion\"}]"),
+                   0);
+  morsim__fleet *f = w->fleets[0];
+  f->actuator_port_hint = us_free_port();
+  ck_assert_int_eq(morsim_world_start(w), 0);
+  logs.count = 0;
+  for (int i = 0; i < 1000; i++) ck_assert_int_eq(morsim__fleet_command(w, f, "x", 1), -1);
+  ck_assert_int_eq(logs.count, MORSIM__FLEET_WARN_BURST);
+  ck_assert_ptr_nonnull(strstr(logs.last, "command line skipped"));
+  ck_assert_ptr_nonnull(strstr(logs.last, "no more like it this simulated second"));
+  ck_assert_uint_eq(f->rejected_in, 1000);
+  /* Other kinds have their own count: an unknown name is still logged. */
+  const char *unknown = "{\"nobody\": {\"v\": 1}}";
+  ck_assert_int_eq(morsim__fleet_command(w, f, unknown, strlen(unknown)), 0);
+  ck_assert_int_eq(logs.count, MORSIM__FLEET_WARN_BURST + 1);
+  ck_assert_ptr_nonnull(strstr(logs.last, "not in the fleet"));
+  /* The stream still drives the fleet. */
+  const char *good = "{\"r1\": {\"v\": 1.25}}";
+  ck_assert_int_eq(morsim__fleet_command(w, f, good, strlen(good)), 1);
+  ck_assert_int_eq(morsim_world_step(w, 1), 0);
+  ck_assert_double_eq_tol(motion_v("r1.motion"), 1.25, 1e-12);
+  /* Within the same simulated second: still quiet. */
+  ck_assert_int_eq(morsim__fleet_command(w, f, "y", 1), -1);
+  ck_assert_int_eq(logs.count, MORSIM__FLEET_WARN_BURST + 1);
+  /* A simulated second later, the next one is logged with what was not. */
+  ck_assert_int_eq(morsim_world_step(w, (int)(w->tick_rate + 0.5)), 0);
+  ck_assert_int_eq(morsim__fleet_command(w, f, "z", 1), -1);
+  ck_assert_int_eq(logs.count, MORSIM__FLEET_WARN_BURST + 2);
+  ck_assert_msg(strstr(logs.last, "(996 more like it since the last logged were not logged)"), "%s", logs.last);
+  ck_assert_uint_eq(f->rejected_in, 1000 + 1 + 1 + 1);
+}
+END_TEST
+
 START_TEST(feed_stream_takes_a_fleet_command_line) {
   ck_assert_int_eq(load_robots(3, "[{\"name\": \"swarm\", \"robots\": \"r*\", \"sensor\": \"pose\", "
                                   "\"actuator\": \"motion\", \"sensor_port\": 0}]"),
@@ -445,6 +482,7 @@ int main(void) {
   tcase_add_test(t, command_line_drives_members_by_name);
   tcase_add_test(t, record_over_a_members_stream_bound_is_skipped);
   tcase_add_test(t, feed_stream_takes_a_fleet_command_line);
+  tcase_add_test(t, broken_command_lines_are_logged_at_a_bounded_rate);
   suite_add_tcase(s, t);
   SRunner *r = srunner_create(s);
   srunner_run_all(r, CK_NORMAL);
