@@ -285,6 +285,31 @@ class Client:
             pass
 
 
+def read_log(path):
+    """A server's stderr so far, as text ("" before the file exists)."""
+    try:
+        with open(path, "rb") as f:
+            return f.read().decode("utf-8", "replace")
+    except FileNotFoundError:
+        return ""
+
+
+def wait_for_log(log, pattern, timeout, after=0, flags=0, who="log", tail=None):
+    """The first match of pattern in log() (from offset `after`), waiting up
+    to timeout s; AssertionError with the log (its last `tail` characters)."""
+    deadline = time.monotonic() + timeout
+    rx = re.compile(pattern, flags)
+    while True:
+        m = rx.search(log(), after)
+        if m:
+            return m
+        if time.monotonic() > deadline:
+            text = log()
+            raise AssertionError(f"{who} never matched {pattern!r} within {timeout}s:\n"
+                                 f"{text if tail is None else text[-tail:]}")
+        time.sleep(0.02)
+
+
 class Server:
     """One morsim-server process on free ports."""
 
@@ -368,20 +393,10 @@ class Server:
         return self
 
     def log(self):
-        try:
-            with open(self.log_path, "rb") as f:
-                return f.read().decode("utf-8", "replace")
-        except FileNotFoundError:
-            return ""
+        return read_log(self.log_path)
 
     def wait_log(self, pattern, timeout=5.0):
-        deadline = time.monotonic() + timeout
-        while time.monotonic() < deadline:
-            m = re.search(pattern, self.log())
-            if m:
-                return m
-            time.sleep(0.02)
-        raise AssertionError(f"log never matched {pattern!r}:\n{self.log()}")
+        return wait_for_log(self.log, pattern, timeout)
 
     def alive(self):
         return self.proc is not None and self.proc.poll() is None

@@ -43,7 +43,7 @@ import pytest
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import cluster_net  # noqa: E402
 from cluster_net import Net  # noqa: E402
-from conftest import ALARMING, Client  # noqa: E402
+from conftest import ALARMING, Client, read_log, wait_for_log  # noqa: E402
 
 pytestmark = pytest.mark.skipif(cluster_net.available() is not None,
                                 reason=str(cluster_net.available()))
@@ -127,22 +127,11 @@ class Node:
         return self
 
     def log(self):
-        try:
-            with open(self.log_path, "rb") as f:
-                return f.read().decode("utf-8", "replace")
-        except FileNotFoundError:
-            return ""
+        return read_log(self.log_path)
 
     def wait_log(self, pattern, timeout=10.0, after=0):
-        deadline = time.monotonic() + timeout
-        while True:
-            m = re.compile(pattern, re.M).search(self.log(), after)
-            if m:
-                return m
-            if time.monotonic() > deadline:
-                raise AssertionError(f"node {self.name}'s log never matched {pattern!r} "
-                                     f"within {timeout}s:\n{self.log()[-4000:]}")
-            time.sleep(0.05)
+        return wait_for_log(self.log, pattern, timeout, after, re.M, who=f"node {self.name}'s log",
+                            tail=4000)
 
     def client(self, port=SVC, timeout=10.0):
         with self.net.inside(self.name):

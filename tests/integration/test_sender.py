@@ -142,6 +142,24 @@ def _read_chunks(sock, duration):
     return b"".join(chunks), len(chunks)
 
 
+def _unthrottled(start_server, monkeypatch, robots, **reader_kw):
+    """An unthrottled server with `robots` ATRVs, the sender thread on with
+    its default batches, r0.pose streamed: (server, service client, r0.pose
+    reader)."""
+    monkeypatch.delenv("MORSIM_SENDER_THREAD", raising=False)
+    monkeypatch.delenv("MORSIM_SENDER_BATCH", raising=False)
+    sc = robots_scene(robots, services=False)
+    port, = free_ports(1)
+    sc["robots"][0]["components"][1]["stream"] = {"port": port}
+    srv = start_server(sc, args=["--relative-time", "--unthrottled"])
+    return srv, srv.client(), srv.stream("r0.pose", **reader_kw)
+
+
+def _whole_pose_docs(data):
+    """pose_docs of the whole lines in data (a read may start and end mid-line)."""
+    return pose_docs(data[data.find(b"\n") + 1:data.rfind(b"\n") + 1])
+
+
 def test_unthrottled_reader_that_keeps_up_gets_every_line(start_server, monkeypatch):
     """Unthrottled, the sender thread sends several ticks' lines to each
     reader at once (sender.c, "Batches"), and lines wait for it while it
@@ -152,23 +170,14 @@ def test_unthrottled_reader_that_keeps_up_gets_every_line(start_server, monkeypa
     that falls behind the kernel's buffer loses old lines on either path,
     latest wins). The 32-line queue this replaced lost most lines here
     whenever the sender waited a few milliseconds for a core."""
-    monkeypatch.delenv("MORSIM_SENDER_THREAD", raising=False)
-    monkeypatch.delenv("MORSIM_SENDER_BATCH", raising=False)
-    sc = robots_scene(300, services=False)
-    port, = free_ports(1)
-    sc["robots"][0]["components"][1]["stream"] = {"port": port}
-    srv = start_server(sc, args=["--relative-time", "--unthrottled"])
-    svc = srv.client()
     # A receive buffer of seconds of lines: a reader stalled by the load
     # for a moment still keeps up (its socket never fills).
-    reader = srv.stream("r0.pose", rcvbuf=4 << 20)
+    srv, svc, reader = _unthrottled(start_server, monkeypatch, 300, rcvbuf=4 << 20)
     reader.read_for(0.2)
     t0 = sim_time(svc)
     data, reads = _read_chunks(reader.sock, 1.0)
     t1 = sim_time(svc)
-    start = data.find(b"\n") + 1  # the first line may be cut by the first read
-    docs = pose_docs(data[start:data.rfind(b"\n") + 1])
-    ts = [d["timestamp"] for d in docs]
+    ts = [d["timestamp"] for d in _whole_pose_docs(data)]
     assert (t1 - t0) * RATE > 300, "the world did not run fast enough to batch"
     assert len(ts) > 300
     steps = [round((b - a) * RATE) for a, b in zip(ts, ts[1:])]
@@ -194,14 +203,7 @@ def test_unthrottled_lines_up_to_quit_reach_the_reader(start_server, monkeypatch
     the quit, up to the EOF."""
     import threading
 
-    monkeypatch.delenv("MORSIM_SENDER_THREAD", raising=False)
-    monkeypatch.delenv("MORSIM_SENDER_BATCH", raising=False)
-    sc = robots_scene(100, services=False)
-    port, = free_ports(1)
-    sc["robots"][0]["components"][1]["stream"] = {"port": port}
-    srv = start_server(sc, args=["--relative-time", "--unthrottled"])
-    svc = srv.client()
-    reader = srv.stream("r0.pose")
+    srv, svc, reader = _unthrottled(start_server, monkeypatch, 100)
     got = {}
 
     def read_all():
@@ -215,8 +217,6 @@ def test_unthrottled_lines_up_to_quit_reach_the_reader(start_server, monkeypatch
     th.join(15)
     assert not th.is_alive()
     assert rc == 0, ans
-    data = got["data"]
-    docs = pose_docs(data[data.find(b"\n") + 1:data.rfind(b"\n") + 1])
-    ts = [d["timestamp"] for d in docs]
+    ts = [d["timestamp"] for d in _whole_pose_docs(got["data"])]
     assert len(ts) > 50
     assert ts[-1] >= t_q - 1e-9, f"the last line ({ts[-1]}) is older than the time before the quit ({t_q})"
