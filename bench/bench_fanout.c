@@ -44,27 +44,17 @@ typedef struct {
   pthread_t th;
 } reader;
 
+static void reader_got(void *ud, int k, unsigned long long lines) {
+  reader *r = ud;
+  /* this thread is the only writer; the main thread reads racily */
+  __atomic_store_n(&r->per_conn[k], r->per_conn[k] + lines, __ATOMIC_RELAXED);
+  __atomic_store_n(&r->lines, r->lines + lines, __ATOMIC_RELAXED);
+}
+
 static void *reader_main(void *arg) {
   reader *r = arg;
   static __thread char buf[1 << 16];
-  struct epoll_event ev[64];
-  while (!r->stop) {
-    int n = epoll_wait(r->epfd, ev, 64, 50);
-    for (int i = 0; i < n; i++) {
-      int k = (int)ev[i].data.u32;
-      ssize_t got = read(r->fds[k], buf, sizeof buf);
-      if (got <= 0) {
-        if (got < 0 && (errno == EINTR || errno == EAGAIN)) continue;
-        /* closed under us at the end of a run: stop watching it */
-        epoll_ctl(r->epfd, EPOLL_CTL_DEL, r->fds[k], NULL);
-        continue;
-      }
-      /* this thread is the only writer; the main thread reads racily */
-      unsigned long long lines = bu_count_lines(buf, (size_t)got);
-      __atomic_store_n(&r->per_conn[k], r->per_conn[k] + lines, __ATOMIC_RELAXED);
-      __atomic_store_n(&r->lines, r->lines + lines, __ATOMIC_RELAXED);
-    }
-  }
+  bu_read_streams(r->epfd, r->fds, &r->stop, buf, sizeof buf, reader_got, r);
   return NULL;
 }
 
@@ -94,11 +84,7 @@ static void readers_start(readers *rs, int *fds, int nfds, int nreaders) {
     r->per_conn = rs->per_conn + r->first;
     r->epfd = epoll_create1(0);
     if (r->epfd < 0) bu_die("epoll_create1: %s", strerror(errno));
-    for (int k = 0; k < r->nfds; k++) {
-      struct epoll_event ev = {.events = EPOLLIN, .data.u32 = (uint32_t)k};
-      if (epoll_ctl(r->epfd, EPOLL_CTL_ADD, r->fds[k], &ev) != 0)
-        bu_die("epoll_ctl: %s", strerror(errno));
-    }
+    for (int k = 0; k < r->nfds; k++) bu_epoll_add(r->epfd, r->fds[k], k);
     if (pthread_create(&r->th, NULL, reader_main, r) != 0) bu_die("pthread_create");
   }
 }

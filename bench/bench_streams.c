@@ -195,28 +195,19 @@ typedef struct {
   pthread_t th;
 } st_readers;
 
+static void reader_got(void *ud, int idx, unsigned long long lines) {
+  st_readers *r = ud;
+  if (lines && !r->live[idx]) {
+    r->live[idx] = 1;
+    __atomic_store_n(&r->nlive, r->nlive + 1, __ATOMIC_RELAXED);
+  }
+  __atomic_store_n(&r->lines, r->lines + lines, __ATOMIC_RELAXED);
+}
+
 static void *reader_main(void *arg) {
   st_readers *r = arg;
   static char buf[1 << 16];
-  struct epoll_event ev[256];
-  while (!__atomic_load_n(&r->stop, __ATOMIC_RELAXED)) {
-    int k = epoll_wait(r->epfd, ev, 256, 50);
-    for (int i = 0; i < k; i++) {
-      int idx = (int)ev[i].data.u32;
-      ssize_t got = read(r->fds[idx], buf, sizeof buf);
-      if (got <= 0) {
-        if (got < 0 && (errno == EINTR || errno == EAGAIN)) continue;
-        epoll_ctl(r->epfd, EPOLL_CTL_DEL, r->fds[idx], NULL);
-        continue;
-      }
-      unsigned long long lines = bu_count_lines(buf, (size_t)got);
-      if (lines && !r->live[idx]) {
-        r->live[idx] = 1;
-        __atomic_store_n(&r->nlive, r->nlive + 1, __ATOMIC_RELAXED);
-      }
-      __atomic_store_n(&r->lines, r->lines + lines, __ATOMIC_RELAXED);
-    }
-  }
+  bu_read_streams(r->epfd, r->fds, &r->stop, buf, sizeof buf, reader_got, r);
   return NULL;
 }
 
@@ -298,8 +289,7 @@ static st_result run_once(int n, double seconds, int threaded) {
   rd.epfd = epoll_create1(0);
   for (int i = 0; i < n; i++) {
     rd.fds[i] = bu_connect(cfg.pose_ports[i]);
-    struct epoll_event ev = {.events = EPOLLIN, .data.u32 = (uint32_t)i};
-    if (epoll_ctl(rd.epfd, EPOLL_CTL_ADD, rd.fds[i], &ev) != 0) bu_die("epoll_ctl: %s", strerror(errno));
+    bu_epoll_add(rd.epfd, rd.fds[i], i);
     wr.fds[i] = bu_connect(cfg.motion_ports[i]);
   }
   int sfd = bu_connect(cfg.service_port);

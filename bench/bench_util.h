@@ -35,6 +35,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/epoll.h>
 #include <sys/resource.h>
 #include <sys/socket.h>
 #include <time.h>
@@ -315,6 +316,39 @@ static inline size_t bu_count_lines(const char *data, size_t len) {
     p++;
   }
   return n;
+}
+
+/* ------------------------------------------------------ stream readers */
+
+/* Watches fd for reading in epfd, as index k (bu_read_streams' fds[k]). */
+static inline void bu_epoll_add(int epfd, int fd, int k) {
+  struct epoll_event ev = {.events = EPOLLIN, .data.u32 = (uint32_t)k};
+  if (epoll_ctl(epfd, EPOLL_CTL_ADD, fd, &ev) != 0) bu_die("epoll_ctl: %s", strerror(errno));
+}
+
+/* What a stream reader does with one read: `lines` whole lines on fds[k]. */
+typedef void (*bu_lines_fn)(void *ud, int k, unsigned long long lines);
+
+/* A stream reader thread's loop (bench_fanout, bench_streams): until *stop,
+ * reads whatever is ready on the fds watched in epfd (bu_epoll_add) into
+ * buf and hands each read's line count to got; a socket closed under it
+ * (the end of a run) leaves the set. */
+static inline void bu_read_streams(int epfd, const int *fds, const volatile int *stop, char *buf,
+                                   size_t cap, bu_lines_fn got, void *ud) {
+  struct epoll_event ev[256];
+  while (!__atomic_load_n(stop, __ATOMIC_RELAXED)) {
+    int n = epoll_wait(epfd, ev, 256, 50);
+    for (int i = 0; i < n; i++) {
+      int k = (int)ev[i].data.u32;
+      ssize_t got_bytes = read(fds[k], buf, cap);
+      if (got_bytes <= 0) {
+        if (got_bytes < 0 && (errno == EINTR || errno == EAGAIN)) continue;
+        epoll_ctl(epfd, EPOLL_CTL_DEL, fds[k], NULL);
+        continue;
+      }
+      got(ud, k, bu_count_lines(buf, (size_t)got_bytes));
+    }
+  }
 }
 
 /* ---------------------------------------------------- ping-pong server */
