@@ -64,12 +64,12 @@ def owner(name, n):
     return h % n
 
 
-def drive(line, names, batch=2000):
-    """set_speed [0.5, 0.2] on every robot's MotionVW (scale.c's circle: the
+def drive(line, names, batch=2000, v=0.5):
+    """set_speed [v, 0.2] on every robot's MotionVW (scale.c's circle: the
     grid turns as one, no robot meets another), pipelined in batches."""
     for k in range(0, len(names), batch):
         chunk = names[k:k + batch]
-        line.sock.sendall("".join(f"{k + j} {nm}.motion set_speed [0.5, 0.2]\n"
+        line.sock.sendall("".join(f"{k + j} {nm}.motion set_speed [{v}, 0.2]\n"
                                   for j, nm in enumerate(chunk)).encode())
         for _ in chunk:
             while b"\n" not in line.buf:
@@ -181,6 +181,36 @@ def run_row(a, nodes, per, kinematic, delay_ms, work):
         for i, name in enumerate(names):
             drive(socks[name], [r for r in every if not nodes or owner(r, n) == i])
         row["drive_s"] = round(time.monotonic() - t, 2)
+        changer = None
+        if a.change:
+            # Every robot's speed changes every a.change ticks (0.5 and 0.6
+            # m/s in turn), from a connection of its own per node, for the
+            # whole row (every row gets the same commands).
+            import threading
+            stop = threading.Event()
+            csocks = {}
+            for name, (p, port) in procs.items():
+                s = net.connect(name, port, timeout=5.0) if net else \
+                    socket.create_connection(("127.0.0.1", port), timeout=5.0)
+                csocks[name] = Line(s, a.call_timeout)
+            mine = {name: [r for r in every if not nodes or owner(r, n) == i] for i, name in enumerate(names)}
+            row["changes"] = 0
+
+            def change_loop():
+                first = names[0]
+                last, k = None, 0
+                while not stop.is_set():
+                    t_now = now(csocks[first], 5)
+                    if t_now is None or (last is not None and (t_now - last) * a.rate < a.change):
+                        time.sleep(0.002)
+                        continue
+                    last, k = t_now, k + 1
+                    for name in names:
+                        drive(csocks[name], mine[name], v=0.6 if k % 2 else 0.5)
+                    row["changes"] += 1
+
+            changer = threading.Thread(target=change_loop, daemon=True)
+            changer.start()
         # Warm up: every node past a few ticks (a cluster starts when all have joined).
         wdl = time.monotonic() + a.start_timeout
         t0 = {}
@@ -239,6 +269,11 @@ def run_row(a, nodes, per, kinematic, delay_ms, work):
                 row["bytes_per_robot_tick"] = statistics.median(
                     b[k] / t[k] / max(1, row["robots_owned"][k]) for k in t)
         row["ok"] = True
+        if changer:
+            stop.set()
+            changer.join(30)
+            for c in csocks.values():
+                c.sock.close()
     except Exception as e:  # noqa: BLE001: a row that fails is reported, the table goes on
         row["why"] = str(e)[:400]
     finally:
@@ -309,6 +344,8 @@ def main():
     p.add_argument("--call-timeout", type=float, default=30.0)
     p.add_argument("--quick", action="store_true", help="nodes 1,2 x 100,1000 kinematic, 3 s windows, no delay")
     p.add_argument("--json", help="append rows here (one JSON object a line)")
+    p.add_argument("--change", type=int, default=0,
+                   help="every robot's speed changes every this many ticks (0: a steady circle)")
     a = p.parse_args()
     for key, full, quick in (("nodes", "1,2,4", "1,2"), ("robots", "1000,5000,25000", "100,1000"),
                              ("dynamic_max", 5000, 0), ("seconds", 6.0, 3.0)):
@@ -343,6 +380,7 @@ def main():
                 for nodes, count, delay, role in plan:
                     row = run_row(a, nodes, count, kinematic, delay, work)
                     row["role"] = role
+                    row["change_ticks"] = a.change
                     if role == "whole":
                         row["of_nodes"] = count // per
                     row["load"] = open("/proc/loadavg").read().split()[0]

@@ -27,6 +27,9 @@ def main():
           "| mirror latency median / worst (ms) | DDS bytes per robot per tick | a node's ticks per "
           "CPU s (alone) | mirroring share of a node's tick |")
     print("|---:|---|---:|---|---:|---:|---:|---:|---:|---:|---:|")
+    ch = sorted({r.get("change_ticks") or 0 for r in rs} - {0})
+    if ch:
+        print(f"| | every robot's speed changed every {', '.join(map(str, ch))} ticks (--change) | | | | | | | | | |")
     notes = []
     for r in rs:
         mode = "kinematic" if r["kinematic"] else "dynamic"

@@ -226,10 +226,11 @@ static void peer_gone(morsim_world *w, int i) {
   w->cluster_status->state[i] = MORSIM__NODE_GONE;
   morsim__log(w, MORSIM_LOG_WARNING,
               "cluster: node %s is gone (silent for its %g s lease, or left) at its tick %llu: its "
-              "robots stay where they were last seen and requests to them fail",
+              "robots stop where they are and requests to them fail",
               w->cluster.nodes[i], w->cluster.lease, (unsigned long long)c->peers[i].tick);
   morsim__forward_node_gone(w, i);
   morsim__streams_node_gone(w, i);
+  morsim__mirror_node_gone(w, i);
 }
 
 static void take_states(morsim_world *w) {
@@ -268,6 +269,7 @@ static void take_states(morsim_world *w) {
                       (unsigned long long)s->tick);
         p->state = MORSIM__PEER_ALIVE;
         p->tick = 0;
+        c->keyframe_now = 1; /* it has none of our robots yet: all of them in the next state */
       }
       /* A restarted node counts from where it joins: its ticks only grow. */
       if (s->tick >= p->tick || p->state != MORSIM__PEER_ALIVE) p->tick = s->tick;

@@ -44,8 +44,9 @@ struct morsim__cluster {
   double last_publish;                           /* monotonic s */
   double waiting_said;                           /* monotonic s of the last "waiting for" line */
   morsim__buf pack;                              /* mirror.c's records */
-  morsim__xform *sent;                           /* mirror.c: per object, the pose last sent */
+  struct morsim__mirror *sent;                   /* mirror.c: per own robot (own_robots' order) */
   uint64_t keyframe_tick;                        /* mirror.c: the last state with every robot */
+  int keyframe_now;                              /* mirror.c: a node came: every robot next state */
   /* forward.c */
   morsim__fwd *fwd;
   int nfwd, cap_fwd;
@@ -76,6 +77,8 @@ int morsim__cluster_send(morsim_world *w, int to, uint32_t kind, uint64_t conn, 
 /* mirror.c */
 void morsim__mirror_pack(morsim_world *w, morsim_dds_NodeState *out);
 void morsim__mirror_apply(morsim_world *w, int node, const morsim_dds_NodeState *s);
+/* Node `node` is gone: its ghosts stop. */
+void morsim__mirror_node_gone(morsim_world *w, int node);
 uint64_t morsim__cluster_scene_hash(const morsim_world *w);
 
 /* forward.c */

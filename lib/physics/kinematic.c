@@ -24,6 +24,11 @@ typedef struct kbody {
   double vx, vy, w; /* body frame, yaw rate */
   int steps;        /* > 0: drive steps left; -1: kept until changed; 0: at rest */
   unsigned char dynamics, moved;
+  unsigned char ghost; /* a cluster's ghost (morsim__kin_set_ghost): integrated, no contacts */
+  int hold;            /* a ghost's steps to skip (its state was for a later tick) */
+  double uvx, uvy, uw; /* the velocity step `ustep` integrated it with */
+  unsigned long ustep;
+  unsigned long touched_step; /* the step it was last moved in otherwise (pushed, posed) */
   unsigned char shape; /* morsim__shape */
   float half[3];       /* box half extents; sphere: r; cylinder: r, half length */
   float off[3];        /* the shape's centre in the body frame */
@@ -53,6 +58,7 @@ struct morsim__kin_scene {
   int *moved;
   int nmoved;
   unsigned long moves;
+  unsigned long nsteps; /* steps run (morsim__kin_get_state) */
   double max_radius;
   /* The grid: cells `cell` m wide wrapped onto a side x side table (a
    * cell's neighbours are its neighbours in memory), chains through the
@@ -197,30 +203,45 @@ int morsim__kin_count(const morsim__kin_scene *k) { return k ? k->n : 0; }
 
 /* ------------------------------------------------------------ motion */
 
-static void integrate(kbody *b, double dt) {
-  double dy = b->w * dt;
-  double s0 = b->s, c0 = b->c, dx, dyw;
+/* One step of a constant body-frame velocity (vx, vy) and yaw rate w from
+ * the pose (x, y, yaw, c = cos yaw, s = sin yaw). Not inlined: a robot's
+ * step and a cluster's prediction of it (morsim__kin_state_advance) are
+ * the same machine code, so that they agree to the bit (a compiler may
+ * contract a * b + c into one fused operation differently where it
+ * inlines). */
+__attribute__((noinline)) static void arc(double *x, double *y, double *yaw, double *c, double *s,
+                                          double vx, double vy, double w, double dt) {
+  double dy = w * dt;
+  double s0 = *s, c0 = *c, dx, dyw;
   if (dy == 0) { /* straight */
-    dx = (b->vx * c0 - b->vy * s0) * dt;
-    dyw = (b->vx * s0 + b->vy * c0) * dt;
-    b->x = clampv(b->x + dx, MORSIM__WORLD_LIMIT);
-    b->y = clampv(b->y + dyw, MORSIM__WORLD_LIMIT);
+    dx = (vx * c0 - vy * s0) * dt;
+    dyw = (vx * s0 + vy * c0) * dt;
+    *x = clampv(*x + dx, MORSIM__WORLD_LIMIT);
+    *y = clampv(*y + dyw, MORSIM__WORLD_LIMIT);
     return;
   }
-  double y1 = wrap(b->yaw + dy), s1 = sin(y1), c1 = cos(y1);
+  double y1 = wrap(*yaw + dy), s1 = sin(y1), c1 = cos(y1);
   if (fabs(dy) < 1e-9) { /* straight to second order: along the mean heading */
     double cm = 0.5 * (c0 + c1), sm = 0.5 * (s0 + s1);
-    dx = (b->vx * cm - b->vy * sm) * dt;
-    dyw = (b->vx * sm + b->vy * cm) * dt;
+    dx = (vx * cm - vy * sm) * dt;
+    dyw = (vx * sm + vy * cm) * dt;
   } else { /* the exact arc of a constant body-frame velocity and yaw rate */
-    dx = (b->vx * (s1 - s0) + b->vy * (c1 - c0)) / b->w;
-    dyw = (b->vx * (c0 - c1) + b->vy * (s1 - s0)) / b->w;
+    dx = (vx * (s1 - s0) + vy * (c1 - c0)) / w;
+    dyw = (vx * (c0 - c1) + vy * (s1 - s0)) / w;
   }
-  b->x = clampv(b->x + dx, MORSIM__WORLD_LIMIT);
-  b->y = clampv(b->y + dyw, MORSIM__WORLD_LIMIT);
-  b->yaw = y1;
-  b->c = c1;
-  b->s = s1;
+  *x = clampv(*x + dx, MORSIM__WORLD_LIMIT);
+  *y = clampv(*y + dyw, MORSIM__WORLD_LIMIT);
+  *yaw = y1;
+  *c = c1;
+  *s = s1;
+}
+
+static void integrate(kbody *b, double dt) {
+  b->uvx = b->vx;
+  b->uvy = b->vy;
+  b->uw = b->w;
+  b->ustep = b->scene->nsteps;
+  arc(&b->x, &b->y, &b->yaw, &b->c, &b->s, b->vx, b->vy, b->w, dt);
 }
 
 /* The disc's centre. */
@@ -285,7 +306,9 @@ static void robot_contacts(morsim__kin_scene *k, kbody *a) {
         double qx = ca[0] - g->x, qy = ca[1] - g->y, qr = 2.0 * (a->radius + g->r);
         if (qx * qx + qy * qy >= qr * qr) continue;
         kbody *o = at(k, j);
-        if (o->moved && o->index < a->index) continue; /* that pair is done */
+        /* A ghost moves on its owner's node: here it is at rest. */
+        int omoved = o->moved && !o->ghost;
+        if (omoved && o->index < a->index) continue; /* that pair is done */
         double co[2];
         centre(o, co);
         double ex = ca[0] - co[0], ey = ca[1] - co[1], rr = (double)a->radius + (double)o->radius;
@@ -300,14 +323,16 @@ static void robot_contacts(morsim__kin_scene *k, kbody *a) {
           ex /= d;
           ey /= d;
         }
-        double share = o->moved ? 0.5 : 1.0;
+        double share = omoved ? 0.5 : 1.0;
         a->x += ex * overlap * share;
         a->y += ey * overlap * share;
         ca[0] += ex * overlap * share;
         ca[1] += ey * overlap * share;
-        if (o->moved) {
+        a->touched_step = k->nsteps;
+        if (omoved) {
           o->x -= ex * overlap * share;
           o->y -= ey * overlap * share;
+          o->touched_step = k->nsteps;
         }
       }
     }
@@ -395,6 +420,7 @@ static void static_contacts(morsim__kin_scene *k, kbody *b) {
     if (best > 0) {
       b->x += px * best;
       b->y += py * best;
+      b->touched_step = k->nsteps;
       pose_geom(g, b);
       dGeomGetAABB(g, box);
     }
@@ -409,6 +435,7 @@ static void activate(kbody *b) {
 
 int morsim__kin_step(morsim__kin_scene *k, double dt) {
   if (!k || k->n == 0) return 0;
+  k->nsteps++;
   for (int j = 0; j < k->nmoved; j++) at(k, k->moved[j])->moved = 0;
   k->nmoved = 0;
   /* Index order, as every loop over the bodies: the contacts' outcome
@@ -419,6 +446,10 @@ int morsim__kin_step(morsim__kin_scene *k, double dt) {
       kbody *b = at(k, i);
       if (!b->dynamics || b->steps == 0) {
         k->active[wd] &= ~(1ull << (i & 63));
+        continue;
+      }
+      if (b->hold > 0) { /* a ghost posed a step ahead of this node */
+        b->hold--;
         continue;
       }
       integrate(b, dt);
@@ -432,11 +463,13 @@ int morsim__kin_step(morsim__kin_scene *k, double dt) {
   k->moves++;
   int grid = k->n > 1 && grid_build(k) == 0;
   int statics = refresh_statics(k) == 0 && k->nstatics > 0;
+  /* A ghost's contacts are its owner's (cluster: doc/cluster.md). */
   if (grid)
-    for (int j = 0; j < k->nmoved; j++) robot_contacts(k, at(k, k->moved[j]));
+    for (int j = 0; j < k->nmoved; j++)
+      if (!at(k, k->moved[j])->ghost) robot_contacts(k, at(k, k->moved[j]));
   for (int j = 0; j < k->nmoved; j++) {
     kbody *b = at(k, k->moved[j]);
-    if (statics) static_contacts(k, b);
+    if (statics && !b->ghost) static_contacts(k, b);
     b->moved_at = k->moves;
   }
   return 0;
@@ -549,7 +582,11 @@ void morsim__kin_get_xform(const morsim__body *body, morsim__xform *out) {
   out->p[2] = b->z;
 }
 
-static void touched(kbody *b) { b->moved_at = ++b->scene->moves; }
+/* Moved other than by its step: before the next step, or in it. */
+static void touched(kbody *b) {
+  b->moved_at = ++b->scene->moves;
+  b->touched_step = b->scene->nsteps + 1;
+}
 
 int morsim__kin_set_xform(morsim__body *body, const morsim__xform *pose) {
   if (!morsim__physics_in_world(pose->p)) return -1;
@@ -557,7 +594,9 @@ int morsim__kin_set_xform(morsim__body *body, const morsim__xform *pose) {
   b->x = pose->p[0];
   b->y = pose->p[1];
   b->z = pose->p[2];
-  set_yaw(b, yaw_of(pose->R));
+  /* Its own yaw's rotation (a pose read and written back, a ghost posed
+   * at the same heading): no atan2, and the yaw kept to the bit. */
+  if (!(pose->R[0] == b->c && pose->R[3] == b->s && pose->R[8] == 1)) set_yaw(b, yaw_of(pose->R));
   touched(b);
   return 0;
 }
@@ -583,13 +622,49 @@ void morsim__kin_get_velocity(const morsim__body *body, double lin[3], double an
 
 static int can_move(const kbody *b) { return b->dynamics && !morsim__physics_suspended(b->scene->p); }
 
-/* A world-frame command into the body frame, planar. */
+/* Does the body-frame (bx, by) give the world-frame (vx, vy) at heading
+ * (c, s), computed as an actuator rotates a body-frame command (and as
+ * morsim__kin_get_velocity gives it)? */
+static int gives(double c, double s, double bx, double by, double vx, double vy) {
+  return c * bx - s * by == vx && s * bx + c * by == vy;
+}
+
+/* A world-frame command into the body frame, planar. A command that the
+ * body's current (or last step's) velocity gives exactly keeps it: an
+ * actuator repeating a body-frame command through its world-frame
+ * rotation (motion_vw at every tick) then drives at exactly the same
+ * velocity every step, which a cluster's prediction of the robot relies
+ * on (doc/cluster.md). Otherwise the inverse rotation, or the nearest
+ * value (within two units in the last place each way) that gives the
+ * command exactly: the actuator's own body-frame command, which then
+ * stays. */
 static void command(kbody *b, const double lin[3], const double ang[3]) {
   double c = b->c, s = b->s;
   if (lin) {
     double vx = clampv(lin[0], MAX_SPEED), vy = clampv(lin[1], MAX_SPEED);
-    b->vx = c * vx + s * vy;
-    b->vy = -s * vx + c * vy;
+    if (gives(c, s, b->vx, b->vy, vx, vy)) {
+      /* kept */
+    } else if (gives(c, s, b->uvx, b->uvy, vx, vy)) {
+      b->vx = b->uvx;
+      b->vy = b->uvy;
+    } else {
+      double bx = c * vx + s * vy, by = -s * vx + c * vy;
+      static const int walk[5] = {0, 1, -1, 2, -2};
+      int found = 0;
+      for (int i = 0; i < 5 && !found && isfinite(bx) && isfinite(by); i++)
+        for (int j = 0; j < 5 && !found; j++) {
+          double cx = bx, cy = by;
+          for (int n = 0; n < abs(walk[i]); n++) cx = nextafter(cx, walk[i] > 0 ? INFINITY : -INFINITY);
+          for (int n = 0; n < abs(walk[j]); n++) cy = nextafter(cy, walk[j] > 0 ? INFINITY : -INFINITY);
+          if (gives(c, s, cx, cy, vx, vy)) {
+            bx = cx;
+            by = cy;
+            found = 1;
+          }
+        }
+      b->vx = bx;
+      b->vy = by;
+    }
   }
   if (ang) b->w = clampv(ang[2], MAX_SPIN);
 }
@@ -657,3 +732,55 @@ void morsim__kin_inertia(const morsim__body *body, double I[9]) {
 
 void morsim__kin_set_owner(morsim__body *body, void *owner) { K(body)->owner_obj = owner; }
 void *morsim__kin_owner(const morsim__body *body) { return K(body)->owner_obj; }
+
+/* ------------------------------------------------ a cluster's mirror */
+
+int morsim__kin_get_state(const morsim__body *body, morsim__kin_state *out, unsigned long *step, int *pure) {
+  if (!morsim__body_is_kinematic(body)) return -1;
+  const kbody *b = K(body);
+  const morsim__kin_scene *k = b->scene;
+  out->p[0] = b->x;
+  out->p[1] = b->y;
+  out->p[2] = b->z;
+  out->yaw = b->yaw;
+  out->c = b->c;
+  out->s = b->s;
+  int stepped = b->ustep == k->nsteps && k->nsteps > 0;
+  out->v[0] = stepped ? b->uvx : 0.0;
+  out->v[1] = stepped ? b->uvy : 0.0;
+  out->v[2] = stepped ? b->uw : 0.0;
+  *step = k->nsteps;
+  *pure = stepped && b->touched_step < k->nsteps;
+  return 0;
+}
+
+void morsim__kin_state_advance(morsim__kin_state *st, double dt) {
+  if (st->v[0] == 0 && st->v[1] == 0 && st->v[2] == 0) return; /* at rest: not stepped either */
+  arc(&st->p[0], &st->p[1], &st->yaw, &st->c, &st->s, st->v[0], st->v[1], st->v[2], dt);
+}
+
+int morsim__kin_set_ghost(morsim__body *body, const morsim__kin_state *st, long lag, double dt) {
+  if (!morsim__body_is_kinematic(body)) return -1;
+  if (!morsim__physics_in_world(st->p) || !isfinite(st->yaw) || !(fabs(st->c) <= 1) || !(fabs(st->s) <= 1))
+    return -1;
+  kbody *b = K(body);
+  morsim__kin_state now = *st;
+  for (int i = 0; i < 3; i++) now.v[i] = clampv(now.v[i], i < 2 ? MAX_SPEED : MAX_SPIN);
+  /* A state of a tick this node has passed already: on to this tick. */
+  for (long n = lag; n < 0; n++) morsim__kin_state_advance(&now, dt);
+  b->ghost = 1;
+  b->x = now.p[0];
+  b->y = now.p[1];
+  b->z = now.p[2];
+  b->yaw = now.yaw;
+  b->c = now.c;
+  b->s = now.s;
+  b->vx = now.v[0];
+  b->vy = now.v[1];
+  b->w = now.v[2];
+  b->steps = (b->vx != 0 || b->vy != 0 || b->w != 0) ? -1 : 0;
+  b->hold = lag > 0 ? (int)lag : 0;
+  if (b->steps) b->scene->active[b->index >> 6] |= 1ull << (b->index & 63);
+  touched(b);
+  return 0;
+}

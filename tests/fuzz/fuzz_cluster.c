@@ -21,8 +21,9 @@
  * Input: a sequence of up to 128 items, each an opcode byte and its
  * operands (a short input simply ends the sequence; see the readers below):
  *   0 NodeState from b: a tick (selector), an epoch, then robot records,
- *     either raw bytes or built from selectors (object index, level or full
- *     form, special doubles: NaN, infinities, the world limit +- 1, ...),
+ *     either raw bytes or built from selectors (object index, kinematic,
+ *     level or full form, special doubles: NaN, infinities, the world
+ *     limit +- 1, ...),
  *     optionally cut short
  *   1 Message from b: kind (0-7: the six, and unknown ones), conn
  *     (selector: local clients 1-3, 0, remote-connection and view ids,
@@ -217,6 +218,7 @@ static void b_gone(harness *h) {
   h->w->cluster_status->state[h->node_b] = MORSIM__NODE_GONE;
   morsim__forward_node_gone(h->w, h->node_b);
   morsim__streams_node_gone(h->w, h->node_b);
+  morsim__mirror_node_gone(h->w, h->node_b);
   FUZZ_CHECK(c->nfwd == 0, "%d forwarded requests left after b went", c->nfwd);
   FUZZ_CHECK(c->nrconns == 0, "%d of b's connections left after b went", c->nrconns);
   for (int k = 1; k < NCLIENTS; k++)
@@ -285,14 +287,26 @@ static void item_state(harness *h, cursor *in) {
     int nrec = 1 + (int)(mode >> 1) % 8;
     for (int r = 0; r < nrec && more(in); r++) {
       unsigned sel = u8(in);
-      uint32_t index = (uint32_t)(sel & 0x3f) % (uint32_t)(w->nobjects + 2);
-      if (sel & 0x40) index = (uint32_t)raw64(in) & 0x7fffffffu;
-      int is_level = (sel & 0x80) != 0;
-      if (is_level) index |= 0x80000000u;
+      /* Selector: 0x80 level, 0x80 with 0x20 kinematic, else full; 0x40 a
+       * raw index (whose own top bits then pick the form). */
+      int is_kin = (sel & 0xa0) == 0xa0;
+      uint32_t index = (uint32_t)(sel & (is_kin ? 0x1f : 0x3f)) % (uint32_t)(w->nobjects + 2);
+      int is_level = (sel & 0x80) != 0 && !is_kin;
+      if (sel & 0x40) {
+        index = (uint32_t)raw64(in);
+        is_kin = (index & 0x40000000u) != 0;
+        is_level = !is_kin && (index & 0x80000000u) != 0;
+      } else if (is_kin) {
+        index |= 0x40000000u;
+      } else if (is_level) {
+        index |= 0x80000000u;
+      }
       morsim__buf_append(&blob, (const char *)&index, 4);
-      /* mirror.c's forms: level (position, cos and sin of the yaw; planar
-       * velocity and yaw rate) or full (position, rotation; velocities). */
-      int ndouble = is_level ? 5 : 12, nfloat = is_level ? 3 : 6;
+      /* mirror.c's forms: kinematic (position, yaw, its cos and sin; the
+       * body-frame velocity and yaw rate, all doubles), level (position,
+       * cos and sin of the yaw; planar velocity and yaw rate) or full
+       * (position, rotation; velocities). */
+      int ndouble = is_kin ? 9 : is_level ? 5 : 12, nfloat = is_kin ? 0 : is_level ? 3 : 6;
       for (int k = 0; k < ndouble; k++) {
         double d = dbl(in);
         morsim__buf_append(&blob, (const char *)&d, 8);

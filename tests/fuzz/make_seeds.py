@@ -338,6 +338,12 @@ def cl_full(obj, p, R):
     return (obj, False, tuple(p) + tuple(R), (D_ZERO,) * 6)
 
 
+def cl_kin(obj, x, y, z, yaw=D_ZERO, cos=D_ONE, sin=D_ZERO, v=(D_ZERO, D_ZERO, D_ZERO)):
+    """mirror.c's kinematic form (selector 0xa0 | index < 32): position, yaw
+    and its cos and sin, the body-frame velocity and yaw rate, doubles."""
+    return (obj | 0x20, True, (x, y, z, yaw, cos, sin) + tuple(v), ())
+
+
 IDENT = (D_ONE, D_ZERO, D_ZERO, D_ZERO, D_ONE, D_ZERO, D_ZERO, D_ZERO, D_ONE)
 
 
@@ -366,6 +372,11 @@ CL_GONE = bytes([5])
 def cluster_seeds():
     return [
         cl_state([cl_level(B0, D_TWO, D_TEN, D_ZERO, D_ZERO, D_ONE)]) + CL_TICK,
+        cl_state([cl_kin(B0, D_TWO, D_TEN, D_ZERO, v=(D_ONE, D_ZERO, D_HALF))]) + CL_TICK + CL_TICK,
+        cl_state([cl_kin(B0, D_ONE, D_ONE, D_ZERO, v=(D_TEN, D_ZERO, D_ZERO))], tick=1)
+        + cl_state([cl_kin(B1, D_ONE, D_TWO, D_ZERO, D_NAN, D_NAN, D_INF)]) + CL_TICK + CL_GONE + CL_TICK,
+        cl_state([cl_kin(B0, D_LIMIT, D_LIMIT, D_ZERO, v=(D_TEN, D_TEN, D_TEN)),
+                  cl_kin(A0, D_TEN, D_TEN, D_ZERO, v=(D_ONE, D_ONE, D_ONE))], tick=7) + CL_TICK,
         cl_state([cl_full(B1, (D_ONE, D_TWO, D_HALF), IDENT), cl_level(B0, D_ONE, D_ONE, D_ZERO)]) + CL_TICK,
         cl_state([cl_level(B0, D_ONE, D_ONE, D_ZERO, D_NAN, D_NAN)]) + CL_TICK,
         cl_state([cl_level(B0, D_ONE, D_ONE, D_ZERO, D_INF, D_ZERO)]) + CL_TICK,
