@@ -171,6 +171,21 @@ static uint64_t ticks(morsim_world *w) { return morsim_world_tick_count(w); }
     }                                                                        \
   } while (0)
 
+/* Attaches a and b to the loop and passes until both are at tick n or
+ * past it (the two-node cluster has formed). */
+static void attach_both(morsim_world *a, morsim_world *b, uint64_t n) {
+  attach(a);
+  attach(b);
+  PASS_UNTIL(ticks(a) >= n && ticks(b) >= n, 5.0, );
+}
+
+/* Drops first, then second, then closes the loop: every case's end. */
+static void drop_both(morsim_world *first, morsim_world *second) {
+  drop(first);
+  drop(second);
+  loop_done();
+}
+
 static long long diff(morsim_world *x, morsim_world *y) {
   return (long long)ticks(x) - (long long)ticks(y);
 }
@@ -316,9 +331,7 @@ START_TEST(join_waits_for_every_node) {
   ck_assert_str_eq(morsim_robot_node(a, "rc"), "c");
   ck_assert_str_eq(morsim_robot_node(c, "ra"), "a");
   drop(c);
-  drop(b);
-  drop(a);
-  loop_done();
+  drop_both(b, a);
 }
 END_TEST
 
@@ -351,9 +364,7 @@ START_TEST(lockstep_holds_the_fast_node) {
   ck_assert_msg(cJSON_IsNumber(held) && held->valuedouble >= 20, "held_ticks %g",
                 cJSON_IsNumber(held) ? held->valuedouble : -1.0);
   cJSON_Delete(st);
-  drop(a);
-  drop(b);
-  loop_done();
+  drop_both(a, b);
 }
 END_TEST
 
@@ -402,9 +413,7 @@ START_TEST(lockstep_gated_by_one_nodes_sync) {
   close(sync.fd);
   /* The client gone, nothing gates: both run on, in lockstep. */
   PASS_UNTIL(ticks(b) >= b0 + 100, 5.0, ck_assert_int_le(llabs(diff(a, b)), 1));
-  drop(a);
-  drop(b);
-  loop_done();
+  drop_both(a, b);
 }
 END_TEST
 
@@ -451,9 +460,7 @@ START_TEST(free_mode_bounded_skew) {
   PASS_UNTIL(ticks(b) == b0 + 105 && ticks(a) == b0 + 108, 8.0, SKEW_OK);
 #undef SKEW_OK
   close(sync.fd);
-  drop(a);
-  drop(b);
-  loop_done();
+  drop_both(a, b);
 }
 END_TEST
 
@@ -473,15 +480,12 @@ static void hist_take(hist *h, morsim_world *b) {
 }
 
 /* a's ghost of rb is b's own pose of one of b's ticks a-1 .. b (a's tick
- * k runs only after b's k-1 is in), exactly; or, dead-reckoned (rb is
- * kinematic: mirror.c), within a tick's motion (the Waypoint's 0.5 m/s) of
- * one: b's pose of a tick b has not run yet, or a prediction that b's
- * next state corrects. */
+ * k runs only after b's k-1 is in), exactly. */
 static void ghost_fresh(const hist *h, morsim_world *a, morsim_world *b) {
   double g = pose_x(a, "rb");
   uint64_t ta = ticks(a), tb = ticks(b);
   for (uint64_t k = ta ? ta - 1 : 0; k <= tb && k < h->n; k++)
-    if (h->x[k] == g || fabs(h->x[k] - g) <= 0.5 / 60 + 1e-9) return;
+    if (h->x[k] == g) return;
   ck_assert_msg(0, "a's ghost of rb at x = %.9f (a at tick %llu) is not b's rb of ticks %llu..%llu", g,
                 (unsigned long long)ta, (unsigned long long)(ta ? ta - 1 : 0), (unsigned long long)tb);
 }
@@ -493,9 +497,7 @@ static void ghost_fresh(const hist *h, morsim_world *a, morsim_world *b) {
 START_TEST(mirror_follows_the_owner) {
   morsim_world *a = node_world("a", 0, 2, MORSIM_CLUSTER_LOCKSTEP, 0);
   morsim_world *b = node_world("b", 1, 2, MORSIM_CLUSTER_LOCKSTEP, 0);
-  attach(a);
-  attach(b);
-  PASS_UNTIL(ticks(a) >= 10 && ticks(b) >= 10, 5.0, );
+  attach_both(a, b, 10);
   ck_assert_double_eq_tol(pose_x(a, "rb"), 5.0, 1e-12);
   /* Teleported on b: a's ghost there by a's next tick but one. */
   US_REQ_EQ(b, "m1 simulation set_object_position [\"rb\", [7.25, 1.5, 0.1]]", "m1 SUCCESS\n");
@@ -557,9 +559,7 @@ START_TEST(mirror_follows_the_owner) {
     ck_assert_double_eq_tol(pose_x(a, "ra"), 0.0, 1e-12);
     ck_assert_uint_le(ticks(b), t + 62);
   });
-  drop(a);
-  drop(b);
-  loop_done();
+  drop_both(a, b);
 }
 END_TEST
 
@@ -638,9 +638,7 @@ START_TEST(ghost_stops_a_dynamic_robot) {
 
   morsim_world *a = ghost_scene("a", 0);
   morsim_world *b = ghost_scene("b", 1);
-  attach(a);
-  attach(b);
-  PASS_UNTIL(ticks(a) >= 10 && ticks(b) >= 10, 5.0, );
+  attach_both(a, b, 10);
   double ghost_back = pose_x(a, "db") - ATRV_LENGTH / 2; /* db's rear face on a */
   ck_assert_double_eq_tol(ghost_back, 3.0 - ATRV_LENGTH / 2, 1e-3);
   collision_is(a, NULL);
@@ -677,9 +675,7 @@ START_TEST(ghost_stops_a_dynamic_robot) {
       ck_assert_double_lt(front_x(a), 1.0);
     }
   }
-  drop(a);
-  drop(b);
-  loop_done();
+  drop_both(a, b);
 }
 END_TEST
 
@@ -690,9 +686,7 @@ END_TEST
 START_TEST(ghost_moves_with_its_owner) {
   morsim_world *a = ghost_scene("a", 0);
   morsim_world *b = ghost_scene("b", 1);
-  attach(a);
-  attach(b);
-  PASS_UNTIL(ticks(a) >= 10 && ticks(b) >= 10, 5.0, );
+  attach_both(a, b, 10);
   US_REQ_EQ(b, "s db.motion set_speed [0.5, 0.2]", "s SUCCESS\n");
   uint64_t t0 = ticks(b);
   double tol = 3 * 0.5 / 60 + 2e-3;
@@ -729,9 +723,7 @@ START_TEST(ghost_moves_with_its_owner) {
   });
   ck_assert_double_eq_tol(pose_x(b, "db"), 8.0, 0.02);
   ck_assert_double_eq_tol(pose_x(a, "db"), pose_x(b, "db"), 1e-3);
-  drop(a);
-  drop(b);
-  loop_done();
+  drop_both(a, b);
 }
 END_TEST
 
@@ -743,9 +735,7 @@ END_TEST
 START_TEST(requests_forwarded_to_the_owner) {
   morsim_world *a = node_world("a", 0, 2, MORSIM_CLUSTER_LOCKSTEP, 0);
   morsim_world *b = node_world("b", 1, 2, MORSIM_CLUSTER_LOCKSTEP, 0);
-  attach(a);
-  attach(b);
-  PASS_UNTIL(ticks(a) >= 5 && ticks(b) >= 5, 5.0, );
+  attach_both(a, b, 5);
   client c;
   client_open(&c, a);
   /* Sync: the same answer as b's own (in process on b). */
@@ -820,9 +810,7 @@ START_TEST(requests_forwarded_to_the_owner) {
   ck_assert_msg(strncmp(ans, "i1 FAILED ", 10) == 0 && strstr(ans, "node b"), "%s", ans);
   close(c.fd);
   PASS_FOR(0.05, );
-  drop(a);
-  drop(b);
-  loop_done();
+  drop_both(a, b);
 }
 END_TEST
 
@@ -891,9 +879,7 @@ START_TEST(streams_through_another_node) {
   close(sa.fd);
   close(sb.fd);
   PASS_FOR(0.05, );
-  drop(a);
-  drop(b);
-  loop_done();
+  drop_both(a, b);
 }
 END_TEST
 
@@ -906,9 +892,7 @@ END_TEST
 START_TEST(node_leaves_and_rejoins) {
   morsim_world *a = node_world("a", 0, 2, MORSIM_CLUSTER_LOCKSTEP, 0);
   morsim_world *b = node_world("b", 1, 2, MORSIM_CLUSTER_LOCKSTEP, 0);
-  attach(a);
-  attach(b);
-  PASS_UNTIL(ticks(a) >= 10 && ticks(b) >= 10, 5.0, );
+  attach_both(a, b, 10);
   status_state_is(a, "b", "alive");
   client c;
   client_open(&c, a);
@@ -948,9 +932,7 @@ START_TEST(node_leaves_and_rejoins) {
   expect_line(&c, "h3 SUCCESS \"Arrived\"\n");
   close(c.fd);
   PASS_FOR(0.05, );
-  drop(b);
-  drop(a);
-  loop_done();
+  drop_both(b, a);
 }
 END_TEST
 
@@ -1001,9 +983,7 @@ END_TEST
 START_TEST(cluster_status_service) {
   morsim_world *a = node_world("a", 0, 2, MORSIM_CLUSTER_FREE, 4);
   morsim_world *b = node_world("b", 1, 2, MORSIM_CLUSTER_FREE, 4);
-  attach(a);
-  attach(b);
-  PASS_UNTIL(ticks(a) >= 20 && ticks(b) >= 20, 5.0, );
+  attach_both(a, b, 20);
   cJSON *j = cluster_status(a);
   us_keys_exactly(j, "node,time,skew,lease,tick,nodes,mirror_latency,state_samples_sent,state_bytes_sent,"
                      "state_samples_received,state_bytes_received,messages_sent,messages_received,"
@@ -1041,9 +1021,7 @@ START_TEST(cluster_status_service) {
   cJSON_Delete(j);
   close(c.fd);
   PASS_FOR(0.05, );
-  drop(a);
-  drop(b);
-  loop_done();
+  drop_both(a, b);
 }
 END_TEST
 
