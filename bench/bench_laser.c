@@ -146,7 +146,7 @@ int main(int argc, char **argv) {
 
   morsim__xform frame;
   morsim__object_world_xform(o, &frame);
-  void *ignore[1] = {&o->robot->entity};
+  void *ignore[1] = {morsim__object_entity(o->robot)};
   morsim__query_filter filter = {ignore, 1};
   morsim__query *qs[2] = {w->query, ode};
   for (int b = 0; b < 2; b++) {

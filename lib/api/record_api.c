@@ -384,9 +384,11 @@ int morsim_world_feed_stream(morsim_world *w, const char *name, const char *line
     return morsim__world_fail(w, MORSIM_ERANGE, "feed: a stream line over %u bytes", MORSIM__MAX_STREAM_LINE);
   if (!len) return 0; /* empty lines are skipped, as on a stream */
   if (MORSIM__RECORDING(w)) morsim__record_stream(w, o, line, len);
-  morsim__buf_clear(&o->command);
-  morsim__buf_append(&o->command, line, len);
-  if (o->command.oom) return morsim__world_fail(w, MORSIM_ENOMEM, "out of memory");
+  morsim__buf *cmd = morsim__object_command(o);
+  if (!cmd) return morsim__world_fail(w, MORSIM_ENOMEM, "out of memory");
+  morsim__buf_clear(cmd);
+  morsim__buf_append(cmd, line, len);
+  if (cmd->oom) return morsim__world_fail(w, MORSIM_ENOMEM, "out of memory");
   o->command_new = 1;
   return 0;
 }

@@ -257,11 +257,15 @@ static int add_object(morsim_world *w, const morsim__type *type, const char *nam
   o->type = type;
   o->robot = robot;
   o->active = 1;
-  o->entity = (morsim__entity){MORSIM__ENTITY_OBJECT, &o->name, &o->game_props};
   o->frequency = type->frequency;
   o->level = type->levels ? type->levels[0] : NULL;
-  morsim__xform_identity(&o->local);
-  if (type->kind == MORSIM_KIND_ROBOT) o->local.p[2] = type->robot->rest_z;
+  if (type->kind == MORSIM_KIND_ROBOT) { /* its local in its state; components': NULL, the identity */
+    morsim__robot_state *rs = o->state;
+    o->local = &rs->local;
+    morsim__xform_identity(o->local);
+    o->local->p[2] = type->robot->rest_z;
+    rs->entity = (morsim__entity){MORSIM__ENTITY_OBJECT, &o->name, &o->game_props, o};
+  }
   morsim__object_apply_defaults(o);
   int rc = morsim__world_add(w, o);
   if (rc < 0) morsim__object_free(o);
@@ -340,7 +344,9 @@ int morsim_object_set_pose(morsim_world *w, const char *name, const morsim_pose 
     passive->pose = passive->start;
     return 0;
   }
-  morsim__xform_from_euler(&o->local, p, pose->roll, pose->pitch, pose->yaw);
+  morsim__xform local;
+  morsim__xform_from_euler(&local, p, pose->roll, pose->pitch, pose->yaw);
+  if (morsim__object_set_local(o, &local) < 0) return morsim__world_fail(w, MORSIM_ENOMEM, "out of memory");
   return 0;
 }
 
@@ -608,9 +614,9 @@ int morsim_object_get_pose(morsim_world *w, const char *name, morsim_pose *out) 
   } else if (o->body || (o->robot && o->robot->body)) {
     morsim__object_world_xform(o, &t);
   } else if (o->robot) {
-    morsim__xform_compose(&o->robot->local, &o->local, &t);
+    morsim__xform_compose(morsim__object_local(o->robot), morsim__object_local(o), &t);
   } else {
-    t = o->local;
+    t = *morsim__object_local(o);
   }
   out->x = t.p[0];
   out->y = t.p[1];

@@ -77,8 +77,10 @@ void morsim__streams_receive(morsim_world *w, int from, const morsim_dds_Message
     if (m->conn) c->readers[o->index] |= 1ull << from;
     else c->readers[o->index] &= ~(1ull << from);
   } else if (m->kind == MORSIM__MSG_COMMAND && o->type->kind == MORSIM_KIND_ACTUATOR) {
-    morsim__buf_clear(&o->command);
-    morsim__buf_append(&o->command, (const char *)m->text._buffer, m->text._length);
+    morsim__buf *cmd = morsim__object_command(o);
+    if (!cmd) return; /* out of memory */
+    morsim__buf_clear(cmd);
+    morsim__buf_append(cmd, (const char *)m->text._buffer, m->text._length);
     o->command_new = 1; /* merged on its next tick, as a line from its own stream */
   }
 }
@@ -93,7 +95,7 @@ void morsim__streams_after_tick(morsim_world *w) {
     if (o->type->kind == MORSIM_KIND_ACTUATOR) {
       if (!o->command_new) continue;
       o->command_new = 0;
-      morsim__cluster_send(w, owner, MORSIM__MSG_COMMAND, 0, o->name, o->command.data, o->command.len);
+      morsim__cluster_send(w, owner, MORSIM__MSG_COMMAND, 0, o->name, o->command->data, o->command->len);
     } else {
       int want = w->io.stream_wanted && w->io.stream_wanted(w->io.ctx, o);
       if (want == c->told[i]) continue;

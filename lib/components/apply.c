@@ -27,7 +27,7 @@ void morsim__robot_apply_move(morsim__object *self, const morsim__ctx *ctx, cons
   morsim__xform_from_euler(&step, dlin, dang[0], dang[1], dang[2]);
   morsim__xform_compose(&t, &step, &out);
   if (!robot->body) {
-    if (morsim__physics_in_world(out.p)) robot->local = out;
+    if (morsim__physics_in_world(out.p)) (void)morsim__object_set_local(robot, &out);
     return;
   }
   morsim__body_set_xform(robot->body, &out);
@@ -77,7 +77,7 @@ int morsim__robot_force_pose(morsim__object *self, const morsim__ctx *ctx, const
     morsim__body_hold(robot->body, 0);
     morsim__body_cancel_gravity(robot->body);
   } else {
-    robot->local = t;
+    (void)morsim__object_set_local(robot, &t);
   }
   uint64_t now = ctx->tick + 1;
   int what = (p ? MORSIM__FORCED_POSITION : 0) | (R ? MORSIM__FORCED_ROTATION : 0);

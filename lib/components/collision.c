@@ -73,7 +73,7 @@ static void collision_tick(morsim__object *self, morsim__ctx *ctx) {
   if (ctx->scene) {
     morsim__xform t;
     morsim__object_world_xform(self, &t);
-    void *ignore[1] = {self->robot ? (void *)&self->robot->entity : NULL};
+    void *ignore[1] = {self->robot ? (void *)morsim__object_entity(self->robot) : NULL};
     morsim__query_filter filter = {ignore, ignore[0] ? 1 : 0};
     n = morsim__query_radius(ctx->scene, t.p, COLLISION_RADIUS, &filter, near, COLLISION_MAX);
     if (n > COLLISION_MAX) n = COLLISION_MAX;

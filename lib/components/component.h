@@ -230,7 +230,7 @@ typedef struct morsim__robot_model {
   double rest_z;     /* where the origin rests on the ground (Pose reads this) */
   int ground_robot;  /* MORSE's GroundRobot: keeps its vertical speed under apply_speed */
   /* No body at all (FakeRobot, an Empty in MORSE): no collision, no
-   * physics. Its pose is its builder pose (morsim__object.local), which
+   * physics. Its pose is its builder pose (morsim__object_local), which
    * only set_object_position moves; actuators that drive or force a body
    * do nothing to it. `body` is then unused. */
   int no_body;
@@ -248,6 +248,28 @@ typedef struct morsim__robot_model {
 #define MORSIM__ROBOT_MASS_MAX 1e6
 #define MORSIM__ROBOT_FRICTION_MIN 0.0
 #define MORSIM__ROBOT_FRICTION_MAX 1e3
+
+/* What a scene query reports it hit (morsim__ray_hit.owner,
+ * morsim__near.owner): every robot (in its morsim__robot_state; see
+ * morsim__object_entity) and every passive
+ * object or zone (world/'s morsim__passive) carries one, and physics owns
+ * their geoms through it. Sensors read the hit's name and free properties
+ * (`Object`, `Label`, `Obstacle`, ...) from it whatever it is; the ground
+ * has no entity (NULL). */
+typedef enum { MORSIM__ENTITY_OBJECT = 1, MORSIM__ENTITY_PASSIVE = 2 } morsim__entity_kind;
+
+typedef struct morsim__entity {
+  morsim__entity_kind kind;
+  char *const *name;                /* the owner's own name field */
+  struct cJSON *const *properties;  /* the owner's free properties (an object, or NULL) */
+  struct morsim__object *object;    /* MORSIM__ENTITY_OBJECT: the robot; else NULL */
+} morsim__entity;
+
+static inline const char *morsim__entity_name(const morsim__entity *e) { return *e->name; }
+/* Free properties: a JSON object, or NULL when there are none. */
+static inline const struct cJSON *morsim__entity_properties(const morsim__entity *e) {
+  return *e->properties;
+}
 
 /* The first member of every robot type's state: what MORSE's Robot class
  * (core/robot.py) and the builder's set_mass()/set_friction() set. */
@@ -270,6 +292,12 @@ typedef struct morsim__robot_state {
    * which reset_objects puts back (a body keeps its own start); made by
    * the build, freed with the object; NULL for every other robot. */
   morsim__xform *start;
+  /* The robot's `local` (morsim__object.local points here): its builder
+   * pose, the live pose of one without a body. */
+  morsim__xform local;
+  /* What scene queries report (morsim__object_entity): robots only, so
+   * not in every object. */
+  morsim__entity entity;
 } morsim__robot_state;
 
 /* Every robot's properties, before its type's own (MORSE's class order:
@@ -433,26 +461,6 @@ typedef struct morsim__type {
 
 /* ------------------------------------------------------------ objects */
 
-/* What a scene query reports it hit (morsim__ray_hit.owner,
- * morsim__near.owner): every robot (a morsim__object) and every passive
- * object or zone (world/'s morsim__passive) carries one, and physics owns
- * their geoms through it. Sensors read the hit's name and free properties
- * (`Object`, `Label`, `Obstacle`, ...) from it whatever it is; the ground
- * has no entity (NULL). */
-typedef enum { MORSIM__ENTITY_OBJECT = 1, MORSIM__ENTITY_PASSIVE = 2 } morsim__entity_kind;
-
-typedef struct morsim__entity {
-  morsim__entity_kind kind;
-  char *const *name;                /* the owner's own name field */
-  struct cJSON *const *properties;  /* the owner's free properties (an object, or NULL) */
-} morsim__entity;
-
-static inline const char *morsim__entity_name(const morsim__entity *e) { return *e->name; }
-/* Free properties: a JSON object, or NULL when there are none. */
-static inline const struct cJSON *morsim__entity_properties(const morsim__entity *e) {
-  return *e->properties;
-}
-
 struct morsim__pending;
 
 /* A robot or component instance inside a world. */
@@ -486,7 +494,11 @@ typedef struct morsim__object {
    * `local` stays the pose in the robot at rest; the parent's type's
    * child_xform moves it. Set by the scene ("parent"), before the build. */
   struct morsim__object *parent;
-  morsim__xform local;             /* robots: start pose; components: pose in the robot */
+  /* Robots: the start pose (in their state: morsim__robot_state.local);
+   * components: the pose in the robot, NULL while it is the identity (no
+   * 96 bytes in every object). Read it with morsim__object_local, write it
+   * with morsim__object_set_local. */
+  morsim__xform *local;
   /* The rest, read by services, streams and scene queries. */
   char *name;                      /* fully qualified */
   int index;                       /* in world->objects */
@@ -496,25 +508,49 @@ typedef struct morsim__object {
   int stream_port;                 /* bound port, set by net/ at start */
   struct morsim__pending *running; /* the one async request of MORSE's model */
   void *stream_handle;             /* owned by net/ */
-  morsim__rng rng;                 /* this object's noise: world seed + its name */
+  /* This object's noise (world seed + its name): made with its first
+   * modifier (the only code that draws), seeded by the build; NULL
+   * without. */
+  morsim__rng *rng;
   /* Actuator input: the newest complete line from the stream (latest
-   * wins), `command_new` set. */
-  morsim__buf command;
+   * wins), `command_new` set; made by the first line
+   * (morsim__object_command), NULL before. */
+  morsim__buf *command;
   /* Free game properties (the builder's properties(Obstacle=True) on a
    * name the type does not declare): a JSON object, owned; NULL if none. */
   struct cJSON *game_props;
-  morsim__entity entity;           /* robots: what scene queries report (see above) */
 } morsim__object;
 
 #define MORSIM__STATE(obj, T) ((T *)(obj)->state)
 
+/* An actuator's `command` buffer, made on first use (a sensor's too: its
+ * stream's lines are dropped before they get here); NULL when out of
+ * memory. */
+morsim__buf *morsim__object_command(morsim__object *o);
+
+/* The identity pose, what a NULL `local` stands for. */
+extern const morsim__xform morsim__object_identity;
+/* An object's `local` (never NULL). */
+static inline const morsim__xform *morsim__object_local(const morsim__object *o) {
+  return o->local ? o->local : &morsim__object_identity;
+}
+/* Sets it: a robot's in its state, a component's allocated once it is
+ * not the identity (bit for bit). 0, or MORSIM_ENOMEM (nothing changed;
+ * never for a robot made by the API). */
+int morsim__object_set_local(morsim__object *o, const morsim__xform *t);
+
 /* From a sensor's tick: this tick publishes nothing (see `publish`). */
 static inline void morsim__object_skip_publish(morsim__object *o) { o->publish = 0; }
 
-/* The robot or component an entity belongs to, or NULL for a passive one. */
+/* The robot an entity belongs to, or NULL for a passive one. */
 static inline morsim__object *morsim__entity_object(const morsim__entity *e) {
   if (!e || e->kind != MORSIM__ENTITY_OBJECT) return NULL;
-  return (morsim__object *)((char *)e - offsetof(morsim__object, entity));
+  return e->object;
+}
+/* A robot's entity (in its state), NULL for a component. */
+static inline morsim__entity *morsim__object_entity(const morsim__object *o) {
+  if (!o->state || o->type->kind != MORSIM_KIND_ROBOT) return NULL;
+  return &((morsim__robot_state *)o->state)->entity;
 }
 
 /* --------------------------------------------------------- framework */

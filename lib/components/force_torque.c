@@ -37,7 +37,7 @@ static void force_torque_tick(morsim__object *self, morsim__ctx *ctx) {
     }
   } else {
     /* The actuator in the robot's frame is its `local` pose. */
-    const morsim__xform *l = &self->local;
+    const morsim__xform *l = morsim__object_local(self);
     morsim__rotate(l->R, s->force, f);
     morsim__rotate(l->R, s->torque, t);
     t[0] += l->p[1] * f[2] - l->p[2] * f[1];

@@ -284,7 +284,7 @@ static void laser_tick(morsim__object *self, morsim__ctx *ctx) {
   double range = s->laser_range;
   int can_cast = ctx->scene != NULL && range > 0;
   double cast = range < LASER_CAST_MAX ? range : LASER_CAST_MAX;
-  void *ignore[1] = {self->robot ? (void *)&self->robot->entity : NULL};
+  void *ignore[1] = {self->robot ? (void *)morsim__object_entity(self->robot) : NULL};
   morsim__query_filter filter = {ignore, ignore[0] ? 1 : 0};
   for (int first = 0; first < s->nrays; first += LASER_CHUNK) {
     int m = s->nrays - first < LASER_CHUNK ? s->nrays - first : LASER_CHUNK;

@@ -108,7 +108,10 @@ int morsim__object_add_modifier(morsim__object *o, const char *name, const cJSON
                        morsim__json_type_name(params));
     return MORSIM_EINVAL;
   }
-  void *state = calloc(1, m->state_size ? m->state_size : 1);
+  /* The object's noise generator comes with its first modifier (seeded
+   * from its name here, from the world's seed and its name by the build). */
+  if (!o->rng && (o->rng = malloc(sizeof *o->rng))) morsim__rng_seed(o->rng, 0, o->name ? o->name : "");
+  void *state = o->rng ? calloc(1, m->state_size ? m->state_size : 1) : NULL;
   morsim__modifier_inst *chain =
       state ? realloc(o->modifiers, sizeof *chain * ((size_t)o->nmodifiers + 1)) : NULL;
   if (!chain) {

@@ -68,7 +68,7 @@ static inline int morsim__noise_has(const morsim__object *o, const morsim__field
 /* Adds N(0, sigma) to *v (nothing when sigma is 0: no draw either, as
  * MORSE's dictionaries without that axis). */
 static inline void morsim__noise_add(morsim__object *o, double *v, double sigma) {
-  if (sigma > 0) *v += morsim__rng_gauss(&o->rng, sigma);
+  if (sigma > 0) *v += morsim__rng_gauss(o->rng, sigma);
 }
 
 #endif

@@ -424,6 +424,25 @@ morsim__robot_state *morsim__object_robot_state(const morsim__object *o) {
   return o->type->kind == MORSIM_KIND_ROBOT ? o->state : NULL;
 }
 
+morsim__buf *morsim__object_command(morsim__object *o) {
+  if (!o->command && (o->command = malloc(sizeof *o->command)))
+    *o->command = (morsim__buf)MORSIM__BUF_INIT;
+  return o->command;
+}
+
+const morsim__xform morsim__object_identity = {{0, 0, 0}, {1, 0, 0, 0, 1, 0, 0, 0, 1}};
+
+int morsim__object_set_local(morsim__object *o, const morsim__xform *t) {
+  if (!o->local) {
+    if (memcmp(t, &morsim__object_identity, sizeof *t) == 0) return 0;
+    morsim__robot_state *rs = o->type && o->state ? morsim__object_robot_state(o) : NULL;
+    o->local = rs ? &rs->local : malloc(sizeof *o->local);
+    if (!o->local) return MORSIM_ENOMEM;
+  }
+  memmove(o->local, t, sizeof *t);
+  return 0;
+}
+
 void morsim__object_apply_defaults(morsim__object *o) {
   const morsim__type *t = o->type;
   for (int i = 0; i < t->nfields; i++) morsim__field_set_default(o->state, &t->fields[i]);
@@ -613,8 +632,8 @@ static void mount_xform(const morsim__object *o, morsim__xform *out) {
     p->type->child_xform(p, &m);
     /* p.local * m * p.local^-1, then the mounts below p apply after */
     morsim__xform_identity(&id);
-    morsim__xform_relative(&p->local, &id, &at_rest_inv);
-    morsim__xform_compose(&p->local, &m, &a);
+    morsim__xform_relative(morsim__object_local(p), &id, &at_rest_inv);
+    morsim__xform_compose(morsim__object_local(p), &m, &a);
     morsim__xform_compose(&a, &at_rest_inv, &b);
     morsim__xform_compose(&b, out, &moved);
     *out = moved;
@@ -626,11 +645,11 @@ void morsim__object_world_xform(const morsim__object *o, morsim__xform *out) {
     morsim__body_get_xform(o->body, out);
     return;
   }
-  morsim__xform local = o->local;
+  morsim__xform local = *morsim__object_local(o);
   if (o->parent) {
     morsim__xform mount;
     mount_xform(o, &mount);
-    morsim__xform_compose(&mount, &o->local, &local);
+    morsim__xform_compose(&mount, morsim__object_local(o), &local);
   }
   if (o->robot && o->robot->body) {
     morsim__xform r;
@@ -641,7 +660,7 @@ void morsim__object_world_xform(const morsim__object *o, morsim__xform *out) {
   /* A robot without a body (FakeRobot, or before the world is built) is
    * at its builder pose, and its components ride on it. */
   if (o->robot) {
-    morsim__xform_compose(&o->robot->local, &local, out);
+    morsim__xform_compose(morsim__object_local(o->robot), &local, out);
     return;
   }
   *out = local;

@@ -87,7 +87,7 @@ static double *rec(morsim__object *o, const morsim__field *f) {
 }
 
 static double gauss(morsim__object *o, double mean, double sigma) {
-  return mean + (sigma > 0 ? morsim__rng_gauss(&o->rng, sigma) : 0.0);
+  return mean + (sigma > 0 ? morsim__rng_gauss(o->rng, sigma) : 0.0);
 }
 
 static void odometry_noise_apply(morsim__object *o, void *state, const morsim__ctx *ctx) {

@@ -65,7 +65,7 @@ static void orientation_tick(morsim__object *self, morsim__ctx *ctx) {
     morsim__xform goal, identity, to_robot, robot;
     morsim__xform_from_euler(&goal, origin, s->roll, s->pitch, s->yaw);
     morsim__xform_identity(&identity);
-    morsim__xform_relative(&self->local, &identity, &to_robot);
+    morsim__xform_relative(morsim__object_local(self), &identity, &to_robot);
     morsim__xform_compose(&goal, &to_robot, &robot);
     morsim__robot_force_pose(self, ctx, NULL, robot.R);
     return;

@@ -130,7 +130,7 @@ static void proximity_tick(morsim__object *self, morsim__ctx *ctx) {
   morsim__xform rt;
   morsim__object_world_xform(robot, &rt);
   double radius = s->range < PROXIMITY_QUERY_MAX ? s->range : PROXIMITY_QUERY_MAX;
-  void *ignore[1] = {&robot->entity};
+  void *ignore[1] = {morsim__object_entity(robot)};
   morsim__query_filter filter = {ignore, 1};
   morsim__near local[64], *near = local;
   int n = morsim__query_radius(ctx->scene, rt.p, radius, &filter, near, 64);
@@ -142,7 +142,7 @@ static void proximity_tick(morsim__object *self, morsim__ctx *ctx) {
   }
   for (int i = 0; i < n && s->near_objects.n < PROXIMITY_MAX; i++) {
     const morsim__entity *e = near[i].owner;
-    if (!e || e == &robot->entity || !tracked(e, s->track)) continue;
+    if (!e || e == morsim__object_entity(robot) || !tracked(e, s->track)) continue;
     double p[3];
     if (origin_of(ctx, e, p) < 0) continue;
     double d[3] = {p[0] - rt.p[0], p[1] - rt.p[1], p[2] - rt.p[2]};

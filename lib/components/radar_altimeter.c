@@ -40,7 +40,7 @@ static void radar_altimeter_tick(morsim__object *self, morsim__ctx *ctx) {
   morsim__xform t;
   morsim__object_world_xform(self, &t);
   static const double down[3] = {0.0, 0.0, -1.0};
-  void *ignore[1] = {self->robot ? (void *)&self->robot->entity : NULL};
+  void *ignore[1] = {self->robot ? (void *)morsim__object_entity(self->robot) : NULL};
   morsim__query_filter filter = {ignore, ignore[0] ? 1 : 0};
   double cast = s->max_range < RADAR_CAST_MAX ? s->max_range : RADAR_CAST_MAX;
   morsim__ray_hit hit;

@@ -249,7 +249,7 @@ static void sar_tick(morsim__object *self, morsim__ctx *ctx) {
     morsim__xform t;
     morsim__object_world_xform(self, &t);
     morsim__near local_near[64], *near = local_near;
-    void *ignore[1] = {self->robot ? (void *)&self->robot->entity : NULL};
+    void *ignore[1] = {self->robot ? (void *)morsim__object_entity(self->robot) : NULL};
     morsim__query_filter filter = {ignore, ignore[0] ? 1 : 0};
     int n = morsim__query_radius(ctx->scene, t.p, s->distance, &filter, near, 64);
     if (n > 64) { /* a furnished environment: every shape in reach, victims among them */

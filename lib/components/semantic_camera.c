@@ -166,14 +166,14 @@ static void track_robots(morsim__object *self, morsim__ctx *ctx, semcam_state *s
   for (int i = 0; i < n && s->ntracked < SEMCAM_MAX; i++) {
     morsim__object *o = morsim__entity_object(near[i].owner);
     if (!o || o->robot || o == self->robot) continue;
-    if (!is_tagged(&o->entity, s->tag)) continue;
+    if (!is_tagged(morsim__object_entity(o), s->tag)) continue;
     /* scene (registry) order: insertion by index */
     int k = s->ntracked++;
     while (k > first && morsim__entity_object(s->tracked[k - 1])->index > o->index) {
       s->tracked[k] = s->tracked[k - 1];
       k--;
     }
-    s->tracked[k] = &o->entity;
+    s->tracked[k] = morsim__object_entity(o);
     morsim__ctx_log(ctx, MORSIM_LOG_INFO, "%s: tracking %s", self->name, o->name);
   }
   free(near);
@@ -259,7 +259,7 @@ static int unoccluded(morsim__object *self, morsim__ctx *ctx, const morsim__xfor
   double dist = sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
   if (!(dist > 1e-9)) return 1; /* the camera is at its origin */
   if (!ctx->scene) return 1;
-  void *ignore[1] = {self->robot ? (void *)&self->robot->entity : NULL};
+  void *ignore[1] = {self->robot ? (void *)morsim__object_entity(self->robot) : NULL};
   morsim__query_filter filter = {ignore, ignore[0] ? 1 : 0};
   morsim__ray_hit hit;
   int rc = morsim__query_ray(ctx->scene, cam->p, d, dist * (1 + 1e-9) + 1e-6, &filter, &hit);

@@ -52,7 +52,7 @@ static void teleport_tick(morsim__object *self, morsim__ctx *ctx) {
   double p[3] = {s->x, s->y, s->z};
   morsim__xform_from_euler(&target, p, s->roll, s->pitch, s->yaw);
   morsim__xform_identity(&identity);
-  morsim__xform_relative(&self->local, &identity, &to_robot);
+  morsim__xform_relative(morsim__object_local(self), &identity, &to_robot);
   morsim__xform_compose(&target, &to_robot, &robot);
   /* A target outside the world (+-100 km) leaves the robot where it is. */
   morsim__robot_force_pose(self, ctx, robot.p, robot.R);

@@ -110,7 +110,7 @@ static void robots_sum(thermometer_state *s, const morsim__ctx *ctx, const doubl
   for (int i = 0; i < n; i++) {
     morsim__object *o = morsim__entity_object(near[i].owner);
     if (!o || o->robot) continue; /* passive ones are counted above */
-    const cJSON *props = morsim__entity_properties(&o->entity);
+    const cJSON *props = morsim__entity_properties(morsim__object_entity(o));
     if (!props || !cJSON_GetObjectItemCaseSensitive(props, s->tag)) continue;
     morsim__xform t;
     morsim__object_world_xform(o, &t);

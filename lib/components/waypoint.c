@@ -177,7 +177,7 @@ static int radar_fires(const morsim__object *self, const morsim__ctx *ctx,
     }
     morsim__rotate(t->R, d, dirs + 3 * k);
   }
-  void *ignore[1] = {self->robot ? (void *)&self->robot->entity : NULL};
+  void *ignore[1] = {self->robot ? (void *)morsim__object_entity(self->robot) : NULL};
   morsim__query_filter filter = {ignore, ignore[0] ? 1 : 0};
   morsim__ray_hit hits[9];
   if (morsim__query_rays(ctx->scene, 9, origin, 1, dirs, RADAR_RANGE, &filter, hits) <= 0) return 0;

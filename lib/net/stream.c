@@ -128,9 +128,12 @@ void morsim__stream_on_read(morsim__conn *c, ssize_t nread) {
   }
   if (newest) {
     /* Latest wins (MORSE's rule); the actuator merges it on its next tick. */
-    morsim__buf_clear(&o->command);
-    morsim__buf_append(&o->command, newest, newest_len);
-    o->command_new = 1;
+    morsim__buf *cmd = morsim__object_command(o);
+    if (cmd) { /* out of memory: the line is lost */
+      morsim__buf_clear(cmd);
+      morsim__buf_append(cmd, newest, newest_len);
+      o->command_new = 1;
+    }
     if (lines > 1)
       morsim__log(c->net->w, MORSIM_LOG_DEBUG, "%s: %zu lines in one read, kept the newest",
                   o->name, lines);

@@ -995,15 +995,17 @@ static void on_binary(session *s, const unsigned char *p, size_t len) {
       if (s->clients[i].id != id) continue;
       morsim__object *o = s->clients[i].o;
       /* As a stream line: latest wins, merged on the actuator's next tick. */
-      morsim__buf_clear(&o->command);
-      if (!s->clients[i].twist || !twist_record(o, (const char *)p + 5, len - 5, &o->command)) {
-        morsim__buf_clear(&o->command);
-        morsim__buf_append(&o->command, p + 5, len - 5);
+      morsim__buf *cmd = morsim__object_command(o);
+      if (!cmd) return; /* out of memory */
+      morsim__buf_clear(cmd);
+      if (!s->clients[i].twist || !twist_record(o, (const char *)p + 5, len - 5, cmd)) {
+        morsim__buf_clear(cmd);
+        morsim__buf_append(cmd, p + 5, len - 5);
       }
       o->command_new = 1;
       /* Recorded as the line its stream would have carried. */
       if (MORSIM__RECORDING(s->v->net->w))
-        morsim__record_stream(s->v->net->w, o, o->command.data, o->command.len);
+        morsim__record_stream(s->v->net->w, o, cmd->data, cmd->len);
       return;
     }
     send_status(s, 2, "clientMessageData: the channel is not advertised");

@@ -35,11 +35,11 @@ static morsim__call_status distance_and_view(morsim__call *c, morsim__object *se
   double dist = sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
   int visible = 0;
   if (c->world->query && dist > 0 && r2->body) {
-    void *ignore[1] = {&r1->entity};
+    void *ignore[1] = {morsim__object_entity(r1)};
     morsim__query_filter filter = {ignore, 1};
     morsim__ray_hit hit;
     if (morsim__query_ray(c->world->query, t1.p, d, dist, &filter, &hit) == 1)
-      visible = hit.owner == (void *)&r2->entity;
+      visible = hit.owner == (void *)morsim__object_entity(r2);
   }
   morsim__jw_array_begin(&c->result);
   morsim__jw_double(&c->result, dist);

@@ -45,7 +45,7 @@ static morsim__call_status get_configurations(morsim__call *c, morsim__object *o
   /* MORSE crashed here on robots; a robot's pose in itself is the identity. */
   morsim__xform rel;
   if (o->robot) {
-    rel = o->local;
+    rel = *morsim__object_local(o);
   } else {
     morsim__xform_identity(&rel);
   }

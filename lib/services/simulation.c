@@ -133,7 +133,7 @@ static morsim__call_status reset_objects(morsim__call *c, morsim__object *self, 
     morsim__object *o = w->objects[i];
     if (!o->robot && !o->body && o->type->robot && o->type->robot->no_body) {
       const morsim__robot_state *rs = morsim__object_robot_state(o);
-      if (rs && rs->start) o->local = *rs->start;
+      if (rs && rs->start) (void)morsim__object_set_local(o, rs->start);
     }
     if (!w->objects[i]->body) continue;
     morsim__body_set_dynamics(w->objects[i]->body, 1);
@@ -266,15 +266,15 @@ static int move_thing(const scene_thing *t, const morsim__xform *to) {
   if (t->p) return morsim__passive_set_xform(t->p, to);
   if (!t->o->robot && !t->o->body) { /* FakeRobot: no body, its pose is its own */
     if (!morsim__physics_in_world(to->p)) return -1;
-    t->o->local = *to;
-    return 0;
+    return morsim__object_set_local(t->o, to) < 0 ? -2 : 0;
   }
   if (!t->o->robot) return morsim__body_set_xform(t->o->body, to);
   if (!morsim__physics_in_world(to->p)) return -1;
   morsim__xform robot;
   morsim__object_world_xform(t->o->robot, &robot);
-  morsim__xform_relative(&robot, to, &t->o->local);
-  return 0;
+  morsim__xform rel;
+  morsim__xform_relative(&robot, to, &rel);
+  return morsim__object_set_local(t->o, &rel) < 0 ? -2 : 0; /* -2: out of memory */
 }
 
 static morsim__call_status set_object_position(morsim__call *c, morsim__object *self,
@@ -309,7 +309,12 @@ static morsim__call_status set_object_position(morsim__call *c, morsim__object *
     memcpy(p, t.p, sizeof p);
     morsim__xform_from_euler(&t, p, e[0], e[1], e[2]);
   }
-  if (move_thing(&thing, &t) < 0) {
+  int moved = move_thing(&thing, &t);
+  if (moved == -2) {
+    morsim__buf_puts(c->error, "out of memory");
+    return MORSIM__CALL_FAILED;
+  }
+  if (moved < 0) {
     morsim__buf_printf(c->error, "Position of '%s' out of range: every coordinate must be within "
                        "%g m", a[0].str, MORSIM__WORLD_LIMIT);
     return MORSIM__CALL_FAILED;

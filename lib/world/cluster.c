@@ -62,7 +62,7 @@ static int rule_index(const morsim__cluster_cfg *c, const morsim__object *o) {
   if (c->rule == MORSIM__RULE_HASH) return (int)(fnv1a64(o->name) % n);
   /* Grid: stripe floor(x / cell), floor-mod the number of nodes. The
    * setters keep |x| <= 1e5 and cell >= 1e-3, so the stripe fits. */
-  long long stripe = (long long)floor(o->local.p[0] / c->cell);
+  long long stripe = (long long)floor(morsim__object_local(o)->p[0] / c->cell);
   long long k = stripe % (long long)n;
   return (int)(k < 0 ? k + (long long)n : k);
 }

@@ -436,8 +436,10 @@ static void take_member(void *ud, const char *key, size_t klen, const char *val,
   }
   /* As a line of the actuator's own stream: the newest wins and is merged
    * (and checked, with its own log line) on the actuator's next tick. */
-  morsim__buf_clear(&o->command);
-  morsim__buf_append(&o->command, val, vlen);
+  morsim__buf *cmd = morsim__object_command(o);
+  if (!cmd) return; /* out of memory */
+  morsim__buf_clear(cmd);
+  morsim__buf_append(cmd, val, vlen);
   o->command_new = 1;
   t->taken++;
 }

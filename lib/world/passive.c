@@ -21,7 +21,7 @@ morsim__passive *morsim__passive_new(const char *name, morsim__passive_kind kind
     return NULL;
   }
   p->kind = kind;
-  p->entity = (morsim__entity){MORSIM__ENTITY_PASSIVE, &p->name, &p->properties};
+  p->entity = (morsim__entity){MORSIM__ENTITY_PASSIVE, &p->name, &p->properties, NULL};
   p->shape = kind == MORSIM__PASSIVE_ZONE ? MORSIM__SHAPE_BOX : MORSIM__SHAPE_NONE;
   p->friction = 0.5;
   p->visible = 1;

@@ -47,10 +47,14 @@ void morsim__object_free(morsim__object *o) {
     free(((morsim__robot_state *)o->state)->start);
   /* add_object (api/world_api.c) makes the object, its state and its name
    * one block: only those put elsewhere are freed apart. */
+  morsim__robot_state *rs = o->type && o->state ? morsim__object_robot_state(o) : NULL;
+  if (o->local && !(rs && o->local == &rs->local)) free(o->local); /* a component's */
+  free(o->rng);
   if (!morsim__object_holds(o, o->name)) free(o->name);
   if (!morsim__object_holds(o, o->state)) free(o->state);
   morsim__object_free_modifiers(o);
-  morsim__buf_free(&o->command);
+  if (o->command) morsim__buf_free(o->command);
+  free(o->command);
   cJSON_Delete(o->game_props);
   free(o);
 }
@@ -127,9 +131,11 @@ static void name_remove(morsim_world *w, const morsim__object *o) {
   }
 }
 
-/* Room for one more name at most half full: doubles and rehashes. */
+/* Room for one more name with at most 60 % of the slots used (a lookup
+ * looks at 1.75 slots on average then; 300,000 names fit 2^19 slots, 4 MiB,
+ * not 8): doubles and rehashes. */
 static int name_reserve(morsim_world *w) {
-  if (((size_t)w->nobjects + 1) * 2 <= w->cap_names) return 0;
+  if (((size_t)w->nobjects + 1) * 5 <= w->cap_names * 3) return 0;
   size_t cap = w->cap_names ? w->cap_names * 2 : 32;
   struct morsim__name_slot *slots = calloc(cap, sizeof *slots);
   if (!slots) return MORSIM_ENOMEM;
@@ -203,7 +209,7 @@ int morsim__world_build(morsim_world *w) {
       morsim__robot_state *rs = morsim__object_robot_state(o);
       if (!rs->start && !(rs->start = malloc(sizeof *rs->start)))
         return morsim__world_fail(w, MORSIM_ENOMEM, "out of memory");
-      *rs->start = o->local;
+      *rs->start = *morsim__object_local(o);
       continue;
     }
     /* The model's shape, the robot's properties (its defaults or the
@@ -219,9 +225,9 @@ int morsim__world_build(morsim_world *w) {
      * scene queries see and nothing here drives; of a dynamic robot, an
      * ODE kinematic body that this node's dynamic robots collide with. */
     desc.ghost = morsim__object_remote(w, o);
-    o->body = morsim__physics_add_body(w->physics, &desc, &o->local);
+    o->body = morsim__physics_add_body(w->physics, &desc, morsim__object_local(o));
     if (!o->body) return morsim__world_fail(w, MORSIM_ENOMEM, "cannot create body for %s", o->name);
-    morsim__body_set_owner(o->body, &o->entity); /* what a ray cast reports it hit */
+    morsim__body_set_owner(o->body, morsim__object_entity(o)); /* what a ray cast reports it hit */
   }
   /* The tick's lists (kinds are fixed once built). */
   free(w->ticked);
@@ -242,7 +248,7 @@ int morsim__world_build(morsim_world *w) {
   morsim__ctx ctx = morsim__world_ctx(w);
   for (int i = 0; i < w->nobjects; i++) {
     morsim__object *o = w->objects[i];
-    morsim__rng_seed(&o->rng, w->seed, o->name);
+    if (o->rng) morsim__rng_seed(o->rng, w->seed, o->name); /* objects with modifiers */
     if (o->type->init) {
       int rc = o->type->init(o, &ctx);
       if (rc < 0) return morsim__world_fail(w, rc, "component %s failed to initialise", o->name);
@@ -341,7 +347,7 @@ static void run_actuator(morsim_world *w, morsim__object *o, morsim__ctx *ctx) {
   if (o->command_new) {
     o->command_new = 0;
     morsim__buf err = MORSIM__BUF_INIT;
-    int taken = morsim__object_merge(o, o->command.data, o->command.len, &err);
+    int taken = morsim__object_merge(o, o->command->data, o->command->len, &err);
     if (taken < 0)
       morsim__log(w, MORSIM_LOG_WARNING, "%s: stream message dropped: %s", o->name, err.data);
     else if (err.len)

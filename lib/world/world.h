@@ -103,7 +103,7 @@ struct morsim_world {
   morsim__object **objects;
   int nobjects, cap_objects;
   /* Name -> object (world.c): open addressing with linear probing, a power
-   * of two of slots, at most half of them used. */
+   * of two of slots, at most 60 % of them used. */
   struct morsim__name_slot *names;
   size_t cap_names;
   /* Passive objects and zones (world/passive.h), in scene order. */

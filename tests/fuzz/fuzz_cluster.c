@@ -457,7 +457,7 @@ static void item_message(harness *h, cursor *in) {
   m.text._buffer = text;
   m.text._length = m.text._maximum = (uint32_t)len;
   morsim__object *target = morsim__world_find(w, name);
-  size_t cmd_before = target ? target->command.len : 0;
+  size_t cmd_before = target && target->command ? target->command->len : 0;
   int cmd_new = target ? target->command_new : 0;
   switch (m.kind) {
     case MORSIM__MSG_REQUEST:
@@ -475,12 +475,13 @@ static void item_message(harness *h, cursor *in) {
   }
   /* Only a command line changes an actuator's input, only one of ours
    * that has a stream, and to exactly what b sent. */
-  int changed = target && (target->command_new != cmd_new || target->command.len != cmd_before);
+  size_t cmd_after = target && target->command ? target->command->len : 0;
+  int changed = target && (target->command_new != cmd_new || cmd_after != cmd_before);
   if (changed && m.kind != MORSIM__MSG_REQUEST)
     FUZZ_CHECK(m.kind == MORSIM__MSG_COMMAND && target->type->kind == MORSIM_KIND_ACTUATOR &&
-                   !morsim__object_remote(w, target) && target->stream && target->command.len == len,
+                   !morsim__object_remote(w, target) && target->stream && cmd_after == len,
                "message kind %u changed %s's input to %zu bytes (%zu sent)", (unsigned)m.kind, name,
-               target->command.len, len);
+               cmd_after, len);
   free(text);
   free(name);
 }

@@ -147,10 +147,10 @@ static void one_line(morsim_world *w, logbook *book, morsim__fleet *f, const cha
     const morsim__object *o = f->actuators[i];
     if (!o->command_new) continue;
     set++;
-    FUZZ_CHECK(o->command.len >= 2 && o->command.len <= len && o->command.len <= MORSIM__FLEET_RECORD_MAX &&
-                   o->command.data[0] == '{',
-               "%s: a command of %zu bytes that is not an object's", o->name, o->command.len);
-    FUZZ_CHECK(o->command.data[o->command.len - 1] == '}' || o->command.data[o->command.len - 1] == ']',
+    FUZZ_CHECK(o->command->len >= 2 && o->command->len <= len && o->command->len <= MORSIM__FLEET_RECORD_MAX &&
+                   o->command->data[0] == '{',
+               "%s: a command of %zu bytes that is not an object's", o->name, o->command->len);
+    FUZZ_CHECK(o->command->data[o->command->len - 1] == '}' || o->command->data[o->command->len - 1] == ']',
                "%s: a command that does not end a container", o->name);
   }
   FUZZ_CHECK(f->lines_in == lines0 + 1, "a line not counted");
@@ -304,8 +304,9 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size) {
     check_actuators(f);
     check_sensor_line(w, f);
     for (int i = 0; i < f->nmembers; i++) {
-      FUZZ_CHECK(f->actuators[i]->command.len <= c.payload_len, "%s holds %zu bytes of %zu",
-                 f->actuators[i]->name, f->actuators[i]->command.len, c.payload_len);
+      size_t held = f->actuators[i]->command ? f->actuators[i]->command->len : 0;
+      FUZZ_CHECK(held <= c.payload_len, "%s holds %zu bytes of %zu", f->actuators[i]->name, held,
+                 c.payload_len);
       morsim_pose pose;
       FUZZ_CHECK(morsim_object_get_pose(w, f->robots[i]->name, &pose) == 0, "no pose");
       FUZZ_CHECK(isfinite(pose.x) && isfinite(pose.y) && isfinite(pose.z), "%s pose not finite: %g %g %g",

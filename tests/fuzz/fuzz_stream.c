@@ -125,8 +125,8 @@ static void frame(const fuzz_chunks *c, int chunked, lines *out, morsim_world *w
       /* And through the world's own path: the command slot, then a tick. */
       if (ticks_left > 0) {
         ticks_left--;
-        morsim__buf_clear(&wp->command);
-        morsim__buf_append(&wp->command, newest, newest_len);
+        morsim__buf_clear(morsim__object_command(wp));
+        morsim__buf_append(morsim__object_command(wp), newest, newest_len);
         wp->command_new = 1;
         uint64_t t = morsim_world_tick_count(w);
         FUZZ_CHECK(morsim_world_step(w, 1) == 0, "step failed: %s", morsim_world_errmsg(w));

@@ -16,9 +16,12 @@ static morsim_world *two_robot_world(uint64_t seed, int with_second) {
   ck_assert_int_eq(morsim_world_set_seed(w, seed), 0);
   ck_assert_int_eq(morsim_robot_add(w, "ATRV", "a"), 0);
   ck_assert_int_eq(morsim_component_add(w, "Pose", "a.pose"), 0);
+  /* A generator comes with an object's first modifier (the only code that draws). */
+  ck_assert_int_eq(morsim_component_add_modifier(w, "a.pose", "Noise", NULL), 0);
   if (with_second) {
     ck_assert_int_eq(morsim_robot_add(w, "ATRV", "b"), 0);
     ck_assert_int_eq(morsim_component_add(w, "Pose", "b.pose"), 0);
+    ck_assert_int_eq(morsim_component_add_modifier(w, "b.pose", "Noise", NULL), 0);
   }
   ck_assert_int_eq(morsim__world_build(w), 0);
   return w;
@@ -32,10 +35,10 @@ START_TEST(test_rng_is_per_name_and_seed) {
    * seed gives another sequence. */
   int same_b = 1, same_seed = 1;
   for (int i = 0; i < 100; i++) {
-    uint64_t x = morsim__rng_next(&a1->rng);
-    ck_assert_uint_eq(x, morsim__rng_next(&a2->rng));
-    if (morsim__rng_next(&b2->rng) != x) same_b = 0;
-    if (morsim__rng_next(&a3->rng) != x) same_seed = 0;
+    uint64_t x = morsim__rng_next(a1->rng);
+    ck_assert_uint_eq(x, morsim__rng_next(a2->rng));
+    if (morsim__rng_next(b2->rng) != x) same_b = 0;
+    if (morsim__rng_next(a3->rng) != x) same_seed = 0;
   }
   ck_assert(!same_b && !same_seed);
   morsim_world_free(one);
@@ -142,7 +145,7 @@ START_TEST(test_scene_queries_see_robots_by_their_object) {
   const double down[3] = {0, 0, -1}, above[3] = {0, 0, 5}, aside[3] = {10, 0, 5};
   morsim__ray_hit hit;
   ck_assert_int_eq(morsim__query_ray(ctx.scene, above, down, 20, NULL, &hit), 1);
-  ck_assert_ptr_eq(hit.owner, &robot->entity);
+  ck_assert_ptr_eq(hit.owner, morsim__object_entity(robot));
   ck_assert_ptr_eq(morsim__entity_object(hit.owner), robot);
   ck_assert_str_eq(morsim__entity_name(hit.owner), "r");
   /* and the free properties sensors filter on */
@@ -154,7 +157,7 @@ START_TEST(test_scene_queries_see_robots_by_their_object) {
   ck_assert_ptr_null(hit.owner);
   ck_assert_double_lt(fabs(hit.distance - 5.0), 1e-9);
   /* A sensor looks through its own robot. */
-  void *self[] = {&robot->entity};
+  void *self[] = {morsim__object_entity(robot)};
   morsim__query_filter mine = {self, 1};
   ck_assert_int_eq(morsim__query_ray(ctx.scene, above, down, 20, &mine, &hit), 1);
   ck_assert_ptr_null(hit.owner);

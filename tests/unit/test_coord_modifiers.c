@@ -55,8 +55,8 @@ static cJSON *data(morsim_world *w, const char *name) {
 static void send(morsim_world *w, const char *name, const char *line, int ticks) {
   morsim__object *o = morsim__world_find(w, name);
   ck_assert_ptr_nonnull(o);
-  morsim__buf_clear(&o->command);
-  morsim__buf_puts(&o->command, line);
+  morsim__buf_clear(morsim__object_command(o));
+  morsim__buf_puts(morsim__object_command(o), line);
   o->command_new = 1;
   ck_assert_int_eq(morsim_world_step(w, ticks), 0);
 }
@@ -172,8 +172,8 @@ START_TEST(test_ned) {
   char line[256];
   snprintf(line, sizeof line, "{\"yaw\": -0.2, \"pitch\": -0.1, \"roll\": %.17g}", M_PI / 2 - 0.3);
   o->command_new = 0;
-  morsim__buf_clear(&o->command);
-  morsim__buf_puts(&o->command, line);
+  morsim__buf_clear(morsim__object_command(o));
+  morsim__buf_puts(morsim__object_command(o), line);
   o->command_new = 1;
   morsim__world_tick(w);
   ck_assert_double_eq_tol(*morsim__record_double(o, fy), 0.3, 1e-12);

@@ -347,8 +347,8 @@ START_TEST(command_line_drives_members_by_name) {
   morsim__object *r1 = morsim__world_find(w, "r1.motion");
   ck_assert(r1->command_new);
   /* Latest wins per member, and the record is handed over as sent. */
-  US_VIEW_EQ(r1->command.data, r1->command.len, "{\"v\": 0.75}");
-  US_VIEW_EQ(morsim__world_find(w, "r3.motion")->command.data, morsim__world_find(w, "r3.motion")->command.len,
+  US_VIEW_EQ(r1->command->data, r1->command->len, "{\"v\": 0.75}");
+  US_VIEW_EQ(morsim__world_find(w, "r3.motion")->command->data, morsim__world_find(w, "r3.motion")->command->len,
              "{\"v\": -2}");
   ck_assert(!morsim__world_find(w, "r0.motion")->command_new);
 
@@ -407,7 +407,7 @@ START_TEST(record_over_a_members_stream_bound_is_skipped) {
   for (size_t i = 0; i + 1 < pad; i++) morsim__buf_putc(&line, 'x');
   morsim__buf_append(&line, tail, strlen(tail));
   ck_assert_int_eq(morsim__fleet_command(w, f, line.data, line.len), 2);
-  ck_assert_uint_eq(morsim__world_find(w, "r0.motion")->command.len, MORSIM__FLEET_RECORD_MAX);
+  ck_assert_uint_eq(morsim__world_find(w, "r0.motion")->command->len, MORSIM__FLEET_RECORD_MAX);
   morsim__buf_free(&line);
 }
 END_TEST

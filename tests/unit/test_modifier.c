@@ -241,7 +241,7 @@ START_TEST(test_actuator_modifiers_run_on_received_input) {
   ck_assert_int_eq(morsim__world_build(w), 0);
   morsim__object *wp = morsim__world_find(w, "r.wp");
   static const char line[] = "{\"x\": 32.808399, \"y\": -6.5616798, \"z\": 0, \"speed\": 2}";
-  morsim__buf_puts(&wp->command, line);
+  morsim__buf_puts(morsim__object_command(wp), line);
   wp->command_new = 1;
   morsim__world_tick(w);
   ck_assert_double_lt(fabs(field(wp, "x") - 10.0), 1e-9);
@@ -251,8 +251,8 @@ START_TEST(test_actuator_modifiers_run_on_received_input) {
   for (int i = 0; i < 3; i++) morsim__world_tick(w);
   ck_assert_double_lt(fabs(field(wp, "x") - 10.0), 1e-9);
   /* a line that is not JSON is dropped: the goal stays as it was */
-  morsim__buf_clear(&wp->command);
-  morsim__buf_puts(&wp->command, "{nope");
+  morsim__buf_clear(morsim__object_command(wp));
+  morsim__buf_puts(morsim__object_command(wp), "{nope");
   wp->command_new = 1;
   morsim__world_tick(w);
   ck_assert_double_lt(fabs(field(wp, "x") - 10.0), 1e-9);

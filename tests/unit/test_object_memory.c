@@ -108,15 +108,15 @@ START_TEST(test_bodyless_robot_start_in_its_state) {
   morsim__object *fake = morsim__world_find(w, "fake"), *atrv = morsim__world_find(w, "atrv");
   const morsim__robot_state *fs = morsim__object_robot_state(fake);
   ck_assert_ptr_nonnull(fs->start);
-  ck_assert(memcmp(fs->start, &fake->local, sizeof fake->local) == 0);
+  ck_assert(memcmp(fs->start, fake->local, sizeof *fake->local) == 0);
   ck_assert_double_eq(fs->start->p[0], 3);
   ck_assert_ptr_null(morsim__object_robot_state(atrv)->start); /* a body keeps its own */
   /* reset_objects puts the builder pose back */
-  fake->local.p[0] = 7;
+  fake->local->p[0] = 7;
   char ans[256];
   const char *req = "1 simulation reset_objects";
   ck_assert_int_ge(morsim_world_request(w, req, strlen(req), ans, sizeof ans), 0);
-  ck_assert_double_eq(fake->local.p[0], 3);
+  ck_assert_double_eq(fake->local->p[0], 3);
   morsim_world_free(w);
 }
 END_TEST

@@ -218,8 +218,8 @@ START_TEST(test_feet_testing) {
   morsim__object *tp = morsim__world_find(w, "robot.teleport");
   const char *line = "{\"x\": 100.0, \"y\": 200.0, \"z\": 50.0, \"yaw\": 0.0, \"pitch\": 0.0, "
                      "\"roll\": 0.0}";
-  morsim__buf_clear(&tp->command);
-  morsim__buf_append(&tp->command, line, strlen(line));
+  morsim__buf_clear(morsim__object_command(tp));
+  morsim__buf_append(morsim__object_command(tp), line, strlen(line));
   tp->command_new = 1;
   ck_assert_int_eq(morsim_world_step(w, 1), 0);
   morsim_pose p = pose_of(w, "robot.pose");
@@ -233,8 +233,8 @@ START_TEST(test_feet_testing) {
   morsim__object *tm = morsim__world_find(w, "robot.teleport_mod");
   line = "{\"x\": 32.8084, \"y\": 26.246, \"z\": 0.3280, \"yaw\": 0.0, \"pitch\": 0.0, "
          "\"roll\": 0.0}";
-  morsim__buf_clear(&tm->command);
-  morsim__buf_append(&tm->command, line, strlen(line));
+  morsim__buf_clear(morsim__object_command(tm));
+  morsim__buf_append(morsim__object_command(tm), line, strlen(line));
   tm->command_new = 1;
   ck_assert_int_eq(morsim_world_step(w, 2), 0);
   p = pose_of(w, "robot.pose");
