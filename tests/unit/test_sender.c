@@ -95,6 +95,17 @@ static void *runner(void *arg) {
   return (void *)rc;
 }
 
+/* morsim_world_run on a thread of its own for about `us` microseconds. */
+static void run_for(morsim_world *w, useconds_t us) {
+  pthread_t t;
+  pthread_create(&t, NULL, runner, w);
+  usleep(us);
+  ck_assert_int_eq(morsim_world_stop_async(w), 0);
+  void *rc;
+  pthread_join(t, &rc);
+  ck_assert_int_eq((intptr_t)rc, 0);
+}
+
 /* Lines go out on the sender thread in morsim_world_run; after the run,
  * a polled world still gets its manual steps' lines to the same reader
  * (handed to the sender, which lives until the world is freed), whole and
@@ -189,13 +200,7 @@ START_TEST(sender_held_lines_count_in_the_budget) {
   /* Runs until the sender holds lines for it (its socket is full). */
   morsim__conn *c = NULL;
   for (int round = 0; round < 100 && !(c && c->tx && morsim__sender_held(c) > 0); round++) {
-    pthread_t t;
-    pthread_create(&t, NULL, runner, w);
-    usleep(50000);
-    ck_assert_int_eq(morsim_world_stop_async(w), 0);
-    void *rc;
-    pthread_join(t, &rc);
-    ck_assert_int_eq((intptr_t)rc, 0);
+    run_for(w, 50000);
     c = NULL;
     for (int i = 0; i < n->nslots; i++)
       if (n->slots[i] && n->slots[i]->kind == CONN_STREAM) c = n->slots[i];
@@ -241,13 +246,7 @@ START_TEST(no_sender_when_turned_off_or_synced) {
     ck_assert_int_eq(morsim_component_add(w, "Pose", "robot.pose"), 0);
     ck_assert_int_eq(morsim_component_add_stream(w, "robot.pose", us_free_port()), 0);
     ck_assert_int_eq(morsim_world_start(w), 0);
-    pthread_t t;
-    pthread_create(&t, NULL, runner, w);
-    usleep(100000);
-    ck_assert_int_eq(morsim_world_stop_async(w), 0);
-    void *rc;
-    pthread_join(t, &rc);
-    ck_assert_int_eq((intptr_t)rc, 0);
+    run_for(w, 100000);
     ck_assert_ptr_null(w->net->sender);
     morsim_world_free(w);
   }
