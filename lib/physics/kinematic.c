@@ -22,14 +22,16 @@ typedef struct kbody {
   double x, y, z, yaw;
   double c, s;      /* cos and sin of yaw */
   double vx, vy, w; /* body frame, yaw rate */
-  int steps;        /* > 0: drive steps left; -1: kept until changed; 0: at rest */
+  /* > 0: drive steps left; -1: kept until changed; 0: at rest (vx, vy, w
+   * keep the last drive's velocity: a step that moved it used them);
+   * below -1 (a cluster's ghost): kept, after -1 - steps steps skipped */
+  int steps;
+  /* The step (morsim__kin_scene.nsteps, mod 2^32) it was last moved in
+   * other than by its velocity (pushed, posed): morsim__kin_get_state. */
+  unsigned touched_step;
   unsigned char dynamics, moved;
-  unsigned char ghost; /* a cluster's ghost (morsim__kin_set_ghost): integrated, no contacts */
-  int hold;            /* a ghost's steps to skip (its state was for a later tick) */
-  double uvx, uvy, uw; /* the velocity step `ustep` integrated it with */
-  unsigned long ustep;
-  unsigned long touched_step; /* the step it was last moved in otherwise (pushed, posed) */
   unsigned char shape; /* morsim__shape */
+  unsigned char ghost; /* a cluster's ghost (morsim__kin_set_ghost): integrated, no contacts */
   float half[3];       /* box half extents; sphere: r; cylinder: r, half length */
   float off[3];        /* the shape's centre in the body frame */
   float radius;        /* the disc around the footprint */
@@ -237,10 +239,6 @@ __attribute__((noinline)) static void arc(double *x, double *y, double *yaw, dou
 }
 
 static void integrate(kbody *b, double dt) {
-  b->uvx = b->vx;
-  b->uvy = b->vy;
-  b->uw = b->w;
-  b->ustep = b->scene->nsteps;
   arc(&b->x, &b->y, &b->yaw, &b->c, &b->s, b->vx, b->vy, b->w, dt);
 }
 
@@ -328,11 +326,11 @@ static void robot_contacts(morsim__kin_scene *k, kbody *a) {
         a->y += ey * overlap * share;
         ca[0] += ex * overlap * share;
         ca[1] += ey * overlap * share;
-        a->touched_step = k->nsteps;
+        a->touched_step = (unsigned)k->nsteps;
         if (omoved) {
           o->x -= ex * overlap * share;
           o->y -= ey * overlap * share;
-          o->touched_step = k->nsteps;
+          o->touched_step = (unsigned)k->nsteps;
         }
       }
     }
@@ -420,7 +418,7 @@ static void static_contacts(morsim__kin_scene *k, kbody *b) {
     if (best > 0) {
       b->x += px * best;
       b->y += py * best;
-      b->touched_step = k->nsteps;
+      b->touched_step = (unsigned)k->nsteps;
       pose_geom(g, b);
       dGeomGetAABB(g, box);
     }
@@ -448,12 +446,12 @@ int morsim__kin_step(morsim__kin_scene *k, double dt) {
         k->active[wd] &= ~(1ull << (i & 63));
         continue;
       }
-      if (b->hold > 0) { /* a ghost posed a step ahead of this node */
-        b->hold--;
+      if (b->steps < -1) { /* a ghost posed a step ahead of this node */
+        b->steps++;
         continue;
       }
       integrate(b, dt);
-      if (b->steps > 0 && --b->steps == 0) b->vx = b->vy = b->w = 0;
+      if (b->steps > 0) b->steps--;
       if (b->steps == 0) k->active[wd] &= ~(1ull << (i & 63));
       b->moved = 1;
       k->moved[k->nmoved++] = i;
@@ -585,7 +583,7 @@ void morsim__kin_get_xform(const morsim__body *body, morsim__xform *out) {
 /* Moved other than by its step: before the next step, or in it. */
 static void touched(kbody *b) {
   b->moved_at = ++b->scene->moves;
-  b->touched_step = b->scene->nsteps + 1;
+  b->touched_step = (unsigned)(b->scene->nsteps + 1);
 }
 
 int morsim__kin_set_xform(morsim__body *body, const morsim__xform *pose) {
@@ -630,38 +628,34 @@ static int gives(double c, double s, double bx, double by, double vx, double vy)
 }
 
 /* A world-frame command into the body frame, planar. A command that the
- * body's current (or last step's) velocity gives exactly keeps it: an
- * actuator repeating a body-frame command through its world-frame
- * rotation (motion_vw at every tick) then drives at exactly the same
- * velocity every step, which a cluster's prediction of the robot relies
- * on (doc/cluster.md). Otherwise the inverse rotation, or the nearest
- * value (within two units in the last place each way) that gives the
- * command exactly: the actuator's own body-frame command, which then
- * stays. */
+ * body's last velocity gives exactly keeps it: an actuator repeating a
+ * body-frame command through its world-frame rotation (motion_vw at every
+ * tick) then drives at exactly the same velocity every step, which a
+ * cluster's prediction of the robot relies on (doc/cluster.md).
+ * Otherwise the inverse rotation, or its neighbour (one unit in the last
+ * place either way) that gives the command exactly: the actuator's own
+ * body-frame command, which then stays. A part not given (NULL) is kept
+ * while the body moves, 0 at rest. */
 static void command(kbody *b, const double lin[3], const double ang[3]) {
-  double c = b->c, s = b->s;
+  double c = b->c, s = b->s, ox = b->vx, oy = b->vy;
+  if (b->steps == 0) b->vx = b->vy = b->w = 0;
   if (lin) {
     double vx = clampv(lin[0], MAX_SPEED), vy = clampv(lin[1], MAX_SPEED);
-    if (gives(c, s, b->vx, b->vy, vx, vy)) {
-      /* kept */
-    } else if (gives(c, s, b->uvx, b->uvy, vx, vy)) {
-      b->vx = b->uvx;
-      b->vy = b->uvy;
+    if (gives(c, s, ox, oy, vx, vy)) {
+      b->vx = ox;
+      b->vy = oy;
     } else {
       double bx = c * vx + s * vy, by = -s * vx + c * vy;
-      static const int walk[5] = {0, 1, -1, 2, -2};
-      int found = 0;
-      for (int i = 0; i < 5 && !found && isfinite(bx) && isfinite(by); i++)
-        for (int j = 0; j < 5 && !found; j++) {
-          double cx = bx, cy = by;
-          for (int n = 0; n < abs(walk[i]); n++) cx = nextafter(cx, walk[i] > 0 ? INFINITY : -INFINITY);
-          for (int n = 0; n < abs(walk[j]); n++) cy = nextafter(cy, walk[j] > 0 ? INFINITY : -INFINITY);
-          if (gives(c, s, cx, cy, vx, vy)) {
-            bx = cx;
-            by = cy;
-            found = 1;
+      if (!gives(c, s, bx, by, vx, vy) && isfinite(bx) && isfinite(by)) {
+        const double xs[3] = {bx, nextafter(bx, INFINITY), nextafter(bx, -INFINITY)};
+        const double ys[3] = {by, nextafter(by, INFINITY), nextafter(by, -INFINITY)};
+        for (int n = 1; n < 9; n++)
+          if (gives(c, s, xs[n % 3], ys[n / 3], vx, vy)) {
+            bx = xs[n % 3];
+            by = ys[n / 3];
+            break;
           }
-        }
+      }
       b->vx = bx;
       b->vy = by;
     }
@@ -745,12 +739,13 @@ int morsim__kin_get_state(const morsim__body *body, morsim__kin_state *out, unsi
   out->yaw = b->yaw;
   out->c = b->c;
   out->s = b->s;
-  int stepped = b->ustep == k->nsteps && k->nsteps > 0;
-  out->v[0] = stepped ? b->uvx : 0.0;
-  out->v[1] = stepped ? b->uvy : 0.0;
-  out->v[2] = stepped ? b->uw : 0.0;
+  /* Moved in the last step (the flag lasts until the next): by vx, vy, w. */
+  int stepped = b->moved && !b->ghost;
+  out->v[0] = stepped ? b->vx : 0.0;
+  out->v[1] = stepped ? b->vy : 0.0;
+  out->v[2] = stepped ? b->w : 0.0;
   *step = k->nsteps;
-  *pure = stepped && b->touched_step < k->nsteps;
+  *pure = stepped && b->touched_step != (unsigned)k->nsteps && b->touched_step != (unsigned)(k->nsteps + 1);
   return 0;
 }
 
@@ -778,8 +773,7 @@ int morsim__kin_set_ghost(morsim__body *body, const morsim__kin_state *st, long 
   b->vx = now.v[0];
   b->vy = now.v[1];
   b->w = now.v[2];
-  b->steps = (b->vx != 0 || b->vy != 0 || b->w != 0) ? -1 : 0;
-  b->hold = lag > 0 ? (int)lag : 0;
+  b->steps = (b->vx != 0 || b->vy != 0 || b->w != 0) ? (lag > 0 ? -1 - (int)lag : -1) : 0;
   if (b->steps) b->scene->active[b->index >> 6] |= 1ull << (b->index & 63);
   touched(b);
   return 0;
