@@ -567,10 +567,11 @@ END_TEST
 
 /* Two dynamic (ODE) ATRVs facing +x: da (node a) at x = 0 with a MotionVW
  * and a Collision sensor at the middle of its front face, db (node b) at
- * x = 3 with a MotionVW; both with services. A ghost of a dynamic robot is
- * an ODE kinematic body (physics.h, morsim__body_desc.ghost): this node's
- * dynamic robots collide with it and it is not pushed. Not a cluster node
- * when `node` is NULL (the same scene in one process). */
+ * x = 3 with a MotionVW; and ka, a's kinematic ATRV at (3, -3) facing +y
+ * (db's side) with a MotionVW; all with services. A ghost of a dynamic
+ * robot is an ODE kinematic body (physics.h, morsim__body_desc.ghost):
+ * this node's robots collide with it and it is not pushed. Not a cluster
+ * node when `node` is NULL (the same scene in one process). */
 #define ATRV_LENGTH 1.14
 static morsim_world *ghost_scene(const char *node, int slot) {
   morsim_world *w = us_world_new(1);
@@ -588,6 +589,13 @@ static morsim_world *ghost_scene(const char *node, int slot) {
     ck_assert_int_eq(morsim_component_add(w, "MotionVW", c), 0);
     ck_assert_int_eq(morsim_component_add_service(w, c), 0);
   }
+  ck_assert_int_eq(morsim_robot_add(w, "ATRV", "ka"), 0);
+  morsim_pose kp = {3.0, -3.0, 0.1, 0, 0, M_PI / 2};
+  ck_assert_int_eq(morsim_object_set_pose(w, "ka", &kp), 0);
+  ck_assert_int_eq(morsim_robot_set_node(w, "ka", "a"), 0);
+  ck_assert_int_eq(morsim_robot_set_kinematic(w, "ka", 1), 0);
+  ck_assert_int_eq(morsim_component_add(w, "MotionVW", "ka.motion"), 0);
+  ck_assert_int_eq(morsim_component_add_service(w, "ka.motion"), 0);
   ck_assert_int_eq(morsim_component_add(w, "Collision", "da.coll"), 0);
   morsim_pose front = {ATRV_LENGTH / 2 + 0.005, 0, 0.3, 0, 0, 0};
   ck_assert_int_eq(morsim_object_set_pose(w, "da.coll", &front), 0);
@@ -676,6 +684,46 @@ START_TEST(ghost_stops_a_dynamic_robot) {
     }
   }
   drop_both(a, b);
+}
+END_TEST
+
+/* a's kinematic ka driven at 1 m/s into the side of b's dynamic db: on a,
+ * db's ghost (an ODE body) stops it as db itself does in one process
+ * (kinematic.h: a kinematic robot is moved out of ODE bodies), within a
+ * centimetre, and db does not move on b (nothing of a kinematic robot's
+ * reaches ODE, there as here). */
+START_TEST(ghost_stops_a_kinematic_robot) {
+  morsim_world *one = ghost_scene(NULL, 2);
+  ck_assert_int_eq(morsim_world_start(one), 0);
+  ck_assert_int_eq(morsim_world_step(one, 10), 0);
+  US_REQ_EQ(one, "s ka.motion set_speed [1.0, 0.0]", "s SUCCESS\n");
+  ck_assert_int_eq(morsim_world_step(one, 240), 0);
+  morsim_pose alone;
+  ck_assert_int_eq(morsim_object_get_pose(one, "ka", &alone), 0);
+  morsim_world_free(one);
+  /* db's side at y = -0.335, ka's front 0.57 ahead of it */
+  ck_assert_double_eq_tol(alone.y, -0.335 - ATRV_LENGTH / 2, 0.01);
+
+  morsim_world *a = ghost_scene("a", 0);
+  morsim_world *b = ghost_scene("b", 1);
+  attach(a);
+  attach(b);
+  PASS_UNTIL(ticks(a) >= 10 && ticks(b) >= 10, 5.0, );
+  US_REQ_EQ(a, "s ka.motion set_speed [1.0, 0.0]", "s SUCCESS\n");
+  uint64_t t0 = ticks(a);
+  PASS_UNTIL(ticks(a) >= t0 + 240, 8.0, {
+    morsim_pose k;
+    ck_assert_int_eq(morsim_object_get_pose(a, "ka", &k), 0);
+    ck_assert_msg(k.y < -0.335 - ATRV_LENGTH / 2 + 0.01, "ka at y = %.4f", k.y);
+  });
+  morsim_pose k;
+  ck_assert_int_eq(morsim_object_get_pose(a, "ka", &k), 0);
+  ck_assert_double_eq_tol(k.y, alone.y, 0.01);
+  ck_assert_double_eq_tol(k.x, 3.0, 0.01);
+  ck_assert_double_eq_tol(pose_x(b, "db"), 3.0, 1e-3);
+  drop(a);
+  drop(b);
+  loop_done();
 }
 END_TEST
 
@@ -1090,6 +1138,7 @@ static Suite *suite(void) {
   tcase_add_test(t, mirror_follows_the_owner);
   tcase_add_test(t, ghost_stops_a_dynamic_robot);
   tcase_add_test(t, ghost_moves_with_its_owner);
+  tcase_add_test(t, ghost_stops_a_kinematic_robot);
   tcase_add_test(t, requests_forwarded_to_the_owner);
   tcase_add_test(t, streams_through_another_node);
   tcase_add_test(t, node_leaves_and_rejoins);
