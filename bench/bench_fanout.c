@@ -159,18 +159,7 @@ static int started(morsim_world *w, void *ud) {
 }
 
 /* The world's tick count through `time now` (relative time: ticks / 60). */
-static double world_ticks(int fd, bu_reader *r) {
-  bu_write_all(fd, "t time now\n", 11);
-  const char *line;
-  size_t len;
-  bu_read_line(r, &line, &len);
-  if (len < 10 || memcmp(line, "t SUCCESS ", 10) != 0) bu_die("time now: %.*s", (int)len, line);
-  char num[64];
-  size_t nl = len - 10 < sizeof num - 1 ? len - 10 : sizeof num - 1;
-  memcpy(num, line + 10, nl);
-  num[nl] = '\0';
-  return strtod(num, NULL) * 60.0;
-}
+static double world_ticks(int fd, bu_reader *r) { return bu_sim_time(fd, r) * 60.0; }
 
 typedef struct {
   double rate, ticks_per_s, delivered_share, min_conn, max_conn;

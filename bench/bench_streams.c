@@ -238,18 +238,7 @@ static void *writer_main(void *arg) {
 }
 
 /* Simulated seconds through `time now` (relative time). */
-static double sim_time(int fd, bu_reader *r) {
-  bu_write_all(fd, "t time now\n", 11);
-  const char *line;
-  size_t len;
-  bu_read_line(r, &line, &len);
-  if (len < 10 || memcmp(line, "t SUCCESS ", 10) != 0) bu_die("time now: %.*s", (int)len, line);
-  char num[64];
-  size_t nl = len - 10 < sizeof num - 1 ? len - 10 : sizeof num - 1;
-  memcpy(num, line + 10, nl);
-  num[nl] = '\0';
-  return strtod(num, NULL);
-}
+static double sim_time(int fd, bu_reader *r) { return bu_sim_time(fd, r); }
 
 typedef struct {
   double rtf, sim_per_cpu, cpu_per_sim, delivered, client_cpu_per_sim;

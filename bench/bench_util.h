@@ -307,6 +307,21 @@ static inline void bu_read_line(bu_reader *r, const char **line, size_t *len) {
   }
 }
 
+/* The world's simulated seconds through `time now` on service connection
+ * fd (read through r); dies on any other answer. */
+static inline double bu_sim_time(int fd, bu_reader *r) {
+  bu_write_all(fd, "t time now\n", 11);
+  const char *line;
+  size_t len;
+  bu_read_line(r, &line, &len);
+  if (len < 10 || memcmp(line, "t SUCCESS ", 10) != 0) bu_die("time now: %.*s", (int)len, line);
+  char num[64];
+  size_t nl = len - 10 < sizeof num - 1 ? len - 10 : sizeof num - 1;
+  memcpy(num, line + 10, nl);
+  num[nl] = '\0';
+  return strtod(num, NULL);
+}
+
 /* Counts '\n' in data[0..len). */
 static inline size_t bu_count_lines(const char *data, size_t len) {
   size_t n = 0;
