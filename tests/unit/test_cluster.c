@@ -480,12 +480,15 @@ static void hist_take(hist *h, morsim_world *b) {
 }
 
 /* a's ghost of rb is b's own pose of one of b's ticks a-1 .. b (a's tick
- * k runs only after b's k-1 is in), exactly. */
+ * k runs only after b's k-1 is in), exactly; or, dead-reckoned (rb is
+ * kinematic: mirror.c), within a tick's motion (the Waypoint's 0.5 m/s) of
+ * one: b's pose of a tick b has not run yet, or a prediction that b's
+ * next state corrects. */
 static void ghost_fresh(const hist *h, morsim_world *a, morsim_world *b) {
   double g = pose_x(a, "rb");
   uint64_t ta = ticks(a), tb = ticks(b);
   for (uint64_t k = ta ? ta - 1 : 0; k <= tb && k < h->n; k++)
-    if (h->x[k] == g) return;
+    if (h->x[k] == g || fabs(h->x[k] - g) <= 0.5 / 60 + 1e-9) return;
   ck_assert_msg(0, "a's ghost of rb at x = %.9f (a at tick %llu) is not b's rb of ticks %llu..%llu", g,
                 (unsigned long long)ta, (unsigned long long)(ta ? ta - 1 : 0), (unsigned long long)tb);
 }
