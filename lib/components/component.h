@@ -467,26 +467,29 @@ struct morsim__pending;
 typedef struct morsim__object {
   /* What every tick reads first, in the object's first 64 bytes (a tick
    * of 100,000 robots walks 300,000 objects: one cache line each, not
-   * five). */
+   * five). The flags are bytes: the object is 160 bytes, so that with its
+   * state and name it takes one 16-byte step of malloc's fewer. */
   const morsim__type *type;
   void *state;                     /* the type's state struct (robots: morsim__robot_state first) */
   struct morsim__object *robot;    /* owning robot; NULL for robots */
   morsim__body *body;              /* robots */
   double frequency;
   uint64_t first_tick;
-  int active;                      /* simulation activate/deactivate */
-  int has_run;
+  unsigned char active;            /* simulation activate/deactivate */
+  unsigned char has_run;
   /* Sensors: set to 1 by the framework before each due tick. A tick that
    * clears it (morsim__object_skip_publish) has produced no record: that
    * tick runs no modifiers, streams nothing and leaves `timestamp` and
    * get_local_data as they were (MORSE's components that run only while a
    * logic brick fires, such as Collision's touch sensor). */
-  int publish;
-  int command_new;                 /* actuators: `command` holds a new line */
-  /* A sensor's tick also reads these and `local`: the next 128 bytes. */
-  double timestamp;                /* sensors: the record's first field */
-  int stream;                      /* has a socket stream */
+  unsigned char publish;
+  unsigned char command_new;       /* actuators: `command` holds a new line */
+  unsigned char stream;            /* has a socket stream */
+  unsigned char services;          /* add_service('socket') */
   int nmodifiers;
+  int index;                       /* in world->objects */
+  /* A sensor's tick also reads these and `local`: the next 32 bytes. */
+  double timestamp;                /* sensors: the record's first field */
   /* alter(...): the modifier chain, in the order given (modifier.h). */
   struct morsim__modifier_inst *modifiers;
   /* The component this one is mounted on (MORSE's ptu.append(camera),
@@ -501,8 +504,6 @@ typedef struct morsim__object {
   morsim__xform *local;
   /* The rest, read by services, streams and scene queries. */
   char *name;                      /* fully qualified */
-  int index;                       /* in world->objects */
-  int services;                    /* add_service('socket') */
   const char *level;               /* one of type->levels, or NULL */
   int stream_port_hint;
   int stream_port;                 /* bound port, set by net/ at start */
@@ -634,6 +635,10 @@ int morsim__object_due(morsim__object *o, uint64_t tick, double tick_rate);
  * local, where each parent up the chain whose type has a child_xform adds
  * its motion (parent.local * child_xform * parent.local^-1). */
 void morsim__object_world_xform(const morsim__object *o, morsim__xform *out);
+/* morsim__xform_compose(a, identity, out) bit for bit, without the
+ * product (what the world pose of a component at its robot's origin
+ * takes); 0 (nothing written) when `a` is not finite. */
+int morsim__xform_compose_identity(const morsim__xform *a, morsim__xform *out);
 /* Linear and angular velocity in the world frame of a robot, or of a
  * component's robot (zero before the world is built). */
 void morsim__object_velocity(const morsim__object *o, double lin[3], double ang[3]);

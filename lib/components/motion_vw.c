@@ -7,7 +7,13 @@
 typedef struct motion_vw_state {
   double v, w;
   char control_type[16];
+  int position; /* control_type is "Position": parsed at init and when set */
 } motion_vw_state;
+
+static void control_type_changed(morsim__object *o, const morsim__field *f) {
+  motion_vw_state *s = MORSIM__STATE(o, motion_vw_state);
+  s->position = strcmp(s->control_type, "Position") == 0;
+}
 
 static const morsim__field motion_vw_fields[] = {
     MORSIM__F(motion_vw_state, v, MORSIM__F_DOUBLE, .unit = "m/s",
@@ -18,7 +24,8 @@ static const morsim__field motion_vw_fields[] = {
 static const morsim__field motion_vw_props[] = {
     MORSIM__P(motion_vw_state, control_type, "ControlType", MORSIM__F_STRING,
               .def_str = "Velocity", .attr = "_type",
-              .doc = "Kind of control, can be one of ['Velocity', 'Position']"),
+              .doc = "Kind of control, can be one of ['Velocity', 'Position']",
+              .changed = control_type_changed),
 };
 
 static const morsim__param set_speed_params[] = {
@@ -45,16 +52,24 @@ static const morsim__service motion_vw_services[] = {
     MORSIM__SERVICE_NOARGS("stop", stop),
 };
 
+static int motion_vw_init(morsim__object *self, morsim__ctx *ctx) {
+  control_type_changed(self, NULL);
+  return 0;
+}
+
 static void motion_vw_tick(morsim__object *self, morsim__ctx *ctx) {
   motion_vw_state *s = MORSIM__STATE(self, motion_vw_state);
   double lin[3] = {s->v, 0, 0}, ang[3] = {0, 0, s->w};
-  if (strcmp(s->control_type, "Position") == 0) {
+  /* morsim__robot_apply_kind's choice, with the ControlType parsed once. */
+  if (s->position) {
     /* Position control moves the robot by v/f and w/f each call. */
     double f = self->frequency > 0 ? self->frequency : 1.0 / ctx->dt;
     lin[0] /= f;
     ang[2] /= f;
+    morsim__robot_apply_move(self, ctx, lin, ang);
+  } else {
+    morsim__robot_apply_speed(self, ctx, lin, ang);
   }
-  morsim__robot_apply_kind(self, ctx, s->control_type, lin, ang);
 }
 
 const morsim__type morsim__type_motion_vw = {
@@ -65,5 +80,6 @@ const morsim__type morsim__type_motion_vw = {
     MORSIM__PROPS(motion_vw_props),
     MORSIM__SERVICES(motion_vw_services),
     .frequency = 60.0,
+    .init = motion_vw_init,
     .tick = motion_vw_tick,
 };

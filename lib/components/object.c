@@ -640,9 +640,43 @@ static void mount_xform(const morsim__object *o, morsim__xform *out) {
   }
 }
 
+/* morsim__xform_compose(a, identity, out), the same bits without the
+ * matrix product: each element of the product is one element of `a`
+ * (times 1, exact) plus the row's others times +0 (for `p`: a's position
+ * plus a's row times +0). A finite x plus zeros is x when x is not zero,
+ * and a sum of zeros is -0 only when every term is, so these sums give
+ * the same bits in whatever order they are added (FMA or not: every
+ * product is exact). A non-finite `a` (x * 0 is NaN) is left to the
+ * product. */
+int morsim__xform_compose_identity(const morsim__xform *a, morsim__xform *out) {
+  const double *R = a->R, *p = a->p;
+  double z = 0.0;
+  for (int i = 0; i < 9; i++) z += R[i] * 0.0;
+  for (int i = 0; i < 3; i++) z += p[i] * 0.0;
+  if (z != 0.0 || z != z) return 0;
+  for (int i = 0; i < 3; i++) {
+    const double *r = R + 3 * i;
+    double z0 = r[0] * 0.0, z1 = r[1] * 0.0, z2 = r[2] * 0.0;
+    out->R[3 * i + 0] = r[0] + z1 + z2;
+    out->R[3 * i + 1] = r[1] + z0 + z2;
+    out->R[3 * i + 2] = r[2] + z0 + z1;
+    out->p[i] = z0 + z1 + z2 + p[i];
+  }
+  return 1;
+}
+
 void morsim__object_world_xform(const morsim__object *o, morsim__xform *out) {
   if (o->body) {
     morsim__body_get_xform(o->body, out);
+    return;
+  }
+  /* A component at its robot's origin (most of them: Pose, the motion
+   * actuators): the robot's pose, as composing with the identity gives it. */
+  if (!o->local && !o->parent && o->robot && o->robot->body) {
+    morsim__xform r;
+    morsim__body_get_xform(o->robot->body, &r);
+    if (morsim__xform_compose_identity(&r, out)) return;
+    morsim__xform_compose(&r, &morsim__object_identity, out);
     return;
   }
   morsim__xform local = *morsim__object_local(o);

@@ -369,7 +369,7 @@ static void run_sensor(morsim_world *w, morsim__object *o, morsim__ctx *ctx) {
     return;
   }
   /* Output modifiers change the record itself: get_local_data sees it too. */
-  morsim__object_modify(o, ctx);
+  if (o->nmodifiers) morsim__object_modify(o, ctx);
   int wanted = o->stream && w->io.stream_wanted && w->io.stream_wanted(w->io.ctx, o);
   /* A recording takes every line of every stream, read or not. */
   int recorded = o->stream && MORSIM__RECORDING(w);
@@ -397,10 +397,7 @@ static inline void prefetch_ahead(morsim__object *const *list, int i, int n, int
   if (i + 8 < n) {
     const char *o = (const char *)list[i + 8];
     __builtin_prefetch(o);
-    if (sensors) { /* `local`, which a sensor's pose composes */
-      __builtin_prefetch(o + 64);
-      __builtin_prefetch(o + 128);
-    }
+    if (sensors) __builtin_prefetch(o + 64); /* timestamp, modifiers, parent, local */
     __builtin_prefetch(o + MORSIM__OBJECT_STATE_AT);
     __builtin_prefetch(o + MORSIM__OBJECT_STATE_AT + 40);
   }
@@ -420,6 +417,13 @@ static inline void prefetch_ahead(morsim__object *const *list, int i, int n, int
   }
 }
 
+/* morsim__object_due without the call for what runs on every tick (ran
+ * before, at the tick rate or faster, or without a frequency). */
+static inline int due(morsim__object *o, uint64_t tick, double tick_rate) {
+  if (o->has_run && !(o->frequency > 0 && o->frequency < tick_rate)) return 1;
+  return morsim__object_due(o, tick, tick_rate);
+}
+
 void morsim__world_tick(morsim_world *w) {
   morsim__ctx ctx = morsim__world_ctx(w);
   double dt = ctx.dt;
@@ -429,7 +433,7 @@ void morsim__world_tick(morsim_world *w) {
   for (int i = 0; i < w->nactuators; i++) {
     prefetch_ahead(w->ticked, i, w->nactuators, 0);
     morsim__object *o = w->ticked[i];
-    if (o->active && morsim__object_due(o, w->ticks, w->tick_rate)) run_actuator(w, o, &ctx);
+    if (o->active && due(o, w->ticks, w->tick_rate)) run_actuator(w, o, &ctx);
   }
 
   uint64_t t1 = phases ? phase_clock(CLOCK_THREAD_CPUTIME_ID) : 0;
@@ -448,7 +452,7 @@ void morsim__world_tick(morsim_world *w) {
   for (int i = 0; i < w->nsensors; i++) {
     prefetch_ahead(w->ticked + w->nactuators, i, w->nsensors, 1);
     morsim__object *o = w->ticked[w->nactuators + i];
-    if (o->active && morsim__object_due(o, w->ticks, w->tick_rate)) run_sensor(w, o, &ctx);
+    if (o->active && due(o, w->ticks, w->tick_rate)) run_sensor(w, o, &ctx);
   }
   if (w->nfleets) {
     uint64_t f0 = phases ? phase_clock(CLOCK_MONOTONIC) : 0;

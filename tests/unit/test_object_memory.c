@@ -4,7 +4,7 @@
  * robot keeps its start pose in its robot state; the kept scene texts go
  * once the world has started; morsim__xform_to_euler's level-rotation
  * shortcut gives the general formula's numbers bit for bit, signed zeros
- * included. */
+ * included, and so does morsim__xform_compose_identity the product's. */
 #include <check.h>
 #include <math.h>
 #include <stdint.h>
@@ -139,11 +139,44 @@ START_TEST(test_scene_texts_forgotten_after_start) {
 }
 END_TEST
 
+/* morsim__xform_compose_identity against morsim__xform_compose with the
+ * identity, bit for bit: random rotations and positions, and elements
+ * drawn from the values whose sums with zeros are tricky (signed zeros,
+ * ones, tiny and huge numbers). */
+START_TEST(test_compose_identity_bit_for_bit) {
+  static const double special[] = {0.0, -0.0, 1.0, -1.0, 0x1p-1074, -0x1p-1074, 1e300, -1e300, 0.5, -0.25};
+  const int nspecial = (int)(sizeof special / sizeof special[0]);
+  morsim__xform id;
+  morsim__xform_identity(&id);
+  uint64_t x = 12345;
+  for (int n = 0; n < 200000; n++) {
+    morsim__xform a, want, got;
+    if (n % 2) {
+      double p[3] = {0, 0, 0};
+      morsim__xform_from_euler(&a, p, (n % 7) * 0.3, (n % 5) * -0.2, n * 0.001);
+    }
+    for (int i = 0; i < 12; i++) {
+      x = x * 6364136223846793005ull + 1442695040888963407ull;
+      double *v = i < 3 ? &a.p[i] : &a.R[i - 3];
+      if (n % 2 == 0 || (x >> 60) < 6) *v = special[(x >> 33) % (uint64_t)nspecial];
+    }
+    morsim__xform_compose(&a, &id, &want);
+    ck_assert_int_eq(morsim__xform_compose_identity(&a, &got), 1);
+    ck_assert_msg(memcmp(&want, &got, sizeof want) == 0, "case %d differs", n);
+  }
+  morsim__xform a = id;
+  a.R[4] = NAN;
+  morsim__xform out;
+  ck_assert_int_eq(morsim__xform_compose_identity(&a, &out), 0);
+}
+END_TEST
+
 static Suite *object_memory_suite(void) {
   Suite *s = suite_create("object_memory");
   TCase *tc = tcase_create("core");
   tcase_set_timeout(tc, 60);
   tcase_add_test(tc, test_euler_level_rotations_bit_for_bit);
+  tcase_add_test(tc, test_compose_identity_bit_for_bit);
   tcase_add_test(tc, test_object_state_and_name_in_one_block);
   tcase_add_test(tc, test_bodyless_robot_start_in_its_state);
   tcase_add_test(tc, test_scene_texts_forgotten_after_start);

@@ -91,6 +91,33 @@ START_TEST(test_turn_exact_at_120hz) {
 }
 END_TEST
 
+/* ControlType is read once at init and again whenever set_property sets
+ * it: a 10 Hz MotionVW in a 60 Hz world moves the robot by v/f = 0.1 m on
+ * each call in Position mode, and drives it at v (1/60 m a tick) for the
+ * six ticks a call lasts in Velocity mode. */
+START_TEST(test_control_type_parsed_at_init_and_when_set) {
+  morsim_world *w = us_world_new(1);
+  ck_assert_int_eq(morsim_world_set_tick_rate(w, 60), 0);
+  ck_assert_int_eq(morsim_robot_add(w, "ATRV", "robot"), 0);
+  ck_assert_int_eq(morsim_component_add(w, "MotionVW", "robot.act"), 0);
+  ck_assert_int_eq(morsim_component_add_service(w, "robot.act"), 0);
+  ck_assert_int_eq(morsim_component_set_frequency(w, "robot.act", 10), 0);
+  ck_assert_int_eq(morsim_object_set_property(w, "robot.act", "ControlType", "\"Position\""), 0);
+  ck_assert_int_eq(morsim_world_start(w), 0);
+  double x0 = robot_x(w);
+  US_REQ_EQ(w, "1 robot.act set_speed [1.0, 0.0]", "1 SUCCESS\n");
+  ck_assert_int_eq(morsim_world_step(w, 1), 0); /* the first call */
+  double x1 = robot_x(w);
+  ck_assert_msg(fabs(x1 - x0 - 0.1) < 1e-3, "Position: moved %.5f m on a call", x1 - x0);
+  US_REQ_EQ(w, "2 robot.act set_property [\"ControlType\", \"Velocity\"]", "2 SUCCESS\n");
+  ck_assert_int_eq(morsim_world_step(w, 11), 0); /* calls on ticks 7 and 13: driven for 6 + 1 ticks */
+  double x2 = robot_x(w);
+  /* Position mode would have moved it 0.2 m (two calls) */
+  ck_assert_msg(x2 - x1 > 0.08 && x2 - x1 < 0.15, "Velocity: moved %.5f m in 11 ticks", x2 - x1);
+  morsim_world_free(w);
+}
+END_TEST
+
 static Suite *motion_vw_suite(void) {
   Suite *s = suite_create("motion_vw");
   TCase *tc = tcase_create("driving");
@@ -101,6 +128,7 @@ static Suite *motion_vw_suite(void) {
   tcase_add_test(tc, test_motion_vw_turn_10hz);
   tcase_add_test(tc, test_speed_exact_at_any_tick_rate);
   tcase_add_test(tc, test_turn_exact_at_120hz);
+  tcase_add_test(tc, test_control_type_parsed_at_init_and_when_set);
   suite_add_tcase(s, tc);
   return s;
 }
