@@ -650,18 +650,24 @@ static void mount_xform(const morsim__object *o, morsim__xform *out) {
  * product. */
 int morsim__xform_compose_identity(const morsim__xform *a, morsim__xform *out) {
   const double *R = a->R, *p = a->p;
-  double z = 0.0;
-  for (int i = 0; i < 9; i++) z += R[i] * 0.0;
-  for (int i = 0; i < 3; i++) z += p[i] * 0.0;
-  if (z != 0.0 || z != z) return 0;
-  for (int i = 0; i < 3; i++) {
-    const double *r = R + 3 * i;
-    double z0 = r[0] * 0.0, z1 = r[1] * 0.0, z2 = r[2] * 0.0;
-    out->R[3 * i + 0] = r[0] + z1 + z2;
-    out->R[3 * i + 1] = r[1] + z0 + z2;
-    out->R[3 * i + 2] = r[2] + z0 + z1;
-    out->p[i] = z0 + z1 + z2 + p[i];
-  }
+  /* Unrolled: a Pose computes this on every tick. */
+  double z0 = R[0] * 0.0, z1 = R[1] * 0.0, z2 = R[2] * 0.0;
+  double z3 = R[3] * 0.0, z4 = R[4] * 0.0, z5 = R[5] * 0.0;
+  double z6 = R[6] * 0.0, z7 = R[7] * 0.0, z8 = R[8] * 0.0;
+  double all = ((z0 + z1) + (z2 + z3)) + ((z4 + z5) + (z6 + z7)) + (z8 + (p[0] + p[1] + p[2]) * 0.0);
+  if (!(all == 0.0)) return 0; /* NaN: something is not finite */
+  out->R[0] = R[0] + (z1 + z2);
+  out->R[1] = R[1] + (z0 + z2);
+  out->R[2] = R[2] + (z0 + z1);
+  out->R[3] = R[3] + (z4 + z5);
+  out->R[4] = R[4] + (z3 + z5);
+  out->R[5] = R[5] + (z3 + z4);
+  out->R[6] = R[6] + (z7 + z8);
+  out->R[7] = R[7] + (z6 + z8);
+  out->R[8] = R[8] + (z6 + z7);
+  out->p[0] = p[0] + (z0 + z1 + z2);
+  out->p[1] = p[1] + (z3 + z4 + z5);
+  out->p[2] = p[2] + (z6 + z7 + z8);
   return 1;
 }
 
