@@ -4,7 +4,6 @@
 #include <string.h>
 
 #include "cluster/internal.h"
-#include "physics/kinematic.h"
 
 /* The robots' records in NodeState.robots, packed, little-endian (every
  * platform Debian builds morsim for that runs a cluster is). A record
@@ -23,7 +22,7 @@
  *   floats): 56 bytes.
  * Kinematic robots are dead-reckoned, exactly: a ghost is stepped on with
  * its record's velocity by the same code that steps a kinematic robot
- * (physics/kinematic.h, morsim__kin_set_ghost), and the owner runs the same
+ * (physics/physics.h, morsim__body_set_ghost_motion), and the owner runs the same
  * prediction from the last record it sent, sending a robot's record only
  * when its state after a tick differs from the prediction in any bit (a
  * new command, a contact push, a pose set): a robot on a steady command
@@ -46,7 +45,7 @@
 
 /* What the owner keeps per own robot: the state its ghosts have. */
 struct morsim__mirror {
-  morsim__kin_state st; /* kinematic: the last state sent, stepped on with its velocity */
+  morsim__motion_state st; /* kinematic: the last state sent, stepped on with its velocity */
   morsim__xform x;      /* ODE: the pose last sent */
   unsigned long step;   /* kinematic: the kinematic scene's step of `st` */
   int valid;
@@ -101,13 +100,13 @@ uint64_t morsim__cluster_scene_hash(const morsim_world *w) {
   return h;
 }
 
-static int same_state(const morsim__kin_state *a, const morsim__kin_state *b) {
+static int same_state(const morsim__motion_state *a, const morsim__motion_state *b) {
   return a->p[0] == b->p[0] && a->p[1] == b->p[1] && a->p[2] == b->p[2] && a->yaw == b->yaw && a->c == b->c &&
          a->s == b->s && a->v[0] == b->v[0] && a->v[1] == b->v[1] && a->v[2] == b->v[2];
 }
 
 /* Does a ghost stepped on from the last record have `now`? */
-static int predicted(const struct morsim__mirror *m, const morsim__kin_state *now, unsigned long step, int pure,
+static int predicted(const struct morsim__mirror *m, const morsim__motion_state *now, unsigned long step, int pure,
                      double dt) {
   if (!m->valid) return 0;
   unsigned long d = step - m->step;
@@ -116,8 +115,8 @@ static int predicted(const struct morsim__mirror *m, const morsim__kin_state *no
   if (d == 1 && pure && now->v[0] == m->st.v[0] && now->v[1] == m->st.v[1] && now->v[2] == m->st.v[2])
     return 1;
   if (d > MAX_LAG) return 0;
-  morsim__kin_state p = m->st;
-  for (unsigned long n = 0; n < d; n++) morsim__kin_state_advance(&p, dt);
+  morsim__motion_state p = m->st;
+  for (unsigned long n = 0; n < d; n++) morsim__motion_state_advance(&p, dt);
   return same_state(&p, now);
 }
 
@@ -136,10 +135,10 @@ void morsim__mirror_pack(morsim_world *w, morsim_dds_NodeState *out) {
     morsim__object *o = w->objects[i];
     struct morsim__mirror *m = c->sent ? &c->sent[k] : NULL;
     unsigned char rec[FULL_SIZE], *q = rec;
-    morsim__kin_state st;
+    morsim__motion_state st;
     unsigned long step;
     int pure;
-    if (morsim__kin_get_state(o->body, &st, &step, &pure) == 0) {
+    if (morsim__body_motion_state(o->body, &st, &step, &pure) == 0) {
       int same = m && !keyframe && predicted(m, &st, step, pure, dt);
       if (m) {
         m->st = st;
@@ -214,7 +213,7 @@ void morsim__mirror_apply(morsim_world *w, int node, const morsim_dds_NodeState 
     double lin[3] = {0, 0, 0}, ang[3] = {0, 0, 0};
     memcpy(x.p, r, sizeof x.p);
     if (form == 2) {
-      morsim__kin_state st;
+      morsim__motion_state st;
       memcpy(st.p, r, sizeof st.p);
       memcpy(&st.yaw, r + 24, 8);
       memcpy(&st.c, r + 32, 8);
@@ -223,7 +222,7 @@ void morsim__mirror_apply(morsim_world *w, int node, const morsim_dds_NodeState 
       int finite = isfinite(st.yaw) && fabs(st.c) <= 1 && fabs(st.s) <= 1;
       for (int j = 0; j < 3; j++) finite &= isfinite(st.p[j]) && isfinite(st.v[j]);
       if (!finite) continue;
-      if (morsim__kin_set_ghost(o->body, &st, lag, dt) == 0) continue;
+      if (morsim__body_set_ghost_motion(o->body, &st, lag, dt) == 0) continue;
       /* Not a kinematic ghost here (an ODE one): posed with the velocity
        * in the world frame, which ODE moves it by (not exactly the arc:
        * the next record or keyframe puts it right). */
@@ -264,10 +263,10 @@ void morsim__mirror_node_gone(morsim_world *w, int node) {
   for (int i = 0; i < w->nobjects; i++) {
     morsim__object *o = w->objects[i];
     if (o->type->kind != MORSIM_KIND_ROBOT || !o->body || w->cluster.owner[i] != node) continue;
-    morsim__kin_state st;
+    morsim__motion_state st;
     unsigned long step;
     int pure;
-    if (morsim__kin_get_state(o->body, &st, &step, &pure) == 0) {
+    if (morsim__body_motion_state(o->body, &st, &step, &pure) == 0) {
       morsim__body_hold(o->body, 0);
     } else {
       morsim__xform x;

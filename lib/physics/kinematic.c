@@ -27,11 +27,11 @@ typedef struct kbody {
    * below -1 (a cluster's ghost): kept, after -1 - steps steps skipped */
   int steps;
   /* The step (morsim__kin_scene.nsteps, mod 2^32) it was last moved in
-   * other than by its velocity (pushed, posed): morsim__kin_get_state. */
+   * other than by its velocity (pushed, posed): morsim__body_motion_state. */
   unsigned touched_step;
   unsigned char dynamics, moved;
   unsigned char shape; /* morsim__shape */
-  unsigned char ghost; /* a cluster's ghost (morsim__kin_set_ghost): integrated, no contacts */
+  unsigned char ghost; /* a cluster's ghost (morsim__body_set_ghost_motion): integrated, no contacts */
   float half[3];       /* box half extents; sphere: r; cylinder: r, half length */
   float off[3];        /* the shape's centre in the body frame */
   float radius;        /* the disc around the footprint */
@@ -60,7 +60,7 @@ struct morsim__kin_scene {
   int *moved;
   int nmoved;
   unsigned long moves;
-  unsigned long nsteps; /* steps run (morsim__kin_get_state) */
+  unsigned long nsteps; /* steps run (morsim__body_motion_state) */
   double max_radius;
   /* The grid: cells `cell` m wide wrapped onto a side x side table (a
    * cell's neighbours are its neighbours in memory), chains through the
@@ -207,7 +207,7 @@ int morsim__kin_count(const morsim__kin_scene *k) { return k ? k->n : 0; }
 
 /* One step of a constant body-frame velocity (vx, vy) and yaw rate w from
  * the pose (x, y, yaw, c = cos yaw, s = sin yaw). Not inlined: a robot's
- * step and a cluster's prediction of it (morsim__kin_state_advance) are
+ * step and a cluster's prediction of it (morsim__motion_state_advance) are
  * the same machine code, so that they agree to the bit (a compiler may
  * contract a * b + c into one fused operation differently where it
  * inlines). */
@@ -729,7 +729,7 @@ void *morsim__kin_owner(const morsim__body *body) { return K(body)->owner_obj; }
 
 /* ------------------------------------------------ a cluster's mirror */
 
-int morsim__kin_get_state(const morsim__body *body, morsim__kin_state *out, unsigned long *step, int *pure) {
+int morsim__body_motion_state(const morsim__body *body, morsim__motion_state *out, unsigned long *step, int *pure) {
   if (!morsim__body_is_kinematic(body)) return -1;
   const kbody *b = K(body);
   const morsim__kin_scene *k = b->scene;
@@ -749,20 +749,20 @@ int morsim__kin_get_state(const morsim__body *body, morsim__kin_state *out, unsi
   return 0;
 }
 
-void morsim__kin_state_advance(morsim__kin_state *st, double dt) {
+void morsim__motion_state_advance(morsim__motion_state *st, double dt) {
   if (st->v[0] == 0 && st->v[1] == 0 && st->v[2] == 0) return; /* at rest: not stepped either */
   arc(&st->p[0], &st->p[1], &st->yaw, &st->c, &st->s, st->v[0], st->v[1], st->v[2], dt);
 }
 
-int morsim__kin_set_ghost(morsim__body *body, const morsim__kin_state *st, long lag, double dt) {
+int morsim__body_set_ghost_motion(morsim__body *body, const morsim__motion_state *st, long lag, double dt) {
   if (!morsim__body_is_kinematic(body)) return -1;
   if (!morsim__physics_in_world(st->p) || !isfinite(st->yaw) || !(fabs(st->c) <= 1) || !(fabs(st->s) <= 1))
     return -1;
   kbody *b = K(body);
-  morsim__kin_state now = *st;
+  morsim__motion_state now = *st;
   for (int i = 0; i < 3; i++) now.v[i] = clampv(now.v[i], i < 2 ? MAX_SPEED : MAX_SPIN);
   /* A state of a tick this node has passed already: on to this tick. */
-  for (long n = lag; n < 0; n++) morsim__kin_state_advance(&now, dt);
+  for (long n = lag; n < 0; n++) morsim__motion_state_advance(&now, dt);
   b->ghost = 1;
   b->x = now.p[0];
   b->y = now.p[1];

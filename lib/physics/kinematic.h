@@ -95,38 +95,6 @@ void morsim__kin_inertia(const morsim__body *b, double I[9]);
 void morsim__kin_set_owner(morsim__body *b, void *owner);
 void *morsim__kin_owner(const morsim__body *b);
 
-/* For a cluster's mirror (lib/cluster/mirror.c, doc/cluster.md): exact
- * dead reckoning of kinematic robots. A robot's state is its pose and the
- * body-frame velocity (vx, vy) and yaw rate its last step integrated it
- * with; stepping that state on with the same velocity
- * (morsim__kin_state_advance) is the very computation a step does, to the
- * bit, so that a ghost stepped here is where its owner's robot is on its
- * node for as long as the owner's velocity stays the same and no contact
- * pushes it. */
-typedef struct morsim__kin_state {
-  double p[3];
-  double yaw, c, s; /* c and s: the cosine and sine of yaw, as the body keeps them */
-  double v[3];      /* vx, vy (body frame), yaw rate */
-} morsim__kin_state;
-
-/* A kinematic body's state (its velocity 0 when the last step did not
- * move it); `*step` the number of steps its scene has run, `*pure` 1 when
- * its last step (step `*step`) moved it by its velocity only and nothing
- * else moved it since the step before (no contact push, no pose set), so
- * that the state is the previous one advanced once with this velocity.
- * -1 for an ODE body. */
-int morsim__kin_get_state(const morsim__body *b, morsim__kin_state *out, unsigned long *step, int *pure);
-/* One step of `dt` of a state (nothing when its velocity is 0). */
-void morsim__kin_state_advance(morsim__kin_state *st, double dt);
-/* Makes a kinematic body a ghost (from then on its steps move it by its
- * velocity without contacts of its own, and this node's robots are pushed
- * out of it as out of a robot at rest) in state `st`, its velocity kept
- * until the next state. `lag` is the state's tick minus this node's: a
- * state ahead of this node is held that many steps, one behind is
- * advanced now. -1 (nothing changes) for an ODE body or a state that is
- * not finite or outside the world. */
-int morsim__kin_set_ghost(morsim__body *b, const morsim__kin_state *st, long lag, double dt);
-
 /* Category bit of the query geoms (physics.h's MORSIM__GEOM_*). */
 #define MORSIM__GEOM_KIN 4u
 

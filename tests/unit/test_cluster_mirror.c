@@ -1,5 +1,5 @@
 /* Unit tests for the cluster's exact dead reckoning of kinematic robots
- * (lib/cluster/mirror.c, physics/kinematic.h, doc/cluster.md "The DDS
+ * (lib/cluster/mirror.c, physics/physics.h, doc/cluster.md "The DDS
  * side"): two nodes in one process on real Cyclone DDS (loopback), as
  * tests/unit/test_cluster.c runs them, both guests on one host uv loop
  * driven pass by pass.
