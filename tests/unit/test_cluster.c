@@ -34,6 +34,7 @@
 
 #include "morsim/uv.h"
 #include "physics/physics.h"
+#include "cluster_support.h"
 #include "unit_support.h"
 #include "world/world.h"
 #include "socket_support.h"
@@ -1154,19 +1155,7 @@ static Suite *suite(void) {
 }
 
 int main(void) {
-  /* A private domain (1..232 from the pid), loopback only, no multicast:
-   * before the first world starts DDS. */
-  char uri[1024];
-  snprintf(uri, sizeof uri,
-           "<CycloneDDS><Domain Id=\"any\"><General><Interfaces>"
-           "<NetworkInterface name=\"lo\"/></Interfaces><AllowMulticast>false</AllowMulticast>"
-           "</General><Discovery><ExternalDomainId>%d</ExternalDomainId>"
-           "<ParticipantIndex>auto</ParticipantIndex>"
-           "<MaxAutoParticipantIndex>40</MaxAutoParticipantIndex>"
-           "<Peers><Peer address=\"127.0.0.1\"/></Peers><SPDPInterval>200ms</SPDPInterval>"
-           "</Discovery></Domain></CycloneDDS>",
-           1 + (int)(getpid() % 232));
-  setenv("CYCLONEDDS_URI", uri, 1);
+  us_cluster_private_domain(0); /* before the first world starts DDS */
   SRunner *r = srunner_create(suite());
   srunner_run_all(r, CK_NORMAL);
   int failed = srunner_ntests_failed(r);

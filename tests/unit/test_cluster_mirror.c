@@ -19,6 +19,7 @@
 
 #include "morsim/uv.h"
 #include "physics/physics.h"
+#include "cluster_support.h"
 #include "unit_support.h"
 #include "world/world.h"
 
@@ -253,19 +254,7 @@ static Suite *suite(void) {
 }
 
 int main(void) {
-  /* A private domain from the pid (not test_cluster's: another offset),
-   * loopback only, no multicast, as test_cluster.c. */
-  char uri[1024];
-  snprintf(uri, sizeof uri,
-           "<CycloneDDS><Domain Id=\"any\"><General><Interfaces>"
-           "<NetworkInterface name=\"lo\"/></Interfaces><AllowMulticast>false</AllowMulticast>"
-           "</General><Discovery><ExternalDomainId>%d</ExternalDomainId>"
-           "<ParticipantIndex>auto</ParticipantIndex>"
-           "<MaxAutoParticipantIndex>40</MaxAutoParticipantIndex>"
-           "<Peers><Peer address=\"127.0.0.1\"/></Peers><SPDPInterval>200ms</SPDPInterval>"
-           "</Discovery></Domain></CycloneDDS>",
-           1 + (int)((getpid() + 117) % 232));
-  setenv("CYCLONEDDS_URI", uri, 1);
+  us_cluster_private_domain(117); /* not test_cluster's domain */
   SRunner *r = srunner_create(suite());
   srunner_run_all(r, CK_NORMAL);
   int failed = srunner_ntests_failed(r);
