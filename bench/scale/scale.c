@@ -26,8 +26,9 @@
  *     phase accounting (morsim__stats.phases: monotonic time around the
  *     phases of morsim__world_tick on a thread that never sleeps), network
  *     is the server's CPU less those two;
- *   - resident memory per robot: /proc/self/statm before the scene is
- *     loaded and after morsim_world_start (bodies built, ports bound),
+ *   - resident memory per robot: /proc/self/statm before the scene's
+ *     text is made and after morsim_world_start (bodies built, ports bound,
+ *     the text freed),
  *     after malloc_trim(0), divided by N.
  * Start-up: morsim-server started on a scene file of N robots (Pose and
  * MotionVW, no streams), the time from fork to the first answer to
@@ -139,7 +140,6 @@ static int row_setup(morsim_world *w, void *ud) {
   row_cfg *c = ud;
   morsim_world_set_service_port(w, 0);
   morsim_world_set_max_connections(w, c->n + 64);
-  c->rss0 = rss_bytes();
   double t0 = bu_now();
   int rc = morsim_world_load_scene(w, c->scene, strlen(c->scene));
   if (rc != 0) {
@@ -237,6 +237,9 @@ static void run_row(row_cfg *c, FILE *out) {
     port_base = bu_port_range(c->n);
     c->ports = calloc((size_t)c->n, sizeof *c->ports);
   }
+  /* Before the scene's text (about 215 B a robot, freed once started):
+   * measured after it, the text's pages would be taken off the world's. */
+  c->rss0 = rss_bytes();
   c->scene = make_scene(c->n, c->kinematic, port_base, 0);
   bu_world bw;
   memset(&bw, 0, sizeof bw);
