@@ -141,6 +141,9 @@ static void one_line(morsim_world *w, logbook *book, morsim__fleet *f, const cha
   for (int i = 0; i < f->nmembers; i++) f->actuators[i]->command_new = 0;
   uint64_t lines0 = f->lines_in, rec0 = f->records_in, rej0 = f->rejected_in;
   int logs0 = book->fleet_lines;
+  /* Warnings are rate-limited (fleet.h): one not logged is counted. */
+  uint64_t held0[MORSIM__FLEET_WARNS];
+  for (int k = 0; k < MORSIM__FLEET_WARNS; k++) held0[k] = f->warn[k].held;
   int rc = morsim__fleet_command(w, f, line, len);
   int set = 0;
   for (int i = 0; i < f->nmembers; i++) {
@@ -160,7 +163,9 @@ static void one_line(morsim_world *w, logbook *book, morsim__fleet *f, const cha
     FUZZ_CHECK(rc == -1, "fleet_command returned %d", rc);
     FUZZ_CHECK(set == 0, "a refused line set %d commands", set);
     FUZZ_CHECK(f->records_in == rec0 && f->rejected_in == rej0 + 1, "a refused line's counters");
-    FUZZ_CHECK(book->fleet_lines == logs0 + 1, "a refused line logged %d lines", book->fleet_lines - logs0);
+    int counted = f->warn[MORSIM__FLEET_WARN_LINE].held == held0[MORSIM__FLEET_WARN_LINE] + 1;
+    FUZZ_CHECK(book->fleet_lines == logs0 + !counted, "a refused line logged %d lines (counted: %d)",
+               book->fleet_lines - logs0, counted);
     /* The scanner is laxer than JSON (values only delimited), never
      * stricter: a JSON object is never refused whole. */
     morsim__json_error jerr;
@@ -176,9 +181,12 @@ static void one_line(morsim_world *w, logbook *book, morsim__fleet *f, const cha
   FUZZ_CHECK(morsim__fleet_scan(line, len, key, sizeof key, check_value, NULL, &where) >= rc,
              "the scanner counts fewer members than were taken");
   FUZZ_CHECK(f->records_in == rec0 + (uint64_t)rc, "records counted");
-  if (f->rejected_in > rej0)
-    FUZZ_CHECK(book->fleet_lines > logs0, "%llu records skipped without a log line",
+  if (f->rejected_in > rej0) {
+    int counted = 0;
+    for (int k = 0; k < MORSIM__FLEET_WARNS; k++) counted |= f->warn[k].held > held0[k];
+    FUZZ_CHECK(book->fleet_lines > logs0 || counted, "%llu records skipped, neither logged nor counted",
                (unsigned long long)(f->rejected_in - rej0));
+  }
   FUZZ_CHECK(book->fleet_lines - logs0 <= 3, "one line logged %d lines", book->fleet_lines - logs0);
   /* The reader keeps the last of duplicate keys (as json.loads): each
    * distinct member gets a command, every duplicate is taken in turn. */
