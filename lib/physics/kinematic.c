@@ -57,6 +57,12 @@ struct morsim__kin_scene {
    * these, not every body (a cluster's ghosts and a resting fleet never
    * move). Grown with the blocks. */
   uint64_t *active;
+  /* A bit per body that moved in this step and is not a ghost (`moved`
+   * && !`ghost`): the contacts read it instead of the body. */
+  uint64_t *stepped;
+  /* A bit per body pushed by another in this step's contacts: the others
+   * are where the grid's node has them. */
+  uint64_t *pushed;
   int *moved;
   int nmoved;
   unsigned long moves;
@@ -144,6 +150,14 @@ morsim__body *morsim__kin_add(morsim__physics *p, morsim__kin_scene **ks, const 
     if (!act) return NULL;
     k->active = act;
     memset(act + (size_t)k->nblocks * BLOCK / 64, 0, BLOCK / 64 * sizeof *act);
+    uint64_t *st = realloc(k->stepped, cap / 64 * sizeof *st);
+    if (!st) return NULL;
+    k->stepped = st;
+    memset(st + (size_t)k->nblocks * BLOCK / 64, 0, BLOCK / 64 * sizeof *st);
+    uint64_t *pu = realloc(k->pushed, cap / 64 * sizeof *pu);
+    if (!pu) return NULL;
+    k->pushed = pu;
+    memset(pu + (size_t)k->nblocks * BLOCK / 64, 0, BLOCK / 64 * sizeof *pu);
     int *mv = realloc(k->moved, cap * sizeof *mv);
     if (!mv) return NULL;
     k->moved = mv;
@@ -191,6 +205,8 @@ void morsim__kin_free(morsim__kin_scene *k) {
   for (int i = 0; i < k->nblocks; i++) free(k->blocks[i]);
   free(k->blocks);
   free(k->active);
+  free(k->stepped);
+  free(k->pushed);
   free(k->moved);
   free(k->head);
   free(k->node);
@@ -248,6 +264,13 @@ static void centre(const kbody *b, double c[2]) {
   c[1] = b->y + b->s * b->off[0] + b->c * b->off[1];
 }
 
+/* (long)floor(q) without the call, for the cells of centres in the world
+ * (|q| far below 2^63, not NaN): the same integer. */
+static long cell_of(double q) {
+  long t = (long)q; /* towards zero */
+  return t - ((double)t > q);
+}
+
 static size_t bucket(const morsim__kin_scene *k, long cx, long cy) {
   size_t m = k->side - 1;
   return ((size_t)cy & m) * k->side + ((size_t)cx & m);
@@ -272,18 +295,22 @@ static int grid_build(morsim__kin_scene *k) {
   }
   memset(k->head, 0xff, k->nbuckets * sizeof *k->head); /* -1 */
   k->cell = 2.0 * k->max_radius > 1e-3 ? 2.0 * k->max_radius : 1e-3;
+  /* The scene's fields in locals: the stores below may not reload them. */
+  const double cell = k->cell;
+  int *head = k->head;
+  struct gnode *node = k->node;
   /* Pushed in reverse, so that chains run in index order. */
   for (int i = k->n - 1; i >= 0; i--) {
     const kbody *b = at(k, i);
     double c[2];
     centre(b, c);
-    struct gnode *g = &k->node[i];
+    struct gnode *g = &node[i];
     g->x = c[0];
     g->y = c[1];
     g->r = b->radius;
-    size_t s = bucket(k, (long)floor(c[0] / k->cell), (long)floor(c[1] / k->cell));
-    g->next = k->head[s];
-    k->head[s] = i;
+    size_t s = bucket(k, cell_of(c[0] / cell), cell_of(c[1] / cell));
+    g->next = head[s];
+    head[s] = i;
   }
   return 0;
 }
@@ -291,25 +318,42 @@ static int grid_build(morsim__kin_scene *k) {
 static void robot_contacts(morsim__kin_scene *k, kbody *a) {
   double ca[2];
   centre(a, ca);
-  long cx = (long)floor(ca[0] / k->cell), cy = (long)floor(ca[1] / k->cell);
+  /* What every candidate reads, in locals (the pushes' stores would
+   * otherwise reload them). */
+  const int *head = k->head;
+  const struct gnode *node = k->node;
+  const uint64_t *stepped = k->stepped;
+  uint64_t *pushed = k->pushed;
+  const int ai = a->index;
+  const float ra = a->radius;
+  long cx = cell_of(ca[0] / k->cell), cy = cell_of(ca[1] / k->cell);
   /* The table is at least 8 cells a side: the 9 cells are 9 buckets. */
   for (long dy = -1; dy <= 1; dy++)
     for (long dx = -1; dx <= 1; dx++) {
       size_t s = bucket(k, cx + dx, cy + dy);
-      for (int j = k->head[s]; j >= 0; j = k->node[j].next) {
-        if (j == a->index) continue;
+      for (int j = head[s]; j >= 0; j = node[j].next) {
+        if (j == ai) continue;
         /* A quick test on the centres the grid was built with (a moving
          * disc moves less than its radius a step, pushes included). */
-        const struct gnode *g = &k->node[j];
-        double qx = ca[0] - g->x, qy = ca[1] - g->y, qr = 2.0 * (a->radius + g->r);
+        const struct gnode *g = &node[j];
+        double qx = ca[0] - g->x, qy = ca[1] - g->y, qr = 2.0 * (ra + g->r);
         if (qx * qx + qy * qy >= qr * qr) continue;
+        /* A ghost moves on its owner's node: here it is at rest. Body j's
+         * index is j; the bit spares loading a body whose pair is done. */
+        int omoved = (int)(stepped[j >> 6] >> (j & 63) & 1);
+        if (omoved && j < ai) continue; /* that pair is done */
+        /* Not pushed in this step: its centre is the node's (the same
+         * computation of the same pose), so a test on the node that keeps
+         * a margin far above the rounding of either rejects only what the
+         * test below rejects, without loading the body. */
+        if (!(pushed[j >> 6] >> (j & 63) & 1)) {
+          double t = ((double)ra + (double)g->r) * (1.0 + 1e-9) + 1e-6;
+          if (qx * qx + qy * qy >= t * t) continue;
+        }
         kbody *o = at(k, j);
-        /* A ghost moves on its owner's node: here it is at rest. */
-        int omoved = o->moved && !o->ghost;
-        if (omoved && o->index < a->index) continue; /* that pair is done */
         double co[2];
         centre(o, co);
-        double ex = ca[0] - co[0], ey = ca[1] - co[1], rr = (double)a->radius + (double)o->radius;
+        double ex = ca[0] - co[0], ey = ca[1] - co[1], rr = (double)ra + (double)o->radius;
         double d2 = ex * ex + ey * ey;
         if (!(d2 < rr * rr)) continue;
         double d = sqrt(d2), overlap = rr - d;
@@ -327,7 +371,9 @@ static void robot_contacts(morsim__kin_scene *k, kbody *a) {
         ca[0] += ex * overlap * share;
         ca[1] += ey * overlap * share;
         a->touched_step = (unsigned)k->nsteps;
+        pushed[ai >> 6] |= 1ull << (ai & 63);
         if (omoved) {
+          pushed[j >> 6] |= 1ull << (j & 63);
           o->x -= ex * overlap * share;
           o->y -= ey * overlap * share;
           o->touched_step = (unsigned)k->nsteps;
@@ -435,6 +481,11 @@ int morsim__kin_step(morsim__kin_scene *k, double dt) {
   if (!k || k->n == 0) return 0;
   k->nsteps++;
   for (int j = 0; j < k->nmoved; j++) at(k, k->moved[j])->moved = 0;
+  if (k->nmoved) {
+    size_t words = ((size_t)k->n + 63) / 64;
+    memset(k->stepped, 0, words * sizeof *k->stepped);
+    memset(k->pushed, 0, words * sizeof *k->pushed);
+  }
   k->nmoved = 0;
   /* Index order, as every loop over the bodies: the contacts' outcome
    * depends on it, and it is the same on every run. */
@@ -454,6 +505,7 @@ int morsim__kin_step(morsim__kin_scene *k, double dt) {
       if (b->steps > 0) b->steps--;
       if (b->steps == 0) k->active[wd] &= ~(1ull << (i & 63));
       b->moved = 1;
+      if (!b->ghost) k->stepped[wd] |= 1ull << (i & 63);
       k->moved[k->nmoved++] = i;
     }
   }
