@@ -333,15 +333,16 @@ static void robot_contacts(morsim__kin_scene *k, kbody *a) {
       size_t s = bucket(k, cx + dx, cy + dy);
       for (int j = head[s]; j >= 0; j = node[j].next) {
         if (j == ai) continue;
+        /* A ghost moves on its owner's node: here it is at rest. Body j's
+         * index is j; the bit spares loading a body whose pair is done
+         * (first: the tests are filters without side effects). */
+        int omoved = (int)(stepped[j >> 6] >> (j & 63) & 1);
+        if (omoved && j < ai) continue; /* that pair is done */
         /* A quick test on the centres the grid was built with (a moving
          * disc moves less than its radius a step, pushes included). */
         const struct gnode *g = &node[j];
         double qx = ca[0] - g->x, qy = ca[1] - g->y, qr = 2.0 * (ra + g->r);
         if (qx * qx + qy * qy >= qr * qr) continue;
-        /* A ghost moves on its owner's node: here it is at rest. Body j's
-         * index is j; the bit spares loading a body whose pair is done. */
-        int omoved = (int)(stepped[j >> 6] >> (j & 63) & 1);
-        if (omoved && j < ai) continue; /* that pair is done */
         /* Not pushed in this step: its centre is the node's (the same
          * computation of the same pose), so a test on the node that keeps
          * a margin far above the rounding of either rejects only what the
