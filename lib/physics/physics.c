@@ -368,6 +368,24 @@ static int flat_patch(const dContact *c, int n) {
   return far;
 }
 
+/* Drops the contacts ODE's narrow phase made degenerate: a sphere whose
+ * centre is exactly a cylinder's gives a normal of NaN, and one such
+ * contact made ODE 0.16 abort in its next step (fuzz_scene: "assertion
+ * !bSafeNormalize4Fault failed in dxNormalize4()"). Returns how many are
+ * left, packed at the front. */
+static int usable_contacts(dContact *c, int n) {
+  int k = 0;
+  for (int i = 0; i < n; i++) {
+    const dContactGeom *g = &c[i].geom;
+    double len2 = g->normal[0] * g->normal[0] + g->normal[1] * g->normal[1] + g->normal[2] * g->normal[2];
+    int finite = isfinite(g->pos[0]) && isfinite(g->pos[1]) && isfinite(g->pos[2]) && isfinite(g->depth);
+    if (!finite || !(len2 > 0.5 && len2 < 2.0)) continue; /* a NaN fails both */
+    if (k != i) c[k] = c[i];
+    k++;
+  }
+  return k;
+}
+
 static void near_cb(void *data, dGeomID g1, dGeomID g2) {
   morsim__physics *p = data;
   dBodyID b1 = dGeomGetBody(g1), b2 = dGeomGetBody(g2);
@@ -403,7 +421,7 @@ static void near_cb(void *data, dGeomID g1, dGeomID g2) {
     mu = (m1 ? m1->friction : s1 ? s1->friction : GROUND_FRICTION) *
          (m2 ? m2->friction : s2 ? s2->friction : GROUND_FRICTION);
   dContact c[MAX_CONTACTS];
-  int n = dCollide(g1, g2, MAX_CONTACTS, &c[0].geom, sizeof(dContact));
+  int n = usable_contacts(c, dCollide(g1, g2, MAX_CONTACTS, &c[0].geom, sizeof(dContact)));
   /* Exactly one driven side: its contacts move with the commanded speed. */
   morsim__body *drv = NULL;
   double sign = 1.0;
