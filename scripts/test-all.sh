@@ -22,6 +22,10 @@ skipped() { case " $SKIP " in *" $1 "*) echo "(skipped: $1)"; return 0;; esac; r
 
 stage "dependencies"
 sh scripts/install-deps.sh
+# The builds below take about 6 GB together; a full disk shows up late and
+# as something else (Check's "Error in call to punpack": its result files
+# cannot be written), so say how much there is at the start.
+df -h . "${TMPDIR:-/tmp}" || true
 
 stage "build and test"
 cmake -S . -B build -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DMORSIM_WERROR=ON
@@ -41,6 +45,9 @@ if ! skipped compilers; then
         -DCMAKE_C_COMPILER="$cc" -DCMAKE_CXX_COMPILER="$cxx" >/dev/null
       cmake --build "$dir" -j "$JOBS"
       (cd "$dir" && ctest --output-on-failure -j 2 --timeout 300 -R '^unit\.')
+      # Passed: its 1.3 GB is not needed again (set -e stops before this on
+      # a failure, and the failed tree stays to look at).
+      [ -n "${MORSIM_KEEP_BUILDS:-}" ] || rm -rf "$dir"
     done
   done
 fi
