@@ -27,6 +27,7 @@ Every row is one JSON object on a line (--json FILE); table.py prints them.
 """
 import argparse
 import json
+import math
 import os
 import socket
 import statistics
@@ -41,8 +42,20 @@ TICK = os.sysconf("SC_CLK_TCK")
 BASE_PORT = 41000 + (os.getpid() % 50) * 40
 
 
-def scene(total, kinematic, nodes, domain, rate):
-    side = max(1, int(total ** 0.5 + 0.999))
+def side_of(total):
+    return max(1, int(total ** 0.5 + 0.999))
+
+
+def grid_cell(total, n):
+    """The "grid" rule's stripe width for the generated scene: node k owns
+    columns [k m, (k + 1) m) of the side x side grid (m = ceil(side / n)),
+    one contiguous block each."""
+    side = side_of(total)
+    return 1.5 * -(-side // n)
+
+
+def scene(total, kinematic, nodes, domain, rate, rule="hash"):
+    side = side_of(total)
     robots = []
     for i in range(total):
         robots.append({"name": f"r{i}", "type": "ATRV", "kinematic": kinematic, "services": False,
@@ -52,12 +65,19 @@ def scene(total, kinematic, nodes, domain, rate):
            "environment": {"name": "empty", "tick_rate": rate, "relative_time": True},
            "robots": robots}
     if nodes:
-        doc["cluster"] = {"nodes": nodes, "rule": "hash", "time": "lockstep", "domain": domain}
+        doc["cluster"] = {"nodes": nodes, "rule": rule, "time": "lockstep", "domain": domain}
+        if rule == "grid":
+            doc["cluster"]["cell"] = grid_cell(total, len(nodes))
     return doc
 
 
-def owner(name, n):
-    """doc/cluster.md's "hash" rule: FNV-1a 64 of the name, mod n."""
+def owner(name, n, rule="hash", total=0):
+    """doc/cluster.md's rules: "hash", FNV-1a 64 of the name, mod n; "grid",
+    floor(x / cell) mod n of the robot's start x (scene() above)."""
+    if rule == "grid":
+        i = int(name[1:])
+        x = 1.5 * (i % side_of(total))
+        return int(math.floor(x / grid_cell(total, n))) % n
     h = 0xcbf29ce484222325
     for b in name.encode():
         h = ((h ^ b) * 0x100000001b3) & 0xFFFFFFFFFFFFFFFF
@@ -135,9 +155,9 @@ def run_row(a, nodes, per, kinematic, delay_ms, work):
     domain = 1 + (os.getpid() + int(time.time())) % 200
     path = os.path.join(work, f"scene-{n}-{per}-{int(kinematic)}.json")
     with open(path, "w") as f:
-        json.dump(scene(total, kinematic, nodes, domain, a.rate), f)
+        json.dump(scene(total, kinematic, nodes, domain, a.rate, a.rule), f)
     row = {"nodes": len(nodes), "per_node": per, "robots": total, "kinematic": kinematic,
-           "delay_ms": delay_ms, "window_s": a.seconds, "ok": False}
+           "delay_ms": delay_ms, "window_s": a.seconds, "ok": False, "rule": a.rule if nodes else None}
     net = None
     procs, socks, logs = {}, {}, {}
     names = nodes or ["whole"]
@@ -179,7 +199,7 @@ def run_row(a, nodes, per, kinematic, delay_ms, work):
         t = time.monotonic()
         every = [f"r{i}" for i in range(total)]
         for i, name in enumerate(names):
-            drive(socks[name], [r for r in every if not nodes or owner(r, n) == i])
+            drive(socks[name], [r for r in every if not nodes or owner(r, n, a.rule, total) == i])
         row["drive_s"] = round(time.monotonic() - t, 2)
         changer = None
         if a.change:
@@ -193,7 +213,7 @@ def run_row(a, nodes, per, kinematic, delay_ms, work):
                 s = net.connect(name, port, timeout=5.0) if net else \
                     socket.create_connection(("127.0.0.1", port), timeout=5.0)
                 csocks[name] = Line(s, a.call_timeout)
-            mine = {name: [r for r in every if not nodes or owner(r, n) == i] for i, name in enumerate(names)}
+            mine = {name: [r for r in every if not nodes or owner(r, n, a.rule, total) == i] for i, name in enumerate(names)}
             row["changes"] = 0
 
             def change_loop():
@@ -344,6 +364,9 @@ def main():
     p.add_argument("--call-timeout", type=float, default=30.0)
     p.add_argument("--quick", action="store_true", help="nodes 1,2 x 100,1000 kinematic, 3 s windows, no delay")
     p.add_argument("--json", help="append rows here (one JSON object a line)")
+    p.add_argument("--rule", choices=("hash", "grid"), default="hash",
+                   help="the cluster rows' ownership rule (doc/cluster.md): hash of the name (default) "
+                        "or grid, stripes along x, one contiguous block of the scene a node")
     p.add_argument("--change", type=int, default=0,
                    help="every robot's speed changes every this many ticks (0: a steady circle)")
     a = p.parse_args()

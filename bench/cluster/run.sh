@@ -10,7 +10,8 @@
 # Usage: bench/cluster/run.sh [BUILD_DIR] [--quick] [-- extra arguments for cluster.py]
 # Environment: NODES (default 1,2,4), ROBOTS (per node, default 1000,5000,25000),
 # WINDOW (default 6), DYNAMIC_MAX (default 5000), DELAY (ms, default 5; empty: none),
-# DELAY_MAX (default 5000).
+# DELAY_MAX (default 5000), RULE (the cluster rows' ownership rule: hash, the
+# default, or grid: stripes, one contiguous block of the scene a node).
 set -eu
 here=$(cd "$(dirname "$0")" && pwd)
 build=${1:-$here/../../build}
@@ -21,6 +22,7 @@ if [ "${1:-}" = "--quick" ]; then quick=--quick; shift; fi
 out=$(mktemp -d "${TMPDIR:-/tmp}/morsim-clbench.XXXXXX")
 delay=${DELAY-5}
 set --  "$@"
+if [ -n "${RULE:-}" ]; then set -- --rule "$RULE" "$@"; fi
 if [ -n "$delay" ] && [ -z "$quick" ] && [ "$(id -u)" = 0 ]; then set -- --delay "$delay" "$@"; fi
 echo "load average before: $(cut -d' ' -f1-3 /proc/loadavg)"
 if [ -n "$quick" ]; then

@@ -21,8 +21,9 @@ def f(v, fmt):
 def main():
     rs = rows(sys.argv[1])
     alone = {(r["per_node"], r["kinematic"]): r for r in rs if r["role"] == "alone" and r["ok"]}
-    print("## Cluster: unthrottled, lockstep, 60 Hz ticks, ATRVs driving circles "
-          "(real-time factor = the slowest node's sim s per wall s)\n")
+    rules = sorted({r.get("rule") or "hash" for r in rs if r["role"] == "cluster"})
+    print("## Cluster: unthrottled, lockstep, 60 Hz ticks, ATRVs driving circles, ownership rule "
+          f"{', '.join(rules) or 'hash'} (real-time factor = the slowest node's sim s per wall s)\n")
     print("| robots a node | mode | nodes | run | robots in all | real-time factor | CPU s per sim s "
           "| mirror latency median / worst (ms) | DDS bytes per robot per tick | a node's ticks per "
           "CPU s (alone) | mirroring share of a node's tick |")

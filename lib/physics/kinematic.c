@@ -98,6 +98,25 @@ struct morsim__kin_scene {
   size_t qside;
   double qcell;
   int qcap;
+  /* Lazy ghosts (doc/cluster.md, "Lazy ghosts"): a cluster's kinematic
+   * ghost that no body of this node can reach before step lz_wake[i] is
+   * neither stepped nor in the contact grid; its state is that of step
+   * lz_from[i] and it owes the steps since, which lz_catch_up runs (the
+   * same arc steps, in order: the bits of eager stepping) at its wake and
+   * in every accessor. The bounds are against `own`, a box (x0, x1, y0,
+   * y1) holding the disc centres of every body that is not a ghost. */
+  uint64_t *lazy, *lazy_mv; /* a bit per body: lazy; lazy and moving */
+  unsigned *lz_from, *lz_wake;
+  int lz_cap; /* bodies the four arrays cover (0: no ghost yet) */
+  int nlazy, nlazy_moving;
+  struct lz_ent {
+    unsigned wake;
+    int index;
+  } *heap; /* a min-heap by wake; entries of ghosts woken since are stale */
+  int nheap, cap_heap;
+  double own[4];
+  int own_valid, own_empty;
+  double lz_dt;
 };
 
 static kbody *K(const morsim__body *b) { return (kbody *)(void *)b; }
@@ -213,11 +232,17 @@ void morsim__kin_free(morsim__kin_scene *k) {
   free(k->qhead);
   free(k->qnode);
   free(k->statics);
+  free(k->lazy);
+  free(k->lazy_mv);
+  free(k->lz_from);
+  free(k->lz_wake);
+  free(k->heap);
   free(k);
 }
 
 unsigned long morsim__kin_moves(const morsim__kin_scene *k) { return k ? k->moves : 0; }
 int morsim__kin_count(const morsim__kin_scene *k) { return k ? k->n : 0; }
+int morsim__kin_lazy_count(const morsim__kin_scene *k) { return k ? k->nlazy : 0; }
 
 /* ------------------------------------------------------------ motion */
 
@@ -278,7 +303,7 @@ static size_t bucket(const morsim__kin_scene *k, long cx, long cy) {
 
 static int grid_build(morsim__kin_scene *k) {
   size_t side = 8;
-  while (side * side < (size_t)k->n * 2) side <<= 1;
+  while (side * side < (size_t)(k->n - k->nlazy) * 2) side <<= 1; /* lazy ghosts are not in it */
   if (side != k->side) {
     int *h = malloc(side * side * sizeof *h);
     if (!h) return -1;
@@ -299,8 +324,12 @@ static int grid_build(morsim__kin_scene *k) {
   const double cell = k->cell;
   int *head = k->head;
   struct gnode *node = k->node;
+  /* Lazy ghosts (no body it moves can reach them) are left out. */
+  const uint64_t *lazy = k->nlazy ? k->lazy : NULL;
+  const int lz_cap = k->lz_cap;
   /* Pushed in reverse, so that chains run in index order. */
   for (int i = k->n - 1; i >= 0; i--) {
+    if (lazy && i < lz_cap && (lazy[i >> 6] >> (i & 63) & 1)) continue;
     const kbody *b = at(k, i);
     double c[2];
     centre(b, c);
@@ -478,9 +507,263 @@ static void activate(kbody *b) {
   if (b->dynamics && b->steps != 0) b->scene->active[b->index >> 6] |= 1ull << (b->index & 63);
 }
 
+/* ------------------------------------------------------ lazy ghosts */
+
+#define LAZY_MIN 4      /* steps: a ghost due sooner than that stays eager */
+#define LAZY_PAD 1.0    /* m, and 4 radii: what pushes can move a body in one step */
+#define OWN_MARGIN 2.0  /* m around the own bodies' box */
+#define LAZY_NEVER 0x3fffffffu
+
+static int is_lazy(const morsim__kin_scene *k, int i) {
+  return i < k->lz_cap && (k->lazy[i >> 6] >> (i & 63) & 1);
+}
+
+/* The arrays for every body there is room for: -1 when out of memory. */
+static int lz_grow(morsim__kin_scene *k) {
+  int cap = k->nblocks * BLOCK;
+  if (k->lz_cap >= cap) return 0;
+  uint64_t *l = realloc(k->lazy, (size_t)cap / 64 * sizeof *l);
+  if (!l) return -1;
+  k->lazy = l;
+  uint64_t *m = realloc(k->lazy_mv, (size_t)cap / 64 * sizeof *m);
+  if (!m) return -1;
+  k->lazy_mv = m;
+  unsigned *f = realloc(k->lz_from, (size_t)cap * sizeof *f);
+  if (!f) return -1;
+  k->lz_from = f;
+  unsigned *w = realloc(k->lz_wake, (size_t)cap * sizeof *w);
+  if (!w) return -1;
+  k->lz_wake = w;
+  memset(l + k->lz_cap / 64, 0, (size_t)(cap - k->lz_cap) / 64 * sizeof *l);
+  memset(m + k->lz_cap / 64, 0, (size_t)(cap - k->lz_cap) / 64 * sizeof *m);
+  k->lz_cap = cap;
+  return 0;
+}
+
+/* The steps a lazy ghost owes, up to the state of step `to`: what the
+ * steps would have done to it (morsim__kin_step's loop for one body). */
+static void lz_catch_up(kbody *b, unsigned to) {
+  morsim__kin_scene *k = b->scene;
+  int moved = 0;
+  for (unsigned t = k->lz_from[b->index]; t != to; t++) {
+    if (!b->dynamics || b->steps == 0) break;
+    if (b->steps < -1) {
+      b->steps++;
+      continue;
+    }
+    integrate(b, k->lz_dt);
+    if (b->steps > 0) b->steps--;
+    moved = 1;
+  }
+  k->lz_from[b->index] = to;
+  if (moved) b->moved_at = k->moves;
+}
+
+/* No longer lazy (its state as it is). */
+static void lz_drop(kbody *b) {
+  morsim__kin_scene *k = b->scene;
+  int i = b->index;
+  uint64_t bit = 1ull << (i & 63);
+  k->lazy[i >> 6] &= ~bit;
+  k->nlazy--;
+  if (k->lazy_mv[i >> 6] & bit) k->nlazy_moving--;
+  k->lazy_mv[i >> 6] &= ~bit;
+}
+
+/* Caught up to the state of step `done` and stepped from then on. */
+static void lz_wake_up(kbody *b, unsigned done) {
+  lz_catch_up(b, done);
+  lz_drop(b);
+  activate(b);
+}
+
+/* The first step in which a ghost in its state of step `from` may come
+ * within reach of a body of this node: its disc's centre moves at most
+ * (|v| + |w| |off|) dt a step (the arc's chord is shorter than the arc),
+ * and the other bodies' centres stay in the own box. */
+static unsigned lz_wake_of(const morsim__kin_scene *k, const kbody *b, unsigned from) {
+  if (k->own_empty) return from + LAZY_NEVER;
+  double c[2];
+  centre(b, c);
+  double dx = c[0] < k->own[0] ? k->own[0] - c[0] : c[0] > k->own[1] ? c[0] - k->own[1] : 0;
+  double dy = c[1] < k->own[2] ? k->own[2] - c[1] : c[1] > k->own[3] ? c[1] - k->own[3] : 0;
+  double room = hypot(dx, dy) - ((double)b->radius + 5.0 * k->max_radius + LAZY_PAD);
+  if (!(room > 0)) return from;
+  if (!b->dynamics || b->steps == 0) return from + LAZY_NEVER;
+  double sp = ((hypot(b->vx, b->vy) + fabs(b->w) * hypot(b->off[0], b->off[1])) * k->lz_dt) * (1.0 + 1e-6) + 1e-9;
+  double n = floor(room / sp);
+  return from + (n < LAZY_NEVER ? (unsigned)n : LAZY_NEVER) + 1;
+}
+
+/* Waits for step `wake` (the ghost's state is of step `done` or before). */
+static void lz_push(morsim__kin_scene *k, unsigned wake, int index, unsigned done) {
+  if (k->nheap == k->cap_heap) {
+    int cap = k->cap_heap ? 2 * k->cap_heap : 256;
+    struct lz_ent *h = realloc(k->heap, (size_t)cap * sizeof *h);
+    if (!h) { /* cannot wait for it: stepped from now on */
+      lz_wake_up(at(k, index), done);
+      return;
+    }
+    k->heap = h;
+    k->cap_heap = cap;
+  }
+  unsigned base = (unsigned)k->nsteps;
+  int i = k->nheap++;
+  while (i > 0 && (int)(k->heap[(i - 1) / 2].wake - base) > (int)(wake - base)) {
+    k->heap[i] = k->heap[(i - 1) / 2];
+    i = (i - 1) / 2;
+  }
+  k->heap[i].wake = wake;
+  k->heap[i].index = index;
+}
+
+static struct lz_ent lz_pop(morsim__kin_scene *k) {
+  struct lz_ent top = k->heap[0], last = k->heap[--k->nheap];
+  unsigned base = (unsigned)k->nsteps;
+  int i = 0;
+  for (;;) {
+    int c = 2 * i + 1;
+    if (c >= k->nheap) break;
+    if (c + 1 < k->nheap && (int)(k->heap[c + 1].wake - base) < (int)(k->heap[c].wake - base)) c++;
+    if ((int)(k->heap[c].wake - base) >= (int)(last.wake - base)) break;
+    k->heap[i] = k->heap[c];
+    i = c;
+  }
+  if (k->nheap) k->heap[i] = last;
+  return top;
+}
+
+static void lz_own_box(morsim__kin_scene *k, unsigned done);
+
+/* A ghost in its state of step `done` made lazy when it is far enough
+ * (it is not stepped in step done + 1 then). */
+static void lz_consider(kbody *b, unsigned done) {
+  morsim__kin_scene *k = b->scene;
+  if (!b->ghost || is_lazy(k, b->index) || lz_grow(k) < 0) return;
+  if (!k->own_valid) lz_own_box(k, done);
+  unsigned wake = lz_wake_of(k, b, done);
+  if ((int)(wake - done) <= LAZY_MIN) return;
+  int i = b->index;
+  uint64_t bit = 1ull << (i & 63);
+  k->lazy[i >> 6] |= bit;
+  k->nlazy++;
+  if (b->dynamics && b->steps != 0) {
+    k->lazy_mv[i >> 6] |= bit;
+    k->nlazy_moving++;
+  }
+  k->active[i >> 6] &= ~bit;
+  k->lz_from[i] = done;
+  k->lz_wake[i] = wake;
+  lz_push(k, wake, i, done);
+}
+
+/* The box of the disc centres of every body that is not a ghost, and
+ * every lazy ghost's wake against it; those that the new box makes due
+ * are caught up to step `done` and stepped from then on. */
+static void lz_own_box(morsim__kin_scene *k, unsigned done) {
+  double x0 = INFINITY, x1 = -INFINITY, y0 = INFINITY, y1 = -INFINITY;
+  for (int i = 0; i < k->n; i++) {
+    const kbody *b = at(k, i);
+    if (b->ghost) continue;
+    double c[2];
+    centre(b, c);
+    x0 = c[0] < x0 ? c[0] : x0;
+    x1 = c[0] > x1 ? c[0] : x1;
+    y0 = c[1] < y0 ? c[1] : y0;
+    y1 = c[1] > y1 ? c[1] : y1;
+  }
+  k->own_empty = !(x0 <= x1);
+  double m = OWN_MARGIN + 0.05 * (x1 - x0 > y1 - y0 ? x1 - x0 : y1 - y0);
+  k->own[0] = x0 - m;
+  k->own[1] = x1 + m;
+  k->own[2] = y0 - m;
+  k->own[3] = y1 + m;
+  k->own_valid = 1;
+  k->nheap = 0;
+  for (int wd = 0; wd * 64 < k->lz_cap; wd++)
+    for (uint64_t bits = k->lazy[wd]; bits; bits &= bits - 1) {
+      int i = wd * 64 + __builtin_ctzll(bits);
+      kbody *b = at(k, i);
+      unsigned wake = lz_wake_of(k, b, k->lz_from[i]); /* its fields: the state of lz_from */
+      if ((int)(wake - done) <= 1) {
+        lz_wake_up(b, done);
+      } else {
+        k->lz_wake[i] = wake;
+        lz_push(k, wake, i, done);
+      }
+    }
+}
+
+/* Is a body that is not a ghost, in its pose now, inside the own box? */
+static int in_own_box(const morsim__kin_scene *k, const kbody *b) {
+  double c[2];
+  centre(b, c);
+  return !k->own_empty && c[0] >= k->own[0] && c[0] <= k->own[1] && c[1] >= k->own[2] && c[1] <= k->own[3];
+}
+
+/* At the start of step k->nsteps: the ghosts due in it, caught up and
+ * stepped (or lazy again, with a later wake, when they are still far). */
+static void lz_step_start(morsim__kin_scene *k, double dt) {
+  unsigned done = (unsigned)(k->nsteps - 1);
+  if (dt != k->lz_dt) { /* the steps owed were of the old dt */
+    for (int wd = 0; wd * 64 < k->lz_cap; wd++)
+      while (k->lazy[wd]) lz_wake_up(at(k, wd * 64 + __builtin_ctzll(k->lazy[wd])), done);
+    k->nheap = 0;
+    k->lz_dt = dt;
+    return;
+  }
+  if (!k->own_valid) lz_own_box(k, done);
+  while (k->nheap && (int)(k->heap[0].wake - (unsigned)k->nsteps) <= 0) {
+    struct lz_ent e = lz_pop(k);
+    if (!is_lazy(k, e.index) || k->lz_wake[e.index] != e.wake) continue; /* stale */
+    kbody *b = at(k, e.index);
+    lz_catch_up(b, done);
+    unsigned wake = lz_wake_of(k, b, done);
+    if ((int)(wake - done) > LAZY_MIN) {
+      k->lz_wake[e.index] = wake;
+      lz_push(k, wake, e.index, done);
+    } else {
+      lz_drop(b);
+      activate(b);
+    }
+  }
+}
+
+/* After the step's motion, before its contacts: a moved body outside the
+ * own box makes a new box (and wakes the ghosts it brings within reach). */
+static void lz_check_moved(morsim__kin_scene *k) {
+  if (!k->own_valid) return;
+  for (int j = 0; j < k->nmoved; j++) {
+    const kbody *b = at(k, k->moved[j]);
+    if (!b->ghost && !in_own_box(k, b)) {
+      if (k->nlazy) lz_own_box(k, (unsigned)k->nsteps);
+      else k->own_valid = 0;
+      return;
+    }
+  }
+}
+
+/* Accessors: a lazy ghost brought to the scene's step (still lazy). */
+static kbody *fresh(const morsim__body *body) {
+  kbody *b = K(body);
+  if (is_lazy(b->scene, b->index)) lz_catch_up(b, (unsigned)b->scene->nsteps);
+  return b;
+}
+
+/* ... and stepped from now on, before its state is changed. */
+static kbody *eager(morsim__body *body) {
+  kbody *b = K(body);
+  if (is_lazy(b->scene, b->index)) lz_wake_up(b, (unsigned)b->scene->nsteps);
+  return b;
+}
+
 int morsim__kin_step(morsim__kin_scene *k, double dt) {
   if (!k || k->n == 0) return 0;
   k->nsteps++;
+  if (k->lz_cap) { /* a cluster's ghosts: those due now, stepped */
+    if (k->nlazy) lz_step_start(k, dt);
+    else k->lz_dt = dt;
+  }
   for (int j = 0; j < k->nmoved; j++) at(k, k->moved[j])->moved = 0;
   if (k->nmoved) {
     size_t words = ((size_t)k->n + 63) / 64;
@@ -510,8 +793,12 @@ int morsim__kin_step(morsim__kin_scene *k, double dt) {
       k->moved[k->nmoved++] = i;
     }
   }
-  if (!k->nmoved) return 0;
+  if (!k->nmoved) {
+    if (k->nlazy_moving) k->moves++; /* lazy ghosts moved, without a step */
+    return 0;
+  }
   k->moves++;
+  if (k->lz_cap) lz_check_moved(k);
   int grid = k->n > 1 && grid_build(k) == 0;
   int statics = refresh_statics(k) == 0 && k->nstatics > 0;
   /* A ghost's contacts are its owner's (cluster: doc/cluster.md). */
@@ -533,6 +820,9 @@ struct dxSpace *morsim__kin_query_space(morsim__kin_scene *k) {
   /* Nothing moved since the last query: every geom is where it should be
    * (ray and radius queries ask once per call). */
   if (k->space && k->n_geoms == k->n && k->posed_moves == k->moves) return k->space;
+  /* Every geom posed where its body is now: lazy ghosts caught up. */
+  for (int wd = 0; k->nlazy && wd * 64 < k->lz_cap; wd++)
+    for (uint64_t bits = k->lazy[wd]; bits; bits &= bits - 1) lz_catch_up(at(k, wd * 64 + __builtin_ctzll(bits)), (unsigned)k->nsteps);
   if (!k->space) {
     k->space = dHashSpaceCreate(0);
     if (!k->space) return NULL;
@@ -626,7 +916,7 @@ void *morsim__kin_geom_owner(struct dxGeom *g) {
 /* ------------------------------------------------------- the body API */
 
 void morsim__kin_get_xform(const morsim__body *body, morsim__xform *out) {
-  const kbody *b = K(body);
+  const kbody *b = fresh(body);
   yaw_matrix(b, out->R);
   out->p[0] = b->x;
   out->p[1] = b->y;
@@ -641,7 +931,7 @@ static void touched(kbody *b) {
 
 int morsim__kin_set_xform(morsim__body *body, const morsim__xform *pose) {
   if (!morsim__physics_in_world(pose->p)) return -1;
-  kbody *b = K(body);
+  kbody *b = eager(body);
   b->x = pose->p[0];
   b->y = pose->p[1];
   b->z = pose->p[2];
@@ -653,12 +943,12 @@ int morsim__kin_set_xform(morsim__body *body, const morsim__xform *pose) {
 }
 
 int morsim__kin_awake(const morsim__body *body) {
-  const kbody *b = K(body);
+  const kbody *b = fresh(body);
   return b->dynamics && b->steps != 0;
 }
 
 void morsim__kin_get_velocity(const morsim__body *body, double lin[3], double ang[3]) {
-  const kbody *b = K(body);
+  const kbody *b = fresh(body);
   double c = b->c, s = b->s, on = b->dynamics && b->steps != 0;
   if (lin) {
     lin[0] = on * (c * b->vx - s * b->vy);
@@ -717,7 +1007,7 @@ static void command(kbody *b, const double lin[3], const double ang[3]) {
 }
 
 void morsim__kin_set_velocity(morsim__body *body, const double lin[3], const double ang[3]) {
-  kbody *b = K(body);
+  kbody *b = eager(body);
   if (!can_move(b)) return;
   command(b, lin, ang);
   b->steps = (b->vx != 0 || b->vy != 0 || b->w != 0) ? -1 : 0;
@@ -725,7 +1015,7 @@ void morsim__kin_set_velocity(morsim__body *body, const double lin[3], const dou
 }
 
 void morsim__kin_drive(morsim__body *body, const double lin[3], const double ang[3], int steps) {
-  kbody *b = K(body);
+  kbody *b = eager(body);
   if (!can_move(b)) return;
   command(b, lin, ang);
   b->steps = (b->vx != 0 || b->vy != 0 || b->w != 0) ? (steps > 1 ? steps : 1) : 0;
@@ -733,13 +1023,13 @@ void morsim__kin_drive(morsim__body *body, const double lin[3], const double ang
 }
 
 void morsim__kin_hold(morsim__body *body) {
-  kbody *b = K(body);
+  kbody *b = eager(body);
   b->vx = b->vy = b->w = 0;
   b->steps = 0;
 }
 
 void morsim__kin_reset(morsim__body *body) {
-  kbody *b = K(body);
+  kbody *b = eager(body);
   b->x = b->sx;
   b->y = b->sy;
   b->z = b->sz;
@@ -749,7 +1039,7 @@ void morsim__kin_reset(morsim__body *body) {
 }
 
 void morsim__kin_set_dynamics(morsim__body *body, int enabled) {
-  kbody *b = K(body);
+  kbody *b = eager(body);
   b->dynamics = enabled != 0;
   morsim__kin_hold(body);
 }
@@ -784,7 +1074,7 @@ void *morsim__kin_owner(const morsim__body *body) { return K(body)->owner_obj; }
 
 int morsim__body_motion_state(const morsim__body *body, morsim__motion_state *out, unsigned long *step, int *pure) {
   if (!morsim__body_is_kinematic(body)) return -1;
-  const kbody *b = K(body);
+  const kbody *b = fresh(body);
   const morsim__kin_scene *k = b->scene;
   out->p[0] = b->x;
   out->p[1] = b->y;
@@ -812,6 +1102,9 @@ int morsim__body_set_ghost_motion(morsim__body *body, const morsim__motion_state
   if (!morsim__physics_in_world(st->p) || !isfinite(st->yaw) || !(fabs(st->c) <= 1) || !(fabs(st->s) <= 1))
     return -1;
   kbody *b = K(body);
+  /* The record replaces the state: whatever a lazy ghost owed is moot. */
+  if (is_lazy(b->scene, b->index)) lz_drop(b);
+  if (b->scene->lz_dt == 0) b->scene->lz_dt = dt;
   morsim__motion_state now = *st;
   for (int i = 0; i < 3; i++) now.v[i] = clampv(now.v[i], i < 2 ? MAX_SPEED : MAX_SPIN);
   /* A state of a tick this node has passed already: on to this tick. */
@@ -829,5 +1122,6 @@ int morsim__body_set_ghost_motion(morsim__body *body, const morsim__motion_state
   b->steps = (b->vx != 0 || b->vy != 0 || b->w != 0) ? (lag > 0 ? -1 - (int)lag : -1) : 0;
   if (b->steps) b->scene->active[b->index >> 6] |= 1ull << (b->index & 63);
   touched(b);
+  lz_consider(b, (unsigned)b->scene->nsteps); /* far from this node's bodies: not stepped until needed */
   return 0;
 }

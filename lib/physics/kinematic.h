@@ -65,6 +65,9 @@ int morsim__kin_step(morsim__kin_scene *k, double dt);
 /* Goes up whenever a kinematic body moved (added to physics_moves). */
 unsigned long morsim__kin_moves(const morsim__kin_scene *k);
 int morsim__kin_count(const morsim__kin_scene *k);
+/* The cluster's ghosts that are lazy now (kinematic.c: far from every
+ * body of this node, not stepped until something needs them). */
+int morsim__kin_lazy_count(const morsim__kin_scene *k);
 /* The space holding the bodies' query geoms, made and posed now; NULL
  * when out of memory. */
 struct dxSpace *morsim__kin_query_space(morsim__kin_scene *k);

@@ -18,7 +18,9 @@
 #include <unistd.h>
 
 #include "morsim/uv.h"
+#include "physics/kinematic.h"
 #include "physics/physics.h"
+#include "physics/query.h"
 #include "cluster_support.h"
 #include "unit_support.h"
 #include "world/world.h"
@@ -243,6 +245,161 @@ START_TEST(collision_corrected_within_a_tick) {
 }
 END_TEST
 
+/* ---- lazy ghosts (kinematic.c, doc/cluster.md "Lazy ghosts"), in the
+ * physics alone: scene L has a ghost far from its node's bodies (lazy:
+ * not stepped until something needs it), scene E the same ghost kept
+ * eager by a resting body of the node near its start. Both are stepped
+ * alike; every read of L's ghost, a radius query that sees it, and the
+ * contact when it reaches the node's moving robot must give E's bits. */
+#define LDT (1.0 / 60.0)
+static int tag_g, tag_a;
+
+typedef struct lscene {
+  morsim__physics *p;
+  morsim__body *a, *g, *keeper;
+  morsim__query *q;
+} lscene;
+
+static morsim__body *lbody(morsim__physics *p, double x, double y, double yaw) {
+  morsim__body_desc d = {.mass = 10, .shape = MORSIM__SHAPE_BOX, .size = {1.0, 0.8, 0.5},
+                         .friction = 0.5, .ground_robot = 1, .kinematic = 1};
+  morsim__xform x0;
+  const double c = cos(yaw), s = sin(yaw);
+  const double R[9] = {c, -s, 0, s, c, 0, 0, 0, 1};
+  memcpy(x0.R, R, sizeof R);
+  x0.p[0] = x, x0.p[1] = y, x0.p[2] = 0.25;
+  morsim__body *b = morsim__physics_add_body(p, &d, &x0);
+  ck_assert_ptr_nonnull(b);
+  return b;
+}
+
+static morsim__motion_state lstate(double x, double y, double yaw, double v, double w) {
+  morsim__motion_state st = {{x, y, 0.25}, yaw, cos(yaw), sin(yaw), {v, 0.0, w}};
+  return st;
+}
+
+/* A (the node's robot) drives +x from the origin; G (the ghost) comes
+ * from x = 60 the other way on a wide arc, held `lag` steps first; the
+ * keeper rests at (60, 4) in E, at (-60, 4) in L (the same body, index
+ * and motion: only where it rests differs). */
+static void lscene_make(lscene *s, int eager, long lag) {
+  s->p = morsim__physics_new(9.81, 1, 8);
+  ck_assert_ptr_nonnull(s->p);
+  s->a = lbody(s->p, 0.0, 0.0, 0.0);
+  s->g = lbody(s->p, 60.0, 0.3, M_PI);
+  s->keeper = lbody(s->p, eager ? 60.0 : -60.0, 4.0, 0.0);
+  morsim__body_set_owner(s->a, &tag_a);
+  morsim__body_set_owner(s->g, &tag_g);
+  const double lin[3] = {0.5, 0, 0}, ang[3] = {0, 0, 0};
+  morsim__body_set_velocity(s->a, lin, ang);
+  morsim__motion_state st = lstate(60.0, 0.3, M_PI - 0.01, 1.0, 0.0004);
+  ck_assert_int_eq(morsim__body_set_ghost_motion(s->g, &st, lag, LDT), 0);
+  s->q = morsim__query_new(s->p, MORSIM__QUERY_ODE);
+  ck_assert_ptr_nonnull(s->q);
+}
+
+static void lscene_free(lscene *s) {
+  morsim__query_free(s->q);
+  morsim__physics_free(s->p);
+}
+
+static int lazies(const lscene *s) { return morsim__kin_lazy_count(morsim__physics_kin(s->p)); }
+
+static void same_pose(morsim__body *x, morsim__body *y, const char *what, int step) {
+  morsim__xform a, b;
+  morsim__body_get_xform(x, &a);
+  morsim__body_get_xform(y, &b);
+  ck_assert_msg(memcmp(a.p, b.p, sizeof a.p) == 0 && memcmp(a.R, b.R, sizeof a.R) == 0,
+                "%s at step %d: (%.17g, %.17g) against (%.17g, %.17g)", what, step, a.p[0], a.p[1], b.p[0],
+                b.p[1]);
+}
+
+START_TEST(lazy_ghost_equals_eager) {
+  static lscene e, l;
+  long lag = _i; /* 0, and a state 2 ticks ahead of this node (held) */
+  lscene_make(&e, 1, lag);
+  lscene_make(&l, 0, lag);
+  ck_assert_int_eq(lazies(&e), 0);
+  ck_assert_int_eq(lazies(&l), 1);
+  int pushed_at = -1, woke_at = -1;
+  for (int step = 1; step <= 3000; step++) {
+    morsim__physics_step(e.p, LDT);
+    morsim__physics_step(l.p, LDT);
+    ck_assert_int_eq(lazies(&e), 0);
+    if (woke_at < 0 && lazies(&l) == 0) woke_at = step;
+    /* A, the node's own robot, bit for bit at every step. */
+    same_pose(e.a, l.a, "the node's robot", step);
+    morsim__xform xa;
+    morsim__body_get_xform(l.a, &xa);
+    if (pushed_at < 0 && fabs(xa.p[1]) > 1e-6) pushed_at = step;
+    if (step == 600) { /* a read of the lazy ghost's pose: caught up, still lazy */
+      same_pose(e.g, l.g, "the ghost's pose", step);
+      ck_assert_int_eq(lazies(&l), 1);
+      double le[3], ae[3], ll[3], al[3];
+      morsim__body_get_velocity(e.g, le, ae);
+      morsim__body_get_velocity(l.g, ll, al);
+      ck_assert(memcmp(le, ll, sizeof le) == 0 && memcmp(ae, al, sizeof ae) == 0);
+    }
+    if (step == 900) { /* a proximity query that sees it */
+      morsim__xform xg;
+      morsim__body_get_xform(e.g, &xg);
+      const double pt[3] = {xg.p[0] - 3.0, xg.p[1] + 1.0, 0.25};
+      morsim__near ne[4], nl[4];
+      int n1 = morsim__query_radius(e.q, pt, 6.0, NULL, ne, 4);
+      int n2 = morsim__query_radius(l.q, pt, 6.0, NULL, nl, 4);
+      ck_assert_int_eq(n1, n2);
+      int seen = 0;
+      for (int i = 0; i < n1 && i < 4; i++) {
+        ck_assert_ptr_eq(ne[i].owner, nl[i].owner);
+        ck_assert_msg(ne[i].distance == nl[i].distance, "%.17g against %.17g", ne[i].distance, nl[i].distance);
+        seen |= nl[i].owner == &tag_g;
+      }
+      ck_assert_msg(seen, "the query does not see the ghost");
+      ck_assert_int_eq(lazies(&l), 1);
+    }
+  }
+  /* It woke (was stepped) before it reached A, and A was pushed by it. */
+  ck_assert_msg(woke_at > 900 && woke_at < 2300, "woke at step %d", woke_at);
+  ck_assert_msg(pushed_at > woke_at, "pushed at step %d, woke at %d", pushed_at, woke_at);
+  same_pose(e.g, l.g, "the ghost after the contact", 3000);
+  lscene_free(&e);
+  lscene_free(&l);
+}
+END_TEST
+
+/* A record applied to a lazy ghost replaces its state (no catch-up), and
+ * mutators on it (hold) work on its current state. */
+START_TEST(lazy_ghost_new_record_and_hold) {
+  static lscene e, l;
+  lscene_make(&e, 1, 0);
+  lscene_make(&l, 0, 0);
+  for (int step = 1; step <= 400; step++) {
+    morsim__physics_step(e.p, LDT);
+    morsim__physics_step(l.p, LDT);
+  }
+  ck_assert_int_eq(lazies(&l), 1);
+  morsim__motion_state st = lstate(70.0, -2.0, 2.0, 0.7, -0.3);
+  ck_assert_int_eq(morsim__body_set_ghost_motion(e.g, &st, -3, LDT), 0);
+  ck_assert_int_eq(morsim__body_set_ghost_motion(l.g, &st, -3, LDT), 0);
+  ck_assert_int_eq(lazies(&l), 1);
+  for (int step = 401; step <= 700; step++) {
+    morsim__physics_step(e.p, LDT);
+    morsim__physics_step(l.p, LDT);
+  }
+  same_pose(e.g, l.g, "the ghost after a new record", 700);
+  morsim__body_hold(e.g, 0);
+  morsim__body_hold(l.g, 0);
+  ck_assert_int_eq(lazies(&l), 0);
+  for (int step = 701; step <= 720; step++) {
+    morsim__physics_step(e.p, LDT);
+    morsim__physics_step(l.p, LDT);
+  }
+  same_pose(e.g, l.g, "the ghost held", 720);
+  lscene_free(&e);
+  lscene_free(&l);
+}
+END_TEST
+
 static Suite *suite(void) {
   Suite *s = suite_create("cluster_mirror");
   TCase *t = tcase_create("dds");
@@ -250,6 +407,10 @@ static Suite *suite(void) {
   tcase_add_test(t, steady_command_ghost_exact_and_free);
   tcase_add_test(t, collision_corrected_within_a_tick);
   suite_add_tcase(s, t);
+  TCase *lz = tcase_create("lazy");
+  tcase_add_loop_test(lz, lazy_ghost_equals_eager, 0, 3);
+  tcase_add_test(lz, lazy_ghost_new_record_and_hold);
+  suite_add_tcase(s, lz);
   return s;
 }
 
