@@ -37,15 +37,23 @@ static void service_keys(morsim__jw *jw, const morsim__object *o, const char *li
   morsim__jw_array_end(jw);
 }
 
-/* Every object's children (a robot's components) in creation order: those
- * of objects[i] are list[start[i]] .. list[start[i + 1] - 1]. Built in
- * O(n), so that listing a scene is not a scan of all objects per object. */
+/* Every object's children in creation order: those of objects[i] are
+ * list[start[i]] .. list[start[i + 1] - 1]. Built in O(n), so that listing
+ * a scene is not a scan of all objects per object. With `mounts` 0 a
+ * robot's children are all its components (`details`: MORSE's
+ * robot.components, every Component_Tag object under it); with 1 they are
+ * Blender's: a component mounted on another (the scene's `parent`,
+ * ptu.append(camera)) is its mount's child, not the robot's. */
 typedef struct children {
   int *start;
   morsim__object **list;
 } children;
 
-static int children_build(const morsim_world *w, children *c) {
+static const morsim__object *child_of(const morsim__object *o, int mounts) {
+  return mounts && o->parent ? o->parent : o->robot;
+}
+
+static int children_build(const morsim_world *w, children *c, int mounts) {
   int n = w->nobjects;
   c->start = calloc((size_t)n + 2, sizeof *c->start);
   c->list = malloc(sizeof *c->list * ((size_t)n + 1));
@@ -56,12 +64,15 @@ static int children_build(const morsim_world *w, children *c) {
   }
   /* Counts at start[r + 2], running sums make start[r + 1] the first slot
    * of r's children, and filling advances it to the first of r + 1's. */
-  for (int i = 0; i < n; i++)
-    if (w->objects[i]->robot) c->start[w->objects[i]->robot->index + 2]++;
+  for (int i = 0; i < n; i++) {
+    const morsim__object *up = child_of(w->objects[i], mounts);
+    if (up) c->start[up->index + 2]++;
+  }
   for (int i = 2; i <= n + 1; i++) c->start[i] += c->start[i - 1];
   for (int i = 0; i < n; i++) {
     morsim__object *o = w->objects[i];
-    if (o->robot) c->list[c->start[o->robot->index + 1]++] = o;
+    const morsim__object *up = child_of(o, mounts);
+    if (up) c->list[c->start[up->index + 1]++] = o;
   }
   return 0;
 }
@@ -75,7 +86,7 @@ static morsim__call_status details(morsim__call *c, morsim__object *self, const 
   morsim_world *w = c->world;
   morsim__jw *jw = &c->result;
   children ch;
-  if (children_build(w, &ch) < 0) {
+  if (children_build(w, &ch, 0) < 0) {
     morsim__buf_puts(c->error, "out of memory");
     return MORSIM__CALL_FAILED;
   }
@@ -193,16 +204,39 @@ static void pose_entry(morsim__jw *jw, const morsim__xform *t) {
   morsim__jw_vec(jw, q, 4); /* an array here, not an object (MORSE) */
 }
 
-static void scene_entry(morsim__jw *jw, const children *c, const morsim__object *o) {
-  morsim__jw_key(jw, o->name);
+/* MORSE's get_structured_children_of: `{name: [{children...}, [x, y, z],
+ * [qx, qy, qz, qw]]}`, its children nested the same way, each pose the
+ * world's. A mounted component is under its mount (in Blender under the
+ * PTU's TiltBase, the arm's end_effector segment: model parts, which
+ * morsim lists no more than a robot's wheels). Depth first with a stack
+ * of its own: a scene may chain thousands of mounts. `stack` has room
+ * for every object. */
+static void scene_entry(morsim__jw *jw, const children *c, morsim__object *root,
+                        morsim__object **stack, int *next) {
+  int depth = 0;
+  stack[0] = root;
+  next[0] = c->start[root->index];
+  morsim__jw_key(jw, root->name);
   morsim__jw_array_begin(jw);
   morsim__jw_object_begin(jw);
-  for (int i = c->start[o->index]; i < c->start[o->index + 1]; i++) scene_entry(jw, c, c->list[i]);
-  morsim__jw_object_end(jw);
-  morsim__xform t;
-  morsim__object_world_xform(o, &t);
-  pose_entry(jw, &t);
-  morsim__jw_array_end(jw);
+  while (depth >= 0) {
+    morsim__object *o = stack[depth];
+    if (next[depth] < c->start[o->index + 1]) { /* the next child: open it */
+      morsim__object *ch = c->list[next[depth]++];
+      stack[++depth] = ch;
+      next[depth] = c->start[ch->index];
+      morsim__jw_key(jw, ch->name);
+      morsim__jw_array_begin(jw);
+      morsim__jw_object_begin(jw);
+      continue;
+    }
+    morsim__jw_object_end(jw); /* children done: the pose closes it */
+    morsim__xform t;
+    morsim__object_world_xform(o, &t);
+    pose_entry(jw, &t);
+    morsim__jw_array_end(jw);
+    depth--;
+  }
 }
 
 static void passive_entry(morsim__jw *jw, const morsim__passive *p) {
@@ -220,16 +254,28 @@ static morsim__call_status get_scene_objects(morsim__call *c, morsim__object *se
                                              const morsim__arg *a) {
   morsim_world *w = c->world;
   children ch;
-  if (children_build(w, &ch) < 0) {
+  morsim__object **stack = malloc(sizeof *stack * ((size_t)w->nobjects + 1));
+  int *next = malloc(sizeof *next * ((size_t)w->nobjects + 1));
+  if (!stack || !next || children_build(w, &ch, 1) < 0) {
+    free(stack);
+    free(next);
     morsim__buf_puts(c->error, "out of memory");
     return MORSIM__CALL_FAILED;
   }
   morsim__jw_object_begin(&c->result);
   for (int i = 0; i < w->nobjects; i++)
-    if (!w->objects[i]->robot) scene_entry(&c->result, &ch, w->objects[i]);
+    if (!w->objects[i]->robot) scene_entry(&c->result, &ch, w->objects[i], stack, next);
   for (int i = 0; i < w->npassives; i++) passive_entry(&c->result, w->passives[i]);
   morsim__jw_object_end(&c->result);
   children_free(&ch);
+  free(stack);
+  free(next);
+  if (c->result.error) { /* not a truncated text: the writer nests so deep */
+    morsim__buf_printf(c->error, "The scene's objects nest deeper than the %d levels of JSON "
+                       "morsim writes (a chain of more than %d mounts)",
+                       MORSIM__JW_MAX_DEPTH, (MORSIM__JW_MAX_DEPTH - 3) / 2 - 1);
+    return MORSIM__CALL_FAILED;
+  }
   return MORSIM__CALL_DONE;
 }
 
@@ -261,8 +307,38 @@ static void thing_xform(const scene_thing *t, morsim__xform *out) {
 
 /* MORSE sets the object's world position (and, if given, its world
  * orientation): a robot or a passive object moves; a component moves
- * relative to its robot, which stays where it is. */
-static int move_thing(const scene_thing *t, const morsim__xform *to) {
+ * relative to its robot, which stays where it is, and a mounted one
+ * relative to its mount (BGE kept a child's offset from its parent, the
+ * PTU's TiltBase), so that it is where it was put whatever its mount's
+ * joints are, and moves with them from there; what is mounted on it
+ * moves with it. */
+static int mounted_on(const morsim__object *d, const morsim__object *o) {
+  /* bounded: a parent is given before its child (api/scene.c), no cycle */
+  for (const morsim__object *p = d->parent; p; p = p->parent)
+    if (p == o) return 1;
+  return 0;
+}
+
+/* BGE moved an object's children with it: what is mounted on `o`
+ * (directly or on what is) keeps its pose relative to `o`, each at-rest
+ * pose in the robot moved by o's move, after * before^-1. */
+static int carry_mounted(const morsim_world *w, const morsim__object *o,
+                         const morsim__xform *before, const morsim__xform *after) {
+  morsim__xform id, inv, delta;
+  morsim__xform_identity(&id);
+  morsim__xform_relative(before, &id, &inv);
+  morsim__xform_compose(after, &inv, &delta);
+  for (int i = 0; i < w->nobjects; i++) {
+    morsim__object *d = w->objects[i];
+    if (d == o || d->robot != o->robot || !mounted_on(d, o)) continue;
+    morsim__xform moved;
+    morsim__xform_compose(&delta, morsim__object_local(d), &moved);
+    if (morsim__object_set_local(d, &moved) < 0) return -2;
+  }
+  return 0;
+}
+
+static int move_thing(const morsim_world *w, const scene_thing *t, const morsim__xform *to) {
   if (t->p) return morsim__passive_set_xform(t->p, to);
   if (!t->o->robot && !t->o->body) { /* FakeRobot: no body, its pose is its own */
     if (!morsim__physics_in_world(to->p)) return -1;
@@ -270,11 +346,21 @@ static int move_thing(const scene_thing *t, const morsim__xform *to) {
   }
   if (!t->o->robot) return morsim__body_set_xform(t->o->body, to);
   if (!morsim__physics_in_world(to->p)) return -1;
-  morsim__xform robot;
-  morsim__object_world_xform(t->o->robot, &robot);
   morsim__xform rel;
-  morsim__xform_relative(&robot, to, &rel);
-  return morsim__object_set_local(t->o, &rel) < 0 ? -2 : 0; /* -2: out of memory */
+  if (t->o->parent) {
+    /* world = robot * mounts * local: the new local is local * world^-1 * to */
+    morsim__xform now, step;
+    morsim__object_world_xform(t->o, &now);
+    morsim__xform_relative(&now, to, &step);
+    morsim__xform_compose(morsim__object_local(t->o), &step, &rel);
+  } else {
+    morsim__xform robot;
+    morsim__object_world_xform(t->o->robot, &robot);
+    morsim__xform_relative(&robot, to, &rel);
+  }
+  const morsim__xform before = *morsim__object_local(t->o);
+  if (morsim__object_set_local(t->o, &rel) < 0) return -2; /* out of memory */
+  return carry_mounted(w, t->o, &before, &rel);
 }
 
 static morsim__call_status set_object_position(morsim__call *c, morsim__object *self,
@@ -309,7 +395,7 @@ static morsim__call_status set_object_position(morsim__call *c, morsim__object *
     memcpy(p, t.p, sizeof p);
     morsim__xform_from_euler(&t, p, e[0], e[1], e[2]);
   }
-  int moved = move_thing(&thing, &t);
+  int moved = move_thing(c->world, &thing, &t);
   if (moved == -2) {
     morsim__buf_puts(c->error, "out of memory");
     return MORSIM__CALL_FAILED;

@@ -218,6 +218,15 @@ case("sim/set_object_position/component", "s38 simulation set_object_position [\
 case("sim/set_object_position/strings", "s39 simulation set_object_position [\"robot\", [\"a\", 0, 0]]")
 case("sim/set_object_position/back", "s40 simulation set_object_position [\"robot\", [0, 0, 0.1], [0, 0, 0]]")
 case("sim/get_scene_objects/after", "s41 simulation get_scene_objects", mask="numbers")
+# a component mounted on another (b21.posture on b21.ptu: the scene's "parent")
+# moved: it stays listed under its mount (BGE kept the parent); then put back
+# where scene.json has it, the robot's rest height aside
+case("sim/get_scene_objects/mounted-moved", mask="numbers", steps=[
+    ("send", b"s41b simulation set_object_position [\"b21.posture\", [10.5, -10, 1.5]]\n"),
+    ("await", "s41b"),
+    ("send", b"s41c simulation get_scene_objects\n"), ("await", "s41c"),
+    ("send", b"s41d simulation set_object_position [\"b21.posture\", [10, -10, 1.3]]\n"),
+    ("await", "s41d")])
 case("sim/reset_objects", "s42 simulation reset_objects")
 for svc in ["get_camarafp_position", "get_camarafp_transform", "get_camarafp_projection_matrix"]:
     case(f"sim/{svc}", f"s43 simulation {svc}")

@@ -135,11 +135,6 @@ ENTRIES += [
           "declared type `float`",
           "`101325.0`, a float",
           "the declared type is a float (doc/compatibility.md, Air and environment sensors)"),
-    entry("CL-27", "not-fixed", ["sim/get_scene_objects", "sim/get_scene_objects/after"],
-          "a component mounted on another (`ptu.append(posture)`: the scene's `parent`) is "
-          "listed among its mount's children (under the PTU's TiltBase, in Blender)",
-          "listed among the robot's children",
-          "morsim's get_scene_objects does not nest mounted components; reported"),
 ]
 
 KINDS = {"crash": "MORSE crashed", "deliberate": "deliberate", "not-fixed": "not fixed yet"}
