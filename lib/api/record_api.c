@@ -334,7 +334,7 @@ int morsim__record_streams(morsim_world *w) {
     }
     char topic[300], port[16];
     snprintf(topic, sizeof topic, "/%.290s", o->name);
-    snprintf(port, sizeof port, "%d", o->stream_port);
+    snprintf(port, sizeof port, "%d", morsim__object_stream_port(o));
     const char *meta[] = {"component", o->name, "type", o->type->name,
                           "direction", o->type->kind == MORSIM_KIND_SENSOR ? "out" : "in",
                           "port", port, NULL};

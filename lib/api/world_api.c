@@ -259,16 +259,25 @@ static int add_object(morsim_world *w, const morsim__type *type, const char *nam
   o->active = 1;
   o->frequency = type->frequency;
   o->level = type->levels ? type->levels[0] : NULL;
-  if (type->kind == MORSIM_KIND_ROBOT) { /* its local in its state; components': NULL, the identity */
+  if (type->kind == MORSIM_KIND_ROBOT) {
+    /* Its builder pose: a bodied robot's in the world's pool until the
+     * build, a body-less one's its own; components': NULL, the identity. */
     morsim__robot_state *rs = o->state;
-    o->local = &rs->local;
+    o->local = type->robot->no_body ? malloc(sizeof *o->local) : morsim__world_local_slot(w);
+    if (!o->local) {
+      free(o);
+      return MORSIM_ENOMEM;
+    }
     morsim__xform_identity(o->local);
     o->local->p[2] = type->robot->rest_z;
-    rs->entity = (morsim__entity){MORSIM__ENTITY_OBJECT, &o->name, &o->game_props, o};
+    rs->entity = (morsim__entity){MORSIM__ENTITY_OBJECT, o};
   }
   morsim__object_apply_defaults(o);
   int rc = morsim__world_add(w, o);
-  if (rc < 0) morsim__object_free(o);
+  if (rc < 0) {
+    if (type->kind == MORSIM_KIND_ROBOT && !type->robot->no_body) o->local = NULL; /* the pool's */
+    morsim__object_free(o);
+  }
   return rc;
 }
 
@@ -474,8 +483,10 @@ int morsim_component_add_stream(morsim_world *w, const char *name, int port_hint
     return morsim__world_fail(w, MORSIM_EINVAL, "robots have no data stream ('%s')", name);
   if (port_hint < 0 || port_hint > 65535)
     return morsim__world_fail(w, MORSIM_ERANGE, "port %d out of range", port_hint);
+  morsim__object_cold *cold = morsim__object_cold_make(o);
+  if (!cold) return morsim__world_fail(w, MORSIM_ENOMEM, "out of memory");
   o->stream = 1;
-  o->stream_port_hint = port_hint;
+  cold->stream_port_hint = port_hint;
   return 0;
 }
 
@@ -597,9 +608,9 @@ int morsim_world_stream_port(const morsim_world *cw, const char *name) {
   if (!o) return MORSIM_ENOENT;
   if (!o->stream)
     return morsim__world_fail(w, MORSIM_ESTATE, "%s has no data stream (morsim_component_add_stream)", name);
-  if (o->stream_port <= 0)
+  if (morsim__object_stream_port(o) <= 0)
     return morsim__world_fail(w, MORSIM_ESTATE, "no stream port for %s: the world has not started", name);
-  return o->stream_port;
+  return morsim__object_stream_port(o);
 }
 
 int morsim_object_get_pose(morsim_world *w, const char *name, morsim_pose *out) {

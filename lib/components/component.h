@@ -260,15 +260,30 @@ typedef enum { MORSIM__ENTITY_OBJECT = 1, MORSIM__ENTITY_PASSIVE = 2 } morsim__e
 
 typedef struct morsim__entity {
   morsim__entity_kind kind;
-  char *const *name;                /* the owner's own name field */
-  struct cJSON *const *properties;  /* the owner's free properties (an object, or NULL) */
   struct morsim__object *object;    /* MORSIM__ENTITY_OBJECT: the robot; else NULL */
 } morsim__entity;
 
-static inline const char *morsim__entity_name(const morsim__entity *e) { return *e->name; }
+/* A passive object's or zone's entity (world/passive.h): the owner's name
+ * and free properties fields, which a robot's entity takes from its
+ * object (16 bytes in every robot, not 32). */
+typedef struct morsim__passive_entity {
+  morsim__entity entity;
+  char *const *name;               /* the owner's own name field */
+  struct cJSON *const *properties; /* the owner's free properties (an object, or NULL) */
+} morsim__passive_entity;
+
+struct morsim__object;
+static inline const char *morsim__object_name_(const struct morsim__object *o);
+static inline const struct cJSON *morsim__object_game_props_(const struct morsim__object *o);
+
+static inline const char *morsim__entity_name(const morsim__entity *e) {
+  if (e->kind == MORSIM__ENTITY_OBJECT) return morsim__object_name_(e->object);
+  return *((const morsim__passive_entity *)e)->name;
+}
 /* Free properties: a JSON object, or NULL when there are none. */
 static inline const struct cJSON *morsim__entity_properties(const morsim__entity *e) {
-  return *e->properties;
+  if (e->kind == MORSIM__ENTITY_OBJECT) return morsim__object_game_props_(e->object);
+  return *((const morsim__passive_entity *)e)->properties;
 }
 
 /* The first member of every robot type's state: what MORSE's Robot class
@@ -292,9 +307,9 @@ typedef struct morsim__robot_state {
    * which reset_objects puts back (a body keeps its own start); made by
    * the build, freed with the object; NULL for every other robot. */
   morsim__xform *start;
-  /* The robot's `local` (morsim__object.local points here): its builder
-   * pose, the live pose of one without a body. */
-  morsim__xform local;
+  /* (The robot's `local`, its builder pose, is not here: a robot with a
+   * body has it in the world's pool until the build, which frees it, then
+   * NULL; one without a body in its own allocation: morsim__object.local.) */
   /* What scene queries report (morsim__object_entity): robots only, so
    * not in every object. */
   morsim__entity entity;
@@ -467,8 +482,8 @@ struct morsim__pending;
 typedef struct morsim__object {
   /* What every tick reads first, in the object's first 64 bytes (a tick
    * of 100,000 robots walks 300,000 objects: one cache line each, not
-   * five). The flags are bytes: the object is 160 bytes, so that with its
-   * state and name it takes one 16-byte step of malloc's fewer. */
+   * five). The flags are bytes: the object is 144 bytes (see
+   * morsim__object_cold). */
   const morsim__type *type;
   void *state;                     /* the type's state struct (robots: morsim__robot_state first) */
   struct morsim__object *robot;    /* owning robot; NULL for robots */
@@ -497,18 +512,21 @@ typedef struct morsim__object {
    * `local` stays the pose in the robot at rest; the parent's type's
    * child_xform moves it. Set by the scene ("parent"), before the build. */
   struct morsim__object *parent;
-  /* Robots: the start pose (in their state: morsim__robot_state.local);
-   * components: the pose in the robot, NULL while it is the identity (no
-   * 96 bytes in every object). Read it with morsim__object_local, write it
-   * with morsim__object_set_local. */
+  /* Robots: the builder pose (a bodied robot's in the world's pool until
+   * the build, NULL after it: its body has its pose; a body-less robot's
+   * its own, its live pose); components: the pose in the robot, NULL while
+   * it is the identity (no 96 bytes in every object). Read it with
+   * morsim__object_local, write it with morsim__object_set_local. */
   morsim__xform *local;
   /* The rest, read by services, streams and scene queries. */
   char *name;                      /* fully qualified */
   const char *level;               /* one of type->levels, or NULL */
-  int stream_port_hint;
-  int stream_port;                 /* bound port, set by net/ at start */
   struct morsim__pending *running; /* the one async request of MORSE's model */
-  void *stream_handle;             /* owned by net/ */
+  /* What only a streamed object or one with free properties has (its
+   * stream's port and handle, its game properties): made by the first
+   * write (morsim__object_cold_make), NULL before; read it through the
+   * accessors below. */
+  struct morsim__object_cold *cold;
   /* This object's noise (world seed + its name): made with its first
    * modifier (the only code that draws), seeded by the build; NULL
    * without. */
@@ -517,10 +535,35 @@ typedef struct morsim__object {
    * wins), `command_new` set; made by the first line
    * (morsim__object_command), NULL before. */
   morsim__buf *command;
+} morsim__object;
+
+/* An object's rarely present parts (morsim__object.cold): 144-byte objects,
+ * not 160, so that with its state and name a Pose or a MotionVW takes one
+ * 16-byte step of malloc's fewer. */
+typedef struct morsim__object_cold {
+  int stream_port_hint;
+  int stream_port;     /* bound port, set by net/ at start */
+  void *stream_handle; /* owned by net/ */
   /* Free game properties (the builder's properties(Obstacle=True) on a
    * name the type does not declare): a JSON object, owned; NULL if none. */
   struct cJSON *game_props;
-} morsim__object;
+} morsim__object_cold;
+
+/* `o->cold`, made (zeroed) if it is not yet; NULL when out of memory. */
+morsim__object_cold *morsim__object_cold_make(morsim__object *o);
+static inline int morsim__object_stream_port_hint(const morsim__object *o) {
+  return o->cold ? o->cold->stream_port_hint : 0;
+}
+static inline int morsim__object_stream_port(const morsim__object *o) {
+  return o->cold ? o->cold->stream_port : 0;
+}
+static inline void *morsim__object_stream_handle(const morsim__object *o) {
+  return o->cold ? o->cold->stream_handle : NULL;
+}
+static inline const struct cJSON *morsim__object_game_props_(const morsim__object *o) {
+  return o->cold ? o->cold->game_props : NULL;
+}
+static inline const char *morsim__object_name_(const morsim__object *o) { return o->name; }
 
 #define MORSIM__STATE(obj, T) ((T *)(obj)->state)
 
@@ -535,9 +578,9 @@ extern const morsim__xform morsim__object_identity;
 static inline const morsim__xform *morsim__object_local(const morsim__object *o) {
   return o->local ? o->local : &morsim__object_identity;
 }
-/* Sets it: a robot's in its state, a component's allocated once it is
- * not the identity (bit for bit). 0, or MORSIM_ENOMEM (nothing changed;
- * never for a robot made by the API). */
+/* Sets it: allocated once it is not the identity (bit for bit); a robot
+ * made by the API has one until the build. 0, or MORSIM_ENOMEM (nothing
+ * changed; never for a robot made by the API before the build). */
 int morsim__object_set_local(morsim__object *o, const morsim__xform *t);
 
 /* From a sensor's tick: this tick publishes nothing (see `publish`). */

@@ -435,9 +435,7 @@ const morsim__xform morsim__object_identity = {{0, 0, 0}, {1, 0, 0, 0, 1, 0, 0, 
 int morsim__object_set_local(morsim__object *o, const morsim__xform *t) {
   if (!o->local) {
     if (memcmp(t, &morsim__object_identity, sizeof *t) == 0) return 0;
-    morsim__robot_state *rs = o->type && o->state ? morsim__object_robot_state(o) : NULL;
-    o->local = rs ? &rs->local : malloc(sizeof *o->local);
-    if (!o->local) return MORSIM_ENOMEM;
+    if (!(o->local = malloc(sizeof *o->local))) return MORSIM_ENOMEM;
   }
   memmove(o->local, t, sizeof *t);
   return 0;
@@ -493,13 +491,20 @@ int morsim__object_configure_property(morsim__object *o, const char *prop, const
   return set_property(o, prop, value, err, 1);
 }
 
+morsim__object_cold *morsim__object_cold_make(morsim__object *o) {
+  if (!o->cold) o->cold = calloc(1, sizeof *o->cold);
+  return o->cold;
+}
+
 int morsim__object_set_game_property(morsim__object *o, const char *prop, const cJSON *value) {
-  if (!o->game_props && !(o->game_props = cJSON_CreateObject())) return MORSIM_ENOMEM;
+  morsim__object_cold *c = morsim__object_cold_make(o);
+  if (!c) return MORSIM_ENOMEM;
+  if (!c->game_props && !(c->game_props = cJSON_CreateObject())) return MORSIM_ENOMEM;
   cJSON *copy = cJSON_Duplicate(value, 1);
   if (!copy) return MORSIM_ENOMEM;
-  if (cJSON_GetObjectItemCaseSensitive(o->game_props, prop)) {
-    cJSON_ReplaceItemInObjectCaseSensitive(o->game_props, prop, copy);
-  } else if (!cJSON_AddItemToObject(o->game_props, prop, copy)) {
+  if (cJSON_GetObjectItemCaseSensitive(c->game_props, prop)) {
+    cJSON_ReplaceItemInObjectCaseSensitive(c->game_props, prop, copy);
+  } else if (!cJSON_AddItemToObject(c->game_props, prop, copy)) {
     cJSON_Delete(copy);
     return MORSIM_ENOMEM;
   }
@@ -507,7 +512,8 @@ int morsim__object_set_game_property(morsim__object *o, const char *prop, const 
 }
 
 const cJSON *morsim__object_game_property(const morsim__object *o, const char *prop) {
-  return o->game_props ? cJSON_GetObjectItemCaseSensitive(o->game_props, prop) : NULL;
+  const cJSON *props = morsim__object_game_props_(o);
+  return props ? cJSON_GetObjectItemCaseSensitive(props, prop) : NULL;
 }
 
 /* A JSON value as json.dumps writes it (integral numbers as ints, as

@@ -61,7 +61,7 @@ int morsim__fleets_start(morsim__net *n) {
    * component's stream. */
   int next_auto = MORSIM__FIRST_STREAM_PORT;
   for (int i = 0; i < n->nstreams; i++)
-    if (n->streams[i].obj->stream_port_hint <= 0 && n->streams[i].port >= next_auto)
+    if (morsim__object_stream_port_hint(n->streams[i].obj) <= 0 && n->streams[i].port >= next_auto)
       next_auto = n->streams[i].port + 1;
   int rc = 0;
   for (int i = 0; i < count; i++) {

@@ -52,13 +52,13 @@ static void io_reply(void *ctx, uint64_t conn, const char *line, size_t len) {
 
 static int io_stream_wanted(void *ctx, morsim__object *o) {
   morsim__net *n = ctx;
-  morsim__stream *s = o->stream_handle;
+  morsim__stream *s = morsim__object_stream_handle(o);
   return (s && s->nclients > 0) || morsim__view_wants(n, o) || morsim__cluster_stream_wanted(n->w, o);
 }
 
 static void io_publish(void *ctx, morsim__object *o, const char *data, size_t len) {
   morsim__net *n = ctx;
-  morsim__stream *s = o->stream_handle;
+  morsim__stream *s = morsim__object_stream_handle(o);
   morsim__view_publish(n, o, data, len);
   morsim__cluster_stream_publish(n->w, o, data, len); /* other nodes' readers */
   morsim__stream_send(s, data, len);
@@ -471,7 +471,7 @@ void morsim__net_close(morsim__net *n) {
   for (int i = 0; i < n->nstreams; i++) {
     morsim__net_close_listener(n, n->streams[i].server);
     n->streams[i].server = NULL;
-    n->streams[i].obj->stream_handle = NULL;
+    if (n->streams[i].obj->cold) n->streams[i].obj->cold->stream_handle = NULL;
   }
   morsim__fleets_close(n);
   if (n->cluster_on) {

@@ -64,21 +64,26 @@ int morsim__streams_start(morsim__net *n) {
     morsim__stream *s = &n->streams[n->nstreams];
     s->net = n;
     s->obj = o;
-    int first = o->stream_port_hint > 0 ? o->stream_port_hint : next_auto;
+    morsim__object_cold *cold = morsim__object_cold_make(o);
+    if (!cold) {
+      rc = morsim__world_fail(w, MORSIM_ENOMEM, "out of memory");
+      break;
+    }
+    int first = cold->stream_port_hint > 0 ? cold->stream_port_hint : next_auto;
     int err = morsim__net_listen(n, first, MORSIM__STREAM_PORT_TRIES, on_connection, s, &s->server, &s->port);
     if (err) {
       rc = morsim__world_fail(w, MORSIM_EPORT, "no free stream port for %s from %d: %s", o->name,
                               first, uv_strerror(err));
       break;
     }
-    if (o->stream_port_hint <= 0) {
+    if (cold->stream_port_hint <= 0) {
       next_auto = s->port + 1;
-    } else if (s->port != o->stream_port_hint) {
+    } else if (s->port != cold->stream_port_hint) {
       morsim__log(w, MORSIM_LOG_WARNING, "%s: port %d is busy, using %d", o->name,
-                  o->stream_port_hint, s->port);
+                  cold->stream_port_hint, s->port);
     }
-    o->stream_port = s->port;
-    o->stream_handle = s;
+    cold->stream_port = s->port;
+    cold->stream_handle = s;
     n->nstreams++;
     morsim__log(w, MORSIM_LOG_INFO, "stream %s (%s) on port %d", o->name,
                 o->type->kind == MORSIM_KIND_SENSOR ? "OUT" : "IN", s->port);

@@ -651,11 +651,11 @@ static morsim__call_status get_stream_port(morsim__call *c, morsim__object *self
       return MORSIM__CALL_DONE;
     }
   }
-  if (!o || !o->stream || o->stream_port <= 0) {
+  if (!o || !o->stream || morsim__object_stream_port(o) <= 0) {
     morsim__buf_printf(c->error, "Stream unavailable for component %s", a[0].str);
     return MORSIM__CALL_FAILED;
   }
-  morsim__jw_int(&c->result, o->stream_port);
+  morsim__jw_int(&c->result, morsim__object_stream_port(o));
   return MORSIM__CALL_DONE;
 }
 
@@ -667,9 +667,9 @@ static morsim__call_status get_all_stream_ports(morsim__call *c, morsim__object 
   int n = streamed(w, s, w->nobjects);
   morsim__jw_object_begin(&c->result);
   for (int i = 0; i < n; i++) {
-    if (s[i]->stream_port <= 0) continue;
+    if (morsim__object_stream_port(s[i]) <= 0) continue;
     morsim__jw_key(&c->result, s[i]->name);
-    morsim__jw_int(&c->result, s[i]->stream_port);
+    morsim__jw_int(&c->result, morsim__object_stream_port(s[i]));
   }
   morsim__jw_object_end(&c->result);
   free(s);

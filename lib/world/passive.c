@@ -21,7 +21,7 @@ morsim__passive *morsim__passive_new(const char *name, morsim__passive_kind kind
     return NULL;
   }
   p->kind = kind;
-  p->entity = (morsim__entity){MORSIM__ENTITY_PASSIVE, &p->name, &p->properties, NULL};
+  p->entity = (morsim__passive_entity){{MORSIM__ENTITY_PASSIVE, NULL}, &p->name, &p->properties};
   p->shape = kind == MORSIM__PASSIVE_ZONE ? MORSIM__SHAPE_BOX : MORSIM__SHAPE_NONE;
   p->friction = 0.5;
   p->visible = 1;
@@ -89,13 +89,13 @@ static int build_one(morsim_world *w, morsim__passive *p) {
                            .ang_damping = PASSIVE_ANG_DAMPING};
     p->body = morsim__physics_add_body(w->physics, &d, &p->start);
     if (!p->body) return MORSIM_ENOMEM;
-    morsim__body_set_owner(p->body, &p->entity);
+    morsim__body_set_owner(p->body, &p->entity.entity);
     return 0;
   }
   morsim__static_desc d = {.shape = (morsim__shape)p->shape,
                            .size = {p->size[0], p->size[1], p->size[2]},
                            .friction = p->friction,
-                           .owner = &p->entity,
+                           .owner = &p->entity.entity,
                            .vertices = p->mesh.vertices,
                            .n_vertices = p->mesh.n_vertices,
                            .triangles = p->mesh.triangles,
@@ -225,7 +225,7 @@ static int ops_within(morsim_world *w, const double point[3], double radius, con
     morsim__passive_get_xform(p, &t);
     double d[3] = {t.p[0] - point[0], t.p[1] - point[1], t.p[2] - point[2]};
     if (!(sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]) <= radius)) continue;
-    if (n < max) out[n] = &p->entity;
+    if (n < max) out[n] = &p->entity.entity;
     n++;
   }
   return n;

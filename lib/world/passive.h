@@ -35,7 +35,7 @@ typedef enum morsim__passive_kind {
 
 typedef struct morsim__passive {
   char *name;
-  morsim__entity entity;   /* what scene queries report it hit (components/component.h) */
+  morsim__passive_entity entity; /* what scene queries report it hit (components/component.h) */
   morsim__passive_kind kind;
   int shape;               /* a morsim__shape or MORSIM__SHAPE_NONE; zones: BOX */
   morsim__mesh mesh;       /* MORSIM__SHAPE_MESH: its triangles (static only), owned */

@@ -47,15 +47,15 @@ void morsim__object_free(morsim__object *o) {
     free(((morsim__robot_state *)o->state)->start);
   /* add_object (api/world_api.c) makes the object, its state and its name
    * one block: only those put elsewhere are freed apart. */
-  morsim__robot_state *rs = o->type && o->state ? morsim__object_robot_state(o) : NULL;
-  if (o->local && !(rs && o->local == &rs->local)) free(o->local); /* a component's */
+  free(o->local); /* its own (a robot's in the world's pool is NULL here) */
   free(o->rng);
   if (!morsim__object_holds(o, o->name)) free(o->name);
   if (!morsim__object_holds(o, o->state)) free(o->state);
   morsim__object_free_modifiers(o);
   if (o->command) morsim__buf_free(o->command);
   free(o->command);
-  cJSON_Delete(o->game_props);
+  if (o->cold) cJSON_Delete(o->cold->game_props);
+  free(o->cold);
   free(o);
 }
 
@@ -161,13 +161,48 @@ int morsim__world_add(morsim_world *w, morsim__object *o) {
   return 0;
 }
 
+/* Does `o` have its `local` in the world's pool (a robot with a body,
+ * before the build)? */
+static int local_pooled(const morsim_world *w, const morsim__object *o) {
+  return w->local_pool && o->type->kind == MORSIM_KIND_ROBOT && !o->type->robot->no_body;
+}
+
+/* Chunks of 64, 128, ... up to 8,192 poses (768 KiB: a large one is
+ * mmap'd and goes back to the system when freed). */
+static int local_chunk_size(int k) { return 64 << (k < 7 ? k : 7); }
+
+morsim__xform *morsim__world_local_slot(morsim_world *w) {
+  if (!w->nlocal_pool || w->local_pool_used == local_chunk_size(w->nlocal_pool - 1)) {
+    morsim__xform **pool = realloc(w->local_pool, ((size_t)w->nlocal_pool + 1) * sizeof *pool);
+    if (!pool) return NULL;
+    w->local_pool = pool;
+    if (!(pool[w->nlocal_pool] = malloc((size_t)local_chunk_size(w->nlocal_pool) * sizeof **pool)))
+      return NULL;
+    w->nlocal_pool++;
+    w->local_pool_used = 0;
+  }
+  return &w->local_pool[w->nlocal_pool - 1][w->local_pool_used++];
+}
+
+void morsim__world_local_pool_free(morsim_world *w) {
+  if (!w->local_pool) return;
+  for (int i = 0; i < w->nobjects; i++)
+    if (local_pooled(w, w->objects[i])) w->objects[i]->local = NULL;
+  for (int i = 0; i < w->nlocal_pool; i++) free(w->local_pool[i]);
+  free(w->local_pool);
+  w->local_pool = NULL;
+  w->nlocal_pool = w->local_pool_used = 0;
+}
+
 void morsim__world_truncate(morsim_world *w, int n) {
   while (w->nobjects > n) {
     morsim__object *o = w->objects[--w->nobjects];
     name_remove(w, o);
+    if (local_pooled(w, o)) o->local = NULL; /* the pool's slot: not freed apart */
     morsim__object_free(o);
   }
   if (w->nobjects == 0) {
+    morsim__world_local_pool_free(w);
     free(w->names);
     w->names = NULL;
     w->cap_names = 0;
@@ -229,6 +264,7 @@ int morsim__world_build(morsim_world *w) {
     if (!o->body) return morsim__world_fail(w, MORSIM_ENOMEM, "cannot create body for %s", o->name);
     morsim__body_set_owner(o->body, morsim__object_entity(o)); /* what a ray cast reports it hit */
   }
+  morsim__world_local_pool_free(w); /* the bodies have their poses */
   /* The tick's lists (kinds are fixed once built). */
   free(w->ticked);
   w->ticked = malloc(((size_t)w->nobjects + 1) * sizeof *w->ticked);

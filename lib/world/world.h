@@ -102,6 +102,12 @@ struct morsim_world {
   /* objects, in creation order; robots before their components */
   morsim__object **objects;
   int nobjects, cap_objects;
+  /* Robots' builder poses until the build: a robot with a body has its
+   * `local` in these chunks (api/world_api.c, morsim__world_local_slot),
+   * which the build frees once the bodies have their poses (issue 13: 96
+   * B less in every robot); NULL once built. */
+  morsim__xform **local_pool;
+  int nlocal_pool, local_pool_used;
   /* Name -> object (world.c): open addressing with linear probing, a power
    * of two of slots, at most 60 % of them used. */
   struct morsim__name_slot *names;
@@ -236,6 +242,11 @@ int morsim__world_probes(const morsim_world *w, const char *name, size_t len);
 /* Builds physics bodies and runs component init (morsim_world_start's
  * simulation half; net binds the ports). */
 int morsim__world_build(morsim_world *w);
+/* A slot of the pool above for a robot's `local` (NULL when out of
+ * memory), and the pool freed: every robot with a body gets a NULL
+ * `local` (nothing reads it once its body is built). */
+morsim__xform *morsim__world_local_slot(morsim_world *w);
+void morsim__world_local_pool_free(morsim_world *w);
 
 /* The whole tick: actuators, physics, clock, sensors, then the after_tick
  * hook (services/' alarms). No I/O beyond the io hooks. Every way of

@@ -32,7 +32,7 @@ static void start_in(const char *env) {
 
 static const char *owner_name(const morsim__ray_hit *h) {
   const morsim__entity *e = h->owner;
-  return e && e->name && *e->name ? morsim__entity_name(e) : "";
+  return e && morsim__entity_name(e) ? morsim__entity_name(e) : "";
 }
 
 /* Horizontal rays from (x, y, z), one per degree from angle 0 (+x) counter-

@@ -99,7 +99,8 @@ static morsim__object *gadget_new(void) {
 }
 
 static void gadget_free(morsim__object *o) {
-  cJSON_Delete(o->game_props);
+  if (o->cold) cJSON_Delete(o->cold->game_props);
+  free(o->cold);
   free(o->state);
   free(o);
 }

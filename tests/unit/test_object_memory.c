@@ -6,6 +6,7 @@
  * shortcut gives the general formula's numbers bit for bit, signed zeros
  * included, and so does morsim__xform_compose_identity the product's. */
 #include <check.h>
+#include <malloc.h>
 #include <math.h>
 #include <stdint.h>
 #include <stdio.h>
@@ -111,12 +112,63 @@ START_TEST(test_bodyless_robot_start_in_its_state) {
   ck_assert(memcmp(fs->start, fake->local, sizeof *fake->local) == 0);
   ck_assert_double_eq(fs->start->p[0], 3);
   ck_assert_ptr_null(morsim__object_robot_state(atrv)->start); /* a body keeps its own */
+  ck_assert_ptr_null(atrv->local); /* the pool's slot, freed by the build */
+  ck_assert_ptr_null(w->local_pool);
   /* reset_objects puts the builder pose back */
   fake->local->p[0] = 7;
   char ans[256];
   const char *req = "1 simulation reset_objects";
   ck_assert_int_ge(morsim_world_request(w, req, strlen(req), ans, sizeof ans), 0);
   ck_assert_double_eq(fake->local->p[0], 3);
+  morsim_world_free(w);
+}
+END_TEST
+
+/* Issue 13's "under 1 KiB per kinematic robot with two components": the
+ * three blocks of an ATRV with a Pose and a MotionVW, named as bench/scale
+ * names its 100,000 robots, are 224 + 224 + 208 B of malloc (656; they
+ * were 352 + 240 + 224 with 160-byte objects, a 96-byte `local` and a
+ * 32-byte entity in every robot's state). Upper bounds, so that growing
+ * any of them fails here (ASan's usable size is the size asked for). */
+START_TEST(test_kinematic_robot_blocks) {
+  ck_assert_uint_le(sizeof(morsim__object), 144);
+  ck_assert_uint_le(sizeof(morsim__robot_state), 64);
+  ck_assert_uint_le(sizeof(morsim__entity), 16);
+  morsim_world *w = NULL;
+  ck_assert_int_eq(morsim_world_new(&w), 0);
+  morsim_world_set_log_level(w, MORSIM_LOG_ERROR);
+  morsim_world_set_service_port(w, 0);
+  ck_assert_int_eq(morsim_robot_add(w, "ATRV", "r12345"), 0);
+  ck_assert_int_eq(morsim_component_add(w, "Pose", "r12345.pose"), 0);
+  ck_assert_int_eq(morsim_component_add(w, "MotionVW", "r12345.motion"), 0);
+  morsim_pose pose = {.x = 3, .y = -2, .z = 0.1, .yaw = 0.5};
+  ck_assert_int_eq(morsim_object_set_pose(w, "r12345", &pose), 0);
+  morsim__object *r = morsim__world_find(w, "r12345"), *p = morsim__world_find(w, "r12345.pose"),
+                 *m = morsim__world_find(w, "r12345.motion");
+  ck_assert_ptr_nonnull(r->local); /* in the pool until the build */
+  ck_assert_ptr_nonnull(w->local_pool);
+  ck_assert_uint_le(malloc_usable_size(r), 224 - 8);
+  ck_assert_uint_le(malloc_usable_size(p), 224 - 8);
+  ck_assert_uint_le(malloc_usable_size(m), 208 - 8);
+  /* none of the rarely used parts */
+  ck_assert_ptr_null(r->cold);
+  ck_assert_ptr_null(p->cold);
+  ck_assert_ptr_null(m->cold);
+  ck_assert_int_eq(morsim_world_set_kinematic(w, 1), 0);
+  ck_assert_int_eq(morsim_world_start(w), 0);
+  ck_assert_ptr_null(r->local);
+  ck_assert_ptr_null(w->local_pool);
+  /* the body took the builder pose */
+  morsim_pose got;
+  ck_assert_int_eq(morsim_object_get_pose(w, "r12345", &got), 0);
+  ck_assert_double_eq(got.x, 3);
+  ck_assert_double_eq(got.y, -2);
+  ck_assert_double_eq_tol(got.yaw, 0.5, 1e-12);
+  /* what a scene query reports: the robot, its name, its free properties */
+  const morsim__entity *e = morsim__object_entity(r);
+  ck_assert_ptr_eq(morsim__entity_object(e), r);
+  ck_assert_str_eq(morsim__entity_name(e), "r12345");
+  ck_assert_ptr_null(morsim__entity_properties(e));
   morsim_world_free(w);
 }
 END_TEST
@@ -180,6 +232,7 @@ static Suite *object_memory_suite(void) {
   tcase_add_test(tc, test_object_state_and_name_in_one_block);
   tcase_add_test(tc, test_bodyless_robot_start_in_its_state);
   tcase_add_test(tc, test_scene_texts_forgotten_after_start);
+  tcase_add_test(tc, test_kinematic_robot_blocks);
   suite_add_tcase(s, tc);
   return s;
 }

@@ -92,7 +92,7 @@ START_TEST(test_valid_scene) {
   ck_assert_int_eq(w->objects[0]->services, 1);
   ck_assert_int_eq(w->objects[1]->services, 1);
   ck_assert_int_eq(w->objects[1]->stream, 1);
-  ck_assert_int_eq(w->objects[1]->stream_port_hint, 47392);
+  ck_assert_int_eq(morsim__object_stream_port_hint(w->objects[1]), 47392);
   ck_assert_double_eq(w->objects[1]->frequency, 20);
   ck_assert_int_eq(w->objects[2]->services, 0);
   ck_assert_int_eq(w->objects[2]->stream, 0);
