@@ -740,6 +740,8 @@ void morsim__robot_apply_speed(morsim__object *self, const morsim__ctx *ctx, con
     morsim__body_hold(robot->body, ground);
     return;
   }
+  /* A kinematic-mode body takes the body-frame command as it is. */
+  if (morsim__body_drive_local(robot->body, lin, ang, steps) == 0) return;
   morsim__xform t;
   morsim__body_get_xform(robot->body, &t);
   double wl[3], wa[3], cur[3];

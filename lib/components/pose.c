@@ -1,4 +1,6 @@
 /* Pose: the world pose of the sensor (reference §4.1). */
+#include <math.h>
+
 #include "components/component.h"
 
 typedef struct pose_state {
@@ -16,6 +18,25 @@ static const morsim__field pose_fields[] = {
 
 static void pose_tick(morsim__object *self, morsim__ctx *ctx) {
   pose_state *s = MORSIM__STATE(self, pose_state);
+  /* At the origin of a kinematic-mode robot (level: [c -s 0; s c 0; 0 0
+   * 1]): what morsim__object_world_xform's compose_identity and then
+   * morsim__xform_to_euler's level case give, bit for bit, without the
+   * matrices. Each output there is the body's number plus a sum of +-0
+   * products that is +0 (a row holds a +0 times 0.0), so x + 0.0 (which
+   * makes a -0 +0); roll is R(2,1), +0, and pitch -R(2,0), -0. A c and s
+   * both tiny (a malformed ghost state) take the general path. */
+  morsim__object *robot = self->robot;
+  double p[3], c, sn;
+  if (!self->local && !self->parent && robot && robot->body &&
+      morsim__body_level_pose(robot->body, p, &c, &sn) == 0 && (fabs(c) > 16 * 1e-12 || fabs(sn) > 16 * 1e-12)) {
+    s->x = p[0] + 0.0;
+    s->y = p[1] + 0.0;
+    s->z = p[2] + 0.0;
+    s->roll = 0.0;
+    s->pitch = -0.0;
+    s->yaw = atan2(sn + 0.0, c + 0.0);
+    return;
+  }
   morsim__xform t;
   morsim__object_world_xform(self, &t);
   s->x = t.p[0];

@@ -125,8 +125,9 @@ static kbody *at(const morsim__kin_scene *k, int i) {
 }
 
 static double clampv(double v, double limit) {
+  if (fabs(v) <= limit) return v; /* the usual case (NaN and infinities fail it) */
   if (!isfinite(v)) return 0.0;
-  return v > limit ? limit : (v < -limit ? -limit : v);
+  return v > 0 ? limit : -limit;
 }
 
 static double wrap(double a) {
@@ -972,8 +973,9 @@ static int gives(double c, double s, double bx, double by, double vx, double vy)
 
 /* A world-frame command into the body frame, planar. A command that the
  * body's last velocity gives exactly keeps it: an actuator repeating a
- * body-frame command through its world-frame rotation (motion_vw at every
- * tick) then drives at exactly the same velocity every step, which a
+ * body-frame command through its world-frame rotation (motion_vw_diff at
+ * every tick; morsim__robot_apply_speed's actuators, MotionVW among them,
+ * give theirs in the body frame: morsim__body_drive_local) then drives at exactly the same velocity every step, which a
  * cluster's prediction of the robot relies on (doc/cluster.md).
  * Otherwise the inverse rotation, or its neighbour (one unit in the last
  * place either way) that gives the command exactly: the actuator's own
@@ -1020,6 +1022,32 @@ void morsim__kin_drive(morsim__body *body, const double lin[3], const double ang
   command(b, lin, ang);
   b->steps = (b->vx != 0 || b->vy != 0 || b->w != 0) ? (steps > 1 ? steps : 1) : 0;
   activate(b);
+}
+
+/* physics.h: the command in the body's frame is what the body keeps (a
+ * level body's yaw rate is the command's about z; its vertical parts and
+ * rates about x and y are dropped, as a world-frame command's are). */
+int morsim__body_drive_local(morsim__body *body, const double lin[3], const double ang[3], int steps) {
+  if (!morsim__body_is_kinematic(body)) return -1;
+  kbody *b = eager(body);
+  if (!can_move(b)) return 0;
+  b->vx = clampv(lin[0], MAX_SPEED);
+  b->vy = clampv(lin[1], MAX_SPEED);
+  b->w = clampv(ang[2], MAX_SPIN);
+  b->steps = (b->vx != 0 || b->vy != 0 || b->w != 0) ? (steps > 1 ? steps : 1) : 0;
+  activate(b);
+  return 0;
+}
+
+int morsim__body_level_pose(const morsim__body *body, double p[3], double *c, double *s) {
+  if (!morsim__body_is_kinematic(body)) return -1;
+  const kbody *b = fresh(body);
+  p[0] = b->x;
+  p[1] = b->y;
+  p[2] = b->z;
+  *c = b->c;
+  *s = b->s;
+  return 0;
 }
 
 void morsim__kin_hold(morsim__body *body) {

@@ -98,6 +98,17 @@ void morsim__body_set_velocity(morsim__body *b, const double lin[3], const doubl
  * its horizontal command (MORSE's set_friction: 1.4 m instead of 2.0 at
  * friction 5; physics.c, drive_slip). */
 void morsim__body_drive(morsim__body *b, const double lin[3], const double ang[3], int steps);
+/* For a kinematic-mode body (kinematic.c), a drive given in the body's
+ * own frame: it keeps the command's (lin[0], lin[1]) and ang[2] as they
+ * are, which is what _drive with the command rotated into the world gives
+ * in exact arithmetic, without the round trip's rounding (which made the
+ * kept velocity depend on the tick's yaw in its last bits). -1 (nothing
+ * done) for an ODE body: the caller rotates and calls _drive. */
+int morsim__body_drive_local(morsim__body *b, const double lin[3], const double ang[3], int steps);
+/* A kinematic-mode body's pose as it keeps it (it is level): its position
+ * and the cosine and sine of its yaw, the rotation _get_xform gives being
+ * [c -s 0; s c 0; 0 0 1]. -1 for an ODE body. */
+int morsim__body_level_pose(const morsim__body *b, double p[3], double *c, double *s);
 /* Stops the body's motion (keeping its vertical speed if asked) and ends
  * any drive, without waking it if it sleeps: what a zero speed command
  * does. */
