@@ -5,10 +5,13 @@
 #include <check.h>
 #include <cjson/cJSON.h>
 #include <math.h>
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
+#include "components/component.h"
 #include "unit_support.h"
+#include "world/world.h"
 
 /* An ATRV `robot` at `robot_pose` with a Pose `robot.pose` at `local` on
  * it (NULL: at its origin), services on. Started. */
@@ -142,6 +145,65 @@ START_TEST(test_read_at_its_frequency) {
 }
 END_TEST
 
+/* At a kinematic robot's origin, Pose reads the body's level pose
+ * (pose.c): the same bits as the general path, the robot's pose composed
+ * with the identity and then to_euler, signed zeros included (robots at
+ * yaw -0 driven straight and turning, one at rest at pi, turning through
+ * both signs). */
+START_TEST(test_kinematic_fast_path_same_bits) {
+  morsim_world *w = us_world_new(1);
+  ck_assert_int_eq(morsim_world_set_kinematic(w, 1), 0);
+  static const double yaws[] = {-0.0, 0.0, M_PI, -0.0, 3.0, M_PI, 1e-300, -2.5e-17};
+  static const char *cmds[] = {"[0.7, -0.3]", "[0.0, 1.1]", "[-1.0, 0.2]", "[0.5, 0.0]",
+                               "[2.0, -2.0]", "[0.0, 0.0]", "[1.0, 1e-12]", "[-0.3, -1e-10]"};
+  enum { N = sizeof yaws / sizeof yaws[0] };
+  char name[32], line[96];
+  for (int i = 0; i < N; i++) {
+    snprintf(name, sizeof name, "r%d", i);
+    ck_assert_int_eq(morsim_robot_add(w, "ATRV", name), 0);
+    morsim_pose at = {-40.0 + 10.0 * i, i % 2 ? -0.0 : 3.0 * i, 0.1, 0, 0, yaws[i]};
+    ck_assert_int_eq(morsim_object_set_pose(w, name, &at), 0);
+    snprintf(name, sizeof name, "r%d.pose", i);
+    ck_assert_int_eq(morsim_component_add(w, "Pose", name), 0);
+    snprintf(name, sizeof name, "r%d.motion", i);
+    ck_assert_int_eq(morsim_component_add(w, "MotionVW", name), 0);
+    ck_assert_int_eq(morsim_component_add_service(w, name), 0);
+  }
+  ck_assert_int_eq(morsim_world_start(w), 0);
+  /* The builder's yaw -0 is a +0 sine; a rotation whose sine is -0 (a pose
+   * set from a matrix) keeps yaw -0 and sine -0 in the body. */
+  morsim__object *r3 = morsim__world_find(w, "r3");
+  ck_assert_ptr_nonnull(r3);
+  morsim__xform x3, turned;
+  morsim__body_get_xform(r3->body, &x3);
+  morsim__xform_from_euler(&turned, x3.p, 0, 0, 1.0);
+  ck_assert_int_eq(morsim__body_set_xform(r3->body, &turned), 0); /* a sine that is not +-0 */
+  x3.R[1] = 0.0;
+  x3.R[3] = -0.0;
+  ck_assert_int_eq(morsim__body_set_xform(r3->body, &x3), 0);
+  for (int i = 0; i < N; i++) {
+    snprintf(line, sizeof line, "1 r%d.motion set_speed %s", i, cmds[i]);
+    us_req(w, line);
+  }
+  for (int tick = 0; tick < 240; tick++) {
+    ck_assert_int_eq(morsim_world_step(w, 1), 0);
+    for (int i = 0; i < N; i++) {
+      snprintf(name, sizeof name, "r%d.pose", i);
+      morsim__object *o = morsim__world_find(w, name);
+      ck_assert_ptr_nonnull(o);
+      const double *st = (const double *)o->state; /* x, y, z, yaw, pitch, roll */
+      morsim__xform t;
+      morsim__object_world_xform(o, &t);
+      double want[6] = {t.p[0], t.p[1], t.p[2], 0, 0, 0};
+      morsim__xform_to_euler(&t, &want[5], &want[4], &want[3]);
+      ck_assert_msg(memcmp(st, want, sizeof want) == 0, "tick %d robot %d: %a %a %a %a %a %a", tick, i,
+                    st[0], st[1], st[2], st[3], st[4], st[5]);
+    }
+  }
+  morsim_world_free(w);
+}
+END_TEST
+
 static Suite *pose_suite(void) {
   Suite *s = suite_create("pose");
   TCase *tc = tcase_create("record");
@@ -149,6 +211,7 @@ static Suite *pose_suite(void) {
   tcase_add_test(tc, test_robot_origin_when_not_moved_on_it);
   tcase_add_test(tc, test_sensor_translated_and_rotated_on_its_robot);
   tcase_add_test(tc, test_read_at_its_frequency);
+  tcase_add_test(tc, test_kinematic_fast_path_same_bits);
   suite_add_tcase(s, tc);
   return s;
 }
