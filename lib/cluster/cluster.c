@@ -77,16 +77,12 @@ static int dds_fail(morsim_world *w, const char *what, dds_return_t rc) {
 
 int morsim__cluster_start(morsim_world *w, void (*wake)(void *), void *ctx) {
   if (!w->cluster.node[0] || w->cluster_rt) return 0;
-  if (w->nfleets)
-    return morsim__world_fail(w, MORSIM_EINVAL,
-                              "cluster: fleets (aggregate streams) cannot span nodes yet; run the "
-                              "fleet's scene on one node");
   struct morsim__cluster *c = calloc(1, sizeof *c);
   if (!c) return morsim__world_fail(w, MORSIM_ENOMEM, "out of memory");
   c->w = w;
   c->wake = wake;
   c->wake_ctx = ctx;
-  c->participant = c->t_state = c->t_msg = c->t_line = 0;
+  c->participant = c->t_state = c->t_msg = c->t_line = c->t_fleet = 0;
   w->cluster_rt = c;
   c->scene = morsim__cluster_scene_hash(w);
   w->cluster_status = calloc(1, sizeof *w->cluster_status);
@@ -114,8 +110,11 @@ int morsim__cluster_start(morsim_world *w, void (*wake)(void *), void *ctx) {
   c->t_state = dds_create_topic(c->participant, &morsim_dds_NodeState_desc, "morsim_state", NULL, NULL);
   c->t_msg = dds_create_topic(c->participant, &morsim_dds_Message_desc, "morsim_message", NULL, NULL);
   c->t_line = dds_create_topic(c->participant, &morsim_dds_StreamLine_desc, "morsim_stream", NULL, NULL);
-  if (c->t_state < 0 || c->t_msg < 0 || c->t_line < 0) {
-    dds_return_t rc = c->t_state < 0 ? c->t_state : c->t_msg < 0 ? c->t_msg : c->t_line;
+  /* Fleets' records (fleet.c): only in a scene with fleets. */
+  if (w->nfleets)
+    c->t_fleet = dds_create_topic(c->participant, &morsim_dds_FleetRecords_desc, "morsim_fleet", NULL, NULL);
+  if (c->t_state < 0 || c->t_msg < 0 || c->t_line < 0 || c->t_fleet < 0) {
+    dds_return_t rc = c->t_state < 0 ? c->t_state : c->t_msg < 0 ? c->t_msg : c->t_line < 0 ? c->t_line : c->t_fleet;
     morsim__cluster_stop(w);
     return dds_fail(w, "create the cluster's topics", rc);
   }
@@ -153,8 +152,16 @@ int morsim__cluster_start(morsim_world *w, void (*wake)(void *), void *ctx) {
   c->w_line = dds_create_writer(c->participant, c->t_line, q, NULL);
   c->r_line = dds_create_reader(c->participant, c->t_line, q, l);
   dds_delete_qos(q);
+  /* Fleet records: reliable (a lockstep tick waits for them), the last few
+   * per node and fleet; a node is at most a tick ahead in lockstep. */
+  if (c->t_fleet) {
+    q = qos_reliable(4);
+    c->w_fleet = dds_create_writer(c->participant, c->t_fleet, q, NULL);
+    c->r_fleet = dds_create_reader(c->participant, c->t_fleet, q, l);
+    dds_delete_qos(q);
+  }
   dds_delete_listener(l);
-  dds_entity_t ents[] = {c->w_state, c->r_state, c->w_msg, c->r_msg, c->w_line, c->r_line};
+  dds_entity_t ents[] = {c->w_state, c->r_state, c->w_msg, c->r_msg, c->w_line, c->r_line, c->w_fleet, c->r_fleet};
   for (size_t i = 0; i < sizeof ents / sizeof ents[0]; i++) {
     if (ents[i] < 0) {
       dds_return_t rc = ents[i];
@@ -163,6 +170,7 @@ int morsim__cluster_start(morsim_world *w, void (*wake)(void *), void *ctx) {
     }
   }
   int rc = morsim__streams_init(w);
+  if (rc == 0) rc = morsim__cfleets_init(w);
   if (rc < 0) {
     morsim__cluster_stop(w);
     return morsim__world_fail(w, rc, "out of memory");
@@ -186,6 +194,7 @@ void morsim__cluster_stop(morsim_world *w) {
   if (c->participant > 0) dds_delete(c->participant);
   morsim__forward_free(w);
   morsim__streams_free(w);
+  morsim__cfleets_free(w);
   morsim__buf_free(&c->pack);
   free(c->sent);
   free(c);
@@ -230,6 +239,7 @@ static void peer_gone(morsim_world *w, int i) {
               w->cluster.nodes[i], w->cluster.lease, (unsigned long long)c->peers[i].tick);
   morsim__forward_node_gone(w, i);
   morsim__streams_node_gone(w, i);
+  morsim__cfleets_node_gone(w, i);
   morsim__mirror_node_gone(w, i);
 }
 
@@ -344,6 +354,22 @@ static void take_lines(morsim_world *w) {
   }
 }
 
+static void take_fleets(morsim_world *w) {
+  struct morsim__cluster *c = w->cluster_rt;
+  if (!c->r_fleet) return;
+  void *samples[BATCH];
+  dds_sample_info_t infos[BATCH];
+  for (;;) {
+    memset(samples, 0, sizeof samples);
+    int n = dds_take(c->r_fleet, samples, infos, BATCH, BATCH);
+    if (n <= 0) break;
+    for (int k = 0; k < n; k++)
+      if (infos[k].valid_data) morsim__cfleets_records(w, samples[k]);
+    dds_return_loan(c->r_fleet, samples, n);
+    if (n < BATCH) break;
+  }
+}
+
 /* This node's state: after each tick, and while it does not tick, every
  * quarter lease (how joining nodes find where it stands). */
 static void publish(morsim_world *w) {
@@ -371,6 +397,7 @@ void morsim__cluster_poll(morsim_world *w) {
   take_states(w);
   take_messages(w);
   take_lines(w);
+  take_fleets(w);
   if (morsim__cluster_clock() - c->last_publish >= w->cluster.lease / 4) publish(w);
 }
 
@@ -435,11 +462,14 @@ int morsim__cluster_ready(morsim_world *w) {
       return 0;
     }
   }
-  return 1;
+  return morsim__cfleets_ready(w); /* lockstep: the fleets' records of the last tick */
 }
 
 void morsim__cluster_after_tick(morsim_world *w) {
   if (!w->cluster_rt) return;
+  /* The fleets' commands for other nodes first: sent before this tick's
+   * state, they are taken there before the tick that state lets run. */
+  morsim__cfleets_after_tick(w);
   publish(w);
   morsim__streams_after_tick(w);
 }

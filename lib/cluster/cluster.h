@@ -4,7 +4,7 @@
  * loop (poll, the time gate, after every tick) and gives it a thread-safe
  * wake function, which DDS's listener threads call when samples arrive.
  *
- * Three topics (morsim_cluster.idl):
+ * Three topics (morsim_cluster.idl), and a fourth in a scene with fleets:
  * - NodeState, keyed by node: after every tick, the tick and the states of
  *   the robots the node owns. It is the lockstep token (a node that
  *   published t has finished t), the mirror (the other nodes pose their
@@ -14,10 +14,13 @@
  *   answers, closed connections, stream interest and actuator command lines.
  * - StreamLine, keyed by component: the owner's stream lines for the nodes
  *   whose clients read that stream.
+ * - FleetRecords, keyed by node and fleet: after every tick, the records of
+ *   a fleet's members the node owns, while another node reads the fleet.
  *
  * Split by concern: cluster.c (participant, topics, peers, liveliness,
  * time), mirror.c (robot states out and ghosts in), forward.c (requests
- * and answers), streams.c (stream lines and command lines).
+ * and answers), streams.c (stream lines and command lines), fleet.c
+ * (fleets' records and command lines across nodes).
  */
 #ifndef MORSIM_CLUSTER_CLUSTER_H
 #define MORSIM_CLUSTER_CLUSTER_H

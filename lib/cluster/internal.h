@@ -63,6 +63,10 @@ struct morsim__cluster {
    * this node owns, and the streamed components of the other nodes. */
   int *own_robots, nown_robots;
   int *remote_streams, nremote_streams;
+  /* fleet.c: the fleets' topic, and per fleet (w->fleets' order) who reads
+   * it and the other nodes' records kept for its lines. */
+  dds_entity_t t_fleet, r_fleet, w_fleet;
+  struct morsim__cfleet *fleets;
 };
 
 static inline struct morsim__cluster *morsim__cl(const morsim_world *w) { return w->cluster_rt; }
@@ -95,5 +99,16 @@ void morsim__streams_after_tick(morsim_world *w);
 void morsim__streams_node_gone(morsim_world *w, int node);
 int morsim__streams_init(morsim_world *w);
 void morsim__streams_free(morsim_world *w);
+
+/* fleet.c: fleets across nodes (installs the world's fleet_* hooks). */
+int morsim__cfleets_init(morsim_world *w);
+void morsim__cfleets_free(morsim_world *w);
+void morsim__cfleets_records(morsim_world *w, const morsim_dds_FleetRecords *s);
+/* A MSG_WANT or MSG_COMMAND naming a fleet's stream: 1 when taken. */
+int morsim__cfleets_receive(morsim_world *w, int from, const morsim_dds_Message *m);
+void morsim__cfleets_node_gone(morsim_world *w, int node);
+void morsim__cfleets_after_tick(morsim_world *w);
+/* Lockstep: may the next tick run, as far as the fleets' records go? */
+int morsim__cfleets_ready(morsim_world *w);
 
 #endif

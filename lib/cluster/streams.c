@@ -71,6 +71,7 @@ void morsim__streams_line(morsim_world *w, const morsim_dds_StreamLine *l) {
 void morsim__streams_receive(morsim_world *w, int from, const morsim_dds_Message *m) {
   struct morsim__cluster *c = w->cluster_rt;
   morsim__object *o = morsim__world_find(w, m->name);
+  if (!o && morsim__cfleets_receive(w, from, m)) return; /* a fleet's stream (fleet.c) */
   /* Only for what this node owns and streams. */
   if (!o || !o->stream || morsim__object_remote(w, o)) return;
   if (m->kind == MORSIM__MSG_WANT) {

@@ -33,6 +33,8 @@ static void fleet_free(morsim__fleet *f) {
   free(f->robots);
   free(f->sensors);
   free(f->actuators);
+  free(f->remote_rec);
+  free(f->remote_len);
   morsim__buf_free(&f->line);
   free(f);
 }
@@ -201,6 +203,12 @@ int morsim__fleet_encode(morsim__fleet *f, double now) {
     const morsim__object *o = f->sensors[i];
     /* Published on this tick: due, active, and not skipped (run_sensor
      * sets the timestamp to now and puts the old one back on a skip). */
+    if (f->remote_rec && f->remote_rec[i]) { /* another node's member: its owner's bytes */
+      morsim__jw_key(&jw, f->robots[i]->name);
+      morsim__jw_raw(&jw, f->remote_rec[i], f->remote_len[i]);
+      count++;
+      continue;
+    }
     if (!o->active || o->timestamp != now) continue;
     morsim__jw_key(&jw, f->robots[i]->name);
     morsim__object_encode(o, &jw);
@@ -213,15 +221,39 @@ int morsim__fleet_encode(morsim__fleet *f, double now) {
   return count;
 }
 
+int morsim__fleet_encode_own(const morsim_world *w, const morsim__fleet *f, double now, morsim__buf *out) {
+  morsim__buf_clear(out);
+  morsim__jw jw;
+  morsim__jw_init(&jw, out);
+  morsim__jw_object_begin(&jw);
+  int count = 0;
+  for (int i = 0; i < f->nmembers; i++) {
+    const morsim__object *o = f->sensors[i];
+    if (morsim__object_remote(w, o) || !o->active || o->timestamp != now) continue;
+    morsim__jw_key(&jw, f->robots[i]->name);
+    morsim__object_encode(o, &jw);
+    count++;
+  }
+  morsim__jw_object_end(&jw);
+  if (jw.error || out->oom) return -1;
+  return count;
+}
+
 void morsim__fleets_publish(morsim_world *w, double now) {
   int io = w->io.fleet_wanted && w->io.fleet_publish, recording = MORSIM__RECORDING(w);
-  if (!io && !recording) return;
+  int shared = w->fleet_shared && w->fleet_share;
+  if (!io && !recording && !shared) return;
   for (int i = 0; i < w->nfleets; i++) {
     morsim__fleet *f = w->fleets[i];
     if (!f->sensor) continue;
+    /* Another node reads it: this node's members' records, for it (sent
+     * even when empty: that node's line waits for this tick's). */
+    if (shared && w->fleet_shared(w, f) && morsim__fleet_encode_own(w, f, now, &w->scratch) >= 0)
+      w->fleet_share(w, f, w->scratch.data, w->scratch.len);
     /* A recording keeps every line, read or not (as a component's stream). */
     int wanted = io && w->io.fleet_wanted(w->io.ctx, f);
     if (!wanted && !recording) continue;
+    if (w->fleet_remote) w->fleet_remote(w, f); /* the other nodes' members' records */
     if (morsim__fleet_encode(f, now) > 0) {
       if (recording) morsim__record_fleet(w, f, 0, f->line.data, f->line.len - 1);
       if (wanted) w->io.fleet_publish(w->io.ctx, f, f->line.data, f->line.len);
@@ -392,10 +424,13 @@ typedef struct take_ctx {
   morsim_world *w;
   morsim__fleet *f;
   int taken;
-  int unknown, bad, big;
+  int unknown, bad, big, gone;
   char first_unknown[64];
   char first_bad[64];
   char first_big[64];
+  char first_gone[64];
+  const char *gone_node; /* the node of the first record refused for it */
+  int gone_unseen;       /* that node has not joined yet (else it is gone) */
 } take_ctx;
 
 static void note(char *dst, size_t cap, const char *s, size_t n) {
@@ -434,6 +469,23 @@ static void take_member(void *ud, const char *key, size_t klen, const char *val,
     note(t->first_big, sizeof t->first_big, key, klen);
     return;
   }
+  int remote = morsim__object_remote(t->w, o);
+  if (remote) {
+    /* Another node's member: its owner takes it (lib/cluster/ sends the
+     * newest record of each such member after the tick); not when the
+     * owner is gone. */
+    const morsim_world *w = t->w;
+    int node = w->cluster.owner[o->index];
+    if (!w->cluster_status || w->cluster_status->state[node] != MORSIM__NODE_ALIVE) {
+      t->gone++;
+      if (!t->gone_node) {
+        t->gone_node = w->cluster.nodes[node];
+        t->gone_unseen = !w->cluster_status || w->cluster_status->state[node] == MORSIM__NODE_UNSEEN;
+      }
+      note(t->first_gone, sizeof t->first_gone, key, klen);
+      return;
+    }
+  }
   /* As a line of the actuator's own stream: the newest wins and is merged
    * (and checked, with its own log line) on the actuator's next tick. */
   morsim__buf *cmd = morsim__object_command(o);
@@ -441,6 +493,7 @@ static void take_member(void *ud, const char *key, size_t klen, const char *val,
   morsim__buf_clear(cmd);
   morsim__buf_append(cmd, val, vlen);
   o->command_new = 1;
+  if (remote) f->remote_commands = 1;
   t->taken++;
 }
 
@@ -496,7 +549,7 @@ int morsim__fleet_command(morsim_world *w, morsim__fleet *f, const char *line, s
   }
   morsim__fleet_scan(line, len, key, sizeof key, take_member, &t, &where);
   f->records_in += (uint64_t)t.taken;
-  f->rejected_in += (uint64_t)(t.unknown + t.bad + t.big);
+  f->rejected_in += (uint64_t)(t.unknown + t.bad + t.big + t.gone);
   if (t.unknown && warn_due(w, &f->warn[MORSIM__FLEET_WARN_UNKNOWN], more, sizeof more))
     morsim__log(w, MORSIM_LOG_WARNING,
                 "fleet %s: %d record(s) for robots not in the fleet skipped (first: '%s')%s",
@@ -508,6 +561,11 @@ int morsim__fleet_command(morsim_world *w, morsim__fleet *f, const char *line, s
   if (t.big && warn_due(w, &f->warn[MORSIM__FLEET_WARN_BIG], more, sizeof more))
     morsim__log(w, MORSIM_LOG_WARNING, "fleet %s: %d record(s) over %u bytes skipped (first: robot '%s')%s",
                 f->actuator_stream, t.big, MORSIM__FLEET_RECORD_MAX, t.first_big, more);
+  if (t.gone && warn_due(w, &f->warn[MORSIM__FLEET_WARN_GONE], more, sizeof more))
+    morsim__log(w, MORSIM_LOG_WARNING,
+                "fleet %s: %d record(s) for robots of node %s, which %s, skipped (first: robot '%s')%s",
+                f->actuator_stream, t.gone, t.gone_node, t.gone_unseen ? "has not joined yet" : "is gone",
+                t.first_gone, more);
   return t.taken;
 }
 

@@ -44,7 +44,7 @@ typedef struct morsim__fleet_warn {
   uint64_t held;   /* not logged since the last that was */
 } morsim__fleet_warn;
 enum { MORSIM__FLEET_WARN_LINE, MORSIM__FLEET_WARN_UNKNOWN, MORSIM__FLEET_WARN_BAD, MORSIM__FLEET_WARN_BIG,
-       MORSIM__FLEET_WARNS };
+       MORSIM__FLEET_WARN_GONE, MORSIM__FLEET_WARNS };
 
 typedef struct morsim__fleet {
   char *name;
@@ -62,7 +62,16 @@ typedef struct morsim__fleet {
   size_t max_line;             /* command line bound */
   morsim__buf line;            /* the aggregate line being encoded */
   uint64_t lines_in, records_in, rejected_in; /* command lines, records taken, records skipped */
-  morsim__fleet_warn warn[MORSIM__FLEET_WARNS]; /* broken lines, unknown names, not objects, too big */
+  morsim__fleet_warn warn[MORSIM__FLEET_WARNS]; /* broken lines, unknown names, not objects, too big,
+                                                 * members of a gone node */
+  /* Across cluster nodes (lib/cluster/fleet.c, doc/cluster.md "Fleets"):
+   * per member, the record its owner sent for the line being encoded (NULL:
+   * none; the world's fleet_remote hook sets them just before), and whether
+   * a command line set a member of another node's actuator command since
+   * the last tick (lib/cluster/ sends those to their owners after it). */
+  const char **remote_rec;
+  size_t *remote_len;
+  int remote_commands;
 } morsim__fleet;
 
 /* Adds a fleet: `robots` are the member names (n of them), or, with
@@ -85,8 +94,14 @@ morsim__fleet *morsim__fleet_find_stream(const struct morsim_world *w, const cha
  * none did). */
 void morsim__fleets_publish(struct morsim_world *w, double now);
 /* Encodes fleet f's line into f->line (with its '\n'); returns the number
- * of records in it. */
+ * of records in it: the members that published on this tick here, and the
+ * other nodes' members whose f->remote_rec is set. */
 int morsim__fleet_encode(morsim__fleet *f, double now);
+/* In a cluster: this node's own members' records of this tick only, as
+ * the JSON object {"r1": {...}, ...} (no '\n'), into `out`; the number of
+ * records, or -1 when out of memory. */
+int morsim__fleet_encode_own(const struct morsim_world *w, const morsim__fleet *f, double now,
+                             morsim__buf *out);
 
 /* One command line: {"r0": {"v": 1, "w": 0}, "r7": {...}}. Each member's
  * record becomes its actuator's newest command (latest wins, merged on its

@@ -150,6 +150,14 @@ struct morsim_world {
    * through io.reply, or is in `out` now), 0 when it is handled here too. */
   int (*forward)(struct morsim_world *w, uint64_t conn, const morsim__request *r,
                  morsim__object *obj, morsim__buf *out);
+  /* Fleets across nodes (lib/cluster/fleet.c installs them, NULL outside a
+   * cluster): does another node read fleet f's sensor side (then this
+   * node's members' records of the tick go to fleet_share, as
+   * morsim__fleet_encode_own writes them), and fleet_remote sets
+   * f->remote_rec for the line of this tick. */
+  int (*fleet_shared)(struct morsim_world *w, struct morsim__fleet *f);
+  void (*fleet_share)(struct morsim_world *w, struct morsim__fleet *f, const char *records, size_t len);
+  void (*fleet_remote)(struct morsim_world *w, struct morsim__fleet *f);
   void *attach_loop;     /* the host's uv_loop_t while morsim_world_attach starts */
 };
 

@@ -935,6 +935,155 @@ START_TEST(streams_through_another_node) {
 }
 END_TEST
 
+/* A fleet over both nodes (ra of a, rd of b; doc/cluster.md "Fleets
+ * across nodes"): its sensor stream on a carries both members, rd's record
+ * of b's tick before the line's (lockstep) and byte for byte b's own; its
+ * command stream on a drives rd on b; b gone: a's line has ra only, and a
+ * record for rd is refused naming b. */
+static morsim_world *fleet_node(const char *node, int slot) {
+  morsim_world *w = node_world(node, slot, 2, MORSIM_CLUSTER_LOCKSTEP, 0);
+  ck_assert_int_eq(morsim_world_set_tick_rate(w, 50), 0);
+  ck_assert_int_eq(morsim_component_add(w, "MotionVW", "ra.motion"), 0);
+  char scene[512];
+  snprintf(scene, sizeof scene,
+           "{\"morsim_scene\": 1, \"fleets\": [{\"name\": \"swarm\", \"robots\": [\"rd\", \"ra\"], "
+           "\"sensor\": \"pose\", \"actuator\": \"motion\", \"sensor_port\": %d, \"actuator_port\": %d}]}",
+           stream_hint + 10, stream_hint + 20);
+  int rc = morsim_world_load_scene(w, scene, strlen(scene));
+  ck_assert_msg(rc == 0, "load: %s", morsim_world_errmsg(w));
+  return w;
+}
+
+/* The record of `robot` in a fleet line, as its exact text, into out. */
+static int fleet_record(const char *line, const char *robot, char *out, size_t cap) {
+  char key[64];
+  snprintf(key, sizeof key, "\"%s\":", robot);
+  const char *p = strstr(line, key);
+  if (!p) return 0;
+  p += strlen(key);
+  while (*p == ' ') p++;
+  const char *e = strchr(p, '}'); /* a Pose record has no nested object */
+  ck_assert_ptr_nonnull(e);
+  size_t n = (size_t)(e - p) + 1;
+  ck_assert_uint_lt(n, cap);
+  memcpy(out, p, n);
+  out[n] = '\0';
+  return 1;
+}
+
+static double record_time(const char *rec) {
+  const char *t = strstr(rec, "\"timestamp\":");
+  ck_assert_ptr_nonnull(t);
+  return strtod(t + 12, NULL);
+}
+
+/* A fleet stream's client (its port from get_stream_port). */
+static void fleet_open(client *c, morsim_world *w, const char *name) {
+  char req[128];
+  snprintf(req, sizeof req, "p simulation get_stream_port [\"%s\"]", name);
+  const char *ans = us_req(w, req);
+  ck_assert_msg(strncmp(ans, "p SUCCESS ", 10) == 0, "%s", ans);
+  int port = atoi(ans + 10);
+  ck_assert_int_gt(port, 0);
+  c->fd = socket(AF_INET, SOCK_STREAM, 0);
+  ck_assert_int_ge(c->fd, 0);
+  c->len = 0;
+  struct sockaddr_in sa = {.sin_family = AF_INET, .sin_port = htons((uint16_t)port)};
+  sa.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  ck_assert_int_eq(connect(c->fd, (struct sockaddr *)&sa, sizeof sa), 0);
+  ck_assert_int_eq(fcntl(c->fd, F_SETFL, O_NONBLOCK), 0);
+}
+
+START_TEST(fleet_spans_nodes) {
+  morsim_world *a = fleet_node("a", 0);
+  morsim_world *b = fleet_node("b", 1);
+  attach_both(a, b, 5);
+  client fa, fb, cmd;
+  fleet_open(&fa, a, "swarm.pose");
+  fleet_open(&fb, b, "swarm.pose");
+  fleet_open(&cmd, a, "swarm.motion");
+  client_send(&cmd, "{\"rd\": {\"v\": 1.0, \"w\": 0.0}, \"ra\": {\"v\": 0.5, \"w\": 0.0}}\n");
+  static char blines[600][1024];
+  int nb = 0, full = 0, matched = 0;
+  char line[1024], rec[512], rec_b[512];
+  double first_rd = -1, last_rd = -1, until = now_s() + 8.0;
+  while (full < 80 && now_s() < until) {
+    while (nb < 600 && client_line(&fb, blines[nb], sizeof blines[0], 0)) nb++;
+    if (!client_line(&fa, line, sizeof line, 0)) {
+      pass();
+      continue;
+    }
+    const char *ts = strstr(line, "{\"timestamp\":");
+    ck_assert_ptr_nonnull(ts);
+    double t = strtod(ts + 13, NULL);
+    ck_assert_msg(fleet_record(line, "ra", rec, sizeof rec), "no ra in %s", line);
+    ck_assert_double_eq_tol(record_time(rec), t, 1e-9); /* a's own: of a's tick */
+    if (!fleet_record(line, "rd", rec, sizeof rec)) {
+      ck_assert_msg(full == 0, "rd left out of a line after it came: %s", line);
+      continue; /* b has not had a's interest yet */
+    }
+    full++;
+    /* b's member: of b's tick before a's line, exactly. */
+    ck_assert_msg(fabs(record_time(rec) - (t - 0.02)) < 1e-9, "rd's record is not a tick old: %s", line);
+    double x = strtod(strstr(rec, "\"x\":") + 4, NULL);
+    if (first_rd < 0) first_rd = x;
+    last_rd = x;
+    /* And it is b's own record of that tick, byte for byte. */
+    double tb = now_s() + 1.0;
+    int found = 0;
+    for (;;) {
+      while (nb < 600 && client_line(&fb, blines[nb], sizeof blines[0], 0)) nb++;
+      for (int k = nb - 1; k >= 0 && !found; k--) {
+        const char *bt = strstr(blines[k], "{\"timestamp\":");
+        if (!bt || fabs(strtod(bt + 13, NULL) - record_time(rec)) > 1e-9) continue;
+        ck_assert(fleet_record(blines[k], "rd", rec_b, sizeof rec_b));
+        ck_assert_str_eq(rec, rec_b);
+        found = 1;
+      }
+      if (found || now_s() >= tb || nb >= 600) break;
+      pass();
+    }
+    matched += found;
+  }
+  ck_assert_int_ge(full, 80);
+  ck_assert_int_ge(matched, 10); /* b's reader loses lines (latest wins): some */
+  ck_assert_double_gt(last_rd, first_rd + 0.5); /* driven through a */
+  ck_assert_double_gt(pose_x(b, "rd"), 20.5);
+  ck_assert_double_gt(pose_x(b, "ra"), 0.2); /* a's ghost of it too */
+  /* A record that is not an object: refused on a, as on one node. */
+  client_send(&cmd, "{\"rd\": 7}\n");
+  PASS_UNTIL(logged(0, "fleet swarm.motion: 1 record(s) that are not JSON objects skipped (first: robot 'rd')"),
+             5.0, );
+  /* b gone: a's lines go on with ra only; records for rd are refused. */
+  close(fb.fd);
+  drop(b);
+  b = NULL;
+  PASS_UNTIL(logged(0, "cluster: node b is gone"), 5.0, );
+  PASS_FOR(0.1, while (client_line(&fa, line, sizeof line, 0)) {});
+  int after = 0;
+  until = now_s() + 5.0;
+  while (after < 20 && now_s() < until) {
+    if (!client_line(&fa, line, sizeof line, 0)) {
+      pass();
+      continue;
+    }
+    ck_assert_msg(!strstr(line, "\"rd\""), "a gone node's member in %s", line);
+    ck_assert_msg(strstr(line, "\"ra\""), "no ra in %s", line);
+    after++;
+  }
+  ck_assert_int_ge(after, 20);
+  client_send(&cmd, "{\"rd\": {\"v\": 1.0, \"w\": 0.0}, \"ra\": {\"v\": 0.0, \"w\": 0.0}}\n");
+  PASS_UNTIL(logged(0, "fleet swarm.motion: 1 record(s) for robots of node b, which is gone, skipped "
+                       "(first: robot 'rd')"),
+             5.0, );
+  close(cmd.fd);
+  close(fa.fd);
+  PASS_FOR(0.05, );
+  drop(a);
+  loop_done();
+}
+END_TEST
+
 /* -------------------------------------------------------------- faults */
 
 /* b leaves (its world freed): a notices at once, fails what it had sent
@@ -1145,6 +1294,7 @@ static Suite *suite(void) {
   tcase_add_test(t, ghost_stops_a_kinematic_robot);
   tcase_add_test(t, requests_forwarded_to_the_owner);
   tcase_add_test(t, streams_through_another_node);
+  tcase_add_test(t, fleet_spans_nodes);
   tcase_add_test(t, node_leaves_and_rejoins);
   tcase_add_test(t, stalled_node_is_waited_for);
   tcase_add_test(t, cluster_status_service);

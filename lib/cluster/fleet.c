@@ -1,0 +1,333 @@
+/* Fleets across nodes (doc/cluster.md "Fleets", doc/fleet-streams.md).
+ *
+ * Every node binds every fleet's two streams (net/fleet.c), on the same
+ * ports. The sensor side: while a client here reads fleet f's sensor
+ * stream, this node tells the other nodes owning members of f (MSG_WANT,
+ * named by the stream, as streams.c does for a component); each of them
+ * then publishes, after every tick of its own, a FleetRecords sample with
+ * its members' records of that tick (the JSON object of the line's
+ * "robots"). Here the line of tick t carries this node's members of t and
+ * the others' of their tick t - 1 (in lockstep the tick waits for that
+ * sample; free time: the newest one). The command side: a record for
+ * another node's member is kept as its actuator's newest command here
+ * (world/fleet.c) and, after the tick, the newest of each such member goes
+ * to its owner in one MSG_COMMAND per owner and fleet, a fleet command line
+ * there (so the owner's warnings and recording are a local line's). */
+#include <stdlib.h>
+#include <string.h>
+
+#include "cluster/internal.h"
+#include "proto/jsonw.h"
+#include "world/fleet.h"
+#include "world/record.h"
+
+#define SLOTS 2 /* FleetRecords kept per node and fleet: ticks t - 1 and t in lockstep */
+
+typedef struct morsim__cslot {
+  int valid;
+  uint64_t tick;
+  morsim__buf rec;
+} morsim__cslot;
+
+struct morsim__cfleet {
+  uint64_t nodes;   /* the other nodes owning members (a bit per node) */
+  uint64_t readers; /* (owner side) the nodes reading its sensor side */
+  uint64_t told;    /* the nodes told that it is read here */
+  uint64_t started; /* of those, the nodes whose records have come since */
+  double waiting;   /* monotonic s since the tick waits for a node's records (0: not) */
+  morsim__cslot slot[MORSIM__CLUSTER_MAX_NODES][SLOTS];
+};
+
+static int fleet_index(const morsim_world *w, const morsim__fleet *f) {
+  for (int i = 0; i < w->nfleets; i++)
+    if (w->fleets[i] == f) return i;
+  return -1;
+}
+
+static void slots_clear(struct morsim__cfleet *cf, int node) {
+  for (int k = 0; k < SLOTS; k++) {
+    cf->slot[node][k].valid = 0;
+    morsim__buf_free(&cf->slot[node][k].rec);
+  }
+}
+
+/* ------------------------------------------------------- world hooks */
+
+static int fleet_shared(morsim_world *w, morsim__fleet *f) {
+  struct morsim__cluster *c = w->cluster_rt;
+  int i = c ? fleet_index(w, f) : -1;
+  return i >= 0 && c->fleets[i].readers != 0;
+}
+
+static void fleet_share(morsim_world *w, morsim__fleet *f, const char *records, size_t len) {
+  struct morsim__cluster *c = w->cluster_rt;
+  morsim_dds_FleetRecords s = {0};
+  s.node = w->cluster.node;
+  s.fleet = f->name;
+  s.tick = w->ticks;
+  s.records._buffer = (uint8_t *)records;
+  s.records._length = s.records._maximum = (uint32_t)len;
+  s.records._release = false;
+  dds_return_t rc = dds_write(c->w_fleet, &s);
+  if (rc < 0)
+    morsim__log(w, MORSIM_LOG_WARNING, "cluster: fleet %s's records of tick %llu were not sent: %s", f->name,
+                (unsigned long long)w->ticks, dds_strretcode(rc));
+}
+
+typedef struct scan_ctx {
+  const morsim_world *w;
+  morsim__fleet *f;
+  int node;
+} scan_ctx;
+
+static int name_cmp(const void *k, const void *e) {
+  const struct {
+    const char *s;
+    size_t n;
+  } *key = k;
+  const char *name = (*(morsim__object *const *)e)->name;
+  size_t nl = strlen(name);
+  int r = memcmp(key->s, name, key->n < nl ? key->n : nl);
+  if (r) return r;
+  return key->n < nl ? -1 : key->n > nl ? 1 : 0;
+}
+
+static void take_record(void *ud, const char *key, size_t klen, const char *val, size_t vlen) {
+  scan_ctx *t = ud;
+  morsim__fleet *f = t->f;
+  if (klen == (size_t)-1 || val[0] != '{') return;
+  struct {
+    const char *s;
+    size_t n;
+  } k = {key, klen};
+  morsim__object **hit = bsearch(&k, f->robots, (size_t)f->nmembers, sizeof *f->robots, name_cmp);
+  if (!hit || t->w->cluster.owner[(*hit)->index] != t->node) return; /* not that node's member */
+  size_t i = (size_t)(hit - f->robots);
+  f->remote_rec[i] = val;
+  f->remote_len[i] = vlen;
+}
+
+/* The other nodes' members' records for the line of this tick (w->ticks):
+ * per node, its newest sample of a tick before this one; in free time, if
+ * there is none, its newest. */
+static void fleet_remote(morsim_world *w, morsim__fleet *f) {
+  struct morsim__cluster *c = w->cluster_rt;
+  int fi = c && f->remote_rec ? fleet_index(w, f) : -1;
+  if (fi < 0) return;
+  memset(f->remote_rec, 0, sizeof *f->remote_rec * (size_t)f->nmembers);
+  struct morsim__cfleet *cf = &c->fleets[fi];
+  int free_time = w->cluster.time_mode == MORSIM_CLUSTER_FREE;
+  for (int node = 0; node < w->cluster.nnodes; node++) {
+    if (!(cf->nodes & (1ull << node)) || c->peers[node].state != MORSIM__PEER_ALIVE) continue;
+    const morsim__cslot *best = NULL, *newest = NULL;
+    for (int k = 0; k < SLOTS; k++) {
+      const morsim__cslot *s = &cf->slot[node][k];
+      if (!s->valid) continue;
+      if (!newest || s->tick > newest->tick) newest = s;
+      if (s->tick < w->ticks && (!best || s->tick > best->tick)) best = s;
+    }
+    if (!best && free_time) best = newest;
+    if (!best || !best->rec.len) continue;
+    char key[256];
+    size_t where = 0;
+    scan_ctx t = {w, f, node};
+    morsim__fleet_scan(best->rec.data, best->rec.len, key, sizeof key, take_record, &t, &where);
+  }
+}
+
+/* ------------------------------------------------------------ set-up */
+
+int morsim__cfleets_init(morsim_world *w) {
+  struct morsim__cluster *c = w->cluster_rt;
+  if (!w->nfleets) return 0;
+  c->fleets = calloc((size_t)w->nfleets, sizeof *c->fleets);
+  if (!c->fleets) return MORSIM_ENOMEM;
+  for (int i = 0; i < w->nfleets; i++) {
+    morsim__fleet *f = w->fleets[i];
+    struct morsim__cfleet *cf = &c->fleets[i];
+    for (int m = 0; m < f->nmembers; m++)
+      if (morsim__object_remote(w, f->robots[m])) cf->nodes |= 1ull << w->cluster.owner[f->robots[m]->index];
+    if (cf->nodes && f->sensor && !f->remote_rec) {
+      f->remote_rec = calloc((size_t)f->nmembers, sizeof *f->remote_rec);
+      f->remote_len = calloc((size_t)f->nmembers, sizeof *f->remote_len);
+      if (!f->remote_rec || !f->remote_len) return MORSIM_ENOMEM;
+    }
+  }
+  w->fleet_shared = fleet_shared;
+  w->fleet_share = fleet_share;
+  w->fleet_remote = fleet_remote;
+  return 0;
+}
+
+void morsim__cfleets_free(morsim_world *w) {
+  struct morsim__cluster *c = w->cluster_rt;
+  w->fleet_shared = NULL;
+  w->fleet_share = NULL;
+  w->fleet_remote = NULL;
+  if (!c->fleets) return;
+  for (int i = 0; i < w->nfleets; i++) {
+    for (int node = 0; node < MORSIM__CLUSTER_MAX_NODES; node++) slots_clear(&c->fleets[i], node);
+    if (w->fleets[i]->remote_rec)
+      memset(w->fleets[i]->remote_rec, 0, sizeof *w->fleets[i]->remote_rec * (size_t)w->fleets[i]->nmembers);
+  }
+  free(c->fleets);
+  c->fleets = NULL;
+}
+
+/* ------------------------------------------------------ what arrives */
+
+void morsim__cfleets_records(morsim_world *w, const morsim_dds_FleetRecords *s) {
+  struct morsim__cluster *c = w->cluster_rt;
+  if (!c->fleets) return;
+  int node = morsim__cluster_node_index(w, s->node);
+  if (node < 0 || node == w->cluster.self || c->peers[node].wrong_scene ||
+      c->peers[node].state != MORSIM__PEER_ALIVE)
+    return;
+  int fi = -1;
+  for (int i = 0; i < w->nfleets; i++)
+    if (strcmp(w->fleets[i]->name, s->fleet) == 0) fi = i;
+  if (fi < 0) return;
+  struct morsim__cfleet *cf = &c->fleets[fi];
+  if (!(cf->told & (1ull << node))) return; /* not read here (any more) */
+  /* Replace the oldest (or an empty) slot. */
+  morsim__cslot *slot = &cf->slot[node][0];
+  for (int k = 0; k < SLOTS; k++) {
+    morsim__cslot *x = &cf->slot[node][k];
+    if (!x->valid) {
+      slot = x;
+      break;
+    }
+    if (x->tick < slot->tick) slot = x;
+  }
+  if (slot->valid && slot->tick > s->tick) return; /* older than both kept */
+  morsim__buf_clear(&slot->rec);
+  morsim__buf_append(&slot->rec, (const char *)s->records._buffer, s->records._length);
+  slot->valid = !slot->rec.oom;
+  slot->tick = s->tick;
+  cf->started |= 1ull << node;
+}
+
+/* MSG_WANT / MSG_COMMAND naming a fleet stream; 0 when `name` is none. */
+int morsim__cfleets_receive(morsim_world *w, int from, const morsim_dds_Message *m) {
+  struct morsim__cluster *c = w->cluster_rt;
+  int in = 0;
+  morsim__fleet *f = morsim__fleet_find_stream(w, m->name, &in);
+  int fi = f && c->fleets ? fleet_index(w, f) : -1;
+  if (fi < 0) return 0;
+  if (m->kind == MORSIM__MSG_WANT && !in) {
+    if (m->conn) c->fleets[fi].readers |= 1ull << from;
+    else c->fleets[fi].readers &= ~(1ull << from);
+  } else if (m->kind == MORSIM__MSG_COMMAND && in) {
+    /* The newest records of this node's members, from a line another
+     * node's client wrote: a command line here. */
+    morsim__fleet_command(w, f, (const char *)m->text._buffer, m->text._length);
+  }
+  return 1;
+}
+
+void morsim__cfleets_node_gone(morsim_world *w, int node) {
+  struct morsim__cluster *c = w->cluster_rt;
+  if (!c->fleets) return;
+  uint64_t bit = 1ull << node;
+  for (int i = 0; i < w->nfleets; i++) {
+    struct morsim__cfleet *cf = &c->fleets[i];
+    cf->readers &= ~bit;
+    cf->told &= ~bit; /* told again when it comes back */
+    cf->started &= ~bit;
+    slots_clear(cf, node); /* its members leave the line */
+  }
+}
+
+/* -------------------------------------------------------- after a tick */
+
+static int read_here(morsim_world *w, morsim__fleet *f) {
+  return f->sensor && ((w->io.fleet_wanted && w->io.fleet_wanted(w->io.ctx, f)) || MORSIM__RECORDING(w));
+}
+
+void morsim__cfleets_after_tick(morsim_world *w) {
+  struct morsim__cluster *c = w->cluster_rt;
+  if (!c->fleets) return;
+  morsim__buf batch = MORSIM__BUF_INIT;
+  for (int i = 0; i < w->nfleets; i++) {
+    morsim__fleet *f = w->fleets[i];
+    struct morsim__cfleet *cf = &c->fleets[i];
+    if (!cf->nodes) continue;
+    /* The sensor side: tell the members' owners whether it is read here. */
+    int want = read_here(w, f);
+    for (int node = 0; node < w->cluster.nnodes; node++) {
+      uint64_t bit = 1ull << node;
+      if (!(cf->nodes & bit) || c->peers[node].state != MORSIM__PEER_ALIVE) continue;
+      if (want == !!(cf->told & bit)) continue;
+      if (morsim__cluster_send(w, node, MORSIM__MSG_WANT, (uint64_t)want, f->sensor_stream, "", 0) < 0)
+        continue;
+      if (want) {
+        cf->told |= bit;
+      } else {
+        cf->told &= ~bit;
+        slots_clear(cf, node);
+      }
+      cf->started &= ~bit;
+    }
+    /* The command side: the newest record of each other node's member. */
+    if (!f->remote_commands) continue;
+    f->remote_commands = 0;
+    for (int node = 0; node < w->cluster.nnodes; node++) {
+      if (!(cf->nodes & (1ull << node))) continue;
+      int alive = c->peers[node].state == MORSIM__PEER_ALIVE;
+      morsim__buf_clear(&batch);
+      morsim__jw jw;
+      morsim__jw_init(&jw, &batch);
+      morsim__jw_object_begin(&jw);
+      int n = 0;
+      for (int m = 0; m < f->nmembers; m++) {
+        morsim__object *o = f->actuators[m];
+        if (!o->command_new || w->cluster.owner[o->index] != node) continue;
+        o->command_new = 0;
+        if (!alive || !o->command) continue;
+        morsim__jw_key(&jw, f->robots[m]->name);
+        morsim__jw_raw(&jw, o->command->data, o->command->len);
+        n++;
+      }
+      morsim__jw_object_end(&jw);
+      if (n && !jw.error && !batch.oom)
+        morsim__cluster_send(w, node, MORSIM__MSG_COMMAND, 0, f->actuator_stream, batch.data, batch.len);
+    }
+  }
+  morsim__buf_free(&batch);
+}
+
+/* Lockstep: the next tick (w->ticks + 1) waits for the records of tick
+ * w->ticks of every node it reads a fleet from. A node that should send
+ * and has not for a lease is asked again (its WANT may have been lost to
+ * a restart in between), and the tick goes on meanwhile. */
+int morsim__cfleets_ready(morsim_world *w) {
+  struct morsim__cluster *c = w->cluster_rt;
+  if (!c->fleets || w->cluster.time_mode == MORSIM_CLUSTER_FREE) return 1;
+  for (int i = 0; i < w->nfleets; i++) {
+    struct morsim__cfleet *cf = &c->fleets[i];
+    uint64_t wait = cf->told & cf->started;
+    int ready = 1;
+    for (int node = 0; wait && node < w->cluster.nnodes; node++) {
+      if (!(wait & (1ull << node)) || c->peers[node].state != MORSIM__PEER_ALIVE) continue;
+      int have = 0;
+      for (int k = 0; k < SLOTS; k++)
+        have |= cf->slot[node][k].valid && cf->slot[node][k].tick >= w->ticks;
+      if (have) continue;
+      double now = morsim__cluster_clock();
+      if (!cf->waiting) cf->waiting = now;
+      if (now - cf->waiting > w->cluster.lease) {
+        morsim__log(w, MORSIM_LOG_WARNING,
+                    "cluster: fleet %s: no records from node %s for %g s; asking again",
+                    w->fleets[i]->name, w->cluster.nodes[node], w->cluster.lease);
+        cf->told &= ~(1ull << node);
+        cf->started &= ~(1ull << node);
+        cf->waiting = 0;
+        continue;
+      }
+      ready = 0;
+    }
+    if (!ready) return 0;
+    cf->waiting = 0;
+  }
+  return 1;
+}
