@@ -190,6 +190,9 @@ morsim__body *morsim__kin_add(morsim__physics *p, morsim__kin_scene **ks, const 
   b->index = k->n++;
   b->scene = k;
   b->dynamics = 1;
+  /* A cluster's ghost from the start (before its first record), so that
+   * the lazy ghosts' box of this node's bodies leaves it out. */
+  b->ghost = d->ghost != 0;
   b->mass = d->mass > 0 ? d->mass : 1.0;
   switch (d->shape) {
   case MORSIM__SHAPE_SPHERE:
@@ -596,8 +599,28 @@ static unsigned lz_wake_of(const morsim__kin_scene *k, const kbody *b, unsigned 
   return from + (n < LAZY_NEVER ? (unsigned)n : LAZY_NEVER) + 1;
 }
 
+static void lz_sift_up(morsim__kin_scene *k, int i, struct lz_ent e) {
+  unsigned base = (unsigned)k->nsteps;
+  while (i > 0 && (int)(k->heap[(i - 1) / 2].wake - base) > (int)(e.wake - base)) {
+    k->heap[i] = k->heap[(i - 1) / 2];
+    i = (i - 1) / 2;
+  }
+  k->heap[i] = e;
+}
+
 /* Waits for step `wake` (the ghost's state is of step `done` or before). */
 static void lz_push(morsim__kin_scene *k, unsigned wake, int index, unsigned done) {
+  if (k->nheap == k->cap_heap && k->nheap > 2 * k->nlazy + 256) {
+    /* Mostly stale (ghosts woken or given a record since): the rest kept,
+     * heaped again in place (entry j is read before slot j is written). */
+    int n = 0;
+    for (int j = 0; j < k->nheap; j++) {
+      struct lz_ent e = k->heap[j];
+      if (is_lazy(k, e.index) && k->lz_wake[e.index] == e.wake) k->heap[n++] = e;
+    }
+    for (int j = 0; j < n; j++) lz_sift_up(k, j, k->heap[j]);
+    k->nheap = n;
+  }
   if (k->nheap == k->cap_heap) {
     int cap = k->cap_heap ? 2 * k->cap_heap : 256;
     struct lz_ent *h = realloc(k->heap, (size_t)cap * sizeof *h);
@@ -608,14 +631,8 @@ static void lz_push(morsim__kin_scene *k, unsigned wake, int index, unsigned don
     k->heap = h;
     k->cap_heap = cap;
   }
-  unsigned base = (unsigned)k->nsteps;
-  int i = k->nheap++;
-  while (i > 0 && (int)(k->heap[(i - 1) / 2].wake - base) > (int)(wake - base)) {
-    k->heap[i] = k->heap[(i - 1) / 2];
-    i = (i - 1) / 2;
-  }
-  k->heap[i].wake = wake;
-  k->heap[i].index = index;
+  struct lz_ent e = {wake, index};
+  lz_sift_up(k, k->nheap++, e);
 }
 
 static struct lz_ent lz_pop(morsim__kin_scene *k) {
