@@ -11,7 +11,9 @@
  *   lifts, mass and friction change nothing (the mass is kept for
  *   morsim__body_mass / _inertia).
  * - motion: the body-frame planar velocity (vx, vy) and the yaw rate w of
- *   the last morsim__body_drive, integrated exactly along the arc each
+ *   the last morsim__body_drive (or _drive_local, whose body-frame command
+ *   is kept as given: motion actuators through morsim__robot_apply_speed),
+ *   integrated exactly along the arc each
  *   step (a robot driven at v, w for t seconds ends where the unicycle
  *   model says, to rounding) for the drive's steps; then it stops (no
  *   inertia, no coasting). morsim__body_set_velocity sets a velocity kept
