@@ -35,6 +35,7 @@ struct morsim__cfleet {
   uint64_t told;    /* the nodes told that it is read here */
   uint64_t started; /* of those, the nodes whose records have come since */
   double waiting;   /* monotonic s since the tick waits for a node's records (0: not) */
+  int said_broken;  /* a node's broken records were logged (once) */
   morsim__cslot slot[MORSIM__CLUSTER_MAX_NODES][SLOTS];
 };
 
@@ -176,6 +177,10 @@ void morsim__cfleets_free(morsim_world *w) {
 
 /* ------------------------------------------------------ what arrives */
 
+static void ignore_record(void *ud, const char *key, size_t klen, const char *val, size_t vlen) {
+  (void)ud, (void)key, (void)klen, (void)val, (void)vlen;
+}
+
 void morsim__cfleets_records(morsim_world *w, const morsim_dds_FleetRecords *s) {
   struct morsim__cluster *c = w->cluster_rt;
   if (!c->fleets) return;
@@ -200,6 +205,18 @@ void morsim__cfleets_records(morsim_world *w, const morsim_dds_FleetRecords *s) 
     if (x->tick < slot->tick) slot = x;
   }
   if (slot->valid && slot->tick > s->tick) return; /* older than both kept */
+  /* Only a JSON object of names to values (the owner's encoder's): what is
+   * not would make the lines here broken ones. */
+  char key[256];
+  size_t where = 0;
+  if (morsim__fleet_scan((const char *)s->records._buffer, s->records._length, key, sizeof key, ignore_record,
+                         NULL, &where) < 0) {
+    if (!cf->said_broken)
+      morsim__log(w, MORSIM_LOG_WARNING, "cluster: fleet %s: node %s sent records that are not a JSON object "
+                  "(at byte %zu): ignored", s->fleet, s->node, where);
+    cf->said_broken = 1;
+    return;
+  }
   morsim__buf_clear(&slot->rec);
   morsim__buf_append(&slot->rec, (const char *)s->records._buffer, s->records._length);
   slot->valid = !slot->rec.oom;
