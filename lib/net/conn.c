@@ -218,7 +218,9 @@ static void kick_stream(morsim__conn *c);
 static void on_write(uv_write_t *req, int status) {
   write_req *wr = (write_req *)req;
   morsim__conn *c = wr->conn;
+  int answers = wr->data != NULL;
   free(wr->data);
+  if (answers) c->out_writing = 0;
   if (wr->line) {
     if (c->inflight == wr->line) c->inflight = NULL;
     morsim__line_unref(wr->line);
@@ -230,6 +232,10 @@ static void on_write(uv_write_t *req, int status) {
   }
   if (c->closing) return;
   if (c->kind == CONN_STREAM) kick_stream(c);
+  if (answers && c->out.len) {
+    morsim__conn_flush(c); /* what came while this write was out */
+    if (c->closing) return;
+  }
   if (c->kind == CONN_SERVICE && c->read_paused && morsim__conn_queued(c) <= MORSIM__RESUME_OUTPUT) {
     /* Caught up: run what it had sent meanwhile, then read again. */
     morsim__service_resume(c);
@@ -264,6 +270,13 @@ void morsim__conn_flush(morsim__conn *c) {
     morsim__conn_close(c);
     return;
   }
+  if (c->out_writing) {
+    /* One answer write at a time: a write per flush would cost a request
+     * and a buffer per answer (a 20-byte answer held 200 bytes), none of
+     * it counted in the budget. on_write sends what gathers here. */
+    morsim__conn_account(c);
+    return;
+  }
   uv_buf_t b = uv_buf_init(c->out.data, (unsigned)c->out.len);
   int n = uv_try_write(s, &b, 1);
   if (n == (int)c->out.len) {
@@ -289,6 +302,7 @@ void morsim__conn_flush(morsim__conn *c) {
       morsim__conn_close(c);
       return;
     }
+    c->out_writing = 1;
   }
   if (c->close_after_flush && !uv_stream_get_write_queue_size(s)) morsim__conn_close(c);
   else morsim__conn_account(c);

@@ -63,6 +63,8 @@ typedef struct morsim__conn {
   size_t sndbuf;                  /* TCP_NOTSENT_LOWAT set for a stream reader (0: not yet) */
   morsim__reqparser in;
   morsim__buf out;                /* service answers not yet handed to libuv */
+  int out_writing;                /* answers handed to libuv and not yet written: later ones
+                                   * wait in `out` for that write's end (one write at a time) */
   struct morsim__stream *stream;  /* CONN_STREAM */
   morsim__line *inflight;         /* stream line being written */
   morsim__line *pending;          /* newest line waiting (latest wins) */

@@ -18,6 +18,7 @@ pytest with -s to see them). Free loopback ports only (conftest).
 """
 
 import json
+import os
 import re
 import time
 
@@ -110,20 +111,44 @@ def test_time_scale_change_takes_effect_at_the_next_tick(start_server):
     assert "real_time_factor" in statistics(c)
 
 
-def paced_ratio(c, seconds, lo, hi, tries=3):
+def run_queue_wait(pid):
+    """Seconds the server's threads have spent runnable but waiting for a
+    CPU (the second field of each thread's schedstat), or None."""
+    total = 0
+    try:
+        for tid in os.listdir(f"/proc/{pid}/task"):
+            with open(f"/proc/{pid}/task/{tid}/schedstat") as f:
+                total += int(f.read().split()[1])
+    except (OSError, ValueError, IndexError):
+        return None
+    return total / 1e9
+
+
+def paced_ratio(c, seconds, lo, hi, tries=3, pid=None):
     """Simulated seconds per wall second over a window of `seconds`, until
     one window falls in [lo, hi] (at most `tries`): a shared machine can
     keep the server off the CPU for part of one window, while a pacing bug
     (0.68x and 0.27x before the fix) misses every window. Returns the last
-    ratio measured."""
+    ratio measured. With `pid`, a window in which the server waited for a
+    CPU over a tenth of the time says nothing about its pacing: when every
+    window missed and every one was such, the test is skipped, saying so."""
+    starved = 0
     for _ in range(tries):
+        q0 = run_queue_wait(pid) if pid else None
         t0, _ = now(c)
         w0 = time.monotonic()
         time.sleep(seconds)
         t1, _ = now(c)
-        ratio = (t1 - t0) / (time.monotonic() - w0)
+        wall = time.monotonic() - w0
+        ratio = (t1 - t0) / wall
         if lo <= ratio <= hi:
-            break
+            return ratio
+        q1 = run_queue_wait(pid) if pid else None
+        if q0 is not None and q1 is not None and q1 - q0 > 0.1 * wall:
+            starved += 1
+    if pid and starved == tries:
+        pytest.skip(f"the machine kept the server waiting for a CPU in each of {tries} windows "
+                    f"(last {ratio:.2f}x): too loaded to judge pacing")
     return ratio
 
 
@@ -164,7 +189,7 @@ def test_fast_mode_keeps_pace_when_ticks_are_shorter_than_the_timer(start_server
     p, m = free_ports(2)
     srv = start_server(default_scene(p, m), args=["--fast", "--relative-time", "--tick-rate", str(rate)])
     c = srv.client()
-    ratio = paced_ratio(c, 2.0, 0.85, 1.15)
+    ratio = paced_ratio(c, 2.0, 0.85, 1.15, tries=4, pid=srv.proc.pid)
     print(f"--fast at {rate} Hz: {ratio:.3f} simulated s per wall s")
     assert 0.85 <= ratio <= 1.15, f"--fast at {rate} Hz ran {ratio:.2f} times real time"
 
