@@ -322,6 +322,11 @@ static void call(morsim_world *w, uint64_t conn, const morsim__request *r, morsi
     fail(out, r, err.data ? err.data : "", err.len);
   } else if (result.oom) {
     fail(out, r, "out of memory while encoding the result", 39);
+  } else if (c.result.error) {
+    /* The writer stopped mid-text (nesting over MORSIM__JW_MAX_DEPTH, or a
+     * service's misuse): a truncated SUCCESS would be worse than none. */
+    static const char why[] = "the result could not be encoded as JSON (nested too deeply)";
+    fail(out, r, why, sizeof why - 1);
   } else {
     morsim__answer(out, r->id, r->id_len, MORSIM__STATUS_SUCCESS, result.data, result.len);
   }

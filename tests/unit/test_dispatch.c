@@ -37,6 +37,32 @@ START_TEST(test_transcript_1_6) {
 }
 END_TEST
 
+/* A service whose result nests deeper than the JSON writer allows gets a
+ * FAILED answer, not a SUCCESS with the truncated text the writer left. */
+static morsim__call_status nest_too_deep(morsim__call *call, morsim__object *self, const morsim__arg *args) {
+  (void)self;
+  (void)args;
+  for (int i = 0; i < MORSIM__JW_MAX_DEPTH + 6; i++) morsim__jw_array_begin(&call->result);
+  morsim__jw_int(&call->result, 1);
+  for (int i = 0; i < MORSIM__JW_MAX_DEPTH + 6; i++) morsim__jw_array_end(&call->result);
+  return MORSIM__CALL_DONE;
+}
+
+START_TEST(test_result_nested_too_deeply_fails) {
+  static const morsim__service deep[] = {{.name = "deep", .fn = nest_too_deep}};
+  morsim__object *pose = morsim__world_find(w, "robot.pose");
+  ck_assert_ptr_nonnull(pose);
+  morsim__type t = *pose->type;
+  t.services = deep;
+  t.nservices = 1;
+  const morsim__type *was = pose->type;
+  pose->type = &t;
+  US_REQ_EQ(w, "d robot.pose deep", "d FAILED \"the result could not be encoded as JSON (nested too deeply)\"\n");
+  pose->type = was;
+  US_REQ_EQ(w, "s robot.motion set_speed [0.0, 0.0]", "s SUCCESS\n"); /* and serving on */
+}
+END_TEST
+
 START_TEST(test_malformed_answers) {
   US_REQ_EQ(w, "lonely", "lonely FAILED \"Malformed request! \"\n");
   US_REQ_EQ(w, "", " FAILED \"Malformed request! \"\n");
@@ -987,6 +1013,7 @@ static Suite *dispatch_suite(void) {
   tcase_add_checked_fixture(te, setup, teardown);
   tcase_add_test(te, test_transcript_1_6);
   tcase_add_test(te, test_malformed_answers);
+  tcase_add_test(te, test_result_nested_too_deeply_fails);
   tcase_add_test(te, test_bad_json_answers);
   tcase_add_test(te, test_bad_json_reported_before_lookup);
   tcase_add_test(te, test_arity_answers);
