@@ -5,12 +5,16 @@
  * tick bookkeeping of cluster.c's take_states and the time gate after it),
  * Messages (requests, answers, closed, want, command: forward.c and
  * streams.c, dispatched by kind as take_messages does) and StreamLines
- * (morsim__streams_line).
+ * (morsim__streams_line), and fleets across nodes (lib/cluster/fleet.c:
+ * FleetRecords samples, MSG_WANT and MSG_COMMAND naming a fleet stream, a
+ * local client's fleet command line and reading).
  *
  * The world: nodes "a" (this one) and "b"; robots a0, a1 owned by a and b0,
  * b1 owned by b (ghosts here), each an ATRV with a Pose <r>.pose and a
  * MotionVW <r>.motion (both streamed) and a Waypoint <r>.wp; services on
- * everything. Its DDS side really starts (the forward hook and the answers
+ * everything; fleets "crew" (a0, a1, b0, b1: pose and motion) and "bees"
+ * (b0, b1: pose and wp), their streams hidden from net/ at start as the
+ * components' are. Its DDS side really starts (the forward hook and the answers
  * send real samples): on a private domain with a loopback-only Cyclone
  * configuration (CYCLONEDDS_URI, set in LLVMFuzzerInitialize: interface lo,
  * no multicast, no peers), so that the sends go nowhere. Nothing is ever
@@ -37,6 +41,15 @@
  *   6 1-4 ticks (morsim__world_tick: morsim_world_step refuses a node),
  *     each followed by morsim__cluster_after_tick (this node's state out,
  *     command lines and stream interest to b)
+ *   7 a FleetRecords sample: node (b, a, unknown), fleet (crew, bees,
+ *     unknown), tick (this one, older, newer, huge, raw), records (built
+ *     by fleet_json: members' and unknown keys, objects, scalars, nested,
+ *     huge, broken, cut short; or raw bytes)
+ *   8 a local client's fleet command line (crew or bees, pick_text: with
+ *     bit 0x20 of its selector a fleet_json line)
+ *   9 which fleets a local client reads (bit 0 crew, bit 1 bees)
+ *   (names: pick_name's 0xc6-0xcb are fleet streams, for MSG_WANT and
+ *   MSG_COMMAND from b)
  *
  * Checked after every item: every robot's pose (ghosts and ours) finite
  * and within MORSIM__WORLD_LIMIT, rotations finite; a NodeState never
@@ -45,9 +58,13 @@
  * answer from b for nothing pending here is not delivered twice); every
  * request forwarded to b is answered exactly once when b goes (FAILED,
  * naming it); the forwarded-request and remote-connection tables empty
- * once b has gone; a command line from b never larger than what b sent.
+ * once b has gone; a command line from b never larger than what b sent;
+ * every fleet line published here (with b's members' records in it) one
+ * JSON object {"timestamp": number, "robots": {member: object, ...}} with
+ * one to nmembers records.
  * At the end b goes, then the world is freed (LeakSanitizer at exit).
  */
+#include <cjson/cJSON.h>
 #include <math.h>
 #include <unistd.h>
 
@@ -55,7 +72,9 @@
 #include "components/component.h"
 #include "fuzz_common.h"
 #include "physics/physics.h"
+#include "proto/jsonin.h"
 #include "services/services.h"
+#include "world/fleet.h"
 
 #define VIEW_CONN (1ull << 62) /* net/net.h's MORSIM__VIEW_CONN */
 #define NCLIENTS 4             /* local connections 1..3 (0 unused) */
@@ -110,6 +129,11 @@ static double dbl(cursor *c) {
 /* ------------------------------------------------------------ world */
 
 static const char *const ROBOTS[] = {"a0", "a1", "b0", "b1"};
+/* Fleets (not objects: the object indexes above stay): "crew" of all four
+ * (sensor pose, actuator motion: members on both nodes) and "bees" of b's
+ * two (pose and wp: every member remote here). */
+static const char *const BEES[] = {"b0", "b1"};
+static const char *const FLEETS[] = {"crew", "bees", "nosuch", "crew.pose", ""};
 static const char *const PARTS[][2] = {{"pose", "Pose"}, {"motion", "MotionVW"}, {"wp", "Waypoint"}};
 static const char *const SERVICES[] = {"get_status",    "set_speed",      "goto",          "stop",
                                        "resume",        "get_properties", "get_local_data", "cancel",
@@ -127,6 +151,8 @@ typedef struct harness {
   uint64_t requests[NCLIENTS];  /* non-cancel requests sent */
   uint64_t answers[NCLIENTS];   /* answer lines it got */
   uint64_t failed_gone[NCLIENTS]; /* FAILED lines naming b as gone */
+  unsigned fleet_read;            /* fleets (a bit per index) a local client reads */
+  uint64_t fleet_lines;           /* fleet lines published here */
 } harness;
 
 static harness *g_h; /* for the io hooks */
@@ -154,6 +180,40 @@ static void h_publish(void *ctx, morsim__object *o, const char *data, size_t len
   h->publish(ctx, o, data, len);
 }
 
+/* A local client reads fleet f's sensor stream (net/loop.c's hook). */
+static int h_fleet_wanted(void *ctx, morsim__fleet *f) {
+  (void)ctx;
+  harness *h = g_h;
+  for (int i = 0; i < h->w->nfleets && i < 32; i++)
+    if (h->w->fleets[i] == f) return (h->fleet_read >> i) & 1;
+  return 0;
+}
+
+/* Every fleet line published here, with the other node's members'
+ * records in it: one JSON object {"timestamp": number, "robots": {member:
+ * object, ...}} (as the library's reader takes it) and a '\n'. */
+static void h_fleet_publish(void *ctx, morsim__fleet *f, const char *line, size_t len) {
+  (void)ctx;
+  harness *h = g_h;
+  h->fleet_lines++;
+  FUZZ_CHECK(len && line[len - 1] == '\n', "fleet %s: a line that is not whole", f->name);
+  morsim__json_error jerr;
+  cJSON *v = morsim__json_parse(line, len - 1, &jerr);
+  FUZZ_CHECK(v && cJSON_IsObject(v), "fleet %s: a line that is not a JSON object: %.*s", f->name,
+             (int)(len < 300 ? len : 300), line);
+  const cJSON *ts = cJSON_GetObjectItemCaseSensitive(v, "timestamp");
+  const cJSON *robots = cJSON_GetObjectItemCaseSensitive(v, "robots");
+  FUZZ_CHECK(cJSON_IsNumber(ts) && cJSON_IsObject(robots), "fleet %s: no timestamp or robots", f->name);
+  int n = 0;
+  for (const cJSON *r = robots->child; r; r = r->next, n++) {
+    int member = 0;
+    for (int i = 0; i < f->nmembers; i++) member |= strcmp(f->robots[i]->name, r->string) == 0;
+    FUZZ_CHECK(member && cJSON_IsObject(r), "fleet %s: record %s is not a member's object", f->name, r->string);
+  }
+  FUZZ_CHECK(n >= 1 && n <= f->nmembers, "fleet %s: %d records for %d members", f->name, n, f->nmembers);
+  cJSON_Delete(v);
+}
+
 static morsim_world *cluster_world(void) {
   morsim_world *w = NULL;
   if (morsim_world_new(&w) < 0) return NULL;
@@ -176,18 +236,31 @@ static morsim_world *cluster_world(void) {
       if (k < 2) rc |= morsim_component_add_stream(w, name, 0);
     }
   }
+  if (rc == 0) rc = morsim__fleet_add(w, "crew", NULL, 0, "*", "pose", "motion", 0, 0);
+  if (rc == 0) rc = morsim__fleet_add(w, "bees", BEES, 2, NULL, "pose", "wp", 0, 0);
   if (rc == 0) {
     /* No stream listeners (nothing but the service port is bound by a
-     * fuzzer): the streams are hidden from net/ while it starts. */
+     * fuzzer): the streams, and the fleets' streams, are hidden from net/
+     * while it starts (lib/cluster/ still sees the fleets). */
     int streamed[64] = {0};
+    char *fleet_streams[4][2];
     for (int i = 0; i < w->nobjects && i < 64; i++) {
       streamed[i] = w->objects[i]->stream;
       w->objects[i]->stream = 0;
     }
+    for (int i = 0; i < w->nfleets && i < 4; i++) {
+      fleet_streams[i][0] = w->fleets[i]->sensor_stream;
+      fleet_streams[i][1] = w->fleets[i]->actuator_stream;
+      w->fleets[i]->sensor_stream = w->fleets[i]->actuator_stream = NULL;
+    }
     rc = morsim_world_start(w);
     for (int i = 0; i < w->nobjects && i < 64; i++) w->objects[i]->stream = streamed[i];
+    for (int i = 0; i < w->nfleets && i < 4; i++) {
+      w->fleets[i]->sensor_stream = fleet_streams[i][0];
+      w->fleets[i]->actuator_stream = fleet_streams[i][1];
+    }
   }
-  if (rc != 0 || !w->cluster_rt) {
+  if (rc != 0 || !w->cluster_rt || w->nfleets != 2 || !w->cluster_rt->fleets) {
     fprintf(stderr, "fuzz: cannot start the cluster world: %s\n", morsim_world_errmsg(w));
     morsim_world_free(w);
     return NULL;
@@ -218,6 +291,7 @@ static void b_gone(harness *h) {
   h->w->cluster_status->state[h->node_b] = MORSIM__NODE_GONE;
   morsim__forward_node_gone(h->w, h->node_b);
   morsim__streams_node_gone(h->w, h->node_b);
+  morsim__cfleets_node_gone(h->w, h->node_b);
   morsim__mirror_node_gone(h->w, h->node_b);
   FUZZ_CHECK(c->nfwd == 0, "%d forwarded requests left after b went", c->nfwd);
   FUZZ_CHECK(c->nrconns == 0, "%d of b's connections left after b went", c->nrconns);
@@ -367,8 +441,10 @@ static char *pick_name(harness *h, cursor *in) {
   if (s < 0xc0) {
     fixed = h->w->objects[s % (unsigned)h->w->nobjects]->name;
   } else if (s < 0xd0) {
-    static const char *const OTHER[] = {"", "simulation", "time", "a0.", "b0.pose.x", "B0.POSE"};
-    fixed = OTHER[s % 6];
+    static const char *const OTHER[] = {"",          "simulation", "time",        "a0.",
+                                        "b0.pose.x", "B0.POSE",    "crew.pose",   "crew.motion",
+                                        "bees.pose", "bees.wp",    "crew.wp",     "crew"};
+    fixed = OTHER[s % 12];
   }
   if (fixed) return strdup(fixed);
   size_t n = u8(in) % 64;
@@ -377,6 +453,91 @@ static char *pick_name(harness *h, cursor *in) {
   for (size_t i = 0; i < n; i++) r[i] = b[i] ? (char)b[i] : '?';
   r[n] = '\0';
   return r;
+}
+
+/* A double as JSON text: finite ones in full, else as Python writes them
+ * (NaN, Infinity: the library's reader takes them) or as C does (nan,
+ * inf: JSON nobody takes). */
+static void json_number(morsim__buf *b, double d, unsigned style) {
+  if (isfinite(d)) morsim__buf_printf(b, "%.17g", d);
+  else if (style & 1) morsim__buf_puts(b, isnan(d) ? "NaN" : d > 0 ? "Infinity" : "-Infinity");
+  else morsim__buf_printf(b, "%g", d);
+}
+
+/* Fleet records, {"b0": {...}, ...}, built from selectors: a count, then
+ * per record a key (a member's, unknown, empty, escaped, long) and a
+ * value (a command's or a pose's object, a scalar, an array, an empty or
+ * deeply nested object, a huge one), then a cut (a byte: 0x80 cuts the
+ * text short) and a trailer (nothing, a newline, garbage, a second
+ * object). Appends to b. */
+static void fleet_json(cursor *in, morsim__buf *b) {
+  static const char *const KEYS[] = {"a0", "a1", "b0", "b1", "zz", "", "b\\u0030", "\\\"b0", "b0 ", "B0",
+                                     "a0.motion"};
+  unsigned mode = u8(in);
+  int nrec = (int)(mode % 8);
+  size_t start = b->len;
+  morsim__buf_putc(b, '{');
+  for (int r = 0; r < nrec && more(in); r++) {
+    unsigned k = u8(in), v = u8(in);
+    if (r) morsim__buf_puts(b, (mode & 0x40) ? " ," : ", ");
+    if (k >= 0xf0) { /* a long key */
+      morsim__buf_putc(b, '"');
+      for (unsigned i = 0; i < 300u * (k & 15); i++) morsim__buf_putc(b, 'b');
+      morsim__buf_putc(b, '"');
+    } else {
+      morsim__buf_printf(b, "\"%s\"", KEYS[k % 11]);
+    }
+    morsim__buf_puts(b, (mode & 0x80) ? " : " : ": ");
+    switch (v % 12) {
+      case 0: case 1: /* a MotionVW command */
+        morsim__buf_puts(b, "{\"v\": ");
+        json_number(b, dbl(in), v >> 4);
+        morsim__buf_puts(b, ", \"w\": ");
+        json_number(b, dbl(in), v >> 5);
+        morsim__buf_putc(b, '}');
+        break;
+      case 2: /* a Pose record */
+        morsim__buf_puts(b, "{\"timestamp\": 1.5, \"x\": ");
+        json_number(b, dbl(in), v >> 4);
+        morsim__buf_puts(b, ", \"y\": 2, \"z\": 0, \"yaw\": 0, \"pitch\": 0, \"roll\": 0}");
+        break;
+      case 3: /* a Waypoint command */
+        morsim__buf_puts(b, "{\"x\": 5, \"y\": 5, \"z\": 0, \"tolerance\": 0.5, \"speed\": ");
+        json_number(b, dbl(in), v >> 4);
+        morsim__buf_putc(b, '}');
+        break;
+      case 4: json_number(b, dbl(in), v >> 4); break;
+      case 5: morsim__buf_puts(b, (v & 16) ? "\"str\\\"ing\"" : "[1, {\"v\": 2}]"); break;
+      case 6: morsim__buf_puts(b, (v & 16) ? "{}" : "null"); break;
+      case 7: { /* nested */
+        unsigned depth = 1 + (v >> 4) * 40;
+        for (unsigned i = 0; i < depth; i++) morsim__buf_puts(b, "{\"a\": ");
+        morsim__buf_putc(b, '1');
+        for (unsigned i = 0; i < depth; i++) morsim__buf_putc(b, '}');
+        break;
+      }
+      case 8: { /* huge: up to 2 MiB, over MORSIM__FLEET_RECORD_MAX */
+        size_t n = ((size_t)(v >> 4) + 1) << 17;
+        morsim__buf_puts(b, "{\"v\": 1, \"pad\": \"");
+        for (size_t i = 0; i < n; i++) morsim__buf_putc(b, 'p');
+        morsim__buf_puts(b, "\"}");
+        break;
+      }
+      case 9: morsim__buf_puts(b, (v & 16) ? "{\"v\": 1, \"w\": }" : "{\"v\" 1}"); break; /* broken */
+      case 10: morsim__buf_puts(b, (v & 16) ? "{\"v\": 1, \"v\": 2}" : "{\"v\": \"\\u0000\"}"); break;
+      default: morsim__buf_puts(b, "{\"v\": 0.5, \"w\": -0.25}"); break;
+    }
+  }
+  morsim__buf_putc(b, '}');
+  unsigned cut = u8(in);
+  if ((cut & 0x80) && b->len > start) b->len -= (cut & 0x7f) % (b->len - start + 1);
+  switch (u8(in) % 5) {
+    case 1: morsim__buf_putc(b, '\n'); break;
+    case 2: morsim__buf_puts(b, " x"); break;
+    case 3: morsim__buf_puts(b, " {\"b0\": {}}"); break;
+    case 4: morsim__buf_putc(b, '\0'); break;
+    default: break;
+  }
 }
 
 static uint64_t pick_conn(cursor *in) {
@@ -411,6 +572,9 @@ static uint8_t *pick_text(harness *h, cursor *in, size_t *len) {
     } else {
       morsim__buf_append(&b, (const char *)r, have);
     }
+  } else if (s & 0x20) { /* a fleet command line, or records */
+    fleet_json(in, &b);
+    if (s & 0x40) morsim__buf_putc(&b, '\n');
   } else {
     unsigned id = u8(in);
     morsim__buf_printf(&b, "%u", id % 16);
@@ -534,6 +698,52 @@ static void item_request(harness *h, cursor *in) {
   free(text);
 }
 
+/* A FleetRecords sample (what cluster.c's take_fleets hands fleet.c): a
+ * node (b, this one, an unknown one), a fleet (ours, unknown, a stream's
+ * name), a tick (as a NodeState's), records (built or raw bytes). */
+static void item_fleet_records(harness *h, cursor *in) {
+  morsim_world *w = h->w;
+  static const char *const NODES[] = {"b", "b", "a", "c", ""};
+  morsim_dds_FleetRecords s = {0};
+  unsigned sel = u8(in);
+  s.node = (char *)NODES[sel % 5];
+  s.fleet = (char *)FLEETS[(sel / 5) % 5];
+  unsigned t = u8(in);
+  switch (t % 5) {
+    case 0: s.tick = w->ticks; break;
+    case 1: s.tick = w->ticks > t / 5 ? w->ticks - t / 5 : 0; break; /* older, out of order */
+    case 2: s.tick = w->ticks + 1 + t / 5; break;
+    case 3: s.tick = UINT64_MAX - t / 5; break;
+    default: s.tick = raw64(in); break;
+  }
+  morsim__buf b = MORSIM__BUF_INIT;
+  if (sel & 0x80) {
+    size_t n = len16(in) % 4096;
+    const uint8_t *r = take(in, &n);
+    morsim__buf_append(&b, (const char *)r, n);
+  } else {
+    fleet_json(in, &b);
+  }
+  FUZZ_CHECK(!b.oom, "out of memory");
+  uint8_t *bytes = b.len ? malloc(b.len) : NULL; /* exact size, for ASan */
+  if (b.len) memcpy(bytes, b.data, b.len);
+  s.records._buffer = bytes;
+  s.records._length = s.records._maximum = (uint32_t)(bytes ? b.len : 0);
+  morsim__buf_free(&b);
+  morsim__cfleets_records(w, &s);
+  free(bytes);
+}
+
+/* A local client's fleet command line (net/fleet.c's morsim__fleet_command):
+ * the records for b's members go to b after the next tick. */
+static void item_fleet_command(harness *h, cursor *in) {
+  morsim__fleet *f = h->w->fleets[u8(in) % 2];
+  size_t len = 0;
+  uint8_t *text = pick_text(h, in, &len);
+  (void)morsim__fleet_command(h->w, f, (const char *)(text ? (char *)text : ""), len);
+  free(text);
+}
+
 int LLVMFuzzerInitialize(int *argc, char ***argv) {
   (void)argc, (void)argv;
   /* Loopback only, no multicast and no peers: this process's participant
@@ -559,12 +769,14 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size) {
   h.publish = h.w->io.publish;
   h.w->io.reply = h_reply;
   h.w->io.publish = h_publish;
+  h.w->io.fleet_wanted = h_fleet_wanted;
+  h.w->io.fleet_publish = h_fleet_publish;
   b_alive(&h);
 
   cursor in = {data, data + size};
   int items = 0;
   while (more(&in) && items++ < 128) {
-    unsigned op = u8(&in) % 7;
+    unsigned op = u8(&in) % 10;
     switch (op) {
       case 0: item_state(&h, &in); break;
       case 1: item_message(&h, &in); break;
@@ -582,7 +794,10 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size) {
         if (h.c->peers[h.node_b].state == MORSIM__PEER_ALIVE) b_gone(&h);
         else b_alive(&h);
         break;
-      default: {
+      case 7: item_fleet_records(&h, &in); break;
+      case 8: item_fleet_command(&h, &in); break;
+      case 9: h.fleet_read = u8(&in) & 3; break;
+      case 6: {
         int n = 1 + (int)(u8(&in) % 4);
         for (int k = 0; k < n; k++) {
           uint64_t t = morsim_world_tick_count(h.w);

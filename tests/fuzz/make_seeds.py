@@ -412,6 +412,90 @@ def cluster_seeds():
         bytes([1, MSG_COMMAND, 0, A0_MOTION, 3, 1100 & 0xff, 1100 >> 8]) + b"{" + CL_TICK,
         cl_msg(7, 1, A0, b"junk") + cl_msg(0, 9, A0, b"") + CL_GONE + CL_GONE + cl_request(1, b"1 b0.wp get_status\n"),
         cl_request(3, b"1 b0.wp goto [5, 5, 0]\n") + CL_GONE + cl_msg(MSG_ANSWER, 3, B0_WP, b"1 SUCCESS\n"),
+    ] + cluster_fleet_seeds()
+
+
+# Fleets in fuzz_cluster: "crew" (a0, a1, b0, b1: pose, motion) and "bees"
+# (b0, b1: pose, wp). pick_name's fleet streams, fleet_json's keys and
+# values, and item_fleet_records' selectors (node b with crew 0, with bees
+# 5; raw records: crew 150, bees 130).
+CREW_POSE, CREW_MOTION, BEES_POSE, BEES_WP = 0xc6, 0xc7, 0xc8, 0xc9
+K_A0, K_A1, K_B0, K_B1, K_UNKNOWN, K_EMPTY, K_ESCAPED = 0, 1, 2, 3, 4, 5, 6
+V_MOTION, V_POSE, V_WP, V_SCALAR, V_ARRAY, V_NULL, V_NESTED, V_HUGE, V_BROKEN = 0, 2, 3, 4, 5, 6, 7, 8, 9
+FR_CREW, FR_BEES, FR_CREW_RAW, FR_BEES_RAW, FR_SELF, FR_UNKNOWN_NODE = 0, 5, 150, 130, 2, 3
+
+
+def fj(records, cut=0, trailer=0, mode=0):
+    """fleet_json's selectors: records are (key, value, doubles...)."""
+    out = bytes([len(records) | mode])
+    for key, val, *ds in records:
+        out += bytes([key, val] + ds)
+    return out + bytes([0x80 | cut if cut else 0, trailer])
+
+
+def cl_frec(sel, tick, records):
+    """A FleetRecords sample: records are fj() bytes, or raw ones with a
+    *_RAW selector."""
+    if sel & 0x80:
+        return bytes([7, sel, tick, len(records) & 0xff, len(records) >> 8]) + records
+    return bytes([7, sel, tick]) + records
+
+
+def cl_fcmd(fleet, text):
+    """A local fleet command line: raw text."""
+    return bytes([8, fleet]) + cl_raw_text(text)
+
+
+def cl_fcmd_built(fleet, records, newline=True):
+    return bytes([8, fleet, 0x20 | (0x40 if newline else 0)]) + records
+
+
+READ_BOTH, READ_NONE = bytes([9, 3]), bytes([9, 0])
+ONE_TICK = bytes([6, 0])
+POSES = fj([(K_B0, V_POSE, D_ONE), (K_B1, V_POSE, D_TWO)])
+
+
+def cluster_fleet_seeds():
+    return [
+        # read here: WANT to b, b's records of this tick, the lines with b's members
+        READ_BOTH + ONE_TICK + cl_frec(FR_CREW, 0, POSES) + cl_frec(FR_BEES, 0, POSES) + ONE_TICK
+        + cl_frec(FR_CREW, 0, POSES) + CL_TICK + READ_NONE + ONE_TICK + cl_frec(FR_CREW, 0, POSES) + ONE_TICK,
+        # out of order, older than both kept, unknown fleet, node, this node, a's members from b
+        READ_BOTH + ONE_TICK + cl_frec(FR_CREW, 2, POSES) + cl_frec(FR_CREW, 6, POSES) + cl_frec(FR_CREW, 11, POSES)
+        + cl_frec(FR_CREW + 10, 0, POSES) + cl_frec(FR_UNKNOWN_NODE, 0, POSES) + cl_frec(FR_SELF, 0, POSES)
+        + cl_frec(FR_CREW, 0, fj([(K_A0, V_POSE, D_ONE), (K_A1, V_POSE, D_NAN), (K_UNKNOWN, V_POSE, D_ONE)]))
+        + ONE_TICK + cl_frec(FR_CREW, 3, POSES) + ONE_TICK,
+        # garbage records: not JSON, not an object, values that are not objects, cut short, trailers
+        READ_BOTH + ONE_TICK
+        + cl_frec(FR_CREW_RAW, 0, b'{"b0": {"x": 1}, "b1": nan}') + cl_frec(FR_CREW_RAW, 0, b'[1, 2]')
+        + cl_frec(FR_BEES_RAW, 0, b'{"b0": {"x": 1}} {"b1": {}}') + cl_frec(FR_BEES_RAW, 0, b'{"b0": {"x": "\xff\x00"}}')
+        + cl_frec(FR_CREW, 0, fj([(K_B0, V_SCALAR, D_INF), (K_B1, V_ARRAY), (K_EMPTY, V_NULL)]))
+        + cl_frec(FR_CREW, 0, fj([(K_B0, V_POSE, D_ONE), (K_B1, V_BROKEN)]))
+        + cl_frec(FR_CREW, 0, fj([(K_B0, V_POSE, D_ONE), (K_B1, V_POSE, D_TWO)], cut=5))
+        + cl_frec(FR_CREW, 0, fj([(K_B0, V_POSE, D_ONE)], trailer=2))
+        + cl_frec(FR_CREW, 0, fj([(K_ESCAPED, V_POSE, D_ONE), (K_B1, V_POSE | 0x10, D_NAN)], trailer=1))
+        + ONE_TICK + ONE_TICK,
+        # huge and deep records, a long key
+        READ_BOTH + ONE_TICK + cl_frec(FR_CREW, 0, fj([(K_B0, V_HUGE | 0xf0), (K_B1, V_POSE, D_ONE)])) + ONE_TICK
+        + cl_frec(FR_BEES, 0, fj([(K_B0, V_NESTED | 0xf0), (0xff, V_POSE, D_ONE), (K_B1, V_POSE, D_ONE)])) + ONE_TICK,
+        # b reads crew here (our records go out), then stops; for bees (no member of ours)
+        cl_msg(MSG_WANT, 1, CREW_POSE, b"") + CL_TICK + cl_msg(MSG_WANT, 1, BEES_POSE, b"") + ONE_TICK
+        + cl_msg(MSG_WANT, 0, CREW_POSE, b"") + ONE_TICK + cl_msg(MSG_WANT, 1, CREW_MOTION, b"") + ONE_TICK,
+        # b's fleet command lines for our members: taken, merged on our tick
+        cl_msg(MSG_COMMAND, 0, CREW_MOTION, b'{"a0": {"v": 1, "w": 0.5}, "b0": {"v": 2}, "zz": {}}\n') + CL_TICK
+        + cl_msg(MSG_COMMAND, 0, CREW_MOTION, b'{"a1": {"v": NaN}, "a0": 1}') + cl_msg(MSG_COMMAND, 0, BEES_WP, b'{"b0": {"x": 1}}')
+        + cl_msg(MSG_COMMAND, 0, CREW_POSE, b'{"a0": {"v": 1}}') + cl_msg(MSG_COMMAND, 0, CREW_MOTION, b"{") + CL_TICK,
+        # a local client's fleet command lines: b's members' records go to b after the tick
+        cl_fcmd(0, b'{"a0": {"v": 1, "w": 0}, "b0": {"v": 1, "w": 0.2}, "b1": {"v": -1}}\n') + ONE_TICK
+        + cl_fcmd(1, b'{"b0": {"x": 5, "y": 5, "z": 0, "tolerance": 0.5, "speed": 2}}') + ONE_TICK
+        + cl_fcmd_built(0, fj([(K_B0, V_MOTION, D_ONE, D_HALF), (K_A1, V_MOTION, D_NAN, D_INF)])) + ONE_TICK,
+        # b goes with commands pending and lines read, and comes back
+        READ_BOTH + ONE_TICK + cl_frec(FR_CREW, 0, POSES) + cl_fcmd(0, b'{"b0": {"v": 1}}') + CL_GONE + ONE_TICK
+        + cl_frec(FR_CREW, 0, POSES) + cl_fcmd(0, b'{"b0": {"v": 1}}') + ONE_TICK + CL_GONE + ONE_TICK
+        + cl_frec(FR_CREW, 0, POSES) + ONE_TICK + cl_frec(FR_CREW, 0, POSES) + ONE_TICK,
+        # a huge local fleet command line
+        cl_fcmd_built(0, fj([(K_B0, V_HUGE | 0x60), (K_B1, V_MOTION, D_ONE, D_ONE)])) + ONE_TICK
+        + cl_fcmd_built(0, fj([(K_B0, V_HUGE | 0xf0), (K_B1, V_MOTION, D_ONE, D_ONE)])) + ONE_TICK,
     ]
 
 
