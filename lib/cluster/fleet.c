@@ -177,8 +177,144 @@ void morsim__cfleets_free(morsim_world *w) {
 
 /* ------------------------------------------------------ what arrives */
 
-static void ignore_record(void *ud, const char *key, size_t klen, const char *val, size_t vlen) {
-  (void)ud, (void)key, (void)klen, (void)val, (void)vlen;
+/* The end of a JSON string at s[i] == '"' (one past its quote), or 0: no
+ * control byte, known escapes (\\u with four hex digits), UTF-8 that
+ * Python's decoder takes (a line with anything else is not a JSON text). */
+static size_t str_ok(const unsigned char *s, size_t len, size_t i) {
+  for (i++; i < len;) {
+    unsigned c = s[i];
+    if (c == '"') return i + 1;
+    if (c < 0x20) return 0;
+    if (c == '\\') {
+      if (++i >= len) return 0;
+      if (s[i] == 'u') {
+        for (int k = 1; k <= 4; k++) {
+          unsigned h = i + (size_t)k < len ? s[i + (size_t)k] : 0;
+          if (!((h >= '0' && h <= '9') || (h >= 'a' && h <= 'f') || (h >= 'A' && h <= 'F'))) return 0;
+        }
+        i += 5;
+      } else if (strchr("\"\\/bfnrt", s[i]) && s[i]) {
+        i++;
+      } else {
+        return 0;
+      }
+      continue;
+    }
+    if (c < 0x80) {
+      i++;
+      continue;
+    }
+    /* lead byte: how many continuation bytes, and the first one's range */
+    size_t n = 0;
+    unsigned lo = 0x80, hi = 0xbf;
+    if (c >= 0xc2 && c <= 0xdf) n = 1;
+    else if (c >= 0xe0 && c <= 0xef) n = 2, lo = c == 0xe0 ? 0xa0 : 0x80, hi = c == 0xed ? 0x9f : 0xbf;
+    else if (c >= 0xf0 && c <= 0xf4) n = 3, lo = c == 0xf0 ? 0x90 : 0x80, hi = c == 0xf4 ? 0x8f : 0xbf;
+    else return 0;
+    if (i + n >= len || s[i + 1] < lo || s[i + 1] > hi) return 0;
+    for (size_t k = 2; k <= n; k++)
+      if (s[i + k] < 0x80 || s[i + k] > 0xbf) return 0;
+    i += n + 1;
+  }
+  return 0;
+}
+
+static size_t ws(const unsigned char *s, size_t len, size_t i) {
+  while (i < len && (s[i] == ' ' || s[i] == '\t' || s[i] == '\n' || s[i] == '\r')) i++;
+  return i;
+}
+
+/* 1 when s[0..len) is one JSON value (with the NaN and Infinity of
+ * Python's json, as the fleet scanner's scalars), containers at most
+ * MORSIM__JW_MAX_DEPTH deep (the writer's bound: deeper is no
+ * component's record). The fleet scanner matches a container's brackets
+ * only: a command's record is its actuator's reader's to check, but a
+ * node's sensor records go into the lines here as they are. */
+static int value_ok(const char *text, size_t len) {
+  const unsigned char *s = (const unsigned char *)text;
+  char stack[MORSIM__JW_MAX_DEPTH]; /* '{' or '[' per open container */
+  int depth = 0;
+  size_t i = ws(s, len, 0);
+  for (;;) {
+    /* a value at s[i] */
+    if (i >= len) return 0;
+    if (s[i] == '{' || s[i] == '[') {
+      if (depth == MORSIM__JW_MAX_DEPTH) return 0;
+      stack[depth++] = (char)s[i];
+      i = ws(s, len, i + 1);
+      if (i < len && s[i] == (stack[depth - 1] == '{' ? '}' : ']')) {
+        depth--;
+        i++;
+        goto after;
+      }
+      if (stack[depth - 1] == '[') continue;
+      goto key;
+    }
+    if (s[i] == '"') {
+      i = str_ok(s, len, i);
+      if (!i) return 0;
+    } else {
+      static const char *const words[] = {"true", "false", "null", "NaN", "Infinity", "-Infinity"};
+      size_t start = i, w = 0;
+      for (; w < sizeof words / sizeof *words; w++) {
+        size_t n = strlen(words[w]);
+        if (len - i >= n && memcmp(s + i, words[w], n) == 0) {
+          i += n;
+          break;
+        }
+      }
+      if (w == sizeof words / sizeof *words) { /* a number */
+        if (i < len && s[i] == '-') i++;
+        if (i < len && s[i] == '0') i++;
+        else if (i < len && s[i] >= '1' && s[i] <= '9')
+          while (i < len && s[i] >= '0' && s[i] <= '9') i++;
+        else return 0;
+        if (i < len && s[i] == '.') {
+          if (++i >= len || s[i] < '0' || s[i] > '9') return 0;
+          while (i < len && s[i] >= '0' && s[i] <= '9') i++;
+        }
+        if (i < len && (s[i] == 'e' || s[i] == 'E')) {
+          if (++i < len && (s[i] == '+' || s[i] == '-')) i++;
+          if (i >= len || s[i] < '0' || s[i] > '9') return 0;
+          while (i < len && s[i] >= '0' && s[i] <= '9') i++;
+        }
+      }
+      if (i == start) return 0;
+    }
+  after:
+    /* after a value: the end, a comma or a container's close */
+    for (;;) {
+      i = ws(s, len, i);
+      if (!depth) return i == len;
+      if (i >= len) return 0;
+      char open = stack[depth - 1];
+      if (s[i] == (open == '{' ? '}' : ']')) {
+        depth--;
+        i++;
+        continue;
+      }
+      if (s[i] != ',') return 0;
+      i = ws(s, len, i + 1);
+      if (open == '[') break; /* the next value */
+      goto key;
+    }
+    continue;
+  key:
+    /* an object's "key": at s[i] */
+    if (i >= len || s[i] != '"') return 0;
+    i = str_ok(s, len, i);
+    if (!i) return 0;
+    i = ws(s, len, i);
+    if (i >= len || s[i] != ':') return 0;
+    i = ws(s, len, i + 1);
+  }
+}
+
+/* Every value of a node's records one JSON value (value_ok); *ud counts
+ * those that are not. */
+static void check_record(void *ud, const char *key, size_t klen, const char *val, size_t vlen) {
+  (void)key, (void)klen;
+  if (!value_ok(val, vlen)) ++*(int *)ud;
 }
 
 void morsim__cfleets_records(morsim_world *w, const morsim_dds_FleetRecords *s) {
@@ -209,11 +345,17 @@ void morsim__cfleets_records(morsim_world *w, const morsim_dds_FleetRecords *s) 
    * not would make the lines here broken ones. */
   char key[256];
   size_t where = 0;
-  if (morsim__fleet_scan((const char *)s->records._buffer, s->records._length, key, sizeof key, ignore_record,
-                         NULL, &where) < 0) {
-    if (!cf->said_broken)
-      morsim__log(w, MORSIM_LOG_WARNING, "cluster: fleet %s: node %s sent records that are not a JSON object "
-                  "(at byte %zu): ignored", s->fleet, s->node, where);
+  int broken = 0; /* values that are not JSON (the scanner matches a container's brackets only) */
+  if (morsim__fleet_scan((const char *)s->records._buffer, s->records._length, key, sizeof key, check_record,
+                         &broken, &where) < 0 || broken) {
+    if (!cf->said_broken) {
+      if (broken)
+        morsim__log(w, MORSIM_LOG_WARNING, "cluster: fleet %s: node %s sent records with %d values that are "
+                    "not JSON: ignored", s->fleet, s->node, broken);
+      else
+        morsim__log(w, MORSIM_LOG_WARNING, "cluster: fleet %s: node %s sent records that are not a JSON object "
+                    "(at byte %zu): ignored", s->fleet, s->node, where);
+    }
     cf->said_broken = 1;
     return;
   }
