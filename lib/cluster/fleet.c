@@ -81,29 +81,12 @@ typedef struct scan_ctx {
   int node;
 } scan_ctx;
 
-static int name_cmp(const void *k, const void *e) {
-  const struct {
-    const char *s;
-    size_t n;
-  } *key = k;
-  const char *name = (*(morsim__object *const *)e)->name;
-  size_t nl = strlen(name);
-  int r = memcmp(key->s, name, key->n < nl ? key->n : nl);
-  if (r) return r;
-  return key->n < nl ? -1 : key->n > nl ? 1 : 0;
-}
-
 static void take_record(void *ud, const char *key, size_t klen, const char *val, size_t vlen) {
   scan_ctx *t = ud;
   morsim__fleet *f = t->f;
   if (klen == (size_t)-1 || val[0] != '{') return;
-  struct {
-    const char *s;
-    size_t n;
-  } k = {key, klen};
-  morsim__object **hit = bsearch(&k, f->robots, (size_t)f->nmembers, sizeof *f->robots, name_cmp);
-  if (!hit || t->w->cluster.owner[(*hit)->index] != t->node) return; /* not that node's member */
-  size_t i = (size_t)(hit - f->robots);
+  int i = morsim__fleet_member_index(f, key, klen);
+  if (i < 0 || t->w->cluster.owner[f->robots[i]->index] != t->node) return; /* not that node's member */
   f->remote_rec[i] = val;
   f->remote_len[i] = vlen;
 }

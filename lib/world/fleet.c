@@ -408,16 +408,24 @@ bad:
   return -1;
 }
 
+typedef struct name_key {
+  const char *s;
+  size_t n;
+} name_key;
+
 static int member_cmp(const void *k, const void *e) {
-  const struct {
-    const char *s;
-    size_t n;
-  } *key = k;
+  const name_key *key = k;
   const char *name = (*(morsim__object *const *)e)->name;
   size_t nl = strlen(name);
   int c = memcmp(key->s, name, key->n < nl ? key->n : nl);
   if (c) return c;
   return key->n < nl ? -1 : key->n > nl ? 1 : 0;
+}
+
+int morsim__fleet_member_index(const morsim__fleet *f, const char *name, size_t len) {
+  name_key k = {name, len};
+  morsim__object *const *hit = bsearch(&k, f->robots, (size_t)f->nmembers, sizeof *f->robots, member_cmp);
+  return hit ? (int)(hit - f->robots) : -1;
 }
 
 typedef struct take_ctx {
@@ -445,20 +453,13 @@ static void note(char *dst, size_t cap, const char *s, size_t n) {
 static void take_member(void *ud, const char *key, size_t klen, const char *val, size_t vlen) {
   take_ctx *t = ud;
   morsim__fleet *f = t->f;
-  morsim__object **hit = NULL;
-  if (klen != (size_t)-1) {
-    struct {
-      const char *s;
-      size_t n;
-    } k = {key, klen};
-    hit = bsearch(&k, f->robots, (size_t)f->nmembers, sizeof *f->robots, member_cmp);
-  }
-  if (!hit) {
+  int at = klen != (size_t)-1 ? morsim__fleet_member_index(f, key, klen) : -1;
+  if (at < 0) {
     t->unknown++;
     note(t->first_unknown, sizeof t->first_unknown, key, klen == (size_t)-1 ? 0 : klen);
     return;
   }
-  morsim__object *o = f->actuators[hit - f->robots];
+  morsim__object *o = f->actuators[at];
   if (val[0] != '{') {
     t->bad++;
     note(t->first_bad, sizeof t->first_bad, key, klen);

@@ -87,6 +87,9 @@ void morsim__fleets_truncate(struct morsim_world *w, int n);
 /* The fleet stream with that name ("swarm.pose"): its fleet and 1 for the
  * command (IN) side, 0 for the sensor (OUT) side; NULL if none. */
 morsim__fleet *morsim__fleet_find_stream(const struct morsim_world *w, const char *name, int *in);
+/* The index in f->robots (sorted by name) of the member named by the `len`
+ * bytes at `name`, or -1. */
+int morsim__fleet_member_index(const morsim__fleet *f, const char *name, size_t len);
 
 /* End of a tick's sensors: each fleet whose sensor stream is wanted gets
  * one line, {"timestamp": now, "robots": {"r0": record, ...}}, with the
