@@ -178,8 +178,8 @@ static void one_line(morsim_world *w, logbook *book, morsim__fleet *f, const cha
   FUZZ_CHECK(set <= rc, "%d commands set by %d records", set, rc);
   char key[256];
   size_t where = 0;
-  FUZZ_CHECK(morsim__fleet_scan(line, len, key, sizeof key, check_value, NULL, &where) >= rc,
-             "the scanner counts fewer members than were taken");
+  long scanned = morsim__fleet_scan(line, len, key, sizeof key, check_value, NULL, &where);
+  FUZZ_CHECK(scanned >= rc, "the scanner counts fewer members than were taken");
   FUZZ_CHECK(f->records_in == rec0 + (uint64_t)rc, "records counted");
   if (f->rejected_in > rej0) {
     int counted = 0;
@@ -189,10 +189,13 @@ static void one_line(morsim_world *w, logbook *book, morsim__fleet *f, const cha
   }
   FUZZ_CHECK(book->fleet_lines - logs0 <= 3, "one line logged %d lines", book->fleet_lines - logs0);
   /* The reader keeps the last of duplicate keys (as json.loads): each
-   * distinct member gets a command, every duplicate is taken in turn. */
+   * distinct member gets a command, every duplicate is taken in turn, so
+   * only a shadowed duplicate ({"r1": 5, "r1": {...}}) may be refused. */
   if (plain)
-    FUZZ_CHECK((size_t)set == nkeys && (size_t)rc >= nkeys && f->rejected_in == rej0,
-               "a line of %zu member records took %d, set %d", nkeys, rc, set);
+    FUZZ_CHECK((size_t)set == nkeys && (size_t)rc >= nkeys &&
+                   f->rejected_in - rej0 <= (uint64_t)scanned - nkeys,
+               "a line of %zu member records (%ld scanned) took %d, set %d, refused %llu", nkeys, scanned, rc,
+               set, (unsigned long long)(f->rejected_in - rej0));
 }
 
 static void check_actuators(const morsim__fleet *f) {
