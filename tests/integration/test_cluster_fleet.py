@@ -167,13 +167,23 @@ def test_fleet_spans_nodes(fleet_cluster):
                 assert l["robots"][r] == own_a[key]
 
     # Driven through a: rb0 moved along x at 1 m/s, rb1 turned, ra0 moved.
-    first, last = full_a[0]["robots"], full_a[-1]["robots"]
-    span = full_a[-1]["timestamp"] - full_a[0]["timestamp"]
-    assert span > 1.5
-    assert last["rb0"]["x"] - first["rb0"]["x"] == pytest.approx(span, abs=3 * DT)
-    assert abs(last["rb1"]["yaw"] - first["rb1"]["yaw"]) > 0.3
+    # The speeds are measured from the first line where each robot moves:
+    # the command reaches b some ticks after a's first full line (the link's
+    # delay and loss; more ticks under a sanitizer), and a's own before its
+    # first tick after the send.
+    def moving(r, x0):
+        return next(l for l in full_a if l["robots"][r]["x"] > x0 + 1e-9)
+
+    last_line = full_a[-1]
+    last = last_line["robots"]
+    for r, x0, v in (("rb0", 5.0, 1.0), ("ra0", 0.0, 0.5)):
+        first_line = moving(r, x0)
+        span = last_line["timestamp"] - first_line["timestamp"]
+        assert span > 1.5, (r, first_line["timestamp"], last_line["timestamp"])
+        # The first moving line has moved by at most a tick: 2 ticks' slack.
+        assert last[r]["x"] - first_line["robots"][r]["x"] == pytest.approx(v * span, abs=2 * DT), r
+    assert abs(last["rb1"]["yaw"] - full_a[0]["robots"]["rb1"]["yaw"]) > 0.3
     assert last["rb1"]["x"] == pytest.approx(5.0, abs=0.05)
-    assert last["ra0"]["x"] - first["ra0"]["x"] == pytest.approx(0.5 * span, abs=3 * DT)
     assert last["ra1"]["x"] == pytest.approx(0.0, abs=1e-9)
     # b's own Pose agrees (its service on b).
     motion_a.send(json.dumps({"rb0": {"v": 0.0, "w": 0.0}, "rb1": {"v": 0.0, "w": 0.0},
