@@ -34,8 +34,11 @@
  *      moved out along each contact's horizontal normal by its depth
  *      (contacts whose normal is mostly vertical, |n_z| > 0.7, are
  *      ignored: no climbing). A dynamic body stops a kinematic robot as a
- *      wall does and is not pushed by it; ODE does not see kinematic
- *      robots, so a dynamic body moving into one passes through it.
+ *      wall does and is not pushed by it;
+ *   3. (in physics.c's ODE step) each awake dynamic body against the
+ *      kinematic bodies near it, through their query geoms below: ODE
+ *      contacts against them as against static geometry, so a kinematic
+ *      robot is a wall to a dynamic body and is not moved by it.
  * - scene queries: every kinematic body gets an ODE geom of its shape in a
  *   space of its own, made by the first query and posed when a query
  *   follows a move (morsim__kin_query_space), so that a swarm without

@@ -386,6 +386,9 @@ static int usable_contacts(dContact *c, int n) {
   return k;
 }
 
+static void add_contacts(morsim__physics *p, dGeomID g1, dGeomID g2, morsim__body *m1, morsim__body *m2,
+                         double mu);
+
 static void near_cb(void *data, dGeomID g1, dGeomID g2) {
   morsim__physics *p = data;
   dBodyID b1 = dGeomGetBody(g1), b2 = dGeomGetBody(g2);
@@ -420,6 +423,15 @@ static void near_cb(void *data, dGeomID g1, dGeomID g2) {
   else
     mu = (m1 ? m1->friction : s1 ? s1->friction : GROUND_FRICTION) *
          (m2 ? m2->friction : s2 ? s2->friction : GROUND_FRICTION);
+  add_contacts(p, g1, g2, m1, m2, mu);
+}
+
+/* The contact joints between g1 and g2 (b1 = m1's body, or a geom of
+ * static geometry or a kinematic robot: g2 with m2 NULL), mu the pair's
+ * friction. */
+static void add_contacts(morsim__physics *p, dGeomID g1, dGeomID g2, morsim__body *m1, morsim__body *m2,
+                         double mu) {
+  dBodyID b1 = m1 ? m1->body : NULL, b2 = m2 ? m2->body : NULL;
   dContact c[MAX_CONTACTS];
   int n = usable_contacts(c, dCollide(g1, g2, MAX_CONTACTS, &c[0].geom, sizeof(dContact)));
   /* Exactly one driven side: its contacts move with the commanded speed. */
@@ -457,6 +469,34 @@ static void near_cb(void *data, dGeomID g1, dGeomID g2) {
   }
 }
 
+/* Dynamic bodies against kinematic robots (kinematic.h): ODE's space does
+ * not hold kinematic robots, so each awake dynamic body (not a ghost) is
+ * tested here against those near it, through the query geoms and their
+ * grid (posed once a step, lazy ghosts caught up: paid only by a scene
+ * with both awake). A kinematic robot is a wall to it, as static geometry
+ * is: the contacts do not move the robot, whose own step already stopped
+ * it at the body (static_contacts in kinematic.c). */
+static void kin_pair_cb(void *data, dGeomID g, dGeomID kin_geom) {
+  morsim__body *m = dGeomGetData(g);
+  add_contacts(data, g, kin_geom, m, NULL, m->friction * GROUND_FRICTION);
+}
+
+static void kin_contacts(morsim__physics *p) {
+  if (!p->kin || morsim__kin_count(p->kin) == 0) return;
+  dSpaceID kin_space = NULL;
+  for (morsim__body *b = p->bodies; b; b = b->next) {
+    if (b->ghost || !b->dynamics || !dBodyIsEnabled(b->body)) continue;
+    if (!kin_space && !(kin_space = morsim__kin_query_space(p->kin))) return; /* out of memory */
+    dReal box[6];
+    dGeomGetAABB(b->geom, box);
+    double c[3] = {(box[0] + box[1]) / 2, (box[2] + box[3]) / 2, (box[4] + box[5]) / 2};
+    double r = hypot(box[1] - box[0], box[3] - box[2]) / 2;
+    if (morsim__kin_query_near(p->kin, c, r, p, kin_pair_cb, b->geom) == 0) continue;
+    /* No grid (out of memory): every kinematic robot, in its order. */
+    for (int i = 0, n = dSpaceGetNumGeoms(kin_space); i < n; i++) kin_pair_cb(p, b->geom, dSpaceGetGeom(kin_space, i));
+  }
+}
+
 static int finite3(const dReal *v) { return isfinite(v[0]) && isfinite(v[1]) && isfinite(v[2]); }
 
 /* The solver stays stable and contacts stay soft-but-firm up to this step;
@@ -482,6 +522,7 @@ static void substep(morsim__physics *p, double dt) {
       }
   }
   dSpaceCollide(p->space, p, near_cb);
+  kin_contacts(p);
   if (p->tuning.iterations > 0) dWorldQuickStep(p->world, dt);
   else dWorldStep(p->world, dt);
   dJointGroupEmpty(p->contacts);

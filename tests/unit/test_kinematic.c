@@ -225,6 +225,74 @@ START_TEST(test_static_box_and_mesh) {
 }
 END_TEST
 
+/* A dynamic (ODE) body against a kinematic robot: stopped by it as by a
+ * wall, the robot not pushed; one dropped on it rests on its top; a
+ * kinematic robot driven into the dynamic body is stopped too. */
+START_TEST(test_dynamic_meets_kinematic) {
+  morsim__physics *p = morsim__physics_new(9.81, 1, 4);
+  morsim__body_desc dyn = atrv;
+  dyn.kinematic = 0;
+  morsim__xform sk = at(3, 0, 0.1, 0), sd = at(0, 0, 0.1, 0);
+  morsim__body *k = morsim__physics_add_body(p, &atrv, &sk);
+  morsim__body *d = morsim__physics_add_body(p, &dyn, &sd);
+  ck_assert(morsim__body_is_kinematic(k) && !morsim__body_is_kinematic(d));
+  double v[3] = {1, 0, 0}, z[3] = {0, 0, 0};
+  for (int i = 0; i < 300; i++) { /* 5 s at 1 m/s: 3.9 m past the robot's far face */
+    morsim__body_drive(d, v, z, 1);
+    morsim__physics_step(p, DT);
+  }
+  morsim__xform tk, td;
+  morsim__body_get_xform(k, &tk);
+  morsim__body_get_xform(d, &td);
+  ck_assert_double_eq_tol(tk.p[0], 3, 1e-12); /* not pushed */
+  ck_assert_double_eq_tol(tk.p[1], 0, 1e-12);
+  /* Its front face (x + 0.57) at the robot's back face (3 - 0.57), within
+   * the contacts' softness; before, it drove through to x = 5. */
+  ck_assert_double_lt(td.p[0] + 0.57, 3 - 0.57 + 0.02);
+  ck_assert_double_gt(td.p[0] + 0.57, 3 - 0.57 - 0.10);
+  /* A box dropped on the robot rests on its top (z = 0.1 - 0.10 + 0.73). */
+  morsim__body_desc crate = {.mass = 2.0, .size = {0.3, 0.3, 0.3}, .friction = 0.5};
+  morsim__xform sc = at(3, 0, 1.5, 0);
+  morsim__body *c = morsim__physics_add_body(p, &crate, &sc);
+  for (int i = 0; i < 180; i++) morsim__physics_step(p, DT);
+  morsim__xform tc;
+  morsim__body_get_xform(c, &tc);
+  ck_assert_double_eq_tol(tc.p[2], 0.73 + 0.15, 0.02);
+  /* The kinematic robot driven back into the dynamic one: stopped by it. */
+  double back[3] = {-1, 0, 0};
+  for (int i = 0; i < 120; i++) {
+    morsim__body_drive(k, back, z, 1);
+    morsim__physics_step(p, DT);
+  }
+  morsim__body_get_xform(k, &tk);
+  morsim__body_get_xform(d, &td);
+  ck_assert_double_gt(tk.p[0] - 0.57, td.p[0] + 0.57 - 0.02);
+  /* A cluster's ghost of a kinematic robot (moving, lazy or not) stops it
+   * as well: d driven along y at 1 m/s behind one heading the same way at
+   * 0.2 m/s. */
+  morsim__body_desc gd = atrv;
+  gd.ghost = 1;
+  morsim__xform sg = at(td.p[0], 4, 0.1, M_PI / 2);
+  morsim__body *g = morsim__physics_add_body(p, &gd, &sg);
+  morsim__motion_state st = {.p = {td.p[0], 4, 0.1}, .yaw = M_PI / 2, .c = cos(M_PI / 2), .s = 1,
+                             .v = {0.2, 0, 0}};
+  ck_assert_int_eq(morsim__body_set_ghost_motion(g, &st, 0, DT), 0);
+  double up[3] = {0, 1, 0};
+  for (int i = 0; i < 480; i++) { /* 8 s: the ghost ends at y = 5.6 */
+    morsim__body_drive(d, up, z, 1);
+    morsim__physics_step(p, DT);
+  }
+  morsim__xform tg;
+  morsim__body_get_xform(g, &tg);
+  morsim__body_get_xform(d, &td);
+  ck_assert_double_eq_tol(tg.p[1], 4 + 8 * 0.2, 1e-6); /* the ghost as its motion says */
+  /* d's side face (y + 0.335) at the ghost's back face (y - 0.57). */
+  ck_assert_double_lt(td.p[1] + 0.335, tg.p[1] - 0.57 + 0.02);
+  ck_assert_double_gt(td.p[1] + 0.335, tg.p[1] - 0.57 - 0.10);
+  morsim__physics_free(p);
+}
+END_TEST
+
 START_TEST(test_queries_see_kinematic) {
   for (int be = 0; be < 2; be++) {
     morsim__query_backend backend = be ? MORSIM__QUERY_EMBREE : MORSIM__QUERY_ODE;
@@ -433,6 +501,7 @@ static Suite *kinematic_suite(void) {
   tcase_add_test(tc, test_straight_and_arc);
   tcase_add_test(tc, test_disc_contacts);
   tcase_add_test(tc, test_static_box_and_mesh);
+  tcase_add_test(tc, test_dynamic_meets_kinematic);
   tcase_add_test(tc, test_queries_see_kinematic);
   tcase_add_test(tc, test_determinism_and_crowding);
   tcase_add_test(tc, test_radius_through_the_grid);
