@@ -313,6 +313,18 @@ void morsim__cfleets_records(morsim_world *w, const morsim_dds_FleetRecords *s) 
   if (fi < 0) return;
   struct morsim__cfleet *cf = &c->fleets[fi];
   if (!(cf->told & (1ull << node))) return; /* not read here (any more) */
+  /* A tick far beyond the node's own newest state's is no tick it ran (a
+   * broken or hostile peer): kept, it would stay the newest for good,
+   * answer every lockstep wait and, in free time, fill every line. The
+   * two topics' samples come in any order, hence the allowance. */
+  if (s->tick > c->peers[node].tick && s->tick - c->peers[node].tick > MORSIM__CFLEET_FAR_AHEAD) {
+    if (!cf->said_broken)
+      morsim__log(w, MORSIM_LOG_WARNING, "cluster: fleet %s: node %s sent records of tick %llu, at tick %llu: "
+                  "ignored", s->fleet, s->node, (unsigned long long)s->tick,
+                  (unsigned long long)c->peers[node].tick);
+    cf->said_broken = 1;
+    return;
+  }
   /* Replace the oldest (or an empty) slot. */
   morsim__cslot *slot = &cf->slot[node][0];
   for (int k = 0; k < SLOTS; k++) {
@@ -347,6 +359,18 @@ void morsim__cfleets_records(morsim_world *w, const morsim_dds_FleetRecords *s) 
   slot->valid = !slot->rec.oom;
   slot->tick = s->tick;
   cf->started |= 1ull << node;
+}
+
+int morsim__cfleets_newest(const morsim_world *w, int fi, int node, uint64_t *tick) {
+  const struct morsim__cluster *c = w->cluster_rt;
+  if (!c || !c->fleets || fi < 0 || fi >= w->nfleets || node < 0 || node >= w->cluster.nnodes) return 0;
+  int any = 0;
+  for (int k = 0; k < SLOTS; k++) {
+    const morsim__cslot *x = &c->fleets[fi].slot[node][k];
+    if (x->valid && (!any || x->tick > *tick)) *tick = x->tick;
+    any |= x->valid;
+  }
+  return any;
 }
 
 /* MSG_WANT / MSG_COMMAND naming a fleet stream; 0 when `name` is none. */

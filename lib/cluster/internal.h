@@ -103,7 +103,15 @@ void morsim__streams_free(morsim_world *w);
 /* fleet.c: fleets across nodes (installs the world's fleet_* hooks). */
 int morsim__cfleets_init(morsim_world *w);
 void morsim__cfleets_free(morsim_world *w);
+/* A node's FleetRecords sample. One whose tick is more than FAR_AHEAD
+ * beyond the node's newest state's is refused (logged once a fleet): no
+ * node runs that far ahead of its own states, and kept it would stay the
+ * newest for good. */
+#define MORSIM__CFLEET_FAR_AHEAD (1u << 20)
 void morsim__cfleets_records(morsim_world *w, const morsim_dds_FleetRecords *s);
+/* The newest tick of the records kept from `node` for fleet `fi`: 1, or
+ * 0 when none is kept (fuzz_cluster's invariant). */
+int morsim__cfleets_newest(const morsim_world *w, int fi, int node, uint64_t *tick);
 /* A MSG_WANT or MSG_COMMAND naming a fleet's stream: 1 when taken. */
 int morsim__cfleets_receive(morsim_world *w, int from, const morsim_dds_Message *m);
 void morsim__cfleets_node_gone(morsim_world *w, int node);

@@ -332,6 +332,14 @@ static void check_world(harness *h) {
     FUZZ_CHECK(h->answers[k] <= h->requests[k], "conn %d got %llu answers for %llu requests", k,
                (unsigned long long)h->answers[k], (unsigned long long)h->requests[k]);
   FUZZ_CHECK(h->c->nfwd >= 0 && h->c->nrconns >= 0, "negative table sizes");
+  /* No fleet keeps b's records of a tick b is far from (fleet.c: one would
+   * stay the newest for good). */
+  uint64_t at = h->c->peers[h->node_b].tick, newest;
+  for (int f = 0; f < w->nfleets; f++)
+    if (morsim__cfleets_newest(w, f, h->node_b, &newest))
+      FUZZ_CHECK(newest <= at || newest - at <= MORSIM__CFLEET_FAR_AHEAD,
+                 "fleet %s keeps b's records of tick %llu, b at tick %llu", w->fleets[f]->name,
+                 (unsigned long long)newest, (unsigned long long)at);
 }
 
 /* ------------------------------------------------------------- items */
