@@ -60,6 +60,10 @@ if ! skipped asan; then
     -DMORSIM_WERROR=ON -DMORSIM_BUILD_BENCH=OFF -DCMAKE_C_COMPILER=gcc -DCMAKE_CXX_COMPILER=g++
   cmake --build build-asan -j "$JOBS"
   export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
+  # Everything is several times slower here: the integration tests' waits
+  # (deadlines, not what they measure) are three times as long
+  # (tests/integration/conftest.py, MORSIM_TEST_SLOW).
+  export MORSIM_TEST_SLOW="${MORSIM_TEST_SLOW:-3}"
   (cd build-asan && ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 \
      ctest --output-on-failure -j 2 --timeout 1200 -E '^python\.')
   # The Python tests load the sanitized library into an uninstrumented

@@ -38,6 +38,16 @@ import pytest
 HERE = os.path.dirname(os.path.abspath(__file__))
 REPO = os.path.dirname(os.path.dirname(HERE))
 HOST = "127.0.0.1"
+# Waits (deadlines, not durations) are multiplied by MORSIM_TEST_SLOW: CI
+# sets it for the sanitizer stage, where everything runs several times
+# slower and a loaded machine's scheduling adds the rest. A longer wait
+# only lets a slow run pass; what is measured stays the same.
+SLOW = max(1.0, float(os.environ.get("MORSIM_TEST_SLOW", "1") or 1))
+
+
+def slow(seconds):
+    """A wait of `seconds` on this machine (MORSIM_TEST_SLOW)."""
+    return seconds * SLOW
 
 # Lines a clean run never prints.
 ALARMING = re.compile(r"\[ERROR\]|AddressSanitizer|UndefinedBehaviorSanitizer|runtime error|"
@@ -210,7 +220,7 @@ class Client:
 
     def readline_bytes(self, timeout=None):
         """The next line, newline included; TimeoutError or EOFError."""
-        deadline = time.monotonic() + (self.timeout if timeout is None else timeout)
+        deadline = time.monotonic() + slow(self.timeout if timeout is None else timeout)
         while b"\n" not in self.buf:
             if self.eof:
                 raise EOFError(f"connection closed; unterminated data {self.buf[:200]!r}")
@@ -244,7 +254,7 @@ class Client:
 
     def wait_eof(self, timeout=5.0):
         """True once the peer closed (EOF or reset) within timeout."""
-        deadline = time.monotonic() + timeout
+        deadline = time.monotonic() + slow(timeout)
         while not self.eof:
             try:
                 self._fill(deadline)
@@ -297,7 +307,7 @@ def read_log(path):
 def wait_for_log(log, pattern, timeout, after=0, flags=0, who="log", tail=None):
     """The first match of pattern in log() (from offset `after`), waiting up
     to timeout s; AssertionError with the log (its last `tail` characters)."""
-    deadline = time.monotonic() + timeout
+    deadline = time.monotonic() + slow(timeout)
     rx = re.compile(pattern, flags)
     while True:
         m = rx.search(log(), after)
@@ -360,7 +370,7 @@ class Server:
                 for c in r.get("components", []):
                     want_streams += c.get("stream") is not None
         want_sync = self.sync or any(a.startswith("--time-sync") for a in self.args)
-        deadline = time.monotonic() + timeout
+        deadline = time.monotonic() + slow(timeout)
         while True:
             log = self.log()
             m = re.search(r"Socket service manager now listening on port (\d+)\.", log)

@@ -9,6 +9,8 @@ import sys
 
 import pytest
 
+from conftest import slow
+
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 BENCH = os.path.join(ROOT, "bench", "cluster")
 
@@ -20,14 +22,14 @@ def test_quick_table(server_binary, tmp_path):
     rows = tmp_path / "rows.json"
     r = subprocess.run([sys.executable, os.path.join(BENCH, "cluster.py"), "--server", server_binary,
                         "--quick", "--robots", "100", "--seconds", "1", "--warmup", "5",
-                        "--start-timeout", "15", "--json", str(rows)],
-                       capture_output=True, text=True, timeout=60)
+                        "--start-timeout", str(slow(15)), "--json", str(rows)],
+                       capture_output=True, text=True, timeout=slow(60))
     assert r.returncode == 0, r.stdout + r.stderr
     got = [json.loads(line) for line in rows.read_text().splitlines() if line.strip()]
     assert [(g["role"], g["nodes"], g["robots"]) for g in got] == \
         [("alone", 0, 100), ("whole", 0, 200), ("cluster", 2, 200)], got
     for g in got:
-        assert g["ok"], g
+        assert g["ok"], (g.get("why"), g)
         assert g["rtf"] > 0 and g["cpu_per_sim_s"] > 0, g
     cl = got[2]
     assert sorted(cl["rtf_nodes"]) == ["a", "b"]

@@ -43,7 +43,7 @@ import pytest
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import cluster_net  # noqa: E402
 from cluster_net import Net  # noqa: E402
-from conftest import ALARMING, Client, read_log, wait_for_log  # noqa: E402
+from conftest import ALARMING, Client, read_log, slow, wait_for_log  # noqa: E402
 
 pytestmark = pytest.mark.skipif(cluster_net.available() is not None,
                                 reason=str(cluster_net.available()))
@@ -116,7 +116,7 @@ class Node:
             self.proc = self.net.popen(self.name, self.cmd, uri=self.uri,
                                        stdout=subprocess.DEVNULL, stderr=err)
         self.killed = False
-        deadline = time.monotonic() + timeout
+        deadline = time.monotonic() + slow(timeout)
         while not re.search(r"Socket service manager now listening on port \d+\.", self.log()):
             if self.proc.poll() is not None:
                 raise RuntimeError(f"node {self.name} exited with {self.proc.returncode}:\n"
@@ -235,7 +235,7 @@ def now(c, rid="t"):
 
 
 def wait_time_past(c, t, timeout=10.0):
-    deadline = time.monotonic() + timeout
+    deadline = time.monotonic() + slow(timeout)
     while True:
         v = now(c)
         if v is not None and v >= t:  # (a node that has not joined yet answers no time)
@@ -246,7 +246,7 @@ def wait_time_past(c, t, timeout=10.0):
 
 
 def wait_until(pred, timeout=10.0, what="condition"):
-    deadline = time.monotonic() + timeout
+    deadline = time.monotonic() + slow(timeout)
     while not pred():
         if time.monotonic() > deadline:
             raise AssertionError(f"{what} not met within {timeout}s")
