@@ -7,6 +7,7 @@
 #include <string.h>
 
 #include "proto/jsonw.h"
+#include "proto/request.h"
 #include "world/passive.h"
 #include "world/record.h"
 #include "world/world.h"
@@ -53,11 +54,14 @@ static int by_name(const void *a, const void *b) {
   return strcmp(x->name, y->name);
 }
 
+/* Names go into requests and JSON keys: two names that differ only in
+ * bytes that are not UTF-8 would be written as the same key (U+FFFD). */
 static int name_ok(const char *s) {
   if (!s || !*s) return 0;
   for (const unsigned char *p = (const unsigned char *)s; *p; p++)
     if (*p <= ' ' || *p == '.' || *p == '"' || *p == '\\' || *p == 0x7f) return 0;
-  return 1;
+  size_t bad_at;
+  return morsim__utf8_valid(s, strlen(s), &bad_at);
 }
 
 /* The member's component `short_name` of that kind, or NULL. */
@@ -98,7 +102,7 @@ int morsim__fleet_add(morsim_world *w, const char *name, const char *const *robo
   if (w->started) return morsim__world_fail(w, MORSIM_ESTATE, "add fleets before starting");
   if (!name_ok(name))
     return morsim__world_fail(w, MORSIM_ENAME,
-                              "fleet '%s': a fleet name is not empty and has no dots, spaces, "
+                              "fleet '%s': a fleet name is valid UTF-8, not empty, and has no dots, spaces, "
                               "quotes or backslashes", name ? name : "");
   if (!sensor && !actuator)
     return morsim__world_fail(w, MORSIM_EINVAL, "fleet %s: give a sensor, an actuator or both", name);

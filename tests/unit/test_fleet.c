@@ -215,6 +215,9 @@ START_TEST(scene_fleet_errors) {
   fails(2, "[{\"name\": \"simulation\", \"robots\": \"r*\", \"sensor\": \"pose\"}]", MORSIM_EEXIST,
         "an object's");
   fails(2, "[{\"name\": \"a.b\", \"robots\": \"r*\", \"sensor\": \"pose\"}]", MORSIM_ENAME, "no dots");
+  /* Bytes that are not UTF-8 (f\xAA2 and f\xBB2 would both be written "f\ufffd2"). */
+  fails(2, "[{\"name\": \"f\xaa" "2\", \"robots\": \"r*\", \"sensor\": \"pose\"}]", MORSIM_ENAME, "valid UTF-8");
+  fails(2, "[{\"name\": \"s\", \"robots\": \"r*\", \"sensor\": \"p\xc3\"}]", MORSIM_EINVAL, "short component names");
   fails(2, "[{\"name\": \"s\", \"robots\": [\"r0\", \"r0\"], \"sensor\": \"pose\"}]", MORSIM_EINVAL,
         "listed twice");
   fails(2,
