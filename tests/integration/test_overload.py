@@ -67,12 +67,15 @@ def serves_while_behind(srv, c, scale, label):
 def test_fifty_robots_at_time_scale_1000_keep_serving(start_server):
     """50 robots at time scale 1000 (the issue's scene). At the issue's
     60 Hz they need 60,000 ticks a second, about 1.25 times what a 2-core
-    machine runs (48,000); 240 Hz makes the world sure to be behind on any
-    machine, which is what this test is about."""
-    srv = start_server(robots_scene(50), args=["--relative-time", "--tick-rate", "240"])
+    machine ran (48,000) when the issue was filed; resting robots have
+    become so cheap since that 240 Hz (240,000 ticks a second, 4.2 us a
+    tick) was kept up with on a faster host. 10,000 Hz asks for 10 million
+    ticks a second, 0.1 us a tick for 50 robots, which no machine runs:
+    the world is sure to be behind, which is what this test is about."""
+    srv = start_server(robots_scene(50), args=["--relative-time", "--tick-rate", "10000"])
     c = srv.client()
     assert c.call_ok("s", "time", "set_time_scale", [1000]) is True
-    rtf = serves_while_behind(srv, c, 1000, "50 robots, 240 Hz, time scale 1000")
+    rtf = serves_while_behind(srv, c, 1000, "50 robots, 10,000 Hz, time scale 1000")
     assert rtf < 0.9 * 1000, f"the world kept up (real_time_factor {rtf}): not overloaded"
     assert re.search(r"falling behind", srv.log()), srv.log()[-2000:]
 
