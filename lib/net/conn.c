@@ -141,12 +141,15 @@ size_t morsim__conn_queued(morsim__conn *c) {
   return c->out.len + uv_stream_get_write_queue_size((uv_stream_t *)&c->tcp);
 }
 
-/* What the connection holds: its partial input, its queued output, and a
- * stream reader's lines handed to the sender thread (as of the last
- * hand-off: morsim__net_check_budget asks the sender again before it drops
- * anyone). */
+/* What the connection holds: its partial input, its queued output (a
+ * stream reader's line in flight included), a stream reader's waiting line,
+ * and its lines handed to the sender thread (as of the last hand-off:
+ * morsim__net_check_budget asks the sender again before it drops anyone).
+ * A waiting line may be shared with other readers of its stream: each is
+ * charged for it, since each keeps it alive. */
 static size_t holding(morsim__conn *c) {
-  return morsim__reqparser_pending(&c->in) + morsim__conn_queued(c) + c->tx_held;
+  return morsim__reqparser_pending(&c->in) + morsim__conn_queued(c) + c->tx_held +
+         (c->pending ? c->pending->len : 0);
 }
 
 static const char *kind_name(morsim__conn_kind k) {
@@ -444,6 +447,7 @@ void morsim__conn_write_line(morsim__conn *c, morsim__line *line) {
   }
   c->pending = line;
   kick_stream(c);
+  morsim__conn_account(c); /* the line in flight or waiting (checked at the tick's end) */
 }
 
 void morsim__conn_close(morsim__conn *c) {

@@ -67,7 +67,7 @@ typedef struct morsim__conn {
                                    * wait in `out` for that write's end (one write at a time) */
   struct morsim__stream *stream;  /* CONN_STREAM */
   morsim__line *inflight;         /* stream line being written */
-  morsim__line *pending;          /* newest line waiting (latest wins) */
+  morsim__line *pending;          /* newest line waiting (latest wins; counted in the budget) */
   uint64_t dropped;               /* stream lines replaced before they went out */
   struct morsim__tx *tx;          /* a stream reader the sender thread writes to (sender.c) */
   size_t tx_held;                 /* bytes of lines the sender holds for it, as of the last

@@ -2,7 +2,8 @@
  * reader's backpressure): the id table and its generations, lookups of
  * stale ids, the connection limit, the memory accounting and the budget's
  * enforcement, the pause and resume thresholds of a client that does not
- * read, and TCP_NOTSENT_LOWAT on a stream reader.
+ * read, TCP_NOTSENT_LOWAT on a stream reader, and what a slow stream reader
+ * is charged.
  *
  * Everything runs over real loopback sockets to a world started on port 0
  * and driven by hand (morsim_world_step, morsim_world_poll); stream ports
@@ -569,6 +570,57 @@ START_TEST(test_stream_reader_gets_notsent_lowat) {
 }
 END_TEST
 
+/* Without the sender thread (a hand-stepped, attached or time-synced
+ * world), the loop thread holds a slow reader's line in flight and its
+ * newest line waiting: both are charged to the reader, and given back as it
+ * reads. Before, the waiting line was not counted and the one in flight only
+ * from its first write's end. */
+START_TEST(test_stream_readers_are_charged_for_their_lines) {
+  morsim_world *w = conn_world();
+  start(w);
+  morsim__net *n = w->net;
+  int port = morsim_world_stream_port(w, "robot.pose");
+  int r[2] = {connect_to(port, 4096), connect_to(port, 4096)};
+  POLL_UNTIL(w, n->nconns == 2);
+  morsim__conn *c[2] = {nth_conn(n, CONN_STREAM, 0), nth_conn(n, CONN_STREAM, 1)};
+  ck_assert_ptr_nonnull(c[0]);
+  ck_assert_ptr_nonnull(c[1]);
+  ck_assert_ptr_null(n->sender);
+
+  /* neither reads: ticks until both have a line in flight and one waiting */
+  int steps = 0;
+  double until = now_s() + 20.0;
+  while (!(c[0]->inflight && c[0]->pending && c[1]->inflight && c[1]->pending)) {
+    ck_assert_msg(steps < 200000 && now_s() < until, "no line waiting after %d ticks", steps);
+    ck_assert_int_eq(morsim_world_step(w, 1), 0);
+    ck_assert_int_eq(morsim_world_poll(w), 0);
+    steps++;
+  }
+  ck_assert_int_eq(morsim_world_step(w, 1), 0); /* a newer line replaces the waiting one */
+  for (int i = 0; i < 2; i++) {
+    ck_assert_uint_gt(morsim__conn_queued(c[i]), 0);
+    ck_assert_uint_eq(c[i]->charged, morsim__conn_queued(c[i]) + c[i]->pending->len);
+  }
+  assert_total_is_sum(n);
+
+  /* they read: what they were charged goes back to nothing */
+  char buf[4096];
+  until = now_s() + 10.0;
+  while (c[0]->charged || c[1]->charged || c[0]->pending || c[1]->pending) {
+    ck_assert_msg(now_s() < until, "still charged %zu and %zu", c[0]->charged, c[1]->charged);
+    for (int i = 0; i < 2; i++)
+      while (read_some(r[i], buf, sizeof buf) > 0) {
+      }
+    ck_assert_int_eq(morsim_world_poll(w), 0);
+    usleep(200);
+  }
+  ck_assert_uint_eq(n->mem_used, 0);
+  close(r[0]);
+  close(r[1]);
+  morsim_world_free(w);
+}
+END_TEST
+
 static Suite *conn_suite(void) {
   Suite *s = suite_create("conn");
   TCase *tt = tcase_create("table");
@@ -586,6 +638,7 @@ static Suite *conn_suite(void) {
   suite_add_tcase(s, tm);
   TCase *ts = tcase_create("stream");
   tcase_add_test(ts, test_stream_reader_gets_notsent_lowat);
+  tcase_add_test(ts, test_stream_readers_are_charged_for_their_lines);
   suite_add_tcase(s, ts);
   return s;
 }
