@@ -69,7 +69,7 @@ def test_fifty_robots_at_time_scale_1000_keep_serving(start_server):
     60 Hz they need 60,000 ticks a second, about 1.25 times what a 2-core
     machine ran (48,000) when the issue was filed; resting robots have
     become so cheap since that 240 Hz (240,000 ticks a second, 4.2 us a
-    tick) was kept up with on a faster host. 10,000 Hz asks for 10 million
+    tick) was kept up with here at load 1. 10,000 Hz asks for 10 million
     ticks a second, 0.1 us a tick for 50 robots, which no machine runs:
     the world is sure to be behind, which is what this test is about."""
     srv = start_server(robots_scene(50), args=["--relative-time", "--tick-rate", "10000"])
