@@ -29,6 +29,7 @@ import argparse
 import json
 import math
 import os
+import re
 import socket
 import statistics
 import subprocess
@@ -40,6 +41,7 @@ HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.dirname(os.path.dirname(HERE))
 TICK = os.sysconf("SC_CLK_TCK")
 BASE_PORT = 41000 + (os.getpid() % 50) * 40
+LISTENING = re.compile(rb"Socket service manager now listening on port (\d+)\.")
 
 
 def side_of(total):
@@ -171,7 +173,7 @@ def run_row(a, nodes, per, kinematic, delay_ms, work):
         for i, name in enumerate(names):
             port = 47000 if net else BASE_PORT + 20 * i
             cmd = [a.server, "--bind", "127.0.0.1", "--port", str(port), "--scene", path,
-                   "--unthrottled", "--log-level", "warning"]
+                   "--unthrottled", "--log-level", "info"]  # info: the port bound
             if nodes:
                 cmd += ["--node", name, "--cluster-domain", str(domain), "--cluster-time", "lockstep"]
             logs[name] = open(os.path.join(work, f"{name}.log"), "wb")
@@ -183,16 +185,20 @@ def run_row(a, nodes, per, kinematic, delay_ms, work):
                 procs[name] = (subprocess.Popen(cmd, stdout=logs[name], stderr=subprocess.STDOUT,
                                                 stdin=subprocess.DEVNULL, env=env), port)
         deadline = time.monotonic() + a.start_timeout
-        for name, (p, port) in procs.items():
+        for name, (p, _) in procs.items():
             while name not in socks:
                 if p.poll() is not None:
                     raise RuntimeError(f"{name} exited {p.returncode}: " + tail(work, name))
                 if time.monotonic() > deadline:
-                    raise RuntimeError(f"{name} did not answer within {a.start_timeout}s")
+                    raise RuntimeError(f"{name} did not answer within {a.start_timeout}s: " + tail(work, name))
+                port = bound_port(work, name)
                 try:
+                    if port is None:
+                        raise OSError("not listening yet")
                     s = net.connect(name, port, timeout=1.0) if net else \
                         socket.create_connection(("127.0.0.1", port), timeout=1.0)
                     socks[name] = Line(s, a.call_timeout)
+                    procs[name] = (p, port)
                 except OSError:
                     time.sleep(0.1)
         row["start_s"] = round(a.start_timeout - (deadline - time.monotonic()), 2)
@@ -341,6 +347,19 @@ def tail(work, name, n=600):
             return f.read()[-n:].decode("utf-8", "replace")
     except OSError:
         return ""
+
+
+def bound_port(work, name):
+    """The service port node `name` bound, from its log (None: not yet).
+    The port it is given is only the first it tries: when that one is taken
+    (by another program's client, whose ephemeral ports share the range) it
+    takes one of the next ten, as MORSE did."""
+    try:
+        with open(os.path.join(work, f"{name}.log"), "rb") as f:
+            m = LISTENING.search(f.read(1 << 16))
+    except OSError:
+        return None
+    return int(m.group(1)) if m else None
 
 
 def ints(s):
