@@ -13,7 +13,13 @@
  *     (the kinematic ground mode); a library without it refuses the key
  *     and the row prints "n/a (mode not built)";
  *   - "streams": a TCP reader connected to every Pose stream (MORSE's one
- *     port per component), all drained by one epoll thread of this process.
+ *     port per component), all drained by one epoll thread of this process;
+ *   - "fleet" (the kinematic mode's largest N): every robot in one fleet
+ *     (doc/fleet-streams.md), its sensor stream swarm.pose read by one
+ *     reader, every MotionVW driven by one line of its command stream
+ *     swarm.motion instead of set_speed; the Poses every tick or at a
+ *     lower frequency (--fleet-hz), and the lines the reader got per
+ *     simulated second said, so that a row whose reader lost lines shows.
  * Figures, over a window of `seconds` wall seconds after a warm-up:
  *   - simulated seconds per wall second, and per CPU second of the server
  *     (every thread of the process but this program's own reader and main
@@ -36,8 +42,8 @@
  *
  * Usage:
  *   scale [--robots 100,1000,10000] [--kinematic-robots 100000] [--seconds 5]
- *         [--modes dynamic,kinematic] [--no-streams-rows] [--startup 10000]
- *         [--server PATH] [--json FILE]
+ *         [--modes dynamic,kinematic] [--no-streams-rows] [--fleet-hz 0,6]
+ *         [--startup 10000] [--server PATH] [--json FILE]
  * The table goes to stdout; with --json every row is also written to FILE
  * as one JSON object per line (run.sh joins them with the peers'). */
 #include "../bench_util.h"
@@ -101,8 +107,11 @@ __attribute__((format(printf, 2, 3))) static void sb_printf(sbuf *b, const char 
 }
 
 /* The scene: n ATRVs on a 1.5 m grid, each with a Pose (streamed from
- * port_base + i when port_base > 0) and a MotionVW with its services. */
-static char *make_scene(int n, int kinematic, int port_base, int realtime) {
+ * port_base + i when port_base > 0) and a MotionVW with its services.
+ * fleet_port > 0: every robot is in the fleet `swarm` (doc/fleet-streams.md),
+ * its sensor stream swarm.pose on fleet_port and its command stream
+ * swarm.motion on fleet_port + 1, the Poses at pose_hz (0: every tick). */
+static char *make_scene(int n, int kinematic, int port_base, int realtime, int fleet_port, double pose_hz) {
   sbuf b = {0};
   sb_printf(&b,
             "{\"morsim_scene\": 1, \"environment\": {\"name\": \"empty\", \"tick_rate\": %d, "
@@ -116,17 +125,29 @@ static char *make_scene(int n, int kinematic, int port_base, int realtime) {
               i ? ", " : "", i, (i % side) * 1.5, (i / side) * 1.5,
               kinematic ? ", \"kinematic\": true" : "", i);
     if (port_base > 0) sb_printf(&b, ", \"stream\": {\"port\": %d}", port_base + i);
+    if (pose_hz > 0) sb_printf(&b, ", \"frequency\": %g", pose_hz);
     sb_printf(&b, "}, {\"name\": \"r%d.motion\", \"type\": \"MotionVW\", \"services\": true}]}", i);
   }
-  sb_printf(&b, "]}");
+  sb_printf(&b, "]");
+  if (fleet_port > 0)
+    sb_printf(&b, ", \"fleets\": [{\"name\": \"swarm\", \"robots\": \"*\", \"sensor\": \"pose\", "
+                  "\"actuator\": \"motion\", \"sensor_port\": %d, \"actuator_port\": %d}]",
+              fleet_port, fleet_port + 1);
+  sb_printf(&b, "}");
   return b.s;
 }
 
 /* ---------------------------------------------------------- one row */
 
+/* What a row's robots stream: nothing, every Pose on its own port (MORSE's
+ * way), or one fleet of them all (driven over its command stream too). */
+enum { STREAMS_NONE, STREAMS_EVERY_POSE, STREAMS_FLEET };
+
 typedef struct {
   int n, kinematic, streams;
   double seconds;
+  double pose_hz;        /* STREAMS_FLEET: the Poses' frequency (0: every tick) */
+  int fleet_sensor, fleet_command; /* STREAMS_FLEET: the fleet's bound ports */
   /* filled in */
   int ok;
   char why[300];
@@ -151,6 +172,16 @@ static int row_setup(morsim_world *w, void *ud) {
   return 0;
 }
 
+/* A fleet stream's bound port, through the get_stream_port service. */
+static int fleet_port(morsim_world *w, const char *stream) {
+  char line[128], answer[256];
+  snprintf(line, sizeof line, "p simulation get_stream_port [\"%s\"]", stream);
+  if (morsim_world_request(w, line, strlen(line), answer, sizeof answer) < 0 ||
+      strncmp(answer, "p SUCCESS ", 10) != 0)
+    return -1;
+  return atoi(answer + 10);
+}
+
 static int row_started(morsim_world *w, void *ud) {
   row_cfg *c = ud;
   c->build_s += bu_now();
@@ -158,6 +189,15 @@ static int row_started(morsim_world *w, void *ud) {
   c->scene = NULL;
   malloc_trim(0);
   c->rss1 = rss_bytes();
+  if (c->streams == STREAMS_FLEET) { /* driven over the fleet's command stream (run_row) */
+    c->fleet_sensor = fleet_port(w, "swarm.pose");
+    c->fleet_command = fleet_port(w, "swarm.motion");
+    if (c->fleet_sensor <= 0 || c->fleet_command <= 0) {
+      snprintf(c->why, sizeof c->why, "the fleet's streams have no ports");
+      return MORSIM_EINVAL;
+    }
+    return 0;
+  }
   for (int i = 0; i < c->n; i++) {
     char line[128], answer[256];
     snprintf(line, sizeof line, "%d r%d.motion set_speed [0.5, 0.2]", i, i);
@@ -166,7 +206,7 @@ static int row_started(morsim_world *w, void *ud) {
       snprintf(c->why, sizeof c->why, "set_speed: %s", answer);
       return MORSIM_EINVAL;
     }
-    if (c->streams) {
+    if (c->streams == STREAMS_EVERY_POSE) {
       char name[64];
       snprintf(name, sizeof name, "r%d.pose", i);
       c->ports[i] = morsim_world_stream_port(w, name);
@@ -230,17 +270,19 @@ static void take(snap *s, bu_world *bw, readers *rd) {
 
 /* Runs one row in this (child) process; writes its JSON to `out`. */
 static void run_row(row_cfg *c, FILE *out) {
-  int port_base = 0;
+  int port_base = 0, fleet_base = 0;
   readers rd = {0};
-  if (c->streams) {
+  if (c->streams == STREAMS_EVERY_POSE) {
     bu_raise_nofile((rlim_t)c->n * 3 + 256);
     port_base = bu_port_range(c->n);
     c->ports = calloc((size_t)c->n, sizeof *c->ports);
+  } else if (c->streams == STREAMS_FLEET) {
+    fleet_base = bu_port_range(2);
   }
   /* Before the scene's text (about 215 B a robot, freed once started):
    * measured after it, the text's pages would be taken off the world's. */
   c->rss0 = rss_bytes();
-  c->scene = make_scene(c->n, c->kinematic, port_base, 0);
+  c->scene = make_scene(c->n, c->kinematic, port_base, 0, fleet_base, c->pose_hz);
   bu_world bw;
   memset(&bw, 0, sizeof bw);
   bw.setup = row_setup;
@@ -257,32 +299,45 @@ static void run_row(row_cfg *c, FILE *out) {
     pthread_join(bw.th, NULL);
     const char *msg = c->why[0] ? c->why : bw.errmsg;
     int unbuilt = c->kinematic && strstr(msg, "kinematic");
-    fprintf(out, "{\"n\": %d, \"kinematic\": %d, \"streams\": %d, \"ok\": 0, \"why\": \"%s\"}\n",
-            c->n, c->kinematic, c->streams, unbuilt ? "n/a (mode not built)" : "failed");
+    fprintf(out, "{\"n\": %d, \"kinematic\": %d, \"streams\": %d, \"pose_hz\": %g, \"ok\": 0, \"why\": \"%s\"}\n",
+            c->n, c->kinematic, c->streams, c->pose_hz, unbuilt ? "n/a (mode not built)" : "failed");
     if (!unbuilt) fprintf(stderr, "scale: row failed: %s\n", msg);
     return;
   }
+  int command_fd = -1;
   if (c->streams) {
-    rd.n = c->n;
-    rd.fds = calloc((size_t)c->n, sizeof *rd.fds);
+    rd.n = c->streams == STREAMS_FLEET ? 1 : c->n;
+    rd.fds = calloc((size_t)rd.n, sizeof *rd.fds);
     rd.ep = epoll_create1(0);
-    for (int i = 0; i < c->n; i++) {
-      rd.fds[i] = bu_connect(c->ports[i]);
+    for (int i = 0; i < rd.n; i++) {
+      rd.fds[i] = bu_connect(c->streams == STREAMS_FLEET ? c->fleet_sensor : c->ports[i]);
       struct epoll_event ev = {.events = EPOLLIN, .data.fd = rd.fds[i]};
       epoll_ctl(rd.ep, EPOLL_CTL_ADD, rd.fds[i], &ev);
     }
     if (pthread_create(&rd.th, NULL, readers_main, &rd) != 0) bu_die("pthread_create");
+  }
+  if (c->streams == STREAMS_FLEET) {
+    /* Every robot's command in one line of the fleet's command stream (the
+     * same speeds set_speed gives the other rows), sent once: MotionVW
+     * keeps a command until the next. */
+    sbuf cmd = {0};
+    for (int i = 0; i < c->n; i++) sb_printf(&cmd, "%s\"r%d\": {\"v\": 0.5, \"w\": 0.2}", i ? ", " : "{", i);
+    sb_printf(&cmd, "}\n");
+    command_fd = bu_connect(c->fleet_command);
+    bu_write_all(command_fd, cmd.s, cmd.len);
+    free(cmd.s);
   }
   /* Warm-up: every reader served at least once, 30 ticks at least. */
   uint64_t t_start = __atomic_load_n(&bw.w->ticks, __ATOMIC_RELAXED);
   double warm_end = bu_now() + 30.0;
   while (bu_now() < warm_end) {
     uint64_t t = __atomic_load_n(&bw.w->ticks, __ATOMIC_RELAXED);
-    if (t >= t_start + 30 && (!c->streams || __atomic_load_n(&rd.lines, __ATOMIC_RELAXED) >= (uint64_t)c->n)) break;
+    if (t >= t_start + 30 && (!c->streams || __atomic_load_n(&rd.lines, __ATOMIC_RELAXED) >= (uint64_t)rd.n)) break;
     usleep(20000);
   }
   snap a, b;
   uint64_t lines0 = __atomic_load_n(&rd.lines, __ATOMIC_RELAXED);
+  uint64_t bytes0 = __atomic_load_n(&rd.bytes, __ATOMIC_RELAXED);
   take(&a, &bw, c->streams ? &rd : NULL);
   /* At least `seconds` and at least 20 ticks. */
   double until = a.wall + c->seconds;
@@ -294,13 +349,15 @@ static void run_row(row_cfg *c, FILE *out) {
   malloc_trim(0);
   c->rss2 = rss_bytes();
   uint64_t lines = __atomic_load_n(&rd.lines, __ATOMIC_RELAXED) - lines0;
+  uint64_t bytes1 = __atomic_load_n(&rd.bytes, __ATOMIC_RELAXED);
   bu_world_stop(&bw);
   if (c->streams) {
     __atomic_store_n(&rd.stop, 1, __ATOMIC_RELAXED);
     pthread_join(rd.th, NULL);
-    for (int i = 0; i < c->n; i++) close(rd.fds[i]);
+    for (int i = 0; i < rd.n; i++) close(rd.fds[i]);
     close(rd.ep);
   }
+  if (command_fd >= 0) close(command_fd);
   double ticks = (double)(b.ticks - a.ticks), wall = b.wall - a.wall;
   double server_cpu = (b.world - a.world) + (b.others - a.others);
   double sim = ticks / TICK_HZ;
@@ -309,26 +366,29 @@ static void run_row(row_cfg *c, FILE *out) {
   double comp = (double)(b.phase[MORSIM__PHASE_COMPONENTS] - a.phase[MORSIM__PHASE_COMPONENTS]) * 1e-9;
   double strm = (double)(b.phase[MORSIM__PHASE_STREAMS] - a.phase[MORSIM__PHASE_STREAMS]) * 1e-9;
   fprintf(out,
-          "{\"n\": %d, \"kinematic\": %d, \"streams\": %d, \"ok\": 1, \"ticks\": %.0f, "
+          "{\"n\": %d, \"kinematic\": %d, \"streams\": %d, \"pose_hz\": %g, \"ok\": 1, \"ticks\": %.0f, "
           "\"wall_s\": %.3f, \"server_cpu_s\": %.3f, \"world_thread_cpu_s\": %.3f, "
           "\"reader_cpu_s\": %.3f, \"sim_per_wall\": %.3f, \"sim_per_cpu\": %.3f, "
           "\"us_physics\": %.3f, \"us_components\": %.3f, \"us_network\": %.3f, "
           "\"us_stream_lines\": %.3f, \"us_total\": %.3f, \"lines_read\": %llu, "
+          "\"lines_per_sim_s\": %.2f, \"bytes_per_line\": %.0f, "
           "\"rss_per_robot\": %.0f, \"rss_run_per_robot\": %.0f, \"build_s\": %.3f, \"load\": %.2f}\n",
-          c->n, c->kinematic, c->streams, ticks, wall, server_cpu, b.world - a.world,
+          c->n, c->kinematic, c->streams, c->pose_hz, ticks, wall, server_cpu, b.world - a.world,
           b.readers - a.readers, sim / wall, sim / server_cpu, phys * per, comp * per,
           (server_cpu - phys - comp) * per, strm * per, server_cpu * per,
-          (unsigned long long)lines, (double)(c->rss1 - c->rss0) / c->n,
+          (unsigned long long)lines, lines / sim, lines ? (double)(bytes1 - bytes0) / (double)lines : 0.0,
+          (double)(c->rss1 - c->rss0) / c->n,
           (double)(c->rss2 - c->rss0) / c->n, c->build_s, loadavg1());
 }
 
 /* Forks, runs the row in the child, returns its JSON line (malloc'd). */
-static char *row_in_child(int n, int kinematic, int streams, double seconds) {
+static char *row_in_child(int n, int kinematic, int streams, double pose_hz, double seconds) {
   row_cfg c;
   memset(&c, 0, sizeof c);
   c.n = n;
   c.kinematic = kinematic;
   c.streams = streams;
+  c.pose_hz = pose_hz;
   c.seconds = seconds;
   if (getenv("SCALE_NO_FORK")) { /* in this process (for a debugger or perf) */
     char *text = NULL;
@@ -362,9 +422,9 @@ static char *row_in_child(int n, int kinematic, int streams, double seconds) {
   if (b.len == 0 || !WIFEXITED(status) || WEXITSTATUS(status) != 0) {
     b.len = 0;
     sb_printf(&b,
-              "{\"n\": %d, \"kinematic\": %d, \"streams\": %d, \"ok\": 0, \"why\": \"failed "
-              "(child status %d)\"}\n",
-              n, kinematic, streams, status);
+              "{\"n\": %d, \"kinematic\": %d, \"streams\": %d, \"pose_hz\": %g, \"ok\": 0, "
+              "\"why\": \"failed (child status %d)\"}\n",
+              n, kinematic, streams, pose_hz, status);
   }
   return b.s;
 }
@@ -390,14 +450,27 @@ static void jstr(const char *j, const char *key, char *out, size_t cap) {
 
 static void print_row(const char *j) {
   int n = (int)jnum(j, "n"), kin = (int)jnum(j, "kinematic"), st = (int)jnum(j, "streams");
-  printf("| %d | %s | %s | ", n, kin ? "kinematic" : "dynamic", st ? "every Pose" : "none");
+  char what[96];
+  if (st == STREAMS_FLEET) {
+    double hz = jnum(j, "pose_hz");
+    if (hz > 0) snprintf(what, sizeof what, "one fleet (Poses at %g Hz) and its commands", hz);
+    else snprintf(what, sizeof what, "one fleet (Poses every tick) and its commands");
+  } else {
+    snprintf(what, sizeof what, "%s", st ? "every Pose" : "none");
+  }
+  printf("| %d | %s | %s | ", n, kin ? "kinematic" : "dynamic", what);
   if (jnum(j, "ok") != 1) {
     char why[200];
     jstr(j, "why", why, sizeof why);
     printf("%s | | | | | | | |\n", why);
     return;
   }
-  printf("%.2f | %.2f | %.2f | %.2f | %.2f | %.2f | %.0f / %.0f | %.2f |\n", jnum(j, "sim_per_wall"),
+  if (st == STREAMS_FLEET) /* what the reader got: were the lines delivered? */
+    printf("%.2f (%.1f lines of %.1f MB per sim s read) | ", jnum(j, "sim_per_wall"), jnum(j, "lines_per_sim_s"),
+           jnum(j, "bytes_per_line") * 1e-6);
+  else
+    printf("%.2f | ", jnum(j, "sim_per_wall"));
+  printf("%.2f | %.2f | %.2f | %.2f | %.2f | %.0f / %.0f | %.2f |\n",
          jnum(j, "sim_per_cpu"), jnum(j, "us_physics"), jnum(j, "us_components"),
          jnum(j, "us_network"), jnum(j, "us_total"), jnum(j, "rss_per_robot"),
          jnum(j, "rss_run_per_robot"), jnum(j, "load"));
@@ -471,7 +544,7 @@ static double startup_once(const char *server, const char *path, int *listed, lo
 static void startup(const char *server, int n, int kinematic, FILE *json) {
   char path[128];
   snprintf(path, sizeof path, "/tmp/morsim-scale-%d.json", (int)getpid());
-  char *scene = make_scene(n, kinematic, 0, 1);
+  char *scene = make_scene(n, kinematic, 0, 1, 0, 0);
   FILE *f = fopen(path, "w");
   if (!f) bu_die("%s: %s", path, strerror(errno));
   fputs(scene, f);
@@ -517,6 +590,9 @@ static int parse_list(const char *s, int *out, int max) {
 int main(int argc, char **argv) {
   int sizes[8] = {100, 1000, 10000}, nsizes = 3, kin_extra = 100000, startup_n = 10000;
   int do_dyn = 1, do_kin = 1, stream_rows = 1;
+  /* The fleet rows (kinematic, the largest N): the Poses' frequencies. */
+  double fleet_hz[8] = {0, 6};
+  int nfleet = 2;
   double seconds = 5.0;
   const char *json_path = NULL;
   char server[4096] = "";
@@ -529,6 +605,15 @@ int main(int argc, char **argv) {
     else if (!strcmp(a, "--server") && v) snprintf(server, sizeof server, "%s", argv[++i]);
     else if (!strcmp(a, "--json") && v) json_path = argv[++i];
     else if (!strcmp(a, "--no-streams-rows")) stream_rows = 0;
+    else if (!strcmp(a, "--fleet-hz") && v) {
+      nfleet = 0;
+      for (const char *q = argv[++i]; *q && nfleet < 8;) {
+        fleet_hz[nfleet++] = atof(q);
+        q = strchr(q, ',');
+        if (!q) break;
+        q++;
+      }
+    }
     else if (!strcmp(a, "--modes") && v) {
       do_dyn = strstr(v, "dynamic") != NULL;
       do_kin = strstr(v, "kinematic") != NULL;
@@ -536,6 +621,7 @@ int main(int argc, char **argv) {
     } else {
       fprintf(stderr, "usage: scale [--robots 100,1000,10000] [--kinematic-robots 100000] "
                       "[--seconds 5] [--modes dynamic,kinematic] [--no-streams-rows] "
+                      "[--fleet-hz 0,6 (the fleet rows' Pose rates, 0: every tick; \"\": none)] "
                       "[--startup N (0: skip)] [--server PATH] [--json FILE]\n");
       return 2;
     }
@@ -577,8 +663,18 @@ int main(int argc, char **argv) {
                  list[i], mode ? "kinematic" : "dynamic", list[i]);
           continue;
         }
-        char *j = row_in_child(list[i], mode, st, seconds);
+        char *j = row_in_child(list[i], mode, st, 0, seconds);
         if (strstr(j, "mode not built")) kin_missing = 1;
+        print_row(j);
+        if (json) {
+          fputs(j, json);
+          fflush(json);
+        }
+        free(j);
+      }
+      /* The kinematic mode's largest N observed and driven as one fleet. */
+      for (int f = 0; mode == 1 && !kin_missing && stream_rows && i == nl - 1 && f < nfleet; f++) {
+        char *j = row_in_child(list[i], mode, STREAMS_FLEET, fleet_hz[f], seconds);
         print_row(j);
         if (json) {
           fputs(j, json);

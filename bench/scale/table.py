@@ -61,6 +61,16 @@ def main():
                       f"{a['n']} to {b['n']} ({what}): {m:.0f} B (goal under {goal}: "
                       f"{'met' if m < goal else 'NOT met'})")
     for r in ours:
+        if r.get("ok") and r.get("streams") == 2:  # scale.c's STREAMS_FLEET
+            hz = r.get("pose_hz") or 60
+            kept = r["lines_per_sim_s"] >= 0.95 * hz
+            met = r["sim_per_cpu"] >= 1 and kept
+            print(f"* {r['n']} kinematic robots driven and observed through one fleet, Poses at "
+                  f"{hz:g} Hz: {r['sim_per_wall']:.2f} sim s per wall s, {r['sim_per_cpu']:.2f} per "
+                  f"CPU s, {r['lines_per_sim_s']:.1f} of {hz:g} lines of "
+                  f"{r['bytes_per_line'] / 1e6:.1f} MB per sim s read (goal real time or better on "
+                  f"one core, every line read: {'met' if met else 'NOT met'})")
+    for r in ours:
         if r.get("ok") and not r.get("streams"):
             goal = 1024 if r.get("kinematic") else 8192
             worst = max(r["rss_per_robot"], r.get("rss_run_per_robot", 0))
